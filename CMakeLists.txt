@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.22)
+project(stepmap VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(STEPMAP_WERROR "Treat compiler warnings as errors" OFF)
+set(STEPMAP_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+option(STEPMAP_BUILD_TESTS "Build the test suite" ON)
+option(STEPMAP_BUILD_BENCH "Build the benchmark binary" ON)
+
+find_package(Vulkan REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(spdlog REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+# One interface target carries the project's warning, sanitizer and include settings, so every
+# library, test and benchmark is built the same way.
+add_library(stepmap_options INTERFACE)
+target_include_directories(stepmap_options INTERFACE ${PROJECT_SOURCE_DIR})
+target_compile_options(stepmap_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wcast-align -Wunused -Woverloaded-virtual)
+if(STEPMAP_WERROR)
+  target_compile_options(stepmap_options INTERFACE -Werror)
+endif()
+if(STEPMAP_SANITIZE)
+  target_compile_options(stepmap_options INTERFACE -fsanitize=${STEPMAP_SANITIZE}
+                         -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(stepmap_options INTERFACE -fsanitize=${STEPMAP_SANITIZE})
+endif()
+
+include(cmake/Shaders.cmake)
+
+add_subdirectory(core)
+add_subdirectory(runtime)
+add_subdirectory(shaders)
+add_subdirectory(kernels)
+add_subdirectory(reference)
+add_subdirectory(sim)
+add_subdirectory(apps)
+
+if(STEPMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(STEPMAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,23 @@
+# Compiles one GLSL compute shader to SPIR-V at build time and wraps the words in a C++ header in
+# the build tree (never the source tree). Each shader becomes an INTERFACE target `shader_<name>`
+# that a kernel links to get the header on its include path:
+#   #include "shaders/<name>.spv.h"   // defines: inline constexpr uint32_t <name>_spv[] = {...}
+set(STEPMAP_SHADER_OUT ${PROJECT_BINARY_DIR}/generated)
+
+function(stepmap_add_shader name source)
+  set(spv_header ${STEPMAP_SHADER_OUT}/shaders/${name}.spv.h)
+  set(depfile ${STEPMAP_SHADER_OUT}/shaders/${name}.d)
+  add_custom_command(
+    OUTPUT ${spv_header}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${STEPMAP_SHADER_OUT}/shaders
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${PROJECT_SOURCE_DIR}/shaders
+            --vn ${name}_spv --depfile ${depfile} -o ${spv_header} ${source}
+    MAIN_DEPENDENCY ${source}
+    DEPFILE ${depfile}
+    COMMENT "glslang: ${name}.comp -> SPIR-V header"
+    VERBATIM)
+  add_custom_target(shader_${name}_spv DEPENDS ${spv_header})
+  add_library(shader_${name} INTERFACE)
+  target_include_directories(shader_${name} INTERFACE ${STEPMAP_SHADER_OUT})
+  add_dependencies(shader_${name} shader_${name}_spv)
+endfunction()

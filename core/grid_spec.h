@@ -1,0 +1,45 @@
+#pragma once
+// GridSpec: the floor grid every map and kernel shares (DESIGN.md, Conventions/Grids).
+// Cell (i, j) covers [x0 + i*res, x0 + (i+1)*res) x [y0 + j*res, y0 + (j+1)*res) and is sampled
+// at its centre; in memory row j = 0 is the lowest y, cells are stored row-major (index j*W + i).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "core/result.h"
+
+namespace stepmap {
+
+struct GridSpec {
+  double x0 = 0.0;          // world x of cell (0, 0)'s lower-left corner [m]
+  double y0 = 0.0;          // world y of cell (0, 0)'s lower-left corner [m]
+  double resolution = 0.0;  // cell edge [m]
+  std::uint32_t width = 0;  // cells along x
+  std::uint32_t height = 0; // cells along y
+
+  std::size_t cell_count() const { return std::size_t{width} * height; }
+  double cell_centre_x(std::uint32_t i) const { return x0 + (i + 0.5) * resolution; }
+  double cell_centre_y(std::uint32_t j) const { return y0 + (j + 0.5) * resolution; }
+  std::size_t index(std::uint32_t i, std::uint32_t j) const { return std::size_t{j} * width + i; }
+  double width_m() const { return width * resolution; }
+  double height_m() const { return height * resolution; }
+};
+
+// Largest grid any kernel accepts on a side: keeps cell indices and group counts well inside
+// 32-bit arithmetic and the 65535 workgroups-per-dimension minimum of Vulkan.
+inline constexpr std::uint32_t kMaxGridSide = 16384;
+
+// Checks finite origin, positive finite resolution, 1..kMaxGridSide cells per side.
+Status validate(const GridSpec& grid);
+
+// From an extent in metres: cells = round(extent / res), as the --grid option defines.
+Result<GridSpec> grid_from_extent(double x0, double y0, double width_m, double height_m,
+                                  double resolution);
+
+// Parses the command-line form "x0,y0,width_m,height_m,res".
+Result<GridSpec> parse_grid(std::string_view text);
+
+std::string to_string(const GridSpec& grid);
+
+}  // namespace stepmap

@@ -1,0 +1,48 @@
+#pragma once
+// Plain images: contiguous bytes, row 0 at the top, RGB order in memory (OpenCV's BGR is converted
+// at the file boundary in image_io).
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace stepmap {
+
+struct ImageRGB8 {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::vector<std::uint8_t> pixels;  // width * height * 3 bytes, R G B
+
+  ImageRGB8() = default;
+  ImageRGB8(std::uint32_t w, std::uint32_t h) : width(w), height(h), pixels(std::size_t{w} * h * 3) {}
+
+  std::size_t size_bytes() const { return pixels.size(); }
+  std::uint8_t* at(std::uint32_t x, std::uint32_t y) { return &pixels[(std::size_t{y} * width + x) * 3]; }
+  const std::uint8_t* at(std::uint32_t x, std::uint32_t y) const {
+    return &pixels[(std::size_t{y} * width + x) * 3];
+  }
+};
+
+// A borrowed view of raw RGB8 bytes, as a camera driver hands them over.
+struct ImageRGB8View {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::span<const std::uint8_t> pixels;
+
+  ImageRGB8View() = default;
+  ImageRGB8View(std::uint32_t w, std::uint32_t h, std::span<const std::uint8_t> p)
+      : width(w), height(h), pixels(p) {}
+  ImageRGB8View(const ImageRGB8& image)  // NOLINT(google-explicit-constructor)
+      : width(image.width), height(image.height), pixels(image.pixels) {}
+};
+
+// Packs and unpacks the mosaic's per-cell colour: R in the low byte, then G, B, A (A = 255 seen).
+constexpr std::uint32_t pack_rgba(std::uint32_t r, std::uint32_t g, std::uint32_t b,
+                                  std::uint32_t a = 255) {
+  return r | (g << 8) | (b << 16) | (a << 24);
+}
+constexpr std::uint8_t channel_of(std::uint32_t rgba, int c) {
+  return static_cast<std::uint8_t>((rgba >> (8 * c)) & 0xFFu);
+}
+
+}  // namespace stepmap

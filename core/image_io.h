@@ -1,0 +1,13 @@
+#pragma once
+// Image files: PNG (and anything else OpenCV's imgcodecs reads) to and from RGB8 in memory.
+#include <string>
+
+#include "core/image.h"
+#include "core/result.h"
+
+namespace stepmap {
+
+Result<ImageRGB8> read_image_rgb8(const std::string& path);
+Status write_png(const std::string& path, const ImageRGB8& image);
+
+}  // namespace stepmap

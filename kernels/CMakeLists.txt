@@ -1,0 +1,5 @@
+# Host wrappers of the compute shaders. Never includes reference/.
+add_library(stepmap_kernels
+  device_floor_mosaic.cpp
+  warp_ground.cpp)
+target_link_libraries(stepmap_kernels PUBLIC stepmap_core stepmap_runtime PRIVATE shader_warp_ground)

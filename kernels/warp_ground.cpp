@@ -1,0 +1,122 @@
+#include "kernels/warp_ground.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <span>
+
+#include "core/frame_checks.h"
+#include "runtime/context.h"
+#include "shaders/warp_ground.spv.h"
+
+namespace stepmap::kernels {
+
+WarpGroundConfig choose_warp_ground_config(const vk::DeviceSnapshot& device) {
+  WarpGroundConfig c;
+  if (device.type == vk::DeviceType::Cpu) {
+    // llvmpipe runs a workgroup on one thread, 8 lanes at a time: wide rows of a small group keep
+    // the image reads of neighbouring lanes close together.
+    c = {16, 4, 1};
+  } else {
+    // GPUs: 64 invocations, a square-ish tile for 2D locality of the image reads.
+    c = {16, 4, 1};
+  }
+  c.workgroup_x = std::min(c.workgroup_x, device.max_workgroup_size[0]);
+  c.workgroup_y = std::min(c.workgroup_y, device.max_workgroup_size[1]);
+  while (c.workgroup_x * c.workgroup_y > device.max_workgroup_invocations && c.workgroup_y > 1) {
+    c.workgroup_y /= 2;
+  }
+  return c;
+}
+
+Status validate(const WarpGroundConfig& c, const vk::DeviceSnapshot& d) {
+  if (c.workgroup_x == 0 || c.workgroup_y == 0 || c.cells_per_invocation == 0 ||
+      c.cells_per_invocation > 64) {
+    return make_error("warp config: workgroup sizes must be positive and cells per invocation 1..64");
+  }
+  if (c.workgroup_x > d.max_workgroup_size[0] || c.workgroup_y > d.max_workgroup_size[1] ||
+      c.workgroup_x * c.workgroup_y > d.max_workgroup_invocations) {
+    return make_error("warp config: workgroup " + std::to_string(c.workgroup_x) + "x" +
+                      std::to_string(c.workgroup_y) + " exceeds the device's limits");
+  }
+  return ok_status();
+}
+
+layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const Pose& T_world_cam,
+                                              const GridSpec& grid, std::uint32_t frame_index) {
+  const Pose T_cam_world = T_world_cam.inverse();
+  const Eigen::Matrix3d R = T_cam_world.linear();
+  const Eigen::Vector3d t = T_cam_world.translation();
+  // Cell (i, j) has centre X = x0 + (i + 1/2) res, Y = y0 + (j + 1/2) res, Z = 0, so its camera
+  // coordinates are  r1 X + r2 Y + t  =  (r1 res) i + (r2 res) j + (r1 Xc0 + r2 Yc0 + t).
+  const double xc0 = grid.x0 + 0.5 * grid.resolution;
+  const double yc0 = grid.y0 + 0.5 * grid.resolution;
+  Eigen::Matrix3d m;
+  m.col(0) = R.col(0) * grid.resolution;
+  m.col(1) = R.col(1) * grid.resolution;
+  m.col(2) = R.col(0) * xc0 + R.col(1) * yc0 + t;
+
+  // Infinity would survive as a float, but a finite bound keeps fast-math shader compilers honest.
+  const double fold = std::min(fold_radius_sq(camera.distortion), 1e30);
+  const auto f = [](double v) { return static_cast<float>(v); };
+  const Distortion& d = camera.distortion;
+  layouts::WarpGroundPush push{};
+  push.cell_to_cam_row0 = {f(m(0, 0)), f(m(0, 1)), f(m(0, 2)), f(fold)};
+  push.cell_to_cam_row1 = {f(m(1, 0)), f(m(1, 1)), f(m(1, 2)), 0.0f};
+  push.cell_to_cam_row2 = {f(m(2, 0)), f(m(2, 1)), f(m(2, 2)), 0.0f};
+  push.intrinsics = {f(camera.fx), f(camera.fy), f(camera.cx), f(camera.cy)};
+  push.distortion_a = {f(d.k1), f(d.k2), f(d.p1), f(d.p2)};
+  push.distortion_b = {f(d.k3), f(d.k4), f(d.k5), f(d.k6)};
+  push.grid_size = {grid.width, grid.height, camera.width, camera.height};
+  push.frame = {frame_index, 0u, 0u, 0u};
+  return push;
+}
+
+Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const CameraModel& camera,
+                                                  DeviceFloorMosaic& mosaic,
+                                                  std::optional<WarpGroundConfig> config) {
+  STEPMAP_TRY(validate(camera));
+  WarpGroundKernel k;
+  k.camera_ = camera;
+  k.grid_ = mosaic.grid();
+  k.config_ = config.value_or(choose_warp_ground_config(ctx.snapshot()));
+  STEPMAP_TRY(validate(k.config_, ctx.snapshot()));
+
+  vk::PipelineDesc desc;
+  desc.name = "warp_ground";
+  desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
+  desc.storage_buffers = 3;
+  desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
+  desc.specialization = {k.config_.workgroup_x, k.config_.workgroup_y, k.config_.cells_per_invocation};
+  desc.max_descriptor_sets = 1;
+  auto pipeline = vk::ComputePipeline::create(ctx, desc);
+  if (!pipeline) return pipeline.error();
+  k.pipeline_ = std::move(pipeline.value());
+
+  // RGB8 bytes rounded up to whole words, plus one word so the shader's two-word pixel read of
+  // the last pixel stays inside the buffer.
+  const VkDeviceSize bytes = (std::size_t{camera.width} * camera.height * 3 + 3) / 4 * 4 + 4;
+  auto image = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Write);
+  if (!image) return image.error();
+  k.image_ = std::move(image.value());
+
+  const VkBuffer buffers[] = {k.image_.handle(), mosaic.rgba().handle(), mosaic.last_seen().handle()};
+  auto set = k.pipeline_.bind_buffers(buffers);
+  if (!set) return set.error();
+  k.set_ = *set;
+  return k;
+}
+
+Status WarpGroundKernel::record(vk::FrameRecorder& frame, const ImageRGB8View& image,
+                                const Pose& T_world_cam, std::uint32_t frame_index) {
+  STEPMAP_TRY(check_floor_camera_frame(camera_, image, T_world_cam, grid_));
+  const layouts::WarpGroundPush push = make_warp_ground_push(camera_, T_world_cam, grid_, frame_index);
+  STEPMAP_TRY(frame.upload(image_, std::as_bytes(image.pixels)));
+  const std::uint32_t columns =
+      (grid_.width + config_.cells_per_invocation - 1) / config_.cells_per_invocation;
+  const std::uint32_t groups_x = (columns + config_.workgroup_x - 1) / config_.workgroup_x;
+  const std::uint32_t groups_y = (grid_.height + config_.workgroup_y - 1) / config_.workgroup_y;
+  return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)), groups_x, groups_y);
+}
+
+}  // namespace stepmap::kernels

@@ -1,0 +1,65 @@
+#pragma once
+// Host wrapper of shaders/warp_ground.comp: the fused undistort + ground-plane warp of a raw RGB8
+// camera frame into the device-resident floor mosaic. Same meaning as reference/warp_ground.h.
+#include <cstdint>
+#include <optional>
+
+#include "core/camera.h"
+#include "core/grid_spec.h"
+#include "core/image.h"
+#include "core/pose.h"
+#include "core/result.h"
+#include "kernels/device_floor_mosaic.h"
+#include "runtime/buffer.h"
+#include "runtime/capabilities.h"
+#include "runtime/frame.h"
+#include "runtime/pipeline.h"
+#include "shaders/layouts/warp_ground.h"
+
+namespace stepmap::kernels {
+
+// How the dispatch covers the grid: a workgroup of workgroup_x * workgroup_y invocations, each
+// writing cells_per_invocation consecutive cells of a row.
+struct WarpGroundConfig {
+  std::uint32_t workgroup_x = 16;
+  std::uint32_t workgroup_y = 4;
+  std::uint32_t cells_per_invocation = 1;
+};
+
+// Chosen from the device snapshot (a pure function, tested without a GPU): see the .cpp for the
+// measurements behind each choice.
+WarpGroundConfig choose_warp_ground_config(const vk::DeviceSnapshot& device);
+
+// Checks a configuration against the device's workgroup limits.
+Status validate(const WarpGroundConfig& config, const vk::DeviceSnapshot& device);
+
+// The push constants for one frame: the cell -> camera map of T_cam_world = T_world_cam^-1 on
+// `grid`, intrinsics, distortion and fold radius, sizes and frame index.
+layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const Pose& T_world_cam,
+                                              const GridSpec& grid, std::uint32_t frame_index);
+
+class WarpGroundKernel {
+ public:
+  // Binds the kernel to one camera (its image size) and one device mosaic.
+  static Result<WarpGroundKernel> create(const vk::Context& ctx, const CameraModel& camera,
+                                         DeviceFloorMosaic& mosaic,
+                                         std::optional<WarpGroundConfig> config = std::nullopt);
+
+  // Records the image upload and the warp dispatch. A bad frame (wrong size, invalid pose, camera
+  // below the floor) is refused before anything is recorded: the mosaic stays as it was.
+  Status record(vk::FrameRecorder& frame, const ImageRGB8View& image, const Pose& T_world_cam,
+                std::uint32_t frame_index);
+
+  const WarpGroundConfig& config() const { return config_; }
+
+ private:
+  WarpGroundKernel() = default;
+  CameraModel camera_{};
+  GridSpec grid_{};
+  WarpGroundConfig config_{};
+  vk::ComputePipeline pipeline_;
+  vk::StorageBuffer image_;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+};
+
+}  // namespace stepmap::kernels

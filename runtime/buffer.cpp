@@ -1,0 +1,91 @@
+#include "runtime/buffer.h"
+
+#include <utility>
+
+#include "runtime/context.h"
+#include "runtime/vk_check.h"
+
+namespace stepmap::vk {
+
+Result<Buffer> Buffer::create(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage,
+                              MemoryUse use) {
+  if (size == 0) return make_error("buffer size must be positive");
+  Buffer b;
+  b.device_ = ctx.device();
+  b.size_ = size;
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.size = size;
+  info.usage = usage;
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  STEPMAP_VK_TRY(vkCreateBuffer(b.device_, &info, nullptr, &b.buffer_));
+
+  VkMemoryRequirements req{};
+  vkGetBufferMemoryRequirements(b.device_, b.buffer_, &req);
+  auto choice = choose_memory_type(ctx.snapshot().memory_types, req.memoryTypeBits, use);
+  if (!choice) return choice.error();
+  b.memory_type_ = choice->type_index;
+
+  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  alloc.allocationSize = req.size;
+  alloc.memoryTypeIndex = choice->type_index;
+  STEPMAP_VK_TRY(vkAllocateMemory(b.device_, &alloc, nullptr, &b.memory_));
+  STEPMAP_VK_TRY(vkBindBufferMemory(b.device_, b.buffer_, b.memory_, 0));
+  // A device buffer is mapped only when staging is not forced: forcing it must leave the host no
+  // way to touch device memory but the transfer queue.
+  const bool map = choice->host_mappable && !(use == MemoryUse::Device && ctx.force_staging());
+  if (map) STEPMAP_VK_TRY(vkMapMemory(b.device_, b.memory_, 0, VK_WHOLE_SIZE, 0, &b.mapped_));
+  return b;
+}
+
+Buffer::Buffer(Buffer&& o) noexcept { *this = std::move(o); }
+
+Buffer& Buffer::operator=(Buffer&& o) noexcept {
+  if (this != &o) {
+    destroy();
+    device_ = std::exchange(o.device_, VK_NULL_HANDLE);
+    buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
+    memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
+    size_ = std::exchange(o.size_, 0);
+    mapped_ = std::exchange(o.mapped_, nullptr);
+    memory_type_ = o.memory_type_;
+  }
+  return *this;
+}
+
+Buffer::~Buffer() { destroy(); }
+
+void Buffer::destroy() {
+  if (!device_) return;
+  if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
+  if (memory_) vkFreeMemory(device_, memory_, nullptr);  // unmaps implicitly
+  buffer_ = VK_NULL_HANDLE;
+  memory_ = VK_NULL_HANDLE;
+  mapped_ = nullptr;
+}
+
+Result<StorageBuffer> StorageBuffer::create(const Context& ctx, VkDeviceSize size, HostAccess access) {
+  const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                   VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  auto device = Buffer::create(ctx, size, usage, MemoryUse::Device);
+  if (!device) return device.error();
+  StorageBuffer sb;
+  sb.device_ = std::move(device.value());
+  if (access != HostAccess::None && !sb.device_.host_mappable()) {
+    const MemoryUse use = (access == HostAccess::Write) ? MemoryUse::Upload : MemoryUse::Readback;
+    auto staging = Buffer::create(
+        ctx, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, use);
+    if (!staging) return staging.error();
+    if (!staging->host_mappable()) return make_error("staging buffer memory is not host-mappable");
+    sb.staging_ = std::move(staging.value());
+  }
+  return sb;
+}
+
+std::span<std::byte> StorageBuffer::host_bytes() {
+  Buffer& b = staging_ ? *staging_ : device_;
+  if (!b.host_mappable()) return {};
+  return {static_cast<std::byte*>(b.mapped()), static_cast<std::size_t>(b.size())};
+}
+
+}  // namespace stepmap::vk

@@ -1,0 +1,68 @@
+#pragma once
+// RAII owners for buffers. A Buffer is one VkBuffer with its own allocation (stepmap has a handful
+// of long-lived buffers per map, so a sub-allocator would buy nothing). A StorageBuffer is what
+// kernels bind: device memory, plus a staging buffer when that memory cannot be mapped (discrete
+// GPUs) or when staging is forced (tests on lavapipe).
+#include <vulkan/vulkan.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+
+#include "core/result.h"
+#include "runtime/capabilities.h"
+
+namespace stepmap::vk {
+
+class Context;
+
+class Buffer {
+ public:
+  static Result<Buffer> create(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage,
+                               MemoryUse use);
+  Buffer() = default;
+  Buffer(Buffer&& o) noexcept;
+  Buffer& operator=(Buffer&& o) noexcept;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+  ~Buffer();
+
+  VkBuffer handle() const { return buffer_; }
+  VkDeviceSize size() const { return size_; }
+  bool host_mappable() const { return mapped_ != nullptr; }
+  void* mapped() const { return mapped_; }
+  std::uint32_t memory_type() const { return memory_type_; }
+
+ private:
+  void destroy();
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkBuffer buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  VkDeviceSize size_ = 0;
+  void* mapped_ = nullptr;
+  std::uint32_t memory_type_ = 0;
+};
+
+enum class HostAccess { None, Write, Read, ReadWrite };
+
+class StorageBuffer {
+ public:
+  static Result<StorageBuffer> create(const Context& ctx, VkDeviceSize size, HostAccess access);
+
+  VkBuffer handle() const { return device_.handle(); }
+  VkDeviceSize size() const { return device_.size(); }
+  bool staged() const { return staging_.has_value(); }
+
+  // Where the host writes bytes destined for the device buffer, or reads what came back: the
+  // device memory itself when it is mappable, otherwise the staging buffer (the FrameRecorder
+  // records the copy between the two).
+  std::span<std::byte> host_bytes();
+  VkBuffer staging_handle() const { return staging_ ? staging_->handle() : VK_NULL_HANDLE; }
+
+ private:
+  Buffer device_;
+  std::optional<Buffer> staging_;
+};
+
+}  // namespace stepmap::vk

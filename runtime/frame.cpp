@@ -1,0 +1,225 @@
+#include "runtime/frame.h"
+
+#include <cstring>
+#include <utility>
+
+#include "runtime/buffer.h"
+#include "runtime/context.h"
+#include "runtime/pipeline.h"
+#include "runtime/vk_check.h"
+
+namespace stepmap::vk {
+
+Result<FrameRecorder> FrameRecorder::create(const Context& ctx, std::uint32_t max_dispatches) {
+  FrameRecorder f;
+  f.device_ = ctx.device();
+  f.queue_ = ctx.queue();
+  f.max_dispatches_ = max_dispatches;
+  const DeviceSnapshot& snap = ctx.snapshot();
+  for (int i = 0; i < 3; ++i) f.max_groups_[i] = snap.max_workgroup_count[i];
+
+  VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pool_info.queueFamilyIndex = ctx.queue_family();
+  STEPMAP_VK_TRY(vkCreateCommandPool(f.device_, &pool_info, nullptr, &f.pool_));
+
+  VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  alloc.commandPool = f.pool_;
+  alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  alloc.commandBufferCount = 1;
+  STEPMAP_VK_TRY(vkAllocateCommandBuffers(f.device_, &alloc, &f.cmd_));
+
+  VkFenceCreateInfo fence_info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  STEPMAP_VK_TRY(vkCreateFence(f.device_, &fence_info, nullptr, &f.fence_));
+
+  if (snap.timestamp_valid_bits > 0 && max_dispatches > 0) {
+    VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    q.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    q.queryCount = 2 * max_dispatches;
+    STEPMAP_VK_TRY(vkCreateQueryPool(f.device_, &q, nullptr, &f.queries_));
+    f.timestamp_mask_ = snap.timestamp_valid_bits >= 64 ? ~0ull : ((1ull << snap.timestamp_valid_bits) - 1);
+    f.timestamp_period_ns_ = snap.timestamp_period_ns;
+  }
+  return f;
+}
+
+Status FrameRecorder::begin() {
+  if (recording_) return make_error("FrameRecorder::begin: a frame is already being recorded");
+  STEPMAP_VK_TRY(vkResetCommandBuffer(cmd_, 0));
+  VkCommandBufferBeginInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  STEPMAP_VK_TRY(vkBeginCommandBuffer(cmd_, &info));
+  if (queries_) vkCmdResetQueryPool(cmd_, queries_, 0, 2 * max_dispatches_);
+  recording_ = true;
+  last_stage_ = Stage::None;
+  stats_ = FrameStats{};
+  return ok_status();
+}
+
+void FrameRecorder::barrier_to(Stage next) {
+  if (last_stage_ == Stage::None) return;  // host writes are made visible by the submit itself
+  VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  const bool from_transfer = last_stage_ == Stage::Transfer;
+  const bool to_transfer = next == Stage::Transfer;
+  b.srcAccessMask = from_transfer ? VK_ACCESS_TRANSFER_WRITE_BIT : VK_ACCESS_SHADER_WRITE_BIT;
+  b.dstAccessMask = to_transfer ? (VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT)
+                                : (VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  vkCmdPipelineBarrier(cmd_,
+                       from_transfer ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       to_transfer ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       0, 1, &b, 0, nullptr, 0, nullptr);
+}
+
+Status FrameRecorder::upload(StorageBuffer& dst, std::span<const std::byte> bytes) {
+  if (!recording_) return make_error("FrameRecorder::upload outside begin()/submit_and_wait()");
+  if (bytes.size() > dst.size()) {
+    return make_error("upload of " + std::to_string(bytes.size()) + " bytes into a buffer of " +
+                      std::to_string(dst.size()));
+  }
+  std::span<std::byte> host = dst.host_bytes();
+  if (host.size() < bytes.size()) return make_error("upload: buffer has no host access");
+  std::memcpy(host.data(), bytes.data(), bytes.size());
+  stats_.bytes_host_to_device += bytes.size();
+  if (dst.staged() && !bytes.empty()) {
+    barrier_to(Stage::Transfer);
+    VkBufferCopy region{0, 0, bytes.size()};
+    vkCmdCopyBuffer(cmd_, dst.staging_handle(), dst.handle(), 1, &region);
+    last_stage_ = Stage::Transfer;
+    stats_.bytes_through_staging += bytes.size();
+    ++stats_.transfer_copies;
+  }
+  return ok_status();
+}
+
+Status FrameRecorder::dispatch(const ComputePipeline& pipeline, VkDescriptorSet set,
+                               std::span<const std::byte> push, std::uint32_t gx, std::uint32_t gy,
+                               std::uint32_t gz) {
+  if (!recording_) return make_error("FrameRecorder::dispatch outside begin()/submit_and_wait()");
+  if (push.size() != pipeline.push_constant_bytes()) {
+    return make_error(pipeline.name() + ": push constants of " + std::to_string(push.size()) +
+                      " bytes, the pipeline layout has " + std::to_string(pipeline.push_constant_bytes()));
+  }
+  if (gx == 0 || gy == 0 || gz == 0 || gx > max_groups_[0] || gy > max_groups_[1] || gz > max_groups_[2]) {
+    return make_error(pipeline.name() + ": dispatch of " + std::to_string(gx) + "x" + std::to_string(gy) +
+                      "x" + std::to_string(gz) + " workgroups is outside the device limit " +
+                      std::to_string(max_groups_[0]) + "x" + std::to_string(max_groups_[1]) + "x" +
+                      std::to_string(max_groups_[2]));
+  }
+  const std::uint32_t slot = static_cast<std::uint32_t>(stats_.dispatches.size());
+  if (slot >= max_dispatches_) {
+    return make_error("FrameRecorder: more than " + std::to_string(max_dispatches_) + " dispatches in one frame");
+  }
+  barrier_to(Stage::Compute);
+  vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
+  vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout(), 0, 1, &set, 0, nullptr);
+  if (!push.empty()) {
+    vkCmdPushConstants(cmd_, pipeline.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
+                       static_cast<std::uint32_t>(push.size()), push.data());
+  }
+  if (queries_) vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries_, 2 * slot);
+  vkCmdDispatch(cmd_, gx, gy, gz);
+  if (queries_) vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries_, 2 * slot + 1);
+  last_stage_ = Stage::Compute;
+  stats_.dispatches.push_back({pipeline.name(), 0.0});
+  return ok_status();
+}
+
+Status FrameRecorder::fill(StorageBuffer& dst, std::uint32_t value) {
+  if (!recording_) return make_error("FrameRecorder::fill outside begin()/submit_and_wait()");
+  barrier_to(Stage::Transfer);
+  vkCmdFillBuffer(cmd_, dst.handle(), 0, VK_WHOLE_SIZE, value);
+  last_stage_ = Stage::Transfer;
+  return ok_status();
+}
+
+Status FrameRecorder::download(StorageBuffer& src) {
+  if (!recording_) return make_error("FrameRecorder::download outside begin()/submit_and_wait()");
+  if (src.host_bytes().empty()) return make_error("download: buffer has no host access");
+  stats_.bytes_device_to_host += src.size();
+  if (src.staged()) {
+    barrier_to(Stage::Transfer);
+    VkBufferCopy region{0, 0, src.size()};
+    vkCmdCopyBuffer(cmd_, src.handle(), src.staging_handle(), 1, &region);
+    last_stage_ = Stage::Transfer;
+    stats_.bytes_through_staging += src.size();
+    ++stats_.transfer_copies;
+  }
+  return ok_status();
+}
+
+Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
+  if (!recording_) return make_error("FrameRecorder::submit_and_wait without begin()");
+  recording_ = false;
+  if (last_stage_ != Stage::None) {
+    // Makes device writes (shader or transfer) visible to host reads of mapped memory.
+    VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+    b.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &b, 0, nullptr, 0, nullptr);
+  }
+  STEPMAP_VK_TRY(vkEndCommandBuffer(cmd_));
+  STEPMAP_VK_TRY(vkResetFences(device_, 1, &fence_));
+  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &cmd_;
+  STEPMAP_VK_TRY(vkQueueSubmit(queue_, 1, &submit, fence_));
+  const VkResult waited = vkWaitForFences(device_, 1, &fence_, VK_TRUE, timeout_ns);
+  if (waited == VK_TIMEOUT) return make_error("GPU frame did not finish within the timeout");
+  if (waited != VK_SUCCESS) return vk_error("vkWaitForFences", waited);
+
+  const std::uint32_t n = static_cast<std::uint32_t>(stats_.dispatches.size());
+  if (queries_ && n > 0) {
+    std::vector<std::uint64_t> ticks(2 * n);
+    STEPMAP_VK_TRY(vkGetQueryPoolResults(device_, queries_, 0, 2 * n, ticks.size() * sizeof(std::uint64_t),
+                                         ticks.data(), sizeof(std::uint64_t),
+                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+    auto ms_between = [&](std::uint64_t a, std::uint64_t b) {
+      return static_cast<double>((b - a) & timestamp_mask_) * timestamp_period_ns_ * 1e-6;
+    };
+    for (std::uint32_t i = 0; i < n; ++i) {
+      stats_.dispatches[i].gpu_ms = ms_between(ticks[2 * i], ticks[2 * i + 1]);
+    }
+    stats_.gpu_ms = ms_between(ticks[0], ticks[2 * n - 1]);
+    stats_.has_gpu_times = true;
+  }
+  return stats_;
+}
+
+FrameRecorder::FrameRecorder(FrameRecorder&& o) noexcept { *this = std::move(o); }
+
+FrameRecorder& FrameRecorder::operator=(FrameRecorder&& o) noexcept {
+  if (this != &o) {
+    destroy();
+    device_ = std::exchange(o.device_, VK_NULL_HANDLE);
+    queue_ = o.queue_;
+    pool_ = std::exchange(o.pool_, VK_NULL_HANDLE);
+    cmd_ = std::exchange(o.cmd_, VK_NULL_HANDLE);
+    fence_ = std::exchange(o.fence_, VK_NULL_HANDLE);
+    queries_ = std::exchange(o.queries_, VK_NULL_HANDLE);
+    max_dispatches_ = o.max_dispatches_;
+    timestamp_mask_ = o.timestamp_mask_;
+    timestamp_period_ns_ = o.timestamp_period_ns_;
+    for (int i = 0; i < 3; ++i) max_groups_[i] = o.max_groups_[i];
+    recording_ = o.recording_;
+    last_stage_ = o.last_stage_;
+    stats_ = std::move(o.stats_);
+  }
+  return *this;
+}
+
+FrameRecorder::~FrameRecorder() { destroy(); }
+
+void FrameRecorder::destroy() {
+  if (!device_) return;
+  if (fence_) {
+    // A recorder dropped mid-frame still owns a submitted buffer only after submit_and_wait,
+    // which waits; so nothing here can be in flight.
+    vkDestroyFence(device_, fence_, nullptr);
+  }
+  if (queries_) vkDestroyQueryPool(device_, queries_, nullptr);
+  if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);  // frees cmd_
+  device_ = VK_NULL_HANDLE;
+}
+
+}  // namespace stepmap::vk

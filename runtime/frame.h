@@ -1,0 +1,85 @@
+#pragma once
+// Records one frame's work — uploads, several dispatches, downloads — into one command buffer with
+// the barriers between them, submits it once and waits. GPU time per dispatch comes from
+// timestamp queries when the queue has them. One frame is in flight at a time: host writes into
+// mapped memory happen when `upload` is called, which is safe because the previous submit has
+// been waited for.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+
+namespace stepmap::vk {
+
+class Context;
+class ComputePipeline;
+class StorageBuffer;
+
+struct DispatchTiming {
+  std::string label;
+  double gpu_ms = 0.0;
+};
+
+struct FrameStats {
+  std::vector<DispatchTiming> dispatches;  // empty gpu times when the queue has no timestamps
+  bool has_gpu_times = false;
+  double gpu_ms = 0.0;                       // first dispatch start to last dispatch end
+  std::uint64_t bytes_host_to_device = 0;    // what the host wrote for the device this frame
+  std::uint64_t bytes_device_to_host = 0;    // what came back
+  std::uint64_t bytes_through_staging = 0;   // of both, what went through transfer copies
+  std::uint32_t transfer_copies = 0;
+};
+
+class FrameRecorder {
+ public:
+  static Result<FrameRecorder> create(const Context& ctx, std::uint32_t max_dispatches = 32);
+  FrameRecorder() = default;
+  FrameRecorder(FrameRecorder&& o) noexcept;
+  FrameRecorder& operator=(FrameRecorder&& o) noexcept;
+  FrameRecorder(const FrameRecorder&) = delete;
+  FrameRecorder& operator=(const FrameRecorder&) = delete;
+  ~FrameRecorder();
+
+  Status begin();
+  // Puts `bytes` at the start of `dst`: a memcpy into mapped device memory, or into its staging
+  // buffer plus a recorded transfer copy.
+  Status upload(StorageBuffer& dst, std::span<const std::byte> bytes);
+  // Records a dispatch; refuses group counts beyond the device's limits (lavapipe would run them
+  // silently, a real GPU may not).
+  Status dispatch(const ComputePipeline& pipeline, VkDescriptorSet set,
+                  std::span<const std::byte> push_constants, std::uint32_t groups_x,
+                  std::uint32_t groups_y = 1, std::uint32_t groups_z = 1);
+  // Sets every 32-bit word of `dst` to `value` on the device (vkCmdFillBuffer).
+  Status fill(StorageBuffer& dst, std::uint32_t value);
+  // Makes the whole of `src` readable through src.host_bytes() once submit_and_wait returns.
+  Status download(StorageBuffer& src);
+  Result<FrameStats> submit_and_wait(std::uint64_t timeout_ns = 10'000'000'000ull);
+
+  bool recording() const { return recording_; }
+
+ private:
+  enum class Stage { None, Transfer, Compute };
+  void barrier_to(Stage next);
+  void destroy();
+
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  VkQueryPool queries_ = VK_NULL_HANDLE;
+  std::uint32_t max_dispatches_ = 0;
+  std::uint64_t timestamp_mask_ = 0;
+  double timestamp_period_ns_ = 0.0;
+  std::uint32_t max_groups_[3] = {0, 0, 0};
+
+  bool recording_ = false;
+  Stage last_stage_ = Stage::None;
+  FrameStats stats_{};
+};
+
+}  // namespace stepmap::vk

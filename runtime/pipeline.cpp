@@ -1,0 +1,131 @@
+#include "runtime/pipeline.h"
+
+#include <utility>
+
+#include "runtime/context.h"
+#include "runtime/vk_check.h"
+
+namespace stepmap::vk {
+
+Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const PipelineDesc& desc) {
+  if (desc.spirv.empty() || desc.spirv[0] != 0x07230203u) {
+    return make_error(desc.name + ": embedded SPIR-V is empty or lacks the SPIR-V magic number");
+  }
+  if (desc.push_constant_bytes > ctx.snapshot().max_push_constants_bytes) {
+    return make_error(desc.name + ": needs " + std::to_string(desc.push_constant_bytes) +
+                      " bytes of push constants, the device offers " +
+                      std::to_string(ctx.snapshot().max_push_constants_bytes));
+  }
+  ComputePipeline p;
+  p.device_ = ctx.device();
+  p.bindings_ = desc.storage_buffers;
+  p.push_bytes_ = desc.push_constant_bytes;
+  p.name_ = desc.name;
+
+  VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  module_info.codeSize = desc.spirv.size_bytes();
+  module_info.pCode = desc.spirv.data();
+  STEPMAP_VK_TRY(vkCreateShaderModule(p.device_, &module_info, nullptr, &p.module_));
+
+  std::vector<VkDescriptorSetLayoutBinding> bindings(desc.storage_buffers);
+  for (std::uint32_t i = 0; i < desc.storage_buffers; ++i) {
+    bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  }
+  VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  set_info.bindingCount = desc.storage_buffers;
+  set_info.pBindings = bindings.data();
+  STEPMAP_VK_TRY(vkCreateDescriptorSetLayout(p.device_, &set_info, nullptr, &p.set_layout_));
+
+  VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, desc.push_constant_bytes};
+  VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  layout_info.setLayoutCount = 1;
+  layout_info.pSetLayouts = &p.set_layout_;
+  layout_info.pushConstantRangeCount = desc.push_constant_bytes ? 1 : 0;
+  layout_info.pPushConstantRanges = desc.push_constant_bytes ? &range : nullptr;
+  STEPMAP_VK_TRY(vkCreatePipelineLayout(p.device_, &layout_info, nullptr, &p.layout_));
+
+  std::vector<VkSpecializationMapEntry> entries(desc.specialization.size());
+  for (std::uint32_t i = 0; i < entries.size(); ++i) {
+    entries[i] = {i, static_cast<std::uint32_t>(i * sizeof(std::uint32_t)), sizeof(std::uint32_t)};
+  }
+  VkSpecializationInfo spec{static_cast<std::uint32_t>(entries.size()), entries.data(),
+                            desc.specialization.size() * sizeof(std::uint32_t),
+                            desc.specialization.data()};
+  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  info.stage.module = p.module_;
+  info.stage.pName = "main";
+  info.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec;
+  info.layout = p.layout_;
+  STEPMAP_VK_TRY(vkCreateComputePipelines(p.device_, VK_NULL_HANDLE, 1, &info, nullptr, &p.pipeline_));
+
+  if (desc.storage_buffers > 0) {
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                              desc.storage_buffers * desc.max_descriptor_sets};
+    VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pool_info.maxSets = desc.max_descriptor_sets;
+    pool_info.poolSizeCount = 1;
+    pool_info.pPoolSizes = &size;
+    STEPMAP_VK_TRY(vkCreateDescriptorPool(p.device_, &pool_info, nullptr, &p.pool_));
+  }
+  return p;
+}
+
+Result<VkDescriptorSet> ComputePipeline::bind_buffers(std::span<const VkBuffer> buffers) {
+  if (buffers.size() != bindings_) {
+    return make_error(name_ + ": expects " + std::to_string(bindings_) + " buffers, got " +
+                      std::to_string(buffers.size()));
+  }
+  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  alloc.descriptorPool = pool_;
+  alloc.descriptorSetCount = 1;
+  alloc.pSetLayouts = &set_layout_;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  STEPMAP_VK_TRY(vkAllocateDescriptorSets(device_, &alloc, &set));
+  std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+  std::vector<VkWriteDescriptorSet> writes(buffers.size());
+  for (std::size_t i = 0; i < buffers.size(); ++i) {
+    infos[i] = {buffers[i], 0, VK_WHOLE_SIZE};
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = set;
+    writes[i].dstBinding = static_cast<std::uint32_t>(i);
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(device_, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
+  return set;
+}
+
+ComputePipeline::ComputePipeline(ComputePipeline&& o) noexcept { *this = std::move(o); }
+
+ComputePipeline& ComputePipeline::operator=(ComputePipeline&& o) noexcept {
+  if (this != &o) {
+    destroy();
+    device_ = std::exchange(o.device_, VK_NULL_HANDLE);
+    module_ = std::exchange(o.module_, VK_NULL_HANDLE);
+    set_layout_ = std::exchange(o.set_layout_, VK_NULL_HANDLE);
+    layout_ = std::exchange(o.layout_, VK_NULL_HANDLE);
+    pipeline_ = std::exchange(o.pipeline_, VK_NULL_HANDLE);
+    pool_ = std::exchange(o.pool_, VK_NULL_HANDLE);
+    bindings_ = o.bindings_;
+    push_bytes_ = o.push_bytes_;
+    name_ = std::move(o.name_);
+  }
+  return *this;
+}
+
+ComputePipeline::~ComputePipeline() { destroy(); }
+
+void ComputePipeline::destroy() {
+  if (!device_) return;
+  if (pool_) vkDestroyDescriptorPool(device_, pool_, nullptr);
+  if (pipeline_) vkDestroyPipeline(device_, pipeline_, nullptr);
+  if (layout_) vkDestroyPipelineLayout(device_, layout_, nullptr);
+  if (set_layout_) vkDestroyDescriptorSetLayout(device_, set_layout_, nullptr);
+  if (module_) vkDestroyShaderModule(device_, module_, nullptr);
+  device_ = VK_NULL_HANDLE;
+}
+
+}  // namespace stepmap::vk

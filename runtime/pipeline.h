@@ -1,0 +1,59 @@
+#pragma once
+// A compute pipeline built from SPIR-V embedded at build time: its shader module, a descriptor set
+// layout of storage buffers at bindings 0..n-1, one push-constant range, and specialization
+// constants (workgroup size, cells per invocation) chosen by the kernel from the device snapshot.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+
+namespace stepmap::vk {
+
+class Context;
+
+struct PipelineDesc {
+  std::string name;                          // for errors and timing labels
+  std::span<const std::uint32_t> spirv;      // the embedded words
+  std::uint32_t storage_buffers = 0;         // bindings 0..storage_buffers-1
+  std::uint32_t push_constant_bytes = 0;     // one range, compute stage
+  std::vector<std::uint32_t> specialization; // constant_id i = specialization[i]
+  std::uint32_t max_descriptor_sets = 4;     // sets this pipeline can hand out
+};
+
+class ComputePipeline {
+ public:
+  static Result<ComputePipeline> create(const Context& ctx, const PipelineDesc& desc);
+  ComputePipeline() = default;
+  ComputePipeline(ComputePipeline&& o) noexcept;
+  ComputePipeline& operator=(ComputePipeline&& o) noexcept;
+  ComputePipeline(const ComputePipeline&) = delete;
+  ComputePipeline& operator=(const ComputePipeline&) = delete;
+  ~ComputePipeline();
+
+  // A descriptor set binding `buffers` (whole ranges) to bindings 0..n-1, valid for this
+  // pipeline's lifetime.
+  Result<VkDescriptorSet> bind_buffers(std::span<const VkBuffer> buffers);
+
+  VkPipeline handle() const { return pipeline_; }
+  VkPipelineLayout layout() const { return layout_; }
+  std::uint32_t push_constant_bytes() const { return push_bytes_; }
+  const std::string& name() const { return name_; }
+
+ private:
+  void destroy();
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkShaderModule module_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  std::uint32_t bindings_ = 0;
+  std::uint32_t push_bytes_ = 0;
+  std::string name_;
+};
+
+}  // namespace stepmap::vk
