@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(stepmap_test_support STATIC vulkan_fixture.cpp)
+target_link_libraries(stepmap_test_support PUBLIC stepmap_runtime GTest::gtest)
+
+function(stepmap_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE stepmap_test_support stepmap_kernels stepmap_reference
+                        stepmap_sim GTest::gtest_main opencv_calib3d)
+  # One process per test case: a crash or validation error is pinned to its test.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+stepmap_test(test_core test_core.cpp)
+stepmap_test(test_capabilities test_capabilities.cpp)
+stepmap_test(test_reference_warp test_reference_warp.cpp)
+stepmap_test(test_runtime test_runtime.cpp)
+target_compile_definitions(test_runtime PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
+add_dependencies(test_runtime stepmap)
+stepmap_test(test_warp_conformance test_warp_conformance.cpp)

@@ -1,0 +1,150 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/camera.h"
+#include "core/floor_mosaic.h"
+#include "core/frame_checks.h"
+#include "core/grid_spec.h"
+#include "core/pose.h"
+
+namespace stepmap {
+namespace {
+
+TEST(GridSpec, ParsesExtentAndRoundsCells) {
+  auto g = parse_grid("-2,-1.5,4,3,0.01");
+  ASSERT_TRUE(g.ok()) << g.message();
+  EXPECT_EQ(g->width, 400u);
+  EXPECT_EQ(g->height, 300u);
+  EXPECT_DOUBLE_EQ(g->cell_centre_x(0), -1.995);
+  EXPECT_DOUBLE_EQ(g->cell_centre_y(299), -1.5 + 299.5 * 0.01);
+  EXPECT_EQ(g->index(3, 2), 2u * 400u + 3u);
+  // 1.006 / 0.01 rounds to 101 (not truncated to 100).
+  EXPECT_EQ(parse_grid("0,0,1.006,1,0.01")->width, 101u);
+}
+
+TEST(GridSpec, RejectsBadText) {
+  EXPECT_FALSE(parse_grid("1,2,3").ok());
+  EXPECT_FALSE(parse_grid("a,0,1,1,0.1").ok());
+  EXPECT_FALSE(parse_grid("0,0,1,1,0").ok());
+  EXPECT_FALSE(parse_grid("0,0,-1,1,0.1").ok());
+  EXPECT_FALSE(parse_grid("0,0,1000,1,0.01").ok());  // 100000 cells: over the limit
+  auto bad = parse_grid("0,0,1,1,nan");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("resolution"), std::string::npos);
+}
+
+TEST(Camera, DistortionFromOpenCvVectors) {
+  const double five[] = {0.1, -0.2, 0.001, 0.002, 0.05};
+  auto d = distortion_from_opencv(five);
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->k3, 0.05);
+  EXPECT_EQ(d->p2, 0.002);
+  const double three[] = {0.1, 0.2, 0.3};
+  EXPECT_FALSE(distortion_from_opencv(three).ok());
+  double twelve[12] = {0.1};
+  EXPECT_TRUE(distortion_from_opencv(twelve).ok());
+  twelve[9] = 0.01;  // thin prism s2
+  auto refused = distortion_from_opencv(twelve);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("thin prism"), std::string::npos);
+}
+
+TEST(Camera, FoldRadiusIsWhereRadialMapStopsIncreasing) {
+  Distortion barrel;
+  barrel.k1 = -0.35;  // g(r) = r - 0.35 r^3 peaks at r = 1/sqrt(1.05)
+  const double fold = fold_radius_sq(barrel);
+  EXPECT_NEAR(fold, 1.0 / 1.05, 1e-6);
+  auto g = [&](double r) { return r * radial_factor(barrel, r * r); };
+  const double r = std::sqrt(fold);
+  EXPECT_GT(g(r), g(r * 0.99));
+  EXPECT_GT(g(r), g(r * 1.01));
+
+  Distortion none;
+  EXPECT_TRUE(std::isinf(fold_radius_sq(none)));
+  Distortion pincushion;
+  pincushion.k1 = 0.2;
+  EXPECT_TRUE(std::isinf(fold_radius_sq(pincushion)));
+
+  // Rational model whose denominator reaches zero at r^2 = 2.
+  Distortion pole;
+  pole.k4 = -0.5;
+  EXPECT_LE(fold_radius_sq(pole), 2.0);
+}
+
+TEST(Camera, ValidateRejectsBadModels) {
+  CameraModel c{640, 480, 500, 500, 320, 240, {}};
+  EXPECT_TRUE(validate(c).ok());
+  auto bad = c;
+  bad.fx = 0;
+  EXPECT_FALSE(validate(bad).ok());
+  bad = c;
+  bad.width = 0;
+  EXPECT_FALSE(validate(bad).ok());
+  bad = c;
+  bad.distortion.k2 = NAN;
+  EXPECT_FALSE(validate(bad).ok());
+}
+
+TEST(Pose, LookAtBuildsOpticalFrame) {
+  auto T = look_at({0, 0, 1}, {1, 0, 0});
+  ASSERT_TRUE(T.ok());
+  EXPECT_TRUE(validate_pose(*T, "T").ok());
+  // The optical axis (camera z) points at the target; image x is level; image y points down.
+  const Eigen::Vector3d z = T->linear().col(2);
+  EXPECT_NEAR((z - Eigen::Vector3d(1, 0, -1).normalized()).norm(), 0, 1e-12);
+  EXPECT_NEAR(T->linear().col(0).z(), 0, 1e-12);
+  EXPECT_LT(T->linear().col(1).z(), 0);
+  EXPECT_FALSE(look_at({0, 0, 1}, {0, 0, 0}).ok());  // straight down: heading undefined
+}
+
+TEST(Pose, ValidateRejectsDegeneratePoses) {
+  Pose p = Pose::Identity();
+  EXPECT_TRUE(validate_pose(p, "p").ok());
+  p.linear()(0, 0) = 2.0;
+  EXPECT_FALSE(validate_pose(p, "p").ok());
+  p = Pose::Identity();
+  p.linear() = -Eigen::Matrix3d::Identity();  // a reflection
+  EXPECT_FALSE(validate_pose(p, "p").ok());
+  p = Pose::Identity();
+  p.translation().x() = NAN;
+  auto s = validate_pose(p, "T_world_cam");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("T_world_cam"), std::string::npos);
+}
+
+TEST(FrameChecks, NameWhatIsWrong) {
+  CameraModel cam{64, 48, 50, 50, 32, 24, {}};
+  GridSpec grid{0, 0, 0.1, 10, 10};
+  ImageRGB8 image(64, 48);
+  Pose T = look_at({0, 0, 1}, {1, 0, 0}).value();
+  EXPECT_TRUE(check_floor_camera_frame(cam, image, T, grid).ok());
+
+  ImageRGB8 small(32, 48);
+  auto s = check_floor_camera_frame(cam, small, T, grid);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("32x48"), std::string::npos);
+
+  ImageRGB8View truncated(64, 48, std::span(image.pixels).first(100));
+  EXPECT_FALSE(check_floor_camera_frame(cam, truncated, T, grid).ok());
+
+  Pose below = T;
+  below.translation().z() = -0.1;
+  s = check_floor_camera_frame(cam, image, below, grid);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("above the floor"), std::string::npos);
+}
+
+TEST(FloorMosaic, DisplayImagePutsHighestYOnTop) {
+  FloorMosaic m = FloorMosaic::blank(GridSpec{0, 0, 1, 2, 2});
+  m.rgba[m.grid.index(0, 1)] = pack_rgba(10, 20, 30);  // top-left cell in the map
+  m.last_seen[m.grid.index(0, 1)] = 0;
+  const ImageRGB8 img = mosaic_to_image(m, 7);
+  EXPECT_EQ(img.at(0, 0)[0], 10);
+  EXPECT_EQ(img.at(0, 0)[2], 30);
+  EXPECT_EQ(img.at(0, 1)[0], 7);  // never seen
+  EXPECT_EQ(m.seen_cells(), 1u);
+}
+
+}  // namespace
+}  // namespace stepmap
