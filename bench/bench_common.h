@@ -1,0 +1,14 @@
+#pragma once
+#include <string>
+
+#include "runtime/context.h"
+
+namespace stepmap::bench {
+
+// The process's Vulkan context (no validation: it is timed), or null with the reason.
+vk::Context* vulkan_context(std::string* why);
+void release_vulkan();
+
+void register_warp_benchmarks();
+
+}  // namespace stepmap::bench

@@ -1,0 +1,22 @@
+// stepmap_bench: every kernel as reference, Vulkan and the OpenCV chain a user would write.
+// Names are `<family>/<variant>/<size>`, stable across devices; the device is in the label.
+// Each variant's output is verified before it is timed.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "bench/bench_common.h"
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  stepmap::bench::register_warp_benchmarks();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  stepmap::bench::release_vulkan();
+  return 0;
+}

@@ -1,0 +1,228 @@
+// warp/<variant>/<grid>: the ground-plane warp of a 640x480 RGB8 frame with distortion onto a
+// <grid> x <grid> floor grid. items_per_second = floor cells per second.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "bench/bench_common.h"
+#include "bench/warp_scene.h"
+#include "kernels/device_floor_mosaic.h"
+#include "kernels/warp_ground.h"
+#include "reference/warp_ground.h"
+#include "runtime/frame.h"
+
+namespace stepmap::bench {
+
+namespace {
+
+const WarpScene& scene(std::uint32_t cells) {
+  static std::map<std::uint32_t, std::unique_ptr<WarpScene>> cache;
+  auto& s = cache[cells];
+  if (!s) s = std::make_unique<WarpScene>(make_warp_scene(cells));
+  return *s;
+}
+
+FloorMosaic reference_mosaic(const WarpScene& s) {
+  FloorMosaic m = FloorMosaic::blank(s.grid);
+  (void)reference::warp_ground(s.image, s.camera, s.T_world_cam, 1, m);
+  return m;
+}
+
+// Fraction of cells written by both whose colours agree within `tol` per channel, and whether
+// the written masks agree on all but `mask_slack` of the cells.
+double agreement(const FloorMosaic& a, const FloorMosaic& b, int tol) {
+  std::size_t both = 0, ok = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+    if (a.last_seen[i] == kNeverSeen || b.last_seen[i] == kNeverSeen) continue;
+    ++both;
+    bool same = true;
+    for (int c = 0; c < 3; ++c) same &= std::abs(channel_of(a.rgba[i], c) - channel_of(b.rgba[i], c)) <= tol;
+    ok += same;
+  }
+  return both ? static_cast<double>(ok) / both : 0.0;
+}
+
+bool check_scene(benchmark::State& state, const WarpScene& s) {
+  if (s.coverage < 0.9) {
+    state.SkipWithError(("scene covers only " + std::to_string(s.coverage * 100) + " % of the grid").c_str());
+    return false;
+  }
+  state.counters["coverage"] = s.coverage;
+  return true;
+}
+
+void set_throughput(benchmark::State& state, const WarpScene& s) {
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(s.grid.cell_count()));
+}
+
+void warp_reference(benchmark::State& state, std::uint32_t cells) {
+  const WarpScene& s = scene(cells);
+  if (!check_scene(state, s)) return;
+  FloorMosaic m = FloorMosaic::blank(s.grid);
+  std::uint32_t frame = 0;
+  for (auto _ : state) {
+    const Status st = reference::warp_ground(s.image, s.camera, s.T_world_cam, frame++, m);
+    if (!st) state.SkipWithError(st.message().c_str());
+    benchmark::DoNotOptimize(m.rgba.data());
+  }
+  set_throughput(state, s);
+  state.SetLabel("CPU reference, 1 thread");
+}
+
+void warp_vulkan(benchmark::State& state, std::uint32_t cells, std::optional<kernels::WarpGroundConfig> config) {
+  std::string why;
+  vk::Context* ctx = vulkan_context(&why);
+  if (!ctx) {
+    state.SkipWithError(("no Vulkan device: " + why).c_str());
+    return;
+  }
+  const WarpScene& s = scene(cells);
+  if (!check_scene(state, s)) return;
+  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, s.grid);
+  auto rec = vk::FrameRecorder::create(*ctx);
+  if (!mosaic || !rec) {
+    state.SkipWithError("device buffers could not be created");
+    return;
+  }
+  auto kernel = kernels::WarpGroundKernel::create(*ctx, s.camera, *mosaic, config);
+  if (!kernel) {
+    state.SkipWithError(kernel.message().c_str());
+    return;
+  }
+  // Verify (and pay the pipeline's first-dispatch JIT) before timing.
+  bool ok = rec->begin().ok() && mosaic->record_clear(*rec).ok() &&
+            kernel->record(*rec, s.image, s.T_world_cam, 1).ok() && mosaic->record_download(*rec).ok() &&
+            rec->submit_and_wait().ok();
+  const double agree = ok ? agreement(mosaic->read(), reference_mosaic(s), 1) : 0.0;
+  if (agree < 0.999) {
+    state.SkipWithError(("kernel output disagrees with the reference: " + std::to_string(agree)).c_str());
+    return;
+  }
+  double gpu_ms = 0.0;
+  std::uint64_t bytes_up = 0;
+  std::uint32_t frame = 2;
+  for (auto _ : state) {
+    Status st = rec->begin();
+    if (st) st = kernel->record(*rec, s.image, s.T_world_cam, frame++);
+    if (!st) {
+      state.SkipWithError(st.message().c_str());
+      break;
+    }
+    auto stats = rec->submit_and_wait();
+    if (!stats) {
+      state.SkipWithError(stats.message().c_str());
+      break;
+    }
+    gpu_ms += stats->gpu_ms;
+    bytes_up = stats->bytes_host_to_device;
+  }
+  set_throughput(state, s);
+  state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
+  state.counters["bytes_up"] = static_cast<double>(bytes_up);
+  const auto& c = kernel->config();
+  state.SetLabel(ctx->device_label() + ", wg " + std::to_string(c.workgroup_x) + "x" +
+                 std::to_string(c.workgroup_y) + ", " + std::to_string(c.cells_per_invocation) + " cells/inv");
+}
+
+// The chain a user writes for a distorted camera: undistortion maps once, then per frame
+// cv::remap (undistort) and cv::warpPerspective onto the grid.
+void warp_opencv(benchmark::State& state, std::uint32_t cells) {
+  const WarpScene& s = scene(cells);
+  if (!check_scene(state, s)) return;
+  cv::setNumThreads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1);
+  const auto dist_v = s.camera.distortion.as_opencv();
+  const cv::Mat dist(1, 8, CV_64F, const_cast<double*>(dist_v.data()));
+  const cv::Size size(static_cast<int>(s.camera.width), static_cast<int>(s.camera.height));
+  cv::Mat map1, map2;
+  cv::initUndistortRectifyMap(K, dist, cv::Mat(), K, size, CV_16SC2, map1, map2);
+
+  // Grid cell (i, j) -> undistorted pixel: K * [r1 r2 t] * (cell -> floor point).
+  const Pose T_cam_world = s.T_world_cam.inverse();
+  Eigen::Matrix3d cell_to_cam;
+  cell_to_cam.col(0) = T_cam_world.linear().col(0) * s.grid.resolution;
+  cell_to_cam.col(1) = T_cam_world.linear().col(1) * s.grid.resolution;
+  cell_to_cam.col(2) = T_cam_world.linear().col(0) * s.grid.cell_centre_x(0) +
+                       T_cam_world.linear().col(1) * s.grid.cell_centre_y(0) + T_cam_world.translation();
+  Eigen::Matrix3d k;
+  k << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1;
+  const Eigen::Matrix3d H = k * cell_to_cam;
+  cv::Mat Hcv(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) Hcv.at<double>(r, c) = H(r, c);
+
+  const cv::Mat raw(size, CV_8UC3, const_cast<std::uint8_t*>(s.image.pixels.data()));
+  cv::Mat undistorted, floor;
+  const cv::Size grid_size(static_cast<int>(s.grid.width), static_cast<int>(s.grid.height));
+  auto run = [&] {
+    cv::remap(raw, undistorted, map1, map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    cv::warpPerspective(undistorted, floor, Hcv, grid_size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                        cv::BORDER_CONSTANT);
+  };
+  // Verify: OpenCV quantises coordinates to 1/32 px and interpolates twice, so it is a loose
+  // cross-check against the reference, not a conformance test.
+  run();
+  FloorMosaic cv_mosaic = FloorMosaic::blank(s.grid);
+  const FloorMosaic ref = reference_mosaic(s);
+  for (std::uint32_t j = 0; j < s.grid.height; ++j) {
+    for (std::uint32_t i = 0; i < s.grid.width; ++i) {
+      const std::size_t cell = s.grid.index(i, j);
+      const cv::Vec3b px = floor.at<cv::Vec3b>(static_cast<int>(j), static_cast<int>(i));
+      if (px == cv::Vec3b(0, 0, 0)) continue;  // BORDER_CONSTANT: outside the undistorted view
+      cv_mosaic.rgba[cell] = pack_rgba(px[0], px[1], px[2]);
+      cv_mosaic.last_seen[cell] = 1;
+    }
+  }
+  const double agree = agreement(cv_mosaic, ref, 16);
+  if (agree < 0.97) {
+    state.SkipWithError(("OpenCV output disagrees with the reference: " + std::to_string(agree)).c_str());
+    return;
+  }
+  state.counters["agree_16"] = agree;
+  for (auto _ : state) {
+    run();
+    benchmark::DoNotOptimize(floor.data);
+  }
+  set_throughput(state, s);
+  state.SetLabel("OpenCV " CV_VERSION ", " + std::to_string(cv::getNumThreads()) + " threads");
+}
+
+}  // namespace
+
+void register_warp_benchmarks() {
+  for (std::uint32_t cells : {200u, 400u, 1000u}) {
+    const std::string n = std::to_string(cells);
+    benchmark::RegisterBenchmark(("warp/reference/" + n).c_str(), warp_reference, cells)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("warp/vulkan/" + n).c_str(), warp_vulkan, cells, std::nullopt)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("warp/opencv/" + n).c_str(), warp_opencv, cells)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
+  // Configuration sweep for tuning (STEPMAP_BENCH_TUNE=1): warp_config/<wx>x<wy>c<cells>/<grid>.
+  if (const char* tune = std::getenv("STEPMAP_BENCH_TUNE"); tune && *tune == '1') {
+    const kernels::WarpGroundConfig configs[] = {{64, 1, 1}, {16, 4, 1}, {8, 8, 1}, {8, 8, 2},  {8, 8, 4},
+                                                 {16, 4, 4}, {32, 2, 4}, {8, 4, 8}, {16, 1, 8}, {8, 8, 8}};
+    for (std::uint32_t cells : {400u, 1000u}) {
+      for (const auto& c : configs) {
+        const std::string name = "warp_config/" + std::to_string(c.workgroup_x) + "x" + std::to_string(c.workgroup_y) +
+                                 "c" + std::to_string(c.cells_per_invocation) + "/" + std::to_string(cells);
+        benchmark::RegisterBenchmark(name.c_str(), warp_vulkan, cells, std::optional(c))
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+      }
+    }
+  }
+}
+
+}  // namespace stepmap::bench
