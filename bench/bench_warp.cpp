@@ -108,6 +108,7 @@ void warp_vulkan(benchmark::State& state, std::uint32_t cells, std::optional<ker
     return;
   }
   double gpu_ms = 0.0;
+  std::map<std::string, double> stage_ms;
   std::uint64_t bytes_up = 0;
   std::uint32_t frame = 2;
   for (auto _ : state) {
@@ -123,14 +124,18 @@ void warp_vulkan(benchmark::State& state, std::uint32_t cells, std::optional<ker
       break;
     }
     gpu_ms += stats->gpu_ms;
+    for (const auto& d : stats->dispatches) stage_ms[d.label] += d.gpu_ms;
     bytes_up = stats->bytes_host_to_device;
   }
   set_throughput(state, s);
   state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
+  for (const auto& [label, ms] : stage_ms) {
+    state.counters["gpu_ms_" + label] = benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
+  }
   state.counters["bytes_up"] = static_cast<double>(bytes_up);
   const auto& c = kernel->config();
   state.SetLabel(ctx->device_label() + ", wg " + std::to_string(c.workgroup_x) + "x" +
-                 std::to_string(c.workgroup_y) + ", " + std::to_string(c.cells_per_invocation) + " cells/inv");
+                 std::to_string(c.workgroup_y));
 }
 
 // The chain a user writes for a distorted camera: undistortion maps once, then per frame
@@ -209,14 +214,14 @@ void register_warp_benchmarks() {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
   }
-  // Configuration sweep for tuning (STEPMAP_BENCH_TUNE=1): warp_config/<wx>x<wy>c<cells>/<grid>.
+  // Configuration sweep for tuning (STEPMAP_BENCH_TUNE=1): warp_config/<wx>x<wy>/<grid>.
   if (const char* tune = std::getenv("STEPMAP_BENCH_TUNE"); tune && *tune == '1') {
-    const kernels::WarpGroundConfig configs[] = {{64, 1, 1}, {16, 4, 1}, {8, 8, 1}, {8, 8, 2},  {8, 8, 4},
-                                                 {16, 4, 4}, {32, 2, 4}, {8, 4, 8}, {16, 1, 8}, {8, 8, 8}};
+    const kernels::WarpGroundConfig configs[] = {{64, 1}, {32, 2}, {16, 4}, {8, 8}, {4, 16},
+                                                 {8, 4}, {16, 16}, {8, 32}};
     for (std::uint32_t cells : {400u, 1000u}) {
       for (const auto& c : configs) {
-        const std::string name = "warp_config/" + std::to_string(c.workgroup_x) + "x" + std::to_string(c.workgroup_y) +
-                                 "c" + std::to_string(c.cells_per_invocation) + "/" + std::to_string(cells);
+        const std::string name = "warp_config/" + std::to_string(c.workgroup_x) + "x" +
+                                 std::to_string(c.workgroup_y) + "/" + std::to_string(cells);
         benchmark::RegisterBenchmark(name.c_str(), warp_vulkan, cells, std::optional(c))
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();

@@ -6,7 +6,7 @@ namespace stepmap::kernels {
 
 Result<DeviceFloorMosaic> DeviceFloorMosaic::create(const vk::Context& ctx, const GridSpec& grid) {
   STEPMAP_TRY(validate(grid));
-  const VkDeviceSize bytes = grid.cell_count() * sizeof(std::uint32_t);
+  const VkDeviceSize bytes = VkDeviceSize{mosaic_row_pitch(grid.width)} * grid.height * sizeof(std::uint32_t);
   auto rgba = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
   if (!rgba) return rgba.error();
   auto seen = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
@@ -26,9 +26,13 @@ Status DeviceFloorMosaic::record_download(vk::FrameRecorder& frame) {
 
 FloorMosaic DeviceFloorMosaic::read() {
   FloorMosaic m = FloorMosaic::blank(grid_);
-  const std::size_t bytes = grid_.cell_count() * sizeof(std::uint32_t);
-  std::memcpy(m.rgba.data(), rgba_.host_bytes().data(), bytes);
-  std::memcpy(m.last_seen.data(), last_seen_.host_bytes().data(), bytes);
+  const auto* rgba = reinterpret_cast<const std::uint32_t*>(rgba_.host_bytes().data());
+  const auto* seen = reinterpret_cast<const std::uint32_t*>(last_seen_.host_bytes().data());
+  const std::size_t row_bytes = std::size_t{grid_.width} * sizeof(std::uint32_t);
+  for (std::uint32_t j = 0; j < grid_.height; ++j) {
+    std::memcpy(&m.rgba[grid_.index(0, j)], rgba + std::size_t{j} * pitch(), row_bytes);
+    std::memcpy(&m.last_seen[grid_.index(0, j)], seen + std::size_t{j} * pitch(), row_bytes);
+  }
   return m;
 }
 

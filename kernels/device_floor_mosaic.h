@@ -8,11 +8,16 @@
 
 namespace stepmap::kernels {
 
+// Device layers are stored with rows padded to a multiple of 4 cells, so kernels can move four
+// cells with one 16-byte access; padding cells are never read back.
+inline std::uint32_t mosaic_row_pitch(std::uint32_t width) { return (width + 3u) & ~3u; }
+
 class DeviceFloorMosaic {
  public:
   static Result<DeviceFloorMosaic> create(const vk::Context& ctx, const GridSpec& grid);
 
   const GridSpec& grid() const { return grid_; }
+  std::uint32_t pitch() const { return mosaic_row_pitch(grid_.width); }
   vk::StorageBuffer& rgba() { return rgba_; }
   vk::StorageBuffer& last_seen() { return last_seen_; }
 

@@ -12,15 +12,9 @@
 namespace stepmap::kernels {
 
 WarpGroundConfig choose_warp_ground_config(const vk::DeviceSnapshot& device) {
-  WarpGroundConfig c;
-  if (device.type == vk::DeviceType::Cpu) {
-    // llvmpipe runs a workgroup on one thread, 8 lanes at a time: wide rows of a small group keep
-    // the image reads of neighbouring lanes close together.
-    c = {16, 4, 1};
-  } else {
-    // GPUs: 64 invocations, a square-ish tile for 2D locality of the image reads.
-    c = {16, 4, 1};
-  }
+  // 64 invocations = a 32 x 8 cell tile, for 2D locality of the image reads; on llvmpipe a
+  // workgroup runs on one thread, 8 lanes at a time (docs/PERFORMANCE.md has the sweep).
+  WarpGroundConfig c{8, 8};
   c.workgroup_x = std::min(c.workgroup_x, device.max_workgroup_size[0]);
   c.workgroup_y = std::min(c.workgroup_y, device.max_workgroup_size[1]);
   while (c.workgroup_x * c.workgroup_y > device.max_workgroup_invocations && c.workgroup_y > 1) {
@@ -30,9 +24,8 @@ WarpGroundConfig choose_warp_ground_config(const vk::DeviceSnapshot& device) {
 }
 
 Status validate(const WarpGroundConfig& c, const vk::DeviceSnapshot& d) {
-  if (c.workgroup_x == 0 || c.workgroup_y == 0 || c.cells_per_invocation == 0 ||
-      c.cells_per_invocation > 64) {
-    return make_error("warp config: workgroup sizes must be positive and cells per invocation 1..64");
+  if (c.workgroup_x == 0 || c.workgroup_y == 0) {
+    return make_error("warp config: workgroup sizes must be positive");
   }
   if (c.workgroup_x > d.max_workgroup_size[0] || c.workgroup_y > d.max_workgroup_size[1] ||
       c.workgroup_x * c.workgroup_y > d.max_workgroup_invocations) {
@@ -43,7 +36,8 @@ Status validate(const WarpGroundConfig& c, const vk::DeviceSnapshot& d) {
 }
 
 layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const Pose& T_world_cam,
-                                              const GridSpec& grid, std::uint32_t frame_index) {
+                                              const GridSpec& grid, std::uint32_t pitch,
+                                              std::uint32_t frame_index) {
   const Pose T_cam_world = T_world_cam.inverse();
   const Eigen::Matrix3d R = T_cam_world.linear();
   const Eigen::Vector3d t = T_cam_world.translation();
@@ -67,8 +61,8 @@ layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const P
   push.intrinsics = {f(camera.fx), f(camera.fy), f(camera.cx), f(camera.cy)};
   push.distortion_a = {f(d.k1), f(d.k2), f(d.p1), f(d.p2)};
   push.distortion_b = {f(d.k3), f(d.k4), f(d.k5), f(d.k6)};
-  push.grid_size = {grid.width, grid.height, camera.width, camera.height};
-  push.frame = {frame_index, 0u, 0u, 0u};
+  push.grid_size = {grid.width, grid.height, 0u, pitch};
+  push.frame = {frame_index, camera.width, camera.height, 0u};
   return push;
 }
 
@@ -79,29 +73,46 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
   WarpGroundKernel k;
   k.camera_ = camera;
   k.grid_ = mosaic.grid();
+  k.pitch_ = mosaic.pitch();
   k.config_ = config.value_or(choose_warp_ground_config(ctx.snapshot()));
   STEPMAP_TRY(validate(k.config_, ctx.snapshot()));
 
+  // RGB8 bytes rounded up to whole words, plus one word so the shader's two-word read of the last
+  // pixel stays inside the buffer.
+  const std::size_t words = (std::size_t{camera.width} * camera.height * 3 + 3) / 4 + 1;
+  if (words > ctx.snapshot().max_texel_buffer_elements) {
+    return make_error("a " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                      " image needs " + std::to_string(words) +
+                      " texel-buffer elements; the device allows " +
+                      std::to_string(ctx.snapshot().max_texel_buffer_elements));
+  }
+
+  const Distortion& d = camera.distortion;
+  const bool rational = d.k4 != 0.0 || d.k5 != 0.0 || d.k6 != 0.0;
   vk::PipelineDesc desc;
   desc.name = "warp_ground";
   desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
-  desc.storage_buffers = 3;
+  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::StorageBuffer};
   desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
-  desc.specialization = {k.config_.workgroup_x, k.config_.workgroup_y, k.config_.cells_per_invocation};
+  desc.specialization = {k.config_.workgroup_x, k.config_.workgroup_y, rational ? 1u : 0u};
   desc.max_descriptor_sets = 1;
   auto pipeline = vk::ComputePipeline::create(ctx, desc);
   if (!pipeline) return pipeline.error();
   k.pipeline_ = std::move(pipeline.value());
 
-  // RGB8 bytes rounded up to whole words, plus one word so the shader's two-word pixel read of
-  // the last pixel stays inside the buffer.
-  const VkDeviceSize bytes = (std::size_t{camera.width} * camera.height * 3 + 3) / 4 * 4 + 4;
-  auto image = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Write);
+  auto image = vk::StorageBuffer::create(ctx, words * 4, vk::HostAccess::Write,
+                                         VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
   if (!image) return image.error();
   k.image_ = std::move(image.value());
+  auto view = vk::BufferView::create(ctx, k.image_.handle(), VK_FORMAT_R32_UINT, words * 4);
+  if (!view) return view.error();
+  k.image_words_ = std::move(view.value());
 
-  const VkBuffer buffers[] = {k.image_.handle(), mosaic.rgba().handle(), mosaic.last_seen().handle()};
-  auto set = k.pipeline_.bind_buffers(buffers);
+  const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.image_words_.handle()},
+                                           {mosaic.rgba().handle(), VK_NULL_HANDLE},
+                                           {mosaic.last_seen().handle(), VK_NULL_HANDLE}};
+  auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();
   k.set_ = *set;
   return k;
@@ -110,10 +121,11 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
 Status WarpGroundKernel::record(vk::FrameRecorder& frame, const ImageRGB8View& image,
                                 const Pose& T_world_cam, std::uint32_t frame_index) {
   STEPMAP_TRY(check_floor_camera_frame(camera_, image, T_world_cam, grid_));
-  const layouts::WarpGroundPush push = make_warp_ground_push(camera_, T_world_cam, grid_, frame_index);
+  const layouts::WarpGroundPush push =
+      make_warp_ground_push(camera_, T_world_cam, grid_, pitch_, frame_index);
   STEPMAP_TRY(frame.upload(image_, std::as_bytes(image.pixels)));
-  const std::uint32_t columns =
-      (grid_.width + config_.cells_per_invocation - 1) / config_.cells_per_invocation;
+  constexpr std::uint32_t kCells = layouts::kWarpGroundCellsPerInvocation;
+  const std::uint32_t columns = (grid_.width + kCells - 1) / kCells;
   const std::uint32_t groups_x = (columns + config_.workgroup_x - 1) / config_.workgroup_x;
   const std::uint32_t groups_y = (grid_.height + config_.workgroup_y - 1) / config_.workgroup_y;
   return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)), groups_x, groups_y);

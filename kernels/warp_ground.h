@@ -19,11 +19,10 @@
 namespace stepmap::kernels {
 
 // How the dispatch covers the grid: a workgroup of workgroup_x * workgroup_y invocations, each
-// writing cells_per_invocation consecutive cells of a row.
+// writing layouts::kWarpGroundCellsPerInvocation consecutive cells of a row.
 struct WarpGroundConfig {
   std::uint32_t workgroup_x = 16;
   std::uint32_t workgroup_y = 4;
-  std::uint32_t cells_per_invocation = 1;
 };
 
 // Chosen from the device snapshot (a pure function, tested without a GPU): see the .cpp for the
@@ -34,9 +33,10 @@ WarpGroundConfig choose_warp_ground_config(const vk::DeviceSnapshot& device);
 Status validate(const WarpGroundConfig& config, const vk::DeviceSnapshot& device);
 
 // The push constants for one frame: the cell -> camera map of T_cam_world = T_world_cam^-1 on
-// `grid`, intrinsics, distortion and fold radius, sizes and frame index.
+// `grid`, intrinsics, distortion and fold radius, sizes, the layers' row pitch and frame index.
 layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const Pose& T_world_cam,
-                                              const GridSpec& grid, std::uint32_t frame_index);
+                                              const GridSpec& grid, std::uint32_t pitch,
+                                              std::uint32_t frame_index);
 
 class WarpGroundKernel {
  public:
@@ -56,9 +56,11 @@ class WarpGroundKernel {
   WarpGroundKernel() = default;
   CameraModel camera_{};
   GridSpec grid_{};
+  std::uint32_t pitch_ = 0;
   WarpGroundConfig config_{};
   vk::ComputePipeline pipeline_;
-  vk::StorageBuffer image_;
+  vk::StorageBuffer image_;      // the raw RGB8 bytes as uploaded
+  vk::BufferView image_words_;   // the same bytes as R32_UINT texels, how the shader reads them
   VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 

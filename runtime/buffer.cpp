@@ -63,10 +63,39 @@ void Buffer::destroy() {
   mapped_ = nullptr;
 }
 
-Result<StorageBuffer> StorageBuffer::create(const Context& ctx, VkDeviceSize size, HostAccess access) {
+Result<BufferView> BufferView::create(const Context& ctx, VkBuffer buffer, VkFormat format,
+                                     VkDeviceSize bytes) {
+  BufferView v;
+  v.device_ = ctx.device();
+  VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  info.buffer = buffer;
+  info.format = format;
+  info.offset = 0;
+  info.range = bytes;
+  STEPMAP_VK_TRY(vkCreateBufferView(v.device_, &info, nullptr, &v.view_));
+  return v;
+}
+
+BufferView::BufferView(BufferView&& o) noexcept { *this = std::move(o); }
+
+BufferView& BufferView::operator=(BufferView&& o) noexcept {
+  if (this != &o) {
+    if (view_) vkDestroyBufferView(device_, view_, nullptr);
+    device_ = std::exchange(o.device_, VK_NULL_HANDLE);
+    view_ = std::exchange(o.view_, VK_NULL_HANDLE);
+  }
+  return *this;
+}
+
+BufferView::~BufferView() {
+  if (view_) vkDestroyBufferView(device_, view_, nullptr);
+}
+
+Result<StorageBuffer> StorageBuffer::create(const Context& ctx, VkDeviceSize size, HostAccess access,
+                                            VkBufferUsageFlags extra_usage) {
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
                                    VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT | extra_usage;
   auto device = Buffer::create(ctx, size, usage, MemoryUse::Device);
   if (!device) return device.error();
   StorageBuffer sb;

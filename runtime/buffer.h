@@ -44,11 +44,31 @@ class Buffer {
   std::uint32_t memory_type_ = 0;
 };
 
+// A typed view of a buffer, for texel-buffer bindings.
+class BufferView {
+ public:
+  static Result<BufferView> create(const Context& ctx, VkBuffer buffer, VkFormat format,
+                                   VkDeviceSize bytes);
+  BufferView() = default;
+  BufferView(BufferView&& o) noexcept;
+  BufferView& operator=(BufferView&& o) noexcept;
+  BufferView(const BufferView&) = delete;
+  BufferView& operator=(const BufferView&) = delete;
+  ~BufferView();
+  VkBufferView handle() const { return view_; }
+
+ private:
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkBufferView view_ = VK_NULL_HANDLE;
+};
+
 enum class HostAccess { None, Write, Read, ReadWrite };
 
 class StorageBuffer {
  public:
-  static Result<StorageBuffer> create(const Context& ctx, VkDeviceSize size, HostAccess access);
+  // `extra_usage` adds usages such as VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT.
+  static Result<StorageBuffer> create(const Context& ctx, VkDeviceSize size, HostAccess access,
+                                      VkBufferUsageFlags extra_usage = 0);
 
   VkBuffer handle() const { return device_.handle(); }
   VkDeviceSize size() const { return device_.size(); }

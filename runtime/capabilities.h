@@ -56,6 +56,7 @@ struct DeviceSnapshot {
   std::uint32_t max_workgroup_count[3] = {0, 0, 0};
   std::uint32_t max_push_constants_bytes = 0;
   std::uint64_t max_storage_buffer_range = 0;
+  std::uint32_t max_texel_buffer_elements = 0;  // Vulkan guarantees 65536
 
   // Features the kernels can use when present.
   bool storage_buffer_8bit = false;          // VK_KHR_8bit_storage / Vulkan 1.2

@@ -191,6 +191,7 @@ DeviceSnapshot snapshot_of(VkPhysicalDevice pd, std::uint32_t index) {
   }
   s.max_push_constants_bytes = lim.maxPushConstantsSize;
   s.max_storage_buffer_range = lim.maxStorageBufferRange;
+  s.max_texel_buffer_elements = lim.maxTexelBufferElements;
   s.timestamp_period_ns = lim.timestampPeriod;
 
   VkPhysicalDevice8BitStorageFeatures storage8{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_8BIT_STORAGE_FEATURES};

@@ -7,6 +7,13 @@
 
 namespace stepmap::vk {
 
+namespace {
+VkDescriptorType descriptor_type(BindingKind kind) {
+  return kind == BindingKind::UniformTexelBuffer ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+                                                 : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+}
+}  // namespace
+
 Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const PipelineDesc& desc) {
   if (desc.spirv.empty() || desc.spirv[0] != 0x07230203u) {
     return make_error(desc.name + ": embedded SPIR-V is empty or lacks the SPIR-V magic number");
@@ -18,7 +25,7 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
   }
   ComputePipeline p;
   p.device_ = ctx.device();
-  p.bindings_ = desc.storage_buffers;
+  p.bindings_ = desc.bindings;
   p.push_bytes_ = desc.push_constant_bytes;
   p.name_ = desc.name;
 
@@ -27,12 +34,16 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
   module_info.pCode = desc.spirv.data();
   STEPMAP_VK_TRY(vkCreateShaderModule(p.device_, &module_info, nullptr, &p.module_));
 
-  std::vector<VkDescriptorSetLayoutBinding> bindings(desc.storage_buffers);
-  for (std::uint32_t i = 0; i < desc.storage_buffers; ++i) {
-    bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  const std::uint32_t n = static_cast<std::uint32_t>(desc.bindings.size());
+  std::vector<VkDescriptorSetLayoutBinding> bindings(n);
+  std::uint32_t storage = 0, texel = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const bool is_storage = desc.bindings[i] == BindingKind::StorageBuffer;
+    (is_storage ? storage : texel)++;
+    bindings[i] = {i, descriptor_type(desc.bindings[i]), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   }
   VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  set_info.bindingCount = desc.storage_buffers;
+  set_info.bindingCount = n;
   set_info.pBindings = bindings.data();
   STEPMAP_VK_TRY(vkCreateDescriptorSetLayout(p.device_, &set_info, nullptr, &p.set_layout_));
 
@@ -60,22 +71,30 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
   info.layout = p.layout_;
   STEPMAP_VK_TRY(vkCreateComputePipelines(p.device_, VK_NULL_HANDLE, 1, &info, nullptr, &p.pipeline_));
 
-  if (desc.storage_buffers > 0) {
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                              desc.storage_buffers * desc.max_descriptor_sets};
+  if (n > 0) {
+    std::vector<VkDescriptorPoolSize> sizes;
+    if (storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storage * desc.max_descriptor_sets});
+    if (texel) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, texel * desc.max_descriptor_sets});
     VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool_info.maxSets = desc.max_descriptor_sets;
-    pool_info.poolSizeCount = 1;
-    pool_info.pPoolSizes = &size;
+    pool_info.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
+    pool_info.pPoolSizes = sizes.data();
     STEPMAP_VK_TRY(vkCreateDescriptorPool(p.device_, &pool_info, nullptr, &p.pool_));
   }
   return p;
 }
 
-Result<VkDescriptorSet> ComputePipeline::bind_buffers(std::span<const VkBuffer> buffers) {
-  if (buffers.size() != bindings_) {
-    return make_error(name_ + ": expects " + std::to_string(bindings_) + " buffers, got " +
-                      std::to_string(buffers.size()));
+Result<VkDescriptorSet> ComputePipeline::bind(std::span<const BindingResource> resources) {
+  if (resources.size() != bindings_.size()) {
+    return make_error(name_ + ": expects " + std::to_string(bindings_.size()) + " bindings, got " +
+                      std::to_string(resources.size()));
+  }
+  for (std::size_t i = 0; i < resources.size(); ++i) {
+    const bool texel = bindings_[i] == BindingKind::UniformTexelBuffer;
+    if (texel ? resources[i].view == VK_NULL_HANDLE : resources[i].buffer == VK_NULL_HANDLE) {
+      return make_error(name_ + ": binding " + std::to_string(i) + " needs a " +
+                        (texel ? "buffer view" : "buffer"));
+    }
   }
   VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
   alloc.descriptorPool = pool_;
@@ -83,16 +102,20 @@ Result<VkDescriptorSet> ComputePipeline::bind_buffers(std::span<const VkBuffer> 
   alloc.pSetLayouts = &set_layout_;
   VkDescriptorSet set = VK_NULL_HANDLE;
   STEPMAP_VK_TRY(vkAllocateDescriptorSets(device_, &alloc, &set));
-  std::vector<VkDescriptorBufferInfo> infos(buffers.size());
-  std::vector<VkWriteDescriptorSet> writes(buffers.size());
-  for (std::size_t i = 0; i < buffers.size(); ++i) {
-    infos[i] = {buffers[i], 0, VK_WHOLE_SIZE};
+  std::vector<VkDescriptorBufferInfo> infos(resources.size());
+  std::vector<VkWriteDescriptorSet> writes(resources.size());
+  for (std::size_t i = 0; i < resources.size(); ++i) {
     writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[i].dstSet = set;
     writes[i].dstBinding = static_cast<std::uint32_t>(i);
     writes[i].descriptorCount = 1;
-    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &infos[i];
+    writes[i].descriptorType = descriptor_type(bindings_[i]);
+    if (bindings_[i] == BindingKind::UniformTexelBuffer) {
+      writes[i].pTexelBufferView = &resources[i].view;
+    } else {
+      infos[i] = {resources[i].buffer, 0, VK_WHOLE_SIZE};
+      writes[i].pBufferInfo = &infos[i];
+    }
   }
   vkUpdateDescriptorSets(device_, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
   return set;
@@ -109,7 +132,7 @@ ComputePipeline& ComputePipeline::operator=(ComputePipeline&& o) noexcept {
     layout_ = std::exchange(o.layout_, VK_NULL_HANDLE);
     pipeline_ = std::exchange(o.pipeline_, VK_NULL_HANDLE);
     pool_ = std::exchange(o.pool_, VK_NULL_HANDLE);
-    bindings_ = o.bindings_;
+    bindings_ = std::move(o.bindings_);
     push_bytes_ = o.push_bytes_;
     name_ = std::move(o.name_);
   }

@@ -1,6 +1,6 @@
 #pragma once
 // A compute pipeline built from SPIR-V embedded at build time: its shader module, a descriptor set
-// layout of storage buffers at bindings 0..n-1, one push-constant range, and specialization
+// layout of buffers at bindings 0..n-1, one push-constant range, and specialization
 // constants (workgroup size, cells per invocation) chosen by the kernel from the device snapshot.
 #include <vulkan/vulkan.h>
 
@@ -15,10 +15,20 @@ namespace stepmap::vk {
 
 class Context;
 
+// What a binding of set 0 holds. Uniform texel buffers exist for read-mostly inputs: on llvmpipe
+// a texelFetch is a SIMD gather, while every storage-buffer access is a scalar per-lane loop.
+enum class BindingKind { StorageBuffer, UniformTexelBuffer };
+
+// A resource for one binding: a buffer (storage) or a buffer view (texel buffer).
+struct BindingResource {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkBufferView view = VK_NULL_HANDLE;
+};
+
 struct PipelineDesc {
   std::string name;                          // for errors and timing labels
   std::span<const std::uint32_t> spirv;      // the embedded words
-  std::uint32_t storage_buffers = 0;         // bindings 0..storage_buffers-1
+  std::vector<BindingKind> bindings;         // set 0, bindings 0..n-1
   std::uint32_t push_constant_bytes = 0;     // one range, compute stage
   std::vector<std::uint32_t> specialization; // constant_id i = specialization[i]
   std::uint32_t max_descriptor_sets = 4;     // sets this pipeline can hand out
@@ -34,9 +44,9 @@ class ComputePipeline {
   ComputePipeline& operator=(const ComputePipeline&) = delete;
   ~ComputePipeline();
 
-  // A descriptor set binding `buffers` (whole ranges) to bindings 0..n-1, valid for this
-  // pipeline's lifetime.
-  Result<VkDescriptorSet> bind_buffers(std::span<const VkBuffer> buffers);
+  // A descriptor set binding `resources` (whole buffers, or views) to bindings 0..n-1, valid for
+  // this pipeline's lifetime.
+  Result<VkDescriptorSet> bind(std::span<const BindingResource> resources);
 
   VkPipeline handle() const { return pipeline_; }
   VkPipelineLayout layout() const { return layout_; }
@@ -51,7 +61,7 @@ class ComputePipeline {
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
-  std::uint32_t bindings_ = 0;
+  std::vector<BindingKind> bindings_;
   std::uint32_t push_bytes_ = 0;
   std::string name_;
 };

@@ -130,8 +130,8 @@ TEST(WarpConfig, FitsDeviceLimits) {
   EXPECT_LE(c.workgroup_x, 8u);
   EXPECT_LE(c.workgroup_x * c.workgroup_y, 32u);
   EXPECT_TRUE(kernels::validate(c, d).ok());
-  EXPECT_FALSE(kernels::validate(kernels::WarpGroundConfig{64, 64, 1}, d).ok());
-  EXPECT_FALSE(kernels::validate(kernels::WarpGroundConfig{8, 1, 0}, d).ok());
+  EXPECT_FALSE(kernels::validate(kernels::WarpGroundConfig{64, 64}, d).ok());
+  EXPECT_FALSE(kernels::validate(kernels::WarpGroundConfig{8, 0}, d).ok());
 }
 
 }  // namespace

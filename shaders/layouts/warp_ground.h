@@ -4,7 +4,8 @@
 
 STEPMAP_LAYOUT_NAMESPACE_BEGIN
 
-// Push constants of warp_ground.comp (128 bytes: Vulkan's guaranteed minimum).
+// Push constants of warp_ground.comp (128 bytes: Vulkan's guaranteed minimum). The shader covers
+// kWarpGroundCellsPerInvocation consecutive cells of a row per invocation.
 struct WarpGroundPush {
   // Rows of the 3x3 map from a cell's index (i, j, 1) to its centre in camera coordinates
   // (x_c, y_c, z_c): the floor homography [r1 r2 t] of T_cam_world times the grid's affine map.
@@ -15,13 +16,21 @@ struct WarpGroundPush {
   vec4 intrinsics;    // fx, fy, cx, cy
   vec4 distortion_a;  // k1, k2, p1, p2
   vec4 distortion_b;  // k3, k4, k5, k6
-  uvec4 grid_size;    // grid width, grid height, image width, image height [cells, px]
-  uvec4 frame;        // frame index stamped into last_seen, unused, unused, unused
+  uvec4 grid_size;    // grid width, grid height [cells], unused, row pitch of the layers [cells]
+  uvec4 frame;        // frame index stamped into last_seen, image width, image height [px], unused
+};
+
+// Push constants of warp_ground_quads.comp, the pass that prepares the image for sampling.
+struct WarpGroundQuadsPush {
+  uvec4 image_size;  // width, height [px], unused, unused
 };
 
 STEPMAP_LAYOUT_NAMESPACE_END
 
 #ifdef __cplusplus
+namespace stepmap::layouts {
+inline constexpr std::uint32_t kWarpGroundCellsPerInvocation = 4;
+}
 static_assert(sizeof(stepmap::layouts::WarpGroundPush) == 128);
 static_assert(offsetof(stepmap::layouts::WarpGroundPush, cell_to_cam_row0) == 0);
 static_assert(offsetof(stepmap::layouts::WarpGroundPush, cell_to_cam_row1) == 16);
@@ -31,6 +40,7 @@ static_assert(offsetof(stepmap::layouts::WarpGroundPush, distortion_a) == 64);
 static_assert(offsetof(stepmap::layouts::WarpGroundPush, distortion_b) == 80);
 static_assert(offsetof(stepmap::layouts::WarpGroundPush, grid_size) == 96);
 static_assert(offsetof(stepmap::layouts::WarpGroundPush, frame) == 112);
+static_assert(sizeof(stepmap::layouts::WarpGroundQuadsPush) == 16);
 #endif
 
 #endif
