@@ -77,9 +77,9 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
   k.config_ = config.value_or(choose_warp_ground_config(ctx.snapshot()));
   STEPMAP_TRY(validate(k.config_, ctx.snapshot()));
 
-  // RGB8 bytes rounded up to whole words, plus one word so the shader's two-word read of the last
-  // pixel stays inside the buffer.
-  const std::size_t words = (std::size_t{camera.width} * camera.height * 3 + 3) / 4 + 1;
+  // RGB8 bytes rounded up to whole words, plus two words so the shader's three-word read at the
+  // last pixel stays inside the buffer.
+  const std::size_t words = (std::size_t{camera.width} * camera.height * 3 + 3) / 4 + 2;
   if (words > ctx.snapshot().max_texel_buffer_elements) {
     return make_error("a " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
                       " image needs " + std::to_string(words) +

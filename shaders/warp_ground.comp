@@ -18,8 +18,8 @@ layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
 // division is skipped. Chosen per camera by the host.
 layout(constant_id = 2) const bool RATIONAL_DISTORTION = true;
 
-// The raw RGB8 image, 3 bytes per pixel, read as 32-bit texels of a uniform texel buffer (plus one
-// padding word so the last pixel's two-word read stays in bounds). A texel fetch is a SIMD gather
+// The raw RGB8 image, 3 bytes per pixel, read as 32-bit texels of a uniform texel buffer (plus two
+// padding words so the three-word read at the last pixel stays in bounds). A texel fetch is a SIMD gather
 // on llvmpipe, where a storage-buffer load is a scalar loop over the lanes.
 layout(set = 0, binding = 0) uniform usamplerBuffer image_words;
 layout(std430, set = 0, binding = 1) buffer Mosaic { uvec4 mosaic_rgba[]; };
@@ -27,32 +27,46 @@ layout(std430, set = 0, binding = 2) buffer LastSeen { uvec4 last_seen[]; };
 
 layout(push_constant) uniform Push { WarpGroundPush p; };
 
-// The 24 bits of the pixel whose first byte is at `offset`, in the low bits.
-uint pixel_bits(uint offset) {
-  const uint word = offset >> 2u;
-  const uint shift = (offset & 3u) * 8u;
-  const uint lo = texelFetch(image_words, int(word)).r >> shift;
-  // Shifting by 32 is undefined: the next word is needed only when fewer than 24 bits remain.
-  const uint hi = shift > 8u ? (texelFetch(image_words, int(word + 1u)).r << (32u - shift)) : 0u;
-  return lo | hi;
+uint fetch_word(uint index) { return texelFetch(image_words, int(index)).r; }
+
+// Bits [shift, shift + 32) of the 64-bit value hi:lo, for shift in [0, 32).
+uint funnel(uint lo, uint hi, uint shift) {
+  // A shift by 32 is undefined in GLSL, so shift 0 is selected, not computed.
+  return shift == 0u ? lo : (lo >> shift) | (hi << (32u - shift));
 }
 
 vec3 unpack_rgb(uint bits) {
   return vec3(float(bits & 0xFFu), float((bits >> 8u) & 0xFFu), float((bits >> 16u) & 0xFFu));
 }
 
+// Pixels x0 and x0 + 1 of one row from the 6 bytes starting at byte `offset`: three word fetches
+// instead of four. When x0 is the last column the right neighbour is x0 itself (clamped).
+void pixel_pair(uint offset, bool clamp_right, out vec3 left, out vec3 right) {
+  const uint word = offset >> 2u;
+  const uint shift = (offset & 3u) * 8u;
+  const uint a = fetch_word(word);
+  const uint b = fetch_word(word + 1u);
+  const uint c = fetch_word(word + 2u);
+  const uint left_bits = funnel(a, b, shift);
+  const uint right_shift = shift + 24u;  // 24, 32, 40 or 48 bits into a:b:c
+  const uint right_bits = right_shift < 32u ? funnel(a, b, right_shift) : funnel(b, c, right_shift - 32u);
+  left = unpack_rgb(left_bits);
+  right = clamp_right ? left : unpack_rgb(right_bits);
+}
+
 // Bilinear sample at (u, v), already known to lie inside [0, W-1] x [0, H-1], rounded and packed.
 uint sample_packed(float u, float v, uint img_w, uint img_h) {
   const uint x0 = min(uint(u), img_w - 1u);
   const uint y0 = min(uint(v), img_h - 1u);
-  const uint x1 = min(x0 + 1u, img_w - 1u);
   const uint y1 = min(y0 + 1u, img_h - 1u);
+  const bool clamp_right = x0 + 1u >= img_w;
   const float fx = u - float(x0);
   const float fy = v - float(y0);
-  const vec3 top = mix(unpack_rgb(pixel_bits(3u * (y0 * img_w + x0))),
-                       unpack_rgb(pixel_bits(3u * (y0 * img_w + x1))), fx);
-  const vec3 bottom = mix(unpack_rgb(pixel_bits(3u * (y1 * img_w + x0))),
-                          unpack_rgb(pixel_bits(3u * (y1 * img_w + x1))), fx);
+  vec3 p00, p10, p01, p11;
+  pixel_pair(3u * (y0 * img_w + x0), clamp_right, p00, p10);
+  pixel_pair(3u * (y1 * img_w + x0), clamp_right, p01, p11);
+  const vec3 top = mix(p00, p10, fx);
+  const vec3 bottom = mix(p01, p11, fx);
   const uvec3 rgb = uvec3(clamp(mix(top, bottom, fy) + 0.5, 0.0, 255.0));
   return rgb.r | (rgb.g << 8u) | (rgb.b << 16u) | (255u << 24u);
 }
