@@ -54,7 +54,8 @@ void pixel_pair(uint offset, bool clamp_right, out vec3 left, out vec3 right) {
   right = clamp_right ? left : unpack_rgb(right_bits);
 }
 
-// Bilinear sample at (u, v), already known to lie inside [0, W-1] x [0, H-1], rounded and packed.
+// Bilinear sample at (u, v), rounded and packed; meaningful for (u, v) inside [0, W-1] x [0, H-1].
+// The pixel indices are clamped whatever (u, v) is, so every read stays inside the image.
 uint sample_packed(float u, float v, uint img_w, uint img_h) {
   const uint x0 = min(uint(u), img_w - 1u);
   const uint y0 = min(uint(v), img_h - 1u);
@@ -112,17 +113,18 @@ void main() {
   if (!any(write)) return;
 
   const uint quad = (j * pitch + i0) >> 2u;
-  uvec4 rgba = uvec4(0u);
+  uvec4 old_rgba = uvec4(0u);
   uvec4 stamp = uvec4(p.frame.x);
   if (!all(write)) {  // keep what the mosaic holds where this frame does not write
-    rgba = mosaic_rgba[quad];
+    old_rgba = mosaic_rgba[quad];
     stamp = last_seen[quad];
   }
-  if (write.x) rgba.x = sample_packed(u.x, v.x, img_w, img_h);
-  if (write.y) rgba.y = sample_packed(u.y, v.y, img_w, img_h);
-  if (write.z) rgba.z = sample_packed(u.z, v.z, img_w, img_h);
-  if (write.w) rgba.w = sample_packed(u.w, v.w, img_w, img_h);
+  // All four lanes are sampled and the mask selects (cheaper than four divergent branches). A
+  // masked-out lane may hold any (u, v), even NaN: sample_packed clamps its pixel indices, so its
+  // reads stay in bounds, and its value is discarded.
+  const uvec4 sampled = uvec4(sample_packed(u.x, v.x, img_w, img_h), sample_packed(u.y, v.y, img_w, img_h),
+                              sample_packed(u.z, v.z, img_w, img_h), sample_packed(u.w, v.w, img_w, img_h));
   stamp = mix(stamp, uvec4(p.frame.x), write);
-  mosaic_rgba[quad] = rgba;
+  mosaic_rgba[quad] = mix(old_rgba, sampled, write);
   last_seen[quad] = stamp;
 }
