@@ -54,7 +54,8 @@ Pose demo_pose(std::uint32_t frame, std::uint32_t frames) {
   const Eigen::Vector2d xy = start + s * (goal - start) + 0.03 * std::sin(phase) * side;
   const double z = 1.45 + 0.015 * std::cos(2.0 * phase);
   const Eigen::Vector2d look = xy + 1.3 * dir + 0.2 * std::sin(phase * 0.5) * side;
-  return look_at(Eigen::Vector3d(xy.x(), xy.y(), z), Eigen::Vector3d(look.x(), look.y(), 0.0)).value();
+  return look_at(Eigen::Vector3d(xy.x(), xy.y(), z), Eigen::Vector3d(look.x(), look.y(), 0.0))
+      .value();
 }
 
 struct Score {
@@ -101,7 +102,8 @@ int run_warp_demo(const WarpDemoOptions& options) {
   // Refuse an unwritable output folder before any work starts.
   std::error_code ec;
   std::filesystem::create_directories(options.out_dir, ec);
-  const std::filesystem::path probe = std::filesystem::path(options.out_dir) / ".stepmap-write-test";
+  const std::filesystem::path probe =
+      std::filesystem::path(options.out_dir) / ".stepmap-write-test";
   if (ec || !std::ofstream(probe)) {
     spdlog::error("output folder '{}' cannot be created or written", options.out_dir);
     return 2;
@@ -142,7 +144,8 @@ int run_warp_demo(const WarpDemoOptions& options) {
     kernel.emplace(std::move(k.value()));
     Status s = recorder->begin();
     if (s) s = device_mosaic->record_clear(*recorder);
-    if (s) s = recorder->submit_and_wait().ok() ? ok_status() : make_error("clearing the mosaic failed");
+    if (s)
+      s = recorder->submit_and_wait().ok() ? ok_status() : make_error("clearing the mosaic failed");
     if (!s) {
       spdlog::error("{}", s.message());
       return 3;
@@ -200,14 +203,17 @@ int run_warp_demo(const WarpDemoOptions& options) {
   std::printf("stepmap demo (%s backend%s%s)\n", options.backend.c_str(), ctx ? ", " : "",
               ctx ? ctx->device_label().c_str() : "");
   std::printf("  frames            %u\n", options.frames);
-  std::printf("  grid              %ux%u cells at %.3f m\n", grid->width, grid->height, grid->resolution);
+  std::printf("  grid              %ux%u cells at %.3f m\n", grid->width, grid->height,
+              grid->resolution);
   std::printf("  floor seen        %.1f %% of cells\n", seen);
-  std::printf("  true colour       %.2f %% of %zu seen cells >= 2 cm from a colour edge (|d| <= 12)\n",
-              match, score.compared);
+  std::printf(
+      "  true colour       %.2f %% of %zu seen cells >= 2 cm from a colour edge (|d| <= 12)\n",
+      match, score.compared);
   std::printf("  render (CPU)      %.1f ms/frame\n", render_ms / options.frames);
   std::printf("  warp              %.2f ms/frame wall", warp_ms / options.frames);
-  if (ctx) std::printf(", %.2f ms/frame GPU, %.0f KiB up/frame", gpu_ms / options.frames,
-                       bytes_up / 1024.0 / options.frames);
+  if (ctx)
+    std::printf(", %.2f ms/frame GPU, %.0f KiB up/frame", gpu_ms / options.frames,
+                bytes_up / 1024.0 / options.frames);
   std::printf("\n  wrote             %s, %s\n", (out / "mosaic.png").c_str(),
               (out / "last_camera_frame.png").c_str());
   return 0;

@@ -58,14 +58,17 @@ int run_devices(bool json) {
       j["subgroup_size"] = d.subgroup_size;
       j["timestamp_valid_bits"] = d.timestamp_valid_bits;
       j["max_workgroup_invocations"] = d.max_workgroup_invocations;
-      j["max_workgroup_count"] = {d.max_workgroup_count[0], d.max_workgroup_count[1], d.max_workgroup_count[2]};
+      j["max_workgroup_count"] = {d.max_workgroup_count[0], d.max_workgroup_count[1],
+                                  d.max_workgroup_count[2]};
       j["max_storage_buffer_range"] = d.max_storage_buffer_range;
       j["max_push_constants_bytes"] = d.max_push_constants_bytes;
       j["features"] = {{"storage_buffer_8bit", d.storage_buffer_8bit},
                        {"float32_atomic_min_max", d.float32_atomic_min_max},
                        {"float32_atomic_add", d.float32_atomic_add}};
-      for (const auto& h : d.memory_heaps) j["memory_heaps"].push_back({{"bytes", h.size_bytes}, {"device_local", h.device_local}});
-      for (const auto& t : d.memory_types) j["memory_types"].push_back({{"heap", t.heap}, {"flags", memory_flags(t.flags)}});
+      for (const auto& h : d.memory_heaps)
+        j["memory_heaps"].push_back({{"bytes", h.size_bytes}, {"device_local", h.device_local}});
+      for (const auto& t : d.memory_types)
+        j["memory_types"].push_back({{"heap", t.heap}, {"flags", memory_flags(t.flags)}});
       const auto why = vk::rejection_reason(d);
       j["usable"] = !why.has_value();
       if (why) j["rejected_because"] = *why;
@@ -78,17 +81,21 @@ int run_devices(bool json) {
     for (const auto& d : *devices) {
       const bool is_chosen = chosen.ok() && *chosen == d.index;
       std::printf("%s[%u] %s\n", is_chosen ? "* " : "  ", d.index, d.name.c_str());
-      std::printf("      type %s, Vulkan %s, driver %s %s\n", std::string(vk::to_string(d.type)).c_str(),
-                  vk::api_version_string(d.api_version).c_str(), d.driver_name.c_str(), d.driver_info.c_str());
-      std::printf("      subgroup %u, workgroup <= %u invocations, groups <= %u x %u x %u, "
-                  "storage range %llu MiB, push constants %u B, timestamps %u bits\n",
-                  d.subgroup_size, d.max_workgroup_invocations, d.max_workgroup_count[0],
-                  d.max_workgroup_count[1], d.max_workgroup_count[2],
-                  static_cast<unsigned long long>(d.max_storage_buffer_range >> 20),
-                  d.max_push_constants_bytes, d.timestamp_valid_bits);
-      std::printf("      features: 8-bit storage %s, float32 atomic min/max %s, float32 atomic add %s\n",
-                  d.storage_buffer_8bit ? "yes" : "no", d.float32_atomic_min_max ? "yes" : "no",
-                  d.float32_atomic_add ? "yes" : "no");
+      std::printf("      type %s, Vulkan %s, driver %s %s\n",
+                  std::string(vk::to_string(d.type)).c_str(),
+                  vk::api_version_string(d.api_version).c_str(), d.driver_name.c_str(),
+                  d.driver_info.c_str());
+      std::printf(
+          "      subgroup %u, workgroup <= %u invocations, groups <= %u x %u x %u, "
+          "storage range %llu MiB, push constants %u B, timestamps %u bits\n",
+          d.subgroup_size, d.max_workgroup_invocations, d.max_workgroup_count[0],
+          d.max_workgroup_count[1], d.max_workgroup_count[2],
+          static_cast<unsigned long long>(d.max_storage_buffer_range >> 20),
+          d.max_push_constants_bytes, d.timestamp_valid_bits);
+      std::printf(
+          "      features: 8-bit storage %s, float32 atomic min/max %s, float32 atomic add %s\n",
+          d.storage_buffer_8bit ? "yes" : "no", d.float32_atomic_min_max ? "yes" : "no",
+          d.float32_atomic_add ? "yes" : "no");
       for (std::size_t h = 0; h < d.memory_heaps.size(); ++h) {
         std::printf("      heap %zu: %llu MiB%s\n", h,
                     static_cast<unsigned long long>(d.memory_heaps[h].size_bytes >> 20),

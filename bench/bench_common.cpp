@@ -24,6 +24,8 @@ vk::Context* vulkan_context(std::string* why) {
   return g_context ? &*g_context : nullptr;
 }
 
-void release_vulkan() { g_context.reset(); }
+void release_vulkan() {
+  g_context.reset();
+}
 
 }  // namespace stepmap::bench

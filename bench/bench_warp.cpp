@@ -44,7 +44,8 @@ double agreement(const FloorMosaic& a, const FloorMosaic& b, int tol) {
     if (a.last_seen[i] == kNeverSeen || b.last_seen[i] == kNeverSeen) continue;
     ++both;
     bool same = true;
-    for (int c = 0; c < 3; ++c) same &= std::abs(channel_of(a.rgba[i], c) - channel_of(b.rgba[i], c)) <= tol;
+    for (int c = 0; c < 3; ++c)
+      same &= std::abs(channel_of(a.rgba[i], c) - channel_of(b.rgba[i], c)) <= tol;
     ok += same;
   }
   return both ? static_cast<double>(ok) / both : 0.0;
@@ -52,7 +53,8 @@ double agreement(const FloorMosaic& a, const FloorMosaic& b, int tol) {
 
 bool check_scene(benchmark::State& state, const WarpScene& s) {
   if (s.coverage < 0.9) {
-    state.SkipWithError(("scene covers only " + std::to_string(s.coverage * 100) + " % of the grid").c_str());
+    state.SkipWithError(
+        ("scene covers only " + std::to_string(s.coverage * 100) + " % of the grid").c_str());
     return false;
   }
   state.counters["coverage"] = s.coverage;
@@ -78,7 +80,8 @@ void warp_reference(benchmark::State& state, std::uint32_t cells) {
   state.SetLabel("CPU reference, 1 thread");
 }
 
-void warp_vulkan(benchmark::State& state, std::uint32_t cells, std::optional<kernels::WarpGroundConfig> config) {
+void warp_vulkan(benchmark::State& state, std::uint32_t cells,
+                 std::optional<kernels::WarpGroundConfig> config) {
   std::string why;
   vk::Context* ctx = vulkan_context(&why);
   if (!ctx) {
@@ -100,11 +103,12 @@ void warp_vulkan(benchmark::State& state, std::uint32_t cells, std::optional<ker
   }
   // Verify (and pay the pipeline's first-dispatch JIT) before timing.
   bool ok = rec->begin().ok() && mosaic->record_clear(*rec).ok() &&
-            kernel->record(*rec, s.image, s.T_world_cam, 1).ok() && mosaic->record_download(*rec).ok() &&
-            rec->submit_and_wait().ok();
+            kernel->record(*rec, s.image, s.T_world_cam, 1).ok() &&
+            mosaic->record_download(*rec).ok() && rec->submit_and_wait().ok();
   const double agree = ok ? agreement(mosaic->read(), reference_mosaic(s), 1) : 0.0;
   if (agree < 0.999) {
-    state.SkipWithError(("kernel output disagrees with the reference: " + std::to_string(agree)).c_str());
+    state.SkipWithError(
+        ("kernel output disagrees with the reference: " + std::to_string(agree)).c_str());
     return;
   }
   double gpu_ms = 0.0;
@@ -144,7 +148,8 @@ void warp_opencv(benchmark::State& state, std::uint32_t cells) {
   const WarpScene& s = scene(cells);
   if (!check_scene(state, s)) return;
   cv::setNumThreads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-  const cv::Mat K = (cv::Mat_<double>(3, 3) << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1);
+  const cv::Mat K =
+      (cv::Mat_<double>(3, 3) << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1);
   const auto dist_v = s.camera.distortion.as_opencv();
   const cv::Mat dist(1, 8, CV_64F, const_cast<double*>(dist_v.data()));
   const cv::Size size(static_cast<int>(s.camera.width), static_cast<int>(s.camera.height));
@@ -157,7 +162,8 @@ void warp_opencv(benchmark::State& state, std::uint32_t cells) {
   cell_to_cam.col(0) = T_cam_world.linear().col(0) * s.grid.resolution;
   cell_to_cam.col(1) = T_cam_world.linear().col(1) * s.grid.resolution;
   cell_to_cam.col(2) = T_cam_world.linear().col(0) * s.grid.cell_centre_x(0) +
-                       T_cam_world.linear().col(1) * s.grid.cell_centre_y(0) + T_cam_world.translation();
+                       T_cam_world.linear().col(1) * s.grid.cell_centre_y(0) +
+                       T_cam_world.translation();
   Eigen::Matrix3d k;
   k << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1;
   const Eigen::Matrix3d H = k * cell_to_cam;
@@ -189,7 +195,8 @@ void warp_opencv(benchmark::State& state, std::uint32_t cells) {
   }
   const double agree = agreement(cv_mosaic, ref, 16);
   if (agree < 0.97) {
-    state.SkipWithError(("OpenCV output disagrees with the reference: " + std::to_string(agree)).c_str());
+    state.SkipWithError(
+        ("OpenCV output disagrees with the reference: " + std::to_string(agree)).c_str());
     return;
   }
   state.counters["agree_16"] = agree;
@@ -206,7 +213,8 @@ void warp_opencv(benchmark::State& state, std::uint32_t cells) {
 void register_warp_benchmarks() {
   for (std::uint32_t cells : {200u, 400u, 1000u}) {
     const std::string n = std::to_string(cells);
-    benchmark::RegisterBenchmark(("warp/reference/" + n).c_str(), warp_reference, cells)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("warp/reference/" + n).c_str(), warp_reference, cells)
+        ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("warp/vulkan/" + n).c_str(), warp_vulkan, cells, std::nullopt)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
@@ -216,8 +224,8 @@ void register_warp_benchmarks() {
   }
   // Configuration sweep for tuning (STEPMAP_BENCH_TUNE=1): warp_config/<wx>x<wy>/<grid>.
   if (const char* tune = std::getenv("STEPMAP_BENCH_TUNE"); tune && *tune == '1') {
-    const kernels::WarpGroundConfig configs[] = {{64, 1}, {32, 2}, {16, 4}, {8, 8}, {4, 16},
-                                                 {8, 4}, {16, 16}, {8, 32}};
+    const kernels::WarpGroundConfig configs[] = {{64, 1}, {32, 2}, {16, 4},  {8, 8},
+                                                 {4, 16}, {8, 4},  {16, 16}, {8, 32}};
     for (std::uint32_t cells : {400u, 1000u}) {
       for (const auto& c : configs) {
         const std::string name = "warp_config/" + std::to_string(c.workgroup_x) + "x" +

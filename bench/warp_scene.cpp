@@ -10,7 +10,8 @@ namespace stepmap::bench {
 namespace {
 
 CameraModel bench_camera() {
-  return CameraModel{640, 480, 520, 520, 319.5, 239.5, {-0.28, 0.08, 0.0005, -0.0004, -0.01, 0, 0, 0}};
+  return CameraModel{
+      640, 480, 520, 520, 319.5, 239.5, {-0.28, 0.08, 0.0005, -0.0004, -0.01, 0, 0, 0}};
 }
 
 Pose bench_pose() {
@@ -21,7 +22,8 @@ Pose bench_pose() {
   return look_at(eye, target).value();
 }
 
-double coverage_of(const CameraModel& cam, const Pose& T, const GridSpec& grid, const ImageRGB8& image) {
+double coverage_of(const CameraModel& cam, const Pose& T, const GridSpec& grid,
+                   const ImageRGB8& image) {
   FloorMosaic m = FloorMosaic::blank(grid);
   if (!reference::warp_ground(image, cam, T, 0, m).ok()) return 0.0;
   return static_cast<double>(m.seen_cells()) / grid.cell_count();

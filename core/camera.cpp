@@ -64,7 +64,9 @@ double fold_radius_sq(const Distortion& d) {
     const double r2 = r * r;
     return 1.0 + d.k4 * r2 + d.k5 * r2 * r2 + d.k6 * r2 * r2 * r2;
   };
-  auto g = [&](double r) { return r * radial_factor(d, r * r); };
+  auto g = [&](double r) {
+    return r * radial_factor(d, r * r);
+  };
   auto folded = [&](double r_prev, double r) {
     return denominator(r) <= 0.0 || !(g(r) > g(r_prev));
   };

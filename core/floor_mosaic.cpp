@@ -5,8 +5,8 @@
 namespace stepmap {
 
 std::size_t FloorMosaic::seen_cells() const {
-  return static_cast<std::size_t>(
-      std::count_if(last_seen.begin(), last_seen.end(), [](std::uint32_t s) { return s != kNeverSeen; }));
+  return static_cast<std::size_t>(std::count_if(last_seen.begin(), last_seen.end(),
+                                                [](std::uint32_t s) { return s != kNeverSeen; }));
 }
 
 ImageRGB8 mosaic_to_image(const FloorMosaic& mosaic, std::uint8_t unseen) {

@@ -51,7 +51,8 @@ Result<GridSpec> parse_grid(std::string_view text) {
     char* end = nullptr;
     const double v = std::strtod(field.c_str(), &end);
     if (field.empty() || end == field.c_str() || *end != '\0') {
-      return make_error("--grid: '" + field + "' is not a number (expected x0,y0,width_m,height_m,res)");
+      return make_error("--grid: '" + field +
+                        "' is not a number (expected x0,y0,width_m,height_m,res)");
     }
     values.push_back(v);
   }

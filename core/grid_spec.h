@@ -12,11 +12,11 @@
 namespace stepmap {
 
 struct GridSpec {
-  double x0 = 0.0;          // world x of cell (0, 0)'s lower-left corner [m]
-  double y0 = 0.0;          // world y of cell (0, 0)'s lower-left corner [m]
-  double resolution = 0.0;  // cell edge [m]
-  std::uint32_t width = 0;  // cells along x
-  std::uint32_t height = 0; // cells along y
+  double x0 = 0.0;           // world x of cell (0, 0)'s lower-left corner [m]
+  double y0 = 0.0;           // world y of cell (0, 0)'s lower-left corner [m]
+  double resolution = 0.0;   // cell edge [m]
+  std::uint32_t width = 0;   // cells along x
+  std::uint32_t height = 0;  // cells along y
 
   std::size_t cell_count() const { return std::size_t{width} * height; }
   double cell_centre_x(std::uint32_t i) const { return x0 + (i + 0.5) * resolution; }

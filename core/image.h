@@ -14,10 +14,13 @@ struct ImageRGB8 {
   std::vector<std::uint8_t> pixels;  // width * height * 3 bytes, R G B
 
   ImageRGB8() = default;
-  ImageRGB8(std::uint32_t w, std::uint32_t h) : width(w), height(h), pixels(std::size_t{w} * h * 3) {}
+  ImageRGB8(std::uint32_t w, std::uint32_t h)
+      : width(w), height(h), pixels(std::size_t{w} * h * 3) {}
 
   std::size_t size_bytes() const { return pixels.size(); }
-  std::uint8_t* at(std::uint32_t x, std::uint32_t y) { return &pixels[(std::size_t{y} * width + x) * 3]; }
+  std::uint8_t* at(std::uint32_t x, std::uint32_t y) {
+    return &pixels[(std::size_t{y} * width + x) * 3];
+  }
   const std::uint8_t* at(std::uint32_t x, std::uint32_t y) const {
     return &pixels[(std::size_t{y} * width + x) * 3];
   }

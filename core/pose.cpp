@@ -30,11 +30,13 @@ Result<Pose> look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) 
 }
 
 Status validate_pose(const Pose& pose, const char* name) {
-  if (!pose.matrix().allFinite()) return make_error(std::string(name) + ": pose has non-finite entries");
+  if (!pose.matrix().allFinite())
+    return make_error(std::string(name) + ": pose has non-finite entries");
   const Eigen::Matrix3d r = pose.linear();
   const double orth = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (orth > 1e-6 || std::abs(r.determinant() - 1.0) > 1e-6) {
-    return make_error(std::string(name) + ": rotation is not orthonormal with determinant +1 (error " +
+    return make_error(std::string(name) +
+                      ": rotation is not orthonormal with determinant +1 (error " +
                       std::to_string(orth) + ")");
   }
   const Eigen::RowVector4d last = pose.matrix().row(3);

@@ -12,12 +12,14 @@ struct Error {
   std::string message;
 };
 
-inline Error make_error(std::string message) { return Error{std::move(message)}; }
+inline Error make_error(std::string message) {
+  return Error{std::move(message)};
+}
 
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : state_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value) : state_(std::move(value)) {}      // NOLINT(google-explicit-constructor)
   Result(Error error) : state_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
 
   bool ok() const { return state_.index() == 0; }
@@ -66,15 +68,17 @@ class [[nodiscard]] Status {
   bool failed_ = false;
 };
 
-inline Status ok_status() { return Status{}; }
+inline Status ok_status() {
+  return Status{};
+}
 
 }  // namespace stepmap
 
 // Propagates an error from an expression returning Status or Result<T>.
-#define STEPMAP_TRY(expr)                      \
-  do {                                         \
-    auto&& stepmap_try_result_ = (expr);       \
-    if (!stepmap_try_result_.ok()) {           \
-      return stepmap_try_result_.error();      \
-    }                                          \
+#define STEPMAP_TRY(expr)                 \
+  do {                                    \
+    auto&& stepmap_try_result_ = (expr);  \
+    if (!stepmap_try_result_.ok()) {      \
+      return stepmap_try_result_.error(); \
+    }                                     \
   } while (false)

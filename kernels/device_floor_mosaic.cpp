@@ -6,7 +6,8 @@ namespace stepmap::kernels {
 
 Result<DeviceFloorMosaic> DeviceFloorMosaic::create(const vk::Context& ctx, const GridSpec& grid) {
   STEPMAP_TRY(validate(grid));
-  const VkDeviceSize bytes = VkDeviceSize{mosaic_row_pitch(grid.width)} * grid.height * sizeof(std::uint32_t);
+  const VkDeviceSize bytes =
+      VkDeviceSize{mosaic_row_pitch(grid.width)} * grid.height * sizeof(std::uint32_t);
   auto rgba = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
   if (!rgba) return rgba.error();
   auto seen = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);

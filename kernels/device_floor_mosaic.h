@@ -10,7 +10,9 @@ namespace stepmap::kernels {
 
 // Device layers are stored with rows padded to a multiple of 4 cells, so kernels can move four
 // cells with one 16-byte access; padding cells are never read back.
-inline std::uint32_t mosaic_row_pitch(std::uint32_t width) { return (width + 3u) & ~3u; }
+inline std::uint32_t mosaic_row_pitch(std::uint32_t width) {
+  return (width + 3u) & ~3u;
+}
 
 class DeviceFloorMosaic {
  public:

@@ -52,7 +52,9 @@ layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const P
 
   // Infinity would survive as a float, but a finite bound keeps fast-math shader compilers honest.
   const double fold = std::min(fold_radius_sq(camera.distortion), 1e30);
-  const auto f = [](double v) { return static_cast<float>(v); };
+  const auto f = [](double v) {
+    return static_cast<float>(v);
+  };
   const Distortion& d = camera.distortion;
   layouts::WarpGroundPush push{};
   push.cell_to_cam_row0 = {f(m(0, 0)), f(m(0, 1)), f(m(0, 2)), f(fold)};

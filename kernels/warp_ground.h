@@ -59,8 +59,8 @@ class WarpGroundKernel {
   std::uint32_t pitch_ = 0;
   WarpGroundConfig config_{};
   vk::ComputePipeline pipeline_;
-  vk::StorageBuffer image_;      // the raw RGB8 bytes as uploaded
-  vk::BufferView image_words_;   // the same bytes as R32_UINT texels, how the shader reads them
+  vk::StorageBuffer image_;     // the raw RGB8 bytes as uploaded
+  vk::BufferView image_words_;  // the same bytes as R32_UINT texels, how the shader reads them
   VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 

@@ -27,8 +27,8 @@ FloorProjection project_floor_point(const CameraModel& camera, const Pose& T_wor
     out.outcome = ProjectionOutcome::BeyondFold;
     return out;
   }
-  const bool inside = out.u >= 0.0 && out.v >= 0.0 && out.u <= camera.width - 1.0 &&
-                      out.v <= camera.height - 1.0;
+  const bool inside =
+      out.u >= 0.0 && out.v >= 0.0 && out.u <= camera.width - 1.0 && out.v <= camera.height - 1.0;
   out.outcome = inside ? ProjectionOutcome::InImage : ProjectionOutcome::OutsideImage;
   return out;
 }

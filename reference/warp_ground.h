@@ -13,10 +13,10 @@
 namespace stepmap::reference {
 
 enum class ProjectionOutcome {
-  InImage,        // projects inside [0, W-1] x [0, H-1]: the cell is written
-  BehindCamera,   // z_cam <= 0
-  BeyondFold,     // r^2 >= fold radius^2 of the distortion
-  OutsideImage,   // projects outside the image
+  InImage,       // projects inside [0, W-1] x [0, H-1]: the cell is written
+  BehindCamera,  // z_cam <= 0
+  BeyondFold,    // r^2 >= fold radius^2 of the distortion
+  OutsideImage,  // projects outside the image
 };
 
 struct FloorProjection {

@@ -37,7 +37,9 @@ Result<Buffer> Buffer::create(const Context& ctx, VkDeviceSize size, VkBufferUsa
   return b;
 }
 
-Buffer::Buffer(Buffer&& o) noexcept { *this = std::move(o); }
+Buffer::Buffer(Buffer&& o) noexcept {
+  *this = std::move(o);
+}
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
   if (this != &o) {
@@ -52,7 +54,9 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
   return *this;
 }
 
-Buffer::~Buffer() { destroy(); }
+Buffer::~Buffer() {
+  destroy();
+}
 
 void Buffer::destroy() {
   if (!device_) return;
@@ -64,7 +68,7 @@ void Buffer::destroy() {
 }
 
 Result<BufferView> BufferView::create(const Context& ctx, VkBuffer buffer, VkFormat format,
-                                     VkDeviceSize bytes) {
+                                      VkDeviceSize bytes) {
   BufferView v;
   v.device_ = ctx.device();
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
@@ -76,7 +80,9 @@ Result<BufferView> BufferView::create(const Context& ctx, VkBuffer buffer, VkFor
   return v;
 }
 
-BufferView::BufferView(BufferView&& o) noexcept { *this = std::move(o); }
+BufferView::BufferView(BufferView&& o) noexcept {
+  *this = std::move(o);
+}
 
 BufferView& BufferView::operator=(BufferView&& o) noexcept {
   if (this != &o) {
@@ -91,8 +97,8 @@ BufferView::~BufferView() {
   if (view_) vkDestroyBufferView(device_, view_, nullptr);
 }
 
-Result<StorageBuffer> StorageBuffer::create(const Context& ctx, VkDeviceSize size, HostAccess access,
-                                            VkBufferUsageFlags extra_usage) {
+Result<StorageBuffer> StorageBuffer::create(const Context& ctx, VkDeviceSize size,
+                                            HostAccess access, VkBufferUsageFlags extra_usage) {
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
                                    VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                                    VK_BUFFER_USAGE_TRANSFER_DST_BIT | extra_usage;

@@ -9,11 +9,16 @@ namespace stepmap::vk {
 
 std::string_view to_string(DeviceType type) {
   switch (type) {
-    case DeviceType::DiscreteGpu: return "discrete GPU";
-    case DeviceType::IntegratedGpu: return "integrated GPU";
-    case DeviceType::VirtualGpu: return "virtual GPU";
-    case DeviceType::Cpu: return "CPU";
-    case DeviceType::Other: break;
+    case DeviceType::DiscreteGpu:
+      return "discrete GPU";
+    case DeviceType::IntegratedGpu:
+      return "integrated GPU";
+    case DeviceType::VirtualGpu:
+      return "virtual GPU";
+    case DeviceType::Cpu:
+      return "CPU";
+    case DeviceType::Other:
+      break;
   }
   return "other";
 }
@@ -23,7 +28,8 @@ std::string api_version_string(std::uint32_t v) {
          std::to_string(v & 0xFFFu);
 }
 
-std::optional<std::string> rejection_reason(const DeviceSnapshot& d, const DeviceRequirements& needs) {
+std::optional<std::string> rejection_reason(const DeviceSnapshot& d,
+                                            const DeviceRequirements& needs) {
   if (!d.compute_queue_family) return "it has no compute queue";
   if (d.api_version < needs.min_api_version) {
     return "it supports Vulkan " + api_version_string(d.api_version) + ", stepmap needs " +
@@ -45,11 +51,16 @@ namespace {
 
 int type_rank(DeviceType t) {
   switch (t) {
-    case DeviceType::DiscreteGpu: return 4;
-    case DeviceType::IntegratedGpu: return 3;
-    case DeviceType::VirtualGpu: return 2;
-    case DeviceType::Cpu: return 1;
-    case DeviceType::Other: break;
+    case DeviceType::DiscreteGpu:
+      return 4;
+    case DeviceType::IntegratedGpu:
+      return 3;
+    case DeviceType::VirtualGpu:
+      return 2;
+    case DeviceType::Cpu:
+      return 1;
+    case DeviceType::Other:
+      break;
   }
   return 0;
 }
@@ -62,7 +73,8 @@ std::string lower(std::string_view s) {
 }
 
 std::string describe(const DeviceSnapshot& d) {
-  return "device " + std::to_string(d.index) + " '" + d.name + "' (" + std::string(to_string(d.type)) + ")";
+  return "device " + std::to_string(d.index) + " '" + d.name + "' (" +
+         std::string(to_string(d.type)) + ")";
 }
 
 }  // namespace
@@ -79,7 +91,8 @@ Result<std::uint32_t> choose_device(std::span<const DeviceSnapshot> devices,
   if (!selector.empty()) {
     std::optional<std::uint32_t> picked;
     std::uint32_t as_index = 0;
-    const auto [end, ec] = std::from_chars(selector.data(), selector.data() + selector.size(), as_index);
+    const auto [end, ec] =
+        std::from_chars(selector.data(), selector.data() + selector.size(), as_index);
     if (ec == std::errc{} && end == selector.data() + selector.size()) {
       for (const auto& d : devices) {
         if (d.index == as_index) picked = d.index;
@@ -123,8 +136,12 @@ Result<std::uint32_t> choose_device(std::span<const DeviceSnapshot> devices,
 Result<MemoryChoice> choose_memory_type(std::span<const MemoryType> types,
                                         std::uint32_t allowed_types, MemoryUse use) {
   constexpr std::uint32_t kMappable = kHostVisible | kHostCoherent;
-  auto allowed = [&](std::uint32_t i) { return (allowed_types >> i & 1u) != 0; };
-  auto has = [&](std::uint32_t i, std::uint32_t bits) { return (types[i].flags & bits) == bits; };
+  auto allowed = [&](std::uint32_t i) {
+    return (allowed_types >> i & 1u) != 0;
+  };
+  auto has = [&](std::uint32_t i, std::uint32_t bits) {
+    return (types[i].flags & bits) == bits;
+  };
 
   // Scores each allowed type; the highest wins, the lower index on ties (drivers list their
   // preferred types first). A negative score excludes the type.
@@ -156,7 +173,9 @@ Result<MemoryChoice> choose_memory_type(std::span<const MemoryType> types,
   if (best_score < 0) {
     std::ostringstream msg;
     msg << "no memory type fits a "
-        << (use == MemoryUse::Device ? "device" : use == MemoryUse::Upload ? "upload" : "readback")
+        << (use == MemoryUse::Device   ? "device"
+            : use == MemoryUse::Upload ? "upload"
+                                       : "readback")
         << " buffer (allowed type bits 0x" << std::hex << allowed_types << ")";
     return make_error(msg.str());
   }

@@ -59,9 +59,10 @@ struct DeviceSnapshot {
   std::uint32_t max_texel_buffer_elements = 0;  // Vulkan guarantees 65536
 
   // Features the kernels can use when present.
-  bool storage_buffer_8bit = false;          // VK_KHR_8bit_storage / Vulkan 1.2
-  bool float32_atomic_min_max = false;       // VK_EXT_shader_atomic_float2 shaderBufferFloat32AtomicMinMax
-  bool float32_atomic_add = false;           // VK_EXT_shader_atomic_float shaderBufferFloat32AtomicAdd
+  bool storage_buffer_8bit = false;  // VK_KHR_8bit_storage / Vulkan 1.2
+  bool float32_atomic_min_max =
+      false;                        // VK_EXT_shader_atomic_float2 shaderBufferFloat32AtomicMinMax
+  bool float32_atomic_add = false;  // VK_EXT_shader_atomic_float shaderBufferFloat32AtomicAdd
 
   std::vector<MemoryType> memory_types;
   std::vector<MemoryHeap> memory_heaps;

@@ -37,7 +37,8 @@ Result<FrameRecorder> FrameRecorder::create(const Context& ctx, std::uint32_t ma
     q.queryType = VK_QUERY_TYPE_TIMESTAMP;
     q.queryCount = 2 * max_dispatches;
     STEPMAP_VK_TRY(vkCreateQueryPool(f.device_, &q, nullptr, &f.queries_));
-    f.timestamp_mask_ = snap.timestamp_valid_bits >= 64 ? ~0ull : ((1ull << snap.timestamp_valid_bits) - 1);
+    f.timestamp_mask_ =
+        snap.timestamp_valid_bits >= 64 ? ~0ull : ((1ull << snap.timestamp_valid_bits) - 1);
     f.timestamp_period_ns_ = snap.timestamp_period_ns;
   }
   return f;
@@ -64,10 +65,10 @@ void FrameRecorder::barrier_to(Stage next) {
   b.srcAccessMask = from_transfer ? VK_ACCESS_TRANSFER_WRITE_BIT : VK_ACCESS_SHADER_WRITE_BIT;
   b.dstAccessMask = to_transfer ? (VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT)
                                 : (VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-  vkCmdPipelineBarrier(cmd_,
-                       from_transfer ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                       to_transfer ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                       0, 1, &b, 0, nullptr, 0, nullptr);
+  vkCmdPipelineBarrier(
+      cmd_, from_transfer ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+      to_transfer ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &b,
+      0, nullptr, 0, nullptr);
 }
 
 Status FrameRecorder::upload(StorageBuffer& dst, std::span<const std::byte> bytes) {
@@ -97,28 +98,33 @@ Status FrameRecorder::dispatch(const ComputePipeline& pipeline, VkDescriptorSet 
   if (!recording_) return make_error("FrameRecorder::dispatch outside begin()/submit_and_wait()");
   if (push.size() != pipeline.push_constant_bytes()) {
     return make_error(pipeline.name() + ": push constants of " + std::to_string(push.size()) +
-                      " bytes, the pipeline layout has " + std::to_string(pipeline.push_constant_bytes()));
+                      " bytes, the pipeline layout has " +
+                      std::to_string(pipeline.push_constant_bytes()));
   }
-  if (gx == 0 || gy == 0 || gz == 0 || gx > max_groups_[0] || gy > max_groups_[1] || gz > max_groups_[2]) {
-    return make_error(pipeline.name() + ": dispatch of " + std::to_string(gx) + "x" + std::to_string(gy) +
-                      "x" + std::to_string(gz) + " workgroups is outside the device limit " +
-                      std::to_string(max_groups_[0]) + "x" + std::to_string(max_groups_[1]) + "x" +
-                      std::to_string(max_groups_[2]));
+  if (gx == 0 || gy == 0 || gz == 0 || gx > max_groups_[0] || gy > max_groups_[1] ||
+      gz > max_groups_[2]) {
+    return make_error(pipeline.name() + ": dispatch of " + std::to_string(gx) + "x" +
+                      std::to_string(gy) + "x" + std::to_string(gz) +
+                      " workgroups is outside the device limit " + std::to_string(max_groups_[0]) +
+                      "x" + std::to_string(max_groups_[1]) + "x" + std::to_string(max_groups_[2]));
   }
   const std::uint32_t slot = static_cast<std::uint32_t>(stats_.dispatches.size());
   if (slot >= max_dispatches_) {
-    return make_error("FrameRecorder: more than " + std::to_string(max_dispatches_) + " dispatches in one frame");
+    return make_error("FrameRecorder: more than " + std::to_string(max_dispatches_) +
+                      " dispatches in one frame");
   }
   barrier_to(Stage::Compute);
   vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
-  vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout(), 0, 1, &set, 0, nullptr);
+  vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout(), 0, 1, &set, 0,
+                          nullptr);
   if (!push.empty()) {
     vkCmdPushConstants(cmd_, pipeline.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                        static_cast<std::uint32_t>(push.size()), push.data());
   }
   if (queries_) vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries_, 2 * slot);
   vkCmdDispatch(cmd_, gx, gy, gz);
-  if (queries_) vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries_, 2 * slot + 1);
+  if (queries_)
+    vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries_, 2 * slot + 1);
   last_stage_ = Stage::Compute;
   stats_.dispatches.push_back({pipeline.name(), 0.0});
   return ok_status();
@@ -155,7 +161,8 @@ Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
     VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
     b.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+    vkCmdPipelineBarrier(cmd_,
+                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                          VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &b, 0, nullptr, 0, nullptr);
   }
   STEPMAP_VK_TRY(vkEndCommandBuffer(cmd_));
@@ -171,9 +178,9 @@ Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
   const std::uint32_t n = static_cast<std::uint32_t>(stats_.dispatches.size());
   if (queries_ && n > 0) {
     std::vector<std::uint64_t> ticks(2 * n);
-    STEPMAP_VK_TRY(vkGetQueryPoolResults(device_, queries_, 0, 2 * n, ticks.size() * sizeof(std::uint64_t),
-                                         ticks.data(), sizeof(std::uint64_t),
-                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+    STEPMAP_VK_TRY(vkGetQueryPoolResults(
+        device_, queries_, 0, 2 * n, ticks.size() * sizeof(std::uint64_t), ticks.data(),
+        sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     auto ms_between = [&](std::uint64_t a, std::uint64_t b) {
       return static_cast<double>((b - a) & timestamp_mask_) * timestamp_period_ns_ * 1e-6;
     };
@@ -186,7 +193,9 @@ Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
   return stats_;
 }
 
-FrameRecorder::FrameRecorder(FrameRecorder&& o) noexcept { *this = std::move(o); }
+FrameRecorder::FrameRecorder(FrameRecorder&& o) noexcept {
+  *this = std::move(o);
+}
 
 FrameRecorder& FrameRecorder::operator=(FrameRecorder&& o) noexcept {
   if (this != &o) {
@@ -208,7 +217,9 @@ FrameRecorder& FrameRecorder::operator=(FrameRecorder&& o) noexcept {
   return *this;
 }
 
-FrameRecorder::~FrameRecorder() { destroy(); }
+FrameRecorder::~FrameRecorder() {
+  destroy();
+}
 
 void FrameRecorder::destroy() {
   if (!device_) return;

@@ -69,12 +69,15 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
   info.stage.pName = "main";
   info.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec;
   info.layout = p.layout_;
-  STEPMAP_VK_TRY(vkCreateComputePipelines(p.device_, VK_NULL_HANDLE, 1, &info, nullptr, &p.pipeline_));
+  STEPMAP_VK_TRY(
+      vkCreateComputePipelines(p.device_, VK_NULL_HANDLE, 1, &info, nullptr, &p.pipeline_));
 
   if (n > 0) {
     std::vector<VkDescriptorPoolSize> sizes;
-    if (storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storage * desc.max_descriptor_sets});
-    if (texel) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, texel * desc.max_descriptor_sets});
+    if (storage)
+      sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storage * desc.max_descriptor_sets});
+    if (texel)
+      sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, texel * desc.max_descriptor_sets});
     VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool_info.maxSets = desc.max_descriptor_sets;
     pool_info.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
@@ -117,11 +120,14 @@ Result<VkDescriptorSet> ComputePipeline::bind(std::span<const BindingResource> r
       writes[i].pBufferInfo = &infos[i];
     }
   }
-  vkUpdateDescriptorSets(device_, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
+  vkUpdateDescriptorSets(device_, static_cast<std::uint32_t>(writes.size()), writes.data(), 0,
+                         nullptr);
   return set;
 }
 
-ComputePipeline::ComputePipeline(ComputePipeline&& o) noexcept { *this = std::move(o); }
+ComputePipeline::ComputePipeline(ComputePipeline&& o) noexcept {
+  *this = std::move(o);
+}
 
 ComputePipeline& ComputePipeline::operator=(ComputePipeline&& o) noexcept {
   if (this != &o) {
@@ -139,7 +145,9 @@ ComputePipeline& ComputePipeline::operator=(ComputePipeline&& o) noexcept {
   return *this;
 }
 
-ComputePipeline::~ComputePipeline() { destroy(); }
+ComputePipeline::~ComputePipeline() {
+  destroy();
+}
 
 void ComputePipeline::destroy() {
   if (!device_) return;

@@ -26,12 +26,12 @@ struct BindingResource {
 };
 
 struct PipelineDesc {
-  std::string name;                          // for errors and timing labels
-  std::span<const std::uint32_t> spirv;      // the embedded words
-  std::vector<BindingKind> bindings;         // set 0, bindings 0..n-1
-  std::uint32_t push_constant_bytes = 0;     // one range, compute stage
-  std::vector<std::uint32_t> specialization; // constant_id i = specialization[i]
-  std::uint32_t max_descriptor_sets = 4;     // sets this pipeline can hand out
+  std::string name;                           // for errors and timing labels
+  std::span<const std::uint32_t> spirv;       // the embedded words
+  std::vector<BindingKind> bindings;          // set 0, bindings 0..n-1
+  std::uint32_t push_constant_bytes = 0;      // one range, compute stage
+  std::vector<std::uint32_t> specialization;  // constant_id i = specialization[i]
+  std::uint32_t max_descriptor_sets = 4;      // sets this pipeline can hand out
 };
 
 class ComputePipeline {

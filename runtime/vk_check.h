@@ -16,10 +16,10 @@ inline Error vk_error(const char* what, VkResult result) {
 }  // namespace stepmap::vk
 
 // Returns an Error naming the call and the VkResult when a Vulkan call does not succeed.
-#define STEPMAP_VK_TRY(call)                                        \
-  do {                                                              \
-    const VkResult stepmap_vk_result_ = (call);                     \
-    if (stepmap_vk_result_ != VK_SUCCESS) {                         \
-      return ::stepmap::vk::vk_error(#call, stepmap_vk_result_);    \
-    }                                                               \
+#define STEPMAP_VK_TRY(call)                                     \
+  do {                                                           \
+    const VkResult stepmap_vk_result_ = (call);                  \
+    if (stepmap_vk_result_ != VK_SUCCESS) {                      \
+      return ::stepmap::vk::vk_error(#call, stepmap_vk_result_); \
+    }                                                            \
   } while (false)

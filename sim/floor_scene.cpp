@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
+#include <vector>
 
 namespace stepmap::sim {
 
@@ -77,29 +79,42 @@ ImageRGB8 render_floor_view(const FloorScene& scene, const CameraModel& camera,
   const Eigen::Matrix3d R = T_world_cam.linear();
   const Eigen::Vector3d centre = T_world_cam.translation();
   const int n = std::max(1, supersample);
-  for (std::uint32_t v = 0; v < camera.height; ++v) {
-    for (std::uint32_t u = 0; u < camera.width; ++u) {
-      double acc[3] = {0, 0, 0};
-      for (int sy = 0; sy < n; ++sy) {
-        for (int sx = 0; sx < n; ++sx) {
-          const double pu = u + (sx + 0.5) / n - 0.5;
-          const double pv = v + (sy + 0.5) / n - 0.5;
-          double x = 0, y = 0;
-          undistort_normalized(camera.distortion, (pu - camera.cx) / camera.fx,
-                               (pv - camera.cy) / camera.fy, x, y);
-          const Eigen::Vector3d ray = R * Eigen::Vector3d(x, y, 1.0);
-          Rgb colour = scene.sky;
-          if (ray.z() < -1e-9 && centre.z() > 0.0) {
-            const double t = -centre.z() / ray.z();
-            colour = floor_colour(scene, centre.x() + t * ray.x(), centre.y() + t * ray.y());
+  auto render_rows = [&](std::uint32_t v_begin, std::uint32_t v_end) {
+    for (std::uint32_t v = v_begin; v < v_end; ++v) {
+      for (std::uint32_t u = 0; u < camera.width; ++u) {
+        double acc[3] = {0, 0, 0};
+        for (int sy = 0; sy < n; ++sy) {
+          for (int sx = 0; sx < n; ++sx) {
+            const double pu = u + (sx + 0.5) / n - 0.5;
+            const double pv = v + (sy + 0.5) / n - 0.5;
+            double x = 0, y = 0;
+            undistort_normalized(camera.distortion, (pu - camera.cx) / camera.fx,
+                                 (pv - camera.cy) / camera.fy, x, y);
+            const Eigen::Vector3d ray = R * Eigen::Vector3d(x, y, 1.0);
+            Rgb colour = scene.sky;
+            if (ray.z() < -1e-9 && centre.z() > 0.0) {
+              const double t = -centre.z() / ray.z();
+              colour = floor_colour(scene, centre.x() + t * ray.x(), centre.y() + t * ray.y());
+            }
+            for (int c = 0; c < 3; ++c) acc[c] += colour[c];
           }
-          for (int c = 0; c < 3; ++c) acc[c] += colour[c];
         }
+        std::uint8_t* px = image.at(u, v);
+        for (int c = 0; c < 3; ++c)
+          px[c] = static_cast<std::uint8_t>(std::lround(acc[c] / (n * n)));
       }
-      std::uint8_t* px = image.at(u, v);
-      for (int c = 0; c < 3; ++c) px[c] = static_cast<std::uint8_t>(std::lround(acc[c] / (n * n)));
     }
+  };
+  // Pixels are independent, so bands of rows on all cores give the same image as one thread.
+  const std::uint32_t threads = std::clamp(std::thread::hardware_concurrency(), 1u, 16u);
+  const std::uint32_t band = (camera.height + threads - 1) / threads;
+  std::vector<std::thread> workers;
+  for (std::uint32_t t = 1; t < threads; ++t) {
+    const std::uint32_t begin = std::min(camera.height, t * band);
+    workers.emplace_back(render_rows, begin, std::min(camera.height, begin + band));
   }
+  render_rows(0, std::min(camera.height, band));
+  for (auto& w : workers) w.join();
   return image;
 }
 

@@ -35,7 +35,8 @@ inline std::vector<std::uint64_t> test_seeds(std::vector<std::uint64_t> fixed) {
   if (const char* env = std::getenv("STEPMAP_TEST_SEED")) {
     fresh = std::strtoull(env, nullptr, 0);
   } else {
-    fresh = static_cast<std::uint64_t>(std::chrono::high_resolution_clock::now().time_since_epoch().count());
+    fresh = static_cast<std::uint64_t>(
+        std::chrono::high_resolution_clock::now().time_since_epoch().count());
   }
   fixed.push_back(fresh);
   return fixed;

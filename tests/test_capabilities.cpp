@@ -81,7 +81,8 @@ TEST(ChooseDevice, NoDevicesNamesThePackageToInstall) {
 }
 
 TEST(ChooseMemory, LavapipeSingleTypeIsMappedDirectly) {
-  const std::vector<MemoryType> types = {{kDeviceLocal | kHostVisible | kHostCoherent | kHostCached, 0}};
+  const std::vector<MemoryType> types = {
+      {kDeviceLocal | kHostVisible | kHostCoherent | kHostCached, 0}};
   auto m = choose_memory_type(types, 0x1, MemoryUse::Device);
   ASSERT_TRUE(m.ok());
   EXPECT_EQ(m->type_index, 0u);

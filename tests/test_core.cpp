@@ -55,7 +55,9 @@ TEST(Camera, FoldRadiusIsWhereRadialMapStopsIncreasing) {
   barrel.k1 = -0.35;  // g(r) = r - 0.35 r^3 peaks at r = 1/sqrt(1.05)
   const double fold = fold_radius_sq(barrel);
   EXPECT_NEAR(fold, 1.0 / 1.05, 1e-6);
-  auto g = [&](double r) { return r * radial_factor(barrel, r * r); };
+  auto g = [&](double r) {
+    return r * radial_factor(barrel, r * r);
+  };
   const double r = std::sqrt(fold);
   EXPECT_GT(g(r), g(r * 0.99));
   EXPECT_GT(g(r), g(r * 1.01));

@@ -13,7 +13,8 @@ namespace stepmap {
 namespace {
 
 CameraModel wide_camera() {
-  return CameraModel{640, 480, 480, 482, 322.5, 236, {-0.30, 0.11, 0.0008, -0.0005, -0.018, 0, 0, 0}};
+  return CameraModel{
+      640, 480, 480, 482, 322.5, 236, {-0.30, 0.11, 0.0008, -0.0005, -0.018, 0, 0, 0}};
 }
 
 // The reference's projection is the oracle, so it is itself checked against OpenCV's
@@ -27,7 +28,8 @@ TEST(ReferenceWarp, ProjectionMatchesOpenCvProjectPoints) {
     cam.distortion.k5 = rng.uniform(-0.02, 0.02);
     cam.distortion.k6 = rng.uniform(0.0, 0.05);
     const Pose T = look_at({rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.5, 2)},
-                           {rng.uniform(-2, 2), rng.uniform(-2, 2), 0}).value();
+                           {rng.uniform(-2, 2), rng.uniform(-2, 2), 0})
+                       .value();
     const double fold = fold_radius_sq(cam.distortion);
 
     const Pose T_cam_world = T.inverse();

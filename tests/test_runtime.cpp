@@ -19,8 +19,14 @@ class Runtime : public test::VulkanTest {};
 TEST_F(Runtime, ValidationLayerCountsAnInvalidCall) {
   ASSERT_TRUE(ctx().validation_enabled());
   const std::uint32_t before = ctx().validation_errors();
-  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO, nullptr, 0, 256, 0,
-                          VK_SHARING_MODE_EXCLUSIVE, 0, nullptr};  // usage 0 is invalid
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO,
+                          nullptr,
+                          0,
+                          256,
+                          0,
+                          VK_SHARING_MODE_EXCLUSIVE,
+                          0,
+                          nullptr};  // usage 0 is invalid
   VkBuffer buffer = VK_NULL_HANDLE;
   const VkResult r = vkCreateBuffer(ctx().device(), &info, nullptr, &buffer);
   if (r == VK_SUCCESS) vkDestroyBuffer(ctx().device(), buffer, nullptr);
@@ -38,7 +44,8 @@ TEST_F(Runtime, DeviceSnapshotIsFilled) {
   EXPECT_GE(s.max_push_constants_bytes, 128u);
   EXPECT_FALSE(s.memory_types.empty());
   EXPECT_TRUE(s.compute_queue_family.has_value());
-  std::printf("device under test: %s, subgroup %u\n", ctx().device_label().c_str(), s.subgroup_size);
+  std::printf("device under test: %s, subgroup %u\n", ctx().device_label().c_str(),
+              s.subgroup_size);
 }
 
 TEST_F(Runtime, RefusesGroupCountsBeyondTheLimitAndWrongPushSizes) {
@@ -70,8 +77,9 @@ TEST_F(Runtime, BufferOfZeroBytesIsAnError) {
 
 // No Vulkan driver at all: the program says which package to install and exits non-zero.
 TEST(NoDevice, StepmapNamesThePackageAndExitsNonZero) {
-  const std::string cmd = std::string("env -u VK_ADD_DRIVER_FILES VK_DRIVER_FILES=/nonexistent/none.json "
-                                      "VK_ICD_FILENAMES=/nonexistent/none.json ") +
+  const std::string cmd = std::string(
+                              "env -u VK_ADD_DRIVER_FILES VK_DRIVER_FILES=/nonexistent/none.json "
+                              "VK_ICD_FILENAMES=/nonexistent/none.json ") +
                           STEPMAP_BINARY + " devices 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   ASSERT_NE(pipe, nullptr);

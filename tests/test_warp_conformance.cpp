@@ -67,8 +67,8 @@ Comparison compare(const test::WarpCase& c, const FloorMosaic& kernel, const Flo
         ++r.untouched_violations;
       }
       if (kw != rw) {
-        const auto p = reference::project_floor_point(c.camera, c.T_world_cam, c.grid.cell_centre_x(i),
-                                                      c.grid.cell_centre_y(j), fold);
+        const auto p = reference::project_floor_point(
+            c.camera, c.T_world_cam, c.grid.cell_centre_x(i), c.grid.cell_centre_y(j), fold);
         (near_boundary(c.camera, p, fold) ? r.mask_excused : r.mask_mismatch)++;
         continue;
       }
@@ -76,7 +76,8 @@ Comparison compare(const test::WarpCase& c, const FloorMosaic& kernel, const Flo
       ++r.both_written;
       int d = 0;
       for (int ch = 0; ch < 4; ++ch) {
-        d = std::max(d, std::abs(channel_of(kernel.rgba[cell], ch) - channel_of(ref.rgba[cell], ch)));
+        d = std::max(d,
+                     std::abs(channel_of(kernel.rgba[cell], ch) - channel_of(ref.rgba[cell], ch)));
       }
       if (d > 1) ++r.diff_over_1;
       if (d > r.max_diff) {
@@ -94,7 +95,8 @@ class WarpConformance : public test::VulkanTest {
  protected:
   // Runs the kernel on `c` over a poisoned mosaic and returns what it left.
   FloorMosaic run_kernel(vk::Context& ctx, const test::WarpCase& c, std::uint32_t frame,
-                         std::optional<kernels::WarpGroundConfig> config, vk::FrameStats* stats = nullptr) {
+                         std::optional<kernels::WarpGroundConfig> config,
+                         vk::FrameStats* stats = nullptr) {
     auto mosaic = kernels::DeviceFloorMosaic::create(ctx, c.grid);
     EXPECT_TRUE(mosaic.ok()) << (mosaic.ok() ? "" : mosaic.message());
     auto kernel = kernels::WarpGroundKernel::create(ctx, c.camera, *mosaic, config);
@@ -125,15 +127,15 @@ class WarpConformance : public test::VulkanTest {
 
 void expect_conforms(const Comparison& r, const std::string& what) {
   SCOPED_TRACE(what);
-  std::printf("  %zu/%zu cells written, mask excused %zu, max |d| %d, |d|>1 on %zu\n", r.both_written,
-              r.cells, r.mask_excused, r.max_diff, r.diff_over_1);
+  std::printf("  %zu/%zu cells written, mask excused %zu, max |d| %d, |d|>1 on %zu\n",
+              r.both_written, r.cells, r.mask_excused, r.max_diff, r.diff_over_1);
   EXPECT_GE(r.ref_written, r.cells * 3 / 10) << "case must write at least 30 % of the cells";
   EXPECT_EQ(r.mask_mismatch, 0u) << "cells written by one side only, away from any boundary";
   EXPECT_EQ(r.untouched_violations, 0u) << "cells changed without being written";
   EXPECT_LE(r.max_diff, 2) << "worst cell " << r.worst_cell << ": kernel 0x" << std::hex
                            << r.worst_kernel << " reference 0x" << r.worst_reference;
-  EXPECT_LE(r.diff_over_1, r.both_written / 1000) << r.diff_over_1 << " of " << r.both_written
-                                                   << " cells differ by more than 1";
+  EXPECT_LE(r.diff_over_1, r.both_written / 1000)
+      << r.diff_over_1 << " of " << r.both_written << " cells differ by more than 1";
 }
 
 // Draws cases until one writes >= 30 % of its grid (the reference decides), so every case
@@ -150,7 +152,8 @@ test::WarpCase draw_case(test::Prng& rng, std::uint32_t w, std::uint32_t h) {
 }
 
 TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
-  const std::pair<std::uint32_t, std::uint32_t> sizes[] = {{7, 5}, {64, 64}, {100, 37}, {333, 250}, {400, 400}};
+  const std::pair<std::uint32_t, std::uint32_t> sizes[] = {
+      {7, 5}, {64, 64}, {100, 37}, {333, 250}, {400, 400}};
   const std::optional<kernels::WarpGroundConfig> configs[] = {
       std::nullopt, kernels::WarpGroundConfig{16, 4}, kernels::WarpGroundConfig{3, 5},
       kernels::WarpGroundConfig{32, 1}};
@@ -162,11 +165,12 @@ TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
       const test::WarpCase c = draw_case(rng, w, h);
       const FloorMosaic ref = run_reference(c, 5);
       for (const auto& config : configs) {
-        const std::string what = "seed " + std::to_string(seed) + ", grid " + std::to_string(w) + "x" +
-                                 std::to_string(h) + ", camera " + to_string(c.camera) + ", config " +
-                                 (config ? std::to_string(config->workgroup_x) + "x" +
-                                               std::to_string(config->workgroup_y)
-                                         : std::string("default"));
+        const std::string what =
+            "seed " + std::to_string(seed) + ", grid " + std::to_string(w) + "x" +
+            std::to_string(h) + ", camera " + to_string(c.camera) + ", config " +
+            (config
+                 ? std::to_string(config->workgroup_x) + "x" + std::to_string(config->workgroup_y)
+                 : std::string("default"));
         expect_conforms(compare(c, run_kernel(ctx(), c, 5, config), ref, 5), what);
       }
     }
@@ -176,7 +180,8 @@ TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
 TEST_F(WarpConformance, LargeGrid) {
   test::Prng rng(test::test_seeds({21}).front());
   const test::WarpCase c = draw_case(rng, 1000, 1000);
-  expect_conforms(compare(c, run_kernel(ctx(), c, 9, std::nullopt), run_reference(c, 9), 9), "1000x1000");
+  expect_conforms(compare(c, run_kernel(ctx(), c, 9, std::nullopt), run_reference(c, 9), 9),
+                  "1000x1000");
 }
 
 // Forced staging on lavapipe: the same results, and the bytes really went through transfer
@@ -209,7 +214,8 @@ TEST_F(WarpConformance, TwoDispatchesInOneSubmitApplyInOrder) {
   test::WarpCase b = a;
   b.T_world_cam = test::camera_pose(a.T_world_cam.translation() + Eigen::Vector3d(0.05, 0.03, 0),
                                     0.1, 0.9, 0.02);
-  b.T_world_cam.linear() = (Eigen::AngleAxisd(0.08, Eigen::Vector3d::UnitZ()) * a.T_world_cam.linear());
+  b.T_world_cam.linear() =
+      (Eigen::AngleAxisd(0.08, Eigen::Vector3d::UnitZ()) * a.T_world_cam.linear());
   for (auto& px : b.image.pixels) px = rng.byte();
 
   auto mosaic = kernels::DeviceFloorMosaic::create(ctx(), a.grid);
@@ -252,12 +258,14 @@ TEST_F(WarpConformance, TwoDispatchesInOneSubmitApplyInOrder) {
   expect_conforms(compare(b, got, ref, 2, /*check_untouched=*/false), "second dispatch");
   std::size_t stamp_mismatch = 0, stray = 0;
   for (std::size_t cell = 0; cell < got.last_seen.size(); ++cell) {
-    if (got.last_seen[cell] != 2 && ref.last_seen[cell] != 2) stamp_mismatch += got.last_seen[cell] != ref.last_seen[cell];
+    if (got.last_seen[cell] != 2 && ref.last_seen[cell] != 2)
+      stamp_mismatch += got.last_seen[cell] != ref.last_seen[cell];
     const bool written = got.last_seen[cell] == 1 || got.last_seen[cell] == 2;
     stray += !written && (got.last_seen[cell] != kPoisonStamp || got.rgba[cell] != kPoisonRgba);
   }
   EXPECT_EQ(stray, 0u) << "cells changed without being stamped";
-  EXPECT_LE(stamp_mismatch, got.last_seen.size() / 200) << "frame-1 stamps differ beyond boundary cells";
+  EXPECT_LE(stamp_mismatch, got.last_seen.size() / 200)
+      << "frame-1 stamps differ beyond boundary cells";
 }
 
 TEST_F(WarpConformance, BadFramesAreRefusedAndTheMapIsUntouched) {
@@ -282,7 +290,8 @@ TEST_F(WarpConformance, BadFramesAreRefusedAndTheMapIsUntouched) {
   below.translation().z() = -0.5;
   Pose sheared = c.T_world_cam;
   sheared.linear()(0, 1) += 0.3;
-  ImageRGB8View truncated(c.camera.width, c.camera.height, std::span(c.image.pixels).first(c.image.pixels.size() - 1));
+  ImageRGB8View truncated(c.camera.width, c.camera.height,
+                          std::span(c.image.pixels).first(c.image.pixels.size() - 1));
 
   ASSERT_TRUE(rec->begin().ok());
   const Status s1 = kernel->record(*rec, wrong_size, c.T_world_cam, 2);

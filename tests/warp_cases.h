@@ -26,9 +26,10 @@ inline Pose camera_pose(const Eigen::Vector3d& centre, double yaw, double depres
   level.col(0) = Eigen::Vector3d(0, -1, 0);
   level.col(1) = Eigen::Vector3d(0, 0, -1);
   level.col(2) = Eigen::Vector3d(1, 0, 0);
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                            Eigen::AngleAxisd(depression, Eigen::Vector3d::UnitY()).toRotationMatrix() *
-                            level * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+      Eigen::AngleAxisd(depression, Eigen::Vector3d::UnitY()).toRotationMatrix() * level *
+      Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Pose T = Pose::Identity();
   T.linear() = R;
   T.translation() = centre;
@@ -68,7 +69,8 @@ inline WarpCase random_warp_case(Prng& rng, std::uint32_t grid_w, std::uint32_t 
   const Eigen::Vector3d hit = centre + t * axis;
   const double side = t * grid_fraction;
   const double res = side / std::max(grid_w, grid_h);
-  c.grid = GridSpec{hit.x() - 0.5 * res * grid_w, hit.y() - 0.5 * res * grid_h, res, grid_w, grid_h};
+  c.grid =
+      GridSpec{hit.x() - 0.5 * res * grid_w, hit.y() - 0.5 * res * grid_h, res, grid_w, grid_h};
   c.image = ImageRGB8(cam.width, cam.height);
   for (auto& b : c.image.pixels) b = rng.byte();
   return c;
