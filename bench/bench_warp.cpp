@@ -213,8 +213,11 @@ void warp_opencv(benchmark::State& state, std::uint32_t cells) {
 void register_warp_benchmarks() {
   for (std::uint32_t cells : {200u, 400u, 1000u}) {
     const std::string n = std::to_string(cells);
+    // All variants are timed by wall clock (Google Benchmark appends "/real_time" to the name):
+    // the Vulkan variant's work runs on the driver's threads, OpenCV's on its pool.
     benchmark::RegisterBenchmark(("warp/reference/" + n).c_str(), warp_reference, cells)
-        ->Unit(benchmark::kMillisecond);
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
     benchmark::RegisterBenchmark(("warp/vulkan/" + n).c_str(), warp_vulkan, cells, std::nullopt)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();

@@ -2,11 +2,21 @@
 # One command on a fresh Debian 12 machine: install what is missing, build, run every test.
 # Tests that need Vulkan use the validation layer and fail on any validation error. Without a
 # Vulkan device they skip visibly, unless STEPMAP_REQUIRE_VULKAN=1 (CI), which makes that a failure.
+#   STEPMAP_SANITIZE=1   build into build-asan with AddressSanitizer + UndefinedBehaviorSanitizer
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
+
 build_args=()
 [ "${CI:-}" = "true" ] && build_args+=(-DSTEPMAP_WERROR=ON)
+if [ "${STEPMAP_SANITIZE:-0}" = "1" ]; then
+  export STEPMAP_BUILD_DIR=${STEPMAP_BUILD_DIR:-build-asan}
+  build_args+=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTEPMAP_SANITIZE=address,undefined -DSTEPMAP_BUILD_BENCH=OFF)
+  # Leak checking stays off: the Vulkan driver and layer are dlopen'ed and unloaded before exit, so
+  # their allocations show up as leaks from "<unknown module>" that cannot be attributed or fixed.
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1}
+  export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+fi
 scripts/build.sh "${build_args[@]}"
 
 jobs=$(nproc)
