@@ -36,8 +36,8 @@ WarpScene make_warp_scene(std::uint32_t cells) {
   s.camera = bench_camera();
   s.T_world_cam = bench_pose();
   s.image = sim::render_floor_view(sim::lab_floor_scene(), s.camera, s.T_world_cam, 1);
-  // A square centred on where the optical axis meets the floor; its side (0.80 m) was found by
-  // shrinking until the reference covers >= 90 % of it, and is re-checked here at full size.
+  // A square centred on where the optical axis meets the floor, 1.4 m on a side: the reference
+  // writes all of it (the benchmarks refuse to run below 90 %, so no variant wins by skipping).
   const Eigen::Vector3d axis = s.T_world_cam.linear().col(2);
   const Eigen::Vector3d c = s.T_world_cam.translation();
   const Eigen::Vector3d hit = c + (-c.z() / axis.z()) * axis;

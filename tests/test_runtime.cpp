@@ -1,13 +1,16 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
+#include <span>
 #include <string>
 
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/warp_ground.h"
 #include "runtime/buffer.h"
 #include "runtime/frame.h"
+#include "runtime/pipeline.h"
+#include "shaders/layouts/warp_ground.h"
+#include "shaders/warp_ground.spv.h"
 #include "vulkan_fixture.h"
 
 namespace stepmap {
@@ -49,23 +52,45 @@ TEST_F(Runtime, DeviceSnapshotIsFilled) {
 }
 
 TEST_F(Runtime, RefusesGroupCountsBeyondTheLimitAndWrongPushSizes) {
-  const CameraModel cam{32, 24, 30, 30, 16, 12, {}};
-  auto mosaic = kernels::DeviceFloorMosaic::create(ctx(), GridSpec{0, 0, 0.1, 8, 8});
-  ASSERT_TRUE(mosaic.ok());
-  auto kernel = kernels::WarpGroundKernel::create(ctx(), cam, *mosaic);
-  ASSERT_TRUE(kernel.ok());
+  vk::PipelineDesc desc;
+  desc.name = "warp_ground";
+  desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
+  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::StorageBuffer};
+  desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
+  desc.specialization = {8, 8, 0};
+  auto pipeline = vk::ComputePipeline::create(ctx(), desc);
+  ASSERT_TRUE(pipeline.ok()) << pipeline.message();
   auto rec = vk::FrameRecorder::create(ctx());
   ASSERT_TRUE(rec.ok());
+  const layouts::WarpGroundPush push{};
+  const auto push_bytes = std::as_bytes(std::span(&push, 1));
+
   // Outside begin(): refused.
-  EXPECT_FALSE(rec->dispatch(vk::ComputePipeline{}, VK_NULL_HANDLE, {}, 1).ok());
-  auto buf = vk::StorageBuffer::create(ctx(), 64, vk::HostAccess::Write);
-  ASSERT_TRUE(buf.ok());
+  EXPECT_FALSE(rec->dispatch(*pipeline, VK_NULL_HANDLE, push_bytes, 1).ok());
   ASSERT_TRUE(rec->begin().ok());
   EXPECT_FALSE(rec->begin().ok()) << "a second begin() while recording";
+  // One group past the device limit in each dimension, and zero groups: refused before recording
+  // (lavapipe would silently run an oversized dispatch).
+  const auto& limit = ctx().snapshot().max_workgroup_count;
+  auto over_x = rec->dispatch(*pipeline, VK_NULL_HANDLE, push_bytes, limit[0] + 1, 1, 1);
+  ASSERT_FALSE(over_x.ok());
+  EXPECT_NE(over_x.message().find("device limit"), std::string::npos) << over_x.message();
+  EXPECT_FALSE(rec->dispatch(*pipeline, VK_NULL_HANDLE, push_bytes, 1, limit[1] + 1, 1).ok());
+  EXPECT_FALSE(rec->dispatch(*pipeline, VK_NULL_HANDLE, push_bytes, 1, 1, limit[2] + 1).ok());
+  EXPECT_FALSE(rec->dispatch(*pipeline, VK_NULL_HANDLE, push_bytes, 0, 1, 1).ok());
+  // Push constants of the wrong size: refused.
+  auto short_push = rec->dispatch(*pipeline, VK_NULL_HANDLE, push_bytes.first(64), 1);
+  ASSERT_FALSE(short_push.ok());
+  EXPECT_NE(short_push.message().find("push constants"), std::string::npos);
+  // An upload larger than its buffer: refused.
+  auto buf = vk::StorageBuffer::create(ctx(), 64, vk::HostAccess::Write);
+  ASSERT_TRUE(buf.ok());
   std::array<std::byte, 65> too_big{};
   EXPECT_FALSE(rec->upload(*buf, too_big).ok());
   auto stats = rec->submit_and_wait();
   ASSERT_TRUE(stats.ok());
+  EXPECT_TRUE(stats->dispatches.empty()) << "nothing refused may have been recorded";
   EXPECT_EQ(stats->bytes_host_to_device, 0u);
 }
 
