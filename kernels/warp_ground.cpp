@@ -68,6 +68,19 @@ layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const P
   return push;
 }
 
+vk::PipelineDesc warp_ground_pipeline_desc(const WarpGroundConfig& config,
+                                           bool rational_distortion) {
+  vk::PipelineDesc desc;
+  desc.name = "warp_ground";
+  desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
+  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::StorageBuffer};
+  desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
+  desc.specialization = {config.workgroup_x, config.workgroup_y, rational_distortion ? 1u : 0u};
+  desc.max_descriptor_sets = 1;
+  return desc;
+}
+
 Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const CameraModel& camera,
                                                   DeviceFloorMosaic& mosaic,
                                                   std::optional<WarpGroundConfig> config) {
@@ -91,15 +104,7 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
 
   const Distortion& d = camera.distortion;
   const bool rational = d.k4 != 0.0 || d.k5 != 0.0 || d.k6 != 0.0;
-  vk::PipelineDesc desc;
-  desc.name = "warp_ground";
-  desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
-  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer};
-  desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
-  desc.specialization = {k.config_.workgroup_x, k.config_.workgroup_y, rational ? 1u : 0u};
-  desc.max_descriptor_sets = 1;
-  auto pipeline = vk::ComputePipeline::create(ctx, desc);
+  auto pipeline = vk::ComputePipeline::create(ctx, warp_ground_pipeline_desc(k.config_, rational));
   if (!pipeline) return pipeline.error();
   k.pipeline_ = std::move(pipeline.value());
 

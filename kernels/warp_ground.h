@@ -38,6 +38,11 @@ layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const P
                                               const GridSpec& grid, std::uint32_t pitch,
                                               std::uint32_t frame_index);
 
+// The warp pipeline: its SPIR-V, bindings (image texels, colour layer, last-seen layer), push
+// constants and specialization constants (workgroup shape, rational distortion or not).
+vk::PipelineDesc warp_ground_pipeline_desc(const WarpGroundConfig& config,
+                                           bool rational_distortion);
+
 class WarpGroundKernel {
  public:
   // Binds the kernel to one camera (its image size) and one device mosaic.

@@ -1,7 +1,5 @@
 #include "runtime/buffer.h"
 
-#include <utility>
-
 #include "runtime/context.h"
 #include "runtime/vk_check.h"
 
@@ -10,17 +8,19 @@ namespace stepmap::vk {
 Result<Buffer> Buffer::create(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage,
                               MemoryUse use) {
   if (size == 0) return make_error("buffer size must be positive");
+  const VkDevice device = ctx.device();
   Buffer b;
-  b.device_ = ctx.device();
   b.size_ = size;
+  b.buffer_ = DeviceHandle<VkBuffer>(device, vkDestroyBuffer);
+  b.memory_ = DeviceHandle<VkDeviceMemory>(device, vkFreeMemory);
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   info.size = size;
   info.usage = usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  STEPMAP_VK_TRY(vkCreateBuffer(b.device_, &info, nullptr, &b.buffer_));
+  STEPMAP_VK_TRY(vkCreateBuffer(device, &info, nullptr, b.buffer_.out()));
 
   VkMemoryRequirements req{};
-  vkGetBufferMemoryRequirements(b.device_, b.buffer_, &req);
+  vkGetBufferMemoryRequirements(device, b.buffer_.get(), &req);
   auto choice = choose_memory_type(ctx.snapshot().memory_types, req.memoryTypeBits, use);
   if (!choice) return choice.error();
   b.memory_type_ = choice->type_index;
@@ -28,73 +28,26 @@ Result<Buffer> Buffer::create(const Context& ctx, VkDeviceSize size, VkBufferUsa
   VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = choice->type_index;
-  STEPMAP_VK_TRY(vkAllocateMemory(b.device_, &alloc, nullptr, &b.memory_));
-  STEPMAP_VK_TRY(vkBindBufferMemory(b.device_, b.buffer_, b.memory_, 0));
+  STEPMAP_VK_TRY(vkAllocateMemory(device, &alloc, nullptr, b.memory_.out()));
+  STEPMAP_VK_TRY(vkBindBufferMemory(device, b.buffer_.get(), b.memory_.get(), 0));
   // A device buffer is mapped only when staging is not forced: forcing it must leave the host no
   // way to touch device memory but the transfer queue.
   const bool map = choice->host_mappable && !(use == MemoryUse::Device && ctx.force_staging());
-  if (map) STEPMAP_VK_TRY(vkMapMemory(b.device_, b.memory_, 0, VK_WHOLE_SIZE, 0, &b.mapped_));
+  if (map) STEPMAP_VK_TRY(vkMapMemory(device, b.memory_.get(), 0, VK_WHOLE_SIZE, 0, &b.mapped_));
   return b;
-}
-
-Buffer::Buffer(Buffer&& o) noexcept {
-  *this = std::move(o);
-}
-
-Buffer& Buffer::operator=(Buffer&& o) noexcept {
-  if (this != &o) {
-    destroy();
-    device_ = std::exchange(o.device_, VK_NULL_HANDLE);
-    buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
-    memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
-    size_ = std::exchange(o.size_, 0);
-    mapped_ = std::exchange(o.mapped_, nullptr);
-    memory_type_ = o.memory_type_;
-  }
-  return *this;
-}
-
-Buffer::~Buffer() {
-  destroy();
-}
-
-void Buffer::destroy() {
-  if (!device_) return;
-  if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
-  if (memory_) vkFreeMemory(device_, memory_, nullptr);  // unmaps implicitly
-  buffer_ = VK_NULL_HANDLE;
-  memory_ = VK_NULL_HANDLE;
-  mapped_ = nullptr;
 }
 
 Result<BufferView> BufferView::create(const Context& ctx, VkBuffer buffer, VkFormat format,
                                       VkDeviceSize bytes) {
   BufferView v;
-  v.device_ = ctx.device();
+  v.view_ = DeviceHandle<VkBufferView>(ctx.device(), vkDestroyBufferView);
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   info.buffer = buffer;
   info.format = format;
   info.offset = 0;
   info.range = bytes;
-  STEPMAP_VK_TRY(vkCreateBufferView(v.device_, &info, nullptr, &v.view_));
+  STEPMAP_VK_TRY(vkCreateBufferView(ctx.device(), &info, nullptr, v.view_.out()));
   return v;
-}
-
-BufferView::BufferView(BufferView&& o) noexcept {
-  *this = std::move(o);
-}
-
-BufferView& BufferView::operator=(BufferView&& o) noexcept {
-  if (this != &o) {
-    if (view_) vkDestroyBufferView(device_, view_, nullptr);
-    device_ = std::exchange(o.device_, VK_NULL_HANDLE);
-    view_ = std::exchange(o.view_, VK_NULL_HANDLE);
-  }
-  return *this;
-}
-
-BufferView::~BufferView() {
-  if (view_) vkDestroyBufferView(device_, view_, nullptr);
 }
 
 Result<StorageBuffer> StorageBuffer::create(const Context& ctx, VkDeviceSize size,

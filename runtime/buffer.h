@@ -12,6 +12,7 @@
 
 #include "core/result.h"
 #include "runtime/capabilities.h"
+#include "runtime/handle.h"
 
 namespace stepmap::vk {
 
@@ -21,24 +22,18 @@ class Buffer {
  public:
   static Result<Buffer> create(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage,
                                MemoryUse use);
-  Buffer() = default;
-  Buffer(Buffer&& o) noexcept;
-  Buffer& operator=(Buffer&& o) noexcept;
-  Buffer(const Buffer&) = delete;
-  Buffer& operator=(const Buffer&) = delete;
-  ~Buffer();
 
-  VkBuffer handle() const { return buffer_; }
+  VkBuffer handle() const { return buffer_.get(); }
   VkDeviceSize size() const { return size_; }
-  bool host_mappable() const { return mapped_ != nullptr; }
-  void* mapped() const { return mapped_; }
+  bool host_mappable() const { return mapped_ != nullptr && buffer_; }
+  void* mapped() const { return buffer_ ? mapped_ : nullptr; }
   std::uint32_t memory_type() const { return memory_type_; }
 
  private:
-  void destroy();
-  VkDevice device_ = VK_NULL_HANDLE;
-  VkBuffer buffer_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  // Memory first: members are destroyed in reverse, so the buffer goes before its memory (which
+  // unmaps implicitly when freed).
+  DeviceHandle<VkDeviceMemory> memory_;
+  DeviceHandle<VkBuffer> buffer_;
   VkDeviceSize size_ = 0;
   void* mapped_ = nullptr;
   std::uint32_t memory_type_ = 0;
@@ -49,17 +44,10 @@ class BufferView {
  public:
   static Result<BufferView> create(const Context& ctx, VkBuffer buffer, VkFormat format,
                                    VkDeviceSize bytes);
-  BufferView() = default;
-  BufferView(BufferView&& o) noexcept;
-  BufferView& operator=(BufferView&& o) noexcept;
-  BufferView(const BufferView&) = delete;
-  BufferView& operator=(const BufferView&) = delete;
-  ~BufferView();
-  VkBufferView handle() const { return view_; }
+  VkBufferView handle() const { return view_.get(); }
 
  private:
-  VkDevice device_ = VK_NULL_HANDLE;
-  VkBufferView view_ = VK_NULL_HANDLE;
+  DeviceHandle<VkBufferView> view_;
 };
 
 enum class HostAccess { None, Write, Read, ReadWrite };

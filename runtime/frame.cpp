@@ -1,7 +1,6 @@
 #include "runtime/frame.h"
 
 #include <cstring>
-#include <utility>
 
 #include "runtime/buffer.h"
 #include "runtime/context.h"
@@ -13,6 +12,9 @@ namespace stepmap::vk {
 Result<FrameRecorder> FrameRecorder::create(const Context& ctx, std::uint32_t max_dispatches) {
   FrameRecorder f;
   f.device_ = ctx.device();
+  f.pool_ = DeviceHandle<VkCommandPool>(f.device_, vkDestroyCommandPool);
+  f.fence_ = DeviceHandle<VkFence>(f.device_, vkDestroyFence);
+  f.queries_ = DeviceHandle<VkQueryPool>(f.device_, vkDestroyQueryPool);
   f.queue_ = ctx.queue();
   f.max_dispatches_ = max_dispatches;
   const DeviceSnapshot& snap = ctx.snapshot();
@@ -21,22 +23,22 @@ Result<FrameRecorder> FrameRecorder::create(const Context& ctx, std::uint32_t ma
   VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   pool_info.queueFamilyIndex = ctx.queue_family();
-  STEPMAP_VK_TRY(vkCreateCommandPool(f.device_, &pool_info, nullptr, &f.pool_));
+  STEPMAP_VK_TRY(vkCreateCommandPool(f.device_, &pool_info, nullptr, f.pool_.out()));
 
   VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  alloc.commandPool = f.pool_;
+  alloc.commandPool = f.pool_.get();
   alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   alloc.commandBufferCount = 1;
   STEPMAP_VK_TRY(vkAllocateCommandBuffers(f.device_, &alloc, &f.cmd_));
 
   VkFenceCreateInfo fence_info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  STEPMAP_VK_TRY(vkCreateFence(f.device_, &fence_info, nullptr, &f.fence_));
+  STEPMAP_VK_TRY(vkCreateFence(f.device_, &fence_info, nullptr, f.fence_.out()));
 
   if (snap.timestamp_valid_bits > 0 && max_dispatches > 0) {
     VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     q.queryType = VK_QUERY_TYPE_TIMESTAMP;
     q.queryCount = 2 * max_dispatches;
-    STEPMAP_VK_TRY(vkCreateQueryPool(f.device_, &q, nullptr, &f.queries_));
+    STEPMAP_VK_TRY(vkCreateQueryPool(f.device_, &q, nullptr, f.queries_.out()));
     f.timestamp_mask_ =
         snap.timestamp_valid_bits >= 64 ? ~0ull : ((1ull << snap.timestamp_valid_bits) - 1);
     f.timestamp_period_ns_ = snap.timestamp_period_ns;
@@ -50,7 +52,7 @@ Status FrameRecorder::begin() {
   VkCommandBufferBeginInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   STEPMAP_VK_TRY(vkBeginCommandBuffer(cmd_, &info));
-  if (queries_) vkCmdResetQueryPool(cmd_, queries_, 0, 2 * max_dispatches_);
+  if (queries_) vkCmdResetQueryPool(cmd_, queries_.get(), 0, 2 * max_dispatches_);
   recording_ = true;
   last_stage_ = Stage::None;
   stats_ = FrameStats{};
@@ -121,10 +123,11 @@ Status FrameRecorder::dispatch(const ComputePipeline& pipeline, VkDescriptorSet 
     vkCmdPushConstants(cmd_, pipeline.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                        static_cast<std::uint32_t>(push.size()), push.data());
   }
-  if (queries_) vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries_, 2 * slot);
+  if (queries_)
+    vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries_.get(), 2 * slot);
   vkCmdDispatch(cmd_, gx, gy, gz);
   if (queries_)
-    vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries_, 2 * slot + 1);
+    vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries_.get(), 2 * slot + 1);
   last_stage_ = Stage::Compute;
   stats_.dispatches.push_back({pipeline.name(), 0.0});
   return ok_status();
@@ -166,12 +169,13 @@ Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
                          VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &b, 0, nullptr, 0, nullptr);
   }
   STEPMAP_VK_TRY(vkEndCommandBuffer(cmd_));
-  STEPMAP_VK_TRY(vkResetFences(device_, 1, &fence_));
+  const VkFence fence = fence_.get();
+  STEPMAP_VK_TRY(vkResetFences(device_, 1, &fence));
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &cmd_;
-  STEPMAP_VK_TRY(vkQueueSubmit(queue_, 1, &submit, fence_));
-  const VkResult waited = vkWaitForFences(device_, 1, &fence_, VK_TRUE, timeout_ns);
+  STEPMAP_VK_TRY(vkQueueSubmit(queue_, 1, &submit, fence));
+  const VkResult waited = vkWaitForFences(device_, 1, &fence, VK_TRUE, timeout_ns);
   if (waited == VK_TIMEOUT) return make_error("GPU frame did not finish within the timeout");
   if (waited != VK_SUCCESS) return vk_error("vkWaitForFences", waited);
 
@@ -179,7 +183,7 @@ Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
   if (queries_ && n > 0) {
     std::vector<std::uint64_t> ticks(2 * n);
     STEPMAP_VK_TRY(vkGetQueryPoolResults(
-        device_, queries_, 0, 2 * n, ticks.size() * sizeof(std::uint64_t), ticks.data(),
+        device_, queries_.get(), 0, 2 * n, ticks.size() * sizeof(std::uint64_t), ticks.data(),
         sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     auto ms_between = [&](std::uint64_t a, std::uint64_t b) {
       return static_cast<double>((b - a) & timestamp_mask_) * timestamp_period_ns_ * 1e-6;
@@ -191,46 +195,6 @@ Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
     stats_.has_gpu_times = true;
   }
   return stats_;
-}
-
-FrameRecorder::FrameRecorder(FrameRecorder&& o) noexcept {
-  *this = std::move(o);
-}
-
-FrameRecorder& FrameRecorder::operator=(FrameRecorder&& o) noexcept {
-  if (this != &o) {
-    destroy();
-    device_ = std::exchange(o.device_, VK_NULL_HANDLE);
-    queue_ = o.queue_;
-    pool_ = std::exchange(o.pool_, VK_NULL_HANDLE);
-    cmd_ = std::exchange(o.cmd_, VK_NULL_HANDLE);
-    fence_ = std::exchange(o.fence_, VK_NULL_HANDLE);
-    queries_ = std::exchange(o.queries_, VK_NULL_HANDLE);
-    max_dispatches_ = o.max_dispatches_;
-    timestamp_mask_ = o.timestamp_mask_;
-    timestamp_period_ns_ = o.timestamp_period_ns_;
-    for (int i = 0; i < 3; ++i) max_groups_[i] = o.max_groups_[i];
-    recording_ = o.recording_;
-    last_stage_ = o.last_stage_;
-    stats_ = std::move(o.stats_);
-  }
-  return *this;
-}
-
-FrameRecorder::~FrameRecorder() {
-  destroy();
-}
-
-void FrameRecorder::destroy() {
-  if (!device_) return;
-  if (fence_) {
-    // A recorder dropped mid-frame still owns a submitted buffer only after submit_and_wait,
-    // which waits; so nothing here can be in flight.
-    vkDestroyFence(device_, fence_, nullptr);
-  }
-  if (queries_) vkDestroyQueryPool(device_, queries_, nullptr);
-  if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);  // frees cmd_
-  device_ = VK_NULL_HANDLE;
 }
 
 }  // namespace stepmap::vk

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/result.h"
+#include "runtime/handle.h"
 
 namespace stepmap::vk {
 
@@ -37,12 +38,6 @@ struct FrameStats {
 class FrameRecorder {
  public:
   static Result<FrameRecorder> create(const Context& ctx, std::uint32_t max_dispatches = 32);
-  FrameRecorder() = default;
-  FrameRecorder(FrameRecorder&& o) noexcept;
-  FrameRecorder& operator=(FrameRecorder&& o) noexcept;
-  FrameRecorder(const FrameRecorder&) = delete;
-  FrameRecorder& operator=(const FrameRecorder&) = delete;
-  ~FrameRecorder();
 
   Status begin();
   // Puts `bytes` at the start of `dst`: a memcpy into mapped device memory, or into its staging
@@ -64,14 +59,15 @@ class FrameRecorder {
  private:
   enum class Stage { None, Transfer, Compute };
   void barrier_to(Stage next);
-  void destroy();
 
   VkDevice device_ = VK_NULL_HANDLE;
   VkQueue queue_ = VK_NULL_HANDLE;
-  VkCommandPool pool_ = VK_NULL_HANDLE;
+  // Every submit is waited for before the next begin() and before destruction, so nothing these
+  // own can be in flight when they are destroyed.
+  DeviceHandle<VkCommandPool> pool_;  // frees cmd_
   VkCommandBuffer cmd_ = VK_NULL_HANDLE;
-  VkFence fence_ = VK_NULL_HANDLE;
-  VkQueryPool queries_ = VK_NULL_HANDLE;
+  DeviceHandle<VkFence> fence_;
+  DeviceHandle<VkQueryPool> queries_;
   std::uint32_t max_dispatches_ = 0;
   std::uint64_t timestamp_mask_ = 0;
   double timestamp_period_ns_ = 0.0;

@@ -1,7 +1,5 @@
 #include "runtime/pipeline.h"
 
-#include <utility>
-
 #include "runtime/context.h"
 #include "runtime/vk_check.h"
 
@@ -25,6 +23,11 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
   }
   ComputePipeline p;
   p.device_ = ctx.device();
+  p.module_ = DeviceHandle<VkShaderModule>(p.device_, vkDestroyShaderModule);
+  p.set_layout_ = DeviceHandle<VkDescriptorSetLayout>(p.device_, vkDestroyDescriptorSetLayout);
+  p.layout_ = DeviceHandle<VkPipelineLayout>(p.device_, vkDestroyPipelineLayout);
+  p.pipeline_ = DeviceHandle<VkPipeline>(p.device_, vkDestroyPipeline);
+  p.pool_ = DeviceHandle<VkDescriptorPool>(p.device_, vkDestroyDescriptorPool);
   p.bindings_ = desc.bindings;
   p.push_bytes_ = desc.push_constant_bytes;
   p.name_ = desc.name;
@@ -32,7 +35,7 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
   VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   module_info.codeSize = desc.spirv.size_bytes();
   module_info.pCode = desc.spirv.data();
-  STEPMAP_VK_TRY(vkCreateShaderModule(p.device_, &module_info, nullptr, &p.module_));
+  STEPMAP_VK_TRY(vkCreateShaderModule(p.device_, &module_info, nullptr, p.module_.out()));
 
   const std::uint32_t n = static_cast<std::uint32_t>(desc.bindings.size());
   std::vector<VkDescriptorSetLayoutBinding> bindings(n);
@@ -45,15 +48,16 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
   VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   set_info.bindingCount = n;
   set_info.pBindings = bindings.data();
-  STEPMAP_VK_TRY(vkCreateDescriptorSetLayout(p.device_, &set_info, nullptr, &p.set_layout_));
+  STEPMAP_VK_TRY(vkCreateDescriptorSetLayout(p.device_, &set_info, nullptr, p.set_layout_.out()));
 
   VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, desc.push_constant_bytes};
   VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout_info.setLayoutCount = 1;
-  layout_info.pSetLayouts = &p.set_layout_;
+  const VkDescriptorSetLayout set_layout = p.set_layout_.get();
+  layout_info.pSetLayouts = &set_layout;
   layout_info.pushConstantRangeCount = desc.push_constant_bytes ? 1 : 0;
   layout_info.pPushConstantRanges = desc.push_constant_bytes ? &range : nullptr;
-  STEPMAP_VK_TRY(vkCreatePipelineLayout(p.device_, &layout_info, nullptr, &p.layout_));
+  STEPMAP_VK_TRY(vkCreatePipelineLayout(p.device_, &layout_info, nullptr, p.layout_.out()));
 
   std::vector<VkSpecializationMapEntry> entries(desc.specialization.size());
   for (std::uint32_t i = 0; i < entries.size(); ++i) {
@@ -65,12 +69,12 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  info.stage.module = p.module_;
+  info.stage.module = p.module_.get();
   info.stage.pName = "main";
   info.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec;
-  info.layout = p.layout_;
+  info.layout = p.layout_.get();
   STEPMAP_VK_TRY(
-      vkCreateComputePipelines(p.device_, VK_NULL_HANDLE, 1, &info, nullptr, &p.pipeline_));
+      vkCreateComputePipelines(p.device_, VK_NULL_HANDLE, 1, &info, nullptr, p.pipeline_.out()));
 
   if (n > 0) {
     std::vector<VkDescriptorPoolSize> sizes;
@@ -82,7 +86,7 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
     pool_info.maxSets = desc.max_descriptor_sets;
     pool_info.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
     pool_info.pPoolSizes = sizes.data();
-    STEPMAP_VK_TRY(vkCreateDescriptorPool(p.device_, &pool_info, nullptr, &p.pool_));
+    STEPMAP_VK_TRY(vkCreateDescriptorPool(p.device_, &pool_info, nullptr, p.pool_.out()));
   }
   return p;
 }
@@ -100,9 +104,10 @@ Result<VkDescriptorSet> ComputePipeline::bind(std::span<const BindingResource> r
     }
   }
   VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  alloc.descriptorPool = pool_;
+  const VkDescriptorSetLayout set_layout = set_layout_.get();
+  alloc.descriptorPool = pool_.get();
   alloc.descriptorSetCount = 1;
-  alloc.pSetLayouts = &set_layout_;
+  alloc.pSetLayouts = &set_layout;
   VkDescriptorSet set = VK_NULL_HANDLE;
   STEPMAP_VK_TRY(vkAllocateDescriptorSets(device_, &alloc, &set));
   std::vector<VkDescriptorBufferInfo> infos(resources.size());
@@ -123,40 +128,6 @@ Result<VkDescriptorSet> ComputePipeline::bind(std::span<const BindingResource> r
   vkUpdateDescriptorSets(device_, static_cast<std::uint32_t>(writes.size()), writes.data(), 0,
                          nullptr);
   return set;
-}
-
-ComputePipeline::ComputePipeline(ComputePipeline&& o) noexcept {
-  *this = std::move(o);
-}
-
-ComputePipeline& ComputePipeline::operator=(ComputePipeline&& o) noexcept {
-  if (this != &o) {
-    destroy();
-    device_ = std::exchange(o.device_, VK_NULL_HANDLE);
-    module_ = std::exchange(o.module_, VK_NULL_HANDLE);
-    set_layout_ = std::exchange(o.set_layout_, VK_NULL_HANDLE);
-    layout_ = std::exchange(o.layout_, VK_NULL_HANDLE);
-    pipeline_ = std::exchange(o.pipeline_, VK_NULL_HANDLE);
-    pool_ = std::exchange(o.pool_, VK_NULL_HANDLE);
-    bindings_ = std::move(o.bindings_);
-    push_bytes_ = o.push_bytes_;
-    name_ = std::move(o.name_);
-  }
-  return *this;
-}
-
-ComputePipeline::~ComputePipeline() {
-  destroy();
-}
-
-void ComputePipeline::destroy() {
-  if (!device_) return;
-  if (pool_) vkDestroyDescriptorPool(device_, pool_, nullptr);
-  if (pipeline_) vkDestroyPipeline(device_, pipeline_, nullptr);
-  if (layout_) vkDestroyPipelineLayout(device_, layout_, nullptr);
-  if (set_layout_) vkDestroyDescriptorSetLayout(device_, set_layout_, nullptr);
-  if (module_) vkDestroyShaderModule(device_, module_, nullptr);
-  device_ = VK_NULL_HANDLE;
 }
 
 }  // namespace stepmap::vk

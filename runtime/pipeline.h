@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/result.h"
+#include "runtime/handle.h"
 
 namespace stepmap::vk {
 
@@ -37,30 +38,23 @@ struct PipelineDesc {
 class ComputePipeline {
  public:
   static Result<ComputePipeline> create(const Context& ctx, const PipelineDesc& desc);
-  ComputePipeline() = default;
-  ComputePipeline(ComputePipeline&& o) noexcept;
-  ComputePipeline& operator=(ComputePipeline&& o) noexcept;
-  ComputePipeline(const ComputePipeline&) = delete;
-  ComputePipeline& operator=(const ComputePipeline&) = delete;
-  ~ComputePipeline();
 
   // A descriptor set binding `resources` (whole buffers, or views) to bindings 0..n-1, valid for
   // this pipeline's lifetime.
   Result<VkDescriptorSet> bind(std::span<const BindingResource> resources);
 
-  VkPipeline handle() const { return pipeline_; }
-  VkPipelineLayout layout() const { return layout_; }
+  VkPipeline handle() const { return pipeline_.get(); }
+  VkPipelineLayout layout() const { return layout_.get(); }
   std::uint32_t push_constant_bytes() const { return push_bytes_; }
   const std::string& name() const { return name_; }
 
  private:
-  void destroy();
   VkDevice device_ = VK_NULL_HANDLE;
-  VkShaderModule module_ = VK_NULL_HANDLE;
-  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
-  VkPipelineLayout layout_ = VK_NULL_HANDLE;
-  VkPipeline pipeline_ = VK_NULL_HANDLE;
-  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  DeviceHandle<VkShaderModule> module_;
+  DeviceHandle<VkDescriptorSetLayout> set_layout_;
+  DeviceHandle<VkPipelineLayout> layout_;
+  DeviceHandle<VkPipeline> pipeline_;
+  DeviceHandle<VkDescriptorPool> pool_;  // frees the sets it handed out
   std::vector<BindingKind> bindings_;
   std::uint32_t push_bytes_ = 0;
   std::string name_;

@@ -6,11 +6,11 @@
 #include <span>
 #include <string>
 
+#include "kernels/warp_ground.h"
 #include "runtime/buffer.h"
 #include "runtime/frame.h"
 #include "runtime/pipeline.h"
 #include "shaders/layouts/warp_ground.h"
-#include "shaders/warp_ground.spv.h"
 #include "vulkan_fixture.h"
 
 namespace stepmap {
@@ -52,14 +52,8 @@ TEST_F(Runtime, DeviceSnapshotIsFilled) {
 }
 
 TEST_F(Runtime, RefusesGroupCountsBeyondTheLimitAndWrongPushSizes) {
-  vk::PipelineDesc desc;
-  desc.name = "warp_ground";
-  desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
-  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer};
-  desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
-  desc.specialization = {8, 8, 0};
-  auto pipeline = vk::ComputePipeline::create(ctx(), desc);
+  auto pipeline =
+      vk::ComputePipeline::create(ctx(), kernels::warp_ground_pipeline_desc({8, 8}, false));
   ASSERT_TRUE(pipeline.ok()) << pipeline.message();
   auto rec = vk::FrameRecorder::create(ctx());
   ASSERT_TRUE(rec.ok());
