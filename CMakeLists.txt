@@ -46,6 +46,7 @@ add_subdirectory(shaders)
 add_subdirectory(kernels)
 add_subdirectory(reference)
 add_subdirectory(sim)
+add_subdirectory(planner)
 add_subdirectory(apps)
 
 if(STEPMAP_BUILD_TESTS)

@@ -3,7 +3,10 @@ add_library(stepmap_core
   floor_mosaic.cpp
   frame_checks.cpp
   grid_spec.cpp
+  height_map.cpp
   image_io.cpp
-  pose.cpp)
+  occupancy_grid.cpp
+  pose.cpp
+  robot_model.cpp)
 target_link_libraries(stepmap_core PUBLIC stepmap_options Eigen3::Eigen
-                      PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+                      PRIVATE opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)

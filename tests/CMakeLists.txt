@@ -19,3 +19,9 @@ stepmap_test(test_runtime test_runtime.cpp)
 target_compile_definitions(test_runtime PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 add_dependencies(test_runtime stepmap)
 stepmap_test(test_warp_conformance test_warp_conformance.cpp)
+stepmap_test(test_planner test_planner.cpp)
+target_link_libraries(test_planner PRIVATE stepmap_planner)
+# Shared data lives beside the clone (../shared/data); tests that need it skip visibly without it
+# and fail in CI.
+get_filename_component(STEPMAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+target_compile_definitions(test_planner PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")

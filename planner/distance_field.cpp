@@ -1,0 +1,228 @@
+#include "planner/distance_field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace stepmap::planner {
+
+namespace {
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// The octile length of a grid path exceeds the Euclidean length of any curve through the same
+// cells by at most this factor (1 / cos 22.5 degrees).
+constexpr double kOctileFactor = 1.0823922002923938;
+const int kDi[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+const int kDj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+}  // namespace
+
+std::uint32_t DistanceField::cell_at(double x, double y) const {
+  const double fi = std::floor((x - grid_.x0) / grid_.resolution);
+  const double fj = std::floor((y - grid_.y0) / grid_.resolution);
+  if (fi < 0 || fj < 0 || fi >= grid_.width || fj >= grid_.height) return kNone;
+  return static_cast<std::uint32_t>(
+      grid_.index(static_cast<std::uint32_t>(fi), static_cast<std::uint32_t>(fj)));
+}
+
+void DistanceField::compute_walls(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0,
+                                  std::uint32_t i1, std::uint32_t j1) {
+  // Standability in the changed box grown by R/2, walls in the box grown by R/2 again (a wall
+  // depends on standable cells within R/2).
+  const long reach = static_cast<long>(std::ceil(wall_radius_ / grid_.resolution));
+  auto clamp_i = [&](long v) {
+    return static_cast<std::uint32_t>(std::clamp<long>(v, 0, grid_.width - 1));
+  };
+  auto clamp_j = [&](long v) {
+    return static_cast<std::uint32_t>(std::clamp<long>(v, 0, grid_.height - 1));
+  };
+  for (std::uint32_t j = clamp_j(long(j0) - reach); j <= clamp_j(long(j1) + reach); ++j) {
+    for (std::uint32_t i = clamp_i(long(i0) - reach); i <= clamp_i(long(i1) + reach); ++i) {
+      standable_[grid_.index(i, j)] = terrain.standable_cell(i, j) ? 1 : 0;
+    }
+  }
+  const double r2 = (wall_radius_ + 0.5 * grid_.resolution * M_SQRT2) / grid_.resolution;
+  for (std::uint32_t j = clamp_j(long(j0) - 2 * reach); j <= clamp_j(long(j1) + 2 * reach); ++j) {
+    for (std::uint32_t i = clamp_i(long(i0) - 2 * reach); i <= clamp_i(long(i1) + 2 * reach); ++i) {
+      const std::size_t c = grid_.index(i, j);
+      if (standable_[c]) {
+        wall_[c] = 0;
+        continue;
+      }
+      if (!std::isfinite(terrain.obstacle_height_cell(i, j))) {
+        wall_[c] = 1;
+        continue;
+      }
+      // Passable in principle: a wall only if no standable cell lies within R/2 (plus the cell
+      // half-diagonal, since the point may be anywhere in the cell).
+      bool near = false;
+      for (long dj = -reach - 1; dj <= reach + 1 && !near; ++dj) {
+        for (long di = -reach - 1; di <= reach + 1 && !near; ++di) {
+          const long ni = long(i) + di, nj = long(j) + dj;
+          if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
+          if (std::hypot(double(di), double(dj)) > r2) continue;
+          near = standable_[grid_.index(std::uint32_t(ni), std::uint32_t(nj))] != 0;
+        }
+      }
+      wall_[c] = near ? 0 : 1;
+    }
+  }
+}
+
+void DistanceField::propagate(std::vector<std::pair<double, std::uint32_t>>& heap) {
+  auto cmp = std::greater<std::pair<double, std::uint32_t>>();
+  std::make_heap(heap.begin(), heap.end(), cmp);
+  const double r = grid_.resolution;
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), cmp);
+    const auto [d, c] = heap.back();
+    heap.pop_back();
+    if (d > dist_[c]) continue;
+    ++cells_updated_;
+    const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
+    for (int k = 0; k < 8; ++k) {
+      const long ni = long(ci) + kDi[k], nj = long(cj) + kDj[k];
+      if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
+      const std::uint32_t n =
+          static_cast<std::uint32_t>(grid_.index(std::uint32_t(ni), std::uint32_t(nj)));
+      if (wall_[n]) continue;
+      const double nd = d + (k < 4 ? r : r * M_SQRT2);
+      if (nd < dist_[n]) {
+        dist_[n] = nd;
+        parent_[n] = c;
+        heap.push_back({nd, n});
+        std::push_heap(heap.begin(), heap.end(), cmp);
+      }
+    }
+  }
+}
+
+void DistanceField::build(const Terrain& terrain, const RobotModel& robot,
+                          const std::vector<Vec2>& goals) {
+  grid_ = terrain.primary_grid();
+  wall_radius_ = 0.5 * max_step_reach(robot);
+  const std::size_t n = grid_.cell_count();
+  standable_.assign(n, 0);
+  wall_.assign(n, 1);
+  compute_walls(terrain, 0, 0, grid_.width - 1, grid_.height - 1);
+  goals_ = goals;
+  rebuild_distances();
+}
+
+void DistanceField::rebuild_distances() {
+  dist_.assign(grid_.cell_count(), kInf);
+  parent_.assign(grid_.cell_count(), kNone);
+  sources_.clear();
+  goal_slack_ = 0;
+  cells_updated_ = 0;
+  std::vector<std::pair<double, std::uint32_t>> heap;
+  for (const Vec2& g : goals_) {
+    const std::uint32_t c = cell_at(g.x, g.y);
+    if (c == kNone || wall_[c]) continue;
+    dist_[c] = 0;
+    sources_.push_back(c);
+    heap.push_back({0.0, c});
+  }
+  propagate(heap);
+}
+
+void DistanceField::move_goal(const std::vector<Vec2>& goals) {
+  if (goals_.size() == goals.size()) {
+    double moved = 0;
+    for (std::size_t k = 0; k < goals.size(); ++k) {
+      moved = std::max(moved, std::hypot(goals[k].x - goals_[k].x, goals[k].y - goals_[k].y));
+    }
+    if (moved <= rebuild_after_m_) {
+      // The field stays, for its own goals; bounds are lowered by how far the goal now is from
+      // them.
+      goal_slack_ = moved;
+      cells_updated_ = 0;
+      return;
+    }
+  }
+  goals_ = goals;
+  rebuild_distances();  // the wall layer does not depend on the goal and is kept
+}
+
+void DistanceField::update_cells(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0,
+                                 std::uint32_t i1, std::uint32_t j1) {
+  cells_updated_ = 0;
+  const std::vector<std::uint8_t> old_wall = wall_;
+  compute_walls(terrain, i0, j0, i1, j1);
+  // Cells that became walls invalidate every cell whose shortest path ran through them (their
+  // subtree in the parent forest); cells that opened up may shorten paths around them.
+  std::vector<std::uint32_t> stack, reset;
+  std::vector<std::pair<double, std::uint32_t>> heap;
+  std::vector<std::uint32_t> opened;
+  for (std::size_t c = 0; c < wall_.size(); ++c) {
+    if (wall_[c] == old_wall[c]) continue;
+    if (wall_[c]) {
+      stack.push_back(static_cast<std::uint32_t>(c));
+    } else {
+      opened.push_back(static_cast<std::uint32_t>(c));
+    }
+  }
+  while (!stack.empty()) {
+    const std::uint32_t c = stack.back();
+    stack.pop_back();
+    if (!std::isfinite(dist_[c]) && parent_[c] == kNone) continue;  // already reset
+    dist_[c] = kInf;
+    parent_[c] = kNone;
+    reset.push_back(c);
+    const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
+    for (int k = 0; k < 8; ++k) {
+      const long ni = long(ci) + kDi[k], nj = long(cj) + kDj[k];
+      if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
+      const std::uint32_t n =
+          static_cast<std::uint32_t>(grid_.index(std::uint32_t(ni), std::uint32_t(nj)));
+      if (parent_[n] == c) stack.push_back(n);
+    }
+  }
+  // Sources stay at zero unless walled over.
+  for (std::uint32_t s : sources_) {
+    if (!wall_[s] && dist_[s] != 0) {
+      dist_[s] = 0;
+      parent_[s] = kNone;
+      heap.push_back({0.0, s});
+    }
+  }
+  // Every reset or opened cell takes the best of its settled neighbours, then propagates.
+  const double r = grid_.resolution;
+  auto seed = [&](std::uint32_t c) {
+    if (wall_[c]) return;
+    const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
+    for (int k = 0; k < 8; ++k) {
+      const long ni = long(ci) + kDi[k], nj = long(cj) + kDj[k];
+      if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
+      const std::uint32_t n =
+          static_cast<std::uint32_t>(grid_.index(std::uint32_t(ni), std::uint32_t(nj)));
+      if (wall_[n] || !std::isfinite(dist_[n])) continue;
+      const double nd = dist_[n] + (k < 4 ? r : r * M_SQRT2);
+      if (nd < dist_[c]) {
+        dist_[c] = nd;
+        parent_[c] = n;
+      }
+    }
+    if (std::isfinite(dist_[c])) heap.push_back({dist_[c], c});
+  };
+  for (std::uint32_t c : reset) seed(c);
+  for (std::uint32_t c : opened) seed(c);
+  propagate(heap);
+}
+
+double DistanceField::lower_bound(double x, double y) const {
+  const std::uint32_t c = cell_at(x, y);
+  if (c == kNone) return kInf;
+  const double d = dist_[c];
+  if (!std::isfinite(d)) return kInf;
+  // From a point anywhere in this cell to a goal point anywhere in its cell: the cell-centre
+  // distance less two cell diagonals (one at each end), and less the goal's move since the build.
+  const double slack = 2.0 * grid_.resolution * M_SQRT2 + goal_slack_;
+  return std::max(0.0, d / kOctileFactor - slack);
+}
+
+bool DistanceField::reachable(double x, double y) const {
+  return std::isfinite(lower_bound(x, y));
+}
+
+}  // namespace stepmap::planner

@@ -1,0 +1,91 @@
+#pragma once
+// Exact coverage of floor cells by convex shapes (foot rectangles, swing hulls, segments), by the
+// separating-axis test: a cell is covered when the shape and the cell's square overlap with
+// positive area (touching edges do not count), or, for a segment, when they touch at all.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/grid_spec.h"
+#include "planner/footstep.h"
+
+namespace stepmap::planner {
+
+struct Vec2 {
+  double x = 0, y = 0;
+};
+
+// Corners of a foot's sole rectangle, counter-clockwise.
+std::array<Vec2, 4> foot_corners(const FootPose& foot, double length, double width);
+
+// Convex hull (counter-clockwise, no repeated points) of a point set.
+std::vector<Vec2> convex_hull(std::vector<Vec2> points);
+
+// Whether two convex polygons overlap with positive area (strict) or touch at all (!strict).
+bool polygons_overlap(std::span<const Vec2> a, std::span<const Vec2> b, bool strict = true);
+
+// The x-interval where the horizontal line at y meets a convex polygon; false when it misses.
+bool line_span(std::span<const Vec2> polygon, double y, double& lo, double& hi);
+
+// Calls visit(i, j) for every cell of `grid` a convex polygon overlaps with positive area (two
+// vertices: a segment, every cell it touches), row by row. Per row, the cells lying wholly
+// inside the polygon are taken without a test and only the row's ends get the exact
+// separating-axis test, so a 1 cm grid under a swing costs a few tests per row, not one per cell.
+// Returns false as soon as visit returns false.
+template <class Visit>
+bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, Visit&& visit) {
+  if (polygon.empty()) return true;
+  double ylo = polygon[0].y, yhi = ylo, xlo = polygon[0].x, xhi = xlo;
+  for (const Vec2& v : polygon) {
+    ylo = std::min(ylo, v.y);
+    yhi = std::max(yhi, v.y);
+    xlo = std::min(xlo, v.x);
+    xhi = std::max(xhi, v.x);
+  }
+  const double r = grid.resolution;
+  const long j0 = std::max<long>(0, static_cast<long>(std::floor((ylo - grid.y0) / r)));
+  const long j1 =
+      std::min<long>(long(grid.height) - 1, static_cast<long>(std::floor((yhi - grid.y0) / r)));
+  const bool strict = polygon.size() >= 3;
+  for (long j = j0; j <= j1; ++j) {
+    const double y0 = grid.y0 + j * r, y1 = y0 + r;
+    // The polygon's x-extent within the row, and the x-interval it covers over the row's full
+    // height.
+    double ext_lo = xhi, ext_hi = xlo, full_lo = -INFINITY, full_hi = INFINITY;
+    double a = 0, b = 0;
+    const bool at_bottom = line_span(polygon, y0, a, b);
+    if (at_bottom)
+      ext_lo = std::min(ext_lo, a), ext_hi = std::max(ext_hi, b), full_lo = a, full_hi = b;
+    const bool at_top = line_span(polygon, y1, a, b);
+    if (at_top) {
+      ext_lo = std::min(ext_lo, a);
+      ext_hi = std::max(ext_hi, b);
+      full_lo = std::max(full_lo, a);
+      full_hi = std::min(full_hi, b);
+    }
+    for (const Vec2& v : polygon) {
+      if (v.y >= y0 && v.y <= y1) ext_lo = std::min(ext_lo, v.x), ext_hi = std::max(ext_hi, v.x);
+    }
+    if (!(at_bottom && at_top)) full_lo = INFINITY, full_hi = -INFINITY;
+    if (ext_lo > ext_hi) continue;
+    const long i0 = std::max<long>(0, static_cast<long>(std::floor((ext_lo - grid.x0) / r)));
+    const long i1 =
+        std::min<long>(long(grid.width) - 1, static_cast<long>(std::floor((ext_hi - grid.x0) / r)));
+    for (long i = i0; i <= i1; ++i) {
+      const double x0 = grid.x0 + i * r;
+      bool covered = strict && x0 > full_lo && x0 + r < full_hi;  // wholly inside: no test needed
+      if (!covered) {
+        const Vec2 cell[4] = {{x0, y0}, {x0 + r, y0}, {x0 + r, y1}, {x0, y1}};
+        covered = polygons_overlap(polygon, cell, strict);
+      }
+      if (covered && !visit(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)))
+        return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace stepmap::planner

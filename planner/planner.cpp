@@ -1,0 +1,615 @@
+#include "planner/planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <queue>
+#include <unordered_map>
+
+namespace stepmap::planner {
+
+Clock steady_clock_seconds() {
+  return [] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  };
+}
+
+const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Found:
+      return "found";
+    case PlanStatus::Partial:
+      return "partial";
+    case PlanStatus::NoPlan:
+      break;
+  }
+  return "no plan";
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::vector<Vec2> corners_vec(const FootPose& f, const RobotModel& r) {
+  const auto c = foot_corners(f, r.foot_length, r.foot_width);
+  return {c.begin(), c.end()};
+}
+
+struct StanceKey {
+  std::uint64_t a = 0, b = 0;
+  bool operator==(const StanceKey& o) const { return a == o.a && b == o.b; }
+};
+struct StanceKeyHash {
+  std::size_t operator()(const StanceKey& k) const {
+    return k.a * 0x9E3779B97F4A7C15ull ^ (k.b + (k.a << 6));
+  }
+};
+
+}  // namespace
+
+Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrain,
+                                                PlannerOptions options, Clock clock) {
+  STEPMAP_TRY(validate(robot));
+  if (!(options.lattice_xy > 0) || options.heading_bins < 4 || !(options.epsilon >= 1.0) ||
+      !(options.epsilon_step > 0) || !(options.goal_tolerance_xy > 0) || !(options.step_cost > 0)) {
+    return make_error(
+        "planner options: lattice > 0, >= 4 heading bins, epsilon >= 1, positive tolerances and "
+        "step cost");
+  }
+  FootstepPlanner p;
+  p.robot_ = std::move(robot);
+  p.terrain_ = std::move(terrain);
+  p.options_ = options;
+  p.clock_ = std::move(clock);
+  p.reach_ = max_step_reach(p.robot_);
+  return p;
+}
+
+FootPose FootstepPlanner::snap(const FootPose& f) const {
+  const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
+  return {std::round(f.x / q) * q, std::round(f.y / q) * q,
+          wrap_angle(std::round(f.theta / bin) * bin)};
+}
+
+Stance FootstepPlanner::snap(const Stance& s) const {
+  Stance out = s;
+  out.left = snap(s.left);
+  out.right = snap(s.right);
+  return out;
+}
+
+Foothold FootstepPlanner::foothold(const FootPose& f) const {
+  const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
+  const std::uint64_t ix =
+      static_cast<std::uint64_t>(std::llround(f.x / q) + (1ll << 23)) & 0xFFFFFFull;
+  const std::uint64_t iy =
+      static_cast<std::uint64_t>(std::llround(f.y / q) + (1ll << 23)) & 0xFFFFFFull;
+  const long t = std::lround(f.theta / bin) % static_cast<long>(options_.heading_bins);
+  const std::uint64_t it =
+      static_cast<std::uint64_t>((t + options_.heading_bins) % options_.heading_bins);
+  const std::uint64_t key = ix | (iy << 24) | (it << 48);
+  auto found = footholds_.find(key);
+  if (found != footholds_.end()) return found->second;
+  const Foothold fh = terrain_.foothold(f, robot_);
+  footholds_.emplace(key, fh);
+  return fh;
+}
+
+Status FootstepPlanner::set_goal(const Stance& goal_in) {
+  const Stance goal = snap(goal_in);
+  for (Foot f : {Foot::Left, Foot::Right}) {
+    const Foothold fh = terrain_.foothold(goal.foot(f), robot_);
+    if (!fh.ok)
+      return make_error(std::string("goal: the ") + to_string(f) +
+                        " foot cannot stand there: " + fh.reason);
+  }
+  const double t0 = clock_();
+  const std::vector<Vec2> points = {{goal.left.x, goal.left.y}, {goal.right.x, goal.right.y}};
+  if (!has_goal_) {
+    field_.build(terrain_, robot_, points);
+  } else {
+    field_.move_goal(points);
+  }
+  upkeep_s_ = clock_() - t0;
+  goal_ = goal;
+  goal_.left_z = terrain_.foothold(goal.left, robot_).z;
+  goal_.right_z = terrain_.foothold(goal.right, robot_).z;
+  has_goal_ = true;
+  return ok_status();
+}
+
+void FootstepPlanner::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
+                                      std::uint32_t j1) {
+  terrain_.refresh(i0, j0, i1, j1);
+  footholds_.clear();  // cheap to refill; exactness over cleverness
+  if (!has_goal_) return;
+  const double t0 = clock_();
+  field_.update_cells(terrain_, i0, j0, i1, j1);
+  upkeep_s_ = clock_() - t0;
+}
+
+double FootstepPlanner::h(const Stance& s) const {
+  const FootPose& last = s.foot(s.support);
+  const double d = field_.lower_bound(last.x, last.y);
+  if (!std::isfinite(d)) return kInf;
+  // Each step moves the last-placed sole centre by at most reach_, at a cost of at least step_cost.
+  return options_.step_cost * std::max(0.0, d - options_.goal_tolerance_xy) / reach_;
+}
+
+bool FootstepPlanner::at_goal(const Stance& s) const {
+  for (Foot f : {Foot::Left, Foot::Right}) {
+    const FootPose& a = s.foot(f);
+    const FootPose& b = goal_.foot(f);
+    if (std::hypot(a.x - b.x, a.y - b.y) > options_.goal_tolerance_xy + 1e-9) return false;
+    if (std::abs(wrap_angle(a.theta - b.theta)) > options_.goal_tolerance_theta + 1e-9)
+      return false;
+  }
+  return true;
+}
+
+Result<Stance> FootstepPlanner::lattice_stance(const Stance& in) const {
+  Stance s = snap(in);
+  for (Foot f : {Foot::Left, Foot::Right}) {
+    const Foothold fh = terrain_.foothold(s.foot(f), robot_);
+    if (!fh.ok)
+      return make_error(std::string("the ") + to_string(f) +
+                        " foot cannot stand there: " + fh.reason);
+    s.z(f) = fh.z;
+  }
+  return s;
+}
+
+std::vector<std::pair<Stance, double>> FootstepPlanner::successors(const Stance& s) const {
+  std::vector<std::pair<Stance, double>> out;
+  for (const StepDelta& step : robot_.steps) {
+    Stance next;
+    double cost = 0;
+    if (transition(s, step, next, cost)) out.push_back({next, cost});
+  }
+  return out;
+}
+
+bool FootstepPlanner::can_close(const Stance& s, Footstep& closing, double& cost) const {
+  const Foot last = s.support;
+  const FootPose& a = s.foot(last);
+  const FootPose& b = goal_.foot(last);
+  if (std::hypot(a.x - b.x, a.y - b.y) > options_.goal_tolerance_xy + 1e-9) return false;
+  if (std::abs(wrap_angle(a.theta - b.theta)) > options_.goal_tolerance_theta + 1e-9) return false;
+  if (at_goal(s)) {
+    closing = {};
+    cost = 0;
+    return true;
+  }
+  closing = {other(last), goal_.foot(other(last)), goal_.z(other(last))};
+  return step_valid(s, closing, &cost);
+}
+
+bool FootstepPlanner::transition(const Stance& from, const StepDelta& step, Stance& to,
+                                 double& cost) const {
+  const Foot support = from.support;
+  const Foot swing = other(support);
+  const FootPose& stand = from.foot(support);
+  const FootPose landed = snap(apply_step(stand, support, step));
+  Footstep fs{swing, landed, 0};
+  if (!step_valid(from, fs, &cost)) return false;
+  to = from;
+  to.support = swing;
+  to.foot(swing) = landed;
+  to.z(swing) = foothold(landed).z;
+  return true;
+}
+
+bool FootstepPlanner::step_valid(const Stance& from, const Footstep& to, double* cost) const {
+  const Foot support = from.support;
+  if (to.foot != other(support)) return false;
+  const FootPose& stand = from.foot(support);
+  const FootPose& lift = from.foot(to.foot);
+  const double z_stand = from.z(support), z_lift = from.z(to.foot);
+  // The landing sole must not overlap the support sole.
+  if (polygons_overlap(corners_vec(to.pose, robot_), corners_vec(stand, robot_))) return false;
+  const Foothold fh = foothold(to.pose);
+  if (!fh.ok) return false;
+  if (fh.z - z_stand > robot_.max_step_up + 1e-9 || z_stand - fh.z > robot_.max_step_down + 1e-9)
+    return false;
+  // The swing, from where the foot stands to where it lands, passes only over what is lower than
+  // the clearance above the higher of the two.
+  std::vector<Vec2> sweep = corners_vec(lift, robot_);
+  const std::vector<Vec2> land = corners_vec(to.pose, robot_);
+  sweep.insert(sweep.end(), land.begin(), land.end());
+  const double swing_top = std::max(z_lift, fh.z) + robot_.step_over_height;
+  if (terrain_.exceeds(convex_hull(sweep), swing_top + 1e-9)) return false;
+  // The legs do not straddle anything the feet could not pass over.
+  const Vec2 legs[2] = {{stand.x, stand.y}, {to.pose.x, to.pose.y}};
+  if (terrain_.exceeds(legs, std::max(z_stand, fh.z) + robot_.step_over_height + 1e-9))
+    return false;
+  if (cost) {
+    // The step's turn and width are measured against the support foot, as the library is.
+    const double c = std::cos(stand.theta), s = std::sin(stand.theta);
+    const double lx = -s * (to.pose.x - stand.x) + c * (to.pose.y - stand.y);  // lateral offset
+    const double width = std::abs(lx);
+    *cost = options_.step_cost +
+            options_.turn_cost * std::abs(wrap_angle(to.pose.theta - stand.theta)) +
+            options_.side_cost * std::abs(width - robot_.stance_width);
+  }
+  return true;
+}
+
+PlanResult FootstepPlanner::search(const Stance& start,
+                                   const std::vector<std::pair<Stance, double>>& seeds,
+                                   double incumbent_cost, double epsilon, double t0) const {
+  struct Node {
+    Stance stance;
+    double g;
+    double h;
+    std::uint32_t parent;
+    bool closed;
+  };
+  PlanResult out;
+  out.start = start;
+  std::vector<Node> nodes;
+  std::unordered_map<StanceKey, std::uint32_t, StanceKeyHash> index;
+  // OPEN ordered by f, ties to the larger g: on the plateaus of equal f that a lattice has
+  // everywhere, the deeper state is the one nearer the goal (breadth-first ties cost 10x).
+  struct Entry {
+    double f, g;
+    std::uint64_t id;
+    bool operator>(const Entry& o) const { return f > o.f || (f == o.f && g < o.g); }
+  };
+  constexpr std::uint64_t kGoalEntry = 1ull << 40;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+
+  const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
+  auto foot_bits = [&](const FootPose& f) {
+    const std::uint64_t ix =
+        static_cast<std::uint64_t>(std::llround(f.x / q) + (1ll << 23)) & 0xFFFFFFull;
+    const std::uint64_t iy =
+        static_cast<std::uint64_t>(std::llround(f.y / q) + (1ll << 23)) & 0xFFFFFFull;
+    const long t = std::lround(f.theta / bin) % static_cast<long>(options_.heading_bins);
+    const std::uint64_t it =
+        static_cast<std::uint64_t>((t + options_.heading_bins) % options_.heading_bins);
+    return ix | (iy << 24) | (it << 48);
+  };
+  auto key_of = [&](const Stance& s) {
+    return StanceKey{foot_bits(s.foot(s.support)) | (std::uint64_t(s.support) << 63),
+                     foot_bits(s.foot(other(s.support)))};
+  };
+  constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
+  // Adds or improves a state; returns its node, or -1 when it is dead (unreachable goal, or it
+  // cannot beat the incumbent).
+  auto add = [&](const Stance& s, double g, std::uint32_t parent) -> std::int64_t {
+    const StanceKey k = key_of(s);
+    auto it = index.find(k);
+    if (it != index.end()) {
+      Node& n = nodes[it->second];
+      if (g >= n.g) return it->second;
+      if (n.closed && epsilon > 1.0)
+        return it->second;  // weighted A* keeps its bound without re-expansions
+      n.g = g;
+      n.parent = parent;
+      n.closed = false;
+      open.push({g + epsilon * n.h, g, it->second});
+      return it->second;
+    }
+    const double hv = h(s);
+    if (!std::isfinite(hv)) return -1;
+    if (g + hv >= incumbent_cost) return -1;  // cannot beat the plan we already have
+    nodes.push_back({s, g, hv, parent, false});
+    const std::uint32_t id = static_cast<std::uint32_t>(nodes.size() - 1);
+    index.emplace(k, id);
+    open.push({g + epsilon * hv, g, id});
+    return id;
+  };
+
+  std::int64_t chain = add(start, 0.0, kNoParent);
+  // Seeds are the stances along the still-valid part of the previous plan, each the child of the
+  // one before, so a search that continues from the last seed yields a whole plan.
+  for (const auto& [s, g] : seeds) {
+    if (chain < 0) break;
+    chain = add(s, g, static_cast<std::uint32_t>(chain));
+  }
+
+  std::uint32_t best = 0;  // the node closest to the goal, for a partial plan
+  std::int64_t goal_node = -1;
+  while (!open.empty()) {
+    if (clock_() - t0 > options_.deadline_s) {
+      out.deadline_hit = true;
+      break;
+    }
+    if (nodes.size() > options_.max_states) {
+      out.reason = "memory bound reached (" + std::to_string(options_.max_states) + " states)";
+      break;
+    }
+    const Entry top = open.top();
+    open.pop();
+    const double f = top.f;
+    const std::uint64_t entry = top.id;
+    if (entry & kGoalEntry) {
+      // A whole plan (a stance that passed the goal test, plus its closing step) is the cheapest
+      // thing left: done. Queuing plans instead of stopping at the first goal-test stance keeps
+      // epsilon = 1 optimal, since closing steps differ in cost.
+      goal_node = entry & ~kGoalEntry;
+      break;
+    }
+    const std::uint32_t id = static_cast<std::uint32_t>(entry);
+    Node& n = nodes[id];
+    if (n.closed || f > n.g + epsilon * n.h + 1e-12) continue;  // stale entry
+    n.closed = true;
+    ++out.expansions;
+    if (n.h < nodes[best].h || (n.h == nodes[best].h && n.g < nodes[best].g)) best = id;
+    Footstep closing;
+    double closing_cost = 0;
+    if (can_close(n.stance, closing, closing_cost) && n.g + closing_cost < incumbent_cost) {
+      open.push({n.g + closing_cost, n.g + closing_cost, kGoalEntry | id});
+    }
+    const Stance here = n.stance;
+    const double g = n.g;
+    for (const StepDelta& step : robot_.steps) {
+      Stance next;
+      double cost = 0;
+      if (!transition(here, step, next, cost)) continue;
+      add(next, g + cost, id);
+    }
+  }
+  out.states = nodes.size();
+
+  auto extract = [&](std::uint32_t id) {
+    std::vector<std::uint32_t> path;
+    for (std::uint32_t c = id; c != kNoParent; c = nodes[c].parent) path.push_back(c);
+    std::reverse(path.begin(), path.end());
+    out.steps.clear();
+    for (std::size_t k = 1; k < path.size(); ++k) {
+      const Stance& s = nodes[path[k]].stance;
+      out.steps.push_back({s.support, s.foot(s.support), s.z(s.support)});
+    }
+    out.cost = nodes[id].g;
+  };
+  if (goal_node >= 0) {
+    const std::uint32_t id = static_cast<std::uint32_t>(goal_node);
+    extract(id);
+    Footstep closing;
+    double closing_cost = 0;
+    can_close(nodes[id].stance, closing, closing_cost);
+    if (!at_goal(nodes[id].stance)) {
+      out.steps.push_back(closing);
+      out.cost += closing_cost;
+    }
+    out.status = PlanStatus::Found;
+    out.bound = epsilon;
+  } else if (out.deadline_hit || !out.reason.empty()) {
+    extract(best);
+    out.status = PlanStatus::Partial;
+    if (out.reason.empty())
+      out.reason = "deadline reached before a complete plan; returning the best partial plan";
+  } else {
+    out.status = PlanStatus::NoPlan;
+    out.reason = std::isfinite(incumbent_cost)
+                     ? "no plan cheaper than the incumbent"
+                     : "goal unreachable: every reachable stance (" + std::to_string(nodes.size()) +
+                           ") was searched";
+  }
+  return out;
+}
+
+PlanResult FootstepPlanner::plan(const Stance& start_in) {
+  const double t0 = clock_();
+  PlanResult out;
+  const Stance start0 = snap(start_in);
+  out.start = start0;
+  if (!has_goal_) {
+    out.reason = "no goal set";
+    return out;
+  }
+  Stance start = start0;
+  for (Foot f : {Foot::Left, Foot::Right}) {
+    const Foothold fh = terrain_.foothold(start.foot(f), robot_);
+    if (!fh.ok) {
+      out.reason =
+          std::string("start: the ") + to_string(f) + " foot cannot stand there: " + fh.reason;
+      return out;
+    }
+    start.z(f) = fh.z;
+  }
+  if (!std::isfinite(h(start))) {
+    out.reason = "goal unreachable: no walkable connection between start and goal in the map";
+    out.time_s = clock_() - t0;
+    return out;
+  }
+  double eps = options_.epsilon;
+  PlanResult best;
+  best.start = start;
+  best.reason = "no plan";
+  double incumbent = kInf;
+  std::size_t expansions = 0;
+  for (;;) {
+    PlanResult r = search(start, {}, incumbent, eps, t0);
+    expansions += r.expansions;
+    if (r.status == PlanStatus::Found) {
+      incumbent = r.cost;
+      best = r;
+    } else if (best.status != PlanStatus::Found && r.status == PlanStatus::Partial) {
+      best = r;
+    } else if (best.status != PlanStatus::Found) {
+      best = r;
+    }
+    if (r.deadline_hit) best.deadline_hit = true;
+    if (!options_.anytime || eps <= 1.0 || r.deadline_hit || r.status == PlanStatus::Partial) break;
+    if (r.status == PlanStatus::NoPlan && best.status == PlanStatus::Found) {
+      best.bound = eps;  // nothing cheaper than cost/eps exists: the incumbent is within eps
+    }
+    eps = std::max(1.0, eps - options_.epsilon_step);
+    if (r.status == PlanStatus::NoPlan && incumbent < kInf && eps == 1.0) {
+      // A complete eps = 1 search that finds nothing cheaper proves the incumbent optimal.
+      PlanResult proof = search(start, {}, incumbent, 1.0, t0);
+      expansions += proof.expansions;
+      if (!proof.deadline_hit && proof.status == PlanStatus::NoPlan) best.bound = 1.0;
+      break;
+    }
+  }
+  best.expansions = expansions;
+  best.time_s = clock_() - t0;
+  return best;
+}
+
+PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& previous) {
+  const double t0 = clock_();
+  Stance current = snap(current_in);
+  for (Foot f : {Foot::Left, Foot::Right}) {
+    const Foothold fh = terrain_.foothold(current.foot(f), robot_);
+    if (!fh.ok) {
+      PlanResult out;
+      out.start = current;
+      out.reason = std::string("current stance: the ") + to_string(f) +
+                   " foot cannot stand there: " + fh.reason;
+      return out;
+    }
+    current.z(f) = fh.z;
+  }
+  // Where along the previous plan the robot stands: the stance after step k.
+  auto same = [&](const FootPose& a, const FootPose& b) {
+    return std::hypot(a.x - b.x, a.y - b.y) < 0.02 &&
+           std::abs(wrap_angle(a.theta - b.theta)) < 0.09;
+  };
+  std::size_t k = previous.steps.size() + 1;
+  {
+    Stance s = previous.start;
+    if (s.support == current.support && same(s.left, current.left) && same(s.right, current.right))
+      k = 0;
+    for (std::size_t i = 0; i < previous.steps.size() && k > previous.steps.size(); ++i) {
+      s.support = previous.steps[i].foot;
+      s.foot(s.support) = previous.steps[i].pose;
+      if (s.support == current.support && same(s.left, current.left) &&
+          same(s.right, current.right))
+        k = i + 1;
+    }
+  }
+  if (k > previous.steps.size()) return plan(current_in);
+
+  // The still-valid prefix of what remains, walked from the current stance.
+  std::vector<std::pair<Stance, double>> prefix;
+  Stance s = current;
+  double g = 0;
+  for (std::size_t i = k; i < previous.steps.size(); ++i) {
+    double cost = 0;
+    if (!step_valid(s, previous.steps[i], &cost)) break;
+    s.support = previous.steps[i].foot;
+    s.foot(s.support) = previous.steps[i].pose;
+    s.z(s.support) = foothold(previous.steps[i].pose).z;
+    g += cost;
+    prefix.push_back({s, g});
+  }
+  const bool complete = prefix.size() == previous.steps.size() - k &&
+                        (prefix.empty() ? at_goal(current) : at_goal(s));
+
+  PlanResult out;
+  if (complete) {
+    // The rest of the previous plan is still valid and still reaches the goal: keep it if it is
+    // provably within reuse_epsilon of optimal (h(current) bounds the optimal cost from below).
+    const double lower = h(current);
+    out.status = PlanStatus::Found;
+    out.start = current;
+    for (std::size_t i = k; i < previous.steps.size(); ++i) out.steps.push_back(previous.steps[i]);
+    for (std::size_t i = 0; i < out.steps.size(); ++i)
+      out.steps[i].z = prefix[i].first.z(out.steps[i].foot);
+    out.cost = g;
+    out.reused = true;
+    out.reused_steps = prefix.size();
+    out.bound = lower > 0 ? g / lower : (g == 0 ? 1.0 : kInf);
+    if (out.bound <= options_.reuse_epsilon) {
+      out.time_s = clock_() - t0;
+      return out;
+    }
+    // Otherwise search for something better, with the kept plan as the incumbent.
+    PlanResult better = search(current, prefix, g, std::max(options_.epsilon, 1.0), t0);
+    if (better.status == PlanStatus::Found) {
+      better.reused_steps = prefix.size();
+      better.time_s = clock_() - t0;
+      return better;
+    }
+    out.expansions = better.expansions;
+    out.deadline_hit = better.deadline_hit;
+    if (!better.deadline_hit) out.bound = std::min(out.bound, std::max(options_.epsilon, 1.0));
+    out.time_s = clock_() - t0;
+    return out;
+  }
+  // Part of the plan is blocked (or the goal moved): search from the current stance, seeded with
+  // the valid prefix so the search can continue from its end.
+  PlanResult r = search(current, prefix, kInf, options_.epsilon, t0);
+  if (r.status == PlanStatus::NoPlan && !std::isfinite(h(current))) {
+    r.reason = "goal unreachable: no walkable connection between start and goal in the map";
+  }
+  r.reused_steps = prefix.size();
+  r.time_s = clock_() - t0;
+  return r;
+}
+
+Result<Footstep> FootstepPlanner::joystick_step(const Stance& current_in, double forward,
+                                                double left, double turn) const {
+  Stance current = snap(current_in);
+  for (Foot f : {Foot::Left, Foot::Right}) {
+    const Foothold fh = terrain_.foothold(current.foot(f), robot_);
+    if (!fh.ok)
+      return make_error(std::string("current stance: the ") + to_string(f) + " foot: " + fh.reason);
+    current.z(f) = fh.z;
+  }
+  const FootPose& a = current.left;
+  const FootPose& b = current.right;
+  const double mx = (a.x + b.x) / 2, my = (a.y + b.y) / 2;
+  const double heading =
+      std::atan2(std::sin(a.theta) + std::sin(b.theta), std::cos(a.theta) + std::cos(b.theta));
+  const double c = std::cos(heading), s = std::sin(heading);
+  // A corridor as wide as the stance, from the midpoint along a direction in the robot frame.
+  auto corridor_blocked = [&](double ox, double oy, double dir_x, double dir_y, double length) {
+    const double n = std::hypot(dir_x, dir_y);
+    if (n < 1e-9) return false;
+    const double ux = (c * dir_x - s * dir_y) / n, uy = (s * dir_x + c * dir_y) / n;
+    const double half = (robot_.stance_width + robot_.foot_width) / 2;
+    const std::vector<Vec2> box = {{ox - uy * half, oy + ux * half},
+                                   {ox + ux * length - uy * half, oy + uy * length + ux * half},
+                                   {ox + ux * length + uy * half, oy + uy * length - ux * half},
+                                   {ox + uy * half, oy - ux * half}};
+    return terrain_.exceeds(convex_hull(box),
+                            std::max(current.left_z, current.right_z) + robot_.step_over_height);
+  };
+  constexpr double kLookahead = 0.6;
+  double want_fx = forward, want_fy = left;
+  if ((forward != 0 || left != 0) && corridor_blocked(mx, my, forward, left, kLookahead)) {
+    // Blocked ahead: side-step toward the nearer side whose corridor along the command is clear.
+    want_fx = 0;
+    want_fy = 0;
+    for (double shift = 0.1; shift <= 1.0 + 1e-9 && want_fy == 0; shift += 0.1) {
+      if (!corridor_blocked(mx - s * shift, my + c * shift, forward, left, kLookahead)) {
+        want_fy = 1.0;
+      } else if (!corridor_blocked(mx + s * shift, my - c * shift, forward, left, kLookahead)) {
+        want_fy = -1.0;
+      }
+    }
+  }
+  const Foot support = current.support;
+  double best_score = kInf;
+  Footstep best{};
+  for (const StepDelta& step : robot_.steps) {
+    Stance next;
+    double cost = 0;
+    if (!transition(current, step, next, cost)) continue;
+    const double nx = (next.left.x + next.right.x) / 2 - mx,
+                 ny = (next.left.y + next.right.y) / 2 - my;
+    const double fx = c * nx + s * ny, fy = -s * nx + c * ny;
+    const double dtheta =
+        wrap_angle(next.foot(other(support)).theta - current.foot(other(support)).theta) / 2;
+    // Direction matters, not speed: compare with the command scaled to this step's length.
+    const double want_n = std::hypot(want_fx, want_fy), got_n = std::hypot(fx, fy);
+    const double tx = want_n > 0 ? want_fx / want_n * got_n : 0,
+                 ty = want_n > 0 ? want_fy / want_n * got_n : 0;
+    double score = std::hypot(fx - tx, fy - ty) + 0.1 * std::abs(dtheta - turn);
+    if (want_n > 0) score -= 0.5 * (fx * want_fx + fy * want_fy) / want_n;  // prefer progress
+    if (score < best_score) {
+      best_score = score;
+      best = {next.support, next.foot(next.support), next.z(next.support)};
+    }
+  }
+  if (!std::isfinite(best_score)) return make_error("joystick: no safe step from this stance");
+  return best;
+}
+
+}  // namespace stepmap::planner

@@ -1,0 +1,138 @@
+#pragma once
+// Footstep planning on the CPU (paper 000 section V, after Chestnutt et al.; paper 001 section
+// II): A* over the robot's step library on a lattice (1 cm, 5 degree headings by default), with
+// the admissible distance-field heuristic, weighted and anytime modes, a hard deadline with the
+// best partial plan, replanning that reuses the still-valid part of the previous plan, and a
+// joystick mode.
+//
+// A search state is a whole stance: the foot placed last (the support foot) and the other foot,
+// so that each step's swing (from where the swing foot stands to where it lands) is checked
+// exactly and the search stays exact.
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/result.h"
+#include "core/robot_model.h"
+#include "planner/distance_field.h"
+#include "planner/footstep.h"
+#include "planner/terrain.h"
+
+namespace stepmap::planner {
+
+struct PlannerOptions {
+  double lattice_xy = 0.01;         // [m]
+  std::uint32_t heading_bins = 72;  // 5 degrees
+  double epsilon = 1.0;             // weighted A*: f = g + epsilon h; 1 = optimal
+  bool anytime = false;             // lower epsilon by epsilon_step to 1 while time remains
+  double epsilon_step = 0.5;
+  double deadline_s = std::numeric_limits<double>::infinity();  // per plan()/replan() call
+  std::size_t max_states = 4'000'000;                           // memory bound (~100 bytes a state)
+  double goal_tolerance_xy = 0.05;      // the last sole centre before the closing step, [m]
+  double goal_tolerance_theta = 0.175;  // each foot, [rad] (10 degrees)
+  double step_cost = 1.0;               // every step
+  double turn_cost = 0.2;               // per radian of the step's turn
+  double side_cost = 1.0;               // per metre off the nominal stance width
+  double reuse_epsilon = 1.5;  // a still-valid previous plan is kept when within this of optimal
+};
+
+// Seconds on a monotonic clock; tests inject their own.
+using Clock = std::function<double()>;
+Clock steady_clock_seconds();
+
+enum class PlanStatus { Found, Partial, NoPlan };
+const char* to_string(PlanStatus s);
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::NoPlan;
+  std::string reason;           // why there is no (complete) plan
+  Stance start;                 // the start stance on the lattice
+  std::vector<Footstep> steps;  // after the start stance
+  double cost = 0;
+  double bound = std::numeric_limits<double>::infinity();  // cost <= bound * optimal cost
+  std::size_t expansions = 0;
+  std::size_t states = 0;
+  double time_s = 0;
+  bool deadline_hit = false;
+  bool reused = false;           // the previous plan was kept (replan)
+  std::size_t reused_steps = 0;  // steps of the previous plan still valid and kept or seeded
+};
+
+class FootstepPlanner {
+ public:
+  static Result<FootstepPlanner> create(RobotModel robot, Terrain terrain,
+                                        PlannerOptions options = {},
+                                        Clock clock = steady_clock_seconds());
+
+  // The goal stance; the heuristic is built (first goal) or moved (later goals).
+  Status set_goal(const Stance& goal);
+  const Stance& goal() const { return goal_; }
+
+  PlanResult plan(const Stance& start);
+  // Replans from `current`, a stance along `previous` (the robot stepped), keeping what of
+  // `previous` is still valid on the current map and for the current goal.
+  PlanResult replan(const Stance& current, const PlanResult& previous);
+
+  // Edit the map through mutable_terrain(), then report the changed box of primary-grid cells:
+  // the heuristic is repaired there and foothold results in it are forgotten.
+  Terrain& mutable_terrain() { return terrain_; }
+  void terrain_changed(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1);
+
+  // Whether stepping from `from` with its non-support foot to `to` is valid; its cost.
+  bool step_valid(const Stance& from, const Footstep& to, double* cost = nullptr) const;
+  // Both feet within tolerance of the goal stance.
+  bool at_goal(const Stance& s) const;
+
+  // The search graph, for oracles: a stance on the lattice (support = the foot placed last, z
+  // filled in), its valid successors with their costs, and the goal test with its closing step.
+  Result<Stance> lattice_stance(const Stance& s) const;
+  std::vector<std::pair<Stance, double>> successors(const Stance& s) const;
+  bool goal_test(const Stance& s, Footstep& closing, double& cost) const {
+    return can_close(s, closing, cost);
+  }
+
+  // Joystick: the safe step from `current` closest to moving the stance midpoint by (forward,
+  // left) metres and `turn` radians; when the way ahead is blocked, a side step toward the freer
+  // side. An error when no step is safe.
+  Result<Footstep> joystick_step(const Stance& current, double forward, double left,
+                                 double turn) const;
+
+  const RobotModel& robot() const { return robot_; }
+  const PlannerOptions& options() const { return options_; }
+  PlannerOptions& mutable_options() { return options_; }
+  const DistanceField& heuristic() const { return field_; }
+  double heuristic_upkeep_s() const {
+    return upkeep_s_;
+  }  // time of the last heuristic build/update
+
+ private:
+  struct Search;
+  FootstepPlanner() = default;
+  FootPose snap(const FootPose& p) const;
+  Stance snap(const Stance& s) const;
+  double h(const Stance& s) const;
+  Foothold foothold(const FootPose& p) const;
+  bool transition(const Stance& from, const StepDelta& step, Stance& to, double& cost) const;
+  // The goal test of the search: the last-placed foot is within tolerance of its goal foot and the
+  // other foot can step exactly onto its own goal pose (the closing step, returned with its cost).
+  bool can_close(const Stance& s, Footstep& closing, double& cost) const;
+  PlanResult search(const Stance& start, const std::vector<std::pair<Stance, double>>& seeds,
+                    double incumbent_cost, double epsilon, double t0) const;
+
+  RobotModel robot_;
+  Terrain terrain_;
+  PlannerOptions options_;
+  Clock clock_;
+  Stance goal_{};
+  bool has_goal_ = false;
+  DistanceField field_;
+  double reach_ = 0;
+  double upkeep_s_ = 0;
+  // Foothold results per lattice foot pose: most successors are generated many times.
+  mutable std::unordered_map<std::uint64_t, Foothold> footholds_;
+};
+
+}  // namespace stepmap::planner

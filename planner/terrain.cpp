@@ -1,0 +1,197 @@
+#include "planner/terrain.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stepmap::planner {
+
+namespace {
+
+bool inside_grid(const GridSpec& g, const std::vector<Vec2>& region) {
+  for (const Vec2& v : region) {
+    if (v.x < g.x0 || v.y < g.y0 || v.x > g.x0 + g.width_m() || v.y > g.y0 + g.height_m())
+      return false;
+  }
+  return true;
+}
+
+bool cell_of(const GridSpec& g, double x, double y, std::uint32_t& i, std::uint32_t& j) {
+  const double fi = std::floor((x - g.x0) / g.resolution),
+               fj = std::floor((y - g.y0) / g.resolution);
+  if (fi < 0 || fj < 0 || fi >= g.width || fj >= g.height) return false;
+  i = static_cast<std::uint32_t>(fi);
+  j = static_cast<std::uint32_t>(fj);
+  return true;
+}
+
+bool occupancy_free(std::int8_t v) {
+  return v >= 0 && v < 50;
+}
+
+}  // namespace
+
+Result<Terrain> Terrain::create(std::optional<OccupancyGrid> occupancy,
+                                std::optional<HeightMap> heights, bool flat_obstacles) {
+  if (!occupancy && !heights)
+    return make_error("planning needs an occupancy grid, a height map, or both");
+  if (occupancy) {
+    STEPMAP_TRY(validate(occupancy->grid));
+    if (occupancy->cells.size() != occupancy->grid.cell_count())
+      return make_error("occupancy grid size mismatch");
+  }
+  if (heights) {
+    STEPMAP_TRY(validate(heights->grid));
+    if (heights->height.size() != heights->grid.cell_count())
+      return make_error("height map size mismatch");
+  }
+  if (occupancy && heights) {
+    const GridSpec &a = occupancy->grid, &b = heights->grid;
+    if (a.width != b.width || a.height != b.height || std::abs(a.x0 - b.x0) > 1e-9 ||
+        std::abs(a.y0 - b.y0) > 1e-9 || std::abs(a.resolution - b.resolution) > 1e-12) {
+      return make_error("the occupancy grid (" + to_string(a) + ") and the height map (" +
+                        to_string(b) + ") must share one GridSpec");
+    }
+  }
+  Terrain t;
+  t.occupancy_ = std::move(occupancy);
+  t.heights_ = std::move(heights);
+  t.flat_obstacles_ = flat_obstacles;
+  const GridSpec& g = t.primary_grid();
+  t.standable_.assign(g.cell_count(), 0);
+  t.obstacle_.assign(g.cell_count(), std::numeric_limits<float>::infinity());
+  t.refresh(0, 0, g.width - 1, g.height - 1);
+  return t;
+}
+
+const GridSpec& Terrain::primary_grid() const {
+  return occupancy_ ? occupancy_->grid : heights_->grid;
+}
+
+bool Terrain::inside_all(const std::vector<Vec2>& region) const {
+  return (!occupancy_ || inside_grid(occupancy_->grid, region)) &&
+         (!heights_ || inside_grid(heights_->grid, region));
+}
+
+Foothold Terrain::foothold(const FootPose& foot, const RobotModel& robot) const {
+  const auto corners = foot_corners(foot, robot.foot_length, robot.foot_width);
+  const std::vector<Vec2> sole(corners.begin(), corners.end());
+  if (!inside_all(sole)) return {false, 0, "the foot leaves the map"};
+  if (occupancy_) {
+    const bool free = for_each_covered_cell(
+        occupancy_->grid, sole,
+        [&](std::uint32_t i, std::uint32_t j) { return occupancy_free(occupancy_->at(i, j)); });
+    if (!free) return {false, 0, "the foot is on an occupied or unknown cell"};
+  }
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  if (heights_) {
+    const bool known =
+        for_each_covered_cell(heights_->grid, sole, [&](std::uint32_t i, std::uint32_t j) {
+          const double h = heights_->at(i, j);
+          if (!std::isfinite(h)) return false;
+          lo = std::min(lo, h);
+          hi = std::max(hi, h);
+          return true;
+        });
+    if (!known) return {false, 0, "the foot is on a cell of unknown height"};
+    if (hi - lo > robot.max_foothold_spread) return {false, 0, "the foothold is not flat enough"};
+    return {true, hi, nullptr};
+  }
+  return {true, 0.0, nullptr};
+}
+
+bool Terrain::exceeds(std::span<const Vec2> region, double limit) const {
+  if (!inside_all(std::vector<Vec2>(region.begin(), region.end()))) return true;
+  const Level& top = pyramid_.back();
+  for (std::uint32_t bj = 0; bj < top.height; ++bj) {
+    for (std::uint32_t bi = 0; bi < top.width; ++bi) {
+      if (exceeds_block(region, limit, pyramid_.size() - 1, bi, bj)) return true;
+    }
+  }
+  return false;
+}
+
+bool Terrain::exceeds_block(std::span<const Vec2> region, double limit, std::size_t level,
+                            std::uint32_t bi, std::uint32_t bj) const {
+  const Level& l = pyramid_[level];
+  if (!(l.max[std::size_t{bj} * l.width + bi] > limit)) return false;  // nothing too high in here
+  const GridSpec& g = primary_grid();
+  const double side = g.resolution * double(1u << level);
+  const double x0 = g.x0 + bi * side, y0 = g.y0 + bj * side;
+  const Vec2 block[4] = {{x0, y0}, {x0 + side, y0}, {x0 + side, y0 + side}, {x0, y0 + side}};
+  if (!polygons_overlap(region, block, region.size() >= 3)) return false;
+  if (level == 0) return true;
+  const Level& below = pyramid_[level - 1];
+  for (std::uint32_t dj = 0; dj < 2; ++dj) {
+    for (std::uint32_t di = 0; di < 2; ++di) {
+      const std::uint32_t ci = 2 * bi + di, cj = 2 * bj + dj;
+      if (ci < below.width && cj < below.height && exceeds_block(region, limit, level - 1, ci, cj))
+        return true;
+    }
+  }
+  return false;
+}
+
+void Terrain::rebuild_pyramid() {
+  const GridSpec& g = primary_grid();
+  pyramid_.clear();
+  pyramid_.push_back({g.width, g.height, obstacle_});
+  while (pyramid_.back().width > 1 || pyramid_.back().height > 1) {
+    const Level& prev = pyramid_.back();
+    Level next{(prev.width + 1) / 2, (prev.height + 1) / 2, {}};
+    next.max.assign(std::size_t{next.width} * next.height, -std::numeric_limits<float>::infinity());
+    for (std::uint32_t j = 0; j < prev.height; ++j) {
+      for (std::uint32_t i = 0; i < prev.width; ++i) {
+        float& m = next.max[std::size_t{j / 2} * next.width + i / 2];
+        m = std::max(m, prev.max[std::size_t{j} * prev.width + i]);
+      }
+    }
+    pyramid_.push_back(std::move(next));
+  }
+}
+
+bool Terrain::standable_at(double x, double y) const {
+  std::uint32_t i = 0, j = 0;
+  if (occupancy_) {
+    if (!cell_of(occupancy_->grid, x, y, i, j) || !occupancy_free(occupancy_->at(i, j)))
+      return false;
+  }
+  if (heights_) {
+    if (!cell_of(heights_->grid, x, y, i, j) || !std::isfinite(heights_->at(i, j))) return false;
+  }
+  return true;
+}
+
+void Terrain::refresh(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1) {
+  const GridSpec& g = primary_grid();
+  i1 = std::min(i1, g.width - 1);
+  j1 = std::min(j1, g.height - 1);
+  for (std::uint32_t j = j0; j <= j1; ++j) {
+    for (std::uint32_t i = i0; i <= i1; ++i) {
+      standable_[g.index(i, j)] = compute_standable(i, j) ? 1 : 0;
+      obstacle_[g.index(i, j)] = static_cast<float>(compute_obstacle_height(i, j));
+    }
+  }
+  rebuild_pyramid();  // a few ms on large maps; a map change is rarer than a plan
+}
+
+bool Terrain::compute_standable(std::uint32_t i, std::uint32_t j) const {
+  const GridSpec& g = primary_grid();
+  return standable_at(g.cell_centre_x(i), g.cell_centre_y(j));
+}
+
+double Terrain::compute_obstacle_height(std::uint32_t i, std::uint32_t j) const {
+  const GridSpec& g = primary_grid();
+  const double x = g.cell_centre_x(i), y = g.cell_centre_y(j);
+  std::uint32_t a = 0, b = 0;
+  if (heights_ && cell_of(heights_->grid, x, y, a, b) && std::isfinite(heights_->at(a, b))) {
+    return heights_->at(a, b);
+  }
+  if (occupancy_ && cell_of(occupancy_->grid, x, y, a, b)) {
+    const std::int8_t v = occupancy_->at(a, b);
+    if (occupancy_free(v)) return 0.0;
+    if (v >= 50 && flat_obstacles_) return 0.0;
+  }
+  return kUnpassable;
+}
+
+}  // namespace stepmap::planner

@@ -1,0 +1,47 @@
+#pragma once
+// Small maps built in code for the planner tests and benchmarks.
+#include <cmath>
+
+#include "core/height_map.h"
+#include "core/occupancy_grid.h"
+
+namespace stepmap::test {
+
+// A free room of w x h metres at `res`, origin (0, 0).
+inline OccupancyGrid free_room(double w, double h, double res) {
+  GridSpec g{0, 0, res, static_cast<std::uint32_t>(std::lround(w / res)),
+             static_cast<std::uint32_t>(std::lround(h / res))};
+  return OccupancyGrid::filled(g, kOccFree);
+}
+
+// Marks the axis-aligned box [x0, x1] x [y0, y1] with `value`; returns the changed cell box.
+struct CellBox {
+  std::uint32_t i0, j0, i1, j1;
+};
+inline CellBox mark(OccupancyGrid& m, double x0, double y0, double x1, double y1,
+                    std::int8_t value) {
+  const GridSpec& g = m.grid;
+  CellBox box{g.width, g.height, 0, 0};
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      const double cx = g.cell_centre_x(i), cy = g.cell_centre_y(j);
+      if (cx >= x0 && cx <= x1 && cy >= y0 && cy <= y1) {
+        m.at(i, j) = value;
+        box = {std::min(box.i0, i), std::min(box.j0, j), std::max(box.i1, i), std::max(box.j1, j)};
+      }
+    }
+  }
+  return box;
+}
+
+inline void raise(HeightMap& m, double x0, double y0, double x1, double y1, float height) {
+  const GridSpec& g = m.grid;
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      const double cx = g.cell_centre_x(i), cy = g.cell_centre_y(j);
+      if (cx >= x0 && cx <= x1 && cy >= y0 && cy <= y1) m.at(i, j) = height;
+    }
+  }
+}
+
+}  // namespace stepmap::test

@@ -1,0 +1,541 @@
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <queue>
+#include <set>
+
+#include "core/height_map.h"
+#include "core/occupancy_grid.h"
+#include "core/robot_model.h"
+#include "planner/planner.h"
+#include "planner_maps.h"
+#include "prng.h"
+
+namespace stepmap {
+namespace {
+
+using planner::Foot;
+using planner::FootstepPlanner;
+using planner::PlanResult;
+using planner::PlanStatus;
+using planner::Stance;
+
+// --- An independent validity check: point sampling at 5 mm, no code shared with the planner ---
+
+struct SampledMap {
+  const OccupancyGrid* occ = nullptr;
+  const HeightMap* hm = nullptr;
+  bool flat = false;
+  // +inf when unknown or outside; the occupancy grid wins for "may a sole be here".
+  bool free_at(double x, double y) const {
+    if (occ) {
+      const GridSpec& g = occ->grid;
+      const double fi = std::floor((x - g.x0) / g.resolution),
+                   fj = std::floor((y - g.y0) / g.resolution);
+      if (fi < 0 || fj < 0 || fi >= g.width || fj >= g.height) return false;
+      const std::int8_t v = occ->at(std::uint32_t(fi), std::uint32_t(fj));
+      if (v < 0 || v >= 50) return false;
+    }
+    return std::isfinite(height_at(x, y)) || !hm;
+  }
+  double height_at(double x, double y) const {
+    if (hm) {
+      const GridSpec& g = hm->grid;
+      const double fi = std::floor((x - g.x0) / g.resolution),
+                   fj = std::floor((y - g.y0) / g.resolution);
+      if (fi < 0 || fj < 0 || fi >= g.width || fj >= g.height) return INFINITY;
+      const float v = hm->at(std::uint32_t(fi), std::uint32_t(fj));
+      if (std::isfinite(v)) return v;
+    }
+    if (occ) {
+      const GridSpec& g = occ->grid;
+      const double fi = std::floor((x - g.x0) / g.resolution),
+                   fj = std::floor((y - g.y0) / g.resolution);
+      if (fi < 0 || fj < 0 || fi >= g.width || fj >= g.height) return INFINITY;
+      const std::int8_t v = occ->at(std::uint32_t(fi), std::uint32_t(fj));
+      if (v >= 0 && v < 50) return 0.0;
+      if (v >= 50 && flat) return 0.0;
+    }
+    return INFINITY;
+  }
+};
+
+std::vector<std::pair<double, double>> sole_points(const planner::FootPose& f,
+                                                   const RobotModel& r) {
+  std::vector<std::pair<double, double>> pts;
+  const double c = std::cos(f.theta), s = std::sin(f.theta);
+  for (double a = -r.foot_length / 2 + 0.0025; a < r.foot_length / 2; a += 0.005) {
+    for (double b = -r.foot_width / 2 + 0.0025; b < r.foot_width / 2; b += 0.005) {
+      pts.push_back({f.x + c * a - s * b, f.y + s * a + c * b});
+    }
+  }
+  return pts;
+}
+
+bool inside_sole(const planner::FootPose& f, const RobotModel& r, double x, double y) {
+  const double c = std::cos(f.theta), s = std::sin(f.theta);
+  const double a = c * (x - f.x) + s * (y - f.y), b = -s * (x - f.x) + c * (y - f.y);
+  return std::abs(a) < r.foot_length / 2 - 1e-6 && std::abs(b) < r.foot_width / 2 - 1e-6;
+}
+
+// Returns "" when every step of the plan is valid, else what is wrong with which step.
+std::string independent_check(const PlanResult& plan, const RobotModel& r, const SampledMap& m) {
+  Stance s = plan.start;
+  double reach = 0;
+  for (const auto& d : r.steps) reach = std::max(reach, std::hypot(d.dx, d.dy));
+  for (std::size_t k = 0; k < plan.steps.size(); ++k) {
+    const auto& step = plan.steps[k];
+    const std::string at = "step " + std::to_string(k) + ": ";
+    if (step.foot == s.support) return at + "the support foot moved";
+    const planner::FootPose& stand = s.foot(s.support);
+    const planner::FootPose& lift = s.foot(step.foot);
+    double hi = -INFINITY, lo = INFINITY;
+    for (auto [x, y] : sole_points(step.pose, r)) {
+      if (!m.free_at(x, y)) return at + "the sole is on an obstacle or unknown cell";
+      if (inside_sole(stand, r, x, y)) return at + "the feet overlap";
+      const double h = m.hm ? m.height_at(x, y) : 0.0;
+      hi = std::max(hi, h);
+      lo = std::min(lo, h);
+    }
+    if (hi - lo > r.max_foothold_spread + 1e-6) return at + "foothold not flat";
+    const double z_stand = s.z(s.support);
+    if (hi - z_stand > r.max_step_up + 1e-6 || z_stand - hi > r.max_step_down + 1e-6)
+      return at + "step too high";
+    if (std::hypot(step.pose.x - stand.x, step.pose.y - stand.y) > reach + 0.02)
+      return at + "step longer than the library";
+    // The swing: points along the straight path of the sole centre; the legs: the segment between
+    // the two sole centres.
+    const double top = std::max(s.z(step.foot), hi) + r.step_over_height + 1e-6;
+    for (double t = 0; t <= 1.0; t += 0.02) {
+      const double x = lift.x + t * (step.pose.x - lift.x), y = lift.y + t * (step.pose.y - lift.y);
+      if (m.height_at(x, y) > top) return at + "the swing passes over something too high";
+      const double lx = stand.x + t * (step.pose.x - stand.x),
+                   ly = stand.y + t * (step.pose.y - stand.y);
+      if (m.height_at(lx, ly) > std::max(z_stand, hi) + r.step_over_height + 1e-6)
+        return at + "the legs straddle an obstacle";
+    }
+    s.support = step.foot;
+    s.foot(step.foot) = step.pose;
+    s.z(step.foot) = hi;
+  }
+  return "";
+}
+
+// --- The oracle: exhaustive uniform-cost search over the planner's own graph ---
+
+double dijkstra_cost(const FootstepPlanner& p, const Stance& start_in) {
+  auto start = p.lattice_stance(start_in);
+  if (!start) return INFINITY;
+  struct Key {
+    long v[7];
+    bool operator<(const Key& o) const {
+      return std::lexicographical_compare(v, v + 7, o.v, o.v + 7);
+    }
+  };
+  auto key = [&](const Stance& s) {
+    auto q = [](double v) {
+      return std::lround(v * 1000);
+    };
+    const auto& a = s.foot(s.support);
+    const auto& b = s.foot(planner::other(s.support));
+    return Key{{long(s.support), q(a.x), q(a.y), q(a.theta), q(b.x), q(b.y), q(b.theta)}};
+  };
+  std::map<Key, double> best;
+  using E = std::pair<double, std::size_t>;
+  std::vector<Stance> states = {*start};
+  std::priority_queue<E, std::vector<E>, std::greater<E>> open;
+  open.push({0.0, 0});
+  best[key(*start)] = 0;
+  while (!open.empty()) {
+    auto [g, id] = open.top();
+    open.pop();
+    // A goal-test stance plus its closing step is queued as a finished plan (the sentinel id):
+    // the first one popped is the cheapest whole plan.
+    if (id == std::size_t(-1)) return g;
+    const Stance s = states[id];
+    if (g > best[key(s)]) continue;
+    planner::Footstep closing;
+    double closing_cost = 0;
+    if (p.goal_test(s, closing, closing_cost)) open.push({g + closing_cost, std::size_t(-1)});
+    for (const auto& [next, c] : p.successors(s)) {
+      const Key k = key(next);
+      auto it = best.find(k);
+      if (it == best.end() || g + c < it->second) {
+        best[k] = g + c;
+        states.push_back(next);
+        open.push({g + c, states.size() - 1});
+      }
+    }
+  }
+  return INFINITY;
+}
+
+RobotModel nao() {
+  return robot_preset("nao").value();
+}
+RobotModel hrp2() {
+  return robot_preset("hrp2").value();
+}
+
+FootstepPlanner make_planner(RobotModel r, OccupancyGrid occ, planner::PlannerOptions o = {},
+                             std::optional<HeightMap> hm = std::nullopt, bool flat = false) {
+  auto t = planner::Terrain::create(std::move(occ), std::move(hm), flat);
+  EXPECT_TRUE(t.ok()) << (t.ok() ? "" : t.message());
+  auto p = FootstepPlanner::create(std::move(r), std::move(t.value()), o);
+  EXPECT_TRUE(p.ok()) << (p.ok() ? "" : p.message());
+  return std::move(p.value());
+}
+
+TEST(Robot, PresetsAndMirroring) {
+  const RobotModel n = nao();
+  EXPECT_EQ(n.steps.size(), 10u);  // paper 001's ten element steps
+  EXPECT_TRUE(validate(n).ok());
+  EXPECT_TRUE(validate(hrp2()).ok());
+  EXPECT_FALSE(robot_preset("asimo").ok());
+  // The same library step from left and right support lands mirrored.
+  const planner::FootPose origin{0, 0, 0};
+  const auto l = planner::apply_step(origin, Foot::Left, n.steps[7]);
+  const auto r = planner::apply_step(origin, Foot::Right, n.steps[7]);
+  EXPECT_NEAR(l.x, r.x, 1e-12);
+  EXPECT_NEAR(l.y, -r.y, 1e-12);
+  EXPECT_NEAR(l.theta, -r.theta, 1e-12);
+  EXPECT_LT(l.y, 0);  // left support: the right foot lands on the right
+}
+
+TEST(Geometry, CoverageAgreesWithDenseSampling) {
+  test::Prng rng(7);
+  const GridSpec g{0, 0, 0.02, 60, 60};
+  for (int n = 0; n < 200; ++n) {
+    const planner::FootPose f{rng.uniform(0.3, 0.9), rng.uniform(0.3, 0.9),
+                              rng.uniform(-M_PI, M_PI)};
+    const auto c = planner::foot_corners(f, 0.16, 0.088);
+    std::set<std::pair<std::uint32_t, std::uint32_t>> covered, sampled;
+    planner::for_each_covered_cell(g, {c.begin(), c.end()}, [&](std::uint32_t i, std::uint32_t j) {
+      covered.insert({i, j});
+      return true;
+    });
+    for (auto [x, y] : sole_points(f, RobotModel{"", 0.16, 0.088, 0.1, 0, 0, 0, 0, 1, {}})) {
+      sampled.insert({std::uint32_t(x / 0.02), std::uint32_t(y / 0.02)});
+    }
+    for (const auto& cell : sampled)
+      EXPECT_TRUE(covered.count(cell)) << "a sampled cell is not covered";
+    // Every covered cell really meets the rectangle: its square and the foot overlap.
+    for (const auto& [i, j] : covered) {
+      const std::vector<planner::Vec2> sq = {{i * 0.02, j * 0.02},
+                                             {(i + 1) * 0.02, j * 0.02},
+                                             {(i + 1) * 0.02, (j + 1) * 0.02},
+                                             {i * 0.02, (j + 1) * 0.02}};
+      EXPECT_TRUE(planner::polygons_overlap({c.begin(), c.end()}, sq));
+    }
+  }
+}
+
+// Optimality: on small maps built to force a detour, A* with epsilon = 1 finds the cost of an
+// exhaustive uniform-cost search over the same lattice.
+TEST(Planner, OptimalAgainstExhaustiveDijkstra) {
+  planner::PlannerOptions o;
+  o.lattice_xy = 0.02;
+  o.heading_bins = 16;
+  o.goal_tolerance_xy = 0.04;
+  o.goal_tolerance_theta = 0.4;
+  struct Case {
+    double wall_y0, wall_y1;
+    double gx, gy;
+  };
+  // A wall from below, a wall from above, and no wall with a turn at the goal.
+  for (const Case& c :
+       {Case{0.0, 0.45, 0.75, 0.3}, Case{0.3, 0.8, 0.7, 0.25}, Case{0.0, 0.0, 0.55, 0.5}}) {
+    OccupancyGrid occ = test::free_room(0.9, 0.8, 0.02);
+    if (c.wall_y1 > 0)
+      test::mark(occ, 0.38, c.wall_y0, 0.44, c.wall_y1, kOccOccupied);  // a wall to go around
+    FootstepPlanner p = make_planner(nao(), occ, o);
+    ASSERT_TRUE(p.set_goal(planner::stance_at(c.gx, c.gy, 0, Foot::Left, 0.1)).ok());
+    const Stance start = planner::stance_at(0.12, 0.3, 0, Foot::Left, 0.1);
+    const PlanResult r = p.plan(start);
+    ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+    const double oracle = dijkstra_cost(p, start);
+    EXPECT_NEAR(r.cost, oracle, 1e-9) << "planner " << r.cost << " vs exhaustive " << oracle;
+    EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, false}), "");
+    // Weighted A* respects its bound.
+    p.mutable_options().epsilon = 2.0;
+    const PlanResult w = p.plan(start);
+    ASSERT_EQ(w.status, PlanStatus::Found);
+    EXPECT_LE(w.cost, 2.0 * oracle + 1e-9);
+    EXPECT_LE(w.expansions, r.expansions);
+  }
+}
+
+TEST(Planner, StepsOverFlatObstaclesButNeverOntoThem) {
+  OccupancyGrid occ = test::free_room(3.0, 1.2, 0.01);
+  test::mark(occ, 1.40, 0.0, 1.43, 1.2, kOccOccupied);  // a 3 cm coloured strip across the room
+  planner::PlannerOptions o;
+  o.epsilon = 3.0;
+  o.max_states = 400000;  // a test must end even if the planner regresses
+  {
+    FootstepPlanner p = make_planner(hrp2(), occ, o, std::nullopt, /*flat=*/true);
+    ASSERT_TRUE(p.set_goal(planner::stance_at(2.5, 0.6, 0, Foot::Left, 0.19)).ok());
+    const PlanResult r = p.plan(planner::stance_at(0.4, 0.6, 0, Foot::Left, 0.19));
+    ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+    EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, true}), "");
+  }
+  {
+    // Without heights an occupied cell may be anything: the strip is a wall and the goal
+    // unreachable.
+    FootstepPlanner p = make_planner(hrp2(), occ, o, std::nullopt, /*flat=*/false);
+    ASSERT_TRUE(p.set_goal(planner::stance_at(2.5, 0.6, 0, Foot::Left, 0.19)).ok());
+    const PlanResult r = p.plan(planner::stance_at(0.4, 0.6, 0, Foot::Left, 0.19));
+    EXPECT_EQ(r.status, PlanStatus::NoPlan);
+    EXPECT_NE(r.reason.find("unreachable"), std::string::npos) << r.reason;
+    EXPECT_EQ(r.expansions, 0u) << "the heuristic already knows";
+  }
+}
+
+TEST(Planner, HeightMapStepsOntoLowStepAndAroundTallBox) {
+  const GridSpec g{0, 0, 0.01, 300, 150};
+  HeightMap hm = HeightMap::filled(g, 0.0f);
+  test::raise(hm, 1.2, 0.0, 3.0, 1.5, 0.10f);     // a 10 cm step up, the whole width
+  test::raise(hm, 0.6, 0.68, 0.75, 0.82, 0.40f);  // a tall box in the straight line
+  planner::PlannerOptions o;
+  o.epsilon = 3.0;
+  o.max_states = 400000;
+  auto t = planner::Terrain::create(std::nullopt, hm);
+  ASSERT_TRUE(t.ok());
+  auto p = FootstepPlanner::create(hrp2(), std::move(t.value()), o);
+  ASSERT_TRUE(p.ok());
+  ASSERT_TRUE(p->set_goal(planner::stance_at(2.2, 0.75, 0, Foot::Left, 0.19)).ok());
+  const PlanResult r = p->plan(planner::stance_at(0.2, 0.75, 0, Foot::Left, 0.19));
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  EXPECT_EQ(independent_check(r, p->robot(), {nullptr, &hm, false}), "");
+  EXPECT_NEAR(r.steps.back().z, 0.10, 1e-6) << "the plan ends on the step";
+}
+
+TEST(Planner, DeadlineWithInjectedClockReturnsBestPartialPlan) {
+  OccupancyGrid occ = test::free_room(6.0, 3.0, 0.02);
+  test::mark(occ, 2.5, 0.0, 2.6, 2.6, kOccOccupied);
+  double now = 0;
+  std::size_t calls = 0;
+  planner::Clock clock = [&] {
+    ++calls;
+    return now += 1e-4;  // every look at the clock costs 0.1 ms
+  };
+  planner::PlannerOptions o;
+  o.deadline_s = 0.05;  // 50 ms
+  auto t = planner::Terrain::create(occ, std::nullopt);
+  auto p = FootstepPlanner::create(hrp2(), std::move(t.value()), o, clock);
+  ASSERT_TRUE(p->set_goal(planner::stance_at(5.5, 0.5, 0, Foot::Left, 0.19)).ok());
+  const double t0 = now;
+  const PlanResult r = p->plan(planner::stance_at(0.5, 0.5, 0, Foot::Left, 0.19));
+  EXPECT_TRUE(r.deadline_hit);
+  EXPECT_EQ(r.status, PlanStatus::Partial);
+  EXPECT_FALSE(r.steps.empty()) << "a partial plan toward the goal";
+  EXPECT_LE(r.time_s, 0.05 + 0.001) << "deadline met within 1 ms";
+  EXPECT_LE(now - t0, 0.05 + 0.001);
+  EXPECT_EQ(independent_check(r, p->robot(), {&occ, nullptr, false}), "");
+  (void)calls;
+}
+
+TEST(Planner, BadInputsAreClearErrors) {
+  OccupancyGrid occ = test::free_room(2.0, 2.0, 0.02);
+  test::mark(occ, 0.9, 0.9, 1.1, 1.1, kOccOccupied);
+  FootstepPlanner p = make_planner(nao(), occ);
+  auto off = p.set_goal(planner::stance_at(5.0, 5.0, 0, Foot::Left, 0.1));
+  ASSERT_FALSE(off.ok());
+  EXPECT_NE(off.message().find("leaves the map"), std::string::npos) << off.message();
+  auto inside = p.set_goal(planner::stance_at(1.0, 1.0, 0, Foot::Left, 0.1));
+  ASSERT_FALSE(inside.ok());
+  EXPECT_NE(inside.message().find("occupied"), std::string::npos);
+  ASSERT_TRUE(p.set_goal(planner::stance_at(1.6, 1.6, 0, Foot::Left, 0.1)).ok());
+  const PlanResult r = p.plan(planner::stance_at(1.0, 1.0, 0, Foot::Left, 0.1));
+  EXPECT_EQ(r.status, PlanStatus::NoPlan);
+  EXPECT_NE(r.reason.find("start"), std::string::npos) << r.reason;
+  EXPECT_FALSE(planner::parse_stance("1,2", 0.1).ok());
+  EXPECT_FALSE(planner::parse_stance("1,2,3,up", 0.1).ok());
+  EXPECT_FALSE(planner::Terrain::create(std::nullopt, std::nullopt).ok());
+}
+
+TEST(Planner, EnclosedGoalIsUnreachable) {
+  OccupancyGrid occ = test::free_room(3.0, 3.0, 0.02);
+  test::mark(occ, 1.5, 1.5, 2.6, 1.6, kOccOccupied);
+  test::mark(occ, 1.5, 2.5, 2.6, 2.6, kOccOccupied);
+  test::mark(occ, 1.5, 1.5, 1.6, 2.6, kOccOccupied);
+  test::mark(occ, 2.5, 1.5, 2.6, 2.6, kOccOccupied);
+  FootstepPlanner p = make_planner(nao(), occ);
+  ASSERT_TRUE(p.set_goal(planner::stance_at(2.05, 2.05, 0, Foot::Left, 0.1)).ok());
+  const PlanResult r = p.plan(planner::stance_at(0.5, 0.5, 0, Foot::Left, 0.1));
+  EXPECT_EQ(r.status, PlanStatus::NoPlan);
+  EXPECT_NE(r.reason.find("unreachable"), std::string::npos);
+}
+
+TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
+  OccupancyGrid occ = test::free_room(4.0, 2.0, 0.01);
+  planner::PlannerOptions o;
+  o.epsilon = 3.0;
+  o.reuse_epsilon = 3.0;
+  o.max_states = 400000;
+  FootstepPlanner p = make_planner(hrp2(), occ, o);
+  ASSERT_TRUE(p.set_goal(planner::stance_at(3.5, 1.0, 0, Foot::Left, 0.19)).ok());
+  const PlanResult first = p.plan(planner::stance_at(0.4, 1.0, 0, Foot::Left, 0.19));
+  ASSERT_EQ(first.status, PlanStatus::Found);
+  ASSERT_GE(first.steps.size(), 6u);
+
+  // The robot takes two steps: the rest of the plan is kept, without a search.
+  Stance after = first.start;
+  for (int k = 0; k < 2; ++k) {
+    after.support = first.steps[k].foot;
+    after.foot(after.support) = first.steps[k].pose;
+  }
+  const PlanResult kept = p.replan(after, first);
+  ASSERT_EQ(kept.status, PlanStatus::Found);
+  EXPECT_TRUE(kept.reused);
+  EXPECT_EQ(kept.expansions, 0u);
+  EXPECT_EQ(kept.steps.size(), first.steps.size() - 2);
+  EXPECT_LE(kept.bound, o.reuse_epsilon);
+
+  // An obstacle lands on the plan: the replan is valid, and within the bound of a fresh plan.
+  const auto& blocked = first.steps[first.steps.size() / 2].pose;
+  const auto box = test::mark(*p.mutable_terrain().mutable_occupancy(), blocked.x - 0.15,
+                              blocked.y - 0.15, blocked.x + 0.15, blocked.y + 0.15, kOccOccupied);
+  p.terrain_changed(box.i0, box.j0, box.i1, box.j1);
+  const PlanResult around = p.replan(after, first);
+  ASSERT_EQ(around.status, PlanStatus::Found) << around.reason;
+  EXPECT_FALSE(around.reused);
+  EXPECT_EQ(independent_check(around, p.robot(), {p.mutable_terrain().occupancy(), nullptr, false}),
+            "");
+  const PlanResult fresh = p.plan(after);
+  ASSERT_EQ(fresh.status, PlanStatus::Found);
+  EXPECT_LE(around.cost, o.epsilon * fresh.cost / std::min(1.0, fresh.bound) + 1e-9);
+
+  // The goal moves: the replan reaches the new goal.
+  ASSERT_TRUE(p.set_goal(planner::stance_at(3.4, 1.3, 0.3, Foot::Left, 0.19)).ok());
+  const PlanResult moved = p.replan(after, around);
+  ASSERT_EQ(moved.status, PlanStatus::Found) << moved.reason;
+  EXPECT_EQ(independent_check(moved, p.robot(), {p.mutable_terrain().occupancy(), nullptr, false}),
+            "");
+  Stance end = moved.start;
+  for (const auto& s : moved.steps) {
+    end.support = s.foot;
+    end.foot(s.foot) = s.pose;
+  }
+  EXPECT_TRUE(p.at_goal(end));
+}
+
+TEST(Planner, JoystickSidestepsAnObstacleAhead) {
+  OccupancyGrid occ = test::free_room(3.0, 3.0, 0.01);
+  FootstepPlanner p = make_planner(hrp2(), occ);
+  const Stance here = planner::stance_at(1.0, 1.5, 0, Foot::Left, 0.19);
+  auto open_step = p.joystick_step(here, 1.0, 0.0, 0.0);
+  ASSERT_TRUE(open_step.ok());
+  EXPECT_GT(open_step->pose.x - here.right.x, 0.15) << "free ahead: a long forward step";
+  test::mark(*p.mutable_terrain().mutable_occupancy(), 1.3, 1.25, 1.5, 1.75, kOccOccupied);
+  p.terrain_changed(0, 0, 299, 299);
+  auto side = p.joystick_step(here, 1.0, 0.0, 0.0);
+  ASSERT_TRUE(side.ok());
+  const double forward = side->pose.x - here.right.x;
+  const double lateral = std::abs(side->pose.y - here.right.y);
+  EXPECT_LE(forward, 0.011) << "blocked ahead: no forward progress";
+  EXPECT_GT(lateral, 0.02) << "a side step";
+}
+
+TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
+  test::Prng rng(test::test_seeds({3}).front());
+  OccupancyGrid occ = test::free_room(3.0, 2.0, 0.02);
+  test::mark(occ, 1.0, 0.0, 1.1, 1.4, kOccOccupied);
+  auto t = planner::Terrain::create(occ, std::nullopt);
+  ASSERT_TRUE(t.ok());
+  planner::Terrain terrain = std::move(t.value());
+  const RobotModel r = hrp2();
+  planner::DistanceField incremental;
+  incremental.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}});
+  for (int round = 0; round < 6; ++round) {
+    const double x = rng.uniform(0.3, 2.5), y = rng.uniform(0.2, 1.8);
+    const auto box =
+        test::mark(*terrain.mutable_occupancy(), x, y, x + rng.uniform(0.05, 0.5),
+                   y + rng.uniform(0.05, 0.3), round % 3 == 2 ? kOccFree : kOccOccupied);
+    if (box.i0 > box.i1) continue;
+    incremental.update_cells(terrain, box.i0, box.j0, box.i1, box.j1);
+    planner::DistanceField fresh;
+    fresh.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}});
+    for (double qy = 0.01; qy < 2.0; qy += 0.02) {
+      for (double qx = 0.01; qx < 3.0; qx += 0.02) {
+        const double a = incremental.lower_bound(qx, qy), b = fresh.lower_bound(qx, qy);
+        if (std::isinf(a) || std::isinf(b)) {
+          ASSERT_EQ(std::isinf(a), std::isinf(b))
+              << "at " << qx << ", " << qy << " round " << round;
+        } else {
+          ASSERT_NEAR(a, b, 1e-9) << "at " << qx << ", " << qy << " round " << round;
+        }
+      }
+    }
+    EXPECT_LT(incremental.cells_updated(), occ.grid.cell_count())
+        << "repair touched fewer cells than a rebuild";
+  }
+}
+
+TEST(Planner, RealMapQuery) {
+  const std::filesystem::path pgm =
+      std::filesystem::path(STEPMAP_SHARED_DATA) / "maps/willow-garage/willow-full.pgm";
+  if (!std::filesystem::exists(pgm)) {
+    if (std::getenv("CI")) FAIL() << "shared data missing in CI: " << pgm;
+    GTEST_SKIP() << "SKIPPED: " << pgm
+                 << " not present (shared data is not part of a user's clone)";
+  }
+  const std::filesystem::path yaml =
+      std::filesystem::path(STEPMAP_SHARED_DATA) / "maps/willow-garage/willow-full.yaml";
+  auto occ = read_occupancy_map(yaml.string());
+  ASSERT_TRUE(occ.ok()) << occ.message();
+  EXPECT_EQ(occ->grid.width, 584u);
+  EXPECT_EQ(occ->grid.height, 526u);
+  planner::PlannerOptions o;
+  o.epsilon = 3.0;
+  o.max_states = 400000;
+  FootstepPlanner p = make_planner(hrp2(), *occ, o);
+  ASSERT_TRUE(p.set_goal(planner::stance_at(24.95, 9.55, 3.14, Foot::Left, 0.19)).ok());
+  const PlanResult r = p.plan(planner::stance_at(33.85, 9.75, 3.14, Foot::Left, 0.19));
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  EXPECT_EQ(independent_check(r, p.robot(), {&*occ, nullptr, false}), "");
+}
+
+TEST(MapFiles, OccupancyAndHeightRoundTrip) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("stepmap-maps-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  OccupancyGrid occ = test::free_room(1.0, 0.5, 0.05);
+  occ.grid.x0 = -0.5;
+  test::mark(occ, -0.1, 0.0, 0.1, 0.1, kOccOccupied);
+  occ.at(0, 9) = kOccUnknown;
+  ASSERT_TRUE(write_occupancy_map((dir / "m.yaml").string(), occ).ok());
+  auto back = read_occupancy_map((dir / "m.yaml").string());
+  ASSERT_TRUE(back.ok()) << back.message();
+  EXPECT_EQ(back->cells, occ.cells);
+  EXPECT_DOUBLE_EQ(back->grid.x0, -0.5);
+
+  HeightMap hm = HeightMap::filled(GridSpec{1, 2, 0.1, 7, 5}, 0.25f);
+  hm.at(6, 4) = NAN;
+  hm.at(0, 0) = -0.5f;
+  ASSERT_TRUE(write_height_map((dir / "h.yaml").string(), hm).ok());
+  auto hb = read_height_map((dir / "h.yaml").string());
+  ASSERT_TRUE(hb.ok()) << hb.message();
+  EXPECT_EQ(hb->grid.width, 7u);
+  EXPECT_FLOAT_EQ(hb->at(0, 0), -0.5f);
+  EXPECT_TRUE(std::isnan(hb->at(6, 4)));
+  EXPECT_FLOAT_EQ(hb->at(3, 2), 0.25f);
+
+  // Bad files: missing field, missing image, garbage.
+  { std::ofstream(dir / "bad.yaml") << "image: m.pgm\norigin: [0, 0, 0]\n"; }
+  auto missing = read_occupancy_map((dir / "bad.yaml").string());
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find("resolution"), std::string::npos);
+  { std::ofstream(dir / "noimg.yaml") << "image: none.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n"; }
+  EXPECT_FALSE(read_occupancy_map((dir / "noimg.yaml").string()).ok());
+  { std::ofstream(dir / "junk.yaml") << "{{{ not yaml"; }
+  EXPECT_FALSE(read_occupancy_map((dir / "junk.yaml").string()).ok());
+  EXPECT_FALSE(read_height_map((dir / "junk.yaml").string()).ok());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace stepmap
