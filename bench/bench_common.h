@@ -10,5 +10,6 @@ vk::Context* vulkan_context(std::string* why);
 void release_vulkan();
 
 void register_warp_benchmarks();
+void register_planner_benchmarks();
 
 }  // namespace stepmap::bench

@@ -3,18 +3,13 @@
 // Each variant's output is verified before it is timed.
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <optional>
-#include <string>
-#include <thread>
-
 #include "bench/bench_common.h"
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   stepmap::bench::register_warp_benchmarks();
+  stepmap::bench::register_planner_benchmarks();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   stepmap::bench::release_vulkan();

@@ -63,6 +63,9 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   p.options_ = options;
   p.clock_ = std::move(clock);
   p.reach_ = max_step_reach(p.robot_);
+  for (const StepDelta& s : p.robot_.steps) p.max_turn_ = std::max(p.max_turn_, std::abs(s.dtheta));
+  // Snapping to the heading lattice can add up to half a bin to a step's turn.
+  p.max_turn_ += M_PI / p.options_.heading_bins;
   return p;
 }
 
@@ -130,11 +133,19 @@ void FootstepPlanner::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::u
 }
 
 double FootstepPlanner::h(const Stance& s) const {
-  const FootPose& last = s.foot(s.support);
-  const double d = field_.lower_bound(last.x, last.y);
+  const Foot last = s.support;
+  const FootPose& foot = s.foot(last);
+  const double d = field_.lower_bound(foot.x, foot.y);
   if (!std::isfinite(d)) return kInf;
-  // Each step moves the last-placed sole centre by at most reach_, at a cost of at least step_cost.
-  return options_.step_cost * std::max(0.0, d - options_.goal_tolerance_xy) / reach_;
+  // Each step moves the last-placed sole centre by at most reach_ and turns it by at most
+  // max_turn_, at a cost of at least step_cost; the plan ends with that foot within tolerance of
+  // its goal foot. Both counts are lower bounds, so their max is admissible; the heading term
+  // is what guides the search in the last metre, where the distance term is nearly flat.
+  const double by_distance = std::max(0.0, d - options_.goal_tolerance_xy) / reach_;
+  const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
+  const double by_heading =
+      max_turn_ > 0 ? std::max(0.0, turn - options_.goal_tolerance_theta) / max_turn_ : 0.0;
+  return options_.step_cost * std::max(by_distance, by_heading);
 }
 
 bool FootstepPlanner::at_goal(const Stance& s) const {
@@ -272,7 +283,7 @@ PlanResult FootstepPlanner::search(const Stance& start,
   };
   auto key_of = [&](const Stance& s) {
     return StanceKey{foot_bits(s.foot(s.support)) | (std::uint64_t(s.support) << 63),
-                     foot_bits(s.foot(other(s.support)))};
+                     options_.stance_states ? foot_bits(s.foot(other(s.support))) : 0};
   };
   constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
   // Adds or improves a state; returns its node, or -1 when it is dead (unreachable goal, or it
@@ -287,6 +298,7 @@ PlanResult FootstepPlanner::search(const Stance& start,
         return it->second;  // weighted A* keeps its bound without re-expansions
       n.g = g;
       n.parent = parent;
+      n.stance = s;  // reached more cheaply, possibly from another stance
       n.closed = false;
       open.push({g + epsilon * n.h, g, it->second});
       return it->second;

@@ -5,9 +5,10 @@
 // best partial plan, replanning that reuses the still-valid part of the previous plan, and a
 // joystick mode.
 //
-// A search state is a whole stance: the foot placed last (the support foot) and the other foot,
-// so that each step's swing (from where the swing foot stands to where it lands) is checked
-// exactly and the search stays exact.
+// A search state is the foot placed last (as in SBPL's footstep planner); each node keeps the
+// stance it was reached with, so a step's swing (from where the swing foot stands to where it
+// lands) is always checked for the real stance. With `stance_states` the state is the whole
+// stance instead, which makes the search exact over stances at a large cost in states.
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -37,6 +38,11 @@ struct PlannerOptions {
   double turn_cost = 0.2;               // per radian of the step's turn
   double side_cost = 1.0;               // per metre off the nominal stance width
   double reuse_epsilon = 1.5;  // a still-valid previous plan is kept when within this of optimal
+  // Search states: false = the foot placed last (each node keeps the concrete stance it was
+  // reached with, so every swing is still checked from where the swing foot really stood); true =
+  // the whole stance (last foot and other foot), exact but with about the library size more
+  // states. epsilon = 1 is optimal over the state space chosen.
+  bool stance_states = false;
 };
 
 // Seconds on a monotonic clock; tests inject their own.
@@ -129,7 +135,8 @@ class FootstepPlanner {
   Stance goal_{};
   bool has_goal_ = false;
   DistanceField field_;
-  double reach_ = 0;
+  double reach_ = 0;     // the farthest a step lands from the support foot [m]
+  double max_turn_ = 0;  // the largest turn of one step, lattice rounding included [rad]
   double upkeep_s_ = 0;
   // Foothold results per lattice foot pose: most successors are generated many times.
   mutable std::unordered_map<std::uint64_t, Foothold> footholds_;

@@ -238,6 +238,7 @@ TEST(Geometry, CoverageAgreesWithDenseSampling) {
 // exhaustive uniform-cost search over the same lattice.
 TEST(Planner, OptimalAgainstExhaustiveDijkstra) {
   planner::PlannerOptions o;
+  o.stance_states = true;  // the oracle searches whole stances: compare like with like
   o.lattice_xy = 0.02;
   o.heading_bins = 16;
   o.goal_tolerance_xy = 0.04;

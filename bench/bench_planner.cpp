@@ -1,0 +1,194 @@
+// planner/plan/<map>/<mode> and planner/replan/<case>/<reuse|scratch>: footstep planning on the
+// CPU. items_per_second = expansions per second. Counters: steps, cost, bound, and
+// deadline_overruns (calls that ran past their deadline by more than 1 ms).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <filesystem>
+#include <optional>
+
+#include "core/occupancy_grid.h"
+#include "core/robot_model.h"
+#include "planner/planner.h"
+
+namespace stepmap::bench {
+
+namespace {
+
+using planner::Foot;
+
+OccupancyGrid room(double w, double h, double res) {
+  GridSpec g{0, 0, res, static_cast<std::uint32_t>(std::lround(w / res)),
+             static_cast<std::uint32_t>(std::lround(h / res))};
+  return OccupancyGrid::filled(g, kOccFree);
+}
+
+void block(OccupancyGrid& m, double x0, double y0, double x1, double y1) {
+  for (std::uint32_t j = 0; j < m.grid.height; ++j) {
+    for (std::uint32_t i = 0; i < m.grid.width; ++i) {
+      const double x = m.grid.cell_centre_x(i), y = m.grid.cell_centre_y(j);
+      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) m.at(i, j) = kOccOccupied;
+    }
+  }
+}
+
+struct Query {
+  std::optional<OccupancyGrid> occupancy;
+  std::optional<HeightMap> heights;
+  planner::Stance start, goal;
+  std::string skip;  // why the query cannot run
+};
+
+Query make_query(const std::string& map) {
+  Query q;
+  const double w = 0.19;
+  if (map == "lab") {  // the paper's 4 m x 4 m room, across it, with two boxes
+    q.occupancy = room(4.0, 4.0, 0.01);
+    block(*q.occupancy, 1.3, 1.0, 1.7, 1.6);
+    block(*q.occupancy, 2.3, 2.4, 2.8, 2.9);
+    q.start = planner::stance_at(0.5, 0.5, M_PI / 4, Foot::Left, w);
+    q.goal = planner::stance_at(3.5, 3.5, M_PI / 4, Foot::Left, w);
+  } else if (map == "cluttered") {  // narrow passages between walls
+    q.occupancy = room(4.0, 3.0, 0.01);
+    block(*q.occupancy, 1.0, 0.0, 1.1, 2.2);
+    block(*q.occupancy, 2.0, 0.8, 2.1, 3.0);
+    block(*q.occupancy, 3.0, 0.0, 3.1, 2.2);
+    q.start = planner::stance_at(0.4, 0.5, 0, Foot::Left, w);
+    q.goal = planner::stance_at(3.6, 0.5, 0, Foot::Left, w);
+  } else if (map == "stairs") {  // three 8 cm steps up, 40 cm deep
+    HeightMap hm = HeightMap::filled(GridSpec{0, 0, 0.01, 400, 150}, 0.0f);
+    for (std::uint32_t j = 0; j < hm.grid.height; ++j) {
+      for (std::uint32_t i = 0; i < hm.grid.width; ++i) {
+        const double x = hm.grid.cell_centre_x(i);
+        hm.at(i, j) =
+            static_cast<float>(0.08 * std::clamp(std::floor((x - 1.2) / 0.4) + 1, 0.0, 3.0));
+      }
+    }
+    q.heights = std::move(hm);
+    q.start = planner::stance_at(0.4, 0.75, 0, Foot::Left, w);
+    q.goal = planner::stance_at(3.0, 0.75, 0, Foot::Left, w);
+  } else if (map == "real") {
+    const std::filesystem::path yaml =
+        std::filesystem::path(STEPMAP_SHARED_DATA) / "maps/willow-garage/willow-full.yaml";
+    auto m = read_occupancy_map(yaml.string());
+    if (!m) {
+      q.skip = "real map unavailable: " + m.message();
+      return q;
+    }
+    q.occupancy = std::move(m.value());
+    q.start = planner::stance_at(33.85, 9.75, 3.14, Foot::Left, w);
+    q.goal = planner::stance_at(24.95, 9.55, 3.14, Foot::Left, w);
+  }
+  return q;
+}
+
+std::optional<planner::FootstepPlanner> make_planner(benchmark::State& state, const Query& q,
+                                                     const planner::PlannerOptions& o) {
+  if (!q.skip.empty()) {
+    state.SkipWithError(q.skip.c_str());
+    return std::nullopt;
+  }
+  auto terrain = planner::Terrain::create(q.occupancy, q.heights);
+  auto p =
+      planner::FootstepPlanner::create(robot_preset("hrp2").value(), std::move(terrain.value()), o);
+  if (!p || !p->set_goal(q.goal).ok()) {
+    state.SkipWithError("planner set-up failed");
+    return std::nullopt;
+  }
+  return std::move(p.value());
+}
+
+planner::PlannerOptions mode_options(const std::string& mode) {
+  planner::PlannerOptions o;
+  o.deadline_s = 2.0;
+  if (mode == "eps3") o.epsilon = 3.0;
+  if (mode == "eps1.5") o.epsilon = 1.5;
+  if (mode == "anytime") {
+    o.epsilon = 3.0;
+    o.anytime = true;
+    o.deadline_s = 0.8;  // one HRP-2 step cycle
+  }
+  return o;
+}
+
+void plan_bench(benchmark::State& state, std::string map, std::string mode) {
+  const Query q = make_query(map);
+  auto p = make_planner(state, q, mode_options(mode));
+  if (!p) return;
+  std::size_t expansions = 0, overruns = 0;
+  planner::PlanResult last;
+  for (auto _ : state) {
+    last = p->plan(q.start);
+    expansions += last.expansions;
+    overruns += last.time_s > p->options().deadline_s + 1e-3;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(expansions));
+  state.counters["steps"] = static_cast<double>(last.steps.size());
+  state.counters["cost"] = last.cost;
+  state.counters["bound"] = std::isfinite(last.bound) ? last.bound : -1;
+  state.counters["found"] = last.status == planner::PlanStatus::Found;
+  state.counters["deadline_overruns"] = static_cast<double>(overruns);
+  state.counters["heuristic_ms"] = p->heuristic_upkeep_s() * 1e3;
+}
+
+// After the robot takes two steps of a lab plan: the replan with reuse against a plan from scratch.
+void replan_bench(benchmark::State& state, std::string which, bool reuse) {
+  const Query q = make_query("lab");
+  planner::PlannerOptions o = mode_options("eps3");
+  o.reuse_epsilon = 3.0;
+  auto p = make_planner(state, q, o);
+  if (!p) return;
+  const planner::PlanResult first = p->plan(q.start);
+  if (first.status != planner::PlanStatus::Found || first.steps.size() < 6) {
+    state.SkipWithError("no first plan");
+    return;
+  }
+  planner::Stance after = first.start;
+  for (int k = 0; k < 2; ++k) {
+    after.support = first.steps[k].foot;
+    after.foot(after.support) = first.steps[k].pose;
+  }
+  if (which == "obstacle") {
+    const auto& s = first.steps[first.steps.size() / 2].pose;
+    OccupancyGrid* m = p->mutable_terrain().mutable_occupancy();
+    block(*m, s.x - 0.15, s.y - 0.15, s.x + 0.15, s.y + 0.15);
+    p->terrain_changed(0, 0, m->grid.width - 1, m->grid.height - 1);
+  } else if (which == "goal") {
+    (void)p->set_goal(planner::stance_at(3.4, 3.3, M_PI / 3, Foot::Left, 0.19));
+  }
+  std::size_t expansions = 0;
+  planner::PlanResult last;
+  for (auto _ : state) {
+    last = reuse ? p->replan(after, first) : p->plan(after);
+    expansions += last.expansions;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(expansions));
+  state.counters["expansions"] = static_cast<double>(last.expansions);
+  state.counters["found"] = last.status == planner::PlanStatus::Found;
+  state.counters["reused"] = last.reused;
+  state.counters["cost"] = last.cost;
+}
+
+}  // namespace
+
+void register_planner_benchmarks() {
+  for (const char* map : {"lab", "real", "cluttered", "stairs"}) {
+    for (const char* mode : {"eps3", "eps1.5", "anytime"}) {
+      benchmark::RegisterBenchmark((std::string("planner/plan/") + map + "/" + mode).c_str(),
+                                   plan_bench, map, mode)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
+  }
+  for (const char* which : {"step", "obstacle", "goal"}) {
+    for (bool reuse : {true, false}) {
+      benchmark::RegisterBenchmark(
+          (std::string("planner/replan/") + which + "/" + (reuse ? "reuse" : "scratch")).c_str(),
+          replan_bench, which, reuse)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
+  }
+}
+
+}  // namespace stepmap::bench
