@@ -65,11 +65,58 @@ bool polygons_overlap(std::span<const Vec2> a, std::span<const Vec2> b, bool str
       double alo, ahi, blo, bhi;
       project(a, ax, ay, alo, ahi);
       project(b, ax, ay, blo, bhi);
-      const double scale = std::hypot(ax, ay) * kEps;
+      const double scale = (std::abs(ax) + std::abs(ay)) * kEps;
       if (strict ? (ahi <= blo + scale || bhi <= alo + scale)
                  : (ahi < blo - scale || bhi < alo - scale)) {
         return false;
       }
+    }
+  }
+  return true;
+}
+
+ConvexShape::ConvexShape(std::span<const Vec2> poly) {
+  n_ = std::min(poly.size(), kMax);
+  xmin_ = ymin_ = std::numeric_limits<double>::infinity();
+  xmax_ = ymax_ = -xmin_;
+  for (std::size_t i = 0; i < n_; ++i) {
+    xmin_ = std::min(xmin_, poly[i].x);
+    xmax_ = std::max(xmax_, poly[i].x);
+    ymin_ = std::min(ymin_, poly[i].y);
+    ymax_ = std::max(ymax_, poly[i].y);
+  }
+  const std::size_t edges = n_ < 3 ? std::min<std::size_t>(n_, 1) : n_;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < edges; ++i) {
+    const Vec2& p = poly[i];
+    const Vec2& q = poly[(i + 1) % n_];
+    const Vec2 a{-(q.y - p.y), q.x - p.x};
+    if (a.x == 0 && a.y == 0) continue;
+    axis_[k] = a;
+    project(poly.first(n_), a.x, a.y, lo_[k], hi_[k]);
+    tol_[k] = (std::abs(a.x) + std::abs(a.y)) * 1e-12;
+    ++k;
+  }
+  for (std::size_t i = k; i < kMax; ++i) axis_[i] = {0, 0};
+  axes_ = k;
+}
+
+bool ConvexShape::overlaps_box(double x0, double y0, double x1, double y1) const {
+  constexpr double kEps = 1e-12;
+  const bool strict = n_ >= 3;
+  if (strict
+          ? (xmax_ <= x0 + kEps || xmin_ >= x1 - kEps || ymax_ <= y0 + kEps || ymin_ >= y1 - kEps)
+          : (xmax_ < x0 - kEps || xmin_ > x1 + kEps || ymax_ < y0 - kEps || ymin_ > y1 + kEps)) {
+    return false;
+  }
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1), hx = 0.5 * (x1 - x0),
+               hy = 0.5 * (y1 - y0);
+  for (std::size_t k = 0; k < axes_; ++k) {
+    const double c = axis_[k].x * cx + axis_[k].y * cy;
+    const double r = hx * std::abs(axis_[k].x) + hy * std::abs(axis_[k].y);
+    if (strict ? (hi_[k] <= c - r + tol_[k] || c + r <= lo_[k] + tol_[k])
+               : (hi_[k] < c - r - tol_[k] || c + r < lo_[k] - tol_[k])) {
+      return false;
     }
   }
   return true;

@@ -30,6 +30,29 @@ bool polygons_overlap(std::span<const Vec2> a, std::span<const Vec2> b, bool str
 // The x-interval where the horizontal line at y meets a convex polygon; false when it misses.
 bool line_span(std::span<const Vec2> polygon, double y, double& lo, double& hi);
 
+// A convex polygon (at most 8 vertices: soles, swing hulls, segments) prepared for many
+// overlap tests against axis-aligned boxes: its edge normals and its own projections on them
+// are computed once, so each box costs an AABB comparison and one projection per edge.
+class ConvexShape {
+ public:
+  explicit ConvexShape(std::span<const Vec2> polygon);
+  // Positive-area overlap for polygons, touching for segments.
+  bool overlaps_box(double x0, double y0, double x1, double y1) const;
+  bool is_segment() const { return n_ < 3; }
+  double xmin() const { return xmin_; }
+  double xmax() const { return xmax_; }
+  double ymin() const { return ymin_; }
+  double ymax() const { return ymax_; }
+
+ private:
+  static constexpr std::size_t kMax = 8;
+  std::size_t n_ = 0;
+  std::size_t axes_ = 0;
+  std::array<Vec2, kMax> axis_{};
+  std::array<double, kMax> lo_{}, hi_{}, tol_{};
+  double xmin_ = 0, xmax_ = 0, ymin_ = 0, ymax_ = 0;
+};
+
 // Calls visit(i, j) for every cell of `grid` a convex polygon overlaps with positive area (two
 // vertices: a segment, every cell it touches), row by row. Per row, the cells lying wholly
 // inside the polygon are taken without a test and only the row's ends get the exact
@@ -50,6 +73,7 @@ bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, 
   const long j1 =
       std::min<long>(long(grid.height) - 1, static_cast<long>(std::floor((yhi - grid.y0) / r)));
   const bool strict = polygon.size() >= 3;
+  const ConvexShape shape(polygon);
   for (long j = j0; j <= j1; ++j) {
     const double y0 = grid.y0 + j * r, y1 = y0 + r;
     // The polygon's x-extent within the row, and the x-interval it covers over the row's full
@@ -77,10 +101,7 @@ bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, 
     for (long i = i0; i <= i1; ++i) {
       const double x0 = grid.x0 + i * r;
       bool covered = strict && x0 > full_lo && x0 + r < full_hi;  // wholly inside: no test needed
-      if (!covered) {
-        const Vec2 cell[4] = {{x0, y0}, {x0 + r, y0}, {x0 + r, y1}, {x0, y1}};
-        covered = polygons_overlap(polygon, cell, strict);
-      }
+      if (!covered) covered = shape.overlaps_box(x0, y0, x0 + r, y1);
       if (covered && !visit(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)))
         return false;
     }

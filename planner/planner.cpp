@@ -251,6 +251,7 @@ PlanResult FootstepPlanner::search(const Stance& start,
                                    double incumbent_cost, double epsilon, double t0) const {
   struct Node {
     Stance stance;
+    StanceKey key;
     double g;
     double h;
     std::uint32_t parent;
@@ -259,7 +260,23 @@ PlanResult FootstepPlanner::search(const Stance& start,
   PlanResult out;
   out.start = start;
   std::vector<Node> nodes;
-  std::unordered_map<StanceKey, std::uint32_t, StanceKeyHash> index;
+  // State -> node: open addressing over node ids. Unlike a node-based hash map it is freed in one
+  // step, so the time spent after the deadline stays small however many states were made.
+  constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> slots(1u << 12, kEmpty);
+  auto slot_of = [&](const StanceKey& k) -> std::uint32_t& {
+    std::size_t mask = slots.size() - 1;
+    std::size_t s = StanceKeyHash{}(k)&mask;
+    while (slots[s] != kEmpty && !(nodes[slots[s]].key == k)) s = (s + 1) & mask;
+    return slots[s];
+  };
+  auto grow = [&] {
+    std::vector<std::uint32_t> old(slots.size() * 2, kEmpty);
+    old.swap(slots);
+    for (std::uint32_t id : old) {
+      if (id != kEmpty) slot_of(nodes[id].key) = id;
+    }
+  };
   // OPEN ordered by f, ties to the larger g: on the plateaus of equal f that a lattice has
   // everywhere, the deeper state is the one nearer the goal (breadth-first ties cost 10x).
   struct Entry {
@@ -290,25 +307,26 @@ PlanResult FootstepPlanner::search(const Stance& start,
   // cannot beat the incumbent).
   auto add = [&](const Stance& s, double g, std::uint32_t parent) -> std::int64_t {
     const StanceKey k = key_of(s);
-    auto it = index.find(k);
-    if (it != index.end()) {
-      Node& n = nodes[it->second];
-      if (g >= n.g) return it->second;
+    const std::uint32_t found = slot_of(k);
+    if (found != kEmpty) {
+      Node& n = nodes[found];
+      if (g >= n.g) return found;
       if (n.closed && epsilon > 1.0)
-        return it->second;  // weighted A* keeps its bound without re-expansions
+        return found;  // weighted A* keeps its bound without re-expansions
       n.g = g;
       n.parent = parent;
       n.stance = s;  // reached more cheaply, possibly from another stance
       n.closed = false;
-      open.push({g + epsilon * n.h, g, it->second});
-      return it->second;
+      open.push({g + epsilon * n.h, g, found});
+      return found;
     }
     const double hv = h(s);
     if (!std::isfinite(hv)) return -1;
     if (g + hv >= incumbent_cost) return -1;  // cannot beat the plan we already have
-    nodes.push_back({s, g, hv, parent, false});
+    nodes.push_back({s, k, g, hv, parent, false});
     const std::uint32_t id = static_cast<std::uint32_t>(nodes.size() - 1);
-    index.emplace(k, id);
+    if (2 * nodes.size() > slots.size()) grow();
+    slot_of(k) = id;
     open.push({g + epsilon * hv, g, id});
     return id;
   };

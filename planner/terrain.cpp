@@ -101,24 +101,24 @@ Foothold Terrain::foothold(const FootPose& foot, const RobotModel& robot) const 
 
 bool Terrain::exceeds(std::span<const Vec2> region, double limit) const {
   if (!inside_all(std::vector<Vec2>(region.begin(), region.end()))) return true;
+  const ConvexShape shape(region);
   const Level& top = pyramid_.back();
   for (std::uint32_t bj = 0; bj < top.height; ++bj) {
     for (std::uint32_t bi = 0; bi < top.width; ++bi) {
-      if (exceeds_block(region, limit, pyramid_.size() - 1, bi, bj)) return true;
+      if (exceeds_block(shape, limit, pyramid_.size() - 1, bi, bj)) return true;
     }
   }
   return false;
 }
 
-bool Terrain::exceeds_block(std::span<const Vec2> region, double limit, std::size_t level,
+bool Terrain::exceeds_block(const ConvexShape& region, double limit, std::size_t level,
                             std::uint32_t bi, std::uint32_t bj) const {
   const Level& l = pyramid_[level];
   if (!(l.max[std::size_t{bj} * l.width + bi] > limit)) return false;  // nothing too high in here
   const GridSpec& g = primary_grid();
   const double side = g.resolution * double(1u << level);
   const double x0 = g.x0 + bi * side, y0 = g.y0 + bj * side;
-  const Vec2 block[4] = {{x0, y0}, {x0 + side, y0}, {x0 + side, y0 + side}, {x0, y0 + side}};
-  if (!polygons_overlap(region, block, region.size() >= 3)) return false;
+  if (!region.overlaps_box(x0, y0, x0 + side, y0 + side)) return false;
   if (level == 0) return true;
   const Level& below = pyramid_[level - 1];
   for (std::uint32_t dj = 0; dj < 2; ++dj) {

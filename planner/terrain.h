@@ -75,8 +75,8 @@ class Terrain {
   std::optional<HeightMap> heights_;
   bool flat_obstacles_ = false;
   void rebuild_pyramid();
-  bool exceeds_block(std::span<const Vec2> region, double limit, std::size_t level,
-                     std::uint32_t bi, std::uint32_t bj) const;
+  bool exceeds_block(const ConvexShape& region, double limit, std::size_t level, std::uint32_t bi,
+                     std::uint32_t bj) const;
   std::vector<std::uint8_t> standable_;  // per primary-grid cell
   std::vector<float> obstacle_;          // H per primary-grid cell (+inf: unpassable)
   // Level k holds the max of H over blocks of 2^k x 2^k cells; level 0 is obstacle_ itself.
