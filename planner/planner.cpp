@@ -64,6 +64,13 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   p.clock_ = std::move(clock);
   p.reach_ = max_step_reach(p.robot_);
   for (const StepDelta& s : p.robot_.steps) p.max_turn_ = std::max(p.max_turn_, std::abs(s.dtheta));
+  p.envelope_lo_ = p.envelope_hi_ = p.robot_.steps.front();
+  for (const StepDelta& s : p.robot_.steps) {
+    p.envelope_lo_ = {std::min(p.envelope_lo_.dx, s.dx), std::min(p.envelope_lo_.dy, s.dy),
+                      std::min(p.envelope_lo_.dtheta, s.dtheta)};
+    p.envelope_hi_ = {std::max(p.envelope_hi_.dx, s.dx), std::max(p.envelope_hi_.dy, s.dy),
+                      std::max(p.envelope_hi_.dtheta, s.dtheta)};
+  }
   // Snapping to the heading lattice can add up to half a bin to a step's turn.
   p.max_turn_ += M_PI / p.options_.heading_bins;
   return p;
@@ -217,6 +224,25 @@ bool FootstepPlanner::step_valid(const Stance& from, const Footstep& to, double*
   const FootPose& stand = from.foot(support);
   const FootPose& lift = from.foot(to.foot);
   const double z_stand = from.z(support), z_lift = from.z(to.foot);
+  // Within the kinematic envelope of the step library (a closing step is not a library step):
+  // the landing pose in the support foot's frame, mirrored for right support, inside the
+  // library's bounding box grown by the lattice rounding.
+  {
+    const double c = std::cos(stand.theta), s = std::sin(stand.theta);
+    const double dx = c * (to.pose.x - stand.x) + s * (to.pose.y - stand.y);
+    double dy = -s * (to.pose.x - stand.x) + c * (to.pose.y - stand.y);
+    double dt = wrap_angle(to.pose.theta - stand.theta);
+    if (support == Foot::Right) {
+      dy = -dy;
+      dt = -dt;
+    }
+    const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
+    if (dx < envelope_lo_.dx - q || dx > envelope_hi_.dx + q || dy < envelope_lo_.dy - q ||
+        dy > envelope_hi_.dy + q || dt < envelope_lo_.dtheta - bin ||
+        dt > envelope_hi_.dtheta + bin) {
+      return false;
+    }
+  }
   // The landing sole must not overlap the support sole.
   if (polygons_overlap(corners_vec(to.pose, robot_), corners_vec(stand, robot_))) return false;
   const Foothold fh = foothold(to.pose);

@@ -137,6 +137,7 @@ class FootstepPlanner {
   DistanceField field_;
   double reach_ = 0;     // the farthest a step lands from the support foot [m]
   double max_turn_ = 0;  // the largest turn of one step, lattice rounding included [rad]
+  StepDelta envelope_lo_, envelope_hi_;  // the step library's bounding box
   double upkeep_s_ = 0;
   // Foothold results per lattice foot pose: most successors are generated many times.
   mutable std::unordered_map<std::uint64_t, Foothold> footholds_;
