@@ -10,11 +10,16 @@ namespace stepmap::planner {
 namespace {
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// The octile length of a grid path exceeds the Euclidean length of any curve through the same
-// cells by at most this factor (1 / cos 22.5 degrees).
-constexpr double kOctileFactor = 1.0823922002923938;
-const int kDi[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-const int kDj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+// 16-connected moves (axis, diagonal, knight). A shortest path over them exceeds the Euclidean
+// distance by at most this factor (1 / cos(13.28 degrees), the largest angle between a direction
+// and the nearest two moves' cone); the 8-connected octile metric would lose up to 8.2 %.
+constexpr double kGridFactor = 1.0275;
+constexpr int kMoves = 16;
+const int kDi[kMoves] = {1, -1, 0, 0, 1, 1, -1, -1, 2, 2, -2, -2, 1, 1, -1, -1};
+const int kDj[kMoves] = {0, 0, 1, -1, 1, -1, 1, -1, 1, -1, 1, -1, 2, -2, 2, -2};
+double move_length(int k) {
+  return k < 4 ? 1.0 : k < 8 ? M_SQRT2 : std::sqrt(5.0);
+}
 }  // namespace
 
 std::uint32_t DistanceField::cell_at(double x, double y) const {
@@ -80,13 +85,13 @@ void DistanceField::propagate(std::vector<std::pair<double, std::uint32_t>>& hea
     if (d > dist_[c]) continue;
     ++cells_updated_;
     const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
-    for (int k = 0; k < 8; ++k) {
+    for (int k = 0; k < kMoves; ++k) {
       const long ni = long(ci) + kDi[k], nj = long(cj) + kDj[k];
       if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
       const std::uint32_t n =
           static_cast<std::uint32_t>(grid_.index(std::uint32_t(ni), std::uint32_t(nj)));
       if (wall_[n]) continue;
-      const double nd = d + (k < 4 ? r : r * M_SQRT2);
+      const double nd = d + r * move_length(k);
       if (nd < dist_[n]) {
         dist_[n] = nd;
         parent_[n] = c;
@@ -170,7 +175,7 @@ void DistanceField::update_cells(const Terrain& terrain, std::uint32_t i0, std::
     parent_[c] = kNone;
     reset.push_back(c);
     const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
-    for (int k = 0; k < 8; ++k) {
+    for (int k = 0; k < kMoves; ++k) {
       const long ni = long(ci) + kDi[k], nj = long(cj) + kDj[k];
       if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
       const std::uint32_t n =
@@ -191,13 +196,13 @@ void DistanceField::update_cells(const Terrain& terrain, std::uint32_t i0, std::
   auto seed = [&](std::uint32_t c) {
     if (wall_[c]) return;
     const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
-    for (int k = 0; k < 8; ++k) {
+    for (int k = 0; k < kMoves; ++k) {
       const long ni = long(ci) + kDi[k], nj = long(cj) + kDj[k];
       if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
       const std::uint32_t n =
           static_cast<std::uint32_t>(grid_.index(std::uint32_t(ni), std::uint32_t(nj)));
       if (wall_[n] || !std::isfinite(dist_[n])) continue;
-      const double nd = dist_[n] + (k < 4 ? r : r * M_SQRT2);
+      const double nd = dist_[n] + r * move_length(k);
       if (nd < dist_[c]) {
         dist_[c] = nd;
         parent_[c] = n;
@@ -218,7 +223,7 @@ double DistanceField::lower_bound(double x, double y) const {
   // From a point anywhere in this cell to a goal point anywhere in its cell: the cell-centre
   // distance less two cell diagonals (one at each end), and less the goal's move since the build.
   const double slack = 2.0 * grid_.resolution * M_SQRT2 + goal_slack_;
-  return std::max(0.0, d / kOctileFactor - slack);
+  return std::max(0.0, d / kGridFactor - slack);
 }
 
 bool DistanceField::reachable(double x, double y) const {

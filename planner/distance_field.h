@@ -1,6 +1,6 @@
 #pragma once
 // The planner's heuristic: geodesic distance over the floor from the goal's two sole centres,
-// on the terrain's primary grid (8-connected, octile steps).
+// on the terrain's primary grid (16-connected: axis, diagonal and knight moves).
 //
 // Admissible by construction. A plan's consecutive sole centres are at most R = max_step_reach
 // apart, and the legs may not straddle an unpassable cell (planner validity), so every point on

@@ -62,7 +62,20 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   p.terrain_ = std::move(terrain);
   p.options_ = options;
   p.clock_ = std::move(clock);
-  p.reach_ = max_step_reach(p.robot_);
+  // Reach of one step and of two (the same foot again, after a mirrored step: lateral offsets
+  // cancel), each grown by what snapping to the lattice can add: half a cell diagonal per landing,
+  // and half a heading bin's rotation of the second step.
+  const double q = p.options_.lattice_xy, half_bin = M_PI / p.options_.heading_bins;
+  p.reach_ = max_step_reach(p.robot_) + q * M_SQRT1_2;
+  double two = 0;
+  for (const StepDelta& a : p.robot_.steps) {
+    for (const StepDelta& b : p.robot_.steps) {
+      const double c = std::cos(a.dtheta), s = std::sin(a.dtheta);
+      const double bx = b.dx, by = -b.dy;  // b mirrored: taken from the other support foot
+      two = std::max(two, std::hypot(a.dx + c * bx - s * by, a.dy + s * bx + c * by));
+    }
+  }
+  p.reach2_ = two + 2 * q * M_SQRT1_2 + max_step_reach(p.robot_) * std::sin(half_bin);
   for (const StepDelta& s : p.robot_.steps) p.max_turn_ = std::max(p.max_turn_, std::abs(s.dtheta));
   p.envelope_lo_ = p.envelope_hi_ = p.robot_.steps.front();
   for (const StepDelta& s : p.robot_.steps) {
@@ -144,11 +157,16 @@ double FootstepPlanner::h(const Stance& s) const {
   const FootPose& foot = s.foot(last);
   const double d = field_.lower_bound(foot.x, foot.y);
   if (!std::isfinite(d)) return kInf;
-  // Each step moves the last-placed sole centre by at most reach_ and turns it by at most
-  // max_turn_, at a cost of at least step_cost; the plan ends with that foot within tolerance of
-  // its goal foot. Both counts are lower bounds, so their max is admissible; the heading term
-  // is what guides the search in the last metre, where the distance term is nearly flat.
-  const double by_distance = std::max(0.0, d - options_.goal_tolerance_xy) / reach_;
+  // Each step turns the last-placed foot by at most max_turn_, at a cost of at least step_cost; the
+  // plan ends with that foot within tolerance of its goal foot. Both counts are lower bounds, so
+  // their max is admissible; the heading term is what guides the search in the last metre, where
+  // the distance term is nearly flat. Steps n to cover D: the last-placed foot alternates sides, so
+  // an even n moves it at most (n/2) reach2_ and an odd n at most reach_ + ((n-1)/2) reach2_; n is
+  // at least the smaller bound.
+  const double D = std::max(0.0, d - options_.goal_tolerance_xy);
+  const double even = 2.0 * D / reach2_;
+  const double odd = D > 0 ? std::max(1.0, 1.0 + 2.0 * (D - reach_) / reach2_) : 0.0;
+  const double by_distance = std::min(even, odd);
   const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
   const double by_heading =
       max_turn_ > 0 ? std::max(0.0, turn - options_.goal_tolerance_theta) / max_turn_ : 0.0;

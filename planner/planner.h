@@ -136,6 +136,7 @@ class FootstepPlanner {
   bool has_goal_ = false;
   DistanceField field_;
   double reach_ = 0;     // the farthest a step lands from the support foot [m]
+  double reach2_ = 0;    // the farthest the same foot lands after two steps [m]
   double max_turn_ = 0;  // the largest turn of one step, lattice rounding included [rad]
   StepDelta envelope_lo_, envelope_hi_;  // the step library's bounding box
   double upkeep_s_ = 0;
