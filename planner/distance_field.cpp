@@ -20,6 +20,17 @@ const int kDj[kMoves] = {0, 0, 1, -1, 1, -1, 1, -1, 1, -1, 1, -1, 2, -2, 2, -2};
 double move_length(int k) {
   return k < 4 ? 1.0 : k < 8 ? M_SQRT2 : std::sqrt(5.0);
 }
+
+// Calls visit(neighbour, move) for each of c's 16 neighbours inside the grid.
+template <class Visit>
+void for_each_neighbour(const GridSpec& g, std::uint32_t c, Visit&& visit) {
+  const long ci = c % g.width, cj = c / g.width;
+  for (int k = 0; k < kMoves; ++k) {
+    const long ni = ci + kDi[k], nj = cj + kDj[k];
+    if (ni < 0 || nj < 0 || ni >= long(g.width) || nj >= long(g.height)) continue;
+    visit(static_cast<std::uint32_t>(g.index(std::uint32_t(ni), std::uint32_t(nj))), k);
+  }
+}
 }  // namespace
 
 std::uint32_t DistanceField::cell_at(double x, double y) const {
@@ -84,13 +95,8 @@ void DistanceField::propagate(std::vector<std::pair<double, std::uint32_t>>& hea
     heap.pop_back();
     if (d > dist_[c]) continue;
     ++cells_updated_;
-    const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
-    for (int k = 0; k < kMoves; ++k) {
-      const long ni = long(ci) + kDi[k], nj = long(cj) + kDj[k];
-      if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
-      const std::uint32_t n =
-          static_cast<std::uint32_t>(grid_.index(std::uint32_t(ni), std::uint32_t(nj)));
-      if (wall_[n]) continue;
+    for_each_neighbour(grid_, c, [&](std::uint32_t n, int k) {
+      if (wall_[n]) return;
       const double nd = d + r * move_length(k);
       if (nd < dist_[n]) {
         dist_[n] = nd;
@@ -98,7 +104,7 @@ void DistanceField::propagate(std::vector<std::pair<double, std::uint32_t>>& hea
         heap.push_back({nd, n});
         std::push_heap(heap.begin(), heap.end(), cmp);
       }
-    }
+    });
   }
 }
 
@@ -174,14 +180,9 @@ void DistanceField::update_cells(const Terrain& terrain, std::uint32_t i0, std::
     dist_[c] = kInf;
     parent_[c] = kNone;
     reset.push_back(c);
-    const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
-    for (int k = 0; k < kMoves; ++k) {
-      const long ni = long(ci) + kDi[k], nj = long(cj) + kDj[k];
-      if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
-      const std::uint32_t n =
-          static_cast<std::uint32_t>(grid_.index(std::uint32_t(ni), std::uint32_t(nj)));
+    for_each_neighbour(grid_, c, [&](std::uint32_t n, int) {
       if (parent_[n] == c) stack.push_back(n);
-    }
+    });
   }
   // Sources stay at zero unless walled over.
   for (std::uint32_t s : sources_) {
@@ -195,19 +196,14 @@ void DistanceField::update_cells(const Terrain& terrain, std::uint32_t i0, std::
   const double r = grid_.resolution;
   auto seed = [&](std::uint32_t c) {
     if (wall_[c]) return;
-    const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
-    for (int k = 0; k < kMoves; ++k) {
-      const long ni = long(ci) + kDi[k], nj = long(cj) + kDj[k];
-      if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
-      const std::uint32_t n =
-          static_cast<std::uint32_t>(grid_.index(std::uint32_t(ni), std::uint32_t(nj)));
-      if (wall_[n] || !std::isfinite(dist_[n])) continue;
+    for_each_neighbour(grid_, c, [&](std::uint32_t n, int k) {
+      if (wall_[n] || !std::isfinite(dist_[n])) return;
       const double nd = dist_[n] + r * move_length(k);
       if (nd < dist_[c]) {
         dist_[c] = nd;
         parent_[c] = n;
       }
-    }
+    });
     if (std::isfinite(dist_[c])) heap.push_back({dist_[c], c});
   };
   for (std::uint32_t c : reset) seed(c);

@@ -102,7 +102,8 @@ Stance FootstepPlanner::snap(const Stance& s) const {
   return out;
 }
 
-Foothold FootstepPlanner::foothold(const FootPose& f) const {
+std::uint64_t FootstepPlanner::lattice_key(const FootPose& f) const {
+  // 24 bits each for the x and y lattice indices (offset to be non-negative), then the heading bin.
   const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
   const std::uint64_t ix =
       static_cast<std::uint64_t>(std::llround(f.x / q) + (1ll << 23)) & 0xFFFFFFull;
@@ -111,7 +112,11 @@ Foothold FootstepPlanner::foothold(const FootPose& f) const {
   const long t = std::lround(f.theta / bin) % static_cast<long>(options_.heading_bins);
   const std::uint64_t it =
       static_cast<std::uint64_t>((t + options_.heading_bins) % options_.heading_bins);
-  const std::uint64_t key = ix | (iy << 24) | (it << 48);
+  return ix | (iy << 24) | (it << 48);
+}
+
+Foothold FootstepPlanner::foothold(const FootPose& f) const {
+  const std::uint64_t key = lattice_key(f);
   auto found = footholds_.find(key);
   if (found != footholds_.end()) return found->second;
   const Foothold fh = terrain_.foothold(f, robot_);
@@ -331,16 +336,8 @@ PlanResult FootstepPlanner::search(const Stance& start,
   constexpr std::uint64_t kGoalEntry = 1ull << 40;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
 
-  const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
   auto foot_bits = [&](const FootPose& f) {
-    const std::uint64_t ix =
-        static_cast<std::uint64_t>(std::llround(f.x / q) + (1ll << 23)) & 0xFFFFFFull;
-    const std::uint64_t iy =
-        static_cast<std::uint64_t>(std::llround(f.y / q) + (1ll << 23)) & 0xFFFFFFull;
-    const long t = std::lround(f.theta / bin) % static_cast<long>(options_.heading_bins);
-    const std::uint64_t it =
-        static_cast<std::uint64_t>((t + options_.heading_bins) % options_.heading_bins);
-    return ix | (iy << 24) | (it << 48);
+    return lattice_key(f);
   };
   auto key_of = [&](const Stance& s) {
     return StanceKey{foot_bits(s.foot(s.support)) | (std::uint64_t(s.support) << 63),

@@ -121,6 +121,7 @@ class FootstepPlanner {
   Stance snap(const Stance& s) const;
   double h(const Stance& s) const;
   Foothold foothold(const FootPose& p) const;
+  std::uint64_t lattice_key(const FootPose& f) const;  // the lattice cell and heading bin of a foot
   bool transition(const Stance& from, const StepDelta& step, Stance& to, double& cost) const;
   // The goal test of the search: the last-placed foot is within tolerance of its goal foot and the
   // other foot can step exactly onto its own goal pose (the closing step, returned with its cost).
