@@ -36,8 +36,7 @@ FloorMosaic reference_mosaic(const WarpScene& s) {
   return m;
 }
 
-// Fraction of cells written by both whose colours agree within `tol` per channel, and whether
-// the written masks agree on all but `mask_slack` of the cells.
+// Fraction of the cells written by both whose colours agree within `tol` per channel.
 double agreement(const FloorMosaic& a, const FloorMosaic& b, int tol) {
   std::size_t both = 0, ok = 0;
   for (std::size_t i = 0; i < a.rgba.size(); ++i) {

@@ -42,7 +42,8 @@ std::uint32_t DistanceField::cell_at(double x, double y) const {
 }
 
 void DistanceField::compute_walls(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0,
-                                  std::uint32_t i1, std::uint32_t j1) {
+                                  std::uint32_t i1, std::uint32_t j1,
+                                  std::vector<std::uint32_t>* flipped) {
   // Standability in the changed box grown by R/2, walls in the box grown by R/2 again (a wall
   // depends on standable cells within R/2).
   const long reach = static_cast<long>(std::ceil(wall_radius_ / grid_.resolution));
@@ -61,26 +62,25 @@ void DistanceField::compute_walls(const Terrain& terrain, std::uint32_t i0, std:
   for (std::uint32_t j = clamp_j(long(j0) - 2 * reach); j <= clamp_j(long(j1) + 2 * reach); ++j) {
     for (std::uint32_t i = clamp_i(long(i0) - 2 * reach); i <= clamp_i(long(i1) + 2 * reach); ++i) {
       const std::size_t c = grid_.index(i, j);
-      if (standable_[c]) {
-        wall_[c] = 0;
-        continue;
-      }
-      if (!std::isfinite(terrain.obstacle_height_cell(i, j))) {
-        wall_[c] = 1;
-        continue;
-      }
-      // Passable in principle: a wall only if no standable cell lies within R/2 (plus the cell
-      // half-diagonal, since the point may be anywhere in the cell).
-      bool near = false;
-      for (long dj = -reach - 1; dj <= reach + 1 && !near; ++dj) {
-        for (long di = -reach - 1; di <= reach + 1 && !near; ++di) {
-          const long ni = long(i) + di, nj = long(j) + dj;
-          if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
-          if (std::hypot(double(di), double(dj)) > r2) continue;
-          near = standable_[grid_.index(std::uint32_t(ni), std::uint32_t(nj))] != 0;
+      const std::uint8_t wall = [&]() -> std::uint8_t {
+        if (standable_[c]) return 0;
+        if (!std::isfinite(terrain.obstacle_height_cell(i, j))) return 1;
+        // Passable in principle: a wall only if no standable cell lies within R/2 (plus the cell
+        // half-diagonal, since the point may be anywhere in the cell).
+        for (long dj = -reach - 1; dj <= reach + 1; ++dj) {
+          for (long di = -reach - 1; di <= reach + 1; ++di) {
+            const long ni = long(i) + di, nj = long(j) + dj;
+            if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
+            if (std::hypot(double(di), double(dj)) > r2) continue;
+            if (standable_[grid_.index(std::uint32_t(ni), std::uint32_t(nj))]) return 0;
+          }
         }
+        return 1;
+      }();
+      if (wall != wall_[c]) {
+        wall_[c] = wall;
+        if (flipped) flipped->push_back(static_cast<std::uint32_t>(c));
       }
-      wall_[c] = near ? 0 : 1;
     }
   }
 }
@@ -115,7 +115,7 @@ void DistanceField::build(const Terrain& terrain, const RobotModel& robot,
   const std::size_t n = grid_.cell_count();
   standable_.assign(n, 0);
   wall_.assign(n, 1);
-  compute_walls(terrain, 0, 0, grid_.width - 1, grid_.height - 1);
+  compute_walls(terrain, 0, 0, grid_.width - 1, grid_.height - 1, nullptr);
   goals_ = goals;
   rebuild_distances();
 }
@@ -158,21 +158,14 @@ void DistanceField::move_goal(const std::vector<Vec2>& goals) {
 void DistanceField::update_cells(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0,
                                  std::uint32_t i1, std::uint32_t j1) {
   cells_updated_ = 0;
-  const std::vector<std::uint8_t> old_wall = wall_;
-  compute_walls(terrain, i0, j0, i1, j1);
+  std::vector<std::uint32_t> flipped;
+  compute_walls(terrain, i0, j0, i1, j1, &flipped);
   // Cells that became walls invalidate every cell whose shortest path ran through them (their
   // subtree in the parent forest); cells that opened up may shorten paths around them.
   std::vector<std::uint32_t> stack, reset;
   std::vector<std::pair<double, std::uint32_t>> heap;
   std::vector<std::uint32_t> opened;
-  for (std::size_t c = 0; c < wall_.size(); ++c) {
-    if (wall_[c] == old_wall[c]) continue;
-    if (wall_[c]) {
-      stack.push_back(static_cast<std::uint32_t>(c));
-    } else {
-      opened.push_back(static_cast<std::uint32_t>(c));
-    }
-  }
+  for (std::uint32_t c : flipped) (wall_[c] ? stack : opened).push_back(c);
   while (!stack.empty()) {
     const std::uint32_t c = stack.back();
     stack.pop_back();

@@ -41,8 +41,10 @@ class DistanceField {
   double goal_slack_m() const { return goal_slack_; }
 
  private:
+  // Recomputes standability and walls around a changed box; `flipped` collects the cells whose
+  // wall flag changed.
   void compute_walls(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
-                     std::uint32_t j1);
+                     std::uint32_t j1, std::vector<std::uint32_t>* flipped);
   void propagate(std::vector<std::pair<double, std::uint32_t>>& heap);
   void rebuild_distances();
   std::uint32_t cell_at(double x, double y) const;

@@ -38,11 +38,6 @@ class ConvexShape {
   explicit ConvexShape(std::span<const Vec2> polygon);
   // Positive-area overlap for polygons, touching for segments.
   bool overlaps_box(double x0, double y0, double x1, double y1) const;
-  bool is_segment() const { return n_ < 3; }
-  double xmin() const { return xmin_; }
-  double xmax() const { return xmax_; }
-  double ymin() const { return ymin_; }
-  double ymax() const { return ymax_; }
 
  private:
   static constexpr std::size_t kMax = 8;

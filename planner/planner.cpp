@@ -1,6 +1,7 @@
 #include "planner/planner.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <queue>
@@ -31,9 +32,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::vector<Vec2> corners_vec(const FootPose& f, const RobotModel& r) {
-  const auto c = foot_corners(f, r.foot_length, r.foot_width);
-  return {c.begin(), c.end()};
+std::array<Vec2, 4> sole_of(const FootPose& f, const RobotModel& r) {
+  return foot_corners(f, r.foot_length, r.foot_width);
 }
 
 struct StanceKey {
@@ -267,15 +267,16 @@ bool FootstepPlanner::step_valid(const Stance& from, const Footstep& to, double*
     }
   }
   // The landing sole must not overlap the support sole.
-  if (polygons_overlap(corners_vec(to.pose, robot_), corners_vec(stand, robot_))) return false;
+  const std::array<Vec2, 4> land = sole_of(to.pose, robot_);
+  if (polygons_overlap(land, sole_of(stand, robot_))) return false;
   const Foothold fh = foothold(to.pose);
   if (!fh.ok) return false;
   if (fh.z - z_stand > robot_.max_step_up + 1e-9 || z_stand - fh.z > robot_.max_step_down + 1e-9)
     return false;
   // The swing, from where the foot stands to where it lands, passes only over what is lower than
   // the clearance above the higher of the two.
-  std::vector<Vec2> sweep = corners_vec(lift, robot_);
-  const std::vector<Vec2> land = corners_vec(to.pose, robot_);
+  const std::array<Vec2, 4> from_sole = sole_of(lift, robot_);
+  std::vector<Vec2> sweep(from_sole.begin(), from_sole.end());
   sweep.insert(sweep.end(), land.begin(), land.end());
   const double swing_top = std::max(z_lift, fh.z) + robot_.step_over_height;
   if (terrain_.exceeds(convex_hull(sweep), swing_top + 1e-9)) return false;
@@ -498,24 +499,16 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
     if (r.status == PlanStatus::Found) {
       incumbent = r.cost;
       best = r;
-    } else if (best.status != PlanStatus::Found && r.status == PlanStatus::Partial) {
-      best = r;
     } else if (best.status != PlanStatus::Found) {
       best = r;
+    } else if (r.status == PlanStatus::NoPlan && !r.deadline_hit) {
+      // This round found nothing cheaper than the incumbent: it is within this round's epsilon
+      // (within 1, i.e. optimal, after the epsilon = 1 round).
+      best.bound = std::min(best.bound, eps);
     }
     if (r.deadline_hit) best.deadline_hit = true;
     if (!options_.anytime || eps <= 1.0 || r.deadline_hit || r.status == PlanStatus::Partial) break;
-    if (r.status == PlanStatus::NoPlan && best.status == PlanStatus::Found) {
-      best.bound = eps;  // nothing cheaper than cost/eps exists: the incumbent is within eps
-    }
     eps = std::max(1.0, eps - options_.epsilon_step);
-    if (r.status == PlanStatus::NoPlan && incumbent < kInf && eps == 1.0) {
-      // A complete eps = 1 search that finds nothing cheaper proves the incumbent optimal.
-      PlanResult proof = search(start, {}, incumbent, 1.0, t0);
-      expansions += proof.expansions;
-      if (!proof.deadline_hit && proof.status == PlanStatus::NoPlan) best.bound = 1.0;
-      break;
-    }
   }
   best.expansions = expansions;
   best.time_s = clock_() - t0;

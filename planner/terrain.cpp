@@ -7,7 +7,7 @@ namespace stepmap::planner {
 
 namespace {
 
-bool inside_grid(const GridSpec& g, const std::vector<Vec2>& region) {
+bool inside_grid(const GridSpec& g, std::span<const Vec2> region) {
   for (const Vec2& v : region) {
     if (v.x < g.x0 || v.y < g.y0 || v.x > g.x0 + g.width_m() || v.y > g.y0 + g.height_m())
       return false;
@@ -67,7 +67,7 @@ const GridSpec& Terrain::primary_grid() const {
   return occupancy_ ? occupancy_->grid : heights_->grid;
 }
 
-bool Terrain::inside_all(const std::vector<Vec2>& region) const {
+bool Terrain::inside_all(std::span<const Vec2> region) const {
   return (!occupancy_ || inside_grid(occupancy_->grid, region)) &&
          (!heights_ || inside_grid(heights_->grid, region));
 }
@@ -100,7 +100,7 @@ Foothold Terrain::foothold(const FootPose& foot, const RobotModel& robot) const 
 }
 
 bool Terrain::exceeds(std::span<const Vec2> region, double limit) const {
-  if (!inside_all(std::vector<Vec2>(region.begin(), region.end()))) return true;
+  if (!inside_all(region)) return true;
   const ConvexShape shape(region);
   const Level& top = pyramid_.back();
   for (std::uint32_t bj = 0; bj < top.height; ++bj) {

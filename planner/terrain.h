@@ -69,7 +69,7 @@ class Terrain {
  private:
   bool compute_standable(std::uint32_t i, std::uint32_t j) const;
   double compute_obstacle_height(std::uint32_t i, std::uint32_t j) const;
-  bool inside_all(const std::vector<Vec2>& region) const;
+  bool inside_all(std::span<const Vec2> region) const;
   bool standable_at(double x, double y) const;
   std::optional<OccupancyGrid> occupancy_;
   std::optional<HeightMap> heights_;

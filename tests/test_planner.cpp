@@ -318,9 +318,7 @@ TEST(Planner, DeadlineWithInjectedClockReturnsBestPartialPlan) {
   OccupancyGrid occ = test::free_room(6.0, 3.0, 0.02);
   test::mark(occ, 2.5, 0.0, 2.6, 2.6, kOccOccupied);
   double now = 0;
-  std::size_t calls = 0;
   planner::Clock clock = [&] {
-    ++calls;
     return now += 1e-4;  // every look at the clock costs 0.1 ms
   };
   planner::PlannerOptions o;
@@ -336,7 +334,6 @@ TEST(Planner, DeadlineWithInjectedClockReturnsBestPartialPlan) {
   EXPECT_LE(r.time_s, 0.05 + 0.001) << "deadline met within 1 ms";
   EXPECT_LE(now - t0, 0.05 + 0.001);
   EXPECT_EQ(independent_check(r, p->robot(), {&occ, nullptr, false}), "");
-  (void)calls;
 }
 
 TEST(Planner, BadInputsAreClearErrors) {
