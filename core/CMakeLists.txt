@@ -6,6 +6,8 @@ add_library(stepmap_core
   height_map.cpp
   image_io.cpp
   occupancy_grid.cpp
+  mocap.cpp
+  c3d.cpp
   pose.cpp
   robot_model.cpp)
 target_link_libraries(stepmap_core PUBLIC stepmap_options Eigen3::Eigen

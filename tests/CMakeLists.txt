@@ -25,3 +25,5 @@ target_link_libraries(test_planner PRIVATE stepmap_planner)
 # and fail in CI.
 get_filename_component(STEPMAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 target_compile_definitions(test_planner PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
+stepmap_test(test_mocap test_mocap.cpp)
+target_compile_definitions(test_mocap PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")

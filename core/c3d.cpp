@@ -1,0 +1,537 @@
+// C3D (www.c3d.org): a 512-byte header block, a parameter section of groups and parameters, then
+// per frame the 3D points (X, Y, Z, residual word) followed by analog samples. Numbers are in the
+// processor format named in the parameter section: Intel (little-endian IEEE), DEC (little-endian
+// integers, VAX F floats) or MIPS (big-endian IEEE). Points are IEEE/VAX floats when the scale
+// factor is negative, else 16-bit integers times the scale. A negative residual marks a point
+// that was not seen.
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <map>
+
+#include "core/mocap.h"
+
+namespace stepmap {
+
+namespace {
+
+constexpr std::size_t kBlock = 512;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// VAX F float: sign, 8-bit exponent (bias 128), 23-bit fraction of 0.1f, stored as two
+// little-endian 16-bit words with the sign/exponent word first.
+float dec_to_float(const std::uint8_t* b) {
+  const std::uint32_t sign = b[1] >> 7;
+  const int exponent = ((b[1] & 0x7F) << 1) | (b[0] >> 7);
+  const std::uint32_t fraction = (std::uint32_t{b[0] & 0x7Fu} << 16) | (std::uint32_t{b[3]} << 8) | b[2];
+  if (exponent == 0) return 0.0f;  // VAX zero (and reserved operands) read as 0
+  const double v = std::ldexp(1.0 + fraction / 8388608.0, exponent - 129);
+  return static_cast<float>(sign ? -v : v);
+}
+
+void float_to_dec(float f, std::uint8_t* b) {
+  std::memset(b, 0, 4);
+  if (f == 0.0f || !std::isfinite(f)) return;
+  int e = 0;
+  const double m = std::frexp(std::fabs(static_cast<double>(f)), &e);  // f = m 2^e, m in [0.5, 1)
+  const int exponent = e + 128;
+  if (exponent <= 0 || exponent > 255) return;  // outside VAX F's range: written as 0
+  const auto fraction = static_cast<std::uint32_t>(std::llround((m * 2.0 - 1.0) * 8388608.0)) &
+                        0x7FFFFFu;
+  b[1] = static_cast<std::uint8_t>(((f < 0) ? 0x80 : 0) | (exponent >> 1));
+  b[0] = static_cast<std::uint8_t>(((exponent & 1) << 7) | (fraction >> 16));
+  b[3] = static_cast<std::uint8_t>(fraction >> 8);
+  b[2] = static_cast<std::uint8_t>(fraction);
+}
+
+class ByteReader {
+ public:
+  ByteReader(std::span<const std::uint8_t> bytes, C3dProcessor processor)
+      : bytes_(bytes), big_endian_(processor == C3dProcessor::kMips), dec_(processor == C3dProcessor::kDec) {}
+
+  bool has(std::size_t offset, std::size_t size) const {
+    return offset <= bytes_.size() && size <= bytes_.size() - offset;
+  }
+  std::uint8_t u8(std::size_t o) const { return bytes_[o]; }
+  std::int8_t i8(std::size_t o) const { return static_cast<std::int8_t>(bytes_[o]); }
+  std::uint16_t u16(std::size_t o) const {
+    return big_endian_ ? static_cast<std::uint16_t>((bytes_[o] << 8) | bytes_[o + 1])
+                       : static_cast<std::uint16_t>(bytes_[o] | (bytes_[o + 1] << 8));
+  }
+  std::int16_t i16(std::size_t o) const { return static_cast<std::int16_t>(u16(o)); }
+  float f32(std::size_t o) const {
+    if (dec_) return dec_to_float(&bytes_[o]);
+    std::uint32_t u = 0;
+    for (int i = 0; i < 4; ++i) {
+      const std::uint32_t byte = bytes_[o + static_cast<std::size_t>(i)];
+      u |= big_endian_ ? byte << (8 * (3 - i)) : byte << (8 * i);
+    }
+    return std::bit_cast<float>(u);
+  }
+
+ private:
+  std::span<const std::uint8_t> bytes_;
+  bool big_endian_;
+  bool dec_;
+};
+
+class ByteWriter {
+ public:
+  explicit ByteWriter(C3dProcessor processor)
+      : big_endian_(processor == C3dProcessor::kMips), dec_(processor == C3dProcessor::kDec) {}
+  std::vector<std::uint8_t> bytes;
+
+  void u8(std::uint8_t v) { bytes.push_back(v); }
+  void i8(std::int8_t v) { bytes.push_back(static_cast<std::uint8_t>(v)); }
+  void u16(std::uint16_t v) {
+    if (big_endian_) {
+      u8(static_cast<std::uint8_t>(v >> 8));
+      u8(static_cast<std::uint8_t>(v));
+    } else {
+      u8(static_cast<std::uint8_t>(v));
+      u8(static_cast<std::uint8_t>(v >> 8));
+    }
+  }
+  void i16(std::int16_t v) { u16(static_cast<std::uint16_t>(v)); }
+  void f32(float v) {
+    std::uint8_t b[4];
+    if (dec_) {
+      float_to_dec(v, b);
+    } else {
+      const auto u = std::bit_cast<std::uint32_t>(v);
+      for (int i = 0; i < 4; ++i) {
+        b[i] = static_cast<std::uint8_t>(big_endian_ ? u >> (8 * (3 - i)) : u >> (8 * i));
+      }
+    }
+    bytes.insert(bytes.end(), b, b + 4);
+  }
+  void text(const std::string& s) { bytes.insert(bytes.end(), s.begin(), s.end()); }
+  void put_u16(std::size_t at, std::uint16_t v) {
+    if (big_endian_) {
+      bytes[at] = static_cast<std::uint8_t>(v >> 8);
+      bytes[at + 1] = static_cast<std::uint8_t>(v);
+    } else {
+      bytes[at] = static_cast<std::uint8_t>(v);
+      bytes[at + 1] = static_cast<std::uint8_t>(v >> 8);
+    }
+  }
+  void pad_to_block() { bytes.resize((bytes.size() + kBlock - 1) / kBlock * kBlock, 0); }
+
+ private:
+  bool big_endian_;
+  bool dec_;
+};
+
+struct Parameter {
+  int type = 0;                    // -1 char, 1 byte, 2 int16, 4 float
+  std::vector<int> dimensions;     // first dimension varies fastest
+  std::size_t data_offset = 0;     // in the file
+  std::size_t element_count() const {
+    std::size_t n = 1;
+    for (int d : dimensions) n *= static_cast<std::size_t>(d);
+    return n;
+  }
+};
+
+std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string trim_right(std::string s) {
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
+  return s;
+}
+
+}  // namespace
+
+Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::string& name) {
+  if (bytes.size() < kBlock) {
+    return make_error(name + ": truncated C3D: " + std::to_string(bytes.size()) +
+                      " bytes, shorter than the 512-byte header");
+  }
+  if (bytes[1] != 0x50) {
+    return make_error(name + ": not a C3D file (header byte 2 is " + std::to_string(bytes[1]) +
+                      ", expected 0x50)");
+  }
+  const std::size_t parameter_block = bytes[0];
+  if (parameter_block < 2) {
+    return make_error(name + ": corrupt C3D header: parameter block " +
+                      std::to_string(parameter_block));
+  }
+  const std::size_t parameter_start = (parameter_block - 1) * kBlock;
+  if (parameter_start + 4 > bytes.size()) {
+    return make_error(name + ": truncated C3D: the parameter section at byte " +
+                      std::to_string(parameter_start) + " is past the end of the file");
+  }
+  const std::uint8_t processor_code = bytes[parameter_start + 3];
+  if (processor_code < 84 || processor_code > 86) {
+    return make_error(name + ": corrupt C3D parameter header: processor type " +
+                      std::to_string(processor_code) + " (expected 84 Intel, 85 DEC, 86 MIPS)");
+  }
+  const auto processor = static_cast<C3dProcessor>(processor_code);
+  const ByteReader in(bytes, processor);
+  MocapFile file;
+  auto note = [&](std::string s) {
+    file.notes.push_back(std::move(s));
+  };
+
+  // Header (16-bit words in the processor's format).
+  const std::size_t header_points = in.u16(2);
+  const std::size_t analog_per_frame = in.u16(4);
+  const std::size_t first_frame = in.u16(6);
+  const std::size_t last_frame = in.u16(8);
+  const float header_scale = in.f32(12);
+  const std::size_t header_data_start = in.u16(16);
+  const float header_rate = in.f32(20);
+
+  // Parameter section: a linked list of groups (negative id) and parameters (positive id).
+  std::size_t parameter_blocks = bytes[parameter_start + 2];
+  std::size_t section_end = parameter_start + parameter_blocks * kBlock;
+  if (section_end > bytes.size()) {
+    note("parameter section claims " + std::to_string(parameter_blocks) +
+         " blocks, past the end of the file; read up to the end");
+    section_end = bytes.size();
+  }
+  std::map<int, std::string> group_names;
+  std::vector<std::pair<int, std::pair<std::string, Parameter>>> raw_parameters;
+  std::size_t pos = parameter_start + 4;
+  while (pos + 2 <= section_end) {
+    const int name_length = std::abs(static_cast<int>(in.i8(pos)));
+    const int id = in.i8(pos + 1);
+    if (name_length == 0 || id == 0) break;
+    const std::size_t name_at = pos + 2;
+    const std::size_t offset_at = name_at + static_cast<std::size_t>(name_length);
+    if (offset_at + 2 > section_end) {
+      return make_error(name + ": corrupt C3D parameter section: entry at byte " +
+                        std::to_string(pos) + " runs past the section");
+    }
+    const std::string entry_name = upper(std::string(
+        reinterpret_cast<const char*>(&bytes[name_at]), static_cast<std::size_t>(name_length)));
+    const std::size_t next_offset = in.u16(offset_at);
+    if (id < 0) {
+      group_names[-id] = entry_name;
+    } else {
+      Parameter p;
+      std::size_t at = offset_at + 2;
+      if (at + 2 > section_end) {
+        return make_error(name + ": corrupt C3D parameter '" + entry_name + "': truncated");
+      }
+      p.type = in.i8(at);
+      const std::size_t dims = in.u8(at + 1);
+      at += 2;
+      if (at + dims > section_end) {
+        return make_error(name + ": corrupt C3D parameter '" + entry_name + "': truncated");
+      }
+      for (std::size_t d = 0; d < dims; ++d) p.dimensions.push_back(in.u8(at + d));
+      at += dims;
+      p.data_offset = at;
+      if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) {
+        return make_error(name + ": corrupt C3D parameter '" + entry_name + "': data type " +
+                          std::to_string(p.type));
+      }
+      const std::size_t size = p.element_count() * static_cast<std::size_t>(std::abs(p.type));
+      if (at + size > section_end) {
+        return make_error(name + ": corrupt C3D parameter '" + entry_name +
+                          "': its data runs past the parameter section");
+      }
+      raw_parameters.push_back({id, {entry_name, p}});
+    }
+    if (next_offset == 0) break;
+    pos = offset_at + next_offset;
+  }
+  std::map<std::string, Parameter> parameters;
+  for (auto& [id, entry] : raw_parameters) {
+    const auto group = group_names.find(id);
+    const std::string group_name = group == group_names.end() ? "?" : group->second;
+    parameters[group_name + ":" + entry.first] = entry.second;
+  }
+  auto find = [&](const std::string& key) -> const Parameter* {
+    const auto it = parameters.find(key);
+    return it == parameters.end() ? nullptr : &it->second;
+  };
+  auto number = [&](const std::string& key, double& out) {
+    const Parameter* p = find(key);
+    if (!p || p->element_count() < 1) return false;
+    switch (p->type) {
+      case 1: out = in.u8(p->data_offset); return true;
+      case 2: out = in.i16(p->data_offset); return true;
+      case 4: out = in.f32(p->data_offset); return true;
+      default: return false;
+    }
+  };
+  auto strings = [&](const std::string& key) {
+    std::vector<std::string> out;
+    const Parameter* p = find(key);
+    if (!p || p->type != -1) return out;
+    if (p->dimensions.empty()) return out;
+    const std::size_t length = static_cast<std::size_t>(p->dimensions[0]);
+    const std::size_t count = p->dimensions.size() > 1 ? p->element_count() / std::max<std::size_t>(length, 1) : 1;
+    for (std::size_t i = 0; i < count; ++i) {
+      out.push_back(trim_right(std::string(
+          reinterpret_cast<const char*>(&bytes[p->data_offset + i * length]), length)));
+    }
+    return out;
+  };
+
+  // Point count, scale, rate and data start: the header is authoritative for the data layout;
+  // POINT parameters that disagree are reported.
+  double value = 0;
+  std::size_t points = header_points;
+  if (number("POINT:USED", value) && static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != points) {
+    note("POINT:USED " + std::to_string(static_cast<int>(value)) + " but the header says " +
+         std::to_string(points) + " points; the header is used");
+  }
+  double scale = header_scale;
+  if (number("POINT:SCALE", value) && value != scale) {
+    note("POINT:SCALE " + std::to_string(value) + " but the header says " +
+         std::to_string(scale) + "; the header is used");
+  }
+  if (!std::isfinite(scale) || scale == 0) {
+    return make_error(name + ": corrupt C3D header: point scale factor " + std::to_string(scale));
+  }
+  double rate = header_rate;
+  if (!(rate > 0) || !std::isfinite(rate)) {
+    if (number("POINT:RATE", value) && value > 0) {
+      note("header frame rate invalid; POINT:RATE " + std::to_string(value) + " used");
+      rate = value;
+    } else {
+      return make_error(name + ": corrupt C3D: no valid frame rate in the header or POINT:RATE");
+    }
+  }
+  std::size_t data_start = header_data_start;
+  if (number("POINT:DATA_START", value) && static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != data_start) {
+    note("POINT:DATA_START " + std::to_string(static_cast<int>(value)) +
+         " but the header says block " + std::to_string(data_start) + "; the header is used");
+  }
+  if (data_start < parameter_block + 1) {
+    return make_error(name + ": corrupt C3D header: data start block " +
+                      std::to_string(data_start) + " overlaps the parameter section");
+  }
+  if (last_frame < first_frame) {
+    return make_error(name + ": corrupt C3D header: last frame " + std::to_string(last_frame) +
+                      " before first frame " + std::to_string(first_frame));
+  }
+  const std::size_t frames = last_frame - first_frame + 1;
+  if (number("POINT:FRAMES", value) &&
+      static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != frames) {
+    note("POINT:FRAMES " + std::to_string(static_cast<int>(value)) + " but the header spans " +
+         std::to_string(frames) + " frames; the header is used");
+  }
+
+  std::vector<std::string> labels = strings("POINT:LABELS");
+  for (int extra = 2; labels.size() < points && extra < 100; ++extra) {
+    const auto more = strings("POINT:LABELS" + std::to_string(extra));
+    if (more.empty()) break;
+    labels.insert(labels.end(), more.begin(), more.end());
+  }
+  if (labels.size() < points) {
+    note(std::to_string(points - labels.size()) + " points have no label; named M<n>");
+  }
+  labels.resize(points);
+  for (std::size_t i = 0; i < points; ++i) {
+    if (labels[i].empty()) labels[i] = "M" + std::to_string(i + 1);
+  }
+  std::string units = "mm";
+  if (const auto u = strings("POINT:UNITS"); !u.empty() && !u[0].empty()) {
+    units = u[0];
+  } else {
+    note("POINT:UNITS missing; millimetres assumed");
+  }
+  auto per_metre = units_per_metre(units);
+  if (!per_metre) return make_error(name + ": POINT:UNITS: " + per_metre.message());
+  file.units = units;
+
+  const bool float_data = scale < 0;
+  const std::size_t value_size = float_data ? 4 : 2;
+  const std::size_t frame_size = (points * 4 + analog_per_frame) * value_size;
+  const std::size_t data_offset = (data_start - 1) * kBlock;
+  MocapTrial& trial = file.trial;
+  trial.rate_hz = rate;
+  trial.first_frame = static_cast<std::uint32_t>(first_frame);
+  trial.labels = labels;
+  trial.times.resize(frames);
+  trial.positions.assign(frames * points, Eigen::Vector3d(kNaN, kNaN, kNaN));
+  const double point_scale = std::fabs(scale);
+  for (std::size_t f = 0; f < frames; ++f) {
+    const std::size_t frame_at = data_offset + f * frame_size;
+    if (!in.has(frame_at, frame_size)) {
+      return make_error(name + ": truncated C3D: frame " + std::to_string(first_frame + f) +
+                        " of " + std::to_string(first_frame) + ".." + std::to_string(last_frame) +
+                        " needs bytes " + std::to_string(frame_at) + ".." +
+                        std::to_string(frame_at + frame_size) + " but the file has " +
+                        std::to_string(bytes.size()));
+    }
+    trial.times[f] = static_cast<double>(first_frame - 1 + f) / rate;
+    for (std::size_t m = 0; m < points; ++m) {
+      const std::size_t at = frame_at + m * 4 * value_size;
+      double xyz[3];
+      bool seen = false;
+      if (float_data) {
+        for (int a = 0; a < 3; ++a) xyz[a] = in.f32(at + 4 * static_cast<std::size_t>(a));
+        const float residual = in.f32(at + 12);
+        seen = residual >= 0;
+      } else {
+        for (int a = 0; a < 3; ++a) {
+          xyz[a] = in.i16(at + 2 * static_cast<std::size_t>(a)) * point_scale;
+        }
+        seen = in.i16(at + 6) >= 0;
+      }
+      seen = seen && std::isfinite(xyz[0]) && std::isfinite(xyz[1]) && std::isfinite(xyz[2]);
+      if (seen) {
+        trial.at(f, m) = Eigen::Vector3d(xyz[0] / *per_metre, xyz[1] / *per_metre,
+                                         xyz[2] / *per_metre);
+      }
+    }
+  }
+  if (frames == 0 || points == 0) note("the file holds no point data");
+  if (frames > 0) STEPMAP_TRY(validate(trial));
+  return file;
+}
+
+Result<MocapFile> read_c3d(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error(path + ": cannot open");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+  return parse_c3d(bytes, path);
+}
+
+Result<std::vector<std::uint8_t>> encode_c3d(const MocapTrial& trial,
+                                             const C3dWriteOptions& options) {
+  STEPMAP_TRY(validate(trial));
+  auto per_metre = units_per_metre(options.units);
+  if (!per_metre) return per_metre.error();
+  if (trial.marker_count() > 65535 || trial.frame_count() == 0 ||
+      trial.first_frame + trial.frame_count() - 1 > 65535 || trial.first_frame == 0) {
+    return make_error("C3D: frames must be numbered 1..65535 and markers fit 16 bits");
+  }
+  if (!options.float_data && !(options.integer_scale > 0)) {
+    return make_error("C3D: integer data needs a positive scale");
+  }
+  const float scale = options.float_data ? -1.0f : static_cast<float>(options.integer_scale);
+  const std::size_t points = trial.marker_count();
+  std::size_t label_length = 4;
+  for (const std::string& l : trial.labels) label_length = std::max(label_length, l.size());
+  if (label_length > 255) return make_error("C3D: a label is longer than 255 characters");
+  if (points > 255) return make_error("C3D writer: more than 255 markers is not supported");
+
+  ByteWriter out(options.processor);
+  // Parameter section first (into its own writer), so its block count is known.
+  ByteWriter params(options.processor);
+  params.u8(1);
+  params.u8(0x50);
+  params.u8(0);  // block count, patched below
+  params.u8(static_cast<std::uint8_t>(options.processor));
+  std::size_t last_offset_at = 0;
+  auto group = [&](const std::string& group_name, int id) {
+    params.i8(static_cast<std::int8_t>(group_name.size()));
+    params.i8(static_cast<std::int8_t>(-id));
+    params.text(group_name);
+    last_offset_at = params.bytes.size();
+    params.u16(3);  // offset field (2) + description length (1)
+    params.u8(0);
+  };
+  // Each parameter: header, dimensions, data, empty description; data written by `body`.
+  auto parameter = [&](const std::string& parameter_name, int group_id, int type,
+                       std::vector<int> dimensions, auto&& body) {
+    params.i8(static_cast<std::int8_t>(parameter_name.size()));
+    params.i8(static_cast<std::int8_t>(group_id));
+    params.text(parameter_name);
+    last_offset_at = params.bytes.size();
+    params.u16(0);
+    const std::size_t start = params.bytes.size();
+    params.i8(static_cast<std::int8_t>(type));
+    params.u8(static_cast<std::uint8_t>(dimensions.size()));
+    for (int d : dimensions) params.u8(static_cast<std::uint8_t>(d));
+    body();
+    params.u8(0);
+    params.put_u16(last_offset_at, static_cast<std::uint16_t>(params.bytes.size() - start + 2));
+  };
+  const std::size_t frame_count = trial.frame_count();
+  group("POINT", 1);
+  parameter("USED", 1, 2, {}, [&] { params.i16(static_cast<std::int16_t>(points)); });
+  parameter("SCALE", 1, 4, {}, [&] { params.f32(scale); });
+  parameter("RATE", 1, 4, {}, [&] { params.f32(static_cast<float>(trial.rate_hz)); });
+  const std::size_t data_start_param_at = params.bytes.size();
+  parameter("DATA_START", 1, 2, {}, [&] { params.i16(0); });
+  parameter("FRAMES", 1, 2, {}, [&] { params.u16(static_cast<std::uint16_t>(frame_count)); });
+  parameter("UNITS", 1, -1, {static_cast<int>(options.units.size())},
+            [&] { params.text(options.units); });
+  parameter("LABELS", 1, -1, {static_cast<int>(label_length), static_cast<int>(points)}, [&] {
+    for (const std::string& l : trial.labels) {
+      params.text(l);
+      for (std::size_t i = l.size(); i < label_length; ++i) params.u8(' ');
+    }
+  });
+  group("ANALOG", 2);
+  parameter("USED", 2, 2, {}, [&] { params.i16(0); });
+  parameter("RATE", 2, 4, {}, [&] { params.f32(static_cast<float>(trial.rate_hz)); });
+  params.put_u16(last_offset_at, 0);  // the last entry ends the list
+  params.pad_to_block();
+  const std::size_t parameter_blocks = params.bytes.size() / kBlock;
+  if (parameter_blocks > 255) return make_error("C3D: parameter section too large");
+  params.bytes[2] = static_cast<std::uint8_t>(parameter_blocks);
+  const std::size_t data_start = 2 + parameter_blocks;
+  // DATA_START's value sits after its name, offset, type and dimension count.
+  params.put_u16(data_start_param_at + 2 + 10 + 2 + 2, static_cast<std::uint16_t>(data_start));
+
+  // Header block.
+  out.u8(2);
+  out.u8(0x50);
+  out.u16(static_cast<std::uint16_t>(points));
+  out.u16(0);  // analog measurements per frame
+  out.u16(static_cast<std::uint16_t>(trial.first_frame));
+  out.u16(static_cast<std::uint16_t>(trial.first_frame + frame_count - 1));
+  out.u16(0);  // max interpolation gap
+  out.f32(scale);
+  out.u16(static_cast<std::uint16_t>(data_start));
+  out.u16(0);  // analog samples per frame
+  out.f32(static_cast<float>(trial.rate_hz));
+  out.pad_to_block();
+  out.bytes.insert(out.bytes.end(), params.bytes.begin(), params.bytes.end());
+
+  for (std::size_t f = 0; f < frame_count; ++f) {
+    for (std::size_t m = 0; m < points; ++m) {
+      const Eigen::Vector3d& p = trial.at(f, m);
+      const bool seen = marker_seen(p);
+      if (options.float_data) {
+        for (int a = 0; a < 3; ++a) {
+          out.f32(seen ? static_cast<float>(p[a] * *per_metre) : 0.0f);
+        }
+        out.f32(seen ? 0.0f : -1.0f);
+      } else {
+        for (int a = 0; a < 3; ++a) {
+          const double counts = seen ? std::round(p[a] * *per_metre / options.integer_scale) : 0;
+          if (counts < -32768 || counts > 32767) {
+            return make_error("C3D: marker '" + trial.labels[m] + "' at frame " +
+                              std::to_string(trial.first_frame + f) +
+                              " does not fit 16-bit integers at scale " +
+                              std::to_string(options.integer_scale));
+          }
+          out.i16(static_cast<std::int16_t>(counts));
+        }
+        out.i16(seen ? 0 : -1);
+      }
+    }
+  }
+  out.pad_to_block();
+  return std::move(out.bytes);
+}
+
+Status write_c3d(const std::string& path, const MocapTrial& trial,
+                 const C3dWriteOptions& options) {
+  auto bytes = encode_c3d(trial, options);
+  if (!bytes) return make_error(path + ": " + bytes.message());
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return make_error(path + ": cannot write");
+  out.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+  if (!out) return make_error(path + ": write failed");
+  return ok_status();
+}
+
+}  // namespace stepmap
