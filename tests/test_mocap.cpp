@@ -53,7 +53,7 @@ TEST(Mocap, RealMotionAnalysisPairAgrees) {
   // The TRC prints 5 decimals of millimetres: agreement to half of the last digit (5e-9 m).
   // 15 empty fields in the data rows: 5 unseen marker samples (the PROVENANCE's "115 empty cells"
   // does not match the file).
-  expect_pair_agrees(trc, c3d, 5.0e-9, 5);
+  expect_pair_agrees(trc, c3d, 5.0e-9 + 1e-15, 5);  // + the mm -> m rounding
   auto file = read_trc(trc);
   ASSERT_TRUE(file.ok());
   EXPECT_EQ(file->trial.labels[0], "R.TETE");
