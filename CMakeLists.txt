@@ -29,6 +29,11 @@ add_library(stepmap_options INTERFACE)
 target_include_directories(stepmap_options INTERFACE ${PROJECT_SOURCE_DIR})
 target_compile_options(stepmap_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wcast-align -Wunused -Woverloaded-virtual)
+# GCC 12's -Wrestrict fires on ordinary std::string concatenation at -O3 (GCC bug 105329, a
+# false positive fixed in GCC 13); it is off for that compiler only.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(stepmap_options INTERFACE -Wno-restrict)
+endif()
 if(STEPMAP_WERROR)
   target_compile_options(stepmap_options INTERFACE -Werror)
 endif()
@@ -47,6 +52,7 @@ add_subdirectory(kernels)
 add_subdirectory(reference)
 add_subdirectory(sim)
 add_subdirectory(planner)
+add_subdirectory(localize)
 add_subdirectory(apps)
 
 if(STEPMAP_BUILD_TESTS)

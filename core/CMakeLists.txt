@@ -7,6 +7,7 @@ add_library(stepmap_core
   image_io.cpp
   occupancy_grid.cpp
   mocap.cpp
+  mocap_body.cpp
   c3d.cpp
   pose.cpp
   robot_model.cpp)

@@ -27,7 +27,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 float dec_to_float(const std::uint8_t* b) {
   const std::uint32_t sign = b[1] >> 7;
   const int exponent = ((b[1] & 0x7F) << 1) | (b[0] >> 7);
-  const std::uint32_t fraction = (std::uint32_t{b[0] & 0x7Fu} << 16) | (std::uint32_t{b[3]} << 8) | b[2];
+  const std::uint32_t fraction =
+      (std::uint32_t{b[0] & 0x7Fu} << 16) | (std::uint32_t{b[3]} << 8) | b[2];
   if (exponent == 0) return 0.0f;  // VAX zero (and reserved operands) read as 0
   const double v = std::ldexp(1.0 + fraction / 8388608.0, exponent - 129);
   return static_cast<float>(sign ? -v : v);
@@ -40,8 +41,8 @@ void float_to_dec(float f, std::uint8_t* b) {
   const double m = std::frexp(std::fabs(static_cast<double>(f)), &e);  // f = m 2^e, m in [0.5, 1)
   const int exponent = e + 128;
   if (exponent <= 0 || exponent > 255) return;  // outside VAX F's range: written as 0
-  const auto fraction = static_cast<std::uint32_t>(std::llround((m * 2.0 - 1.0) * 8388608.0)) &
-                        0x7FFFFFu;
+  const auto fraction =
+      static_cast<std::uint32_t>(std::llround((m * 2.0 - 1.0) * 8388608.0)) & 0x7FFFFFu;
   b[1] = static_cast<std::uint8_t>(((f < 0) ? 0x80 : 0) | (exponent >> 1));
   b[0] = static_cast<std::uint8_t>(((exponent & 1) << 7) | (fraction >> 16));
   b[3] = static_cast<std::uint8_t>(fraction >> 8);
@@ -51,7 +52,9 @@ void float_to_dec(float f, std::uint8_t* b) {
 class ByteReader {
  public:
   ByteReader(std::span<const std::uint8_t> bytes, C3dProcessor processor)
-      : bytes_(bytes), big_endian_(processor == C3dProcessor::kMips), dec_(processor == C3dProcessor::kDec) {}
+      : bytes_(bytes),
+        big_endian_(processor == C3dProcessor::kMips),
+        dec_(processor == C3dProcessor::kDec) {}
 
   bool has(std::size_t offset, std::size_t size) const {
     return offset <= bytes_.size() && size <= bytes_.size() - offset;
@@ -127,9 +130,9 @@ class ByteWriter {
 };
 
 struct Parameter {
-  int type = 0;                    // -1 char, 1 byte, 2 int16, 4 float
-  std::vector<int> dimensions;     // first dimension varies fastest
-  std::size_t data_offset = 0;     // in the file
+  int type = 0;                 // -1 char, 1 byte, 2 int16, 4 float
+  std::vector<int> dimensions;  // first dimension varies fastest
+  std::size_t data_offset = 0;  // in the file
   std::size_t element_count() const {
     std::size_t n = 1;
     for (int d : dimensions) n *= static_cast<std::size_t>(d);
@@ -210,8 +213,8 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
       return make_error(name + ": corrupt C3D parameter section: entry at byte " +
                         std::to_string(pos) + " runs past the section");
     }
-    const std::string entry_name = upper(std::string(
-        reinterpret_cast<const char*>(&bytes[name_at]), static_cast<std::size_t>(name_length)));
+    const std::string entry_name = upper(std::string(reinterpret_cast<const char*>(&bytes[name_at]),
+                                                     static_cast<std::size_t>(name_length)));
     const std::size_t next_offset = in.u16(offset_at);
     if (id < 0) {
       group_names[-id] = entry_name;
@@ -258,10 +261,17 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
     const Parameter* p = find(key);
     if (!p || p->element_count() < 1) return false;
     switch (p->type) {
-      case 1: out = in.u8(p->data_offset); return true;
-      case 2: out = in.i16(p->data_offset); return true;
-      case 4: out = in.f32(p->data_offset); return true;
-      default: return false;
+      case 1:
+        out = in.u8(p->data_offset);
+        return true;
+      case 2:
+        out = in.i16(p->data_offset);
+        return true;
+      case 4:
+        out = in.f32(p->data_offset);
+        return true;
+      default:
+        return false;
     }
   };
   auto strings = [&](const std::string& key) {
@@ -270,10 +280,11 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
     if (!p || p->type != -1) return out;
     if (p->dimensions.empty()) return out;
     const std::size_t length = static_cast<std::size_t>(p->dimensions[0]);
-    const std::size_t count = p->dimensions.size() > 1 ? p->element_count() / std::max<std::size_t>(length, 1) : 1;
+    const std::size_t count =
+        p->dimensions.size() > 1 ? p->element_count() / std::max<std::size_t>(length, 1) : 1;
     for (std::size_t i = 0; i < count; ++i) {
-      out.push_back(trim_right(std::string(
-          reinterpret_cast<const char*>(&bytes[p->data_offset + i * length]), length)));
+      out.push_back(trim_right(
+          std::string(reinterpret_cast<const char*>(&bytes[p->data_offset + i * length]), length)));
     }
     return out;
   };
@@ -282,14 +293,15 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
   // POINT parameters that disagree are reported.
   double value = 0;
   std::size_t points = header_points;
-  if (number("POINT:USED", value) && static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != points) {
+  if (number("POINT:USED", value) &&
+      static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != points) {
     note("POINT:USED " + std::to_string(static_cast<int>(value)) + " but the header says " +
          std::to_string(points) + " points; the header is used");
   }
   double scale = header_scale;
   if (number("POINT:SCALE", value) && value != scale) {
-    note("POINT:SCALE " + std::to_string(value) + " but the header says " +
-         std::to_string(scale) + "; the header is used");
+    note("POINT:SCALE " + std::to_string(value) + " but the header says " + std::to_string(scale) +
+         "; the header is used");
   }
   if (!std::isfinite(scale) || scale == 0) {
     return make_error(name + ": corrupt C3D header: point scale factor " + std::to_string(scale));
@@ -304,7 +316,8 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
     }
   }
   std::size_t data_start = header_data_start;
-  if (number("POINT:DATA_START", value) && static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != data_start) {
+  if (number("POINT:DATA_START", value) &&
+      static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != data_start) {
     note("POINT:DATA_START " + std::to_string(static_cast<int>(value)) +
          " but the header says block " + std::to_string(data_start) + "; the header is used");
   }
@@ -383,8 +396,8 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
       }
       seen = seen && std::isfinite(xyz[0]) && std::isfinite(xyz[1]) && std::isfinite(xyz[2]);
       if (seen) {
-        trial.at(f, m) = Eigen::Vector3d(xyz[0] / *per_metre, xyz[1] / *per_metre,
-                                         xyz[2] / *per_metre);
+        trial.at(f, m) =
+            Eigen::Vector3d(xyz[0] / *per_metre, xyz[1] / *per_metre, xyz[2] / *per_metre);
       }
     }
   }
@@ -523,13 +536,13 @@ Result<std::vector<std::uint8_t>> encode_c3d(const MocapTrial& trial,
   return std::move(out.bytes);
 }
 
-Status write_c3d(const std::string& path, const MocapTrial& trial,
-                 const C3dWriteOptions& options) {
+Status write_c3d(const std::string& path, const MocapTrial& trial, const C3dWriteOptions& options) {
   auto bytes = encode_c3d(trial, options);
   if (!bytes) return make_error(path + ": " + bytes.message());
   std::ofstream out(path, std::ios::binary);
   if (!out) return make_error(path + ": cannot write");
-  out.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+  out.write(reinterpret_cast<const char*>(bytes->data()),
+            static_cast<std::streamsize>(bytes->size()));
   if (!out) return make_error(path + ": write failed");
   return ok_status();
 }

@@ -114,8 +114,8 @@ Status validate(const MocapTrial& trial) {
     return make_error("mocap trial: frame rate must be positive");
   }
   if (trial.positions.size() != trial.times.size() * trial.labels.size()) {
-    return make_error("mocap trial: " + std::to_string(trial.positions.size()) +
-                      " positions for " + std::to_string(trial.times.size()) + " frames of " +
+    return make_error("mocap trial: " + std::to_string(trial.positions.size()) + " positions for " +
+                      std::to_string(trial.times.size()) + " frames of " +
                       std::to_string(trial.labels.size()) + " markers");
   }
   for (std::size_t f = 0; f < trial.times.size(); ++f) {
@@ -263,11 +263,10 @@ Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
   // files end every row, short or not, with a newline).
   if (!rows.empty() && !ends_with_newline && rows.back().fields.size() < 2 + 3 * markers) {
     const auto& last = rows.back();
-    return make_error(where(*last.line) + " (frame " +
-                      std::string(last.fields.empty() ? "?" : last.fields[0]) +
-                      "): truncated: the file ends inside the row (" +
-                      std::to_string(last.fields.size()) + " of " +
-                      std::to_string(2 + 3 * markers) + " fields, no newline)");
+    return make_error(
+        where(*last.line) + " (frame " + std::string(last.fields.empty() ? "?" : last.fields[0]) +
+        "): truncated: the file ends inside the row (" + std::to_string(last.fields.size()) +
+        " of " + std::to_string(2 + 3 * markers) + " fields, no newline)");
   }
 
   MocapTrial& trial = file.trial;
@@ -312,8 +311,7 @@ Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
         if (present > 0 && present < 3) ++partial_markers;
         trial.positions.emplace_back(kNaN, kNaN, kNaN);
       } else {
-        trial.positions.emplace_back(xyz[0] / *per_metre, xyz[1] / *per_metre,
-                                     xyz[2] / *per_metre);
+        trial.positions.emplace_back(xyz[0] / *per_metre, xyz[1] / *per_metre, xyz[2] / *per_metre);
       }
     }
     frame_numbers.push_back(frame_number);
@@ -321,8 +319,8 @@ Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
   }
   if (trial.times.empty()) return make_error(name + ": no data rows");
   if (short_rows > 0) {
-    note(std::to_string(short_rows) + " rows have fewer fields than " +
-         std::to_string(markers) + " markers need; the missing markers are unseen");
+    note(std::to_string(short_rows) + " rows have fewer fields than " + std::to_string(markers) +
+         " markers need; the missing markers are unseen");
   }
   if (zero_markers > 0) {
     note(std::to_string(zero_markers) +

@@ -17,10 +17,10 @@
 namespace stepmap {
 
 struct MocapTrial {
-  double rate_hz = 0;               // frames per second
-  std::uint32_t first_frame = 1;    // the file's number for frame 0 (TRC Frame#, C3D header)
-  std::vector<std::string> labels;  // one per marker
-  std::vector<double> times;        // seconds, one per frame
+  double rate_hz = 0;                      // frames per second
+  std::uint32_t first_frame = 1;           // the file's number for frame 0 (TRC Frame#, C3D header)
+  std::vector<std::string> labels;         // one per marker
+  std::vector<double> times;               // seconds, one per frame
   std::vector<Eigen::Vector3d> positions;  // frame-major: [frame * markers + marker], metres
 
   std::size_t frame_count() const { return times.size(); }

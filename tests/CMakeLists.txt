@@ -27,3 +27,5 @@ get_filename_component(STEPMAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data
 target_compile_definitions(test_planner PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
 stepmap_test(test_mocap test_mocap.cpp)
 target_compile_definitions(test_mocap PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
+stepmap_test(test_localize test_localize.cpp)
+target_link_libraries(test_localize PRIVATE stepmap_localize)

@@ -16,9 +16,9 @@ inline std::filesystem::path shared_data_path(const std::string& relative) {
 }  // namespace stepmap::test
 
 // Declares `var` as the path and returns from the test (skip, or fail in CI) when it is missing.
-#define STEPMAP_REQUIRE_SHARED_FILE(var, relative)                                        \
-  const std::filesystem::path var = ::stepmap::test::shared_data_path(relative);          \
-  if (!std::filesystem::exists(var)) {                                                    \
-    if (std::getenv("CI")) FAIL() << "shared data missing in CI: " << var;                \
+#define STEPMAP_REQUIRE_SHARED_FILE(var, relative)                                            \
+  const std::filesystem::path var = ::stepmap::test::shared_data_path(relative);              \
+  if (!std::filesystem::exists(var)) {                                                        \
+    if (std::getenv("CI")) FAIL() << "shared data missing in CI: " << var;                    \
     GTEST_SKIP() << "SKIPPED: " << var << " not found (shared data lives at ../shared/data)"; \
   }

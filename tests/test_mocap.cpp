@@ -198,9 +198,10 @@ Fixture make_fixture(std::uint8_t processor, bool big, std::initializer_list<std
 TEST(Mocap, C3dDecFloatFixture) {
   // VAX F floats: 1.0 = 80 40 00 00, 2.0 = 00 41 00 00, -1.0 = 80 C0 00 00, 0.75 = 40 40 00 00,
   // 120.0 = F0 43 00 00; scale -1.0. Frame 2's residual is -1 (unseen).
-  Fixture fx = make_fixture(85, false, {0x80, 0xC0, 0, 0}, {0xF0, 0x43, 0, 0},
-                            {0x80, 0x40, 0, 0, 0x00, 0x41, 0, 0, 0x80, 0xC0, 0, 0, 0, 0, 0, 0,
-                             0x40, 0x40, 0, 0, 0x40, 0x40, 0, 0, 0x40, 0x40, 0, 0, 0x80, 0xC0, 0, 0});
+  Fixture fx =
+      make_fixture(85, false, {0x80, 0xC0, 0, 0}, {0xF0, 0x43, 0, 0},
+                   {0x80, 0x40, 0, 0, 0x00, 0x41, 0, 0, 0x80, 0xC0, 0, 0, 0,    0,    0, 0,
+                    0x40, 0x40, 0, 0, 0x40, 0x40, 0, 0, 0x40, 0x40, 0, 0, 0x80, 0xC0, 0, 0});
   auto file = parse_c3d(fx.bytes, "dec.c3d");
   ASSERT_TRUE(file.ok()) << file.message();
   const MocapTrial& t = file->trial;
@@ -334,8 +335,8 @@ TEST(Mocap, TrcGarbageNamesLineFrameMarkerAndAxis) {
 
 TEST(Mocap, TrcTruncatedFinalRowIsAnError) {
   std::string text = small_trc();
-  text.pop_back();                          // no final newline
-  text.erase(text.rfind('\t'));             // and the row cut mid-way
+  text.pop_back();               // no final newline
+  text.erase(text.rfind('\t'));  // and the row cut mid-way
   auto file = parse_trc(text, "t.trc");
   ASSERT_FALSE(file.ok());
   EXPECT_NE(file.message().find("truncated"), std::string::npos) << file.message();
