@@ -53,6 +53,7 @@ add_subdirectory(reference)
 add_subdirectory(sim)
 add_subdirectory(planner)
 add_subdirectory(localize)
+add_subdirectory(calib)
 add_subdirectory(apps)
 
 if(STEPMAP_BUILD_TESTS)

@@ -1,4 +1,6 @@
 add_library(stepmap_core
+  c3d.cpp
+  calibration_file.cpp
   camera.cpp
   floor_mosaic.cpp
   frame_checks.cpp
@@ -8,7 +10,6 @@ add_library(stepmap_core
   occupancy_grid.cpp
   mocap.cpp
   mocap_body.cpp
-  c3d.cpp
   pose.cpp
   robot_model.cpp)
 target_link_libraries(stepmap_core PUBLIC stepmap_options Eigen3::Eigen

@@ -68,8 +68,12 @@ void undistort_normalized(const Distortion& d, double xd, double yd, double& x, 
     const double radial = radial_factor(d, r2);
     const double dx = 2.0 * d.p1 * x * y + d.p2 * (r2 + 2.0 * x * x);
     const double dy = d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y;
-    x = (xd - dx) / radial;
-    y = (yd - dy) / radial;
+    const double x_next = (xd - dx) / radial;
+    const double y_next = (yd - dy) / radial;
+    const bool converged = std::abs(x_next - x) + std::abs(y_next - y) < 1e-15;
+    x = x_next;
+    y = y_next;
+    if (converged) break;
   }
 }
 

@@ -1,0 +1,82 @@
+#pragma once
+// Intrinsic calibration by Zhang's method through OpenCV (calibrateCamera) from chessboard views;
+// a fixed camera's floor pose from a board lying on the floor (paper 001, eqs. 1-2); and the
+// marker-body-to-camera transform by hand-eye calibration (OpenCV's calibrateHandEye), refined
+// by minimising the reprojection error over all views.
+#include <string>
+#include <vector>
+
+#include "calib/chessboard.h"
+#include "core/calibration_file.h"
+
+namespace stepmap::calib {
+
+struct BoardView {
+  std::string name;  // for reports (file name)
+  std::vector<Eigen::Vector2d> corners;
+};
+
+struct IntrinsicsOptions {
+  bool fix_aspect = false;    // CALIB_FIX_ASPECT_RATIO at fx = fy (OpenCV's sample, flags 2)
+  bool rational = false;      // 8 coefficients (CALIB_RATIONAL_MODEL)
+  bool zero_tangent = false;  // CALIB_ZERO_TANGENT_DIST
+  std::size_t min_views = 3;  // fewer found boards is an error
+};
+
+struct IntrinsicsResult {
+  CameraCalibration calibration;
+  std::vector<Pose> T_cam_board;  // one per used view
+  std::vector<std::string> used_views;
+  std::vector<std::string> skipped_views;  // "name: reason"
+};
+
+Result<IntrinsicsResult> calibrate_intrinsics(const std::vector<BoardView>& views,
+                                              std::uint32_t width, std::uint32_t height,
+                                              const BoardSpec& board,
+                                              const IntrinsicsOptions& options = {});
+
+// Every .png/.jpg/.jpeg/.bmp/.tif(f) in a folder, in name order; views where the board is not
+// found are reported in skipped_views.
+Result<IntrinsicsResult> calibrate_intrinsics_from_folder(const std::string& folder,
+                                                          const BoardSpec& board,
+                                                          const IntrinsicsOptions& options = {});
+
+struct FloorPose {
+  Pose T_world_cam = Pose::Identity();
+  double rms_px = 0;
+};
+
+// A board seen by the fixed camera, lying on the floor at T_world_board.
+struct FloorBoardView {
+  std::vector<Eigen::Vector2d> corners;
+  Pose T_world_board = Pose::Identity();
+};
+
+// A fixed camera's pose from views of a board on the floor (paper 001, eqs. 1-2: the plane-to-
+// image homography of a known board gives K [r1 r2 t]); here PnP on the first view, then one
+// Levenberg-Marquardt fit of T_world_cam to every view's corners. Several frames of one
+// placement average the pixel noise; several placements also spread the constraint.
+Result<FloorPose> floor_pose(const CameraModel& camera, const BoardSpec& board,
+                             const std::vector<FloorBoardView>& views);
+
+// One view for hand-eye calibration: the mocap body's pose and the board seen by its camera at
+// the same instant.
+struct HandEyeView {
+  Pose T_world_body = Pose::Identity();
+  std::vector<Eigen::Vector2d> corners;
+};
+
+struct HandEyeResult {
+  Pose T_body_cam = Pose::Identity();
+  Pose T_world_board = Pose::Identity();
+  double initial_rms_px = 0;  // after calibrateHandEye, before refinement
+  double rms_px = 0;          // after refinement
+  std::size_t views = 0;
+};
+
+// Needs at least three views whose relative motions rotate about at least two distinct axes
+// (otherwise the transform is not determined); refuses such sets with the reason.
+Result<HandEyeResult> calibrate_hand_eye(const CameraModel& camera, const BoardSpec& board,
+                                         const std::vector<HandEyeView>& views);
+
+}  // namespace stepmap::calib

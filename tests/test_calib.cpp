@@ -1,0 +1,326 @@
+// Calibration against known answers: OpenCV's published calibration of its 9x6 sample images,
+// boards rendered with known intrinsics, a fixed overhead camera's floor pose, and the
+// marker-body-to-camera transform from mocap poses paired with board views.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "calib/camera_calibration.h"
+#include "core/calibration_file.h"
+#include "localize/rigid_body.h"
+#include "sim/calibration_target.h"
+#include "tests/prng.h"
+#include "tests/shared_data.h"
+
+namespace stepmap {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Pose rot(double angle, const Eigen::Vector3d& axis,
+         const Eigen::Vector3d& t = Eigen::Vector3d::Zero()) {
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  p.translation() = t;
+  return p;
+}
+
+double angle_deg(const Pose& a, const Pose& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() / kDeg;
+}
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() /
+             ("stepmap_test_" + name + "_" +
+              std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(Calibration, OpenCvSampleImagesReproduceThePublishedResult) {
+  STEPMAP_REQUIRE_SHARED_FILE(folder, "calibration/opencv-chessboard-9x6");
+  auto board = calib::parse_board("9x6", 0.025);
+  ASSERT_TRUE(board.ok());
+  calib::IntrinsicsOptions options;
+  options.fix_aspect = true;  // the published run used flags 2 (CALIB_FIX_ASPECT_RATIO)
+  auto run = calib::calibrate_intrinsics_from_folder(folder, *board, options);
+  ASSERT_TRUE(run.ok()) << run.message();
+  EXPECT_EQ(run->used_views.size(), 13u);
+  const CameraModel& c = run->calibration.camera;
+  std::printf(
+      "OpenCV sample: fx %.4f fy %.4f cx %.4f cy %.4f rms %.4f (published 535.9157, "
+      "535.9157, 342.2832, 235.5708, 0.3926)\n",
+      c.fx, c.fy, c.cx, c.cy, run->calibration.rms_px);
+  // Published (samples/data/left_intrinsics.yml): within 1 px and 0.05 px RMS.
+  EXPECT_NEAR(c.fx, 535.9157, 1.0);
+  EXPECT_NEAR(c.fy, 535.9157, 1.0);
+  EXPECT_NEAR(c.cx, 342.2832, 1.0);
+  EXPECT_NEAR(c.cy, 235.5708, 1.0);
+  EXPECT_NEAR(run->calibration.rms_px, 0.3926, 0.05);
+  // left02 is the published outlier view (1.18 px).
+  const auto it = std::find(run->used_views.begin(), run->used_views.end(), "left02.jpg");
+  ASSERT_NE(it, run->used_views.end());
+  const double left02 =
+      run->calibration.per_view_rms_px[static_cast<std::size_t>(it - run->used_views.begin())];
+  EXPECT_GT(left02, 0.8);
+}
+
+CameraModel test_camera() {
+  CameraModel c;
+  c.width = 640;
+  c.height = 480;
+  c.fx = 520;
+  c.fy = 516;
+  c.cx = 324.5;
+  c.cy = 238.0;
+  c.distortion.k1 = -0.27;
+  c.distortion.k2 = 0.08;
+  c.distortion.p1 = 0.0008;
+  c.distortion.p2 = -0.0004;
+  return c;
+}
+
+// A board in front of the camera at distance d, tilted about x and y, shifted in the image.
+Pose view_of_board(const calib::BoardSpec& b, double d, double tilt_x, double tilt_y, double dx,
+                   double dy) {
+  const Eigen::Vector3d centre(0.5 * (b.cols - 1) * b.square_m, 0.5 * (b.rows - 1) * b.square_m, 0);
+  Pose T = rot(tilt_x, Eigen::Vector3d::UnitX()) * rot(tilt_y, Eigen::Vector3d::UnitY());
+  T.translation() = Eigen::Vector3d(dx, dy, d);
+  Pose centre_shift = Pose::Identity();
+  centre_shift.translation() = -centre;
+  return T * centre_shift;  // T_cam_board
+}
+
+TEST(Calibration, RenderedBoardsRecoverKnownIntrinsics) {
+  const CameraModel truth = test_camera();
+  const calib::BoardSpec board{9, 6, 0.04};
+  std::vector<calib::BoardView> views;
+  const double tilts[][4] = {
+      {0.0, 0.0, 0.0, 0.0},     {0.5, 0.0, 0.05, 0.02},    {-0.5, 0.1, -0.05, 0},
+      {0.1, 0.5, 0.0, 0.05},    {0.0, -0.5, 0.02, -0.05},  {0.35, 0.35, -0.1, -0.06},
+      {-0.35, -0.3, 0.1, 0.06}, {0.3, -0.35, 0.12, -0.08}, {-0.3, 0.3, -0.12, 0.08},
+      {0.2, 0.0, 0.15, 0.1},    {0.0, 0.2, -0.15, -0.1},   {0.15, -0.15, 0.0, 0.12}};
+  int k = 0;
+  for (const auto& t : tilts) {
+    sim::TargetRenderOptions render;
+    render.supersample = 3;
+    render.noise_sigma = 2.0;
+    render.seed = 100 + static_cast<std::uint64_t>(k);
+    const Pose T_cam_board = view_of_board(board, 0.55 + 0.05 * (k % 3), t[0], t[1], t[2], t[3]);
+    const ImageRGB8 image = sim::render_checkerboard({board.cols, board.rows, board.square_m, 1},
+                                                     truth, T_cam_board, render);
+    auto corners = calib::detect_corners(image, board);
+    ASSERT_TRUE(corners.ok()) << "view " << k << ": " << corners.message();
+    views.push_back({"view" + std::to_string(k++), std::move(*corners)});
+  }
+  auto run = calib::calibrate_intrinsics(views, truth.width, truth.height, board);
+  ASSERT_TRUE(run.ok()) << run.message();
+  const CameraModel& c = run->calibration.camera;
+  std::printf(
+      "rendered boards: fx %.3f (%.3f) fy %.3f (%.3f) cx %.3f (%.3f) cy %.3f (%.3f) rms "
+      "%.3f px\n",
+      c.fx, truth.fx, c.fy, truth.fy, c.cx, truth.cx, c.cy, truth.cy, run->calibration.rms_px);
+  // Within 0.5 % (the bound); principal point relative to the focal length.
+  EXPECT_NEAR(c.fx, truth.fx, 0.005 * truth.fx);
+  EXPECT_NEAR(c.fy, truth.fy, 0.005 * truth.fy);
+  EXPECT_NEAR(c.cx, truth.cx, 0.005 * truth.fx);
+  EXPECT_NEAR(c.cy, truth.cy, 0.005 * truth.fy);
+  EXPECT_LT(run->calibration.rms_px, 0.3);
+  // The whole model: distorted projections agree over the image (to 0.5 px).
+  double worst = 0;
+  for (double x = -0.5; x <= 0.5; x += 0.05) {
+    for (double y = -0.38; y <= 0.38; y += 0.05) {
+      Eigen::Vector2d a, b;
+      ASSERT_TRUE(calib::project(truth, {x, y, 1}, a));
+      ASSERT_TRUE(calib::project(c, {x, y, 1}, b));
+      if (a.x() < 0 || a.y() < 0 || a.x() > 640 || a.y() > 480) continue;
+      worst = std::max(worst, (a - b).norm());
+    }
+  }
+  EXPECT_LT(worst, 0.5);
+}
+
+TEST(Calibration, TooFewViewsAndEmptyFoldersAreErrors) {
+  const calib::BoardSpec board{9, 6, 0.025};
+  auto run = calib::calibrate_intrinsics({{"a", {}}}, 640, 480, board);
+  ASSERT_FALSE(run.ok());
+  EXPECT_NE(run.message().find("found in 0 views"), std::string::npos) << run.message();
+  const auto dir = temp_dir("noboards");
+  cv::Mat blank(120, 160, CV_8UC1, cv::Scalar(128));
+  std::ofstream(dir / "notes.txt") << "not an image";
+  std::ofstream(dir / "broken.png") << "not a png";
+  auto folder = calib::calibrate_intrinsics_from_folder(dir.string(), board);
+  ASSERT_FALSE(folder.ok());
+  EXPECT_NE(folder.message().find("broken.png"), std::string::npos) << folder.message();
+  EXPECT_FALSE(calib::parse_board("9by6", 0.025).ok());
+  EXPECT_FALSE(calib::parse_board("9x1", 0.025).ok());
+  EXPECT_FALSE(calib::parse_board("9x6", -1).ok());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Calibration, FileRoundTripAndMissingFields) {
+  CameraCalibration c;
+  c.camera = test_camera();
+  c.rms_px = 0.25;
+  c.per_view_rms_px = {0.2, 0.3};
+  c.board_width = 9;
+  c.board_height = 6;
+  c.square_size_m = 0.025;
+  c.T_world_cam = rot(0.3, {1, 2, 3}, {0.1, 0.2, 2.74});
+  const auto dir = temp_dir("calibfile");
+  const std::string path = (dir / "calib.yaml").string();
+  ASSERT_TRUE(write_calibration(path, c).ok());
+  auto back = read_calibration(path);
+  ASSERT_TRUE(back.ok()) << back.message();
+  EXPECT_EQ(back->camera.width, 640u);
+  EXPECT_DOUBLE_EQ(back->camera.fx, c.camera.fx);
+  EXPECT_DOUBLE_EQ(back->camera.distortion.k1, c.camera.distortion.k1);
+  EXPECT_DOUBLE_EQ(back->camera.distortion.p2, c.camera.distortion.p2);
+  EXPECT_EQ(back->per_view_rms_px.size(), 2u);
+  ASSERT_TRUE(back->T_world_cam.has_value());
+  EXPECT_LT((back->T_world_cam->matrix() - c.T_world_cam->matrix()).cwiseAbs().maxCoeff(), 1e-12);
+  ASSERT_TRUE(write_ros_camera_info((dir / "ros.yaml").string(), c, "head").ok());
+  std::ifstream ros(dir / "ros.yaml");
+  const std::string text((std::istreambuf_iterator<char>(ros)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("distortion_model: plumb_bob"), std::string::npos);
+  EXPECT_NE(text.find("projection_matrix"), std::string::npos);
+
+  std::ofstream(dir / "bad.yaml") << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
+  auto bad = read_calibration((dir / "bad.yaml").string());
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("camera_matrix"), std::string::npos) << bad.message();
+  EXPECT_NE(bad.message().find("bad.yaml"), std::string::npos) << bad.message();
+  EXPECT_FALSE(read_calibration((dir / "missing.yaml").string()).ok());
+  std::filesystem::remove_all(dir);
+}
+
+// Paper 001's overhead camera: 2.74 m above the floor, looking down, Kinect-like intrinsics; the
+// asymmetric 13x12 board lies on the floor. Both board headings must give the right pose (an
+// asymmetric board has one pose on the floor, not two).
+TEST(Calibration, OverheadCameraFloorPose) {
+  CameraModel kinect;
+  kinect.width = 640;
+  kinect.height = 480;
+  kinect.fx = kinect.fy = 525;
+  kinect.cx = 319.5;
+  kinect.cy = 239.5;
+  kinect.distortion.k1 = 0.05;
+  kinect.distortion.k2 = -0.1;
+  // Camera at 2.74 m, optical axis down, tilted 3 degrees, image x along world x.
+  Pose T_world_cam = rot(std::numbers::pi, Eigen::Vector3d::UnitX(), {0.12, -0.05, 2.74}) *
+                     rot(3 * kDeg, Eigen::Vector3d::UnitY());
+  const sim::Checkerboard target = sim::paper001_board();
+  const calib::BoardSpec board{target.inner_cols, target.inner_rows, target.square_m};
+  for (double yaw : {0.2, 0.2 + std::numbers::pi}) {
+    // Face up on the floor: board z points down into the floor.
+    const Eigen::Vector3d centre(0.5 * (board.cols - 1) * board.square_m,
+                                 0.5 * (board.rows - 1) * board.square_m, 0);
+    Pose T_world_board = rot(yaw, Eigen::Vector3d::UnitZ(), {0.1, 0.05, 0}) *
+                         rot(std::numbers::pi, Eigen::Vector3d::UnitX());
+    T_world_board.translation() -= T_world_board.linear() * centre;
+    // Four frames of the fixed camera (independent pixel noise) of the one placement.
+    std::vector<calib::FloorBoardView> frames;
+    for (std::uint64_t frame = 0; frame < 4; ++frame) {
+      sim::TargetRenderOptions render;
+      render.noise_sigma = 2.0;
+      render.seed = 300 + frame;
+      const ImageRGB8 image =
+          sim::render_checkerboard(target, kinect, T_world_cam.inverse() * T_world_board, render);
+      auto corners = calib::detect_corners(image, board);
+      ASSERT_TRUE(corners.ok()) << corners.message();
+      frames.push_back({std::move(*corners), T_world_board});
+    }
+    auto pose = calib::floor_pose(kinect, board, frames);
+    ASSERT_TRUE(pose.ok()) << pose.message();
+    const double dt = (pose->T_world_cam.translation() - T_world_cam.translation()).norm();
+    const double dr = angle_deg(pose->T_world_cam, T_world_cam);
+    {
+      const Eigen::Vector3d e = pose->T_world_cam.translation() - T_world_cam.translation();
+      std::printf("err %.2f %.2f %.2f mm\n", e.x() * 1000, e.y() * 1000, e.z() * 1000);
+    }
+    std::printf("floor pose (board yaw %.2f): %.2f mm, %.4f deg, rms %.3f px\n", yaw, dt * 1000, dr,
+                pose->rms_px);
+    EXPECT_LT(dt, 0.005);
+    EXPECT_LT(dr, 0.2);
+  }
+}
+
+double gaussian(test::Prng& rng) {
+  const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+// Hand-eye: a head camera on a marker body views a board fixed in the world from 16 poses; body
+// poses come from Kabsch fits of markers with 0.5 mm noise, corners from rendered images.
+TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
+  test::Prng rng(41);
+  const CameraModel camera = test_camera();
+  const calib::BoardSpec board{9, 6, 0.04};
+  const sim::Checkerboard target{9, 6, 0.04, 1};
+  const Pose T_body_cam = rot(0.3, {0.2, 1, 0.1}, {0.06, -0.03, 0.09});
+  const Pose T_world_board = rot(-std::numbers::pi / 2, Eigen::Vector3d::UnitX(), {1.5, 0.4, 1.2});
+  const std::vector<Eigen::Vector3d> tree{
+      {0.27, 0.04, 0.02}, {-0.14, 0.25, 0.05}, {-0.17, -0.21, 0.09}, {0.04, -0.08, 0.27}};
+  std::vector<calib::HandEyeView> views;
+  const int nviews = std::getenv("NVIEWS") ? std::atoi(std::getenv("NVIEWS")) : 24;
+  for (int k = 0; k < nviews; ++k) {
+    // Camera 0.6-0.8 m in front of the board, looking at its centre from varied directions.
+    const Pose T_cam_board =
+        view_of_board(board, 0.6 + 0.1 * (k % 3), 0.6 * std::sin(1.7 * k), 0.6 * std::cos(1.3 * k),
+                      0.08 * std::sin(k), 0.05 * std::cos(2.1 * k));
+    const Pose spin = rot(0.8 * std::sin(0.9 * k), Eigen::Vector3d::UnitZ());
+    const Pose T_cam_board_spun = spin * T_cam_board;
+    const Pose T_world_body = T_world_board * T_cam_board_spun.inverse() * T_body_cam.inverse();
+    std::vector<Eigen::Vector3d> seen;
+    for (const auto& m : tree) {
+      seen.push_back(T_world_body * m +
+                     (std::getenv("NOISE0") ? 0.0 : 0.0005) *
+                         Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)));
+    }
+    auto fit = localize::fit_rigid_body(tree, seen);
+    ASSERT_TRUE(fit.ok()) << fit.message();
+    sim::TargetRenderOptions render;
+    render.supersample = 3;
+    render.noise_sigma = 2.0;
+    render.seed = 200 + static_cast<std::uint64_t>(k);
+    const ImageRGB8 image = sim::render_checkerboard(target, camera, T_cam_board_spun, render);
+    auto corners = calib::detect_corners(image, board);
+    ASSERT_TRUE(corners.ok()) << "view " << k << ": " << corners.message();
+    views.push_back({fit->T_world_body, std::move(*corners)});
+  }
+  auto result = calib::calibrate_hand_eye(camera, board, views);
+  ASSERT_TRUE(result.ok()) << result.message();
+  const double dt = (result->T_body_cam.translation() - T_body_cam.translation()).norm();
+  const double dr = angle_deg(result->T_body_cam, T_body_cam);
+  {
+    const Eigen::AngleAxisd e(T_body_cam.linear().transpose() * result->T_body_cam.linear());
+    const Eigen::Vector3d v = e.angle() * e.axis() / kDeg;
+    const Eigen::Vector3d d = result->T_body_cam.translation() - T_body_cam.translation();
+    std::printf("rot err body-cam frame %.3f %.3f %.3f deg, trans err %.3f %.3f %.3f mm\n", v.x(),
+                v.y(), v.z(), d.x() * 1000, d.y() * 1000, d.z() * 1000);
+  }
+  std::printf("hand-eye over %zu views: %.3f mm, %.4f deg; reprojection %.3f px -> %.3f px\n",
+              result->views, dt * 1000, dr, result->initial_rms_px, result->rms_px);
+  EXPECT_LT(dt, 0.002);
+  EXPECT_LT(dr, 0.2);
+  EXPECT_LE(result->rms_px, result->initial_rms_px);
+
+  // Rotations about one axis only do not determine the transform: refused with the reason.
+  std::vector<calib::HandEyeView> flat;
+  for (int k = 0; k < 5; ++k) {
+    flat.push_back(
+        {rot(0.2 * k, Eigen::Vector3d::UnitZ()) * views[0].T_world_body, views[0].corners});
+  }
+  auto degenerate = calib::calibrate_hand_eye(camera, board, flat);
+  ASSERT_FALSE(degenerate.ok());
+  EXPECT_NE(degenerate.message().find("one axis"), std::string::npos) << degenerate.message();
+  EXPECT_FALSE(calib::calibrate_hand_eye(camera, board, {views[0], views[1]}).ok());
+}
+
+}  // namespace
+}  // namespace stepmap
