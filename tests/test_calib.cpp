@@ -8,7 +8,6 @@
 #include <fstream>
 #include <numbers>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "calib/camera_calibration.h"
 #include "core/calibration_file.h"
@@ -239,10 +238,6 @@ TEST(Calibration, OverheadCameraFloorPose) {
     ASSERT_TRUE(pose.ok()) << pose.message();
     const double dt = (pose->T_world_cam.translation() - T_world_cam.translation()).norm();
     const double dr = angle_deg(pose->T_world_cam, T_world_cam);
-    {
-      const Eigen::Vector3d e = pose->T_world_cam.translation() - T_world_cam.translation();
-      std::printf("err %.2f %.2f %.2f mm\n", e.x() * 1000, e.y() * 1000, e.z() * 1000);
-    }
     std::printf("floor pose (board yaw %.2f): %.2f mm, %.4f deg, rms %.3f px\n", yaw, dt * 1000, dr,
                 pose->rms_px);
     EXPECT_LT(dt, 0.005);
@@ -267,7 +262,9 @@ TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
   const std::vector<Eigen::Vector3d> tree{
       {0.27, 0.04, 0.02}, {-0.14, 0.25, 0.05}, {-0.17, -0.21, 0.09}, {0.04, -0.08, 0.27}};
   std::vector<calib::HandEyeView> views;
-  const int nviews = std::getenv("NVIEWS") ? std::atoi(std::getenv("NVIEWS")) : 24;
+  // 16 views gave 0.16 deg, 32 gave 0.07: rotation about the optical axis is the weak direction
+  // when every view looks at the board's centre, so more and more varied views help.
+  const int nviews = 24;
   for (int k = 0; k < nviews; ++k) {
     // Camera 0.6-0.8 m in front of the board, looking at its centre from varied directions.
     const Pose T_cam_board =
@@ -279,8 +276,7 @@ TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
     std::vector<Eigen::Vector3d> seen;
     for (const auto& m : tree) {
       seen.push_back(T_world_body * m +
-                     (std::getenv("NOISE0") ? 0.0 : 0.0005) *
-                         Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)));
+                     0.0005 * Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)));
     }
     auto fit = localize::fit_rigid_body(tree, seen);
     ASSERT_TRUE(fit.ok()) << fit.message();
@@ -297,29 +293,23 @@ TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
   ASSERT_TRUE(result.ok()) << result.message();
   const double dt = (result->T_body_cam.translation() - T_body_cam.translation()).norm();
   const double dr = angle_deg(result->T_body_cam, T_body_cam);
-  {
-    const Eigen::AngleAxisd e(T_body_cam.linear().transpose() * result->T_body_cam.linear());
-    const Eigen::Vector3d v = e.angle() * e.axis() / kDeg;
-    const Eigen::Vector3d d = result->T_body_cam.translation() - T_body_cam.translation();
-    std::printf("rot err body-cam frame %.3f %.3f %.3f deg, trans err %.3f %.3f %.3f mm\n", v.x(),
-                v.y(), v.z(), d.x() * 1000, d.y() * 1000, d.z() * 1000);
-  }
-  std::printf("hand-eye over %zu views: %.3f mm, %.4f deg; reprojection %.3f px -> %.3f px\n",
               result->views, dt * 1000, dr, result->initial_rms_px, result->rms_px);
-  EXPECT_LT(dt, 0.002);
-  EXPECT_LT(dr, 0.2);
-  EXPECT_LE(result->rms_px, result->initial_rms_px);
+              EXPECT_LT(dt, 0.002);
+              EXPECT_LT(dr, 0.2);
+              EXPECT_LE(result->rms_px, result->initial_rms_px);
 
-  // Rotations about one axis only do not determine the transform: refused with the reason.
-  std::vector<calib::HandEyeView> flat;
-  for (int k = 0; k < 5; ++k) {
-    flat.push_back(
-        {rot(0.2 * k, Eigen::Vector3d::UnitZ()) * views[0].T_world_body, views[0].corners});
-  }
-  auto degenerate = calib::calibrate_hand_eye(camera, board, flat);
-  ASSERT_FALSE(degenerate.ok());
-  EXPECT_NE(degenerate.message().find("one axis"), std::string::npos) << degenerate.message();
-  EXPECT_FALSE(calib::calibrate_hand_eye(camera, board, {views[0], views[1]}).ok());
+              // Rotations about one axis only do not determine the transform: refused with the
+              // reason.
+              std::vector<calib::HandEyeView> flat;
+              for (int k = 0; k < 5; ++k) {
+                flat.push_back({rot(0.2 * k, Eigen::Vector3d::UnitZ()) * views[0].T_world_body,
+                                views[0].corners});
+              }
+              auto degenerate = calib::calibrate_hand_eye(camera, board, flat);
+              ASSERT_FALSE(degenerate.ok());
+              EXPECT_NE(degenerate.message().find("one axis"), std::string::npos)
+                  << degenerate.message();
+              EXPECT_FALSE(calib::calibrate_hand_eye(camera, board, {views[0], views[1]}).ok());
 }
 
 }  // namespace
