@@ -293,23 +293,23 @@ TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
   ASSERT_TRUE(result.ok()) << result.message();
   const double dt = (result->T_body_cam.translation() - T_body_cam.translation()).norm();
   const double dr = angle_deg(result->T_body_cam, T_body_cam);
+  std::printf("hand-eye over %zu views: %.3f mm, %.4f deg; reprojection %.3f px -> %.3f px\n",
               result->views, dt * 1000, dr, result->initial_rms_px, result->rms_px);
-              EXPECT_LT(dt, 0.002);
-              EXPECT_LT(dr, 0.2);
-              EXPECT_LE(result->rms_px, result->initial_rms_px);
+  EXPECT_LT(dt, 0.002);
+  EXPECT_LT(dr, 0.2);
+  EXPECT_LE(result->rms_px, result->initial_rms_px);
 
-              // Rotations about one axis only do not determine the transform: refused with the
-              // reason.
-              std::vector<calib::HandEyeView> flat;
-              for (int k = 0; k < 5; ++k) {
-                flat.push_back({rot(0.2 * k, Eigen::Vector3d::UnitZ()) * views[0].T_world_body,
-                                views[0].corners});
-              }
-              auto degenerate = calib::calibrate_hand_eye(camera, board, flat);
-              ASSERT_FALSE(degenerate.ok());
-              EXPECT_NE(degenerate.message().find("one axis"), std::string::npos)
-                  << degenerate.message();
-              EXPECT_FALSE(calib::calibrate_hand_eye(camera, board, {views[0], views[1]}).ok());
+  // Rotations about one axis only do not determine the transform: refused with the
+  // reason.
+  std::vector<calib::HandEyeView> flat;
+  for (int k = 0; k < 5; ++k) {
+    flat.push_back(
+        {rot(0.2 * k, Eigen::Vector3d::UnitZ()) * views[0].T_world_body, views[0].corners});
+  }
+  auto degenerate = calib::calibrate_hand_eye(camera, board, flat);
+  ASSERT_FALSE(degenerate.ok());
+  EXPECT_NE(degenerate.message().find("one axis"), std::string::npos) << degenerate.message();
+  EXPECT_FALSE(calib::calibrate_hand_eye(camera, board, {views[0], views[1]}).ok());
 }
 
 }  // namespace
