@@ -2,6 +2,7 @@ add_library(stepmap_core
   c3d.cpp
   calibration_file.cpp
   camera.cpp
+  depth_image.cpp
   floor_mosaic.cpp
   frame_checks.cpp
   grid_spec.cpp
@@ -11,6 +12,7 @@ add_library(stepmap_core
   mocap.cpp
   mocap_body.cpp
   pose.cpp
+  recording.cpp
   robot_model.cpp)
 target_link_libraries(stepmap_core PUBLIC stepmap_options Eigen3::Eigen
                       PRIVATE opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)
