@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/calibrate.h"
 #include "apps/demo_warp.h"
 #include "apps/devices.h"
 #include "apps/plan.h"
@@ -47,7 +48,66 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--out", plan.out, "plan.json")->capture_default_str();
   plan_cmd->add_option("--png", plan.png, "Draw the plan on the map");
 
+  auto* calibrate = app.add_subcommand("calibrate", "Calibrate cameras and their mocap bodies");
+  calibrate->require_subcommand(1);
+  stepmap::apps::CalibrateCameraOptions camera;
+  auto* camera_cmd =
+      calibrate->add_subcommand("camera", "Intrinsics from chessboard images (Zhang)");
+  camera_cmd->add_option("--images", camera.images, "Folder of chessboard images")->required();
+  camera_cmd->add_option("--board", camera.board, "Inner corners COLSxROWS")->capture_default_str();
+  camera_cmd->add_option("--square", camera.square, "Square size [m]")->capture_default_str();
+  camera_cmd->add_flag("--fix-aspect", camera.fix_aspect, "Keep fx = fy");
+  camera_cmd->add_flag("--rational", camera.rational, "8-coefficient rational distortion model");
+  camera_cmd->add_flag("--zero-tangent", camera.zero_tangent, "No tangential distortion");
+  camera_cmd->add_option("--out", camera.out, "Calibration file (OpenCV YAML)")
+      ->capture_default_str();
+  camera_cmd->add_option("--ros-yaml", camera.ros_yaml, "Also write ROS camera_info YAML");
+
+  stepmap::apps::CalibrateFloorOptions floor;
+  auto* floor_cmd =
+      calibrate->add_subcommand("floor", "A fixed camera's pose from a board on the floor");
+  floor_cmd->add_option("--image", floor.images, "Image(s) of the board (repeat for more frames)")
+      ->required();
+  floor_cmd->add_option("--calib", floor.calib, "The camera's calibration file")->required();
+  floor_cmd->add_option("--board", floor.board, "Inner corners COLSxROWS")->capture_default_str();
+  floor_cmd->add_option("--square", floor.square, "Square size [m]")->capture_default_str();
+  floor_cmd
+      ->add_option("--board-pose", floor.board_pose,
+                   "Board's first inner corner on the floor and heading: x,y,yaw_deg")
+      ->capture_default_str();
+  floor_cmd->add_option("--out", floor.out, "Calibration file with T_world_cam")
+      ->capture_default_str();
+
+  stepmap::apps::CalibrateExtrinsicsOptions extrinsics;
+  auto* extrinsics_cmd = calibrate->add_subcommand(
+      "extrinsics", "T_body_sensor by hand-eye calibration over a recording of a fixed board");
+  extrinsics_cmd->add_option("--recording", extrinsics.recording, "Recording folder")->required();
+  extrinsics_cmd->add_option("--sensor", extrinsics.sensor, "Camera name in sensors.yaml")
+      ->required();
+  extrinsics_cmd->add_option("--board", extrinsics.board, "Inner corners COLSxROWS")
+      ->capture_default_str();
+  extrinsics_cmd->add_option("--square", extrinsics.square, "Square size [m]")
+      ->capture_default_str();
+  extrinsics_cmd->add_option("--offset", extrinsics.offset, "Sensor-to-mocap clock offset [s]")
+      ->capture_default_str();
+  extrinsics_cmd->add_option("--out", extrinsics.out,
+                             "bodies.yaml to write (default: the recording's)");
+
+  auto* mocap = app.add_subcommand("mocap", "Motion-capture files (.trc, .c3d)");
+  mocap->require_subcommand(1);
+  std::string mocap_in, mocap_out;
+  auto* info_cmd = mocap->add_subcommand("info", "Rate, frames, markers and gaps of a file");
+  info_cmd->add_option("file", mocap_in, "A .trc or .c3d file")->required();
+  auto* convert_cmd = mocap->add_subcommand("convert", "Convert between .trc and .c3d");
+  convert_cmd->add_option("in", mocap_in, "Input .trc or .c3d")->required();
+  convert_cmd->add_option("out", mocap_out, "Output .trc or .c3d")->required();
+
   CLI11_PARSE(app, argc, argv);
+  if (camera_cmd->parsed()) return stepmap::apps::run_calibrate_camera(camera);
+  if (floor_cmd->parsed()) return stepmap::apps::run_calibrate_floor(floor);
+  if (extrinsics_cmd->parsed()) return stepmap::apps::run_calibrate_extrinsics(extrinsics);
+  if (info_cmd->parsed()) return stepmap::apps::run_mocap_info(mocap_in);
+  if (convert_cmd->parsed()) return stepmap::apps::run_mocap_convert(mocap_in, mocap_out);
   if (plan_cmd->parsed()) return stepmap::apps::run_plan(plan);
   if (devices->parsed()) return stepmap::apps::run_devices(json);
   if (demo_cmd->parsed()) return stepmap::apps::run_warp_demo(demo);

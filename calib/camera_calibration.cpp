@@ -263,7 +263,8 @@ Result<FloorPose> floor_pose(const CameraModel& camera, const BoardSpec& board,
 }
 
 Result<HandEyeResult> calibrate_hand_eye(const CameraModel& camera, const BoardSpec& board,
-                                         const std::vector<HandEyeView>& views) {
+                                         const std::vector<HandEyeView>& views,
+                                         const HandEyeOptions& options) {
   STEPMAP_TRY(validate(camera));
   if (views.size() < 3) {
     return make_error("hand-eye: " + std::to_string(views.size()) +
@@ -365,6 +366,146 @@ Result<HandEyeResult> calibrate_hand_eye(const CameraModel& camera, const BoardS
   out.T_world_board = T_world_board;
   out.rms_px = std::sqrt(cost / (static_cast<double>(residual_count) / 2));
   out.views = views.size();
+
+  const bool have_markers = !options.markers_in_body.empty() &&
+                            std::all_of(views.begin(), views.end(), [&](const HandEyeView& v) {
+                              return v.markers_world.size() == options.markers_in_body.size();
+                            });
+  if (!have_markers) return out;
+
+  // Joint fit: unknowns T_body_cam (X), T_world_board (W) and every view's T_world_cam (C_i).
+  // Residuals: corners through C_i^-1 W (weight 1 / sigma_px) and markers C_i X^-1 m vs seen
+  // (weight 1 / sigma_marker). The noise levels come from the data: sigma_px from the per-view
+  // PnP fits, sigma_marker from rigid fits of the markers to the body poses given.
+  double px_sum = 0, marker_sum = 0;
+  std::size_t marker_count = 0;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const double rms = reprojection_rms(camera, board, T_cam_board[i], views[i].corners);
+    px_sum += rms * rms;
+    for (std::size_t m = 0; m < options.markers_in_body.size(); ++m) {
+      const Eigen::Vector3d& seen = views[i].markers_world[m];
+      if (!seen.allFinite()) continue;
+      marker_sum += (views[i].T_world_body * options.markers_in_body[m] - seen).squaredNorm();
+      ++marker_count;
+    }
+  }
+  // A rigid fit of k markers leaves 3k - 6 degrees of freedom in 3k coordinates (and PnP 2n - 6
+  // in 2n): scale the residuals up to the noise they came from.
+  const double corners_n = static_cast<double>(points.size());
+  const double sigma_px = std::max(
+      std::sqrt(px_sum / static_cast<double>(views.size()) * (2 * corners_n) / (2 * corners_n - 6)),
+      0.02);
+  const double k = static_cast<double>(options.markers_in_body.size());
+  const double sigma_marker =
+      std::max(std::sqrt(marker_sum / std::max<std::size_t>(marker_count, 1) / 3.0 * (3 * k) /
+                         std::max(3 * k - 6, 1.0)),
+               1e-5);
+  const std::size_t per_view = 2 * points.size() + 3 * options.markers_in_body.size();
+  const std::size_t n_views = views.size();
+  const Eigen::Index n_params = static_cast<Eigen::Index>(12 + 6 * n_views);
+  std::vector<Pose> C(n_views);
+  for (std::size_t i = 0; i < n_views; ++i) C[i] = T_world_board * T_cam_board[i].inverse();
+  Pose X = T_body_cam, W = T_world_board;
+  auto view_residuals = [&](std::size_t i, const Pose& x, const Pose& w, const Pose& c,
+                            Eigen::Ref<Eigen::VectorXd> r) {
+    const Pose T_cam_board_i = c.inverse() * w;
+    Eigen::Index k_out = 0;
+    for (std::size_t j = 0; j < points.size(); ++j) {
+      Eigen::Vector2d px;
+      if (!project(camera, T_cam_board_i * points[j], px)) px = {1e6, 1e6};
+      r(k_out++) = (px.x() - views[i].corners[j].x()) / sigma_px;
+      r(k_out++) = (px.y() - views[i].corners[j].y()) / sigma_px;
+    }
+    const Pose T_world_body_i = c * x.inverse();
+    for (std::size_t m = 0; m < options.markers_in_body.size(); ++m) {
+      const Eigen::Vector3d& seen = views[i].markers_world[m];
+      const Eigen::Vector3d e =
+          seen.allFinite()
+              ? Eigen::Vector3d((T_world_body_i * options.markers_in_body[m] - seen) / sigma_marker)
+              : Eigen::Vector3d::Zero();
+      r.segment<3>(k_out) = e;
+      k_out += 3;
+    }
+  };
+  const Eigen::Index n_res = static_cast<Eigen::Index>(per_view * n_views);
+  auto all_residuals = [&](const Pose& x, const Pose& w, const std::vector<Pose>& c,
+                           Eigen::VectorXd& r) {
+    r.resize(n_res);
+    for (std::size_t i = 0; i < n_views; ++i) {
+      view_residuals(
+          i, x, w, c[i],
+          r.segment(static_cast<Eigen::Index>(i * per_view), static_cast<Eigen::Index>(per_view)));
+    }
+  };
+  Eigen::VectorXd r;
+  all_residuals(X, W, C, r);
+  double joint_cost = r.squaredNorm(), lambda = 1e-3;
+  const double h = 1e-7;
+  for (int iteration = 0; iteration < 30; ++iteration) {
+    // Jacobian by blocks: X and W touch every view, C_i only view i.
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n_res, n_params);
+    Eigen::VectorXd plus(static_cast<Eigen::Index>(per_view)),
+        minus(static_cast<Eigen::Index>(per_view));
+    for (Eigen::Index p = 0; p < n_params; ++p) {
+      Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+      d(p % 6) = h;
+      for (std::size_t i = 0; i < n_views; ++i) {
+        const bool is_view_param = p >= 12 && static_cast<std::size_t>((p - 12) / 6) == i;
+        if (p >= 12 && !is_view_param) continue;
+        const Pose xp = p < 6 ? perturb(X, d) : X, xm = p < 6 ? perturb(X, -d) : X;
+        const Pose wp = (p >= 6 && p < 12) ? perturb(W, d) : W,
+                   wm = (p >= 6 && p < 12) ? perturb(W, -d) : W;
+        const Pose cp = is_view_param ? perturb(C[i], d) : C[i],
+                   cm = is_view_param ? perturb(C[i], -d) : C[i];
+        view_residuals(i, xp, wp, cp, plus);
+        view_residuals(i, xm, wm, cm, minus);
+        J.block(static_cast<Eigen::Index>(i * per_view), p, static_cast<Eigen::Index>(per_view),
+                1) = (plus - minus) / (2 * h);
+      }
+    }
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    const Eigen::VectorXd Jtr = J.transpose() * r;
+    bool improved = false;
+    for (int attempt = 0; attempt < 10 && !improved; ++attempt) {
+      Eigen::MatrixXd A = JtJ;
+      A.diagonal() *= (1.0 + lambda);
+      const Eigen::VectorXd step = A.ldlt().solve(-Jtr);
+      const Pose x_new = perturb(X, step.segment<6>(0)), w_new = perturb(W, step.segment<6>(6));
+      std::vector<Pose> c_new(n_views);
+      for (std::size_t i = 0; i < n_views; ++i)
+        c_new[i] = perturb(C[i], step.segment<6>(static_cast<Eigen::Index>(12 + 6 * i)));
+      Eigen::VectorXd r_new;
+      all_residuals(x_new, w_new, c_new, r_new);
+      if (r_new.squaredNorm() < joint_cost) {
+        const double gain = (joint_cost - r_new.squaredNorm()) / joint_cost;
+        X = x_new;
+        W = w_new;
+        C = std::move(c_new);
+        r = std::move(r_new);
+        joint_cost = r.squaredNorm();
+        lambda = std::max(lambda * 0.3, 1e-9);
+        improved = true;
+        if (gain < 1e-10) iteration = 30;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved) break;
+  }
+  double px2 = 0, m2 = 0;
+  for (std::size_t i = 0; i < n_views; ++i) {
+    const auto seg =
+        r.segment(static_cast<Eigen::Index>(i * per_view), static_cast<Eigen::Index>(per_view));
+    px2 +=
+        seg.head(static_cast<Eigen::Index>(2 * points.size())).squaredNorm() * sigma_px * sigma_px;
+    m2 += seg.tail(static_cast<Eigen::Index>(3 * options.markers_in_body.size())).squaredNorm() *
+          sigma_marker * sigma_marker;
+  }
+  out.T_body_cam = X;
+  out.T_world_board = W;
+  out.rms_px = std::sqrt(px2 / static_cast<double>(n_views * points.size()));
+  out.marker_rms_m = std::sqrt(m2 / static_cast<double>(std::max<std::size_t>(marker_count, 1)));
+  out.joint_fit = true;
   return out;
 }
 

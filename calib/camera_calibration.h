@@ -64,6 +64,14 @@ Result<FloorPose> floor_pose(const CameraModel& camera, const BoardSpec& board,
 struct HandEyeView {
   Pose T_world_body = Pose::Identity();
   std::vector<Eigen::Vector2d> corners;
+  // Optional: the body's markers as the mocap saw them at this instant (world frame, NaN where
+  // unseen), in the order of HandEyeOptions::markers_in_body. With them the refinement is the
+  // joint maximum-likelihood fit below instead of treating the body poses as exact.
+  std::vector<Eigen::Vector3d> markers_world;
+};
+
+struct HandEyeOptions {
+  std::vector<Eigen::Vector3d> markers_in_body;  // the body's marker model (for markers_world)
 };
 
 struct HandEyeResult {
@@ -71,12 +79,23 @@ struct HandEyeResult {
   Pose T_world_board = Pose::Identity();
   double initial_rms_px = 0;  // after calibrateHandEye, before refinement
   double rms_px = 0;          // after refinement
+  double marker_rms_m = 0;    // marker residual of the joint fit (0 without marker data)
+  bool joint_fit = false;     // whether the marker-level joint fit ran
   std::size_t views = 0;
 };
 
 // Needs at least three views whose relative motions rotate about at least two distinct axes
 // (otherwise the transform is not determined); refuses such sets with the reason.
+//
+// Stages: per-view board poses by PnP; OpenCV's calibrateHandEye (Park) for a start; then
+// Levenberg-Marquardt over (T_body_cam, T_world_board) on the reprojection error with the body
+// poses held fixed. When every view carries its markers, a last fit also frees each view's
+// camera pose and weighs the two kinds of evidence by their own noise (pixel and marker RMS,
+// measured from the data): corners constrain the camera poses, markers the body poses, so mocap
+// noise is no longer pushed into the image residual, where rotation about the optical axis is
+// weakly observed.
 Result<HandEyeResult> calibrate_hand_eye(const CameraModel& camera, const BoardSpec& board,
-                                         const std::vector<HandEyeView>& views);
+                                         const std::vector<HandEyeView>& views,
+                                         const HandEyeOptions& options = {});
 
 }  // namespace stepmap::calib

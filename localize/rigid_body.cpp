@@ -1,6 +1,7 @@
 #include "localize/rigid_body.h"
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 namespace stepmap::localize {
@@ -113,6 +114,27 @@ Result<RigidFit> fit_body_in_frame(const MocapBody& body, const MocapTrial& tria
                       std::to_string(trial.first_frame + frame) + ": " + fit.message());
   }
   return fit;
+}
+
+Result<std::vector<Eigen::Vector3d>> markers_at_time(const MocapTrial& trial,
+                                                     std::span<const int> columns, double t) {
+  if (trial.frame_count() == 0 || !(t >= trial.times.front()) || !(t <= trial.times.back())) {
+    return make_error("markers: time " + std::to_string(t) + " s is outside the trial");
+  }
+  const auto after = std::lower_bound(trial.times.begin(), trial.times.end(), t);
+  const std::size_t b = static_cast<std::size_t>(after - trial.times.begin());
+  const std::size_t a = b > 0 && trial.times[b] != t ? b - 1 : b;
+  const double s = a == b ? 0.0 : (t - trial.times[a]) / (trial.times[b] - trial.times[a]);
+  std::vector<Eigen::Vector3d> out;
+  for (int column : columns) {
+    if (column < 0) {
+      out.push_back(Eigen::Vector3d::Constant(std::nan("")));
+      continue;
+    }
+    const auto c = static_cast<std::size_t>(column);
+    out.push_back((1 - s) * trial.at(a, c) + s * trial.at(b, c));  // NaN propagates
+  }
+  return out;
 }
 
 }  // namespace stepmap::localize

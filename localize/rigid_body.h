@@ -47,4 +47,9 @@ Result<RigidFit> fit_body_in_frame(const MocapBody& body, const MocapTrial& tria
                                    std::span<const int> columns, std::size_t frame,
                                    const RigidFitOptions& options = {});
 
+// The body's markers at a mocap time between two frames, each linearly interpolated (NaN where
+// either neighbouring frame missed it); an error outside the trial.
+Result<std::vector<Eigen::Vector3d>> markers_at_time(const MocapTrial& trial,
+                                                     std::span<const int> columns, double t_mocap);
+
 }  // namespace stepmap::localize

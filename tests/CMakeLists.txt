@@ -33,3 +33,7 @@ stepmap_test(test_calib test_calib.cpp)
 target_link_libraries(test_calib PRIVATE stepmap_calib stepmap_localize)
 target_compile_definitions(test_calib PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
 stepmap_test(test_recording test_recording.cpp)
+stepmap_test(test_cli_sensor_setup test_cli_sensor_setup.cpp)
+target_compile_definitions(test_cli_sensor_setup PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>"
+                           STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
+add_dependencies(test_cli_sensor_setup stepmap)

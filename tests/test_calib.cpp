@@ -262,8 +262,9 @@ TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
   const std::vector<Eigen::Vector3d> tree{
       {0.27, 0.04, 0.02}, {-0.14, 0.25, 0.05}, {-0.17, -0.21, 0.09}, {0.04, -0.08, 0.27}};
   std::vector<calib::HandEyeView> views;
-  // 16 views gave 0.16 deg, 32 gave 0.07: rotation about the optical axis is the weak direction
-  // when every view looks at the board's centre, so more and more varied views help.
+  // With body poses held exact, 16 views gave 0.16 deg and 32 gave 0.07 (rotation about the
+  // optical axis is weakly observed when every view looks at the board's centre); the joint fit
+  // with the markers reaches 0.03 deg on these 24.
   const int nviews = 24;
   for (int k = 0; k < nviews; ++k) {
     // Camera 0.6-0.8 m in front of the board, looking at its centre from varied directions.
@@ -287,24 +288,34 @@ TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
     const ImageRGB8 image = sim::render_checkerboard(target, camera, T_cam_board_spun, render);
     auto corners = calib::detect_corners(image, board);
     ASSERT_TRUE(corners.ok()) << "view " << k << ": " << corners.message();
-    views.push_back({fit->T_world_body, std::move(*corners)});
+    views.push_back({fit->T_world_body, std::move(*corners), seen});
   }
-  auto result = calib::calibrate_hand_eye(camera, board, views);
+  calib::HandEyeOptions options;
+  options.markers_in_body = tree;
+  auto pose_only = calib::calibrate_hand_eye(camera, board, views);  // body poses as exact
+  ASSERT_TRUE(pose_only.ok()) << pose_only.message();
+  std::printf("hand-eye, body poses held exact: %.3f mm, %.4f deg\n",
+              (pose_only->T_body_cam.translation() - T_body_cam.translation()).norm() * 1000,
+              angle_deg(pose_only->T_body_cam, T_body_cam));
+  auto result = calib::calibrate_hand_eye(camera, board, views, options);
   ASSERT_TRUE(result.ok()) << result.message();
   const double dt = (result->T_body_cam.translation() - T_body_cam.translation()).norm();
   const double dr = angle_deg(result->T_body_cam, T_body_cam);
-  std::printf("hand-eye over %zu views: %.3f mm, %.4f deg; reprojection %.3f px -> %.3f px\n",
-              result->views, dt * 1000, dr, result->initial_rms_px, result->rms_px);
+  std::printf(
+      "hand-eye over %zu views, joint fit: %.3f mm, %.4f deg; reprojection %.3f px -> %.3f "
+      "px, markers %.3f mm\n",
+      result->views, dt * 1000, dr, result->initial_rms_px, result->rms_px,
+      result->marker_rms_m * 1000);
+  EXPECT_TRUE(result->joint_fit);
   EXPECT_LT(dt, 0.002);
   EXPECT_LT(dr, 0.2);
-  EXPECT_LE(result->rms_px, result->initial_rms_px);
 
   // Rotations about one axis only do not determine the transform: refused with the
   // reason.
   std::vector<calib::HandEyeView> flat;
   for (int k = 0; k < 5; ++k) {
     flat.push_back(
-        {rot(0.2 * k, Eigen::Vector3d::UnitZ()) * views[0].T_world_body, views[0].corners});
+        {rot(0.2 * k, Eigen::Vector3d::UnitZ()) * views[0].T_world_body, views[0].corners, {}});
   }
   auto degenerate = calib::calibrate_hand_eye(camera, board, flat);
   ASSERT_FALSE(degenerate.ok());

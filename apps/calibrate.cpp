@@ -1,0 +1,297 @@
+#include "apps/calibrate.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "calib/camera_calibration.h"
+#include "core/calibration_file.h"
+#include "core/mocap.h"
+#include "core/mocap_body.h"
+#include "core/recording.h"
+#include "localize/pose_history.h"
+#include "localize/rigid_body.h"
+
+namespace stepmap::apps {
+
+namespace {
+
+Result<std::vector<double>> parse_numbers(const std::string& text, std::size_t count,
+                                          const char* what) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      return make_error(std::string(what) + ": '" + item + "' is not a number");
+    }
+  }
+  if (v.size() != count) {
+    return make_error(std::string(what) + ": expected " + std::to_string(count) +
+                      " comma-separated numbers, got " + std::to_string(v.size()));
+  }
+  return v;
+}
+
+void print_camera(const CameraCalibration& c) {
+  const CameraModel& m = c.camera;
+  std::printf("image %ux%u  fx %.4f  fy %.4f  cx %.4f  cy %.4f\n", m.width, m.height, m.fx, m.fy,
+              m.cx, m.cy);
+  const auto d = m.distortion.as_opencv();
+  std::printf("distortion k1 %.6f k2 %.6f p1 %.6f p2 %.6f k3 %.6f", d[0], d[1], d[2], d[3], d[4]);
+  if (c.distortion_terms == 8) std::printf(" k4 %.6f k5 %.6f k6 %.6f", d[5], d[6], d[7]);
+  std::printf("\nRMS reprojection error %.4f px\n", c.rms_px);
+}
+
+}  // namespace
+
+int run_calibrate_camera(const CalibrateCameraOptions& o) {
+  auto board = calib::parse_board(o.board, o.square);
+  if (!board) {
+    spdlog::error("{}", board.message());
+    return 2;
+  }
+  calib::IntrinsicsOptions options;
+  options.fix_aspect = o.fix_aspect;
+  options.rational = o.rational;
+  options.zero_tangent = o.zero_tangent;
+  auto run = calib::calibrate_intrinsics_from_folder(o.images, *board, options);
+  if (!run) {
+    spdlog::error("{}", run.message());
+    return 1;
+  }
+  for (const auto& s : run->skipped_views) spdlog::warn("skipped {}", s);
+  std::printf("%zu views used\n", run->used_views.size());
+  for (std::size_t i = 0; i < run->used_views.size(); ++i) {
+    std::printf("  %-24s %.4f px\n", run->used_views[i].c_str(),
+                run->calibration.per_view_rms_px[i]);
+  }
+  print_camera(run->calibration);
+  if (auto ok = write_calibration(o.out, run->calibration); !ok) {
+    spdlog::error("{}", ok.message());
+    return 1;
+  }
+  std::printf("wrote %s\n", o.out.c_str());
+  if (!o.ros_yaml.empty()) {
+    const std::string name = std::filesystem::path(o.out).stem().string();
+    if (auto ok = write_ros_camera_info(o.ros_yaml, run->calibration, name); !ok) {
+      spdlog::error("{}", ok.message());
+      return 1;
+    }
+    std::printf("wrote %s\n", o.ros_yaml.c_str());
+  }
+  return 0;
+}
+
+int run_calibrate_floor(const CalibrateFloorOptions& o) {
+  auto board = calib::parse_board(o.board, o.square);
+  auto calibration = read_calibration(o.calib);
+  auto placement = parse_numbers(o.board_pose, 3, "--board-pose x,y,yaw_deg");
+  for (const Status& s : {board.ok() ? ok_status() : Status(board.error()),
+                          calibration.ok() ? ok_status() : Status(calibration.error()),
+                          placement.ok() ? ok_status() : Status(placement.error())}) {
+    if (!s) {
+      spdlog::error("{}", s.message());
+      return 2;
+    }
+  }
+  // The board lies face up: its first inner corner at (x, y), its rows of corners heading yaw,
+  // its z axis (x cross y) into the floor.
+  const double yaw = (*placement)[2] * std::numbers::pi / 180.0;
+  Pose T_world_board = Pose::Identity();
+  T_world_board.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()))
+                               .toRotationMatrix();
+  T_world_board.translation() = Eigen::Vector3d((*placement)[0], (*placement)[1], 0);
+  std::vector<calib::FloorBoardView> views;
+  for (const std::string& image : o.images) {
+    const cv::Mat grey = cv::imread(image, cv::IMREAD_GRAYSCALE);
+    if (grey.empty()) {
+      spdlog::warn("skipped {}: cannot be read as an image", image);
+      continue;
+    }
+    if (static_cast<std::uint32_t>(grey.cols) != calibration->camera.width ||
+        static_cast<std::uint32_t>(grey.rows) != calibration->camera.height) {
+      spdlog::warn("skipped {}: {}x{}, the calibration is for {}x{}", image, grey.cols, grey.rows,
+                   calibration->camera.width, calibration->camera.height);
+      continue;
+    }
+    auto corners = calib::detect_corners(grey, *board);
+    if (!corners) {
+      spdlog::warn("skipped {}: {}", image, corners.message());
+      continue;
+    }
+    views.push_back({std::move(*corners), T_world_board});
+  }
+  if (views.empty()) {
+    spdlog::error("calibrate floor: the board was found in none of the images");
+    return 1;
+  }
+  auto pose = calib::floor_pose(calibration->camera, *board, views);
+  if (!pose) {
+    spdlog::error("{}", pose.message());
+    return 1;
+  }
+  CameraCalibration out = *calibration;
+  out.T_world_cam = pose->T_world_cam;
+  out.floor_rms_px = pose->rms_px;
+  const Eigen::Vector3d c = pose->T_world_cam.translation();
+  std::printf("%zu views; camera centre (%.4f, %.4f, %.4f) m; reprojection %.4f px\n", views.size(),
+              c.x(), c.y(), c.z(), pose->rms_px);
+  if (auto ok = write_calibration(o.out, out); !ok) {
+    spdlog::error("{}", ok.message());
+    return 1;
+  }
+  std::printf("wrote %s\n", o.out.c_str());
+  return 0;
+}
+
+int run_calibrate_extrinsics(const CalibrateExtrinsicsOptions& o) {
+  auto board = calib::parse_board(o.board, o.square);
+  if (!board) {
+    spdlog::error("{}", board.message());
+    return 2;
+  }
+  auto recording = open_recording(o.recording);
+  if (!recording) {
+    spdlog::error("{}", recording.message());
+    return 2;
+  }
+  const SensorEntry* sensor = recording->sensor(o.sensor);
+  if (!sensor || sensor->kind != "camera" || sensor->body.empty()) {
+    spdlog::error("calibrate extrinsics: '{}' is not a camera on a mocap body in {}/sensors.yaml",
+                  o.sensor, o.recording);
+    return 2;
+  }
+  auto calibration = read_calibration((recording->root / sensor->calibration).string());
+  if (!calibration) {
+    spdlog::error("{}", calibration.message());
+    return 2;
+  }
+  // The body's track from every mocap frame; frames where the body cannot be fitted are gaps.
+  const MocapBody& body = *recording->body(sensor->body);
+  const MocapTrial& trial = recording->mocap.trial;
+  localize::PoseHistoryOptions history_options;
+  history_options.capacity = trial.frame_count() + 1;
+  history_options.sensor_to_mocap_offset_s = o.offset;
+  history_options.max_gap_s = 3.5 / trial.rate_hz;
+  localize::PoseHistory history(history_options);
+  const auto columns = localize::marker_columns(body, trial);
+  std::size_t unfit = 0;
+  for (std::size_t f = 0; f < trial.frame_count(); ++f) {
+    auto fit = localize::fit_body_in_frame(body, trial, columns, f);
+    if (!fit) {
+      if (unfit++ < 3) spdlog::warn("{}", fit.message());
+      continue;
+    }
+    (void)history.push(trial.times[f], fit->T_world_body);
+  }
+  if (unfit > 0) spdlog::warn("body '{}' could not be fitted in {} mocap frames", body.name, unfit);
+  std::vector<calib::HandEyeView> views;
+  for (const FrameEntry& frame : recording->frames.at(sensor->name)) {
+    const std::string file = recording->frame_file(sensor->name, frame).string();
+    const cv::Mat grey = cv::imread(file, cv::IMREAD_GRAYSCALE);
+    if (grey.empty()) {
+      spdlog::warn("frame {}: {} cannot be read; skipped", frame.index, file);
+      continue;
+    }
+    auto corners = calib::detect_corners(grey, *board);
+    if (!corners) {
+      spdlog::warn("frame {}: {}; skipped", frame.index, corners.message());
+      continue;
+    }
+    auto pose = history.at_sensor_time(frame.t);
+    if (!pose) {
+      spdlog::warn("frame {}: {}; skipped", frame.index, pose.message());
+      continue;
+    }
+    auto markers = localize::markers_at_time(trial, columns, frame.t + o.offset);
+    views.push_back({*pose, std::move(*corners),
+                     markers ? std::move(*markers) : std::vector<Eigen::Vector3d>{}});
+  }
+  calib::HandEyeOptions hand_eye;
+  hand_eye.markers_in_body = body.markers_in_body;
+  auto result = calib::calibrate_hand_eye(calibration->camera, *board, views, hand_eye);
+  if (!result) {
+    spdlog::error("{}", result.message());
+    return 1;
+  }
+  const Eigen::Vector3d t = result->T_body_cam.translation();
+  const Eigen::AngleAxisd r(result->T_body_cam.linear());
+  std::printf(
+      "%zu views; T_body_%s: translation (%.4f, %.4f, %.4f) m, rotation %.3f deg; "
+      "reprojection %.3f px (%.3f before refinement), markers %.3f mm%s\n",
+      result->views, sensor->name.c_str(), t.x(), t.y(), t.z(),
+      r.angle() * 180.0 / std::numbers::pi, result->rms_px, result->initial_rms_px,
+      result->marker_rms_m * 1000, result->joint_fit ? "" : " (body poses held exact)");
+  std::vector<MocapBody> bodies = recording->bodies;
+  for (MocapBody& b : bodies) {
+    if (b.name == body.name) {
+      b.sensor = sensor->name;
+      b.T_body_sensor = result->T_body_cam;
+    }
+  }
+  const std::string out = o.out.empty() ? (recording->root / "bodies.yaml").string() : o.out;
+  if (auto ok = write_bodies(out, bodies); !ok) {
+    spdlog::error("{}", ok.message());
+    return 1;
+  }
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+int run_mocap_info(const std::string& path) {
+  auto file = read_mocap(path);
+  if (!file) {
+    spdlog::error("{}", file.message());
+    return 1;
+  }
+  const MocapTrial& t = file->trial;
+  std::printf(
+      "%s\n  rate %.6g Hz, %zu frames from frame %u (%.4f s to %.4f s), %zu markers, units %s\n",
+      path.c_str(), t.rate_hz, t.frame_count(), t.first_frame, t.times.front(), t.times.back(),
+      t.marker_count(), file->units.c_str());
+  const auto gaps = marker_gaps(t);
+  std::size_t missing = 0;
+  for (std::size_t m = 0; m < t.marker_count(); ++m) {
+    missing += gaps[m].missing_frames;
+    std::printf("  %-16s", t.labels[m].c_str());
+    if (gaps[m].missing_frames == 0) {
+      std::printf(" complete\n");
+    } else {
+      std::printf(" %zu frames unseen in %zu gaps (longest %zu)\n", gaps[m].missing_frames,
+                  gaps[m].gaps, gaps[m].longest_gap);
+    }
+  }
+  std::printf("  %zu marker samples unseen of %zu\n", missing, t.frame_count() * t.marker_count());
+  for (const auto& n : file->notes) std::printf("  note: %s\n", n.c_str());
+  return 0;
+}
+
+int run_mocap_convert(const std::string& in, const std::string& out) {
+  auto file = read_mocap(in);
+  if (!file) {
+    spdlog::error("{}", file.message());
+    return 1;
+  }
+  for (const auto& n : file->notes) spdlog::warn("{}: {}", in, n);
+  if (auto ok = write_mocap(out, file->trial); !ok) {
+    spdlog::error("{}", ok.message());
+    return 1;
+  }
+  std::printf("wrote %s: %zu frames, %zu markers\n", out.c_str(), file->trial.frame_count(),
+              file->trial.marker_count());
+  return 0;
+}
+
+}  // namespace stepmap::apps

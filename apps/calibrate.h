@@ -1,0 +1,36 @@
+#pragma once
+#include <string>
+#include <vector>
+
+namespace stepmap::apps {
+
+struct CalibrateCameraOptions {
+  std::string images, board = "9x6", out = "calib.yaml", ros_yaml;
+  double square = 0.025;
+  bool fix_aspect = false, rational = false, zero_tangent = false;
+};
+// `stepmap calibrate camera`: Zhang's method over a folder of chessboard images.
+int run_calibrate_camera(const CalibrateCameraOptions& options);
+
+struct CalibrateFloorOptions {
+  std::vector<std::string> images;
+  std::string calib, board = "13x12", board_pose = "0,0,0", out = "floor.yaml";
+  double square = 0.05;
+};
+// `stepmap calibrate floor`: a fixed camera's pose from a board lying on the floor.
+int run_calibrate_floor(const CalibrateFloorOptions& options);
+
+struct CalibrateExtrinsicsOptions {
+  std::string recording, sensor, board = "9x6", out;
+  double square = 0.025;
+  double offset = 0.0;  // sensor-to-mocap clock offset [s]
+};
+// `stepmap calibrate extrinsics`: T_body_sensor by hand-eye calibration over a recording of a
+// fixed board seen by a mocap-tracked camera.
+int run_calibrate_extrinsics(const CalibrateExtrinsicsOptions& options);
+
+// `stepmap mocap info FILE` and `stepmap mocap convert IN OUT`.
+int run_mocap_info(const std::string& path);
+int run_mocap_convert(const std::string& in, const std::string& out);
+
+}  // namespace stepmap::apps

@@ -1,0 +1,191 @@
+// The sensor set-up commands end to end: a recording of a mocap-tracked head camera looking at a
+// fixed board (rendered images, 240 Hz marker noise, a latency between the clocks) goes through
+// `stepmap calibrate extrinsics`, and the T_body_sensor it writes is compared with the truth;
+// `stepmap mocap info/convert` on real files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+
+#include "core/calibration_file.h"
+#include "core/image_io.h"
+#include "core/mocap.h"
+#include "core/mocap_body.h"
+#include "core/recording.h"
+#include "sim/calibration_target.h"
+#include "tests/prng.h"
+#include "tests/shared_data.h"
+
+namespace stepmap {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::pair<int, std::string> run(const std::string& args) {
+  const std::string cmd = std::string(STEPMAP_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string output;
+  if (!pipe) return {-1, output};
+  char buf[512];
+  while (fgets(buf, sizeof buf, pipe)) output += buf;
+  return {pclose(pipe), output};
+}
+
+Pose rot(double angle, const Eigen::Vector3d& axis,
+         const Eigen::Vector3d& t = Eigen::Vector3d::Zero()) {
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  p.translation() = t;
+  return p;
+}
+
+double gaussian(test::Prng& rng) {
+  const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+// The camera looks at the board from a smoothly varying direction: tilts and spin at
+// incommensurate frequencies, so 24 frames over 6 s see it from well-spread poses.
+Pose T_cam_board_at(double t) {
+  const double tx = 0.6 * std::sin(1.9 * t), ty = 0.6 * std::cos(1.3 * t + 0.3),
+               spin = 0.8 * std::sin(0.7 * t);
+  const Eigen::Vector3d centre(4 * 0.04, 2.5 * 0.04, 0);
+  Pose view = rot(spin, Eigen::Vector3d::UnitZ()) * rot(tx, Eigen::Vector3d::UnitX()) *
+              rot(ty, Eigen::Vector3d::UnitY());
+  view.translation() = Eigen::Vector3d(0.08 * std::sin(t), 0.05 * std::cos(2.1 * t),
+                                       0.65 + 0.08 * std::sin(0.5 * t));
+  Pose shift = Pose::Identity();
+  shift.translation() = -centre;
+  return view * shift;
+}
+
+TEST(SensorSetupCli, ExtrinsicsFromARecordedBoardSession) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_extrinsics_session";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "head_camera");
+  test::Prng rng(51);
+  CameraModel camera;
+  camera.width = 640;
+  camera.height = 480;
+  camera.fx = 520;
+  camera.fy = 516;
+  camera.cx = 324.5;
+  camera.cy = 238;
+  camera.distortion.k1 = -0.27;
+  camera.distortion.k2 = 0.08;
+  CameraCalibration calibration;
+  calibration.camera = camera;
+  ASSERT_TRUE(write_calibration((dir / "head_camera.yaml").string(), calibration).ok());
+
+  const Pose T_body_cam = rot(0.3, {0.2, 1, 0.1}, {0.06, -0.03, 0.09});
+  const Pose T_world_board = rot(-std::numbers::pi / 2, Eigen::Vector3d::UnitX(), {1.5, 0.4, 1.2});
+  MocapBody body{
+      "head",
+      {"h1", "h2", "h3", "h4"},
+      {{0.27, 0.04, 0.02}, {-0.14, 0.25, 0.05}, {-0.17, -0.21, 0.09}, {0.04, -0.08, 0.27}},
+      "",
+      std::nullopt};
+  ASSERT_TRUE(write_bodies((dir / "bodies.yaml").string(), {body}).ok());
+  ASSERT_TRUE(write_sensors((dir / "sensors.yaml").string(),
+                            {{"head_camera", "camera", "head_camera.yaml", "head"}})
+                  .ok());
+
+  // Mocap at 240 Hz, stamped 6 ms late (so sensor time + 0.006 = mocap time).
+  const double latency = 0.006, duration = 6.2;
+  MocapTrial trial;
+  trial.rate_hz = 240;
+  trial.labels = body.marker_labels;
+  for (int f = 0; f * (1.0 / 240) < duration; ++f) {
+    const double t = f / 240.0;
+    trial.times.push_back(t + latency);
+    const Pose T_world_body = T_world_board * T_cam_board_at(t).inverse() * T_body_cam.inverse();
+    for (const auto& m : body.markers_in_body) {
+      trial.positions.push_back(
+          T_world_body * m + 0.0005 * Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)));
+    }
+  }
+  trial.first_frame = 1;
+  ASSERT_TRUE(write_trc((dir / "mocap.trc").string(), trial).ok());
+  std::vector<FrameEntry> frames;
+  for (int k = 0; k < 24; ++k) {
+    const double t = 0.1 + 0.25 * k + 0.0013;  // off the mocap grid
+    sim::TargetRenderOptions render;
+    render.supersample = 2;
+    render.noise_sigma = 2.0;
+    render.seed = 500 + static_cast<std::uint64_t>(k);
+    const ImageRGB8 image =
+        sim::render_checkerboard({9, 6, 0.04, 1}, camera, T_cam_board_at(t), render);
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", k);
+    ASSERT_TRUE(write_png((dir / "head_camera" / name).string(), image).ok());
+    frames.push_back({static_cast<std::uint32_t>(k), t, {name}});
+  }
+  ASSERT_TRUE(write_frames_csv((dir / "head_camera" / "frames.csv").string(), frames).ok());
+
+  const auto [status, output] =
+      run("calibrate extrinsics --recording " + dir.string() +
+          " --sensor head_camera --board 9x6 --square 0.04 --offset 0.006");
+  ASSERT_EQ(status, 0) << output;
+  auto bodies = read_bodies((dir / "bodies.yaml").string());
+  ASSERT_TRUE(bodies.ok()) << bodies.message();
+  ASSERT_TRUE(bodies->at(0).T_body_sensor.has_value()) << output;
+  const Pose& estimate = *bodies->at(0).T_body_sensor;
+  const double dt = (estimate.translation() - T_body_cam.translation()).norm();
+  const double dr = Eigen::AngleAxisd(estimate.linear().transpose() * T_body_cam.linear()).angle() *
+                    180 / std::numbers::pi;
+  std::printf("%s extrinsics from the recording: %.3f mm, %.4f deg\n", output.c_str(), dt * 1000,
+              dr);
+  EXPECT_LT(dt, 0.002);
+  EXPECT_LT(dr, 0.2);
+  EXPECT_EQ(bodies->at(0).sensor, "head_camera");
+
+  // Without the clock offset the moving camera's poses are 6 ms stale (the head turns about
+  // 0.4 degrees in that time): the transform comes out visibly wrong, which is what the camera
+  // path's offset estimate has to prevent.
+  const auto [status_no_offset, output_no_offset] =
+      run("calibrate extrinsics --recording " + dir.string() +
+          " --sensor head_camera --board 9x6 --square 0.04 --out " + (dir / "b2.yaml").string());
+  ASSERT_EQ(status_no_offset, 0) << output_no_offset;
+  auto stale = read_bodies((dir / "b2.yaml").string());
+  ASSERT_TRUE(stale.ok()) << stale.message();
+  const Pose& stale_estimate = *stale->at(0).T_body_sensor;
+  const double stale_dr =
+      Eigen::AngleAxisd(stale_estimate.linear().transpose() * T_body_cam.linear()).angle() * 180 /
+      std::numbers::pi;
+  std::printf("without the clock offset: %.4f deg\n", stale_dr);
+  EXPECT_GT(stale_dr, 5 * dr);
+  fs::remove_all(dir);
+}
+
+TEST(SensorSetupCli, MocapInfoAndConvert) {
+  STEPMAP_REQUIRE_SHARED_FILE(c3d, "mocap/motion-analysis/Res16bits.c3d");
+  auto [status, output] = run("mocap info " + c3d.string());
+  ASSERT_EQ(status, 0) << output;
+  EXPECT_NE(output.find("rate 100 Hz, 100 frames from frame 1"), std::string::npos) << output;
+  EXPECT_NE(output.find("44 markers"), std::string::npos) << output;
+  const fs::path out = fs::temp_directory_path() / "stepmap_convert_test.trc";
+  std::tie(status, output) = run("mocap convert " + c3d.string() + " " + out.string());
+  ASSERT_EQ(status, 0) << output;
+  auto back = read_trc(out.string());
+  ASSERT_TRUE(back.ok()) << back.message();
+  auto original = read_c3d(c3d.string());
+  ASSERT_TRUE(original.ok());
+  ASSERT_EQ(back->trial.frame_count(), original->trial.frame_count());
+  for (std::size_t i = 0; i < back->trial.positions.size(); ++i) {
+    const auto& a = back->trial.positions[i];
+    const auto& b = original->trial.positions[i];
+    ASSERT_EQ(marker_seen(a), marker_seen(b));
+    if (marker_seen(a)) {
+      ASSERT_LT((a - b).cwiseAbs().maxCoeff(), 1e-12);
+    }
+  }
+  fs::remove(out);
+  std::tie(status, output) = run("mocap info /nonexistent.c3d");
+  EXPECT_NE(status, 0);
+  EXPECT_NE(output.find("cannot open"), std::string::npos) << output;
+}
+
+}  // namespace
+}  // namespace stepmap
