@@ -159,6 +159,58 @@ TEST(SensorSetupCli, ExtrinsicsFromARecordedBoardSession) {
   fs::remove_all(dir);
 }
 
+// `stepmap calibrate floor` on rendered frames of paper 001's overhead camera: a 13x12 board of
+// 50 mm squares with its first inner corner at (0.3, -0.2) on the floor, heading 30 degrees.
+TEST(SensorSetupCli, FloorPoseOfTheOverheadCamera) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_floor_session";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  CameraCalibration calibration;
+  calibration.camera.width = 640;
+  calibration.camera.height = 480;
+  calibration.camera.fx = calibration.camera.fy = 525;
+  calibration.camera.cx = 319.5;
+  calibration.camera.cy = 239.5;
+  ASSERT_TRUE(write_calibration((dir / "kinect.yaml").string(), calibration).ok());
+  const Pose T_world_cam = rot(std::numbers::pi, Eigen::Vector3d::UnitX(), {0.55, 0.1, 2.74}) *
+                           rot(0.04, Eigen::Vector3d::UnitY());
+  const double yaw = 30 * std::numbers::pi / 180;
+  const Pose T_world_board = rot(yaw, Eigen::Vector3d::UnitZ(), {0.3, -0.2, 0}) *
+                             rot(std::numbers::pi, Eigen::Vector3d::UnitX());
+  std::string images;
+  for (int k = 0; k < 3; ++k) {
+    sim::TargetRenderOptions render;
+    render.noise_sigma = 2;
+    render.seed = 700 + static_cast<std::uint64_t>(k);
+    const ImageRGB8 image = sim::render_checkerboard(sim::paper001_board(), calibration.camera,
+                                                     T_world_cam.inverse() * T_world_board, render);
+    const fs::path file = dir / ("floor" + std::to_string(k) + ".png");
+    ASSERT_TRUE(write_png(file.string(), image).ok());
+    images += " --image " + file.string();
+  }
+  const auto [status, output] =
+      run("calibrate floor" + images + " --calib " + (dir / "kinect.yaml").string() +
+          " --board 13x12 --square 0.05 --board-pose 0.3,-0.2,30 --out " +
+          (dir / "floor.yaml").string());
+  ASSERT_EQ(status, 0) << output;
+  auto floor = read_calibration((dir / "floor.yaml").string());
+  ASSERT_TRUE(floor.ok()) << floor.message();
+  ASSERT_TRUE(floor->T_world_cam.has_value());
+  const double dt = (floor->T_world_cam->translation() - T_world_cam.translation()).norm();
+  const double dr =
+      Eigen::AngleAxisd(floor->T_world_cam->linear().transpose() * T_world_cam.linear()).angle() *
+      180 / std::numbers::pi;
+  std::printf("%sfloor pose: %.2f mm, %.4f deg\n", output.c_str(), dt * 1000, dr);
+  EXPECT_LT(dt, 0.005);
+  EXPECT_LT(dr, 0.2);
+  const auto [bad_status, bad_output] =
+      run("calibrate floor --image " + (dir / "floor0.png").string() + " --calib " +
+          (dir / "missing.yaml").string() + " --out " + (dir / "x.yaml").string());
+  EXPECT_NE(bad_status, 0);
+  EXPECT_NE(bad_output.find("missing.yaml"), std::string::npos) << bad_output;
+  fs::remove_all(dir);
+}
+
 TEST(SensorSetupCli, MocapInfoAndConvert) {
   STEPMAP_REQUIRE_SHARED_FILE(c3d, "mocap/motion-analysis/Res16bits.c3d");
   auto [status, output] = run("mocap info " + c3d.string());
