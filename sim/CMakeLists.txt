@@ -1,5 +1,6 @@
-# Synthetic sensor data with exact truth. The analytic floor renderer needs no ray caster; the
-# Embree scenes join this library and stay the only Embree dependency of the project.
-add_library(stepmap_sim floor_scene.cpp calibration_target.cpp)
+# Synthetic sensor data with exact truth. sim/ is the project's only Embree user.
+find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
-target_link_libraries(stepmap_sim PUBLIC stepmap_core PRIVATE Threads::Threads)
+add_library(stepmap_sim floor_scene.cpp calibration_target.cpp scene.cpp default_scenes.cpp tracer.cpp
+            sensors.cpp)
+target_link_libraries(stepmap_sim PUBLIC stepmap_core PRIVATE embree yaml-cpp Threads::Threads)

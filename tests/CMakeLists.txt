@@ -37,3 +37,4 @@ stepmap_test(test_cli_sensor_setup test_cli_sensor_setup.cpp)
 target_compile_definitions(test_cli_sensor_setup PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>"
                            STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
 add_dependencies(test_cli_sensor_setup stepmap)
+stepmap_test(test_sim test_sim.cpp)

@@ -1,0 +1,337 @@
+#include "sim/sensors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sim/floor_scene.h"
+
+namespace stepmap::sim {
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+std::uint64_t mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t hash3(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
+  return mix(mix(mix(seed + 0x9E3779B97F4A7C15ull) ^ stream) + index * 0x9E3779B97F4A7C15ull);
+}
+
+// Rays of one camera in the world: origin at the camera centre, direction R (x, y, 1), so tfar
+// is Z-depth.
+void world_rays(const CameraRays& rays, const Pose& T_world_cam, std::size_t begin, std::size_t end,
+                std::vector<Ray>& out) {
+  const Eigen::Matrix3f R = T_world_cam.linear().cast<float>();
+  const Eigen::Vector3f o = T_world_cam.translation().cast<float>();
+  out.resize(end - begin);
+  for (std::size_t i = begin; i < end; ++i) {
+    const Eigen::Vector2f& n = rays.normal[i];
+    out[i - begin] = {o, R * Eigen::Vector3f(n.x(), n.y(), 1.0f), 1e30f};
+  }
+}
+
+}  // namespace
+
+double hashed_uniform(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
+  return static_cast<double>(hash3(seed, stream, index) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+double hashed_gaussian(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
+  const double u1 = (static_cast<double>(hash3(seed, stream, 2 * index) >> 11) + 1.0) *
+                    (1.0 / 9007199254740993.0);
+  const double u2 = hashed_uniform(seed, stream, 2 * index + 1);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+CameraRays make_camera_rays(const CameraModel& camera, int supersample) {
+  CameraRays rays;
+  rays.camera = camera;
+  rays.supersample = std::max(1, supersample);
+  const int n = rays.supersample;
+  const std::size_t w = std::size_t{camera.width} * static_cast<std::size_t>(n);
+  const std::size_t h = std::size_t{camera.height} * static_cast<std::size_t>(n);
+  rays.normal.resize(w * h);
+  parallel_for(h, 8, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t row = begin; row < end; ++row) {
+      for (std::size_t col = 0; col < w; ++col) {
+        const double u = (static_cast<double>(col) + 0.5) / n - 0.5;
+        const double v = (static_cast<double>(row) + 0.5) / n - 0.5;
+        double x = 0, y = 0;
+        undistort_normalized(camera.distortion, (u - camera.cx) / camera.fx,
+                             (v - camera.cy) / camera.fy, x, y);
+        rays.normal[row * w + col] = Eigen::Vector2f(static_cast<float>(x), static_cast<float>(y));
+      }
+    }
+  });
+  return rays;
+}
+
+ImageRGB8 render_colour(const TracedScene& scene, const CameraRays& rays, const Pose& T_world_cam,
+                        const ColourOptions& options) {
+  const CameraModel& c = rays.camera;
+  const int n = rays.supersample;
+  const std::size_t row_rays = std::size_t{c.width} * static_cast<std::size_t>(n);
+  ImageRGB8 image(c.width, c.height);
+  const Eigen::Vector3f to_light = -scene.scene().light.direction.cast<float>();
+  const float ambient = static_cast<float>(scene.scene().light.ambient);
+  parallel_for(c.height, 4, [&](std::size_t v0, std::size_t v1) {
+    std::vector<Ray> ray_buffer;
+    std::vector<Hit> hits;
+    for (std::size_t v = v0; v < v1; ++v) {
+      const std::size_t first = v * static_cast<std::size_t>(n) * row_rays;
+      const std::size_t count = static_cast<std::size_t>(n) * row_rays;
+      world_rays(rays, T_world_cam, first, first + count, ray_buffer);
+      hits.resize(count);
+      scene.trace(ray_buffer, hits);
+      for (std::uint32_t u = 0; u < c.width; ++u) {
+        float acc[3] = {0, 0, 0};
+        for (int sy = 0; sy < n; ++sy) {
+          for (int sx = 0; sx < n; ++sx) {
+            const std::size_t k = static_cast<std::size_t>(sy) * row_rays +
+                                  std::size_t{u} * static_cast<std::size_t>(n) +
+                                  static_cast<std::size_t>(sx);
+            const Hit& h = hits[k];
+            if (h.object == kMissId) continue;  // black beyond the world
+            const Eigen::Vector3f p = ray_buffer[k].origin + h.t * ray_buffer[k].direction;
+            const Colour col = scene.colour_at(h, p);
+            const float shade = ambient + (1.0f - ambient) * std::max(0.0f, h.normal.dot(to_light));
+            for (int ch = 0; ch < 3; ++ch) acc[ch] += col[static_cast<std::size_t>(ch)] * shade;
+          }
+        }
+        std::uint8_t* px = image.at(u, static_cast<std::uint32_t>(v));
+        const std::uint64_t pixel = v * c.width + u;
+        for (int ch = 0; ch < 3; ++ch) {
+          double value = acc[ch] / static_cast<float>(n * n);
+          if (options.noise_sigma > 0) {
+            value += options.noise_sigma *
+                     hashed_gaussian(options.seed,
+                                     options.frame * 4 + static_cast<std::uint64_t>(ch), pixel);
+          }
+          px[ch] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+        }
+      }
+    }
+  });
+  return image;
+}
+
+DepthImage render_z_depth(const TracedScene& scene, const CameraRays& rays, const Pose& T_world_cam,
+                          const DepthOptions& options) {
+  const CameraModel& c = rays.camera;
+  DepthImage z(c.width, c.height);
+  // First the exact Z of every pixel, then quantization and edge holes (which look at neighbours).
+  parallel_for(c.height, 8, [&](std::size_t v0, std::size_t v1) {
+    std::vector<Ray> ray_buffer;
+    std::vector<Hit> hits;
+    const std::size_t w = c.width;
+    world_rays(rays, T_world_cam, v0 * w, v1 * w, ray_buffer);
+    hits.resize(ray_buffer.size());
+    scene.trace(ray_buffer, hits);
+    for (std::size_t i = 0; i < hits.size(); ++i) {
+      z.metres[v0 * w + i] = hits[i].object == kMissId ? kNaN : hits[i].t;
+    }
+  });
+  DepthImage out(c.width, c.height);
+  parallel_for(c.height, 8, [&](std::size_t v0, std::size_t v1) {
+    for (std::size_t v = v0; v < v1; ++v) {
+      for (std::uint32_t u = 0; u < c.width; ++u) {
+        const std::size_t i = v * c.width + u;
+        const float d = z.metres[i];
+        float result = kNaN;
+        if (std::isfinite(d) && d >= options.min_range && d <= options.max_range) {
+          bool edge = false;
+          for (auto [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            const long uu = static_cast<long>(u) + du, vv = static_cast<long>(v) + dv;
+            if (uu < 0 || vv < 0 || uu >= static_cast<long>(c.width) ||
+                vv >= static_cast<long>(c.height))
+              continue;
+            const float e =
+                z.metres[static_cast<std::size_t>(vv) * c.width + static_cast<std::size_t>(uu)];
+            if (!std::isfinite(e) || std::abs(e - d) > options.edge_jump * d) edge = true;
+          }
+          const bool hole = edge && hashed_uniform(options.seed, options.frame, i) <
+                                        options.edge_hole_probability;
+          if (!hole)
+            result = static_cast<float>(std::round(d * options.counts_per_metre) /
+                                        options.counts_per_metre);
+        }
+        out.metres[i] = result;
+      }
+    }
+  });
+  return out;
+}
+
+CameraModel swissranger_sr2() {
+  CameraModel c;
+  c.width = 160;
+  c.height = 124;
+  c.fx = 8.0 / 0.040;  // 8 mm lens, 40 um pixel pitch
+  c.fy = 8.0 / 0.054;  // 54 um vertical pitch
+  c.cx = 79.5;
+  c.cy = 61.5;
+  return c;
+}
+
+std::vector<float> tof_offset_pattern(const CameraModel& c, const TofOptions& o) {
+  // A smooth component (the demodulation's spatial non-uniformity) plus a per-pixel part, scaled
+  // to stay within +-offset_amplitude.
+  std::vector<float> offsets(std::size_t{c.width} * c.height);
+  const double p1 = 6.283185307 * hashed_uniform(o.pattern_seed, 99, 0),
+               p2 = 6.283185307 * hashed_uniform(o.pattern_seed, 99, 1);
+  for (std::uint32_t v = 0; v < c.height; ++v) {
+    for (std::uint32_t u = 0; u < c.width; ++u) {
+      const std::size_t i = std::size_t{v} * c.width + u;
+      const double smooth = std::sin(u / 23.0 + p1) * std::cos(v / 17.0 + p2);
+      const double speckle = 2 * hashed_uniform(o.pattern_seed, 100, i) - 1;
+      offsets[i] = static_cast<float>(o.offset_amplitude * (0.6 * smooth + 0.4 * speckle));
+    }
+  }
+  return offsets;
+}
+
+TofFrame render_tof(const TracedScene& scene, const CameraRays& rays, const Pose& T_world_cam,
+                    const TofOptions& o) {
+  const CameraModel& c = rays.camera;
+  const int n = rays.supersample;  // 2: four sub-rays per pixel
+  const std::size_t row_rays = std::size_t{c.width} * static_cast<std::size_t>(n);
+  TofFrame f;
+  f.range = DepthImage(c.width, c.height);
+  f.true_range = DepthImage(c.width, c.height);
+  f.amplitude.assign(std::size_t{c.width} * c.height, 0);
+  f.mixed.assign(std::size_t{c.width} * c.height, 0);
+  f.offsets = tof_offset_pattern(c, o);
+  parallel_for(c.height, 4, [&](std::size_t v0, std::size_t v1) {
+    std::vector<Ray> ray_buffer;
+    std::vector<Hit> hits;
+    for (std::size_t v = v0; v < v1; ++v) {
+      const std::size_t first = v * static_cast<std::size_t>(n) * row_rays;
+      const std::size_t count = static_cast<std::size_t>(n) * row_rays;
+      world_rays(rays, T_world_cam, first, first + count, ray_buffer);
+      hits.resize(count);
+      scene.trace(ray_buffer, hits);
+      for (std::uint32_t u = 0; u < c.width; ++u) {
+        const std::size_t i = v * c.width + u;
+        double weight_sum = 0, weighted_range = 0, nearest = 1e30, farthest = 0, amplitude = 0;
+        int seen = 0;
+        bool two_surfaces = false;  // sub-rays on different objects or differently facing faces
+        const Hit* first_hit = nullptr;
+        for (int sy = 0; sy < n; ++sy) {
+          for (int sx = 0; sx < n; ++sx) {
+            const std::size_t k = static_cast<std::size_t>(sy) * row_rays +
+                                  std::size_t{u} * static_cast<std::size_t>(n) +
+                                  static_cast<std::size_t>(sx);
+            const Hit& h = hits[k];
+            if (h.object == kMissId) continue;
+            const double ray_norm = ray_buffer[k].direction.norm();
+            const double r = h.t * ray_norm;  // radial distance
+            const double cos_incidence = std::max(
+                0.05, static_cast<double>(-h.normal.dot(ray_buffer[k].direction)) / ray_norm);
+            const double a = o.amplitude_at_1m * scene.reflectivity_at(h) * cos_incidence / (r * r);
+            weight_sum += a;
+            weighted_range += a * r;
+            amplitude += a;
+            nearest = std::min(nearest, r);
+            farthest = std::max(farthest, r);
+            ++seen;
+            if (!first_hit) {
+              first_hit = &h;
+            } else if (h.object != first_hit->object || h.normal.dot(first_hit->normal) < 0.9f) {
+              two_surfaces = true;
+            }
+          }
+        }
+        if (seen == 0) {
+          f.range.metres[i] = f.true_range.metres[i] = kNaN;
+          continue;
+        }
+        // A pixel straddling a depth edge integrates both surfaces: the phase, hence the range,
+        // is the amplitude-weighted blend (a "flying" pixel between foreground and background).
+        // (A surface seen at a grazing angle also spreads its sub-ray ranges, but its blend is
+        // the true mean range over the pixel, not a point between two surfaces.)
+        const bool mixed = two_surfaces && farthest - nearest > o.mixed_threshold;
+        f.mixed[i] = mixed ? 1 : 0;
+        const double blended = weighted_range / weight_sum;
+        f.true_range.metres[i] = static_cast<float>(mixed ? nearest : blended);
+        const double mean_amplitude = amplitude / (n * n);
+        f.amplitude[i] =
+            static_cast<std::uint16_t>(std::clamp(std::lround(mean_amplitude), 0L, 65535L));
+        if (mean_amplitude < o.min_amplitude) {
+          f.range.metres[i] = kNaN;
+          continue;
+        }
+        double measured = blended + f.offsets[i] +
+                          o.noise_per_metre * blended * hashed_gaussian(o.seed, o.frame, i);
+        measured = std::fmod(measured, o.wrap_range);
+        if (measured < 0) measured += o.wrap_range;
+        f.range.metres[i] = static_cast<float>(measured);
+      }
+    }
+  });
+  return f;
+}
+
+namespace {
+
+// Vertical rays over a grid, supersample^2 per cell; calls cell(i, j, hits of that cell).
+template <class Cell>
+void vertical_rays(const TracedScene& scene, const GridSpec& grid, int supersample, Cell&& cell) {
+  const int s = std::max(1, supersample);
+  const float top = 50.0f;
+  parallel_for(grid.height, 4, [&](std::size_t j0, std::size_t j1) {
+    std::vector<Ray> rays(static_cast<std::size_t>(s * s));
+    std::vector<Hit> hits(rays.size());
+    for (std::size_t j = j0; j < j1; ++j) {
+      for (std::uint32_t i = 0; i < grid.width; ++i) {
+        for (int sy = 0; sy < s; ++sy) {
+          for (int sx = 0; sx < s; ++sx) {
+            const double x = grid.x0 + (i + (sx + 0.5) / s) * grid.resolution;
+            const double y = grid.y0 + (static_cast<double>(j) + (sy + 0.5) / s) * grid.resolution;
+            rays[static_cast<std::size_t>(sy * s + sx)] = {
+                Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y), top),
+                Eigen::Vector3f(0, 0, -1), 1e30f};
+          }
+        }
+        scene.trace(rays, hits);
+        cell(i, static_cast<std::uint32_t>(j), hits, top);
+      }
+    }
+  });
+}
+
+}  // namespace
+
+HeightMap truth_height_map(const TracedScene& scene, const GridSpec& grid, int supersample) {
+  HeightMap map = HeightMap::filled(grid, 0.0f);
+  vertical_rays(scene, grid, supersample,
+                [&](std::uint32_t i, std::uint32_t j, const std::vector<Hit>& hits, float top) {
+                  float best = 0.0f;
+                  for (const Hit& h : hits) {
+                    if (h.object >= 0) best = std::max(best, top - h.t);
+                  }
+                  map.at(i, j) = best;
+                });
+  return map;
+}
+
+FloorTruth truth_floor(const TracedScene& scene, const GridSpec& grid, int supersample) {
+  FloorTruth truth{grid, std::vector<std::uint8_t>(grid.cell_count()),
+                   std::vector<std::uint8_t>(grid.cell_count())};
+  vertical_rays(scene, grid, supersample,
+                [&](std::uint32_t i, std::uint32_t j, const std::vector<Hit>& hits, float) {
+                  for (const Hit& h : hits) {
+                    if (h.object < 0) continue;
+                    const bool planar =
+                        scene.scene().objects[static_cast<std::size_t>(h.object)].planar();
+                    (planar ? truth.patch : truth.solid)[grid.index(i, j)] = 1;
+                  }
+                });
+  return truth;
+}
+
+}  // namespace stepmap::sim

@@ -1,0 +1,67 @@
+#pragma once
+// A scene at one instant as Embree geometry, traced in packets of 16 rays (rtcIntersect16: about
+// 4x single rays on these machines). One triangle mesh per object (geometry id = object index +
+// 1; the floor is id 0), built in world coordinates at the requested time, so a moving object is
+// a rebuild (scenes here have a few thousand triangles: well under a millisecond).
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+
+#include "core/result.h"
+#include "sim/scene.h"
+
+namespace stepmap::sim {
+
+struct Ray {
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  Eigen::Vector3f direction = Eigen::Vector3f::UnitZ();  // need not be unit: tfar is in its units
+  float tfar = 1e30f;
+};
+
+inline constexpr int kFloorId = -1;
+inline constexpr int kMissId = -2;
+
+struct Hit {
+  float t = 0;                                       // along the ray's direction (its units)
+  Eigen::Vector3f normal = Eigen::Vector3f::Zero();  // unit, facing the ray
+  int object = kMissId;                              // scene object index, kFloorId or kMissId
+};
+
+class TracedScene {
+ public:
+  // The scene's geometry at time t, with moving objects at their poses then.
+  static Result<TracedScene> build(const Scene& scene, double t);
+
+  TracedScene(TracedScene&&) noexcept;
+  TracedScene& operator=(TracedScene&&) noexcept;
+  ~TracedScene();
+
+  // Traces any number of rays (packets of 16, the tail masked). Thread-safe: callers split
+  // the rays over threads. Sets FTZ/DAZ on the calling thread, as Embree asks.
+  void trace(std::span<const Ray> rays, std::span<Hit> hits) const;
+
+  const Scene& scene() const { return *scene_; }
+  double time() const { return time_; }
+  std::size_t triangle_count() const { return triangles_; }
+
+  // Surface colour and ToF reflectivity at a hit point (floor checker, object colour).
+  Colour colour_at(const Hit& hit, const Eigen::Vector3f& point) const;
+  double reflectivity_at(const Hit& hit) const;
+
+ private:
+  struct Impl;
+  explicit TracedScene(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+  const Scene* scene_ = nullptr;
+  double time_ = 0;
+  std::size_t triangles_ = 0;
+};
+
+// Runs body(begin, end) over [0, count) in chunks on all cores (deterministic results as long as
+// body writes only its own range).
+void parallel_for(std::size_t count, std::size_t chunk,
+                  const std::function<void(std::size_t, std::size_t)>& body);
+
+}  // namespace stepmap::sim
