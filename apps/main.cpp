@@ -1,12 +1,15 @@
 // stepmap: online environment reconstruction and footstep planning for biped robots.
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
+
 #include <CLI/CLI.hpp>
 
 #include "apps/calibrate.h"
 #include "apps/demo_warp.h"
 #include "apps/devices.h"
 #include "apps/plan.h"
+#include "sim/recorder.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"stepmap: online floor mapping and footstep planning for biped robots"};
@@ -102,7 +105,31 @@ int main(int argc, char** argv) {
   convert_cmd->add_option("in", mocap_in, "Input .trc or .c3d")->required();
   convert_cmd->add_option("out", mocap_out, "Output .trc or .c3d")->required();
 
+  stepmap::sim::SimulationOptions sim;
+  auto* sim_cmd = app.add_subcommand(
+      "sim", "Simulate a walking robot's sensors and mocap; write a recording with truth");
+  sim_cmd->add_option("--scene", sim.scene, "lab, lab-dynamic, stairs, overhead, or a scene YAML")
+      ->capture_default_str();
+  sim_cmd->add_option("--robot", sim.robot, "hrp2, nao or a robot YAML")->capture_default_str();
+  sim_cmd->add_option("--frames", sim.frames, "Camera frames at 15 Hz (0: the whole walk)")
+      ->capture_default_str();
+  sim_cmd->add_option("--duration", sim.duration_s, "Seconds (instead of --frames)");
+  sim_cmd->add_option("--seed", sim.seed, "Noise seed: the same seed gives the same files")
+      ->capture_default_str();
+  sim_cmd->add_option("--out", sim.out, "Recording folder")->required();
+
   CLI11_PARSE(app, argc, argv);
+  if (sim_cmd->parsed()) {
+    auto summary = stepmap::sim::write_simulation(sim);
+    if (!summary) {
+      spdlog::error("{}", summary.message());
+      return 1;
+    }
+    std::printf("wrote %s: %.2f s, %u camera, %u ToF, %u depth frames, %zu mocap frames\n",
+                sim.out.c_str(), summary->duration_s, summary->camera_frames, summary->tof_frames,
+                summary->depth_frames, summary->mocap_frames);
+    return 0;
+  }
   if (camera_cmd->parsed()) return stepmap::apps::run_calibrate_camera(camera);
   if (floor_cmd->parsed()) return stepmap::apps::run_calibrate_floor(floor);
   if (extrinsics_cmd->parsed()) return stepmap::apps::run_calibrate_extrinsics(extrinsics);

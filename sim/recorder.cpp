@@ -1,0 +1,361 @@
+#include "sim/recorder.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "core/calibration_file.h"
+#include "core/depth_image.h"
+#include "core/height_map.h"
+#include "core/image_io.h"
+#include "core/mocap.h"
+#include "core/mocap_body.h"
+#include "core/occupancy_grid.h"
+#include "core/recording.h"
+#include "core/robot_model.h"
+#include "sim/mocap_sim.h"
+#include "sim/sensors.h"
+#include "sim/walk.h"
+
+namespace stepmap::sim {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kSensorRate = 15.0;  // Hz, every head sensor
+
+// A head sensor's optical frame: `forward` along the head's x pitched down by `pitch`, at
+// `offset` in the head frame.
+Pose head_sensor(const Eigen::Vector3d& offset, double pitch) {
+  const Eigen::Vector3d z(std::cos(pitch), 0, -std::sin(pitch));
+  const Eigen::Vector3d x(0, -1, 0);
+  Pose p = Pose::Identity();
+  p.linear().col(0) = x;
+  p.linear().col(1) = z.cross(x);
+  p.linear().col(2) = z;
+  p.translation() = offset;
+  return p;
+}
+
+CameraModel head_camera_model() {
+  CameraModel c;
+  c.width = 640;
+  c.height = 480;
+  c.fx = 520;
+  c.fy = 518;
+  c.cx = 321.4;
+  c.cy = 242.7;
+  c.distortion.k1 = -0.28;
+  c.distortion.k2 = 0.09;
+  c.distortion.p1 = 0.0006;
+  c.distortion.p2 = -0.0004;
+  return c;
+}
+
+CameraModel depth_camera_model() {  // a Kinect-like 640 x 480 depth camera
+  CameraModel c;
+  c.width = 640;
+  c.height = 480;
+  c.fx = c.fy = 575;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  return c;
+}
+
+std::string frame_name(std::uint32_t k, const char* ext) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06u.%s", k, ext);
+  return name;
+}
+
+Status write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out) return make_error(path.string() + ": cannot write");
+  out << text;
+  return out ? ok_status() : Status(make_error(path.string() + ": write failed"));
+}
+
+Status write_mask_png(const fs::path& path, std::uint32_t w, std::uint32_t h,
+                      const std::vector<std::uint8_t>& mask) {
+  ImageRGB8 image(w, h);
+  for (std::size_t i = 0; i < mask.size(); ++i) {
+    image.pixels[3 * i] = image.pixels[3 * i + 1] = image.pixels[3 * i + 2] = mask[i] ? 255 : 0;
+  }
+  return write_png(path.string(), image);
+}
+
+struct Rig {
+  std::string name, kind;
+  CameraModel camera;
+  Pose T_head_sensor;
+  double clock_offset_s;  // sensor stamp = true time + this
+  double phase_s;         // first frame's true time
+  MocapBody body;
+};
+
+}  // namespace
+
+Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
+  if (o.out.empty()) return make_error("sim: no output folder");
+  auto scene_result = load_scene(o.scene);
+  if (!scene_result) return scene_result.error();
+  const Scene scene = std::move(*scene_result);
+  auto robot = load_robot(o.robot);
+  if (!robot) return robot.error();
+  auto walk = ScriptedWalk::plan(scene, *robot, walk_parameters_for(*robot));
+  if (!walk) return walk.error();
+
+  const fs::path root(o.out);
+  std::error_code ec;
+  fs::create_directories(root / "truth", ec);
+  if (ec) return make_error(o.out + ": cannot create the recording folder: " + ec.message());
+
+  double duration =
+      o.duration_s > 0 ? o.duration_s : (o.frames > 0 ? o.frames / kSensorRate : walk->duration());
+  duration = std::max(duration, 1.0 / kSensorRate);
+
+  // The head's sensors, each on its own marker body rigidly fixed to the head (body frame = head
+  // frame), and the sensors' clocks, each off the true time by its own offset.
+  const double pitch = 35.0 * std::numbers::pi / 180.0;
+  std::vector<Rig> rigs{{"head_camera",
+                         "camera",
+                         head_camera_model(),
+                         head_sensor({0.10, 0.03, 0.02}, pitch),
+                         -0.0113,
+                         0.0,
+                         {}},
+                        {"tof",
+                         "tof",
+                         swissranger_sr2(),
+                         head_sensor({0.10, -0.04, 0.02}, pitch),
+                         0.0047,
+                         0.5 / kSensorRate,
+                         {}},
+                        {"depth",
+                         "depth",
+                         depth_camera_model(),
+                         head_sensor({0.09, 0.0, 0.07}, pitch + 0.1),
+                         -0.0021,
+                         0.25 / kSensorRate,
+                         {}}};
+  const double body_yaw[3] = {0.0, 2.1, 4.2};
+  for (std::size_t r = 0; r < rigs.size(); ++r) {
+    MocapBody b = marker_tree(rigs[r].name + "_body", rigs[r].name, 0.12);
+    for (auto& m : b.markers_in_body)
+      m = Eigen::AngleAxisd(body_yaw[r], Eigen::Vector3d::UnitZ()) * m;
+    b.sensor = rigs[r].name;
+    b.T_body_sensor = rigs[r].T_head_sensor;
+    rigs[r].body = std::move(b);
+  }
+
+  // Mocap: the rigs, the objects that carry a body, the goal.
+  std::vector<TrackedBody> tracked;
+  const ScriptedWalk& w = *walk;
+  for (const Rig& r : rigs)
+    tracked.push_back({r.body, [&w](double t) {
+                         return w.head_at(t);
+                       }});
+  for (const SceneObject& object : scene.objects) {
+    if (object.body.empty()) continue;
+    double top = 0;
+    for (const Primitive& p : object.parts) top = std::max(top, p.centre.z() + p.size.z());
+    MocapBody b = marker_tree(object.body, object.body, top + 0.05);
+    const SceneObject* obj = &object;
+    tracked.push_back({b, [obj](double t) {
+                         return object_transform(*obj, t);
+                       }});
+  }
+  if (scene.goal) {
+    const Scene* s = &scene;
+    tracked.push_back({marker_tree("goal", "goal", 0.3), [s](double t) {
+                         const Keyframe k =
+                             s->goal_path.empty() ? *s->goal : path_at(s->goal_path, t);
+                         Pose p = Pose::Identity();
+                         p.linear() =
+                             Eigen::AngleAxisd(k.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+                         p.translation() = Eigen::Vector3d(k.x, k.y, 0);
+                         return p;
+                       }});
+  }
+  MocapSimOptions mocap_options;
+  mocap_options.seed = o.seed;
+  const MocapTrial trial = simulate_mocap(tracked, duration + 0.1, mocap_options);
+  STEPMAP_TRY(write_trc((root / "mocap.trc").string(), trial));
+  std::vector<MocapBody> bodies;
+  for (const TrackedBody& t : tracked) bodies.push_back(t.body);
+  STEPMAP_TRY(write_bodies((root / "bodies.yaml").string(), bodies));
+
+  std::vector<SensorEntry> sensors;
+  for (const Rig& r : rigs) sensors.push_back({r.name, r.kind, r.name + ".yaml", r.body.name});
+  STEPMAP_TRY(write_sensors((root / "sensors.yaml").string(), sensors));
+  for (const Rig& r : rigs) {
+    CameraCalibration c;
+    c.camera = r.camera;
+    STEPMAP_TRY(write_calibration((root / (r.name + ".yaml")).string(), c));
+  }
+
+  // Frames.
+  SimulationSummary summary;
+  summary.duration_s = duration;
+  summary.mocap_frames = trial.frame_count();
+  const CameraRays camera_rays = make_camera_rays(rigs[0].camera, 1);
+  const CameraRays tof_rays = make_camera_rays(rigs[1].camera, 2);
+  const CameraRays depth_rays = make_camera_rays(rigs[2].camera, 1);
+  const DepthOptions depth_options_base;
+  nlohmann::json clocks;
+  clocks["mocap_latency_s"] = mocap_options.latency_s;
+  for (const Rig& r : rigs) {
+    clocks["sensors"][r.name] = {
+        {"clock_offset_s", r.clock_offset_s},
+        {"sensor_to_mocap_offset_s", mocap_options.latency_s - r.clock_offset_s},
+        {"rate_hz", kSensorRate}};
+  }
+  TofOptions tof_options;
+  tof_options.pattern_seed = o.seed * 7919 + 7;
+  for (std::size_t r = 0; r < rigs.size(); ++r) {
+    const Rig& rig = rigs[r];
+    fs::create_directories(root / rig.name, ec);
+    if (rig.kind == "tof") fs::create_directories(root / "truth" / rig.name, ec);
+    std::vector<FrameEntry> frames;
+    std::vector<StampedPoseEntry> truth_poses;
+    for (std::uint32_t k = 0;; ++k) {
+      const double t = rig.phase_s + k / kSensorRate;
+      if (t >= duration - 1e-9) break;
+      auto traced = TracedScene::build(scene, t);
+      if (!traced) return traced.error();
+      const Pose T_world_sensor = w.head_at(t) * rig.T_head_sensor;
+      const double stamp = t + rig.clock_offset_s;
+      truth_poses.push_back({stamp, T_world_sensor});
+      const std::uint64_t frame_seed = o.seed * 1000003 + r;
+      if (rig.kind == "camera") {
+        ColourOptions options;
+        options.seed = frame_seed;
+        options.frame = k;
+        const std::string file = frame_name(k, "png");
+        STEPMAP_TRY(write_png((root / rig.name / file).string(),
+                              render_colour(*traced, camera_rays, T_world_sensor, options)));
+        frames.push_back({k, stamp, {file}});
+        ++summary.camera_frames;
+      } else if (rig.kind == "tof") {
+        tof_options.seed = frame_seed;
+        tof_options.frame = k;
+        const TofFrame f = render_tof(*traced, tof_rays, T_world_sensor, tof_options);
+        const std::string range = frame_name(k, "tiff"), amplitude = frame_name(k, "png");
+        STEPMAP_TRY(write_depth_tiff((root / rig.name / range).string(), f.range));
+        DepthImage amp(rig.camera.width, rig.camera.height);
+        for (std::size_t i = 0; i < f.amplitude.size(); ++i)
+          amp.metres[i] = f.amplitude[i] == 0 ? NAN : static_cast<float>(f.amplitude[i]);
+        STEPMAP_TRY(write_depth_png16((root / rig.name / amplitude).string(), amp, 1.0));
+        STEPMAP_TRY(write_mask_png(root / "truth" / rig.name / ("mixed_" + frame_name(k, "png")),
+                                   rig.camera.width, rig.camera.height, f.mixed));
+        STEPMAP_TRY(write_depth_tiff(
+            (root / "truth" / rig.name / ("range_" + frame_name(k, "tiff"))).string(),
+            f.true_range));
+        if (k == 0) {
+          DepthImage offsets(rig.camera.width, rig.camera.height);
+          offsets.metres = f.offsets;
+          STEPMAP_TRY(
+              write_depth_tiff((root / "truth" / rig.name / "offsets.tiff").string(), offsets));
+        }
+        frames.push_back({k, stamp, {range, amplitude}});
+        ++summary.tof_frames;
+      } else {
+        DepthOptions options = depth_options_base;
+        options.seed = frame_seed;
+        options.frame = k;
+        const std::string file = frame_name(k, "png");
+        STEPMAP_TRY(write_depth_png16((root / rig.name / file).string(),
+                                      render_z_depth(*traced, depth_rays, T_world_sensor, options),
+                                      options.counts_per_metre));
+        frames.push_back({k, stamp, {file}});
+        ++summary.depth_frames;
+      }
+    }
+    const std::vector<std::string> columns = rig.kind == "tof"
+                                                 ? std::vector<std::string>{"range", "amplitude"}
+                                                 : std::vector<std::string>{"file"};
+    STEPMAP_TRY(write_frames_csv((root / rig.name / "frames.csv").string(), frames, columns));
+    STEPMAP_TRY(write_tum_trajectory((root / "truth" / (rig.name + ".txt")).string(), truth_poses));
+  }
+
+  // The robot's own account (support foot at the camera's rate) and its feet's true poses.
+  RobotLog log;
+  std::vector<StampedPoseEntry> left, right;
+  for (std::uint32_t k = 0; k / kSensorRate <= duration + 1e-9; ++k) {
+    const double t = k / kSensorRate;
+    log.states.push_back({t, w.left_support_at(t), {}});
+    left.push_back({t, w.foot_at(t, true)});
+    right.push_back({t, w.foot_at(t, false)});
+  }
+  STEPMAP_TRY(write_robot_csv((root / "robot.csv").string(), log));
+  STEPMAP_TRY(write_tum_trajectory((root / "truth" / "left_foot.txt").string(), left));
+  STEPMAP_TRY(write_tum_trajectory((root / "truth" / "right_foot.txt").string(), right));
+
+  // Maps and objects at t = 0 over the scene's area.
+  auto grid = grid_from_extent(-scene.area_x / 2, -scene.area_y / 2, scene.area_x, scene.area_y,
+                               o.truth_resolution);
+  if (!grid) return grid.error();
+  auto traced0 = TracedScene::build(scene, 0.0);
+  if (!traced0) return traced0.error();
+  STEPMAP_TRY(write_height_map((root / "truth" / "height.yaml").string(),
+                               truth_height_map(*traced0, *grid, 3)));
+  const FloorTruth floor = truth_floor(*traced0, *grid, 3);
+  for (const auto& [name, layer] :
+       {std::pair{"floor_patches", &floor.patch}, std::pair{"floor_solid", &floor.solid}}) {
+    OccupancyGrid occupancy = OccupancyGrid::filled(*grid, kOccFree);
+    for (std::size_t i = 0; i < layer->size(); ++i)
+      occupancy.cells[i] = (*layer)[i] ? kOccOccupied : kOccFree;
+    STEPMAP_TRY(
+        write_occupancy_map((root / "truth" / (std::string(name) + ".yaml")).string(), occupancy));
+  }
+  nlohmann::json objects = nlohmann::json::array();
+  for (const SceneObject& object : scene.objects) {
+    nlohmann::json j{{"name", object.name},
+                     {"planar", object.planar()},
+                     {"x", object.x},
+                     {"y", object.y},
+                     {"yaw", object.yaw},
+                     {"colour", object.colour},
+                     {"moving", !object.path.empty()}};
+    if (object.planar()) {
+      // A rectangle's blob moments: centroid, area, axes (the side lengths) and orientation.
+      const Eigen::Vector3d s = object.parts[0].size;
+      const bool x_major = s.x() >= s.y();
+      j["area"] = s.x() * s.y();
+      j["major_axis"] = std::max(s.x(), s.y());
+      j["minor_axis"] = std::min(s.x(), s.y());
+      j["orientation"] =
+          std::remainder(object.yaw + (x_major ? 0 : std::numbers::pi / 2), std::numbers::pi);
+    }
+    nlohmann::json parts = nlohmann::json::array();
+    for (const Primitive& p : object.parts) {
+      parts.push_back({{"kind", p.kind == PrimitiveKind::kBox
+                                    ? "box"
+                                    : (p.kind == PrimitiveKind::kCylinder ? "cylinder" : "sphere")},
+                       {"centre", {p.centre.x(), p.centre.y(), p.centre.z()}},
+                       {"size", {p.size.x(), p.size.y(), p.size.z()}}});
+    }
+    j["parts"] = parts;
+    objects.push_back(j);
+  }
+  STEPMAP_TRY(write_text(root / "truth" / "objects.json", objects.dump(2) + "\n"));
+  STEPMAP_TRY(write_text(root / "truth" / "clocks.json", clocks.dump(2) + "\n"));
+  nlohmann::json info{{"scene", scene.name},
+                      {"robot", robot->name},
+                      {"seed", o.seed},
+                      {"duration_s", duration},
+                      {"truth_grid",
+                       {{"x0", grid->x0},
+                        {"y0", grid->y0},
+                        {"resolution", grid->resolution},
+                        {"width", grid->width},
+                        {"height", grid->height}}}};
+  STEPMAP_TRY(write_text(root / "truth" / "info.json", info.dump(2) + "\n"));
+  return summary;
+}
+
+}  // namespace stepmap::sim

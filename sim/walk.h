@@ -1,0 +1,51 @@
+#pragma once
+// A scripted biped walk: footsteps along a path of waypoints at the robot's nominal stance width
+// and a fixed step length, one step per step cycle, and the head following them with the lateral
+// sway (towards the support foot, at half the step frequency) and the vertical bob (at the step
+// frequency) of a walking biped. Sensors on the head therefore move as on a real walking robot.
+#include <vector>
+
+#include "core/pose.h"
+#include "core/result.h"
+#include "core/robot_model.h"
+#include "sim/scene.h"
+
+namespace stepmap::sim {
+
+struct WalkParameters {
+  double step_length = 0.20;  // m per step (a foot moves twice this)
+  double head_height = 1.45;  // m above the floor, at the stance midpoint
+  double sway = 0.03;         // lateral amplitude [m]
+  double bob = 0.01;          // vertical amplitude [m]
+};
+// hrp2: 0.20 m steps, head at 1.45 m; nao: 0.05 m steps, head at 0.48 m.
+WalkParameters walk_parameters_for(const RobotModel& robot);
+
+struct Footstep {
+  double t = 0;  // when this foot lands [s]
+  bool left = true;
+  double x = 0, y = 0, yaw = 0;  // sole centre
+};
+
+class ScriptedWalk {
+ public:
+  static Result<ScriptedWalk> plan(const Scene& scene, const RobotModel& robot,
+                                   const WalkParameters& parameters);
+
+  // T_world_head: x forward, y left, z up, at the head's centre.
+  Pose head_at(double t) const;
+  // Which foot supports the robot at t (the other is swinging, or both stand at the ends).
+  bool left_support_at(double t) const;
+  // Both soles' poses at t (the swing foot interpolated along its step with a lift).
+  Pose foot_at(double t, bool left) const;
+  double duration() const { return steps_.empty() ? 0 : steps_.back().t + cycle_; }
+  const std::vector<Footstep>& steps() const { return steps_; }
+
+ private:
+  std::vector<Footstep> steps_;  // alternating feet; the first two are the initial stance
+  double cycle_ = 0.8;
+  double stance_width_ = 0.19;
+  WalkParameters parameters_;
+};
+
+}  // namespace stepmap::sim
