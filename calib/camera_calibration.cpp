@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
@@ -159,6 +160,12 @@ Result<IntrinsicsResult> calibrate_intrinsics(const std::vector<BoardView>& view
   c.rms_px = rms;
   c.per_view_rms_px.assign(per_view.begin<double>(), per_view.end<double>());
   c.flags = flags;
+  {
+    const std::time_t now = std::time(nullptr);
+    char stamp[64];
+    std::strftime(stamp, sizeof stamp, "%c", std::localtime(&now));
+    c.calibration_time = stamp;
+  }
   c.board_width = board.cols;
   c.board_height = board.rows;
   c.square_size_m = board.square_m;

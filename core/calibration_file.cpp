@@ -51,6 +51,7 @@ Result<CameraCalibration> read_calibration(const std::string& path) {
       c.per_view_rms_px.assign(e.begin<double>(), e.end<double>());
     }
     if (!fs["flags"].empty()) fs["flags"] >> c.flags;
+    if (!fs["calibration_time"].empty()) fs["calibration_time"] >> c.calibration_time;
     if (!fs["board_width"].empty()) fs["board_width"] >> c.board_width;
     if (!fs["board_height"].empty()) fs["board_height"] >> c.board_height;
     if (!fs["square_size"].empty()) fs["square_size"] >> c.square_size_m;
@@ -81,10 +82,7 @@ Status write_calibration(const std::string& path, const CameraCalibration& c) {
   try {
     cv::FileStorage fs(path, cv::FileStorage::WRITE);
     if (!fs.isOpened()) return make_error(path + ": cannot write");
-    const std::time_t now = std::time(nullptr);
-    char stamp[64];
-    std::strftime(stamp, sizeof stamp, "%c", std::localtime(&now));
-    fs << "calibration_time" << stamp;
+    if (!c.calibration_time.empty()) fs << "calibration_time" << c.calibration_time;
     if (!c.per_view_rms_px.empty()) fs << "nframes" << static_cast<int>(c.per_view_rms_px.size());
     fs << "image_width" << static_cast<int>(c.camera.width);
     fs << "image_height" << static_cast<int>(c.camera.height);

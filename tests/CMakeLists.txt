@@ -38,3 +38,7 @@ target_compile_definitions(test_cli_sensor_setup PRIVATE STEPMAP_BINARY="$<TARGE
                            STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
 add_dependencies(test_cli_sensor_setup stepmap)
 stepmap_test(test_sim test_sim.cpp)
+stepmap_test(test_sim_recording test_sim_recording.cpp)
+target_compile_definitions(test_sim_recording PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
+target_link_libraries(test_sim_recording PRIVATE stepmap_localize nlohmann_json::nlohmann_json)
+add_dependencies(test_sim_recording stepmap)
