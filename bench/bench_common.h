@@ -11,5 +11,6 @@ void release_vulkan();
 
 void register_warp_benchmarks();
 void register_planner_benchmarks();
+void register_sim_benchmarks();
 
 }  // namespace stepmap::bench

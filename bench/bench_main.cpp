@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   stepmap::bench::register_warp_benchmarks();
   stepmap::bench::register_planner_benchmarks();
+  stepmap::bench::register_sim_benchmarks();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   stepmap::bench::release_vulkan();

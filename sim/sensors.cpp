@@ -35,6 +35,33 @@ void world_rays(const CameraRays& rays, const Pose& T_world_cam, std::size_t beg
   }
 }
 
+// Standard normals from a SplitMix64 stream, both Box-Muller outputs used.
+class RowNoise {
+ public:
+  explicit RowNoise(std::uint64_t seed) : state_(seed) {}
+  void three(double out[3]) {
+    for (int i = 0; i < 3; ++i) out[i] = next();
+  }
+
+ private:
+  double next() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    const double u1 = (static_cast<double>(bits() >> 11) + 1.0) * (1.0 / 9007199254740993.0);
+    const double u2 = static_cast<double>(bits() >> 11) * (1.0 / 9007199254740992.0);
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    spare_ = r * std::sin(6.283185307179586 * u2);
+    has_spare_ = true;
+    return r * std::cos(6.283185307179586 * u2);
+  }
+  std::uint64_t bits() { return mix(state_ += 0x9E3779B97F4A7C15ull); }
+  std::uint64_t state_;
+  double spare_ = 0;
+  bool has_spare_ = false;
+};
+
 }  // namespace
 
 double hashed_uniform(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
@@ -82,17 +109,21 @@ ImageRGB8 render_colour(const TracedScene& scene, const CameraRays& rays, const 
   parallel_for(c.height, 4, [&](std::size_t v0, std::size_t v1) {
     std::vector<Ray> ray_buffer;
     std::vector<Hit> hits;
+    // The band's sub-pixel rows at once, traced as 4x4 tiles.
+    const std::size_t sub_rows = static_cast<std::size_t>(n) * row_rays;
+    world_rays(rays, T_world_cam, v0 * sub_rows, v1 * sub_rows, ray_buffer);
+    hits.resize(ray_buffer.size());
+    scene.trace_image(ray_buffer, hits, row_rays);
     for (std::size_t v = v0; v < v1; ++v) {
-      const std::size_t first = v * static_cast<std::size_t>(n) * row_rays;
-      const std::size_t count = static_cast<std::size_t>(n) * row_rays;
-      world_rays(rays, T_world_cam, first, first + count, ray_buffer);
-      hits.resize(count);
-      scene.trace(ray_buffer, hits);
+      const std::size_t band_offset = (v - v0) * sub_rows;
+      // One noise stream per image row, seeded by (seed, frame, row): the same image whichever
+      // thread renders the row.
+      RowNoise row_noise(hash3(options.seed, options.frame, v));
       for (std::uint32_t u = 0; u < c.width; ++u) {
         float acc[3] = {0, 0, 0};
         for (int sy = 0; sy < n; ++sy) {
           for (int sx = 0; sx < n; ++sx) {
-            const std::size_t k = static_cast<std::size_t>(sy) * row_rays +
+            const std::size_t k = band_offset + static_cast<std::size_t>(sy) * row_rays +
                                   std::size_t{u} * static_cast<std::size_t>(n) +
                                   static_cast<std::size_t>(sx);
             const Hit& h = hits[k];
@@ -104,14 +135,11 @@ ImageRGB8 render_colour(const TracedScene& scene, const CameraRays& rays, const 
           }
         }
         std::uint8_t* px = image.at(u, static_cast<std::uint32_t>(v));
-        const std::uint64_t pixel = v * c.width + u;
+        double noise[3] = {0, 0, 0};
+        if (options.noise_sigma > 0) row_noise.three(noise);
         for (int ch = 0; ch < 3; ++ch) {
-          double value = acc[ch] / static_cast<float>(n * n);
-          if (options.noise_sigma > 0) {
-            value += options.noise_sigma *
-                     hashed_gaussian(options.seed,
-                                     options.frame * 4 + static_cast<std::uint64_t>(ch), pixel);
-          }
+          const double value =
+              acc[ch] / static_cast<float>(n * n) + options.noise_sigma * noise[ch];
           px[ch] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
         }
       }
@@ -131,7 +159,7 @@ DepthImage render_z_depth(const TracedScene& scene, const CameraRays& rays, cons
     const std::size_t w = c.width;
     world_rays(rays, T_world_cam, v0 * w, v1 * w, ray_buffer);
     hits.resize(ray_buffer.size());
-    scene.trace(ray_buffer, hits);
+    scene.trace_image(ray_buffer, hits, w);
     for (std::size_t i = 0; i < hits.size(); ++i) {
       z.metres[v0 * w + i] = hits[i].object == kMissId ? kNaN : hits[i].t;
     }
@@ -209,12 +237,13 @@ TofFrame render_tof(const TracedScene& scene, const CameraRays& rays, const Pose
   parallel_for(c.height, 4, [&](std::size_t v0, std::size_t v1) {
     std::vector<Ray> ray_buffer;
     std::vector<Hit> hits;
+    // The band's sub-pixel rows at once, traced as 4x4 tiles.
+    const std::size_t sub_rows = static_cast<std::size_t>(n) * row_rays;
+    world_rays(rays, T_world_cam, v0 * sub_rows, v1 * sub_rows, ray_buffer);
+    hits.resize(ray_buffer.size());
+    scene.trace_image(ray_buffer, hits, row_rays);
     for (std::size_t v = v0; v < v1; ++v) {
-      const std::size_t first = v * static_cast<std::size_t>(n) * row_rays;
-      const std::size_t count = static_cast<std::size_t>(n) * row_rays;
-      world_rays(rays, T_world_cam, first, first + count, ray_buffer);
-      hits.resize(count);
-      scene.trace(ray_buffer, hits);
+      const std::size_t band_offset = (v - v0) * sub_rows;
       for (std::uint32_t u = 0; u < c.width; ++u) {
         const std::size_t i = v * c.width + u;
         double weight_sum = 0, weighted_range = 0, nearest = 1e30, farthest = 0, amplitude = 0;
@@ -223,7 +252,7 @@ TofFrame render_tof(const TracedScene& scene, const CameraRays& rays, const Pose
         const Hit* first_hit = nullptr;
         for (int sy = 0; sy < n; ++sy) {
           for (int sx = 0; sx < n; ++sx) {
-            const std::size_t k = static_cast<std::size_t>(sy) * row_rays +
+            const std::size_t k = band_offset + static_cast<std::size_t>(sy) * row_rays +
                                   std::size_t{u} * static_cast<std::size_t>(n) +
                                   static_cast<std::size_t>(sx);
             const Hit& h = hits[k];

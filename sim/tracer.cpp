@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <numbers>
 #include <thread>
@@ -178,47 +179,120 @@ Result<TracedScene> TracedScene::build(const Scene& scene, double t) {
   return traced;
 }
 
-void TracedScene::trace(std::span<const Ray> rays, std::span<Hit> hits) const {
+namespace {
+
+// Traces up to 16 rays given by index (lanes past `n` are masked off).
+void trace_packet(RTCScene scene, RTCIntersectContext& context, std::span<const Ray> rays,
+                  std::span<Hit> hits, const std::size_t* index, std::size_t n,
+                  const std::vector<int>& object_of_geometry) {
+  alignas(64) RTCRayHit16 packet;
+  alignas(64) int valid[16];
+  for (std::size_t k = 0; k < 16; ++k) {
+    const Ray& r = rays[index[std::min(k, n - 1)]];
+    valid[k] = k < n ? -1 : 0;
+    packet.ray.org_x[k] = r.origin.x();
+    packet.ray.org_y[k] = r.origin.y();
+    packet.ray.org_z[k] = r.origin.z();
+    packet.ray.dir_x[k] = r.direction.x();
+    packet.ray.dir_y[k] = r.direction.y();
+    packet.ray.dir_z[k] = r.direction.z();
+    packet.ray.tnear[k] = 0.0f;
+    packet.ray.tfar[k] = r.tfar;
+    packet.ray.time[k] = 0.0f;
+    packet.ray.mask[k] = 0xFFFFFFFFu;  // Debian's Embree has ray masks on: mask 0 hits nothing
+    packet.ray.id[k] = static_cast<unsigned>(k);
+    packet.ray.flags[k] = 0;
+    packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect16(valid, scene, &context, &packet);
+  for (std::size_t k = 0; k < n; ++k) {
+    Hit& h = hits[index[k]];
+    if (packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+      h = Hit{};
+      continue;
+    }
+    h.t = packet.ray.tfar[k];
+    h.object = object_of_geometry[packet.hit.geomID[k]];
+    Eigen::Vector3f n3(packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]);
+    n3.normalize();
+    if (n3.dot(rays[index[k]].direction) > 0) n3 = -n3;
+    h.normal = n3;
+  }
+}
+
+RTCIntersectContext coherent_context() {
   _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  return context;
+}
+
+}  // namespace
+
+void TracedScene::trace(std::span<const Ray> rays, std::span<Hit> hits) const {
+  RTCIntersectContext context = coherent_context();
+  std::size_t index[16];
   for (std::size_t start = 0; start < rays.size(); start += 16) {
     const std::size_t n = std::min<std::size_t>(16, rays.size() - start);
-    alignas(64) RTCRayHit16 packet;
-    alignas(64) int valid[16];
-    for (std::size_t k = 0; k < 16; ++k) {
-      const Ray& r = rays[start + std::min(k, n - 1)];
-      valid[k] = k < n ? -1 : 0;
-      packet.ray.org_x[k] = r.origin.x();
-      packet.ray.org_y[k] = r.origin.y();
-      packet.ray.org_z[k] = r.origin.z();
-      packet.ray.dir_x[k] = r.direction.x();
-      packet.ray.dir_y[k] = r.direction.y();
-      packet.ray.dir_z[k] = r.direction.z();
-      packet.ray.tnear[k] = 0.0f;
-      packet.ray.tfar[k] = r.tfar;
-      packet.ray.time[k] = 0.0f;
-      packet.ray.mask[k] = 0xFFFFFFFFu;  // Debian's Embree has ray masks on: mask 0 hits nothing
-      packet.ray.id[k] = static_cast<unsigned>(k);
-      packet.ray.flags[k] = 0;
-      packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-    }
-    rtcIntersect16(valid, impl_->scene, &context, &packet);
-    for (std::size_t k = 0; k < n; ++k) {
-      Hit& h = hits[start + k];
-      if (packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-        h = Hit{};
-        continue;
+    for (std::size_t k = 0; k < n; ++k) index[k] = start + k;
+    trace_packet(impl_->scene, context, rays, hits, index, n, impl_->object_of_geometry);
+  }
+}
+
+void TracedScene::trace_image(std::span<const Ray> rays, std::span<Hit> hits,
+                              std::size_t width) const {
+  RTCIntersectContext context = coherent_context();
+  const std::size_t rows = rays.size() / width;
+  std::size_t index[16];
+  for (std::size_t row = 0; row < rows; row += 4) {
+    for (std::size_t col = 0; col < width; col += 4) {
+      std::size_t n = 0;
+      for (std::size_t dy = 0; dy < 4 && row + dy < rows; ++dy) {
+        for (std::size_t dx = 0; dx < 4 && col + dx < width; ++dx)
+          index[n++] = (row + dy) * width + col + dx;
       }
-      h.t = packet.ray.tfar[k];
-      h.object = impl_->object_of_geometry[packet.hit.geomID[k]];
-      Eigen::Vector3f n3(packet.hit.Ng_x[k], packet.hit.Ng_y[k], packet.hit.Ng_z[k]);
-      n3.normalize();
-      if (n3.dot(rays[start + k].direction) > 0) n3 = -n3;
-      h.normal = n3;
+      trace_packet(impl_->scene, context, rays, hits, index, n, impl_->object_of_geometry);
     }
+  }
+}
+
+void TracedScene::trace_single(std::span<const Ray> rays, std::span<Hit> hits) const {
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const Ray& r = rays[i];
+    RTCRayHit rh;
+    rh.ray.org_x = r.origin.x();
+    rh.ray.org_y = r.origin.y();
+    rh.ray.org_z = r.origin.z();
+    rh.ray.dir_x = r.direction.x();
+    rh.ray.dir_y = r.direction.y();
+    rh.ray.dir_z = r.direction.z();
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = r.tfar;
+    rh.ray.time = 0.0f;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->scene, &context, &rh);
+    Hit& h = hits[i];
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+      h = Hit{};
+      continue;
+    }
+    h.t = rh.ray.tfar;
+    h.object = impl_->object_of_geometry[rh.hit.geomID];
+    Eigen::Vector3f n3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+    n3.normalize();
+    if (n3.dot(r.direction) > 0) n3 = -n3;
+    h.normal = n3;
   }
 }
 
@@ -236,9 +310,17 @@ double TracedScene::reflectivity_at(const Hit& hit) const {
   return scene_->floor.reflectivity;
 }
 
+unsigned simulation_threads() {
+  if (const char* env = std::getenv("STEPMAP_SIM_THREADS")) {
+    const int n = std::atoi(env);
+    if (n > 0) return static_cast<unsigned>(std::min(n, 64));
+  }
+  return std::clamp(std::thread::hardware_concurrency(), 1u, 64u);
+}
+
 void parallel_for(std::size_t count, std::size_t chunk,
                   const std::function<void(std::size_t, std::size_t)>& body) {
-  const unsigned threads = std::clamp(std::thread::hardware_concurrency(), 1u, 64u);
+  const unsigned threads = simulation_threads();
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
     for (std::size_t begin = next.fetch_add(chunk); begin < count; begin = next.fetch_add(chunk)) {

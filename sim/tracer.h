@@ -41,6 +41,13 @@ class TracedScene {
   // Traces any number of rays (packets of 16, the tail masked). Thread-safe: callers split
   // the rays over threads. Sets FTZ/DAZ on the calling thread, as Embree asks.
   void trace(std::span<const Ray> rays, std::span<Hit> hits) const;
+  // Rays of an image band in raster order, `width` per row: traced as 4x4 tiles (coherent
+  // packets, as DESIGN.md advises; 16 rays along one row are markedly slower), hits in raster
+  // order.
+  void trace_image(std::span<const Ray> rays, std::span<Hit> hits, std::size_t width) const;
+  // The same, one ray at a time (rtcIntersect1): the baseline the packets are measured against.
+  // Results agree with trace() except in the last bits of t on a few rays.
+  void trace_single(std::span<const Ray> rays, std::span<Hit> hits) const;
 
   const Scene& scene() const { return *scene_; }
   double time() const { return time_; }
@@ -59,8 +66,11 @@ class TracedScene {
   std::size_t triangles_ = 0;
 };
 
-// Runs body(begin, end) over [0, count) in chunks on all cores (deterministic results as long as
-// body writes only its own range).
+// Threads the sensors use: STEPMAP_SIM_THREADS if set, else every core.
+unsigned simulation_threads();
+
+// Runs body(begin, end) over [0, count) in chunks on simulation_threads() threads (deterministic
+// results as long as body writes only its own range).
 void parallel_for(std::size_t count, std::size_t chunk,
                   const std::function<void(std::size_t, std::size_t)>& body);
 
