@@ -8,6 +8,7 @@ add_library(stepmap_core
   grid_spec.cpp
   height_map.cpp
   image_io.cpp
+  kinematics.cpp
   occupancy_grid.cpp
   mocap.cpp
   mocap_body.cpp

@@ -22,6 +22,7 @@ RobotModel hrp2() {
   r.max_step_down = 0.15;
   r.max_foothold_spread = 0.01;
   r.step_cycle_s = 0.8;
+  r.chain = hrp2_chain();
   const double y = -r.stance_width;
   for (double dx : {-0.10, 0.0, 0.10, 0.20, 0.30}) r.steps.push_back({dx, y, 0});
   for (double dx : {0.0, 0.10, 0.20}) r.steps.push_back({dx, y - 0.05, 0});  // side steps outward
@@ -49,6 +50,7 @@ RobotModel nao() {
   r.max_step_down = 0.015;
   r.max_foothold_spread = 0.005;
   r.step_cycle_s = 0.5;
+  r.chain = nao_chain();
   const double y = -r.stance_width;
   r.steps = {{0.06, y, 0},         {0.03, y, 0},        {-0.03, y, 0},         {0.0, y - 0.04, 0},
              {0.0, y, -20 * kDeg}, {0.0, y, 20 * kDeg}, {0.04, y, -20 * kDeg}, {0.04, y, 20 * kDeg},
@@ -111,6 +113,33 @@ Result<RobotModel> load_robot(const std::string& name_or_path) {
     r.max_step_down = need("max_step_down").as<double>();
     r.max_foothold_spread = need("max_foothold_spread").as<double>();
     r.step_cycle_s = need("step_cycle_s").as<double>();
+    if (const YAML::Node c = root["chain"]) {
+      auto get = [&](const char* key, double& out) {
+        if (c[key]) out = c[key].as<double>();
+      };
+      get("hip_width", r.chain.hip_width);
+      get("thigh", r.chain.thigh);
+      get("shin", r.chain.shin);
+      get("ankle_height", r.chain.ankle_height);
+      get("pelvis_height", r.chain.pelvis_height);
+      double head_height = r.chain.pelvis_height + r.chain.pelvis_to_head.z();
+      get("head_height", head_height);
+      r.chain.pelvis_to_head.z() = head_height - r.chain.pelvis_height;
+    } else {
+      // HRP-2's proportions scaled by the foot length.
+      const double k = r.foot_length / 0.24;
+      const KinematicChain h = hrp2_chain();
+      r.chain.hip_width = h.hip_width * k;
+      r.chain.thigh = h.thigh * k;
+      r.chain.shin = h.shin * k;
+      r.chain.ankle_height = h.ankle_height * k;
+      r.chain.pelvis_height = h.pelvis_height * k;
+      r.chain.pelvis_to_head = h.pelvis_to_head * k;
+      r.chain.limb_width = h.limb_width * k;
+      r.chain.pelvis_size = h.pelvis_size * k;
+      r.chain.torso_size = h.torso_size * k;
+      r.chain.head_size = h.head_size * k;
+    }
     for (const YAML::Node& s : need("steps")) {
       const auto v = s.as<std::vector<double>>();
       if (v.size() != 3) throw YAML::Exception(s.Mark(), "a step is [dx, dy, dtheta_deg]");

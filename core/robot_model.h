@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/kinematics.h"
 #include "core/result.h"
 
 namespace stepmap {
@@ -28,6 +29,7 @@ struct RobotModel {
   double max_foothold_spread = 0;  // max - min height under one sole [m]
   double step_cycle_s = 0;         // one step [s]: the replanning deadline
   std::vector<StepDelta> steps;    // for left support
+  KinematicChain chain;            // legs, torso and head (the simulator and localization)
 };
 
 Status validate(const RobotModel& robot);
@@ -36,7 +38,8 @@ Status validate(const RobotModel& robot);
 Result<RobotModel> robot_preset(const std::string& name);
 
 // A preset name, or a YAML file with the fields above (`foot: {length, width}`, `steps:` a list
-// of [dx, dy, dtheta_deg]).
+// of [dx, dy, dtheta_deg]; optional `chain: {hip_width, thigh, shin, ankle_height,
+// pelvis_height, head_height}`, otherwise HRP-2's proportions scaled to the foot length).
 Result<RobotModel> load_robot(const std::string& name_or_path);
 
 // The farthest the swing foot lands from the support foot's centre over the library [m].

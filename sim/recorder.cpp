@@ -18,6 +18,7 @@
 #include "core/recording.h"
 #include "core/robot_model.h"
 #include "sim/mocap_sim.h"
+#include "sim/robot_body.h"
 #include "sim/sensors.h"
 #include "sim/walk.h"
 
@@ -120,28 +121,16 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
 
   // The head's sensors, each on its own marker body rigidly fixed to the head (body frame = head
   // frame), and the sensors' clocks, each off the true time by its own offset.
-  const double pitch = 35.0 * std::numbers::pi / 180.0;
-  std::vector<Rig> rigs{{"head_camera",
-                         "camera",
-                         head_camera_model(),
-                         head_sensor({0.10, 0.03, 0.02}, pitch),
-                         -0.0113,
-                         0.0,
-                         {}},
-                        {"tof",
-                         "tof",
-                         swissranger_sr2(),
-                         head_sensor({0.10, -0.04, 0.02}, pitch),
-                         0.0047,
-                         0.5 / kSensorRate,
-                         {}},
-                        {"depth",
-                         "depth",
-                         depth_camera_model(),
-                         head_sensor({0.09, 0.0, 0.07}, pitch + 0.1),
-                         -0.0021,
-                         0.25 / kSensorRate,
-                         {}}};
+  // Pitched 60 degrees down, the sensors see the floor ahead and, at the bottom of the image,
+  // the robot's own feet. Offsets scale with the head (in front of its face).
+  const double pitch = 60.0 * std::numbers::pi / 180.0;
+  const double head_scale = robot->chain.head_size.x() / 0.18;
+  // clang-format off
+  std::vector<Rig> rigs{
+      {"head_camera", "camera", head_camera_model(), head_sensor(head_scale * Eigen::Vector3d(0.10, 0.03, 0.02), pitch), -0.0113, 0.0, {}},
+      {"tof", "tof", swissranger_sr2(), head_sensor(head_scale * Eigen::Vector3d(0.10, -0.04, 0.02), pitch), 0.0047, 0.5 / kSensorRate, {}},
+      {"depth", "depth", depth_camera_model(), head_sensor(head_scale * Eigen::Vector3d(0.11, 0.0, 0.07), pitch - 0.1), -0.0021, 0.25 / kSensorRate, {}}};
+  // clang-format on
   const double body_yaw[3] = {0.0, 2.1, 4.2};
   for (std::size_t r = 0; r < rigs.size(); ++r) {
     MocapBody b = marker_tree(rigs[r].name + "_body", rigs[r].name, 0.12);
@@ -198,6 +187,21 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
     STEPMAP_TRY(write_calibration((root / (r.name + ".yaml")).string(), c));
   }
 
+  // The robot's hidden compliance: small fixed joint deflections that the body has but its
+  // encoders do not report (robot.csv carries the angles minus these).
+  const std::vector<std::string> joints = joint_names();
+  std::vector<double> compliance(joints.size());
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    compliance[j] = (2 * hashed_uniform(o.seed, 500, j) - 1) * 0.3 * std::numbers::pi / 180.0;
+  }
+  auto body_at = [&](double t) -> Result<std::vector<OrientedBox>> {
+    auto l = w.leg_angles_at(t, true);
+    auto r = w.leg_angles_at(t, false);
+    if (!l) return l.error();
+    if (!r) return r.error();
+    return robot_body_boxes(*robot, w.pelvis_at(t), *l, *r);
+  };
+
   // Frames.
   SimulationSummary summary;
   summary.duration_s = duration;
@@ -225,7 +229,12 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
     for (std::uint32_t k = 0;; ++k) {
       const double t = rig.phase_s + k / kSensorRate;
       if (t >= duration - 1e-9) break;
-      auto traced = TracedScene::build(scene, t);
+      auto body = body_at(t);
+      if (!body) {
+        return make_error("sim: the robot's legs at t = " + std::to_string(t) +
+                          " s: " + body.message());
+      }
+      auto traced = TracedScene::build(scene, t, *body);
       if (!traced) return traced.error();
       const Pose T_world_sensor = w.head_at(t) * rig.T_head_sensor;
       const double stamp = t + rig.clock_offset_s;
@@ -283,11 +292,21 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   }
 
   // The robot's own account (support foot at the camera's rate) and its feet's true poses.
+  // robot.csv at 50 Hz on the true clock (the robot's controller clock is the reference).
   RobotLog log;
+  log.joint_names = joints;
   std::vector<StampedPoseEntry> left, right;
-  for (std::uint32_t k = 0; k / kSensorRate <= duration + 1e-9; ++k) {
-    const double t = k / kSensorRate;
-    log.states.push_back({t, w.left_support_at(t), {}});
+  constexpr double kRobotRate = 50.0;
+  for (std::uint32_t n = 0; n / kRobotRate <= duration + 1e-9; ++n) {
+    const double t = n / kRobotRate;
+    auto l = w.leg_angles_at(t, true);
+    auto r = w.leg_angles_at(t, false);
+    if (!l || !r)
+      return make_error("sim: the robot's legs at t = " + std::to_string(t) + " s do not reach");
+    RobotState state{t, w.left_support_at(t), {}};
+    for (std::size_t j = 0; j < 6; ++j) state.joints.push_back((*l)[j] - compliance[j]);
+    for (std::size_t j = 0; j < 6; ++j) state.joints.push_back((*r)[j] - compliance[6 + j]);
+    log.states.push_back(std::move(state));
     left.push_back({t, w.foot_at(t, true)});
     right.push_back({t, w.foot_at(t, false)});
   }
@@ -344,6 +363,9 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   }
   STEPMAP_TRY(write_text(root / "truth" / "objects.json", objects.dump(2) + "\n"));
   STEPMAP_TRY(write_text(root / "truth" / "clocks.json", clocks.dump(2) + "\n"));
+  nlohmann::json hidden;
+  for (std::size_t j = 0; j < joints.size(); ++j) hidden[joints[j]] = compliance[j];
+  STEPMAP_TRY(write_text(root / "truth" / "compliance.json", hidden.dump(2) + "\n"));
   nlohmann::json info{{"scene", scene.name},
                       {"robot", robot->name},
                       {"seed", o.seed},

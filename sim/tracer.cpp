@@ -107,7 +107,8 @@ TracedScene::TracedScene(TracedScene&&) noexcept = default;
 TracedScene& TracedScene::operator=(TracedScene&&) noexcept = default;
 TracedScene::~TracedScene() = default;
 
-Result<TracedScene> TracedScene::build(const Scene& scene, double t) {
+Result<TracedScene> TracedScene::build(const Scene& scene, double t,
+                                       std::span<const OrientedBox> robot_body) {
   auto impl = std::make_unique<Impl>();
   impl->device = rtcNewDevice(nullptr);
   if (!impl->device)
@@ -165,6 +166,16 @@ Result<TracedScene> TracedScene::build(const Scene& scene, double t) {
       }
     }
     attach(mesh, static_cast<int>(i));
+  }
+  if (!robot_body.empty()) {
+    Mesh mesh;
+    for (const OrientedBox& b : robot_body) {
+      Pose T = b.T_world_box;
+      T.translation() -=
+          T.linear() * Eigen::Vector3d(0, 0, b.size.z() / 2);  // add_box: bottom face
+      add_box(mesh, T, Primitive{PrimitiveKind::kBox, Eigen::Vector3d::Zero(), b.size});
+    }
+    attach(mesh, kRobotId);
   }
   rtcSetSceneBuildQuality(impl->scene, RTC_BUILD_QUALITY_HIGH);
   rtcCommitScene(impl->scene);
@@ -298,6 +309,7 @@ void TracedScene::trace_single(std::span<const Ray> rays, std::span<Hit> hits) c
 
 Colour TracedScene::colour_at(const Hit& hit, const Eigen::Vector3f& p) const {
   if (hit.object >= 0) return scene_->objects[static_cast<std::size_t>(hit.object)].colour;
+  if (hit.object == kRobotId) return Colour{150, 160, 185};
   const FloorLook& f = scene_->floor;
   if (f.tile <= 0) return f.colour;
   const auto a =
@@ -307,6 +319,7 @@ Colour TracedScene::colour_at(const Hit& hit, const Eigen::Vector3f& p) const {
 
 double TracedScene::reflectivity_at(const Hit& hit) const {
   if (hit.object >= 0) return scene_->objects[static_cast<std::size_t>(hit.object)].reflectivity;
+  if (hit.object == kRobotId) return 0.5;
   return scene_->floor.reflectivity;
 }
 

@@ -22,6 +22,13 @@ struct Ray {
 
 inline constexpr int kFloorId = -1;
 inline constexpr int kMissId = -2;
+inline constexpr int kRobotId = -3;  // the robot's own body
+
+// A box at T_world_box (its centre), of `size` along its own axes: how the robot's links are drawn.
+struct OrientedBox {
+  Pose T_world_box = Pose::Identity();
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+};
 
 struct Hit {
   float t = 0;                                       // along the ray's direction (its units)
@@ -31,8 +38,10 @@ struct Hit {
 
 class TracedScene {
  public:
-  // The scene's geometry at time t, with moving objects at their poses then.
-  static Result<TracedScene> build(const Scene& scene, double t);
+  // The scene's geometry at time t, with moving objects at their poses then, and optionally the
+  // robot's body (hits on it report kRobotId).
+  static Result<TracedScene> build(const Scene& scene, double t,
+                                   std::span<const OrientedBox> robot_body = {});
 
   TracedScene(TracedScene&&) noexcept;
   TracedScene& operator=(TracedScene&&) noexcept;

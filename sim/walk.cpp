@@ -10,7 +10,6 @@ WalkParameters walk_parameters_for(const RobotModel& robot) {
   WalkParameters p;
   if (robot.name == "nao") {
     p.step_length = 0.05;
-    p.head_height = 0.48;
     p.sway = 0.012;
     p.bob = 0.004;
   }
@@ -23,6 +22,7 @@ Result<ScriptedWalk> ScriptedWalk::plan(const Scene& scene, const RobotModel& ro
   walk.cycle_ = robot.step_cycle_s;
   walk.stance_width_ = robot.stance_width;
   walk.parameters_ = parameters;
+  walk.chain_ = robot.chain;
   if (!(parameters.step_length > 0)) return make_error("walk: step length must be positive");
   // Midpoint samples every half step along the polyline start -> waypoints.
   std::vector<Eigen::Vector2d> points{{scene.robot_start_x, scene.robot_start_y}};
@@ -105,7 +105,7 @@ bool ScriptedWalk::left_support_at(double t) const {
   return true;
 }
 
-Pose ScriptedWalk::head_at(double t) const {
+Pose ScriptedWalk::pelvis_at(double t) const {
   const Pose l = foot_at(t, true), r = foot_at(t, false);
   const Eigen::Vector3d mid = 0.5 * (l.translation() + r.translation());
   const double yaw_l = std::atan2(l.linear()(1, 0), l.linear()(0, 0));
@@ -116,15 +116,19 @@ Pose ScriptedWalk::head_at(double t) const {
   const bool walking = t > 0 && t < duration() - cycle_;
   const double sway = walking ? parameters_.sway * std::sin(phase) : 0.0;
   const double bob = walking ? parameters_.bob * std::sin(2 * phase) : 0.0;
-  Pose head = Pose::Identity();
-  head.linear() =
-      (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-       Eigen::AngleAxisd(0.02 * sway / std::max(parameters_.sway, 1e-9), Eigen::Vector3d::UnitX()))
-          .toRotationMatrix();
-  head.translation() =
-      Eigen::Vector3d(mid.x() - sway * std::sin(yaw), mid.y() + sway * std::cos(yaw),
-                      parameters_.head_height + bob);
-  return head;
+  Pose pelvis = Pose::Identity();
+  pelvis.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pelvis.translation() = Eigen::Vector3d(
+      mid.x() - sway * std::sin(yaw), mid.y() + sway * std::cos(yaw), chain_.pelvis_height + bob);
+  return pelvis;
+}
+
+Pose ScriptedWalk::head_at(double t) const {
+  return pelvis_at(t) * pelvis_to_head(chain_);
+}
+
+Result<LegAngles> ScriptedWalk::leg_angles_at(double t, bool left) const {
+  return leg_inverse(chain_, left, pelvis_at(t).inverse() * foot_at(t, left));
 }
 
 }  // namespace stepmap::sim

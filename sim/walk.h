@@ -14,11 +14,10 @@ namespace stepmap::sim {
 
 struct WalkParameters {
   double step_length = 0.20;  // m per step (a foot moves twice this)
-  double head_height = 1.45;  // m above the floor, at the stance midpoint
   double sway = 0.03;         // lateral amplitude [m]
   double bob = 0.01;          // vertical amplitude [m]
 };
-// hrp2: 0.20 m steps, head at 1.45 m; nao: 0.05 m steps, head at 0.48 m.
+// hrp2: 0.20 m steps; nao: 0.05 m steps (heights come from the robot's kinematic chain).
 WalkParameters walk_parameters_for(const RobotModel& robot);
 
 struct Footstep {
@@ -32,8 +31,14 @@ class ScriptedWalk {
   static Result<ScriptedWalk> plan(const Scene& scene, const RobotModel& robot,
                                    const WalkParameters& parameters);
 
-  // T_world_head: x forward, y left, z up, at the head's centre.
+  // T_world_pelvis (between the hip joints; x forward, y left, z up) and T_world_head (the
+  // head's centre, through the rigid torso).
+  Pose pelvis_at(double t) const;
   Pose head_at(double t) const;
+  // The leg's joint angles at t (inverse kinematics of the sole from the pelvis).
+  Result<LegAngles> leg_angles_at(double t, bool left) const;
+  const KinematicChain& chain() const { return chain_; }
+  double head_height() const { return chain_.pelvis_height + chain_.pelvis_to_head.z(); }
   // Which foot supports the robot at t (the other is swinging, or both stand at the ends).
   bool left_support_at(double t) const;
   // Both soles' poses at t (the swing foot interpolated along its step with a lift).
@@ -46,6 +51,7 @@ class ScriptedWalk {
   double cycle_ = 0.8;
   double stance_width_ = 0.19;
   WalkParameters parameters_;
+  KinematicChain chain_;
 };
 
 }  // namespace stepmap::sim

@@ -218,7 +218,7 @@ TEST(Geometry, CoverageAgreesWithDenseSampling) {
       covered.insert({i, j});
       return true;
     });
-    for (auto [x, y] : sole_points(f, RobotModel{"", 0.16, 0.088, 0.1, 0, 0, 0, 0, 1, {}})) {
+    for (auto [x, y] : sole_points(f, RobotModel{"", 0.16, 0.088, 0.1, 0, 0, 0, 0, 1, {}, {}})) {
       sampled.insert({std::uint32_t(x / 0.02), std::uint32_t(y / 0.02)});
     }
     for (const auto& cell : sampled)

@@ -144,7 +144,10 @@ TEST(SimWalk, TheHeadFollowsTheFootsteps) {
     max_sway = std::max(max_sway, std::abs(lateral));
     EXPECT_LE(std::abs(lateral), parameters.sway + 1e-9) << t;
     EXPECT_LE(std::abs(head.translation().x() - mid.x()), 1e-9) << t;
-    EXPECT_NEAR(head.translation().z(), parameters.head_height, parameters.bob + 1e-9) << t;
+    EXPECT_NEAR(head.translation().z(), walk->head_height(), parameters.bob + 1e-9) << t;
+    // The legs reach every sole pose of the walk.
+    EXPECT_TRUE(walk->leg_angles_at(t, true).ok()) << t;
+    EXPECT_TRUE(walk->leg_angles_at(t, false).ok()) << t;
     // The sway leans over the support foot.
     if (t > 0.1 && t < walk->duration() - robot->step_cycle_s) {
       const Pose support = walk->foot_at(t, walk->left_support_at(t));
