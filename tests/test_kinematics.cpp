@@ -69,19 +69,20 @@ TEST(Kinematics, DrawnBodyFollowsTheChain) {
   EXPECT_NEAR(foot.x(), 1.05, 1e-9);
   EXPECT_NEAR(foot.y(), 2.095, 1e-9);
   EXPECT_NEAR(foot.z(), robot->chain.ankle_height / 2, 1e-9);
-  // Traced, the foot is there: a ray down onto its toe hits the robot at the foot's top.
+  // Traced, the foot is there: a level ray from the left side meets the left foot's side face
+  // (the sole is 0.14 m wide) 5 cm above the floor; one beside the feet meets nothing.
   auto scene = sim::parse_scene("floor: {tile: 0}\n", "empty");
   ASSERT_TRUE(scene.ok()) << scene.message();
   auto traced = sim::TracedScene::build(*scene, 0, boxes);
   ASSERT_TRUE(traced.ok()) << traced.message();
   const std::vector<sim::Ray> rays{
-      {Eigen::Vector3f(1.15f, 2.095f, 0.3f), Eigen::Vector3f(0, 0, -1), 1e30f},
-      {Eigen::Vector3f(1.15f, 2.4f, 0.3f), Eigen::Vector3f(0, 0, -1), 1e30f}};
+      {Eigen::Vector3f(1.05f, 2.6f, 0.05f), Eigen::Vector3f(0, -1, 0), 1e30f},
+      {Eigen::Vector3f(1.5f, 2.6f, 0.05f), Eigen::Vector3f(0, -1, 0), 10.0f}};
   std::vector<sim::Hit> hits(2);
   traced->trace(rays, hits);
   EXPECT_EQ(hits[0].object, sim::kRobotId);
-  EXPECT_NEAR(hits[0].t, 0.3 - robot->chain.ankle_height, 1e-5);
-  EXPECT_EQ(hits[1].object, sim::kFloorId);
+  EXPECT_NEAR(hits[0].t, 2.6 - (2.095 + robot->foot_width / 2), 1e-5);
+  EXPECT_EQ(hits[1].object, sim::kMissId);
   // The head box at the head's centre.
   EXPECT_NEAR(boxes.back().T_world_box.translation().z(),
               robot->chain.pelvis_height + robot->chain.pelvis_to_head.z(), 1e-12);
