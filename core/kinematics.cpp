@@ -45,6 +45,12 @@ KinematicChain nao_chain() {
   c.pelvis_size = Eigen::Vector3d(0.08, 0.14, 0.06);
   c.torso_size = Eigen::Vector3d(0.10, 0.14, 0.16);
   c.head_size = Eigen::Vector3d(0.11, 0.13, 0.11);
+  // Three dark markers on the crown, an isosceles triangle pointing forward (the front one tells
+  // the heading), lying 1 mm above the head's top face.
+  const double top = c.head_size.z() / 2 + 0.001;
+  c.head_markers = {{Eigen::Vector3d(0.035, 0.0, top), Eigen::Vector2d(0.025, 0.040)},
+                    {Eigen::Vector3d(-0.030, 0.040, top), Eigen::Vector2d(0.030, 0.020)},
+                    {Eigen::Vector3d(-0.030, -0.040, top), Eigen::Vector2d(0.030, 0.020)}};
   return c;
 }
 

@@ -26,6 +26,13 @@ struct KinematicChain {
   Eigen::Vector3d torso_size{0.22, 0.32, 0.45};
   Eigen::Vector3d head_size{0.18, 0.16, 0.20};
   double joint_limit = 2.6;    // |angle| bound for every joint [rad]
+  // Dark rectangles on top of the head (paper 001's three markers for the overhead camera):
+  // centre in the head frame and size along the head's x and y.
+  struct HeadMarker {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    Eigen::Vector2d size = Eigen::Vector2d::Zero();
+  };
+  std::vector<HeadMarker> head_markers;
 };
 
 // Joint order in a leg and in robot.csv: left leg then right leg.

@@ -96,7 +96,20 @@ struct Rig {
   double clock_offset_s;  // sensor stamp = true time + this
   double phase_s;         // first frame's true time
   MocapBody body;
+  bool fixed = false;  // on the ceiling rather than the head
+  Pose T_world_fixed = Pose::Identity();
 };
+
+CameraModel kinect_colour_model() {  // paper 001's overhead Kinect
+  CameraModel c;
+  c.width = 640;
+  c.height = 480;
+  c.fx = c.fy = 525;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  c.distortion.k1 = 0.02;
+  return c;
+}
 
 }  // namespace
 
@@ -131,8 +144,31 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
       {"tof", "tof", swissranger_sr2(), head_sensor(head_scale * Eigen::Vector3d(0.10, -0.04, 0.02), pitch), 0.0047, 0.5 / kSensorRate, {}},
       {"depth", "depth", depth_camera_model(), head_sensor(head_scale * Eigen::Vector3d(0.11, 0.0, 0.07), pitch - 0.1), -0.0021, 0.25 / kSensorRate, {}}};
   // clang-format on
+  if (scene.overhead) {
+    // Paper 001: a colour and a depth camera on the ceiling, looking straight down, image x
+    // along the camera's yaw; nothing rides on the robot's head but its markers.
+    Pose T = Pose::Identity();
+    T.linear() = (Eigen::AngleAxisd(scene.overhead->yaw, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+    T.translation() = Eigen::Vector3d(scene.overhead->x, scene.overhead->y, scene.overhead->height);
+    Pose T_depth = T;
+    T_depth.translation() += T.linear() * Eigen::Vector3d(0.025, 0, 0);  // the IR camera's baseline
+    rigs = {
+        {"overhead", "camera", kinect_colour_model(), Pose::Identity(), -0.0071, 0.0, {}, true, T},
+        {"overhead_depth",
+         "depth",
+         depth_camera_model(),
+         Pose::Identity(),
+         -0.0071,
+         0.0,
+         {},
+         true,
+         T_depth}};
+  }
   const double body_yaw[3] = {0.0, 2.1, 4.2};
   for (std::size_t r = 0; r < rigs.size(); ++r) {
+    if (rigs[r].fixed) continue;
     MocapBody b = marker_tree(rigs[r].name + "_body", rigs[r].name, 0.12);
     for (auto& m : b.markers_in_body)
       m = Eigen::AngleAxisd(body_yaw[r], Eigen::Vector3d::UnitZ()) * m;
@@ -144,10 +180,12 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   // Mocap: the rigs, the objects that carry a body, the goal.
   std::vector<TrackedBody> tracked;
   const ScriptedWalk& w = *walk;
-  for (const Rig& r : rigs)
-    tracked.push_back({r.body, [&w](double t) {
-                         return w.head_at(t);
-                       }});
+  for (const Rig& r : rigs) {
+    if (!r.fixed)
+      tracked.push_back({r.body, [&w](double t) {
+                           return w.head_at(t);
+                         }});
+  }
   for (const SceneObject& object : scene.objects) {
     if (object.body.empty()) continue;
     double top = 0;
@@ -179,11 +217,13 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   STEPMAP_TRY(write_bodies((root / "bodies.yaml").string(), bodies));
 
   std::vector<SensorEntry> sensors;
-  for (const Rig& r : rigs) sensors.push_back({r.name, r.kind, r.name + ".yaml", r.body.name});
+  for (const Rig& r : rigs)
+    sensors.push_back({r.name, r.kind, r.name + ".yaml", r.fixed ? "" : r.body.name});
   STEPMAP_TRY(write_sensors((root / "sensors.yaml").string(), sensors));
   for (const Rig& r : rigs) {
     CameraCalibration c;
     c.camera = r.camera;
+    if (r.fixed) c.T_world_cam = r.T_world_fixed;  // a fixed camera's floor pose
     STEPMAP_TRY(write_calibration((root / (r.name + ".yaml")).string(), c));
   }
 
@@ -207,8 +247,8 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   summary.duration_s = duration;
   summary.mocap_frames = trial.frame_count();
   const CameraRays camera_rays = make_camera_rays(rigs[0].camera, 1);
-  const CameraRays tof_rays = make_camera_rays(rigs[1].camera, 2);
-  const CameraRays depth_rays = make_camera_rays(rigs[2].camera, 1);
+  const CameraRays tof_rays = make_camera_rays(swissranger_sr2(), 2);
+  const CameraRays depth_rays = make_camera_rays(depth_camera_model(), 1);
   const DepthOptions depth_options_base;
   nlohmann::json clocks;
   clocks["mocap_latency_s"] = mocap_options.latency_s;
@@ -236,7 +276,7 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
       }
       auto traced = TracedScene::build(scene, t, *body);
       if (!traced) return traced.error();
-      const Pose T_world_sensor = w.head_at(t) * rig.T_head_sensor;
+      const Pose T_world_sensor = rig.fixed ? rig.T_world_fixed : w.head_at(t) * rig.T_head_sensor;
       const double stamp = t + rig.clock_offset_s;
       truth_poses.push_back({stamp, T_world_sensor});
       const std::uint64_t frame_seed = o.seed * 1000003 + r;
@@ -311,6 +351,9 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
     right.push_back({t, w.foot_at(t, false)});
   }
   STEPMAP_TRY(write_robot_csv((root / "robot.csv").string(), log));
+  std::vector<StampedPoseEntry> heads;
+  for (const auto& state : log.states) heads.push_back({state.t, w.head_at(state.t)});
+  STEPMAP_TRY(write_tum_trajectory((root / "truth" / "head.txt").string(), heads));
   STEPMAP_TRY(write_tum_trajectory((root / "truth" / "left_foot.txt").string(), left));
   STEPMAP_TRY(write_tum_trajectory((root / "truth" / "right_foot.txt").string(), right));
 

@@ -25,6 +25,10 @@ std::vector<OrientedBox> robot_body_boxes(const RobotModel& robot, const Pose& T
   at(Pose::Identity(), Eigen::Vector3d(0, 0, c.pelvis_size.z() / 2 + c.torso_size.z() / 2),
      c.torso_size);
   at(pelvis_to_head(c), Eigen::Vector3d::Zero(), c.head_size);
+  for (const KinematicChain::HeadMarker& m : c.head_markers) {
+    at(pelvis_to_head(c), m.centre, Eigen::Vector3d(m.size.x(), m.size.y(), 0.002));
+    boxes.back().marker = true;
+  }
   return boxes;
 }
 

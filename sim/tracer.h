@@ -22,12 +22,14 @@ struct Ray {
 
 inline constexpr int kFloorId = -1;
 inline constexpr int kMissId = -2;
-inline constexpr int kRobotId = -3;  // the robot's own body
+inline constexpr int kRobotId = -3;        // the robot's own body
+inline constexpr int kRobotMarkerId = -4;  // the dark markers on its head
 
 // A box at T_world_box (its centre), of `size` along its own axes: how the robot's links are drawn.
 struct OrientedBox {
   Pose T_world_box = Pose::Identity();
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  bool marker = false;  // a dark head marker rather than the body
 };
 
 struct Hit {
