@@ -116,6 +116,8 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--duration", sim.duration_s, "Seconds (instead of --frames)");
   sim_cmd->add_option("--seed", sim.seed, "Noise seed: the same seed gives the same files")
       ->capture_default_str();
+  sim_cmd->add_option("--depth-size", sim.depth_size, "Depth camera: 640x480 or 1280x720")
+      ->capture_default_str();
   sim_cmd->add_option("--out", sim.out, "Recording folder")->required();
 
   CLI11_PARSE(app, argc, argv);

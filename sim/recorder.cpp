@@ -57,13 +57,15 @@ CameraModel head_camera_model() {
   return c;
 }
 
-CameraModel depth_camera_model() {  // a Kinect-like 640 x 480 depth camera
+// A Kinect-like 640 x 480 depth camera (58 degrees across), or a RealSense-like 1280 x 720 one
+// (87 degrees across).
+CameraModel depth_camera_model(bool hd = false) {
   CameraModel c;
-  c.width = 640;
-  c.height = 480;
-  c.fx = c.fy = 575;
-  c.cx = 319.5;
-  c.cy = 239.5;
+  c.width = hd ? 1280 : 640;
+  c.height = hd ? 720 : 480;
+  c.fx = c.fy = hd ? 670 : 575;
+  c.cx = (c.width - 1) / 2.0;
+  c.cy = (c.height - 1) / 2.0;
   return c;
 }
 
@@ -123,6 +125,10 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   auto walk = ScriptedWalk::plan(scene, *robot, walk_parameters_for(*robot));
   if (!walk) return walk.error();
 
+  if (o.depth_size != "640x480" && o.depth_size != "1280x720") {
+    return make_error("sim: depth size '" + o.depth_size + "' (640x480 or 1280x720)");
+  }
+  const bool hd_depth = o.depth_size == "1280x720";
   const fs::path root(o.out);
   std::error_code ec;
   fs::create_directories(root / "truth", ec);
@@ -142,7 +148,7 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   std::vector<Rig> rigs{
       {"head_camera", "camera", head_camera_model(), head_sensor(head_scale * Eigen::Vector3d(0.10, 0.03, 0.02), pitch), -0.0113, 0.0, {}},
       {"tof", "tof", swissranger_sr2(), head_sensor(head_scale * Eigen::Vector3d(0.10, -0.04, 0.02), pitch), 0.0047, 0.5 / kSensorRate, {}},
-      {"depth", "depth", depth_camera_model(), head_sensor(head_scale * Eigen::Vector3d(0.11, 0.0, 0.07), pitch - 0.1), -0.0021, 0.25 / kSensorRate, {}}};
+      {"depth", "depth", depth_camera_model(hd_depth), head_sensor(head_scale * Eigen::Vector3d(0.11, 0.0, 0.07), pitch - 0.1), -0.0021, 0.25 / kSensorRate, {}}};
   // clang-format on
   if (scene.overhead) {
     // Paper 001: a colour and a depth camera on the ceiling, looking straight down, image x
@@ -158,7 +164,7 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
         {"overhead", "camera", kinect_colour_model(), Pose::Identity(), -0.0071, 0.0, {}, true, T},
         {"overhead_depth",
          "depth",
-         depth_camera_model(),
+         depth_camera_model(hd_depth),
          Pose::Identity(),
          -0.0071,
          0.0,
@@ -242,13 +248,18 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
     return robot_body_boxes(*robot, w.pelvis_at(t), *l, *r);
   };
 
+  // Truth maps and seen-cell masks share one grid over the scene's area.
+  auto grid = grid_from_extent(-scene.area_x / 2, -scene.area_y / 2, scene.area_x, scene.area_y,
+                               o.truth_resolution);
+  if (!grid) return grid.error();
+
   // Frames.
   SimulationSummary summary;
   summary.duration_s = duration;
   summary.mocap_frames = trial.frame_count();
   const CameraRays camera_rays = make_camera_rays(rigs[0].camera, 1);
   const CameraRays tof_rays = make_camera_rays(swissranger_sr2(), 2);
-  const CameraRays depth_rays = make_camera_rays(depth_camera_model(), 1);
+  const CameraRays depth_rays = make_camera_rays(depth_camera_model(hd_depth), 1);
   const DepthOptions depth_options_base;
   nlohmann::json clocks;
   clocks["mocap_latency_s"] = mocap_options.latency_s;
@@ -289,6 +300,18 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
                               render_colour(*traced, camera_rays, T_world_sensor, options)));
         frames.push_back({k, stamp, {file}});
         ++summary.camera_frames;
+        // Which floor cells this frame saw (PNG row 0 = the highest y, as map images).
+        const auto seen = seen_floor_cells(*traced, camera_rays, T_world_sensor, *grid);
+        std::vector<std::uint8_t> flipped(seen.size());
+        for (std::uint32_t j = 0; j < grid->height; ++j) {
+          std::copy_n(
+              seen.begin() + static_cast<std::ptrdiff_t>(std::size_t{j} * grid->width), grid->width,
+              flipped.begin() +
+                  static_cast<std::ptrdiff_t>(std::size_t{grid->height - 1 - j} * grid->width));
+        }
+        fs::create_directories(root / "truth" / rig.name, ec);
+        STEPMAP_TRY(write_mask_png(root / "truth" / rig.name / ("seen_" + file), grid->width,
+                                   grid->height, flipped));
       } else if (rig.kind == "tof") {
         tof_options.seed = frame_seed;
         tof_options.frame = k;
@@ -358,9 +381,6 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   STEPMAP_TRY(write_tum_trajectory((root / "truth" / "right_foot.txt").string(), right));
 
   // Maps and objects at t = 0 over the scene's area.
-  auto grid = grid_from_extent(-scene.area_x / 2, -scene.area_y / 2, scene.area_x, scene.area_y,
-                               o.truth_resolution);
-  if (!grid) return grid.error();
   auto traced0 = TracedScene::build(scene, 0.0);
   if (!traced0) return traced0.error();
   STEPMAP_TRY(write_height_map((root / "truth" / "height.yaml").string(),

@@ -19,6 +19,7 @@ struct SimulationOptions {
   std::uint64_t seed = 1;
   std::string out;
   double truth_resolution = 0.01;  // truth maps' cell size [m]
+  std::string depth_size = "640x480";  // or 1280x720 (Kinect / RealSense shapes)
 };
 
 struct SimulationSummary {

@@ -312,6 +312,63 @@ Keyframe path_at(const std::vector<Keyframe>& path, double t) {
   return {t, a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), a.yaw + s * dyaw};
 }
 
+namespace {
+
+void retarget(std::vector<Keyframe>& path, const Keyframe& now, double x, double y, double yaw,
+              double duration) {
+  std::vector<Keyframe> kept;
+  for (const Keyframe& k : path) {
+    if (k.t < now.t) kept.push_back(k);
+  }
+  kept.push_back(now);
+  kept.push_back({now.t + std::max(duration, 1e-6), x, y, yaw});
+  path = std::move(kept);
+}
+
+}  // namespace
+
+Status move_object(Scene& scene, const std::string& name, double t_now, double x, double y,
+                   double yaw, double duration_s) {
+  if (!std::isfinite(t_now) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(yaw) ||
+      !(duration_s >= 0)) {
+    return make_error("move_object: non-finite pose, time or negative duration");
+  }
+  for (SceneObject& o : scene.objects) {
+    if (o.name != name) continue;
+    retarget(o.path, object_pose_at(o, t_now), x, y, yaw, duration_s);
+    return ok_status();
+  }
+  return make_error("move_object: the scene has no object '" + name + "'");
+}
+
+Status move_goal(Scene& scene, double t_now, double x, double y, double yaw, double duration_s) {
+  if (!scene.goal) return make_error("move_goal: the scene has no goal");
+  if (!std::isfinite(t_now) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(yaw) ||
+      !(duration_s >= 0)) {
+    return make_error("move_goal: non-finite pose, time or negative duration");
+  }
+  Keyframe now = scene.goal_path.empty() ? *scene.goal : path_at(scene.goal_path, t_now);
+  now.t = t_now;
+  retarget(scene.goal_path, now, x, y, yaw, duration_s);
+  return ok_status();
+}
+
+Scene tof_wall_scene(double distance, double reflectivity) {
+  Scene scene;
+  scene.name = "tof-wall";
+  scene.area_x = scene.area_y = 2 * distance + 4;
+  scene.floor.tile = 0;
+  SceneObject wall;
+  wall.name = "wall";
+  wall.kind = ObjectKind::kBox;
+  wall.reflectivity = reflectivity;
+  wall.x = distance + 0.1;  // its near face at `distance`
+  wall.parts.push_back(
+      {PrimitiveKind::kBox, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.2, 4 * distance + 8, 6)});
+  scene.objects.push_back(std::move(wall));
+  return scene;
+}
+
 Keyframe object_pose_at(const SceneObject& o, double t) {
   if (o.path.empty()) return {t, o.x, o.y, o.yaw};
   return path_at(o.path, t);

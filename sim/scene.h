@@ -86,6 +86,17 @@ Result<Scene> load_scene(const std::string& name_or_path);
 std::vector<std::string> embedded_scene_names();
 const char* embedded_scene_yaml(const std::string& name);  // nullptr if unknown
 
+// Moving things at run time: from where it is at t_now, the object (or the goal) moves to
+// (x, y, yaw) over `duration_s` and stays there; its later keyframes are dropped. This is how a
+// program (the demo's experimenter) blocks the robot's current path while the simulation runs.
+Status move_object(Scene& scene, const std::string& name, double t_now, double x, double y,
+                   double yaw, double duration_s = 0.0);
+Status move_goal(Scene& scene, double t_now, double x, double y, double yaw,
+                 double duration_s = 0.0);
+
+// A flat wall facing the origin at `distance` along +x, for the ToF offset calibration.
+Scene tof_wall_scene(double distance, double reflectivity = 0.8);
+
 // The object's (x, y, yaw) at time t (its keyframes, or its fixed pose).
 Keyframe object_pose_at(const SceneObject& object, double t);
 Keyframe path_at(const std::vector<Keyframe>& path, double t);

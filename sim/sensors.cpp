@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 #include "sim/floor_scene.h"
 
@@ -303,6 +304,41 @@ TofFrame render_tof(const TracedScene& scene, const CameraRays& rays, const Pose
     }
   });
   return f;
+}
+
+std::vector<std::uint8_t> seen_floor_cells(const TracedScene& scene, const CameraRays& rays,
+                                           const Pose& T_world_cam, const GridSpec& grid) {
+  std::vector<std::uint8_t> seen(grid.cell_count(), 0);
+  const std::size_t w = std::size_t{rays.camera.width} * static_cast<std::size_t>(rays.supersample);
+  const std::size_t rows = rays.normal.size() / w;
+  // Bands share cells, so each collects its own and merges under a lock (setting a flag is
+  // order-independent: the result does not depend on the thread count).
+  std::mutex merge;
+  parallel_for(rows, 16, [&](std::size_t r0, std::size_t r1) {
+    std::vector<Ray> ray_buffer;
+    std::vector<Hit> hits;
+    world_rays(rays, T_world_cam, r0 * w, r1 * w, ray_buffer);
+    hits.resize(ray_buffer.size());
+    scene.trace_image(ray_buffer, hits, w);
+    std::vector<std::uint32_t> cells;
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+      // The floor, or a flat patch lying on it (the camera saw that floor cell's colour).
+      const int object = hits[k].object;
+      const bool floor =
+          object == kFloorId ||
+          (object >= 0 && scene.scene().objects[static_cast<std::size_t>(object)].planar());
+      if (!floor) continue;
+      const Eigen::Vector3f p = ray_buffer[k].origin + hits[k].t * ray_buffer[k].direction;
+      const double i = std::floor((p.x() - grid.x0) / grid.resolution);
+      const double j = std::floor((p.y() - grid.y0) / grid.resolution);
+      if (i < 0 || j < 0 || i >= grid.width || j >= grid.height) continue;
+      cells.push_back(static_cast<std::uint32_t>(
+          grid.index(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j))));
+    }
+    const std::lock_guard<std::mutex> lock(merge);
+    for (std::uint32_t c : cells) seen[c] = 1;
+  });
+  return seen;
 }
 
 namespace {

@@ -91,6 +91,11 @@ struct FloorTruth {
 };
 FloorTruth truth_floor(const TracedScene& scene, const GridSpec& grid, int supersample = 3);
 
+// Floor cells a camera frame saw: 1 where at least one pixel's ray reaches the floor or a flat
+// patch on it (not a solid object, not the robot) inside the cell. Row j = 0 is the lowest y.
+std::vector<std::uint8_t> seen_floor_cells(const TracedScene& scene, const CameraRays& rays,
+                                           const Pose& T_world_cam, const GridSpec& grid);
+
 // A deterministic standard normal from (seed, stream, index): the same on any thread count.
 double hashed_gaussian(std::uint64_t seed, std::uint64_t stream, std::uint64_t index);
 double hashed_uniform(std::uint64_t seed, std::uint64_t stream, std::uint64_t index);

@@ -318,3 +318,86 @@ TEST(SimScene, MovingObjectsFollowTheirPaths) {
 
 }  // namespace
 }  // namespace stepmap
+
+namespace stepmap {
+namespace {
+
+TEST(SimScene, ObjectsAndTheGoalMoveAtRunTime) {
+  auto scene = sim::load_scene("lab");
+  ASSERT_TRUE(scene.ok());
+  // The experimenter slides box_a onto the robot's path at t = 5 s, over 2 s.
+  ASSERT_TRUE(sim::move_object(*scene, "box_a", 5.0, 0.0, 0.0, 0.0, 2.0).ok());
+  const sim::SceneObject* box = nullptr;
+  for (const auto& o : scene->objects) {
+    if (o.name == "box_a") box = &o;
+  }
+  ASSERT_NE(box, nullptr);
+  EXPECT_NEAR(sim::object_pose_at(*box, 4.0).y, 1.30, 1e-12);  // unchanged before
+  EXPECT_NEAR(sim::object_pose_at(*box, 6.0).y, 0.65, 1e-12);  // halfway
+  EXPECT_NEAR(sim::object_pose_at(*box, 9.0).y, 0.0, 1e-12);   // arrived
+  auto at8 = sim::TracedScene::build(*scene, 8.0);
+  ASSERT_TRUE(at8.ok());
+  auto grid = grid_from_extent(-0.1, -0.1, 0.2, 0.2, 0.05);
+  ASSERT_TRUE(grid.ok());
+  EXPECT_NEAR(sim::truth_height_map(*at8, *grid, 1).at(2, 2), 0.25f, 1e-5);
+  ASSERT_TRUE(sim::move_goal(*scene, 3.0, 1.0, 1.0, 0.5, 0.0).ok());
+  EXPECT_NEAR(sim::path_at(scene->goal_path, 3.5).x, 1.0, 1e-9);
+  EXPECT_NEAR(sim::path_at(scene->goal_path, 2.0).x, 1.6, 1e-9);
+  EXPECT_FALSE(sim::move_object(*scene, "no_such", 1, 0, 0, 0).ok());
+  EXPECT_FALSE(sim::move_object(*scene, "box_a", 1, std::nan(""), 0, 0).ok());
+}
+
+TEST(SimScene, ToFWallAtAKnownDistance) {
+  const sim::Scene wall = sim::tof_wall_scene(1.5);
+  auto traced = sim::TracedScene::build(wall, 0);
+  ASSERT_TRUE(traced.ok());
+  const std::vector<sim::Ray> ray{{Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(1, 0, 0), 1e30f}};
+  std::vector<sim::Hit> hit(1);
+  traced->trace(ray, hit);
+  EXPECT_EQ(hit[0].object, 0);
+  EXPECT_NEAR(hit[0].t, 1.5f, 1e-6);
+}
+
+}  // namespace
+}  // namespace stepmap
+
+namespace stepmap {
+namespace {
+
+TEST(SimTruth, SeenCellsAreTheCameraFootprintMinusOcclusion) {
+  // Looking straight down from 2 m with a 100 x 80 px, f = 100 camera: the floor footprint is
+  // 2.0 x 1.6 m around (-1, 0); the box at (1, 0) is outside it. From above the box, its top
+  // hides the floor under it.
+  const auto scene = sim::parse_scene(
+      "floor: {tile: 0}\nobjects:\n  - {name: box, type: box, size: [0.4, 0.6, 0.5], pose: [1.0, "
+      "0.0, 0]}\n",
+      "b");
+  ASSERT_TRUE(scene.ok());
+  auto traced = sim::TracedScene::build(*scene, 0);
+  ASSERT_TRUE(traced.ok());
+  CameraModel camera;
+  camera.width = 100;
+  camera.height = 80;
+  camera.fx = camera.fy = 100;
+  camera.cx = 49.5;
+  camera.cy = 39.5;
+  const sim::CameraRays rays = sim::make_camera_rays(camera, 2);
+  Pose down = Pose::Identity();
+  down.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  down.translation() = Eigen::Vector3d(-1, 0, 2);
+  auto grid = grid_from_extent(-3, -2, 6, 4, 0.1);
+  ASSERT_TRUE(grid.ok());
+  const auto seen = sim::seen_floor_cells(*traced, rays, down, *grid);
+  std::size_t count = 0;
+  for (auto c : seen) count += c;
+  EXPECT_EQ(count, 20u * 16u);              // exactly the 2.0 x 1.6 m footprint at 0.1 m cells
+  EXPECT_EQ(seen[grid->index(20, 20)], 1);  // (-0.95, 0.05)
+  EXPECT_EQ(seen[grid->index(40, 20)], 0);  // under the box, outside the view
+  down.translation() = Eigen::Vector3d(1, 0, 2);
+  const auto over_box = sim::seen_floor_cells(*traced, rays, down, *grid);
+  EXPECT_EQ(over_box[grid->index(40, 20)], 0);  // (1.05, 0.05): under the box top
+  EXPECT_EQ(over_box[grid->index(40, 13)], 1);  // (1.05, -0.65): beside it, in view
+}
+
+}  // namespace
+}  // namespace stepmap
