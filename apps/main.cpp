@@ -110,7 +110,8 @@ int main(int argc, char** argv) {
       "sim", "Simulate a walking robot's sensors and mocap; write a recording with truth");
   sim_cmd->add_option("--scene", sim.scene, "lab, lab-dynamic, stairs, overhead, or a scene YAML")
       ->capture_default_str();
-  sim_cmd->add_option("--robot", sim.robot, "hrp2, nao or a robot YAML")->capture_default_str();
+  sim_cmd->add_option("--robot", sim.robot,
+                      "hrp2, nao or a robot YAML (default: nao for overhead, else hrp2)");
   sim_cmd->add_option("--frames", sim.frames, "Camera frames at 15 Hz (0: the whole walk)")
       ->capture_default_str();
   sim_cmd->add_option("--duration", sim.duration_s, "Seconds (instead of --frames)");

@@ -52,6 +52,10 @@ Result<CameraCalibration> read_calibration(const std::string& path) {
     }
     if (!fs["flags"].empty()) fs["flags"] >> c.flags;
     if (!fs["calibration_time"].empty()) fs["calibration_time"] >> c.calibration_time;
+    if (!fs["depth_scale"].empty()) {
+      fs["depth_scale"] >> c.depth_scale;
+      if (!(c.depth_scale > 0)) return make_error(path + ": field 'depth_scale' must be positive");
+    }
     if (!fs["board_width"].empty()) fs["board_width"] >> c.board_width;
     if (!fs["board_height"].empty()) fs["board_height"] >> c.board_height;
     if (!fs["square_size"].empty()) fs["square_size"] >> c.square_size_m;
@@ -105,6 +109,7 @@ Status write_calibration(const std::string& path, const CameraCalibration& c) {
     fs << "distortion_coefficients"
        << cv::Mat(terms, 1, CV_64F, const_cast<double*>(all.data())).clone();
     fs << "avg_reprojection_error" << c.rms_px;
+    if (c.depth_scale > 0) fs << "depth_scale" << c.depth_scale;
     if (!c.per_view_rms_px.empty()) {
       fs << "per_view_reprojection_errors" << cv::Mat(c.per_view_rms_px, true);
     }

@@ -24,6 +24,7 @@ struct CameraCalibration {
   int distortion_terms = 5;         // 4, 5 or 8 coefficients written
   std::optional<Pose> T_world_cam;  // floor pose of a fixed camera
   double floor_rms_px = 0;          // reprojection error of the floor-pose fit
+  double depth_scale = 0;           // depth cameras: counts per metre of their 16-bit PNGs
   std::string calibration_time;     // written when set (simulated files leave it out)
 };
 

@@ -8,9 +8,15 @@ namespace stepmap {
 
 namespace {
 
-Eigen::Matrix3d rx(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
-Eigen::Matrix3d ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
-Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+Eigen::Matrix3d rx(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+Eigen::Matrix3d ry(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
+}
+Eigen::Matrix3d rz(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
 
 Pose frame(const Eigen::Matrix3d& r, const Eigen::Vector3d& t) {
   Pose p = Pose::Identity();
@@ -75,7 +81,8 @@ Result<LegAngles> leg_inverse(const KinematicChain& c, bool left, const Pose& T_
   // The ankle, then the hip seen from the ankle in the foot frame (Kajita's analytic solution
   // for a yaw-roll-pitch hip, a pitch knee and a pitch-roll ankle).
   const Eigen::Matrix3d R = T_pelvis_sole.linear();
-  const Eigen::Vector3d ankle = T_pelvis_sole.translation() + R * Eigen::Vector3d(0, 0, c.ankle_height);
+  const Eigen::Vector3d ankle =
+      T_pelvis_sole.translation() + R * Eigen::Vector3d(0, 0, c.ankle_height);
   const Eigen::Vector3d r = R.transpose() * (hip_in_pelvis(c, left) - ankle);
   const double C = r.norm();
   const double A = c.thigh, B = c.shin;
@@ -86,7 +93,8 @@ Result<LegAngles> leg_inverse(const KinematicChain& c, bool left, const Pose& T_
   }
   LegAngles q{};
   const double cos_knee = (A * A + B * B - C * C) / (2 * A * B);
-  q[3] = std::numbers::pi - std::acos(std::clamp(cos_knee, -1.0, 1.0));  // knee bent forward: positive
+  q[3] =
+      std::numbers::pi - std::acos(std::clamp(cos_knee, -1.0, 1.0));  // knee bent forward: positive
   const double alpha = std::asin(std::clamp(A * std::sin(std::numbers::pi - q[3]) / C, -1.0, 1.0));
   q[4] = -std::atan2(r.x(), std::copysign(std::hypot(r.y(), r.z()), r.z())) - alpha;
   q[5] = std::atan2(r.y(), r.z());
@@ -95,7 +103,8 @@ Result<LegAngles> leg_inverse(const KinematicChain& c, bool left, const Pose& T_
   q[1] = std::atan2(Rh(2, 1), -Rh(0, 1) * std::sin(q[0]) + Rh(1, 1) * std::cos(q[0]));
   q[2] = std::atan2(-Rh(2, 0), Rh(2, 2));
   for (double a : q) {
-    if (!(std::abs(a) <= c.joint_limit)) return make_error("leg inverse kinematics: a joint is beyond its limit");
+    if (!(std::abs(a) <= c.joint_limit))
+      return make_error("leg inverse kinematics: a joint is beyond its limit");
   }
   return q;
 }

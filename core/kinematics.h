@@ -15,17 +15,17 @@
 namespace stepmap {
 
 struct KinematicChain {
-  double hip_width = 0.12;     // between the hip joints [m]
-  double thigh = 0.30;         // hip to knee
-  double shin = 0.30;          // knee to ankle
+  double hip_width = 0.12;      // between the hip joints [m]
+  double thigh = 0.30;          // hip to knee
+  double shin = 0.30;           // knee to ankle
   double ankle_height = 0.105;  // ankle joint above the sole
   double pelvis_height = 0.65;  // nominal walking height of the hip joints (knees bent)
   Eigen::Vector3d pelvis_to_head{0.0, 0.0, 0.80};  // head centre in the pelvis frame
-  double limb_width = 0.10;    // drawn thickness of thighs and shins
+  double limb_width = 0.10;                        // drawn thickness of thighs and shins
   Eigen::Vector3d pelvis_size{0.20, 0.30, 0.15};
   Eigen::Vector3d torso_size{0.22, 0.32, 0.45};
   Eigen::Vector3d head_size{0.18, 0.16, 0.20};
-  double joint_limit = 2.6;    // |angle| bound for every joint [rad]
+  double joint_limit = 2.6;  // |angle| bound for every joint [rad]
   // Dark rectangles on top of the head (paper 001's three markers for the overhead camera):
   // centre in the head frame and size along the head's x and y.
   struct HeadMarker {
@@ -36,8 +36,8 @@ struct KinematicChain {
 };
 
 // Joint order in a leg and in robot.csv: left leg then right leg.
-inline constexpr std::array<const char*, 6> kLegJoints{"hip_yaw", "hip_roll", "hip_pitch",
-                                                      "knee", "ankle_pitch", "ankle_roll"};
+inline constexpr std::array<const char*, 6> kLegJoints{"hip_yaw", "hip_roll",    "hip_pitch",
+                                                       "knee",    "ankle_pitch", "ankle_roll"};
 using LegAngles = std::array<double, 6>;
 std::vector<std::string> joint_names();  // "l_hip_yaw", ..., "r_ankle_roll"
 

@@ -1,5 +1,7 @@
 // The embedded default scenes, written in the scene file format so the same parser (and its
-// checks) builds them, and so a user can copy one as the start of their own.
+// checks) builds them, and so a user can copy one as the start of their own. The scripted walks
+// stay on the flat floor and stop short of obstacles: the robot does not react to its world
+// here; reacting (replanning around what moves) is the closed-loop demo's job.
 #include <cstring>
 #include <string>
 #include <vector>
@@ -25,7 +27,7 @@ objects:
   - {name: box_b, type: box, size: [0.30, 0.30, 0.50], pose: [1.20, -1.10, 35], colour: [120, 120, 140]}
   - {name: step, type: stairs, steps: 1, step_height: 0.08, step_depth: 0.60, width: 1.00, pose: [1.30, 0.0, 0], colour: [160, 150, 130]}
 goal: {pose: [1.6, 0.0, 0]}
-robot: {start: [-1.5, 0.0, 0], waypoints: [[1.5, 0.0]]}
+robot: {start: [-1.5, 0.0, 0], waypoints: [[1.1, 0.0]]}
 )";
 
 // The same room with obstacles that cross the robot's path and a goal marker that moves.
@@ -53,7 +55,7 @@ objects:
 goal:
   pose: [1.6, 0.0, 0]
   path: [[0, 1.6, 0.0, 0], [12, 1.6, 0.8, 30], [24, 1.2, 1.2, 60]]
-robot: {start: [-1.5, 0.0, 0], waypoints: [[1.5, 0.0]]}
+robot: {start: [-1.5, 0.0, 0], waypoints: [[0.4, 0.0]]}
 )";
 
 // A staircase and a table in front of the robot.
@@ -66,7 +68,7 @@ objects:
   - {name: table, type: table, size: [1.20, 0.70, 0.72], pose: [-0.20, 0.90, 0], colour: [130, 90, 60]}
   - {name: chair, type: chair, size: [0.45, 0.45, 0.45], pose: [-0.20, 1.55, -90], colour: [80, 80, 80]}
 goal: {pose: [1.9, -0.6, 0]}
-robot: {start: [-1.5, -0.6, 0], waypoints: [[1.9, -0.6]]}
+robot: {start: [-1.5, -0.6, 0], waypoints: [[0.2, -0.6]]}
 )";
 
 // Paper 001's 2 m x 2 m area seen by a ceiling camera at 2.74 m: a red ball as the target and a

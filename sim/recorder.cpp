@@ -120,7 +120,8 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   auto scene_result = load_scene(o.scene);
   if (!scene_result) return scene_result.error();
   const Scene scene = std::move(*scene_result);
-  auto robot = load_robot(o.robot);
+  // Paper 001's overhead scene is NAO's; the others HRP-2's, unless the caller says otherwise.
+  auto robot = load_robot(o.robot.empty() ? (scene.overhead ? "nao" : "hrp2") : o.robot);
   if (!robot) return robot.error();
   auto walk = ScriptedWalk::plan(scene, *robot, walk_parameters_for(*robot));
   if (!walk) return walk.error();
@@ -230,6 +231,7 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
     CameraCalibration c;
     c.camera = r.camera;
     if (r.fixed) c.T_world_cam = r.T_world_fixed;  // a fixed camera's floor pose
+    if (r.kind == "depth") c.depth_scale = DepthOptions{}.counts_per_metre;
     STEPMAP_TRY(write_calibration((root / (r.name + ".yaml")).string(), c));
   }
 
@@ -403,6 +405,11 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
                      {"yaw", object.yaw},
                      {"colour", object.colour},
                      {"moving", !object.path.empty()}};
+    if (!object.path.empty()) {
+      nlohmann::json path = nlohmann::json::array();
+      for (const Keyframe& k : object.path) path.push_back({k.t, k.x, k.y, k.yaw});
+      j["path"] = path;  // [t, x, y, yaw]: the pose at any time
+    }
     if (object.planar()) {
       // A rectangle's blob moments: centroid, area, axes (the side lengths) and orientation.
       const Eigen::Vector3d s = object.parts[0].size;

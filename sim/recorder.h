@@ -12,13 +12,13 @@
 namespace stepmap::sim {
 
 struct SimulationOptions {
-  std::string scene = "lab";   // embedded name or YAML file
-  std::string robot = "hrp2";  // preset or robot YAML
-  std::uint32_t frames = 10;   // camera frames (15 Hz); 0: the whole walk
-  double duration_s = 0;       // overrides frames when > 0
+  std::string scene = "lab";  // embedded name or YAML file
+  std::string robot;          // preset or robot YAML ("": nao for overhead scenes, else hrp2)
+  std::uint32_t frames = 10;  // camera frames (15 Hz); 0: the whole walk
+  double duration_s = 0;      // overrides frames when > 0
   std::uint64_t seed = 1;
   std::string out;
-  double truth_resolution = 0.01;  // truth maps' cell size [m]
+  double truth_resolution = 0.01;      // truth maps' cell size [m]
   std::string depth_size = "640x480";  // or 1280x720 (Kinect / RealSense shapes)
 };
 

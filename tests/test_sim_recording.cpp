@@ -15,6 +15,7 @@
 #include "core/robot_model.h"
 #include "localize/pose_history.h"
 #include "localize/rigid_body.h"
+#include "sim/mocap_sim.h"
 #include "sim/walk.h"
 
 namespace stepmap {
@@ -157,6 +158,56 @@ TEST(SimWalk, TheHeadFollowsTheFootsteps) {
     }
   }
   EXPECT_GT(max_sway, 0.9 * parameters.sway);
+}
+
+}  // namespace
+}  // namespace stepmap
+
+namespace stepmap {
+namespace {
+
+// The scripted walks of the embedded scenes never put a foot inside an object, and every
+// mocap body has four markers at least 15 cm from their centroid, all at distinct distances.
+TEST(SimWalk, EmbeddedWalksStayClearAndBodiesAreWellShaped) {
+  for (const std::string& name : sim::embedded_scene_names()) {
+    auto scene = sim::load_scene(name);
+    ASSERT_TRUE(scene.ok());
+    auto robot = robot_preset(scene->overhead ? "nao" : "hrp2");
+    ASSERT_TRUE(robot.ok());
+    auto walk = sim::ScriptedWalk::plan(*scene, *robot, sim::walk_parameters_for(*robot));
+    ASSERT_TRUE(walk.ok());
+    for (const sim::Footstep& step : walk->steps()) {
+      for (const sim::SceneObject& object : scene->objects) {
+        if (object.planar() || !object.path.empty()) continue;
+        // The sole's centre at least half a foot length outside the object's bounding circle.
+        double radius = 0;
+        for (const auto& p : object.parts) {
+          radius = std::max(radius, std::hypot(std::abs(p.centre.x()) + p.size.x() / 2,
+                                               std::abs(p.centre.y()) + p.size.y() / 2));
+        }
+        const double d = std::hypot(step.x - object.x, step.y - object.y);
+        // Stairs' origin is at the first riser: their footprint lies ahead of it.
+        if (object.kind == sim::ObjectKind::kStairs) {
+          const double along = (step.x - object.x) * std::cos(object.yaw) +
+                               (step.y - object.y) * std::sin(object.yaw);
+          EXPECT_LT(along, -robot->foot_length / 2 + 1e-9) << name << ": a foot on the stairs";
+        } else {
+          EXPECT_GT(d, radius * 0.5 + robot->foot_length / 2)
+              << name << ": a foot inside " << object.name;
+        }
+      }
+    }
+  }
+  const MocapBody tree = sim::marker_tree("b", "b");
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& m : tree.markers_in_body) centroid += m / 4.0;
+  std::vector<double> distances;
+  for (const auto& m : tree.markers_in_body) distances.push_back((m - centroid).norm());
+  for (std::size_t i = 0; i < distances.size(); ++i) {
+    EXPECT_GE(distances[i], 0.15);
+    for (std::size_t j = i + 1; j < distances.size(); ++j)
+      EXPECT_GT(std::abs(distances[i] - distances[j]), 0.005);
+  }
 }
 
 }  // namespace
