@@ -3,6 +3,7 @@ add_library(stepmap_core
   calibration_file.cpp
   camera.cpp
   depth_image.cpp
+  depth_rays.cpp
   floor_mosaic.cpp
   frame_checks.cpp
   grid_spec.cpp

@@ -1,5 +1,7 @@
 # Host wrappers of the compute shaders. Never includes reference/.
 add_library(stepmap_kernels
+  depth_points.cpp
   device_floor_mosaic.cpp
   warp_ground.cpp)
-target_link_libraries(stepmap_kernels PUBLIC stepmap_core stepmap_runtime PRIVATE shader_warp_ground)
+target_link_libraries(stepmap_kernels PUBLIC stepmap_core stepmap_runtime PRIVATE shader_warp_ground shader_depth_points
+                      shader_scatter_max_heights)

@@ -43,3 +43,4 @@ target_compile_definitions(test_sim_recording PRIVATE STEPMAP_BINARY="$<TARGET_F
 target_link_libraries(test_sim_recording PRIVATE stepmap_localize nlohmann_json::nlohmann_json)
 add_dependencies(test_sim_recording stepmap)
 stepmap_test(test_kinematics test_kinematics.cpp)
+stepmap_test(test_depth_conformance test_depth_conformance.cpp)

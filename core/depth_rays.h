@@ -1,0 +1,25 @@
+#pragma once
+// The per-pixel ray table of a depth sensor, shared by the depth kernel and its reference: pixel
+// (u, v)'s undistorted direction in the camera frame, scaled so that the measurement times the
+// ray is the point. Radial-distance sensors (ToF) measure along the ray: unit rays. Z-depth
+// sensors (Kinect, RealSense) measure along the optical axis: rays with z = 1.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/camera.h"
+
+namespace stepmap {
+
+enum class DepthKind : std::uint8_t { kRadial, kZ };
+
+// width * height entries of (x, y, z, 1), row-major from the top row; (0, 0, 0, 0) for a pixel
+// with no ray (beyond the distortion's fold radius).
+std::vector<std::array<float, 4>> depth_ray_table(const CameraModel& camera, DepthKind kind);
+
+// The ordered-uint encoding of a height for scatter-max, and its inverse: order-preserving
+// over all non-NaN floats, -0 folded to +0; 0 is below every encoded value ("no point").
+std::uint32_t ordered_height(float h);
+float height_from_ordered(std::uint32_t u);
+
+}  // namespace stepmap

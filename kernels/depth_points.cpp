@@ -1,0 +1,171 @@
+#include "kernels/depth_points.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "runtime/context.h"
+#include "shaders/depth_points.spv.h"
+#include "shaders/scatter_max_heights.spv.h"
+
+namespace stepmap::kernels {
+
+layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
+                                                std::uint32_t pixels, bool offsets) {
+  const Eigen::Matrix4d m = T_world_cam.matrix();
+  const auto row = [&](int r) {
+    return layouts::vec4{static_cast<float>(m(r, 0)), static_cast<float>(m(r, 1)),
+                         static_cast<float>(m(r, 2)), static_cast<float>(m(r, 3))};
+  };
+  layouts::DepthPointsPush push{};
+  push.world_row0 = row(0);
+  push.world_row1 = row(1);
+  push.world_row2 = row(2);
+  push.limits = {near, far, 0.0f, 0.0f};
+  push.size = {pixels, offsets ? 1u : 0u, 0u, 0u};
+  return push;
+}
+
+layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points) {
+  layouts::ScatterMaxPush push{};
+  push.grid = {static_cast<float>(grid.x0), static_cast<float>(grid.y0),
+               static_cast<float>(1.0 / grid.resolution), 0.0f};
+  push.size = {grid.width, grid.height, points, 0u};
+  return push;
+}
+
+Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
+                                                    std::span<const std::array<float, 4>> rays) {
+  if (rays.empty() || rays.size() > (1u << 26)) {
+    return make_error("depth points: a ray table of " + std::to_string(rays.size()) +
+                      " pixels (1 .. 2^26)");
+  }
+  DepthPointsKernel k;
+  k.pixels_ = static_cast<std::uint32_t>(rays.size());
+  k.ray_table_.assign(rays.begin(), rays.end());
+  vk::PipelineDesc desc;
+  desc.name = "depth_points";
+  desc.spirv = std::span<const std::uint32_t>(depth_points_spv);
+  desc.bindings = {vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer};
+  desc.push_constant_bytes = sizeof(layouts::DepthPointsPush);
+  desc.specialization = {kDepthWorkgroup};
+  desc.max_descriptor_sets = 1;
+  auto pipeline = vk::ComputePipeline::create(ctx, desc);
+  if (!pipeline) return pipeline.error();
+  k.pipeline_ = std::move(*pipeline);
+  const VkDeviceSize n = k.pixels_;
+  auto depth = vk::StorageBuffer::create(ctx, n * sizeof(float), vk::HostAccess::Write);
+  auto ray_buffer = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Write);
+  auto offsets = vk::StorageBuffer::create(ctx, n * sizeof(float), vk::HostAccess::Write);
+  auto points = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Read);
+  if (!depth) return depth.error();
+  if (!ray_buffer) return ray_buffer.error();
+  if (!offsets) return offsets.error();
+  if (!points) return points.error();
+  k.depth_ = std::move(*depth);
+  k.rays_ = std::move(*ray_buffer);
+  k.offsets_ = std::move(*offsets);
+  k.points_ = std::move(*points);
+  const vk::BindingResource resources[] = {{k.depth_.handle(), VK_NULL_HANDLE},
+                                           {k.rays_.handle(), VK_NULL_HANDLE},
+                                           {k.offsets_.handle(), VK_NULL_HANDLE},
+                                           {k.points_.handle(), VK_NULL_HANDLE}};
+  auto set = k.pipeline_.bind(resources);
+  if (!set) return set.error();
+  k.set_ = *set;
+  return k;
+}
+
+Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float> depth,
+                                 std::span<const float> offsets, const Pose& T_world_cam,
+                                 float near, float far) {
+  if (depth.size() != pixels_) {
+    return make_error("depth points: a frame of " + std::to_string(depth.size()) +
+                      " pixels for a sensor of " + std::to_string(pixels_));
+  }
+  if (!offsets.empty() && offsets.size() != pixels_) {
+    return make_error("depth points: an offset mask of " + std::to_string(offsets.size()) +
+                      " pixels for a sensor of " + std::to_string(pixels_));
+  }
+  STEPMAP_TRY(validate_pose(T_world_cam, "depth points: T_world_cam"));
+  if (!(near >= 0 && far > near && std::isfinite(far))) {
+    return make_error("depth points: the interval needs 0 <= near < far < infinity");
+  }
+  if (!rays_uploaded_) {
+    STEPMAP_TRY(frame.upload(rays_, std::as_bytes(std::span(ray_table_))));
+    rays_uploaded_ = true;
+  }
+  STEPMAP_TRY(frame.upload(depth_, std::as_bytes(depth)));
+  if (!offsets.empty()) STEPMAP_TRY(frame.upload(offsets_, std::as_bytes(offsets)));
+  const layouts::DepthPointsPush push =
+      make_depth_points_push(T_world_cam, near, far, pixels_, !offsets.empty());
+  return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
+                        (pixels_ + kDepthWorkgroup - 1) / kDepthWorkgroup, 1);
+}
+
+Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const GridSpec& grid,
+                                                  vk::StorageBuffer& points,
+                                                  std::uint32_t max_points) {
+  STEPMAP_TRY(validate(grid));
+  if (points.size() < VkDeviceSize{max_points} * 16) {
+    return make_error("scatter-max: the points buffer holds fewer than " +
+                      std::to_string(max_points) + " points");
+  }
+  ScatterMaxKernel k;
+  k.grid_ = grid;
+  k.max_points_ = max_points;
+  vk::PipelineDesc desc;
+  desc.name = "scatter_max_heights";
+  desc.spirv = std::span<const std::uint32_t>(scatter_max_heights_spv);
+  desc.bindings = {vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::StorageBuffer};
+  desc.push_constant_bytes = sizeof(layouts::ScatterMaxPush);
+  desc.specialization = {kDepthWorkgroup};
+  desc.max_descriptor_sets = 1;
+  auto pipeline = vk::ComputePipeline::create(ctx, desc);
+  if (!pipeline) return pipeline.error();
+  k.pipeline_ = std::move(*pipeline);
+  const VkDeviceSize bytes = VkDeviceSize{grid.cell_count()} * sizeof(std::uint32_t);
+  auto heights = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
+  auto counts = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
+  if (!heights) return heights.error();
+  if (!counts) return counts.error();
+  k.heights_ = std::move(*heights);
+  k.counts_ = std::move(*counts);
+  const vk::BindingResource resources[] = {{points.handle(), VK_NULL_HANDLE},
+                                           {k.heights_.handle(), VK_NULL_HANDLE},
+                                           {k.counts_.handle(), VK_NULL_HANDLE}};
+  auto set = k.pipeline_.bind(resources);
+  if (!set) return set.error();
+  k.set_ = *set;
+  return k;
+}
+
+Status ScatterMaxKernel::record(vk::FrameRecorder& frame, std::uint32_t count) {
+  if (count > max_points_) {
+    return make_error("scatter-max: " + std::to_string(count) +
+                      " points, the kernel was made for " + std::to_string(max_points_));
+  }
+  STEPMAP_TRY(frame.fill(heights_, 0u));
+  STEPMAP_TRY(frame.fill(counts_, 0u));
+  const layouts::ScatterMaxPush push = make_scatter_max_push(grid_, count);
+  return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
+                        std::max(1u, (count + kDepthWorkgroup - 1) / kDepthWorkgroup), 1);
+}
+
+Status ScatterMaxKernel::record_download(vk::FrameRecorder& frame) {
+  STEPMAP_TRY(frame.download(heights_));
+  return frame.download(counts_);
+}
+
+std::span<const std::uint32_t> ScatterMaxKernel::heights() {
+  const auto bytes = heights_.host_bytes();
+  return {reinterpret_cast<const std::uint32_t*>(bytes.data()), grid_.cell_count()};
+}
+
+std::span<const std::uint32_t> ScatterMaxKernel::counts() {
+  const auto bytes = counts_.host_bytes();
+  return {reinterpret_cast<const std::uint32_t*>(bytes.data()), grid_.cell_count()};
+}
+
+}  // namespace stepmap::kernels

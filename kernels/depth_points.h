@@ -1,0 +1,79 @@
+#pragma once
+// Host wrappers of shaders/depth_points.comp and shaders/scatter_max_heights.comp, the first
+// stages of the depth path: a range image to world points, then points to a per-frame height grid
+// (ordered-uint heights and counts, device-resident). Same meaning as reference/depth_points.h.
+// Both record into the caller's FrameRecorder, so a frame's stages go in one submit.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/depth_rays.h"
+#include "core/grid_spec.h"
+#include "core/pose.h"
+#include "core/result.h"
+#include "runtime/buffer.h"
+#include "runtime/frame.h"
+#include "runtime/pipeline.h"
+#include "shaders/layouts/depth_points.h"
+
+namespace stepmap::kernels {
+
+// One invocation per pixel or point, 64 per workgroup (8 llvmpipe lanes x 8; any GPU's warp
+// or wave divides it).
+inline constexpr std::uint32_t kDepthWorkgroup = 64;
+
+layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
+                                                std::uint32_t pixels, bool offsets);
+layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points);
+
+class DepthPointsKernel {
+ public:
+  // For one sensor: its ray table (core/depth_rays.h) fixes the image size.
+  static Result<DepthPointsKernel> create(const vk::Context& ctx,
+                                          std::span<const std::array<float, 4>> rays);
+
+  // Records the range upload (and the offset mask's, when given) and the dispatch. A frame of the
+  // wrong size, an offset mask of the wrong shape, a bad pose or interval is refused before
+  // anything is recorded.
+  Status record(vk::FrameRecorder& frame, std::span<const float> depth,
+                std::span<const float> offsets, const Pose& T_world_cam, float near, float far);
+
+  vk::StorageBuffer& points() { return points_; }  // pixels x vec4, on the device
+  std::uint32_t pixels() const { return pixels_; }
+
+ private:
+  DepthPointsKernel() = default;
+  std::uint32_t pixels_ = 0;
+  bool rays_uploaded_ = false;
+  std::vector<std::array<float, 4>> ray_table_;
+  vk::ComputePipeline pipeline_;
+  vk::StorageBuffer depth_, rays_, offsets_, points_;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+};
+
+class ScatterMaxKernel {
+ public:
+  // A per-frame height grid for up to `max_points` points at a time.
+  static Result<ScatterMaxKernel> create(const vk::Context& ctx, const GridSpec& grid,
+                                         vk::StorageBuffer& points, std::uint32_t max_points);
+
+  // Records the clear of both layers and the scatter of `count` points.
+  Status record(vk::FrameRecorder& frame, std::uint32_t count);
+  // Records the download of both layers (read them after the submit).
+  Status record_download(vk::FrameRecorder& frame);
+
+  std::span<const std::uint32_t> heights();  // ordered-uint; valid after a download
+  std::span<const std::uint32_t> counts();
+  const GridSpec& grid() const { return grid_; }
+
+ private:
+  ScatterMaxKernel() = default;
+  GridSpec grid_{};
+  std::uint32_t max_points_ = 0;
+  vk::ComputePipeline pipeline_;
+  vk::StorageBuffer heights_, counts_;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+};
+
+}  // namespace stepmap::kernels

@@ -1,0 +1,29 @@
+#pragma once
+// Scalar oracles of the depth path's first two kernels, same meaning as shaders/depth_points.comp
+// and shaders/scatter_max_heights.comp: range pixels to world points (validity, offset
+// correction, backprojection through the ray table, T_world_cam), and the scatter-max of points
+// into a height grid in the ordered-uint encoding (core/depth_rays.h).
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/grid_spec.h"
+#include "core/pose.h"
+
+namespace stepmap::reference {
+
+using Point4 = std::array<float, 4>;  // x, y, z, valid (1) or 0 with all zero
+
+// Points in double precision (the kernel's float results are within the conformance test's
+// stated tolerance of these). `offsets` empty: no offset mask.
+void depth_points(std::span<const float> depth, std::span<const std::array<float, 4>> rays,
+                  std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
+                  std::vector<Point4>& points);
+
+// Heights (ordered-uint, 0 = no point) and counts per cell; the cell of a point is computed in
+// float exactly as the shader does, so both agree bit for bit on the same points.
+void scatter_max_heights(std::span<const Point4> points, const GridSpec& grid,
+                         std::vector<std::uint32_t>& heights, std::vector<std::uint32_t>& counts);
+
+}  // namespace stepmap::reference

@@ -1,0 +1,31 @@
+#version 450
+// Range pixels to world points (paper 000, section IV): each pixel's measurement, corrected by
+// the sensor's offset mask, is checked (finite, positive, inside the calibrated near/far
+// interval), multiplied by its ray from the per-pixel table (unit rays for radial-distance ToF
+// sensors, (x, y, 1) rays for Z-depth cameras, undistortion included), and moved into the world
+// with T_world_cam. Invalid pixels (and pixels without a ray: w = 0 in the table) give w = 0. Same meaning as reference/depth_points.cpp.
+#extension GL_GOOGLE_include_directive : require
+#include "layouts/depth_points.h"
+
+layout(local_size_x_id = 0, local_size_y = 1, local_size_z = 1) in;
+
+layout(std430, set = 0, binding = 0) readonly buffer Depth { float depth[]; };
+layout(std430, set = 0, binding = 1) readonly buffer Rays { vec4 rays[]; };
+layout(std430, set = 0, binding = 2) readonly buffer Offsets { float offsets[]; };
+layout(std430, set = 0, binding = 3) writeonly buffer Points { vec4 points[]; };
+
+layout(push_constant) uniform Push { DepthPointsPush p; };
+
+void main() {
+  const uint i = gl_GlobalInvocationID.x;
+  if (i >= p.size.x) return;
+  float d = depth[i];
+  if (p.size.y != 0u) d -= offsets[i];
+  // NaN fails every comparison, so one test rejects NaN, zero, negative and out-of-interval.
+  const bool valid = d > 0.0 && d >= p.limits.x && d <= p.limits.y && !isinf(d) && rays[i].w != 0.0;
+  const vec3 c = d * rays[i].xyz;
+  const vec3 w = vec3(dot(p.world_row0.xyz, c) + p.world_row0.w,
+                      dot(p.world_row1.xyz, c) + p.world_row1.w,
+                      dot(p.world_row2.xyz, c) + p.world_row2.w);
+  points[i] = valid ? vec4(w, 1.0) : vec4(0.0);
+}

@@ -1,0 +1,34 @@
+#ifndef STEPMAP_LAYOUTS_DEPTH_POINTS_H
+#define STEPMAP_LAYOUTS_DEPTH_POINTS_H
+#include "prelude.h"
+
+STEPMAP_LAYOUT_NAMESPACE_BEGIN
+
+// Push constants of depth_points.comp: validity, offset correction, backprojection through the
+// per-pixel ray table and the transform into the world.
+struct DepthPointsPush {
+  vec4 world_row0;  // rows of T_world_cam: R | t
+  vec4 world_row1;
+  vec4 world_row2;
+  vec4 limits;      // near, far [m] (the calibrated interval), unused, unused
+  uvec4 size;       // pixels, whether an offset mask is applied (0/1), unused, unused
+};
+
+// Push constants of scatter_max_heights.comp: points into the per-frame height grid.
+struct ScatterMaxPush {
+  vec4 grid;   // x0, y0 [m], 1 / resolution [1/m], unused
+  uvec4 size;  // grid width, grid height [cells], points, unused
+};
+
+STEPMAP_LAYOUT_NAMESPACE_END
+
+#ifdef __cplusplus
+static_assert(sizeof(stepmap::layouts::DepthPointsPush) == 80);
+static_assert(offsetof(stepmap::layouts::DepthPointsPush, world_row0) == 0);
+static_assert(offsetof(stepmap::layouts::DepthPointsPush, limits) == 48);
+static_assert(offsetof(stepmap::layouts::DepthPointsPush, size) == 64);
+static_assert(sizeof(stepmap::layouts::ScatterMaxPush) == 32);
+static_assert(offsetof(stepmap::layouts::ScatterMaxPush, size) == 16);
+#endif
+
+#endif

@@ -1,0 +1,282 @@
+// Depth-path kernels against their oracle (reference/depth_points.h) on random inputs: the point
+// transform within a stated tolerance, the scatter-max bit-exact on the same points (heavy
+// contention, negative heights, -0 and +0), forced staging, and bad frames refused.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numbers>
+
+#include "core/depth_rays.h"
+#include "kernels/depth_points.h"
+#include "reference/depth_points.h"
+#include "runtime/frame.h"
+#include "tests/prng.h"
+#include "tests/vulkan_fixture.h"
+
+namespace stepmap {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+TEST(OrderedHeights, PreserveOrderAndFoldNegativeZero) {
+  test::Prng rng(71);
+  std::vector<float> values{-1e30f,
+                            -5.0f,
+                            -1e-30f,
+                            -0.0f,
+                            0.0f,
+                            1e-40f,
+                            1e-30f,
+                            0.5f,
+                            3.0f,
+                            1e30f,
+                            -std::numeric_limits<float>::infinity(),
+                            std::numeric_limits<float>::infinity()};
+  for (int i = 0; i < 2000; ++i) values.push_back(static_cast<float>(rng.uniform(-10, 10)));
+  for (float a : values) {
+    EXPECT_GT(ordered_height(a), 0u);  // 0 stays "no point"
+    EXPECT_EQ(height_from_ordered(ordered_height(a)), a == 0.0f ? 0.0f : a);
+    for (int k = 0; k < 3; ++k) {
+      const float b = values[rng.below(static_cast<std::uint32_t>(values.size()))];
+      EXPECT_EQ(a < b, ordered_height(a) < ordered_height(b)) << a << " vs " << b;
+    }
+  }
+  EXPECT_EQ(ordered_height(-0.0f), ordered_height(0.0f));
+  EXPECT_FALSE(std::signbit(height_from_ordered(ordered_height(-0.0f))));
+}
+
+struct DepthCase {
+  CameraModel camera;
+  DepthKind kind = DepthKind::kRadial;
+  std::vector<std::array<float, 4>> rays;
+  std::vector<float> depth, offsets;
+  Pose T_world_cam = Pose::Identity();
+  float near = 0.3f, far = 7.5f;
+  GridSpec grid;
+};
+
+DepthCase random_case(test::Prng& rng, std::uint32_t w, std::uint32_t h) {
+  DepthCase c;
+  c.camera.width = w;
+  c.camera.height = h;
+  c.camera.fx = rng.uniform(0.6, 1.2) * w;
+  c.camera.fy = c.camera.fx * rng.uniform(0.9, 1.1);
+  c.camera.cx = (w - 1) / 2.0 + rng.uniform(-3, 3);
+  c.camera.cy = (h - 1) / 2.0 + rng.uniform(-3, 3);
+  c.camera.distortion.k1 = rng.uniform(-0.3, 0.1);
+  c.camera.distortion.k2 = rng.uniform(-0.05, 0.1);
+  c.kind = rng.uniform() < 0.5 ? DepthKind::kRadial : DepthKind::kZ;
+  c.rays = depth_ray_table(c.camera, c.kind);
+  c.near = static_cast<float>(rng.uniform(0.1, 0.5));
+  c.far = static_cast<float>(rng.uniform(3, 8));
+  for (std::uint32_t i = 0; i < w * h; ++i) {
+    const double u = rng.uniform();
+    // Mostly valid ranges, plus every kind of bad pixel a sensor produces.
+    float d = static_cast<float>(rng.uniform(0.2, 9.0));
+    if (u < 0.04)
+      d = kNaN;
+    else if (u < 0.06)
+      d = 0.0f;
+    else if (u < 0.08)
+      d = -1.0f;
+    else if (u < 0.09)
+      d = std::numeric_limits<float>::infinity();
+    else if (u < 0.10)
+      d = 1e30f;
+    c.depth.push_back(d);
+  }
+  if (rng.uniform() < 0.5) {
+    for (std::uint32_t i = 0; i < w * h; ++i)
+      c.offsets.push_back(static_cast<float>(rng.uniform(-0.02, 0.02)));
+  }
+  // A head-height sensor looking down and ahead, somewhere on a 4 m floor.
+  const double yaw = rng.uniform(-3.14, 3.14), pitch = rng.uniform(0.5, 1.4);
+  c.T_world_cam.linear() =
+      (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(-std::numbers::pi / 2 - pitch, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  c.T_world_cam.translation() =
+      Eigen::Vector3d(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(0.4, 1.6));
+  c.grid = *grid_from_extent(-6, -6, 12, 12, rng.uniform() < 0.5 ? 0.02 : 0.05);
+  return c;
+}
+
+class DepthConformance : public test::VulkanTest {
+ protected:
+  struct Output {
+    std::vector<reference::Point4> points;
+    std::vector<std::uint32_t> heights, counts;
+  };
+  Output run_kernels(vk::Context& ctx, const DepthCase& c) {
+    Output out;
+    auto points = kernels::DepthPointsKernel::create(ctx, c.rays);
+    EXPECT_TRUE(points.ok()) << (points.ok() ? "" : points.message());
+    auto scatter =
+        kernels::ScatterMaxKernel::create(ctx, c.grid, points->points(), points->pixels());
+    EXPECT_TRUE(scatter.ok()) << (scatter.ok() ? "" : scatter.message());
+    auto rec = vk::FrameRecorder::create(ctx);
+    EXPECT_TRUE(rec.ok() && rec->begin().ok());
+    EXPECT_TRUE(rec->fill(points->points(), 0xDEADBEEFu).ok());  // poison
+    const Status s1 = points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far);
+    EXPECT_TRUE(s1.ok()) << (s1.ok() ? "" : s1.message());
+    EXPECT_TRUE(scatter->record(*rec, points->pixels()).ok());
+    EXPECT_TRUE(rec->download(points->points()).ok());
+    EXPECT_TRUE(scatter->record_download(*rec).ok());
+    auto stats = rec->submit_and_wait();
+    EXPECT_TRUE(stats.ok()) << (stats.ok() ? "" : stats.message());
+    const auto bytes = points->points().host_bytes();
+    out.points.resize(points->pixels());
+    std::memcpy(out.points.data(), bytes.data(), out.points.size() * sizeof(reference::Point4));
+    out.heights.assign(scatter->heights().begin(), scatter->heights().end());
+    out.counts.assign(scatter->counts().begin(), scatter->counts().end());
+    return out;
+  }
+
+  void check_case(vk::Context& ctx, const DepthCase& c) {
+    const Output k = run_kernels(ctx, c);
+    std::vector<reference::Point4> ref;
+    reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref);
+    // Tolerance: the kernel works in float (a product and a 3-term dot product, possibly fused),
+    // the oracle in double; at most a few float ulps of the magnitudes involved, i.e.
+    // 1e-6 * (1 + |t|_1 + 3 d |ray|_inf) metres per coordinate.
+    const double t1 = c.T_world_cam.translation().cwiseAbs().sum();
+    std::size_t valid = 0, worst = 0;
+    double worst_excess = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      ASSERT_EQ(k.points[i][3], ref[i][3])
+          << "validity differs at pixel " << i << " (depth " << c.depth[i] << ")";
+      if (ref[i][3] == 0.0f) {
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(k.points[i][0]) |
+                      std::bit_cast<std::uint32_t>(k.points[i][1]) |
+                      std::bit_cast<std::uint32_t>(k.points[i][2]),
+                  0u)
+            << "an invalid pixel must be all zero (pixel " << i << ")";
+        continue;
+      }
+      ++valid;
+      const double ray =
+          std::max({std::abs(c.rays[i][0]), std::abs(c.rays[i][1]), std::abs(c.rays[i][2])});
+      const double tolerance = 1e-6 * (1.0 + t1 + 3.0 * std::abs(c.depth[i]) * ray);
+      for (int a = 0; a < 3; ++a) {
+        const double excess =
+            std::abs(static_cast<double>(k.points[i][static_cast<std::size_t>(a)]) -
+                     ref[i][static_cast<std::size_t>(a)]) -
+            tolerance;
+        if (excess > worst_excess) {
+          worst_excess = excess;
+          worst = i;
+        }
+      }
+    }
+    EXPECT_LE(worst_excess, 0.0) << "worst pixel " << worst << ": kernel (" << k.points[worst][0]
+                                 << ", " << k.points[worst][1] << ", " << k.points[worst][2]
+                                 << ") reference (" << ref[worst][0] << ", " << ref[worst][1]
+                                 << ", " << ref[worst][2] << ")";
+    EXPECT_GT(valid, ref.size() / 4);
+    // Scatter-max on the kernel's own points: bit-exact.
+    std::vector<std::uint32_t> heights, counts;
+    reference::scatter_max_heights(k.points, c.grid, heights, counts);
+    std::size_t filled = 0;
+    for (std::size_t cell = 0; cell < heights.size(); ++cell) {
+      ASSERT_EQ(k.heights[cell], heights[cell]) << "cell " << cell;
+      ASSERT_EQ(k.counts[cell], counts[cell]) << "cell " << cell;
+      filled += heights[cell] != 0;
+    }
+    EXPECT_GT(filled, 0u);
+  }
+};
+
+TEST_F(DepthConformance, RandomFramesPointsAndScatterMax) {
+  const std::pair<std::uint32_t, std::uint32_t> sizes[] = {
+      {160, 124}, {97, 61}, {640, 480}, {1, 1}, {33, 7}};
+  for (std::uint64_t seed : test::test_seeds({1, 2, 3})) {
+    std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+    test::Prng rng(seed);
+    for (const auto& [w, h] : sizes) {
+      SCOPED_TRACE(testing::Message() << "seed " << seed << ", " << w << "x" << h);
+      const DepthCase c = random_case(rng, w, h);
+      if (w * h == 1) {
+        // One pixel: whatever it is, both sides agree (the case may well be invalid).
+        const Output k = run_kernels(ctx(), c);
+        std::vector<reference::Point4> ref;
+        reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref);
+        EXPECT_EQ(k.points[0][3], ref[0][3]);
+        continue;
+      }
+      check_case(ctx(), c);
+    }
+  }
+}
+
+TEST_F(DepthConformance, ForcedStagingAgrees) {
+  test::Prng rng(81);
+  check_case(staged_ctx(), random_case(rng, 160, 124));
+}
+
+// Heavy contention: 200 000 points into 4 cells, with negative heights and both zeros; the
+// maximum must be exact (the ordered encoding makes atomicMax order-independent).
+TEST_F(DepthConformance, ScatterMaxUnderHeavyContentionIsExact) {
+  const GridSpec grid = *grid_from_extent(0, 0, 0.2, 0.2, 0.1);  // 2 x 2 cells
+  test::Prng rng(91);
+  std::vector<reference::Point4> points;
+  for (int i = 0; i < 200000; ++i) {
+    float z = static_cast<float>(rng.uniform(-2, 0.5));
+    if (i % 1000 == 0) z = -0.0f;
+    if (i % 1001 == 0) z = 0.0f;
+    const bool off_grid = i % 97 == 0;
+    points.push_back({static_cast<float>(off_grid ? 5.0 : rng.uniform(0, 0.2)),
+                      static_cast<float>(rng.uniform(0, 0.2)), z, i % 13 == 0 ? 0.0f : 1.0f});
+  }
+  // Cell (1, 1) gets only negative heights and -0: its maximum is +0 (from -0 folded).
+  for (auto& p : points) {
+    if (p[0] >= 0.1f && p[1] >= 0.1f && p[2] > 0) p[2] = -p[2];
+  }
+  vk::Context& c = ctx();
+  auto buffer = vk::StorageBuffer::create(c, points.size() * 16, vk::HostAccess::Write);
+  ASSERT_TRUE(buffer.ok());
+  auto scatter = kernels::ScatterMaxKernel::create(c, grid, *buffer,
+                                                   static_cast<std::uint32_t>(points.size()));
+  ASSERT_TRUE(scatter.ok()) << scatter.message();
+  auto rec = vk::FrameRecorder::create(c);
+  ASSERT_TRUE(rec.ok() && rec->begin().ok());
+  ASSERT_TRUE(rec->upload(*buffer, std::as_bytes(std::span(points))).ok());
+  ASSERT_TRUE(scatter->record(*rec, static_cast<std::uint32_t>(points.size())).ok());
+  ASSERT_TRUE(scatter->record_download(*rec).ok());
+  ASSERT_TRUE(rec->submit_and_wait().ok());
+  std::vector<std::uint32_t> heights, counts;
+  reference::scatter_max_heights(points, grid, heights, counts);
+  for (std::size_t cell = 0; cell < 4; ++cell) {
+    EXPECT_EQ(scatter->heights()[cell], heights[cell]) << "cell " << cell;
+    EXPECT_EQ(scatter->counts()[cell], counts[cell]) << "cell " << cell;
+    EXPECT_GT(counts[cell], 30000u);
+  }
+  EXPECT_EQ(height_from_ordered(heights[3]), 0.0f);
+  EXPECT_FALSE(std::signbit(height_from_ordered(heights[3])));
+}
+
+TEST_F(DepthConformance, BadFramesAreRefusedBeforeRecording) {
+  test::Prng rng(101);
+  const DepthCase c = random_case(rng, 64, 48);
+  auto points = kernels::DepthPointsKernel::create(ctx(), c.rays);
+  ASSERT_TRUE(points.ok());
+  auto rec = vk::FrameRecorder::create(ctx());
+  ASSERT_TRUE(rec.ok() && rec->begin().ok());
+  std::vector<float> short_frame(c.depth.begin(), c.depth.end() - 1);
+  auto wrong_size = points->record(*rec, short_frame, {}, c.T_world_cam, c.near, c.far);
+  ASSERT_FALSE(wrong_size.ok());
+  EXPECT_NE(wrong_size.message().find("pixels"), std::string::npos);
+  std::vector<float> wrong_mask(10, 0.0f);
+  EXPECT_FALSE(points->record(*rec, c.depth, wrong_mask, c.T_world_cam, c.near, c.far).ok());
+  Pose bad = c.T_world_cam;
+  bad.linear()(0, 0) = kNaN;
+  EXPECT_FALSE(points->record(*rec, c.depth, {}, bad, c.near, c.far).ok());
+  EXPECT_FALSE(points->record(*rec, c.depth, {}, c.T_world_cam, 5.0f, 1.0f).ok());
+  EXPECT_TRUE(rec->submit_and_wait().ok());  // an empty frame is fine
+}
+
+}  // namespace
+}  // namespace stepmap
