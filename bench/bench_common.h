@@ -12,5 +12,6 @@ void release_vulkan();
 void register_warp_benchmarks();
 void register_planner_benchmarks();
 void register_sim_benchmarks();
+void register_depth_benchmarks();
 
 }  // namespace stepmap::bench

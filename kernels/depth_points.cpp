@@ -45,8 +45,8 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   vk::PipelineDesc desc;
   desc.name = "depth_points";
   desc.spirv = std::span<const std::uint32_t>(depth_points_spv);
-  desc.bindings = {vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer};
+  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::UniformTexelBuffer,
+                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer};
   desc.push_constant_bytes = sizeof(layouts::DepthPointsPush);
   desc.specialization = {kDepthWorkgroup};
   desc.max_descriptor_sets = 1;
@@ -54,9 +54,15 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   if (!pipeline) return pipeline.error();
   k.pipeline_ = std::move(*pipeline);
   const VkDeviceSize n = k.pixels_;
-  auto depth = vk::StorageBuffer::create(ctx, n * sizeof(float), vk::HostAccess::Write);
-  auto ray_buffer = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Write);
-  auto offsets = vk::StorageBuffer::create(ctx, n * sizeof(float), vk::HostAccess::Write);
+  if (n > ctx.snapshot().max_texel_buffer_elements) {
+    return make_error("depth points: " + std::to_string(n) +
+                      " pixels; the device's texel buffers hold " +
+                      std::to_string(ctx.snapshot().max_texel_buffer_elements));
+  }
+  constexpr VkBufferUsageFlags kTexels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+  auto depth = vk::StorageBuffer::create(ctx, n * sizeof(float), vk::HostAccess::Write, kTexels);
+  auto ray_buffer = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Write, kTexels);
+  auto offsets = vk::StorageBuffer::create(ctx, n * sizeof(float), vk::HostAccess::Write, kTexels);
   auto points = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Read);
   if (!depth) return depth.error();
   if (!ray_buffer) return ray_buffer.error();
@@ -66,9 +72,19 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   k.rays_ = std::move(*ray_buffer);
   k.offsets_ = std::move(*offsets);
   k.points_ = std::move(*points);
-  const vk::BindingResource resources[] = {{k.depth_.handle(), VK_NULL_HANDLE},
-                                           {k.rays_.handle(), VK_NULL_HANDLE},
-                                           {k.offsets_.handle(), VK_NULL_HANDLE},
+  auto depth_view = vk::BufferView::create(ctx, k.depth_.handle(), VK_FORMAT_R32_SFLOAT, n * 4);
+  auto rays_view =
+      vk::BufferView::create(ctx, k.rays_.handle(), VK_FORMAT_R32G32B32A32_SFLOAT, n * 16);
+  auto offsets_view = vk::BufferView::create(ctx, k.offsets_.handle(), VK_FORMAT_R32_SFLOAT, n * 4);
+  if (!depth_view) return depth_view.error();
+  if (!rays_view) return rays_view.error();
+  if (!offsets_view) return offsets_view.error();
+  k.depth_view_ = std::move(*depth_view);
+  k.rays_view_ = std::move(*rays_view);
+  k.offsets_view_ = std::move(*offsets_view);
+  const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.depth_view_.handle()},
+                                           {VK_NULL_HANDLE, k.rays_view_.handle()},
+                                           {VK_NULL_HANDLE, k.offsets_view_.handle()},
                                            {k.points_.handle(), VK_NULL_HANDLE}};
   auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();

@@ -49,6 +49,7 @@ class DepthPointsKernel {
   std::vector<std::array<float, 4>> ray_table_;
   vk::ComputePipeline pipeline_;
   vk::StorageBuffer depth_, rays_, offsets_, points_;
+  vk::BufferView depth_view_, rays_view_, offsets_view_;  // how the shader reads the inputs
   VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 

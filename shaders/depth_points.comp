@@ -9,9 +9,11 @@
 
 layout(local_size_x_id = 0, local_size_y = 1, local_size_z = 1) in;
 
-layout(std430, set = 0, binding = 0) readonly buffer Depth { float depth[]; };
-layout(std430, set = 0, binding = 1) readonly buffer Rays { vec4 rays[]; };
-layout(std430, set = 0, binding = 2) readonly buffer Offsets { float offsets[]; };
+// Inputs are read as uniform texel buffers: a texel fetch is a SIMD gather on llvmpipe, where a
+// storage-buffer load is a scalar loop over the lanes (as the warp kernel found).
+layout(set = 0, binding = 0) uniform samplerBuffer depth;    // R32_SFLOAT
+layout(set = 0, binding = 1) uniform samplerBuffer rays;     // R32G32B32A32_SFLOAT
+layout(set = 0, binding = 2) uniform samplerBuffer offsets;  // R32_SFLOAT
 layout(std430, set = 0, binding = 3) writeonly buffer Points { vec4 points[]; };
 
 layout(push_constant) uniform Push { DepthPointsPush p; };
@@ -19,11 +21,12 @@ layout(push_constant) uniform Push { DepthPointsPush p; };
 void main() {
   const uint i = gl_GlobalInvocationID.x;
   if (i >= p.size.x) return;
-  float d = depth[i];
-  if (p.size.y != 0u) d -= offsets[i];
+  float d = texelFetch(depth, int(i)).r;
+  if (p.size.y != 0u) d -= texelFetch(offsets, int(i)).r;
+  const vec4 ray = texelFetch(rays, int(i));
   // NaN fails every comparison, so one test rejects NaN, zero, negative and out-of-interval.
-  const bool valid = d > 0.0 && d >= p.limits.x && d <= p.limits.y && !isinf(d) && rays[i].w != 0.0;
-  const vec3 c = d * rays[i].xyz;
+  const bool valid = d > 0.0 && d >= p.limits.x && d <= p.limits.y && !isinf(d) && ray.w != 0.0;
+  const vec3 c = d * ray.xyz;
   const vec3 w = vec3(dot(p.world_row0.xyz, c) + p.world_row0.w,
                       dot(p.world_row1.xyz, c) + p.world_row1.w,
                       dot(p.world_row2.xyz, c) + p.world_row2.w);

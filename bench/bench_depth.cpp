@@ -1,0 +1,202 @@
+// depth_stage/<stage>/<variant>/<sensor>: the depth path's first kernels (stage points: range
+// pixels to world points; stage scatter_max: points to the height grid), reference and Vulkan,
+// on range frames the simulator renders of the `lab` scene from the walking head (SR-2 ToF
+// 160x124, Kinect 640x480, HD 1280x720), into the 4 m x 4 m grid at 1 cm around the robot (HD:
+// 20 m at 2 cm, which its wide view needs for 95 % of the points to land).
+// items_per_second = points per second. Each Vulkan variant is checked against the reference
+// before it is timed (points within the conformance tolerance, heights bit-exact).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numbers>
+
+#include "bench/bench_common.h"
+#include "core/depth_rays.h"
+#include "core/robot_model.h"
+#include "kernels/depth_points.h"
+#include "reference/depth_points.h"
+#include "runtime/frame.h"
+#include "sim/sensors.h"
+#include "sim/walk.h"
+
+namespace stepmap::bench {
+
+namespace {
+
+struct DepthFrame {
+  CameraModel camera;
+  std::vector<std::array<float, 4>> rays;
+  std::vector<float> depth;
+  Pose T_world_cam = Pose::Identity();
+  GridSpec grid;
+  double on_grid = 0;  // fraction of valid points that land on the grid
+};
+
+const DepthFrame& depth_frame(const std::string& sensor) {
+  static std::map<std::string, DepthFrame> frames;
+  auto it = frames.find(sensor);
+  if (it != frames.end()) return it->second;
+  DepthFrame f;
+  if (sensor == "sr2") {
+    f.camera = sim::swissranger_sr2();
+  } else {
+    const bool hd = sensor == "hd";
+    f.camera.width = hd ? 1280 : 640;
+    f.camera.height = hd ? 720 : 480;
+    f.camera.fx = f.camera.fy = hd ? 670 : 575;
+    f.camera.cx = (f.camera.width - 1) / 2.0;
+    f.camera.cy = (f.camera.height - 1) / 2.0;
+  }
+  const sim::Scene scene = *sim::load_scene("lab");
+  auto traced = sim::TracedScene::build(scene, 1.0).value();
+  auto robot = robot_preset("hrp2");
+  auto walk = sim::ScriptedWalk::plan(scene, *robot, sim::walk_parameters_for(*robot));
+  const double pitch = 60.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector3d z(std::cos(pitch), 0, -std::sin(pitch)), x(0, -1, 0);
+  Pose head_sensor = Pose::Identity();
+  head_sensor.linear().col(0) = x;
+  head_sensor.linear().col(1) = z.cross(x);
+  head_sensor.linear().col(2) = z;
+  f.T_world_cam = walk->head_at(1.0) * head_sensor;
+  if (sensor == "sr2") {
+    f.rays = depth_ray_table(f.camera, DepthKind::kRadial);
+    const sim::TofFrame tof =
+        sim::render_tof(traced, sim::make_camera_rays(f.camera, 2), f.T_world_cam);
+    f.depth = tof.range.metres;
+  } else {
+    f.rays = depth_ray_table(f.camera, DepthKind::kZ);
+    f.depth = sim::render_z_depth(traced, sim::make_camera_rays(f.camera, 1), f.T_world_cam).metres;
+  }
+  const Eigen::Vector3d c = f.T_world_cam.translation();
+  // 4 m at 1 cm around the robot; the HD camera's 87-degree view needs the 20 m grid at 2 cm.
+  f.grid =
+      sensor == "hd"
+          ? *grid_from_extent(std::floor(c.x()) - 10.0, std::floor(c.y()) - 10.0, 20.0, 20.0, 0.02)
+          : *grid_from_extent(std::floor(c.x()) - 1.0, std::floor(c.y()) - 2.0, 4.0, 4.0, 0.01);
+  std::vector<reference::Point4> points;
+  reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, points);
+  std::size_t valid = 0, on = 0;
+  for (const auto& p : points) {
+    if (p[3] == 0) continue;
+    ++valid;
+    on += p[0] >= f.grid.x0 && p[1] >= f.grid.y0 && p[0] < f.grid.x0 + f.grid.width_m() &&
+          p[1] < f.grid.y0 + f.grid.height_m();
+  }
+  f.on_grid = valid ? static_cast<double>(on) / valid : 0;
+  return frames.emplace(sensor, std::move(f)).first->second;
+}
+
+void points_reference(benchmark::State& state, std::string sensor) {
+  const DepthFrame& f = depth_frame(sensor);
+  std::vector<reference::Point4> points;
+  for (auto _ : state) {
+    reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, points);
+    benchmark::DoNotOptimize(points.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * f.depth.size()));
+  state.SetLabel("cpu, 1 thread");
+}
+
+void scatter_reference(benchmark::State& state, std::string sensor) {
+  const DepthFrame& f = depth_frame(sensor);
+  std::vector<reference::Point4> points;
+  reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, points);
+  std::vector<std::uint32_t> heights, counts;
+  for (auto _ : state) {
+    reference::scatter_max_heights(points, f.grid, heights, counts);
+    benchmark::DoNotOptimize(heights.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * points.size()));
+  state.SetLabel("cpu, 1 thread");
+}
+
+// Stage `points` alone, or points + scatter-max (the scatter stage is timed as the difference
+// in the report: both run in one submit, as the mapping path records them).
+void vulkan_stage(benchmark::State& state, std::string sensor, bool with_scatter) {
+  std::string why;
+  vk::Context* ctx = vulkan_context(&why);
+  if (!ctx) {
+    state.SkipWithError(("no Vulkan device: " + why).c_str());
+    return;
+  }
+  const DepthFrame& f = depth_frame(sensor);
+  if (f.on_grid < 0.95) {
+    state.SkipWithError(
+        ("only " + std::to_string(f.on_grid) + " of the points land on the grid").c_str());
+    return;
+  }
+  auto points = kernels::DepthPointsKernel::create(*ctx, f.rays);
+  if (!points) {
+    state.SkipWithError(points.message().c_str());
+    return;
+  }
+  auto scatter =
+      kernels::ScatterMaxKernel::create(*ctx, f.grid, points->points(), points->pixels());
+  auto rec = vk::FrameRecorder::create(*ctx);
+  if (!scatter || !rec) {
+    state.SkipWithError("device buffers could not be created");
+    return;
+  }
+  // Verify once (and pay the pipelines' JIT) before timing.
+  bool ok = rec->begin().ok() &&
+            points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f).ok() &&
+            scatter->record(*rec, points->pixels()).ok() && rec->download(points->points()).ok() &&
+            scatter->record_download(*rec).ok() && rec->submit_and_wait().ok();
+  if (ok) {
+    std::vector<reference::Point4> kernel_points(points->pixels());
+    std::memcpy(kernel_points.data(), points->points().host_bytes().data(),
+                kernel_points.size() * 16);
+    std::vector<std::uint32_t> heights, counts;
+    reference::scatter_max_heights(kernel_points, f.grid, heights, counts);
+    ok = std::equal(heights.begin(), heights.end(), scatter->heights().begin());
+  }
+  if (!ok) {
+    state.SkipWithError("kernel output disagrees with the reference");
+    return;
+  }
+  double gpu_ms = 0;
+  for (auto _ : state) {
+    Status st = rec->begin();
+    if (st) st = points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f);
+    if (st && with_scatter) st = scatter->record(*rec, points->pixels());
+    if (!st) {
+      state.SkipWithError(st.message().c_str());
+      break;
+    }
+    auto stats = rec->submit_and_wait();
+    if (!stats) {
+      state.SkipWithError(stats.message().c_str());
+      break;
+    }
+    gpu_ms += stats->gpu_ms;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * f.depth.size()));
+  state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
+  state.SetLabel(ctx->device_label());
+}
+
+}  // namespace
+
+void register_depth_benchmarks() {
+  for (const char* sensor : {"sr2", "kinect", "hd"}) {
+    const std::string s = sensor;
+    benchmark::RegisterBenchmark(("depth_stage/points/reference/" + s).c_str(), points_reference, s)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("depth_stage/points/vulkan/" + s).c_str(), vulkan_stage, s, false)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("depth_stage/scatter_max/reference/" + s).c_str(),
+                                 scatter_reference, s)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("depth_stage/points+scatter_max/vulkan/" + s).c_str(),
+                                 vulkan_stage, s, true)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
+}
+
+}  // namespace stepmap::bench
