@@ -67,6 +67,8 @@ class ScatterMaxKernel {
   std::span<const std::uint32_t> heights();  // ordered-uint; valid after a download
   std::span<const std::uint32_t> counts();
   const GridSpec& grid() const { return grid_; }
+  vk::StorageBuffer& heights_buffer() { return heights_; }
+  vk::StorageBuffer& counts_buffer() { return counts_; }
 
  private:
   ScatterMaxKernel() = default;

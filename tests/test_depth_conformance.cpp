@@ -11,7 +11,9 @@
 
 #include "core/depth_rays.h"
 #include "kernels/depth_points.h"
+#include "kernels/height_map.h"
 #include "reference/depth_points.h"
+#include "reference/height_map_ops.h"
 #include "runtime/frame.h"
 #include "tests/prng.h"
 #include "tests/vulkan_fixture.h"
@@ -256,6 +258,101 @@ TEST_F(DepthConformance, ScatterMaxUnderHeavyContentionIsExact) {
   }
   EXPECT_EQ(height_from_ordered(heights[3]), 0.0f);
   EXPECT_FALSE(std::signbit(height_from_ordered(heights[3])));
+}
+
+// Two frames of random points merged into the map (replace, then replace or cumulative max),
+// then the unknown-aware median in both window sizes: all exact against the reference.
+TEST_F(DepthConformance, MergeAndMedianMatchTheReferenceExactly) {
+  for (std::uint64_t seed : test::test_seeds({111, 112})) {
+    std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+    test::Prng rng(seed);
+    const GridSpec grid =
+        *grid_from_extent(0, 0, rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), 0.02);
+    const std::uint32_t n = 20000;
+    vk::Context& c = ctx();
+    auto buffer = vk::StorageBuffer::create(c, VkDeviceSize{n} * 16, vk::HostAccess::Write);
+    ASSERT_TRUE(buffer.ok());
+    auto scatter = kernels::ScatterMaxKernel::create(c, grid, *buffer, n);
+    auto map = kernels::DeviceHeightMap::create(c, grid);
+    ASSERT_TRUE(scatter.ok() && map.ok());
+    auto merge = kernels::MergeHeightsKernel::create(c, *scatter, *map);
+    auto median = kernels::MedianHeightsKernel::create(c, *map);
+    ASSERT_TRUE(merge.ok()) << merge.message();
+    ASSERT_TRUE(median.ok()) << median.message();
+    const bool cumulative = rng.uniform() < 0.5;
+    reference::HeightLayers expected{
+        std::vector<float>(grid.cell_count(), kNaN),
+        std::vector<std::uint32_t>(grid.cell_count(), 0),
+        std::vector<std::uint32_t>(grid.cell_count(), kernels::kHeightNeverSeen)};
+    auto rec = vk::FrameRecorder::create(c);
+    ASSERT_TRUE(rec.ok() && rec->begin().ok());
+    ASSERT_TRUE(map->record_clear(*rec).ok());
+    ASSERT_TRUE(rec->submit_and_wait().ok());
+    for (std::uint32_t frame = 1; frame <= 2; ++frame) {
+      // Points over part of the grid only (so some cells stay unknown), heights -0.2 .. 0.6 m.
+      std::vector<reference::Point4> points;
+      const double extent = rng.uniform(0.4, 0.9);
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const float x = static_cast<float>(rng.uniform(0, extent * grid.width_m()));
+        const float y = static_cast<float>(rng.uniform(0, extent * grid.height_m()));
+        // Scattered single-cell holes inside the observed region (the median's fill case).
+        const auto ci = static_cast<long>(x / 0.02f), cj = static_cast<long>(y / 0.02f);
+        const bool hole = (ci * 7 + cj * 13) % 23 == 0;
+        points.push_back({x, y, static_cast<float>(rng.uniform(-0.2, 0.6)),
+                          !hole && rng.uniform() < 0.9 ? 1.0f : 0.0f});
+      }
+      ASSERT_TRUE(rec->begin().ok());
+      ASSERT_TRUE(rec->upload(*buffer, std::as_bytes(std::span(points))).ok());
+      ASSERT_TRUE(scatter->record(*rec, n).ok());
+      ASSERT_TRUE(merge->record(*rec, frame, cumulative && frame == 2).ok());
+      ASSERT_TRUE(rec->submit_and_wait().ok());
+      std::vector<std::uint32_t> heights, counts;
+      reference::scatter_max_heights(points, grid, heights, counts);
+      reference::merge_heights(heights, counts, frame, cumulative && frame == 2, expected);
+    }
+    ASSERT_TRUE(rec->begin().ok());
+    ASSERT_TRUE(map->record_download(*rec).ok());
+    ASSERT_TRUE(rec->submit_and_wait().ok());
+    const HeightMap got = map->read_heights();
+    const auto counts = map->read_counts();
+    const auto seen = map->read_last_seen();
+    std::size_t known = 0;
+    for (std::size_t i = 0; i < grid.cell_count(); ++i) {
+      ASSERT_EQ(std::isnan(got.height[i]), std::isnan(expected.height[i])) << "cell " << i;
+      if (!std::isnan(got.height[i])) {
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(got.height[i]),
+                  std::bit_cast<std::uint32_t>(expected.height[i]))
+            << "cell " << i;
+        ++known;
+      }
+      ASSERT_EQ(counts[i], expected.count[i]) << "cell " << i;
+      ASSERT_EQ(seen[i], expected.last_seen[i]) << "cell " << i;
+    }
+    EXPECT_GT(known, grid.cell_count() / 10);
+    EXPECT_LT(known, grid.cell_count());
+    for (std::uint32_t radius : {1u, 2u}) {
+      const std::uint32_t min_known = radius == 1 ? 5u : 13u;
+      ASSERT_TRUE(rec->begin().ok());
+      ASSERT_TRUE(median->record(*rec, radius, min_known).ok());
+      ASSERT_TRUE(median->record_download(*rec).ok());
+      ASSERT_TRUE(rec->submit_and_wait().ok());
+      const HeightMap filtered = median->read_filtered();
+      std::vector<float> reference_filtered;
+      reference::median_heights(got.height, grid, radius, min_known, reference_filtered);
+      std::size_t filled = 0;
+      for (std::size_t i = 0; i < grid.cell_count(); ++i) {
+        ASSERT_EQ(std::isnan(filtered.height[i]), std::isnan(reference_filtered[i]))
+            << "radius " << radius << " cell " << i;
+        if (std::isnan(reference_filtered[i])) continue;
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(filtered.height[i]),
+                  std::bit_cast<std::uint32_t>(reference_filtered[i]))
+            << "radius " << radius << " cell " << i;
+        filled += std::isnan(got.height[i]);
+      }
+      EXPECT_GT(filled, 0u) << "no hole was filled (radius " << radius << ")";
+    }
+    EXPECT_FALSE(median->record(*rec, 3, 1).ok());
+  }
 }
 
 TEST_F(DepthConformance, BadFramesAreRefusedBeforeRecording) {

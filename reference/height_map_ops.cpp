@@ -1,0 +1,52 @@
+#include "reference/height_map_ops.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/depth_rays.h"
+
+namespace stepmap::reference {
+
+void merge_heights(std::span<const std::uint32_t> frame_heights,
+                   std::span<const std::uint32_t> frame_counts, std::uint32_t frame_index,
+                   bool cumulative_max, HeightLayers& map) {
+  for (std::size_t i = 0; i < frame_counts.size(); ++i) {
+    if (frame_counts[i] == 0) continue;
+    const float h = height_from_ordered(frame_heights[i]);
+    const float old = map.height[i];
+    map.height[i] = (cumulative_max && !std::isnan(old)) ? std::max(old, h) : h;
+    map.count[i] += frame_counts[i];
+    map.last_seen[i] = frame_index;
+  }
+}
+
+void median_heights(std::span<const float> source, const GridSpec& grid, std::uint32_t radius,
+                    std::uint32_t min_known, std::vector<float>& target) {
+  target.assign(source.size(), std::numeric_limits<float>::quiet_NaN());
+  const int r = static_cast<int>(radius);
+  std::vector<float> window;
+  for (std::uint32_t y = 0; y < grid.height; ++y) {
+    for (std::uint32_t x = 0; x < grid.width; ++x) {
+      window.clear();
+      for (int dy = -r; dy <= r; ++dy) {
+        for (int dx = -r; dx <= r; ++dx) {
+          const long xx = static_cast<long>(x) + dx, yy = static_cast<long>(y) + dy;
+          if (xx < 0 || yy < 0 || xx >= static_cast<long>(grid.width) ||
+              yy >= static_cast<long>(grid.height))
+            continue;
+          const float s =
+              source[static_cast<std::size_t>(yy) * grid.width + static_cast<std::size_t>(xx)];
+          if (!std::isnan(s)) window.push_back(s);
+        }
+      }
+      const std::size_t i = grid.index(x, y);
+      const bool known = !std::isnan(source[i]);
+      if (window.empty() || (!known && window.size() < min_known)) continue;
+      std::sort(window.begin(), window.end());
+      target[i] = window[(window.size() - 1) / 2];
+    }
+  }
+}
+
+}  // namespace stepmap::reference
