@@ -8,6 +8,7 @@
 #include "apps/calibrate.h"
 #include "apps/demo_warp.h"
 #include "apps/devices.h"
+#include "apps/map_depth.h"
 #include "apps/plan.h"
 #include "sim/recorder.h"
 
@@ -121,7 +122,31 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   sim_cmd->add_option("--out", sim.out, "Recording folder")->required();
 
+  auto* map_cmd = app.add_subcommand("map", "Build maps from a recording");
+  map_cmd->require_subcommand(1);
+  stepmap::apps::MapDepthOptions map_depth;
+  auto* map_depth_cmd =
+      map_cmd->add_subcommand("depth", "Height map from a depth or ToF sensor (Vulkan)");
+  map_depth_cmd->add_option("--recording", map_depth.recording, "Recording folder")->required();
+  map_depth_cmd->add_option("--sensor", map_depth.sensor,
+                            "Sensor name (default: the first tof or depth)");
+  map_depth_cmd->add_option("--grid", map_depth.grid, "x0,y0,width_m,height_m,res")
+      ->capture_default_str();
+  map_depth_cmd->add_option("--offset", map_depth.offset, "Sensor-to-mocap clock offset [s]")
+      ->capture_default_str();
+  map_depth_cmd->add_option("--near", map_depth.near, "Nearest valid range [m]")
+      ->capture_default_str();
+  map_depth_cmd->add_option("--far", map_depth.far, "Farthest valid range [m]")
+      ->capture_default_str();
+  map_depth_cmd->add_flag("--cumulative", map_depth.cumulative,
+                          "Keep each cell's maximum instead of its newest value");
+  map_depth_cmd->add_option("--median", map_depth.median, "Median window: 0 none, 1 3x3, 2 5x5")
+      ->capture_default_str();
+  map_depth_cmd->add_option("--device", map_depth.device, "Vulkan device: index or name substring");
+  map_depth_cmd->add_option("--out", map_depth.out, "Output folder")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+  if (map_depth_cmd->parsed()) return stepmap::apps::run_map_depth(map_depth);
   if (sim_cmd->parsed()) {
     auto summary = stepmap::sim::write_simulation(sim);
     if (!summary) {

@@ -1,0 +1,20 @@
+#pragma once
+#include <string>
+
+namespace stepmap::apps {
+
+struct MapDepthOptions {
+  std::string recording, sensor, grid = "-2,-2,4,4,0.01", out = "depth_map";
+  double offset = 0.0;  // sensor-to-mocap clock offset [s]
+  float near = 0.3f, far = 7.5f;
+  bool cumulative = false;  // keep the maximum instead of the newest value per cell
+  int median = 1;           // 0: none, 1: 3x3, 2: 5x5
+  std::string device;
+};
+
+// `stepmap map depth`: a recording's depth sensor (ToF or Z-depth), localized by its mocap
+// body, into a height map on the Vulkan device: per frame one submit of points, scatter-max and
+// merge; the median at the end.
+int run_map_depth(const MapDepthOptions& options);
+
+}  // namespace stepmap::apps
