@@ -142,6 +142,8 @@ int main(int argc, char** argv) {
                           "Keep each cell's maximum instead of its newest value");
   map_depth_cmd->add_option("--median", map_depth.median, "Median window: 0 none, 1 3x3, 2 5x5")
       ->capture_default_str();
+  map_depth_cmd->add_option("--flying", map_depth.flying_jump,
+                            "Flying-pixel filter jump, relative (default 0.03 for ToF, 0 = off)");
   map_depth_cmd->add_option("--device", map_depth.device, "Vulkan device: index or name substring");
   map_depth_cmd->add_option("--out", map_depth.out, "Output folder")->capture_default_str();
 

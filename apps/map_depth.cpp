@@ -87,7 +87,7 @@ int run_map_depth(const MapDepthOptions& o) {
     return 1;
   }
   const auto rays = depth_ray_table(calibration->camera, tof ? DepthKind::kRadial : DepthKind::kZ);
-  auto points = kernels::DepthPointsKernel::create(*ctx, rays);
+  auto points = kernels::DepthPointsKernel::create(*ctx, rays, calibration->camera.width);
   if (!points) {
     spdlog::error("{}", points.message());
     return 1;
@@ -109,6 +109,9 @@ int run_map_depth(const MapDepthOptions& o) {
     spdlog::error("map depth: the map could not be cleared");
     return 1;
   }
+  // The flying-pixel filter is the ToF's; Z-depth cameras leave holes at edges instead.
+  const float flying =
+      o.flying_jump >= 0 ? static_cast<float>(o.flying_jump) : (tof ? 0.03f : 0.0f);
   std::size_t merged = 0, skipped = 0;
   std::uint64_t bytes_up = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -131,7 +134,7 @@ int run_map_depth(const MapDepthOptions& o) {
       T_world_sensor = *pose * *body->T_body_sensor;
     }
     Status s = rec->begin();
-    if (s) s = points->record(*rec, depth->metres, {}, T_world_sensor, o.near, o.far);
+    if (s) s = points->record(*rec, depth->metres, {}, T_world_sensor, o.near, o.far, flying);
     if (s) s = scatter->record(*rec, points->pixels());
     if (s) s = merge->record(*rec, frame.index, o.cumulative);
     if (!s) {

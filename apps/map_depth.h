@@ -9,6 +9,8 @@ struct MapDepthOptions {
   float near = 0.3f, far = 7.5f;
   bool cumulative = false;  // keep the maximum instead of the newest value per cell
   int median = 1;           // 0: none, 1: 3x3, 2: 5x5
+  double flying_jump =
+      -1;  // relative jump of the flying-pixel filter (-1: 0.03 for ToF, off for Z)
   std::string device;
 };
 

@@ -127,7 +127,7 @@ void vulkan_stage(benchmark::State& state, std::string sensor, bool with_scatter
         ("only " + std::to_string(f.on_grid) + " of the points land on the grid").c_str());
     return;
   }
-  auto points = kernels::DepthPointsKernel::create(*ctx, f.rays);
+  auto points = kernels::DepthPointsKernel::create(*ctx, f.rays, f.camera.width);
   if (!points) {
     state.SkipWithError(points.message().c_str());
     return;

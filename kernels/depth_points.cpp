@@ -10,7 +10,8 @@
 namespace stepmap::kernels {
 
 layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
-                                                std::uint32_t pixels, bool offsets) {
+                                                std::uint32_t pixels, bool offsets,
+                                                float flying_jump, std::uint32_t width) {
   const Eigen::Matrix4d m = T_world_cam.matrix();
   const auto row = [&](int r) {
     return layouts::vec4{static_cast<float>(m(r, 0)), static_cast<float>(m(r, 1)),
@@ -20,8 +21,8 @@ layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float n
   push.world_row0 = row(0);
   push.world_row1 = row(1);
   push.world_row2 = row(2);
-  push.limits = {near, far, 0.0f, 0.0f};
-  push.size = {pixels, offsets ? 1u : 0u, 0u, 0u};
+  push.limits = {near, far, flying_jump, 0.0f};
+  push.size = {pixels, offsets ? 1u : 0u, width, 0u};
   return push;
 }
 
@@ -34,13 +35,19 @@ layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_
 }
 
 Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
-                                                    std::span<const std::array<float, 4>> rays) {
+                                                    std::span<const std::array<float, 4>> rays,
+                                                    std::uint32_t image_width) {
+  if (image_width == 0 || rays.size() % image_width != 0) {
+    return make_error("depth points: a ray table of " + std::to_string(rays.size()) +
+                      " pixels is not whole rows of " + std::to_string(image_width));
+  }
   if (rays.empty() || rays.size() > (1u << 26)) {
     return make_error("depth points: a ray table of " + std::to_string(rays.size()) +
                       " pixels (1 .. 2^26)");
   }
   DepthPointsKernel k;
   k.pixels_ = static_cast<std::uint32_t>(rays.size());
+  k.width_ = image_width;
   k.ray_table_.assign(rays.begin(), rays.end());
   vk::PipelineDesc desc;
   desc.name = "depth_points";
@@ -94,7 +101,7 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
 
 Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float> depth,
                                  std::span<const float> offsets, const Pose& T_world_cam,
-                                 float near, float far) {
+                                 float near, float far, float flying_jump) {
   if (depth.size() != pixels_) {
     return make_error("depth points: a frame of " + std::to_string(depth.size()) +
                       " pixels for a sensor of " + std::to_string(pixels_));
@@ -107,14 +114,17 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
   if (!(near >= 0 && far > near && std::isfinite(far))) {
     return make_error("depth points: the interval needs 0 <= near < far < infinity");
   }
+  if (!(flying_jump >= 0 && std::isfinite(flying_jump))) {
+    return make_error("depth points: the flying-pixel jump must be finite and >= 0");
+  }
   if (!rays_uploaded_) {
     STEPMAP_TRY(frame.upload(rays_, std::as_bytes(std::span(ray_table_))));
     rays_uploaded_ = true;
   }
   STEPMAP_TRY(frame.upload(depth_, std::as_bytes(depth)));
   if (!offsets.empty()) STEPMAP_TRY(frame.upload(offsets_, std::as_bytes(offsets)));
-  const layouts::DepthPointsPush push =
-      make_depth_points_push(T_world_cam, near, far, pixels_, !offsets.empty());
+  const layouts::DepthPointsPush push = make_depth_points_push(
+      T_world_cam, near, far, pixels_, !offsets.empty(), flying_jump, width_);
   return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
                         (pixels_ + kDepthWorkgroup - 1) / kDepthWorkgroup, 1);
 }

@@ -24,20 +24,24 @@ namespace stepmap::kernels {
 inline constexpr std::uint32_t kDepthWorkgroup = 64;
 
 layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
-                                                std::uint32_t pixels, bool offsets);
+                                                std::uint32_t pixels, bool offsets,
+                                                float flying_jump = 0.0f, std::uint32_t width = 0);
 layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points);
 
 class DepthPointsKernel {
  public:
   // For one sensor: its ray table (core/depth_rays.h) fixes the image size.
   static Result<DepthPointsKernel> create(const vk::Context& ctx,
-                                          std::span<const std::array<float, 4>> rays);
+                                          std::span<const std::array<float, 4>> rays,
+                                          std::uint32_t image_width);
 
   // Records the range upload (and the offset mask's, when given) and the dispatch. A frame of the
   // wrong size, an offset mask of the wrong shape, a bad pose or interval is refused before
   // anything is recorded.
+  // `flying_jump` > 0 also drops flying pixels (a relative jump to both neighbours on an axis).
   Status record(vk::FrameRecorder& frame, std::span<const float> depth,
-                std::span<const float> offsets, const Pose& T_world_cam, float near, float far);
+                std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
+                float flying_jump = 0.0f);
 
   vk::StorageBuffer& points() { return points_; }  // pixels x vec4, on the device
   std::uint32_t pixels() const { return pixels_; }
@@ -45,6 +49,7 @@ class DepthPointsKernel {
  private:
   DepthPointsKernel() = default;
   std::uint32_t pixels_ = 0;
+  std::uint32_t width_ = 0;
   bool rays_uploaded_ = false;
   std::vector<std::array<float, 4>> ray_table_;
   vk::ComputePipeline pipeline_;

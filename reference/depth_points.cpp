@@ -6,14 +6,42 @@
 
 namespace stepmap::reference {
 
+std::vector<std::uint8_t> flying_pixels(std::span<const float> depth,
+                                        std::span<const float> offsets, std::uint32_t width,
+                                        float jump) {
+  std::vector<std::uint8_t> out(depth.size(), 0);
+  if (width == 0 || jump <= 0) return out;
+  const auto corrected = [&](std::size_t i) {
+    return offsets.empty() ? depth[i] : depth[i] - offsets[i];
+  };
+  const std::size_t w = width, h = depth.size() / width;
+  const auto between = [&](float d, float a, float b, float limit) {
+    return std::abs(d - a) > limit && std::abs(d - b) > limit && (d - a) * (d - b) < 0.0f;
+  };
+  for (std::size_t y = 0; y < h; ++y) {
+    for (std::size_t x = 0; x < w; ++x) {
+      const std::size_t i = y * w + x;
+      const float d = corrected(i);
+      const float limit = jump * d;
+      bool f = false;
+      if (x > 0 && x + 1 < w) f = f || between(d, corrected(i - 1), corrected(i + 1), limit);
+      if (y > 0 && y + 1 < h) f = f || between(d, corrected(i - w), corrected(i + w), limit);
+      out[i] = f ? 1 : 0;
+    }
+  }
+  return out;
+}
+
 void depth_points(std::span<const float> depth, std::span<const std::array<float, 4>> rays,
                   std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
-                  std::vector<Point4>& points) {
+                  std::vector<Point4>& points, float flying_jump, std::uint32_t width) {
   points.assign(depth.size(), Point4{0, 0, 0, 0});
+  const std::vector<std::uint8_t> flying = flying_pixels(depth, offsets, width, flying_jump);
   for (std::size_t i = 0; i < depth.size(); ++i) {
     float d = depth[i];
     if (!offsets.empty()) d -= offsets[i];
     if (!(d > 0.0f && d >= near && d <= far && !std::isinf(d)) || rays[i][3] == 0.0f) continue;
+    if (flying[i]) continue;
     const Eigen::Vector3d c =
         static_cast<double>(d) * Eigen::Vector3d(rays[i][0], rays[i][1], rays[i][2]);
     const Eigen::Vector3d w = T_world_cam * c;

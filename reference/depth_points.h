@@ -17,9 +17,15 @@ using Point4 = std::array<float, 4>;  // x, y, z, valid (1) or 0 with all zero
 
 // Points in double precision (the kernel's float results are within the conformance test's
 // stated tolerance of these). `offsets` empty: no offset mask.
+// `flying_jump` > 0 drops flying pixels (see shaders/depth_points.comp); `width` is the image's.
 void depth_points(std::span<const float> depth, std::span<const std::array<float, 4>> rays,
                   std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
-                  std::vector<Point4>& points);
+                  std::vector<Point4>& points, float flying_jump = 0.0f, std::uint32_t width = 0);
+
+// Which pixels the flying-pixel rule drops (1), on offset-corrected ranges.
+std::vector<std::uint8_t> flying_pixels(std::span<const float> depth,
+                                        std::span<const float> offsets, std::uint32_t width,
+                                        float jump);
 
 // Heights (ordered-uint, 0 = no point) and counts per cell; the cell of a point is computed in
 // float exactly as the shader does, so both agree bit for bit on the same points.

@@ -3,7 +3,8 @@
 // the sensor's offset mask, is checked (finite, positive, inside the calibrated near/far
 // interval), multiplied by its ray from the per-pixel table (unit rays for radial-distance ToF
 // sensors, (x, y, 1) rays for Z-depth cameras, undistortion included), and moved into the world
-// with T_world_cam. Invalid pixels (and pixels without a ray: w = 0 in the table) give w = 0. Same meaning as reference/depth_points.cpp.
+// with T_world_cam; optionally flying pixels at depth edges are dropped. Invalid pixels (and
+// pixels without a ray: w = 0 in the table) give w = 0. Same meaning as reference/depth_points.cpp.
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/depth_points.h"
 
@@ -18,14 +19,42 @@ layout(std430, set = 0, binding = 3) writeonly buffer Points { vec4 points[]; };
 
 layout(push_constant) uniform Push { DepthPointsPush p; };
 
+float corrected(int i) {
+  float d = texelFetch(depth, i).r;
+  if (p.size.y != 0u) d -= texelFetch(offsets, i).r;
+  return d;
+}
+
+// A flying pixel: a ToF pixel straddling a depth edge reports a range between the two surfaces,
+// so it jumps by more than `jump * d` from both of its neighbours on one axis (left and right, or
+// above and below) and lies between them. A good pixel on an edge is continuous with one side.
+// Neighbours outside the image or invalid do not make a pixel flying.
+bool flying(int i, float d, int x, int y, int w, int h) {
+  const float jump = p.limits.z * d;
+  bool result = false;
+  if (x > 0 && x + 1 < w) {
+    const float a = corrected(i - 1), b = corrected(i + 1);
+    result = result || (abs(d - a) > jump && abs(d - b) > jump && (d - a) * (d - b) < 0.0);
+  }
+  if (y > 0 && y + 1 < h) {
+    const float a = corrected(i - w), b = corrected(i + w);
+    result = result || (abs(d - a) > jump && abs(d - b) > jump && (d - a) * (d - b) < 0.0);
+  }
+  return result;
+}
+
 void main() {
   const uint i = gl_GlobalInvocationID.x;
   if (i >= p.size.x) return;
-  float d = texelFetch(depth, int(i)).r;
-  if (p.size.y != 0u) d -= texelFetch(offsets, int(i)).r;
+  const float d = corrected(int(i));
   const vec4 ray = texelFetch(rays, int(i));
   // NaN fails every comparison, so one test rejects NaN, zero, negative and out-of-interval.
-  const bool valid = d > 0.0 && d >= p.limits.x && d <= p.limits.y && !isinf(d) && ray.w != 0.0;
+  bool valid = d > 0.0 && d >= p.limits.x && d <= p.limits.y && !isinf(d) && ray.w != 0.0;
+  if (valid && p.limits.z > 0.0) {
+    const int w = int(p.size.z);
+    const int h = int(p.size.x) / w;
+    valid = !flying(int(i), d, int(i) % w, int(i) / w, w, h);
+  }
   const vec3 c = d * ray.xyz;
   const vec3 w = vec3(dot(p.world_row0.xyz, c) + p.world_row0.w,
                       dot(p.world_row1.xyz, c) + p.world_row1.w,

@@ -57,6 +57,7 @@ struct DepthCase {
   std::vector<float> depth, offsets;
   Pose T_world_cam = Pose::Identity();
   float near = 0.3f, far = 7.5f;
+  float flying_jump = 0.0f;  // 0: no flying-pixel filter
   GridSpec grid;
 };
 
@@ -74,6 +75,7 @@ DepthCase random_case(test::Prng& rng, std::uint32_t w, std::uint32_t h) {
   c.rays = depth_ray_table(c.camera, c.kind);
   c.near = static_cast<float>(rng.uniform(0.1, 0.5));
   c.far = static_cast<float>(rng.uniform(3, 8));
+  c.flying_jump = rng.uniform() < 0.5 ? 0.0f : static_cast<float>(rng.uniform(0.01, 0.2));
   for (std::uint32_t i = 0; i < w * h; ++i) {
     const double u = rng.uniform();
     // Mostly valid ranges, plus every kind of bad pixel a sensor produces.
@@ -115,7 +117,7 @@ class DepthConformance : public test::VulkanTest {
   };
   Output run_kernels(vk::Context& ctx, const DepthCase& c) {
     Output out;
-    auto points = kernels::DepthPointsKernel::create(ctx, c.rays);
+    auto points = kernels::DepthPointsKernel::create(ctx, c.rays, c.camera.width);
     EXPECT_TRUE(points.ok()) << (points.ok() ? "" : points.message());
     auto scatter =
         kernels::ScatterMaxKernel::create(ctx, c.grid, points->points(), points->pixels());
@@ -123,7 +125,8 @@ class DepthConformance : public test::VulkanTest {
     auto rec = vk::FrameRecorder::create(ctx);
     EXPECT_TRUE(rec.ok() && rec->begin().ok());
     EXPECT_TRUE(rec->fill(points->points(), 0xDEADBEEFu).ok());  // poison
-    const Status s1 = points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far);
+    const Status s1 =
+        points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far, c.flying_jump);
     EXPECT_TRUE(s1.ok()) << (s1.ok() ? "" : s1.message());
     EXPECT_TRUE(scatter->record(*rec, points->pixels()).ok());
     EXPECT_TRUE(rec->download(points->points()).ok());
@@ -141,7 +144,8 @@ class DepthConformance : public test::VulkanTest {
   void check_case(vk::Context& ctx, const DepthCase& c) {
     const Output k = run_kernels(ctx, c);
     std::vector<reference::Point4> ref;
-    reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref);
+    reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref,
+                            c.flying_jump, c.camera.width);
     // Tolerance: the kernel works in float (a product and a 3-term dot product, possibly fused),
     // the oracle in double; at most a few float ulps of the magnitudes involved, i.e.
     // 1e-6 * (1 + |t|_1 + 3 d |ray|_inf) metres per coordinate.
@@ -178,7 +182,7 @@ class DepthConformance : public test::VulkanTest {
                                  << ", " << k.points[worst][1] << ", " << k.points[worst][2]
                                  << ") reference (" << ref[worst][0] << ", " << ref[worst][1]
                                  << ", " << ref[worst][2] << ")";
-    EXPECT_GT(valid, ref.size() / 4);
+    EXPECT_GT(valid, ref.size() / 10);  // random ranges: the flying-pixel filter, when on, drops many
     // Scatter-max on the kernel's own points: bit-exact.
     std::vector<std::uint32_t> heights, counts;
     reference::scatter_max_heights(k.points, c.grid, heights, counts);
@@ -358,7 +362,7 @@ TEST_F(DepthConformance, MergeAndMedianMatchTheReferenceExactly) {
 TEST_F(DepthConformance, BadFramesAreRefusedBeforeRecording) {
   test::Prng rng(101);
   const DepthCase c = random_case(rng, 64, 48);
-  auto points = kernels::DepthPointsKernel::create(ctx(), c.rays);
+  auto points = kernels::DepthPointsKernel::create(ctx(), c.rays, c.camera.width);
   ASSERT_TRUE(points.ok());
   auto rec = vk::FrameRecorder::create(ctx());
   ASSERT_TRUE(rec.ok() && rec->begin().ok());

@@ -116,3 +116,63 @@ TEST(MapDepth, SimulatedLabAgainstTruth) {
 
 }  // namespace
 }  // namespace stepmap
+
+#include "reference/depth_points.h"
+#include "sim/scene.h"
+#include "sim/sensors.h"
+
+namespace stepmap {
+namespace {
+
+// The flying-pixel rule against the simulator's mixed-pixel mask: posts in front of a wall (and
+// the floor), seen by the SR-2 model with its noise and offset pattern, uncorrected.
+TEST(MapDepth, FlyingPixelFilterAgainstTheMixedPixelTruth) {
+  auto scene = sim::parse_scene(
+      "floor: {tile: 0}\nobjects:\n"
+      "  - {name: post_a, type: box, size: [0.1, 0.25, 3], pose: [1.6, 0.313, 0]}\n"
+      "  - {name: post_b, type: cylinder, radius: 0.08, height: 3, pose: [2.2, -0.41, 0]}\n"
+      "  - {name: box, type: box, size: [0.4, 0.4, 0.5], pose: [1.2, -0.05, 20]}\n"
+      "  - {name: wall, type: box, size: [0.2, 12, 4], pose: [4.1, 0, 0]}\n",
+      "posts");
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  auto traced = sim::TracedScene::build(*scene, 0);
+  ASSERT_TRUE(traced.ok());
+  const CameraModel tof = sim::swissranger_sr2();
+  const sim::CameraRays rays = sim::make_camera_rays(tof, 2);
+  std::size_t mixed = 0, mixed_removed = 0, good = 0, good_removed = 0;
+  for (int view = 0; view < 4; ++view) {
+    // Looking along +x from 1.2 m, panned and pitched a little per view.
+    const double pan = 0.12 * (view - 1.5), pitch = 0.15 + 0.05 * view;
+    Pose T = Pose::Identity();
+    Eigen::Matrix3d look;
+    look << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+    T.linear() = Eigen::AngleAxisd(pan, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                 Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix() * look;
+    T.translation() = Eigen::Vector3d(0, 0, 1.2);
+    sim::TofOptions options;
+    options.frame = static_cast<std::uint64_t>(view);
+    const sim::TofFrame f = sim::render_tof(*traced, rays, T, options);
+    const auto flying = reference::flying_pixels(f.range.metres, {}, tof.width, 0.03f);
+    for (std::size_t i = 0; i < f.mixed.size(); ++i) {
+      if (!std::isfinite(f.range.metres[i])) continue;
+      if (f.mixed[i]) {
+        ++mixed;
+        mixed_removed += flying[i];
+      } else {
+        ++good;
+        good_removed += flying[i];
+      }
+    }
+  }
+  const double removed = static_cast<double>(mixed_removed) / mixed;
+  const double kept = 1.0 - static_cast<double>(good_removed) / good;
+  std::printf(
+      "flying-pixel filter: %zu mixed pixels, %.1f %% removed; %zu good pixels, %.2f %% kept\n",
+      mixed, 100 * removed, good, 100 * kept);
+  ASSERT_GT(mixed, 200u);
+  EXPECT_GE(removed, 0.90);  // the bounds
+  EXPECT_GE(kept, 0.99);
+}
+
+}  // namespace
+}  // namespace stepmap
