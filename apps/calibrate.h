@@ -29,6 +29,14 @@ struct CalibrateExtrinsicsOptions {
 // fixed board seen by a mocap-tracked camera.
 int run_calibrate_extrinsics(const CalibrateExtrinsicsOptions& options);
 
+struct CalibrateTofOptions {
+  std::string frames, calib, out;
+  double wall_distance = 0;  // m, along the optical axis (the wall faces the sensor squarely)
+  double interval = 0.5;     // the mask holds for ranges within +- this of the wall [m]
+};
+// `stepmap calibrate tof`: the per-pixel offset mask from frames of a flat wall.
+int run_calibrate_tof(const CalibrateTofOptions& options);
+
 // `stepmap mocap info FILE` and `stepmap mocap convert IN OUT`.
 int run_mocap_info(const std::string& path);
 int run_mocap_convert(const std::string& in, const std::string& out);

@@ -97,6 +97,21 @@ int main(int argc, char** argv) {
   extrinsics_cmd->add_option("--out", extrinsics.out,
                              "bodies.yaml to write (default: the recording's)");
 
+  stepmap::apps::CalibrateTofOptions tof;
+  auto* tof_cmd =
+      calibrate->add_subcommand("tof", "The ToF camera's offset mask from frames of a flat wall");
+  tof_cmd->add_option("--frames", tof.frames, "Folder with frames.csv and range TIFFs of the wall")
+      ->required();
+  tof_cmd->add_option("--calib", tof.calib, "The ToF camera's calibration file")->required();
+  tof_cmd
+      ->add_option("--wall-distance", tof.wall_distance,
+                   "The wall's distance along the optical axis [m]")
+      ->required();
+  tof_cmd->add_option("--interval", tof.interval, "The mask holds within +- this of the wall [m]")
+      ->capture_default_str();
+  tof_cmd->add_option("--out", tof.out, "Calibration file to write (with the mask beside it)")
+      ->required();
+
   auto* mocap = app.add_subcommand("mocap", "Motion-capture files (.trc, .c3d)");
   mocap->require_subcommand(1);
   std::string mocap_in, mocap_out;
@@ -163,6 +178,7 @@ int main(int argc, char** argv) {
   if (camera_cmd->parsed()) return stepmap::apps::run_calibrate_camera(camera);
   if (floor_cmd->parsed()) return stepmap::apps::run_calibrate_floor(floor);
   if (extrinsics_cmd->parsed()) return stepmap::apps::run_calibrate_extrinsics(extrinsics);
+  if (tof_cmd->parsed()) return stepmap::apps::run_calibrate_tof(tof);
   if (info_cmd->parsed()) return stepmap::apps::run_mocap_info(mocap_in);
   if (convert_cmd->parsed()) return stepmap::apps::run_mocap_convert(mocap_in, mocap_out);
   if (plan_cmd->parsed()) return stepmap::apps::run_plan(plan);

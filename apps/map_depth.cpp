@@ -86,6 +86,29 @@ int run_map_depth(const MapDepthOptions& o) {
     spdlog::error("{}", ctx.message());
     return 1;
   }
+  // The ToF's offset mask, when its calibration has one: applied to every frame, and the ranges
+  // kept to the interval it holds for.
+  std::vector<float> offsets;
+  float near = o.near, far = o.far;
+  if (!calibration->offset_mask.empty()) {
+    const auto mask_path =
+        (recording->root / sensor->calibration).parent_path() / calibration->offset_mask;
+    auto mask = read_depth_tiff(mask_path.string());
+    if (!mask || mask->width != calibration->camera.width ||
+        mask->height != calibration->camera.height) {
+      spdlog::error("map depth: offset mask {}: {}", mask_path.string(),
+                    mask ? "wrong size" : mask.message());
+      return 2;
+    }
+    offsets = std::move(mask->metres);
+    for (float& v : offsets) {
+      if (!std::isfinite(v)) v = 0.0f;  // pixels the calibration could not measure: uncorrected
+    }
+    near = std::max(near, static_cast<float>(calibration->offset_valid_near));
+    far = std::min(far, static_cast<float>(calibration->offset_valid_far));
+    spdlog::info("offset mask {} applied; ranges kept to {:.2f}..{:.2f} m", mask_path.string(),
+                 near, far);
+  }
   const auto rays = depth_ray_table(calibration->camera, tof ? DepthKind::kRadial : DepthKind::kZ);
   auto points = kernels::DepthPointsKernel::create(*ctx, rays, calibration->camera.width);
   if (!points) {
@@ -134,7 +157,7 @@ int run_map_depth(const MapDepthOptions& o) {
       T_world_sensor = *pose * *body->T_body_sensor;
     }
     Status s = rec->begin();
-    if (s) s = points->record(*rec, depth->metres, {}, T_world_sensor, o.near, o.far, flying);
+    if (s) s = points->record(*rec, depth->metres, offsets, T_world_sensor, near, far, flying);
     if (s) s = scatter->record(*rec, points->pixels());
     if (s) s = merge->record(*rec, frame.index, o.cumulative);
     if (!s) {

@@ -52,6 +52,22 @@ Result<CameraCalibration> read_calibration(const std::string& path) {
     }
     if (!fs["flags"].empty()) fs["flags"] >> c.flags;
     if (!fs["calibration_time"].empty()) fs["calibration_time"] >> c.calibration_time;
+    if (!fs["offset_mask"].empty()) {
+      fs["offset_mask"] >> c.offset_mask;
+      cv::Mat interval;
+      if (fs["offset_valid_interval"].empty()) {
+        return make_error(path + ": 'offset_mask' needs field 'offset_valid_interval' [near, far]");
+      }
+      fs["offset_valid_interval"] >> interval;
+      interval.convertTo(interval, CV_64F);
+      if (interval.total() != 2)
+        return make_error(path + ": field 'offset_valid_interval' needs 2 numbers");
+      c.offset_valid_near = interval.at<double>(0);
+      c.offset_valid_far = interval.at<double>(1);
+      if (!(c.offset_valid_near >= 0 && c.offset_valid_far > c.offset_valid_near)) {
+        return make_error(path + ": field 'offset_valid_interval' must be 0 <= near < far");
+      }
+    }
     if (!fs["depth_scale"].empty()) {
       fs["depth_scale"] >> c.depth_scale;
       if (!(c.depth_scale > 0)) return make_error(path + ": field 'depth_scale' must be positive");
@@ -110,6 +126,11 @@ Status write_calibration(const std::string& path, const CameraCalibration& c) {
        << cv::Mat(terms, 1, CV_64F, const_cast<double*>(all.data())).clone();
     fs << "avg_reprojection_error" << c.rms_px;
     if (c.depth_scale > 0) fs << "depth_scale" << c.depth_scale;
+    if (!c.offset_mask.empty()) {
+      fs << "offset_mask" << c.offset_mask;
+      fs << "offset_valid_interval"
+         << (cv::Mat_<double>(2, 1) << c.offset_valid_near, c.offset_valid_far);
+    }
     if (!c.per_view_rms_px.empty()) {
       fs << "per_view_reprojection_errors" << cv::Mat(c.per_view_rms_px, true);
     }

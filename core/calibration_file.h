@@ -25,7 +25,11 @@ struct CameraCalibration {
   std::optional<Pose> T_world_cam;  // floor pose of a fixed camera
   double floor_rms_px = 0;          // reprojection error of the floor-pose fit
   double depth_scale = 0;           // depth cameras: counts per metre of their 16-bit PNGs
-  std::string calibration_time;     // written when set (simulated files leave it out)
+  // ToF: the per-pixel offset mask (a float TIFF beside the file) and the range interval it holds
+  // for.
+  std::string offset_mask;
+  double offset_valid_near = 0, offset_valid_far = 0;
+  std::string calibration_time;  // written when set (simulated files leave it out)
 };
 
 Result<CameraCalibration> read_calibration(const std::string& path);

@@ -184,7 +184,7 @@ Result<TracedScene> TracedScene::build(const Scene& scene, double t,
                       ")");
   }
   TracedScene traced(std::move(impl));
-  traced.scene_ = &scene;
+  traced.scene_ = scene;
   traced.time_ = t;
   traced.triangles_ = triangles;
   return traced;
@@ -308,9 +308,9 @@ void TracedScene::trace_single(std::span<const Ray> rays, std::span<Hit> hits) c
 }
 
 Colour TracedScene::colour_at(const Hit& hit, const Eigen::Vector3f& p) const {
-  if (hit.object >= 0) return scene_->objects[static_cast<std::size_t>(hit.object)].colour;
+  if (hit.object >= 0) return scene_.objects[static_cast<std::size_t>(hit.object)].colour;
   if (hit.object == kRobotId) return Colour{150, 160, 185};
-  const FloorLook& f = scene_->floor;
+  const FloorLook& f = scene_.floor;
   if (f.tile <= 0) return f.colour;
   const auto a =
       static_cast<long>(std::floor(p.x() / f.tile)) + static_cast<long>(std::floor(p.y() / f.tile));
@@ -318,9 +318,9 @@ Colour TracedScene::colour_at(const Hit& hit, const Eigen::Vector3f& p) const {
 }
 
 double TracedScene::reflectivity_at(const Hit& hit) const {
-  if (hit.object >= 0) return scene_->objects[static_cast<std::size_t>(hit.object)].reflectivity;
+  if (hit.object >= 0) return scene_.objects[static_cast<std::size_t>(hit.object)].reflectivity;
   if (hit.object == kRobotId) return 0.5;
-  return scene_->floor.reflectivity;
+  return scene_.floor.reflectivity;
 }
 
 unsigned simulation_threads() {

@@ -60,7 +60,7 @@ class TracedScene {
   // Results agree with trace() except in the last bits of t on a few rays.
   void trace_single(std::span<const Ray> rays, std::span<Hit> hits) const;
 
-  const Scene& scene() const { return *scene_; }
+  const Scene& scene() const { return scene_; }
   double time() const { return time_; }
   std::size_t triangle_count() const { return triangles_; }
 
@@ -72,7 +72,7 @@ class TracedScene {
   struct Impl;
   explicit TracedScene(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
-  const Scene* scene_ = nullptr;
+  Scene scene_;  // a copy (scenes are small), so a TracedScene never outlives its scene
   double time_ = 0;
   std::size_t triangles_ = 0;
 };

@@ -325,3 +325,57 @@ TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
 
 }  // namespace
 }  // namespace stepmap
+
+#include "calib/tof_offsets.h"
+#include "sim/scene.h"
+#include "sim/sensors.h"
+
+namespace stepmap {
+namespace {
+
+// The ToF offset mask from 100 frames of the simulator's wall at 1.5 m, against the offsets the
+// simulator injected: it must remove at least 90 % of the offset error (the bound).
+TEST(Calibration, TofOffsetMaskFromAWallRemovesTheInjectedOffsets) {
+  const sim::Scene wall = sim::tof_wall_scene(1.5);
+  auto traced = sim::TracedScene::build(wall, 0);
+  ASSERT_TRUE(traced.ok());
+  const CameraModel tof = sim::swissranger_sr2();
+  const sim::CameraRays rays = sim::make_camera_rays(tof, 2);
+  // The sensor 1 m above the floor looking along +x at the wall: in the camera frame the wall is
+  // the plane z = 1.5.
+  Pose T = Pose::Identity();
+  T.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  T.translation() = Eigen::Vector3d(0, 0, 1.0);
+  std::vector<DepthImage> frames;
+  std::vector<float> injected;
+  for (std::uint64_t k = 0; k < 100; ++k) {
+    sim::TofOptions options;
+    options.frame = k;
+    sim::TofFrame f = sim::render_tof(*traced, rays, T, options);
+    if (injected.empty()) injected = f.offsets;
+    frames.push_back(std::move(f.range));
+  }
+  auto mask = calib::estimate_tof_offsets(frames, tof, Eigen::Vector3d::UnitZ(), 1.5);
+  ASSERT_TRUE(mask.ok()) << mask.message();
+  double before = 0, after = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < injected.size(); ++i) {
+    if (!std::isfinite((*mask)[i])) continue;
+    before += injected[i] * injected[i];
+    after += ((*mask)[i] - injected[i]) * ((*mask)[i] - injected[i]);
+    ++n;
+  }
+  const double removed = 1.0 - std::sqrt(after / before);
+  std::printf(
+      "ToF offset mask: %zu of %zu pixels, offset RMS %.2f mm -> %.2f mm left (%.1f %% removed)\n",
+      n, injected.size(), 1000 * std::sqrt(before / n), 1000 * std::sqrt(after / n), 100 * removed);
+  EXPECT_GE(n, injected.size() * 95 / 100);
+  EXPECT_GE(removed, 0.90);
+  // Refused: too few frames, frames of the wrong size.
+  EXPECT_FALSE(calib::estimate_tof_offsets({frames[0]}, tof, Eigen::Vector3d::UnitZ(), 1.5).ok());
+  std::vector<DepthImage> wrong(12, DepthImage(10, 10));
+  EXPECT_FALSE(calib::estimate_tof_offsets(wrong, tof, Eigen::Vector3d::UnitZ(), 1.5).ok());
+}
+
+}  // namespace
+}  // namespace stepmap

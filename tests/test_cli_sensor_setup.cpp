@@ -241,3 +241,64 @@ TEST(SensorSetupCli, MocapInfoAndConvert) {
 
 }  // namespace
 }  // namespace stepmap
+
+#include "core/depth_image.h"
+#include "sim/scene.h"
+#include "sim/sensors.h"
+
+namespace stepmap {
+namespace {
+
+TEST(SensorSetupCli, TofOffsetMaskFromWallFrames) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_tof_wall";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "wall");
+  CameraCalibration calibration;
+  calibration.camera = sim::swissranger_sr2();
+  ASSERT_TRUE(write_calibration((dir / "tof.yaml").string(), calibration).ok());
+  auto traced = sim::TracedScene::build(sim::tof_wall_scene(2.0), 0);
+  ASSERT_TRUE(traced.ok());
+  const sim::CameraRays rays = sim::make_camera_rays(calibration.camera, 2);
+  Pose T = Pose::Identity();
+  T.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  T.translation() = Eigen::Vector3d(0, 0, 1.0);
+  std::vector<FrameEntry> frames;
+  std::vector<float> injected;
+  // What is left after averaging is the range noise over N frames, 4 mm/m x 2 m / sqrt(N): with
+  // N = 200 that is 0.57 mm against offsets of 7.7 mm RMS.
+  for (std::uint32_t k = 0; k < 200; ++k) {
+    sim::TofOptions options;
+    options.frame = k;
+    const sim::TofFrame f = sim::render_tof(*traced, rays, T, options);
+    injected = f.offsets;
+    const std::string name = std::to_string(k) + ".tiff";
+    ASSERT_TRUE(write_depth_tiff((dir / "wall" / name).string(), f.range).ok());
+    frames.push_back({k, k / 15.0, {name}});
+  }
+  ASSERT_TRUE(write_frames_csv((dir / "wall" / "frames.csv").string(), frames).ok());
+  const auto [status, output] =
+      run("calibrate tof --frames " + (dir / "wall").string() + " --calib " +
+          (dir / "tof.yaml").string() + " --wall-distance 2.0 --out " +
+          (dir / "tof_calibrated.yaml").string());
+  ASSERT_EQ(status, 0) << output;
+  auto back = read_calibration((dir / "tof_calibrated.yaml").string());
+  ASSERT_TRUE(back.ok()) << back.message();
+  EXPECT_EQ(back->offset_mask, "tof_calibrated_offsets.tiff");
+  EXPECT_DOUBLE_EQ(back->offset_valid_near, 1.5);
+  EXPECT_DOUBLE_EQ(back->offset_valid_far, 2.5);
+  auto mask = read_depth_tiff((dir / back->offset_mask).string());
+  ASSERT_TRUE(mask.ok()) << mask.message();
+  double before = 0, after = 0;
+  for (std::size_t i = 0; i < injected.size(); ++i) {
+    if (!std::isfinite(mask->metres[i])) continue;
+    before += injected[i] * injected[i];
+    after += (mask->metres[i] - injected[i]) * (mask->metres[i] - injected[i]);
+  }
+  std::printf("%scalibrate tof: %.1f %% of the injected offset error removed\n", output.c_str(),
+              100 * (1 - std::sqrt(after / before)));
+  EXPECT_GE(1 - std::sqrt(after / before), 0.9);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace stepmap

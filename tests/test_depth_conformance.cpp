@@ -182,7 +182,8 @@ class DepthConformance : public test::VulkanTest {
                                  << ", " << k.points[worst][1] << ", " << k.points[worst][2]
                                  << ") reference (" << ref[worst][0] << ", " << ref[worst][1]
                                  << ", " << ref[worst][2] << ")";
-    EXPECT_GT(valid, ref.size() / 10);  // random ranges: the flying-pixel filter, when on, drops many
+    EXPECT_GT(valid,
+              ref.size() / 10);  // random ranges: the flying-pixel filter, when on, drops many
     // Scatter-max on the kernel's own points: bit-exact.
     std::vector<std::uint32_t> heights, counts;
     reference::scatter_max_heights(k.points, c.grid, heights, counts);
