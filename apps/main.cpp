@@ -142,7 +142,14 @@ int main(int argc, char** argv) {
   stepmap::apps::MapDepthOptions map_depth;
   auto* map_depth_cmd =
       map_cmd->add_subcommand("depth", "Height map from a depth or ToF sensor (Vulkan)");
-  map_depth_cmd->add_option("--recording", map_depth.recording, "Recording folder")->required();
+  map_depth_cmd->add_option("--recording", map_depth.recording, "Recording folder");
+  map_depth_cmd->add_option("--tum", map_depth.tum,
+                            "TUM RGB-D folder (depth.txt) instead of a recording");
+  map_depth_cmd->add_option("--poses", map_depth.poses,
+                            "TUM trajectory (default: DIR/groundtruth.txt)");
+  map_depth_cmd->add_option("--calib", map_depth.calib, "Depth camera calibration (TUM input)");
+  map_depth_cmd->add_option("--depth-scale", map_depth.depth_scale, "TUM depth counts per metre")
+      ->capture_default_str();
   map_depth_cmd->add_option("--sensor", map_depth.sensor,
                             "Sensor name (default: the first tof or depth)");
   map_depth_cmd->add_option("--grid", map_depth.grid, "x0,y0,width_m,height_m,res")

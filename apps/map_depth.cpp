@@ -21,17 +21,26 @@
 
 namespace stepmap::apps {
 
-int run_map_depth(const MapDepthOptions& o) {
-  auto grid = parse_grid(o.grid);
-  if (!grid) {
-    spdlog::error("--grid: {}", grid.message());
-    return 2;
-  }
+namespace {
+
+// One frame to merge: its range file and where the sensor was (or why that is unknown).
+struct FrameInput {
+  std::uint32_t index = 0;
+  std::string file;
+  Result<Pose> T_world_sensor = make_error("no pose");
+};
+
+// What the mapping loop needs, from either source.
+struct DepthSource {
+  CameraCalibration calibration;
+  std::filesystem::path calibration_dir;  // where the offset mask lies
+  bool tof = false;
+  std::vector<FrameInput> frames;
+};
+
+Result<DepthSource> from_recording(const MapDepthOptions& o) {
   auto recording = open_recording(o.recording);
-  if (!recording) {
-    spdlog::error("{}", recording.message());
-    return 2;
-  }
+  if (!recording) return recording.error();
   const SensorEntry* sensor = nullptr;
   for (const SensorEntry& s : recording->sensors) {
     if ((o.sensor.empty() && (s.kind == "tof" || s.kind == "depth")) || s.name == o.sensor) {
@@ -40,30 +49,25 @@ int run_map_depth(const MapDepthOptions& o) {
     }
   }
   if (!sensor || (sensor->kind != "tof" && sensor->kind != "depth")) {
-    spdlog::error("map depth: no depth or ToF sensor '{}' in {}/sensors.yaml", o.sensor,
-                  o.recording);
-    return 2;
+    return make_error("map depth: no depth or ToF sensor '" + o.sensor + "' in " + o.recording +
+                      "/sensors.yaml");
   }
-  auto calibration = read_calibration((recording->root / sensor->calibration).string());
-  if (!calibration) {
-    spdlog::error("{}", calibration.message());
-    return 2;
-  }
-  const bool tof = sensor->kind == "tof";
-  if (!tof && !(calibration->depth_scale > 0)) {
-    spdlog::error("map depth: {} has no depth_scale (counts per metre)", sensor->calibration);
-    return 2;
-  }
+  DepthSource src;
+  const auto calibration_path = recording->root / sensor->calibration;
+  auto calibration = read_calibration(calibration_path.string());
+  if (!calibration) return calibration.error();
+  src.calibration = std::move(*calibration);
+  src.calibration_dir = calibration_path.parent_path();
+  src.tof = sensor->kind == "tof";
   // Where the sensor was: its mocap body's track, or its fixed floor pose.
   const MocapBody* body = sensor->body.empty() ? nullptr : recording->body(sensor->body);
-  if (!body && !calibration->T_world_cam) {
-    spdlog::error("map depth: sensor '{}' has neither a mocap body nor a floor pose", sensor->name);
-    return 2;
+  if (!body && !src.calibration.T_world_cam) {
+    return make_error("map depth: sensor '" + sensor->name +
+                      "' has neither a mocap body nor a floor pose");
   }
   if (body && !body->T_body_sensor) {
-    spdlog::error("map depth: body '{}' has no T_body_sensor (run stepmap calibrate extrinsics)",
-                  body->name);
-    return 2;
+    return make_error("map depth: body '" + body->name +
+                      "' has no T_body_sensor (run stepmap calibrate extrinsics)");
   }
   const MocapTrial& trial = recording->mocap.trial;
   localize::PoseHistoryOptions history_options;
@@ -78,6 +82,80 @@ int run_map_depth(const MapDepthOptions& o) {
       if (fit) (void)history.push(trial.times[f], fit->T_world_body);
     }
   }
+  for (const FrameEntry& entry : recording->frames.at(sensor->name)) {
+    FrameInput in;
+    in.index = entry.index;
+    in.file = recording->frame_file(sensor->name, entry).string();
+    if (body) {
+      auto pose = history.at_sensor_time(entry.t);
+      in.T_world_sensor =
+          pose ? Result<Pose>(*pose * *body->T_body_sensor) : Result<Pose>(pose.error());
+    } else {
+      in.T_world_sensor = *src.calibration.T_world_cam;
+    }
+    src.frames.push_back(std::move(in));
+  }
+  return src;
+}
+
+// TUM RGB-D layout: DIR/depth.txt (timestamp file), the depth PNGs, and a trajectory of the
+// depth camera's optical frame (groundtruth.txt by default), interpolated at each depth stamp.
+Result<DepthSource> from_tum(const MapDepthOptions& o) {
+  const std::filesystem::path root(o.tum);
+  auto list = read_tum_list((root / "depth.txt").string());
+  if (!list) return list.error();
+  auto poses = read_tum_trajectory(o.poses.empty() ? (root / "groundtruth.txt").string() : o.poses);
+  if (!poses) return poses.error();
+  if (o.calib.empty())
+    return make_error("map depth: TUM data needs --calib (the depth camera's calibration)");
+  DepthSource src;
+  auto calibration = read_calibration(o.calib);
+  if (!calibration) return calibration.error();
+  src.calibration = std::move(*calibration);
+  src.calibration_dir = std::filesystem::path(o.calib).parent_path();
+  src.calibration.depth_scale = o.depth_scale;
+  src.tof = false;
+  localize::PoseHistoryOptions history_options;
+  history_options.capacity = poses->size() + 1;
+  history_options.sensor_to_mocap_offset_s = o.offset;
+  history_options.max_gap_s = 0.1;
+  localize::PoseHistory history(history_options);
+  for (const auto& p : *poses) (void)history.push(p.t, p.pose);
+  std::uint32_t index = 0;
+  for (const StampedFile& f : *list) {
+    FrameInput in;
+    in.index = index++;
+    in.file = (root / f.file).string();
+    in.T_world_sensor = history.at_sensor_time(f.t);
+    src.frames.push_back(std::move(in));
+  }
+  return src;
+}
+
+}  // namespace
+
+int run_map_depth(const MapDepthOptions& o) {
+  auto grid = parse_grid(o.grid);
+  if (!grid) {
+    spdlog::error("--grid: {}", grid.message());
+    return 2;
+  }
+  if (o.recording.empty() == o.tum.empty()) {
+    spdlog::error("map depth: give either --recording DIR or --tum DIR");
+    return 2;
+  }
+  auto source = o.tum.empty() ? from_recording(o) : from_tum(o);
+  if (!source) {
+    spdlog::error("{}", source.message());
+    return 2;
+  }
+  const CameraCalibration* calibration = &source->calibration;
+  const bool tof = source->tof;
+  if (!tof && !(calibration->depth_scale > 0)) {
+    spdlog::error(
+        "map depth: the depth camera's calibration has no depth_scale (counts per metre)");
+    return 2;
+  }
 
   vk::ContextOptions context_options;
   context_options.device_selector = o.device;
@@ -91,8 +169,7 @@ int run_map_depth(const MapDepthOptions& o) {
   std::vector<float> offsets;
   float near = o.near, far = o.far;
   if (!calibration->offset_mask.empty()) {
-    const auto mask_path =
-        (recording->root / sensor->calibration).parent_path() / calibration->offset_mask;
+    const auto mask_path = source->calibration_dir / calibration->offset_mask;
     auto mask = read_depth_tiff(mask_path.string());
     if (!mask || mask->width != calibration->camera.width ||
         mask->height != calibration->camera.height) {
@@ -138,24 +215,20 @@ int run_map_depth(const MapDepthOptions& o) {
   std::size_t merged = 0, skipped = 0;
   std::uint64_t bytes_up = 0;
   const auto start = std::chrono::steady_clock::now();
-  for (const FrameEntry& frame : recording->frames.at(sensor->name)) {
-    const std::string file = recording->frame_file(sensor->name, frame).string();
+  for (const FrameInput& frame : source->frames) {
+    const std::string& file = frame.file;
     auto depth = tof ? read_depth_tiff(file) : read_depth_png16(file, calibration->depth_scale);
     if (!depth) {
       spdlog::warn("frame {}: {}; skipped", frame.index, depth.message());
       ++skipped;
       continue;
     }
-    Pose T_world_sensor = calibration->T_world_cam ? *calibration->T_world_cam : Pose::Identity();
-    if (body) {
-      auto pose = history.at_sensor_time(frame.t);
-      if (!pose) {
-        spdlog::warn("frame {}: {}; skipped", frame.index, pose.message());
-        ++skipped;
-        continue;
-      }
-      T_world_sensor = *pose * *body->T_body_sensor;
+    if (!frame.T_world_sensor) {
+      spdlog::warn("frame {}: {}; skipped", frame.index, frame.T_world_sensor.message());
+      ++skipped;
+      continue;
     }
+    const Pose& T_world_sensor = *frame.T_world_sensor;
     Status s = rec->begin();
     if (s) s = points->record(*rec, depth->metres, offsets, T_world_sensor, near, far, flying);
     if (s) s = scatter->record(*rec, points->pixels());

@@ -12,6 +12,10 @@ struct MapDepthOptions {
   double flying_jump =
       -1;  // relative jump of the flying-pixel filter (-1: 0.03 for ToF, off for Z)
   std::string device;
+  // TUM RGB-D input instead of a recording: the dataset folder (depth.txt), the trajectory
+  // (default DIR/groundtruth.txt), the depth camera's calibration and the PNGs' counts per metre.
+  std::string tum, poses, calib;
+  double depth_scale = 5000;
 };
 
 // `stepmap map depth`: a recording's depth sensor (ToF or Z-depth), localized by its mocap

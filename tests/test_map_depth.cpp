@@ -106,6 +106,32 @@ TEST(MapDepth, SimulatedLabAgainstTruth) {
     EXPECT_LT(s.inlier_rmse, sensor == "depth" ? 0.005 : 0.012);
     EXPECT_LT(s.outliers, 0.01);
   }
+  // The same depth frames as a TUM RGB-D dataset: depth.txt, the PNGs (at this recording's 1000
+  // counts per metre), and the sensor's trajectory (the truth's, at the frames' stamps).
+  {
+    std::ofstream list(dir / "depth" / "depth.txt");
+    list << "# timestamp filename\n";
+    std::ifstream frames(dir / "depth" / "frames.csv");
+    std::string line;
+    std::getline(frames, line);  // header
+    while (std::getline(frames, line)) {
+      const auto a = line.find(','), b = line.find(',', a + 1);
+      list << line.substr(a + 1, b - a - 1) << " " << line.substr(b + 1) << "\n";
+    }
+  }
+  std::tie(status, output) =
+      run("map depth --tum " + (dir / "depth").string() + " --poses " +
+          (dir / "truth" / "depth.txt").string() + " --calib " + (dir / "depth.yaml").string() +
+          " --depth-scale 1000 --grid=-2,-2,4,4,0.01 --out " + (dir / "map_tum").string());
+  ASSERT_EQ(status, 0) << output;
+  auto tum_map = read_height_map((dir / "map_tum" / "height.yaml").string());
+  ASSERT_TRUE(tum_map.ok()) << tum_map.message();
+  const Score tum = score(*tum_map, *truth);
+  std::printf("TUM input: %zu cells, %.4f m within 5 cm, %.2f %% beyond\n%s", tum.observed,
+              tum.inlier_rmse, 100 * tum.outliers, output.c_str());
+  EXPECT_GT(tum.observed, 20000u);
+  EXPECT_LT(tum.inlier_rmse, 0.005);
+  EXPECT_LT(tum.outliers, 0.01);
   // A recording whose poses are missing for every frame (no mocap body fits) merges nothing.
   std::tie(status, output) = run("map depth --recording " + dir.string() +
                                  " --sensor tof --offset 100 --out " + (dir / "nothing").string());
