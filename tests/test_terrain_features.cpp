@@ -1,0 +1,77 @@
+// Step and box-top estimation on height maps of the `stairs` scene: the simulator's truth map
+// (exact geometry, so the estimates must be within the 1 cm), and the rules on hand-made
+// maps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "planner/terrain_features.h"
+#include "sim/scene.h"
+#include "sim/sensors.h"
+
+namespace stepmap {
+namespace {
+
+TEST(TerrainFeatures, StairsSceneTruth) {
+  auto scene = sim::load_scene("stairs");
+  ASSERT_TRUE(scene.ok());
+  auto traced = sim::TracedScene::build(*scene, 0);
+  ASSERT_TRUE(traced.ok());
+  const GridSpec grid = *grid_from_extent(-2, -2, 4, 4, 0.01);
+  const HeightMap heights = sim::truth_height_map(*traced, grid, 3);
+  const auto regions = flat_regions(heights);
+  ASSERT_GE(regions.size(), 5u);
+  // From the robot's start, heading +x along y = -0.6: the four steps of 0.10 x 0.30 x 1.00.
+  const auto steps = stair_steps(regions, -1.5, -0.6, 0.0);
+  ASSERT_EQ(steps.size(), 4u);
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    std::printf("step %zu: rise %.4f height %.4f depth %.4f width %.4f\n", k, steps[k].rise,
+                steps[k].height, steps[k].depth, steps[k].width);
+    EXPECT_NEAR(steps[k].rise, 0.10, 0.01);
+    EXPECT_NEAR(steps[k].height, 0.10 * (k + 1), 0.01);
+    EXPECT_NEAR(steps[k].depth, 0.30, 0.01);
+    EXPECT_NEAR(steps[k].width, 1.00, 0.01);
+  }
+  // The table top: 1.20 x 0.70 at 0.72 m, centred at (-0.2, 0.9).
+  const FlatRegion* table = nullptr;
+  for (const FlatRegion& r : regions) {
+    if (std::abs(r.height - 0.72) < 0.01) table = &r;
+  }
+  ASSERT_NE(table, nullptr);
+  std::printf("table top: %.4f x %.4f at %.4f, centre (%.3f, %.3f)\n", table->length, table->width,
+              table->height, table->cx, table->cy);
+  EXPECT_NEAR(table->length, 1.20, 0.01);
+  EXPECT_NEAR(table->width, 0.70, 0.01);
+  EXPECT_NEAR(table->cx, -0.20, 0.01);
+  EXPECT_NEAR(table->cy, 0.90, 0.01);
+  EXPECT_NEAR(std::abs(table->orientation), 0.0, 0.02);
+}
+
+TEST(TerrainFeatures, RotatedBoxTopAndNoise) {
+  // A 0.5 x 0.3 box top at 0.25 m rotated 30 degrees, drawn cell by cell, plus unknown cells
+  // and a speck of noise too small to be a region.
+  const GridSpec grid = *grid_from_extent(-1, -1, 2, 2, 0.005);
+  HeightMap map = HeightMap::filled(grid, 0.0f);
+  const double a = 30.0 * std::numbers::pi / 180.0;
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      const double x = grid.cell_centre_x(i) - 0.1, y = grid.cell_centre_y(j) + 0.2;
+      const double u = x * std::cos(a) + y * std::sin(a), v = -x * std::sin(a) + y * std::cos(a);
+      if (std::abs(u) < 0.25 && std::abs(v) < 0.15) map.at(i, j) = 0.25f;
+      if (i % 50 == 0 && j % 37 == 0) map.at(i, j) = std::nanf("");
+    }
+  }
+  map.at(20, 20) = map.at(21, 20) = 0.4f;
+  const auto regions = flat_regions(map);
+  ASSERT_EQ(regions.size(), 1u);
+  EXPECT_NEAR(regions[0].length, 0.5, 0.01);
+  EXPECT_NEAR(regions[0].width, 0.3, 0.01);
+  EXPECT_NEAR(regions[0].orientation, a, 0.02);
+  EXPECT_NEAR(regions[0].cx, 0.1, 0.005);
+  EXPECT_NEAR(regions[0].cy, -0.2, 0.005);
+  EXPECT_TRUE(stair_steps(regions, 0.1, -0.2, 0.0).empty());  // behind the start point
+}
+
+}  // namespace
+}  // namespace stepmap
