@@ -53,13 +53,9 @@ const DepthFrame& depth_frame(const std::string& sensor) {
   auto traced = sim::TracedScene::build(scene, 1.0).value();
   auto robot = robot_preset("hrp2");
   auto walk = sim::ScriptedWalk::plan(scene, *robot, sim::walk_parameters_for(*robot));
-  const double pitch = 60.0 * std::numbers::pi / 180.0;
-  const Eigen::Vector3d z(std::cos(pitch), 0, -std::sin(pitch)), x(0, -1, 0);
-  Pose head_sensor = Pose::Identity();
-  head_sensor.linear().col(0) = x;
-  head_sensor.linear().col(1) = z.cross(x);
-  head_sensor.linear().col(2) = z;
-  f.T_world_cam = walk->head_at(1.0) * head_sensor;
+  // Pitched 60 degrees down, as `stepmap sim` mounts its head sensors.
+  f.T_world_cam = walk->head_at(1.0) *
+                  sim::head_sensor_pose(Eigen::Vector3d::Zero(), 60.0 * std::numbers::pi / 180.0);
   if (sensor == "sr2") {
     f.rays = depth_ray_table(f.camera, DepthKind::kRadial);
     const sim::TofFrame tof =

@@ -32,14 +32,10 @@ SimSetup* lab_setup() {
     s->traced.emplace(sim::TracedScene::build(s->scene, 1.0).value());
     auto robot = robot_preset("hrp2");
     auto walk = sim::ScriptedWalk::plan(s->scene, *robot, sim::walk_parameters_for(*robot));
-    // The head camera of `stepmap sim`: 35 degrees down from the head's x axis.
-    const double pitch = 35.0 * std::numbers::pi / 180.0;
-    Pose head_sensor = Pose::Identity();
-    const Eigen::Vector3d z(std::cos(pitch), 0, -std::sin(pitch)), x(0, -1, 0);
-    head_sensor.linear().col(0) = x;
-    head_sensor.linear().col(1) = z.cross(x);
-    head_sensor.linear().col(2) = z;
-    s->T_world_sensor = walk->head_at(1.0) * head_sensor;
+    // A head camera 35 degrees down from the head's x axis (`stepmap sim` now mounts its
+    // sensors at 60 degrees; the figures in docs/PERFORMANCE.md were taken at 35).
+    s->T_world_sensor = walk->head_at(1.0) * sim::head_sensor_pose(Eigen::Vector3d::Zero(),
+                                                                   35.0 * std::numbers::pi / 180.0);
     return s;
   }();
   return setup;

@@ -22,17 +22,6 @@ std::vector<cv::Point3f> object_points_cv(const BoardSpec& board) {
   return out;
 }
 
-Pose pose_from_cv(const cv::Mat& rvec, const cv::Mat& tvec) {
-  cv::Mat r;
-  cv::Rodrigues(rvec, r);
-  Pose pose = Pose::Identity();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) pose.linear()(i, j) = r.at<double>(i, j);
-    pose.translation()(i) = tvec.at<double>(i);
-  }
-  return pose;
-}
-
 // Rotation vector (axis * angle) and its inverse, for the refinement's local parametrisation.
 Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
   const double angle = w.norm();
@@ -170,7 +159,7 @@ Result<IntrinsicsResult> calibrate_intrinsics(const std::vector<BoardView>& view
   c.board_height = board.rows;
   c.square_size_m = board.square_m;
   for (std::size_t i = 0; i < rvecs.size(); ++i)
-    result.T_cam_board.push_back(pose_from_cv(rvecs[i], tvecs[i]));
+    result.T_cam_board.push_back(pose_from_rvec_tvec(rvecs[i], tvecs[i]));
   if (auto ok = validate(c.camera); !ok) return make_error("camera calibration: " + ok.message());
   return result;
 }

@@ -130,6 +130,17 @@ double reprojection_rms(const CameraModel& camera, const BoardSpec& board, const
   return std::sqrt(sum / static_cast<double>(std::max<std::size_t>(1, corners.size())));
 }
 
+Pose pose_from_rvec_tvec(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat r;
+  cv::Rodrigues(rvec, r);
+  Pose pose = Pose::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) pose.linear()(i, j) = r.at<double>(i, j);
+    pose.translation()(i) = tvec.at<double>(i);
+  }
+  return pose;
+}
+
 cv::Mat camera_matrix(const CameraModel& c) {
   return (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
 }
@@ -155,13 +166,7 @@ Result<Pose> board_pose(const CameraModel& camera, const BoardSpec& board,
     return make_error("board pose: PnP failed");
   }
   cv::solvePnPRefineLM(object, image, k, d, rvec, tvec);
-  cv::Mat r;
-  cv::Rodrigues(rvec, r);
-  Pose T_cam_board = Pose::Identity();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) T_cam_board.linear()(i, j) = r.at<double>(i, j);
-    T_cam_board.translation()(i) = tvec.at<double>(i);
-  }
+  const Pose T_cam_board = pose_from_rvec_tvec(rvec, tvec);
   if (!T_cam_board.matrix().allFinite() || T_cam_board.translation().z() <= 0) {
     return make_error("board pose: the solution puts the board behind the camera");
   }

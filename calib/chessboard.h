@@ -46,6 +46,9 @@ double reprojection_rms(const CameraModel& camera, const BoardSpec& board, const
 Result<Pose> board_pose(const CameraModel& camera, const BoardSpec& board,
                         const std::vector<Eigen::Vector2d>& corners);
 
+// The pose OpenCV's (rvec, tvec) pair stands for (Rodrigues rotation vector, translation).
+Pose pose_from_rvec_tvec(const cv::Mat& rvec, const cv::Mat& tvec);
+
 // OpenCV matrices of a camera model (K 3x3, distortion 8x1).
 cv::Mat camera_matrix(const CameraModel& camera);
 cv::Mat distortion_vector(const CameraModel& camera);

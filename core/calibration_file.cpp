@@ -3,7 +3,6 @@
 #include <opencv2/core.hpp>
 
 #include <cmath>
-#include <ctime>
 #include <fstream>
 #include <sstream>
 

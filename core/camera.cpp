@@ -90,6 +90,24 @@ double fold_radius_sq(const Distortion& d) {
   return std::numeric_limits<double>::infinity();
 }
 
+void undistort_normalized(const Distortion& d, double xd, double yd, double& x, double& y,
+                          int max_iterations) {
+  x = xd;
+  y = yd;
+  for (int it = 0; it < max_iterations; ++it) {
+    const double r2 = x * x + y * y;
+    const double radial = radial_factor(d, r2);
+    const double dx = 2.0 * d.p1 * x * y + d.p2 * (r2 + 2.0 * x * x);
+    const double dy = d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y;
+    const double x_next = (xd - dx) / radial;
+    const double y_next = (yd - dy) / radial;
+    const bool converged = std::abs(x_next - x) + std::abs(y_next - y) < 1e-15;
+    x = x_next;
+    y = y_next;
+    if (converged) break;
+  }
+}
+
 std::string to_string(const CameraModel& c) {
   std::ostringstream out;
   out << "CameraModel{" << c.width << "x" << c.height << ", fx=" << c.fx << ", fy=" << c.fy

@@ -38,6 +38,12 @@ Status validate(const CameraModel& camera);
 // The radial factor (1 + k1 r2 + k2 r4 + k3 r6) / (1 + k4 r2 + k5 r4 + k6 r6) at r2 = x^2 + y^2.
 double radial_factor(const Distortion& d, double r2);
 
+// Normalised distorted (xd, yd) -> undistorted (x, y) by fixed-point iteration, as OpenCV's
+// undistortPoints does; it stops once an iteration moves less than 1e-15, and converges inside
+// the fold radius (callers that care re-distort the result to check).
+void undistort_normalized(const Distortion& d, double xd, double yd, double& x, double& y,
+                          int max_iterations = 30);
+
 // Normalised undistorted (x, y) -> normalised distorted (xd, yd), OpenCV's forward model.
 void distort_normalized(const Distortion& d, double x, double y, double& xd, double& yd);
 

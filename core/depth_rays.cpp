@@ -5,27 +5,6 @@
 
 namespace stepmap {
 
-namespace {
-
-// Normalised distorted -> undistorted by fixed-point iteration (as OpenCV's undistortPoints).
-void undistort(const Distortion& d, double xd, double yd, double& x, double& y) {
-  x = xd;
-  y = yd;
-  for (int it = 0; it < 40; ++it) {
-    const double r2 = x * x + y * y;
-    const double dx = 2.0 * d.p1 * x * y + d.p2 * (r2 + 2.0 * x * x);
-    const double dy = d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y;
-    const double radial = radial_factor(d, r2);
-    const double nx = (xd - dx) / radial, ny = (yd - dy) / radial;
-    const bool done = std::abs(nx - x) + std::abs(ny - y) < 1e-15;
-    x = nx;
-    y = ny;
-    if (done) break;
-  }
-}
-
-}  // namespace
-
 std::vector<std::array<float, 4>> depth_ray_table(const CameraModel& c, DepthKind kind) {
   std::vector<std::array<float, 4>> table(std::size_t{c.width} * c.height, {0, 0, 0, 0});
   const double fold = fold_radius_sq(c.distortion);
@@ -33,7 +12,7 @@ std::vector<std::array<float, 4>> depth_ray_table(const CameraModel& c, DepthKin
     for (std::uint32_t u = 0; u < c.width; ++u) {
       const double xd = (u - c.cx) / c.fx, yd = (v - c.cy) / c.fy;
       double x = 0, y = 0;
-      undistort(c.distortion, xd, yd, x, y);
+      undistort_normalized(c.distortion, xd, yd, x, y, 40);
       // A pixel whose ray is beyond the distortion's fold, or where the iteration did not
       // converge, has no ray: w = 0 and the kernels drop it.
       double rx = 0, ry = 0;

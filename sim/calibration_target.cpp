@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
 #include <vector>
 
-#include "sim/floor_scene.h"
+#include "sim/parallel.h"
 
 namespace stepmap::sim {
 
@@ -90,15 +89,9 @@ ImageRGB8 render_checkerboard(const Checkerboard& board, const CameraModel& came
       }
     }
   };
-  const std::uint32_t threads = std::clamp(std::thread::hardware_concurrency(), 1u, 16u);
-  const std::uint32_t band = (camera.height + threads - 1) / threads;
-  std::vector<std::thread> workers;
-  for (std::uint32_t t = 1; t < threads; ++t) {
-    const std::uint32_t begin = std::min(camera.height, t * band);
-    workers.emplace_back(render_rows, begin, std::min(camera.height, begin + band));
-  }
-  render_rows(0, std::min(camera.height, band));
-  for (auto& w : workers) w.join();
+  parallel_for(camera.height, 8, [&](std::size_t begin, std::size_t end) {
+    render_rows(static_cast<std::uint32_t>(begin), static_cast<std::uint32_t>(end));
+  });
   return image;
 }
 

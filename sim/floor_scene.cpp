@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
 #include <vector>
+
+#include "sim/parallel.h"
 
 namespace stepmap::sim {
 
@@ -60,23 +61,6 @@ double distance_to_colour_edge(const FloorScene& scene, double X, double Y) {
   return d;
 }
 
-void undistort_normalized(const Distortion& d, double xd, double yd, double& x, double& y) {
-  x = xd;
-  y = yd;
-  for (int it = 0; it < 30; ++it) {
-    const double r2 = x * x + y * y;
-    const double radial = radial_factor(d, r2);
-    const double dx = 2.0 * d.p1 * x * y + d.p2 * (r2 + 2.0 * x * x);
-    const double dy = d.p1 * (r2 + 2.0 * y * y) + 2.0 * d.p2 * x * y;
-    const double x_next = (xd - dx) / radial;
-    const double y_next = (yd - dy) / radial;
-    const bool converged = std::abs(x_next - x) + std::abs(y_next - y) < 1e-15;
-    x = x_next;
-    y = y_next;
-    if (converged) break;
-  }
-}
-
 ImageRGB8 render_floor_view(const FloorScene& scene, const CameraModel& camera,
                             const Pose& T_world_cam, int supersample) {
   ImageRGB8 image(camera.width, camera.height);
@@ -109,16 +93,10 @@ ImageRGB8 render_floor_view(const FloorScene& scene, const CameraModel& camera,
       }
     }
   };
-  // Pixels are independent, so bands of rows on all cores give the same image as one thread.
-  const std::uint32_t threads = std::clamp(std::thread::hardware_concurrency(), 1u, 16u);
-  const std::uint32_t band = (camera.height + threads - 1) / threads;
-  std::vector<std::thread> workers;
-  for (std::uint32_t t = 1; t < threads; ++t) {
-    const std::uint32_t begin = std::min(camera.height, t * band);
-    workers.emplace_back(render_rows, begin, std::min(camera.height, begin + band));
-  }
-  render_rows(0, std::min(camera.height, band));
-  for (auto& w : workers) w.join();
+  // Pixels are independent, so rows on all cores give the same image as one thread.
+  parallel_for(camera.height, 8, [&](std::size_t begin, std::size_t end) {
+    render_rows(static_cast<std::uint32_t>(begin), static_cast<std::uint32_t>(end));
+  });
   return image;
 }
 

@@ -41,8 +41,4 @@ double distance_to_colour_edge(const FloorScene& scene, double X, double Y);
 ImageRGB8 render_floor_view(const FloorScene& scene, const CameraModel& camera,
                             const Pose& T_world_cam, int supersample = 2);
 
-// Normalised distorted (xd, yd) -> undistorted (x, y) by fixed-point iteration, as OpenCV's
-// undistortPoints does; converges inside the fold radius.
-void undistort_normalized(const Distortion& d, double xd, double yd, double& x, double& y);
-
 }  // namespace stepmap::sim

@@ -29,19 +29,6 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kSensorRate = 15.0;  // Hz, every head sensor
 
-// A head sensor's optical frame: `forward` along the head's x pitched down by `pitch`, at
-// `offset` in the head frame.
-Pose head_sensor(const Eigen::Vector3d& offset, double pitch) {
-  const Eigen::Vector3d z(std::cos(pitch), 0, -std::sin(pitch));
-  const Eigen::Vector3d x(0, -1, 0);
-  Pose p = Pose::Identity();
-  p.linear().col(0) = x;
-  p.linear().col(1) = z.cross(x);
-  p.linear().col(2) = z;
-  p.translation() = offset;
-  return p;
-}
-
 CameraModel head_camera_model() {
   CameraModel c;
   c.width = 640;
@@ -147,9 +134,9 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   const double head_scale = robot->chain.head_size.x() / 0.18;
   // clang-format off
   std::vector<Rig> rigs{
-      {"head_camera", "camera", head_camera_model(), head_sensor(head_scale * Eigen::Vector3d(0.10, 0.03, 0.02), pitch), -0.0113, 0.0, {}},
-      {"tof", "tof", swissranger_sr2(), head_sensor(head_scale * Eigen::Vector3d(0.10, -0.04, 0.02), pitch), 0.0047, 0.5 / kSensorRate, {}},
-      {"depth", "depth", depth_camera_model(hd_depth), head_sensor(head_scale * Eigen::Vector3d(0.11, 0.0, 0.07), pitch - 0.1), -0.0021, 0.25 / kSensorRate, {}}};
+      {"head_camera", "camera", head_camera_model(), head_sensor_pose(head_scale * Eigen::Vector3d(0.10, 0.03, 0.02), pitch), -0.0113, 0.0, {}},
+      {"tof", "tof", swissranger_sr2(), head_sensor_pose(head_scale * Eigen::Vector3d(0.10, -0.04, 0.02), pitch), 0.0047, 0.5 / kSensorRate, {}},
+      {"depth", "depth", depth_camera_model(hd_depth), head_sensor_pose(head_scale * Eigen::Vector3d(0.11, 0.0, 0.07), pitch - 0.1), -0.0021, 0.25 / kSensorRate, {}}};
   // clang-format on
   if (scene.overhead) {
     // Paper 001: a colour and a depth camera on the ceiling, looking straight down, image x

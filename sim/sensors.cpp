@@ -5,8 +5,6 @@
 #include <limits>
 #include <mutex>
 
-#include "sim/floor_scene.h"
-
 namespace stepmap::sim {
 
 namespace {
@@ -23,17 +21,22 @@ std::uint64_t hash3(std::uint64_t seed, std::uint64_t stream, std::uint64_t inde
   return mix(mix(mix(seed + 0x9E3779B97F4A7C15ull) ^ stream) + index * 0x9E3779B97F4A7C15ull);
 }
 
-// Rays of one camera in the world: origin at the camera centre, direction R (x, y, 1), so tfar
-// is Z-depth.
-void world_rays(const CameraRays& rays, const Pose& T_world_cam, std::size_t begin, std::size_t end,
-                std::vector<Ray>& out) {
+// Traces sub-pixel rows [row0, row1) of a camera (rays.camera.width * supersample rays each)
+// as 4x4 tiles from T_world_cam. Ray directions are R (x, y, 1), so tfar is Z-depth; rays and
+// hits come back in raster order of the sub-pixels.
+void trace_rows(const TracedScene& scene, const CameraRays& rays, const Pose& T_world_cam,
+                std::size_t row0, std::size_t row1, std::vector<Ray>& out, std::vector<Hit>& hits) {
+  const std::size_t width =
+      std::size_t{rays.camera.width} * static_cast<std::size_t>(rays.supersample);
   const Eigen::Matrix3f R = T_world_cam.linear().cast<float>();
   const Eigen::Vector3f o = T_world_cam.translation().cast<float>();
-  out.resize(end - begin);
-  for (std::size_t i = begin; i < end; ++i) {
+  out.resize((row1 - row0) * width);
+  for (std::size_t i = row0 * width; i < row1 * width; ++i) {
     const Eigen::Vector2f& n = rays.normal[i];
-    out[i - begin] = {o, R * Eigen::Vector3f(n.x(), n.y(), 1.0f), 1e30f};
+    out[i - row0 * width] = {o, R * Eigen::Vector3f(n.x(), n.y(), 1.0f), 1e30f};
   }
+  hits.resize(out.size());
+  scene.trace_image(out, hits, width);
 }
 
 // Standard normals from a SplitMix64 stream, both Box-Muller outputs used.
@@ -110,11 +113,10 @@ ImageRGB8 render_colour(const TracedScene& scene, const CameraRays& rays, const 
   parallel_for(c.height, 4, [&](std::size_t v0, std::size_t v1) {
     std::vector<Ray> ray_buffer;
     std::vector<Hit> hits;
-    // The band's sub-pixel rows at once, traced as 4x4 tiles.
+    // The band's sub-pixel rows at once.
     const std::size_t sub_rows = static_cast<std::size_t>(n) * row_rays;
-    world_rays(rays, T_world_cam, v0 * sub_rows, v1 * sub_rows, ray_buffer);
-    hits.resize(ray_buffer.size());
-    scene.trace_image(ray_buffer, hits, row_rays);
+    trace_rows(scene, rays, T_world_cam, v0 * static_cast<std::size_t>(n),
+               v1 * static_cast<std::size_t>(n), ray_buffer, hits);
     for (std::size_t v = v0; v < v1; ++v) {
       const std::size_t band_offset = (v - v0) * sub_rows;
       // One noise stream per image row, seeded by (seed, frame, row): the same image whichever
@@ -158,9 +160,7 @@ DepthImage render_z_depth(const TracedScene& scene, const CameraRays& rays, cons
     std::vector<Ray> ray_buffer;
     std::vector<Hit> hits;
     const std::size_t w = c.width;
-    world_rays(rays, T_world_cam, v0 * w, v1 * w, ray_buffer);
-    hits.resize(ray_buffer.size());
-    scene.trace_image(ray_buffer, hits, w);
+    trace_rows(scene, rays, T_world_cam, v0, v1, ray_buffer, hits);
     for (std::size_t i = 0; i < hits.size(); ++i) {
       z.metres[v0 * w + i] = hits[i].object == kMissId ? kNaN : hits[i].t;
     }
@@ -238,11 +238,10 @@ TofFrame render_tof(const TracedScene& scene, const CameraRays& rays, const Pose
   parallel_for(c.height, 4, [&](std::size_t v0, std::size_t v1) {
     std::vector<Ray> ray_buffer;
     std::vector<Hit> hits;
-    // The band's sub-pixel rows at once, traced as 4x4 tiles.
+    // The band's sub-pixel rows at once.
     const std::size_t sub_rows = static_cast<std::size_t>(n) * row_rays;
-    world_rays(rays, T_world_cam, v0 * sub_rows, v1 * sub_rows, ray_buffer);
-    hits.resize(ray_buffer.size());
-    scene.trace_image(ray_buffer, hits, row_rays);
+    trace_rows(scene, rays, T_world_cam, v0 * static_cast<std::size_t>(n),
+               v1 * static_cast<std::size_t>(n), ray_buffer, hits);
     for (std::size_t v = v0; v < v1; ++v) {
       const std::size_t band_offset = (v - v0) * sub_rows;
       for (std::uint32_t u = 0; u < c.width; ++u) {
@@ -317,9 +316,7 @@ std::vector<std::uint8_t> seen_floor_cells(const TracedScene& scene, const Camer
   parallel_for(rows, 16, [&](std::size_t r0, std::size_t r1) {
     std::vector<Ray> ray_buffer;
     std::vector<Hit> hits;
-    world_rays(rays, T_world_cam, r0 * w, r1 * w, ray_buffer);
-    hits.resize(ray_buffer.size());
-    scene.trace_image(ray_buffer, hits, w);
+    trace_rows(scene, rays, T_world_cam, r0, r1, ray_buffer, hits);
     std::vector<std::uint32_t> cells;
     for (std::size_t k = 0; k < hits.size(); ++k) {
       // The floor, or a flat patch lying on it (the camera saw that floor cell's colour).

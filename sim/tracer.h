@@ -10,6 +10,7 @@
 #include <span>
 
 #include "core/result.h"
+#include "sim/parallel.h"
 #include "sim/scene.h"
 
 namespace stepmap::sim {
@@ -76,13 +77,5 @@ class TracedScene {
   double time_ = 0;
   std::size_t triangles_ = 0;
 };
-
-// Threads the sensors use: STEPMAP_SIM_THREADS if set, else every core.
-unsigned simulation_threads();
-
-// Runs body(begin, end) over [0, count) in chunks on simulation_threads() threads (deterministic
-// results as long as body writes only its own range).
-void parallel_for(std::size_t count, std::size_t chunk,
-                  const std::function<void(std::size_t, std::size_t)>& body);
 
 }  // namespace stepmap::sim

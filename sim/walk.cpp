@@ -6,6 +6,17 @@
 
 namespace stepmap::sim {
 
+Pose head_sensor_pose(const Eigen::Vector3d& offset, double pitch) {
+  const Eigen::Vector3d z(std::cos(pitch), 0, -std::sin(pitch));
+  const Eigen::Vector3d x(0, -1, 0);
+  Pose p = Pose::Identity();
+  p.linear().col(0) = x;
+  p.linear().col(1) = z.cross(x);
+  p.linear().col(2) = z;
+  p.translation() = offset;
+  return p;
+}
+
 WalkParameters walk_parameters_for(const RobotModel& robot) {
   WalkParameters p;
   if (robot.name == "nao") {

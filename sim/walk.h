@@ -20,6 +20,10 @@ struct WalkParameters {
 // hrp2: 0.20 m steps; nao: 0.05 m steps (heights come from the robot's kinematic chain).
 WalkParameters walk_parameters_for(const RobotModel& robot);
 
+// A head-mounted sensor's optical frame in the head frame: its optical axis along the head's x
+// pitched down by `pitch`, image x to the head's right, at `offset`.
+Pose head_sensor_pose(const Eigen::Vector3d& offset, double pitch);
+
 struct Footstep {
   double t = 0;  // when this foot lands [s]
   bool left = true;

@@ -1,7 +1,9 @@
 #pragma once
 // A small portable PRNG (SplitMix64) so random test inputs are the same on every platform and
 // compiler for a given seed; std::uniform_*_distribution is not specified bit-for-bit.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +25,11 @@ class Prng {
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   std::uint32_t below(std::uint32_t n) { return static_cast<std::uint32_t>(uniform() * n) % n; }
   std::uint8_t byte() { return static_cast<std::uint8_t>(next() >> 56); }
+  // A standard normal by Box-Muller (one draw of the pair).
+  double normal() {
+    const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+  }
 
  private:
   std::uint64_t state_;

@@ -245,11 +245,6 @@ TEST(Calibration, OverheadCameraFloorPose) {
   }
 }
 
-double gaussian(test::Prng& rng) {
-  const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-}
-
 // Hand-eye: a head camera on a marker body views a board fixed in the world from 16 poses; body
 // poses come from Kabsch fits of markers with 0.5 mm noise, corners from rendered images.
 TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
@@ -277,7 +272,7 @@ TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
     std::vector<Eigen::Vector3d> seen;
     for (const auto& m : tree) {
       seen.push_back(T_world_body * m +
-                     0.0005 * Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)));
+                     0.0005 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()));
     }
     auto fit = localize::fit_rigid_body(tree, seen);
     ASSERT_TRUE(fit.ok()) << fit.message();

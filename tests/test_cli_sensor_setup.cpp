@@ -15,6 +15,7 @@
 #include "core/mocap_body.h"
 #include "core/recording.h"
 #include "sim/calibration_target.h"
+#include "tests/cli.h"
 #include "tests/prng.h"
 #include "tests/shared_data.h"
 
@@ -23,15 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::pair<int, std::string> run(const std::string& args) {
-  const std::string cmd = std::string(STEPMAP_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string output;
-  if (!pipe) return {-1, output};
-  char buf[512];
-  while (fgets(buf, sizeof buf, pipe)) output += buf;
-  return {pclose(pipe), output};
-}
+using test::run_stepmap;
 
 Pose rot(double angle, const Eigen::Vector3d& axis,
          const Eigen::Vector3d& t = Eigen::Vector3d::Zero()) {
@@ -39,11 +32,6 @@ Pose rot(double angle, const Eigen::Vector3d& axis,
   p.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
   p.translation() = t;
   return p;
-}
-
-double gaussian(test::Prng& rng) {
-  const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 // The camera looks at the board from a smoothly varying direction: tilts and spin at
@@ -102,8 +90,8 @@ TEST(SensorSetupCli, ExtrinsicsFromARecordedBoardSession) {
     trial.times.push_back(t + latency);
     const Pose T_world_body = T_world_board * T_cam_board_at(t).inverse() * T_body_cam.inverse();
     for (const auto& m : body.markers_in_body) {
-      trial.positions.push_back(
-          T_world_body * m + 0.0005 * Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)));
+      trial.positions.push_back(T_world_body * m +
+                                0.0005 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()));
     }
   }
   trial.first_frame = 1;
@@ -125,8 +113,8 @@ TEST(SensorSetupCli, ExtrinsicsFromARecordedBoardSession) {
   ASSERT_TRUE(write_frames_csv((dir / "head_camera" / "frames.csv").string(), frames).ok());
 
   const auto [status, output] =
-      run("calibrate extrinsics --recording " + dir.string() +
-          " --sensor head_camera --board 9x6 --square 0.04 --offset 0.006");
+      run_stepmap("calibrate extrinsics --recording " + dir.string() +
+                  " --sensor head_camera --board 9x6 --square 0.04 --offset 0.006");
   ASSERT_EQ(status, 0) << output;
   auto bodies = read_bodies((dir / "bodies.yaml").string());
   ASSERT_TRUE(bodies.ok()) << bodies.message();
@@ -144,9 +132,9 @@ TEST(SensorSetupCli, ExtrinsicsFromARecordedBoardSession) {
   // Without the clock offset the moving camera's poses are 6 ms stale (the head turns about
   // 0.4 degrees in that time): the transform comes out visibly wrong, which is what the camera
   // path's offset estimate has to prevent.
-  const auto [status_no_offset, output_no_offset] =
-      run("calibrate extrinsics --recording " + dir.string() +
-          " --sensor head_camera --board 9x6 --square 0.04 --out " + (dir / "b2.yaml").string());
+  const auto [status_no_offset, output_no_offset] = run_stepmap(
+      "calibrate extrinsics --recording " + dir.string() +
+      " --sensor head_camera --board 9x6 --square 0.04 --out " + (dir / "b2.yaml").string());
   ASSERT_EQ(status_no_offset, 0) << output_no_offset;
   auto stale = read_bodies((dir / "b2.yaml").string());
   ASSERT_TRUE(stale.ok()) << stale.message();
@@ -189,9 +177,9 @@ TEST(SensorSetupCli, FloorPoseOfTheOverheadCamera) {
     images += " --image " + file.string();
   }
   const auto [status, output] =
-      run("calibrate floor" + images + " --calib " + (dir / "kinect.yaml").string() +
-          " --board 13x12 --square 0.05 --board-pose 0.3,-0.2,30 --out " +
-          (dir / "floor.yaml").string());
+      run_stepmap("calibrate floor" + images + " --calib " + (dir / "kinect.yaml").string() +
+                  " --board 13x12 --square 0.05 --board-pose 0.3,-0.2,30 --out " +
+                  (dir / "floor.yaml").string());
   ASSERT_EQ(status, 0) << output;
   auto floor = read_calibration((dir / "floor.yaml").string());
   ASSERT_TRUE(floor.ok()) << floor.message();
@@ -204,8 +192,8 @@ TEST(SensorSetupCli, FloorPoseOfTheOverheadCamera) {
   EXPECT_LT(dt, 0.005);
   EXPECT_LT(dr, 0.2);
   const auto [bad_status, bad_output] =
-      run("calibrate floor --image " + (dir / "floor0.png").string() + " --calib " +
-          (dir / "missing.yaml").string() + " --out " + (dir / "x.yaml").string());
+      run_stepmap("calibrate floor --image " + (dir / "floor0.png").string() + " --calib " +
+                  (dir / "missing.yaml").string() + " --out " + (dir / "x.yaml").string());
   EXPECT_NE(bad_status, 0);
   EXPECT_NE(bad_output.find("missing.yaml"), std::string::npos) << bad_output;
   fs::remove_all(dir);
@@ -213,12 +201,12 @@ TEST(SensorSetupCli, FloorPoseOfTheOverheadCamera) {
 
 TEST(SensorSetupCli, MocapInfoAndConvert) {
   STEPMAP_REQUIRE_SHARED_FILE(c3d, "mocap/motion-analysis/Res16bits.c3d");
-  auto [status, output] = run("mocap info " + c3d.string());
+  auto [status, output] = run_stepmap("mocap info " + c3d.string());
   ASSERT_EQ(status, 0) << output;
   EXPECT_NE(output.find("rate 100 Hz, 100 frames from frame 1"), std::string::npos) << output;
   EXPECT_NE(output.find("44 markers"), std::string::npos) << output;
   const fs::path out = fs::temp_directory_path() / "stepmap_convert_test.trc";
-  std::tie(status, output) = run("mocap convert " + c3d.string() + " " + out.string());
+  std::tie(status, output) = run_stepmap("mocap convert " + c3d.string() + " " + out.string());
   ASSERT_EQ(status, 0) << output;
   auto back = read_trc(out.string());
   ASSERT_TRUE(back.ok()) << back.message();
@@ -234,7 +222,7 @@ TEST(SensorSetupCli, MocapInfoAndConvert) {
     }
   }
   fs::remove(out);
-  std::tie(status, output) = run("mocap info /nonexistent.c3d");
+  std::tie(status, output) = run_stepmap("mocap info /nonexistent.c3d");
   EXPECT_NE(status, 0);
   EXPECT_NE(output.find("cannot open"), std::string::npos) << output;
 }
@@ -277,9 +265,9 @@ TEST(SensorSetupCli, TofOffsetMaskFromWallFrames) {
   }
   ASSERT_TRUE(write_frames_csv((dir / "wall" / "frames.csv").string(), frames).ok());
   const auto [status, output] =
-      run("calibrate tof --frames " + (dir / "wall").string() + " --calib " +
-          (dir / "tof.yaml").string() + " --wall-distance 2.0 --out " +
-          (dir / "tof_calibrated.yaml").string());
+      run_stepmap("calibrate tof --frames " + (dir / "wall").string() + " --calib " +
+                  (dir / "tof.yaml").string() + " --wall-distance 2.0 --out " +
+                  (dir / "tof_calibrated.yaml").string());
   ASSERT_EQ(status, 0) << output;
   auto back = read_calibration((dir / "tof_calibrated.yaml").string());
   ASSERT_TRUE(back.ok()) << back.message();

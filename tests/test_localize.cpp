@@ -19,13 +19,8 @@ using localize::PoseHistory;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-double gaussian(test::Prng& rng) {  // Box-Muller
-  const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-}
-
 Pose random_pose(test::Prng& rng) {
-  const Eigen::Quaterniond q(gaussian(rng), gaussian(rng), gaussian(rng), gaussian(rng));
+  const Eigen::Quaterniond q(rng.normal(), rng.normal(), rng.normal(), rng.normal());
   return make_pose({rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(0, 2)}, q.normalized());
 }
 
@@ -73,7 +68,7 @@ TEST(RigidBody, AccuracyAtSimulatedMarkerNoise) {
     std::vector<Eigen::Vector3d> seen;
     for (const auto& m : model) {
       seen.push_back(truth * m +
-                     0.0005 * Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)));
+                     0.0005 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()));
     }
     auto fit = fit_rigid_body(model, seen);
     ASSERT_TRUE(fit.ok()) << fit.message();
@@ -248,7 +243,7 @@ TEST(PoseHistory, InterpolatedPoseAccuracyWhileWalking) {
     std::vector<Eigen::Vector3d> seen;
     for (const auto& m : model) {
       seen.push_back(truth * m +
-                     0.0005 * Eigen::Vector3d(gaussian(rng), gaussian(rng), gaussian(rng)));
+                     0.0005 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()));
     }
     if (rng.uniform() < 0.05) seen[rng.below(4)] = Eigen::Vector3d::Constant(kNaN);  // dropout
     auto fit = fit_rigid_body(model, seen);

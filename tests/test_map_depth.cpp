@@ -14,20 +14,14 @@
 
 #include "core/height_map.h"
 
+#include "tests/cli.h"
+
 namespace stepmap {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::pair<int, std::string> run(const std::string& args) {
-  const std::string cmd = std::string(STEPMAP_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string output;
-  if (!pipe) return {-1, output};
-  char buf[512];
-  while (fgets(buf, sizeof buf, pipe)) output += buf;
-  return {pclose(pipe), output};
-}
+using test::run_stepmap;
 
 struct Score {
   double rmse = 0, coverage = 0;
@@ -71,7 +65,7 @@ Score score(const HeightMap& map, const HeightMap& truth) {
 TEST(MapDepth, SimulatedLabAgainstTruth) {
   const fs::path dir = fs::temp_directory_path() / "stepmap_map_depth_lab";
   fs::remove_all(dir);
-  auto [status, output] = run("sim --scene lab --frames 20 --seed 8 --out " + dir.string());
+  auto [status, output] = run_stepmap("sim --scene lab --frames 20 --seed 8 --out " + dir.string());
   ASSERT_EQ(status, 0) << output;
   std::ifstream clocks_file(dir / "truth" / "clocks.json");
   const auto clocks = nlohmann::json::parse(clocks_file);
@@ -81,9 +75,9 @@ TEST(MapDepth, SimulatedLabAgainstTruth) {
     const double offset = clocks["sensors"][sensor]["sensor_to_mocap_offset_s"].get<double>();
     char offset_text[32];
     std::snprintf(offset_text, sizeof offset_text, "%.6f", offset);
-    std::tie(status, output) =
-        run("map depth --recording " + dir.string() + " --sensor " + sensor + " --offset " +
-            offset_text + " --grid=-2,-2,4,4,0.01 --out " + (dir / ("map_" + sensor)).string());
+    std::tie(status, output) = run_stepmap(
+        "map depth --recording " + dir.string() + " --sensor " + sensor + " --offset " +
+        offset_text + " --grid=-2,-2,4,4,0.01 --out " + (dir / ("map_" + sensor)).string());
     if (status != 0 && output.find("mesa-vulkan-drivers") != std::string::npos &&
         !std::getenv("STEPMAP_REQUIRE_VULKAN")) {
       GTEST_SKIP() << "SKIPPED (no Vulkan device): " << output;
@@ -119,10 +113,10 @@ TEST(MapDepth, SimulatedLabAgainstTruth) {
       list << line.substr(a + 1, b - a - 1) << " " << line.substr(b + 1) << "\n";
     }
   }
-  std::tie(status, output) =
-      run("map depth --tum " + (dir / "depth").string() + " --poses " +
-          (dir / "truth" / "depth.txt").string() + " --calib " + (dir / "depth.yaml").string() +
-          " --depth-scale 1000 --grid=-2,-2,4,4,0.01 --out " + (dir / "map_tum").string());
+  std::tie(status, output) = run_stepmap(
+      "map depth --tum " + (dir / "depth").string() + " --poses " +
+      (dir / "truth" / "depth.txt").string() + " --calib " + (dir / "depth.yaml").string() +
+      " --depth-scale 1000 --grid=-2,-2,4,4,0.01 --out " + (dir / "map_tum").string());
   ASSERT_EQ(status, 0) << output;
   auto tum_map = read_height_map((dir / "map_tum" / "height.yaml").string());
   ASSERT_TRUE(tum_map.ok()) << tum_map.message();
@@ -133,8 +127,9 @@ TEST(MapDepth, SimulatedLabAgainstTruth) {
   EXPECT_LT(tum.inlier_rmse, 0.005);
   EXPECT_LT(tum.outliers, 0.01);
   // A recording whose poses are missing for every frame (no mocap body fits) merges nothing.
-  std::tie(status, output) = run("map depth --recording " + dir.string() +
-                                 " --sensor tof --offset 100 --out " + (dir / "nothing").string());
+  std::tie(status, output) =
+      run_stepmap("map depth --recording " + dir.string() + " --sensor tof --offset 100 --out " +
+                  (dir / "nothing").string());
   EXPECT_NE(status, 0);
   EXPECT_NE(output.find("skipped"), std::string::npos) << output;
   fs::remove_all(dir);

@@ -18,20 +18,14 @@
 #include "sim/mocap_sim.h"
 #include "sim/walk.h"
 
+#include "tests/cli.h"
+
 namespace stepmap {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::pair<int, std::string> run(const std::string& args) {
-  const std::string cmd = std::string(STEPMAP_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string output;
-  if (!pipe) return {-1, output};
-  char buf[512];
-  while (fgets(buf, sizeof buf, pipe)) output += buf;
-  return {pclose(pipe), output};
-}
+using test::run_stepmap;
 
 std::string bytes_of(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -44,8 +38,8 @@ TEST(SimRecording, DeterministicAndConsistentWithItsTruth) {
                  c = fs::temp_directory_path() / "stepmap_sim_c";
   for (const auto& d : {a, b, c}) fs::remove_all(d);
   for (const auto& [dir, seed] : {std::pair{a, 5}, std::pair{b, 5}, std::pair{c, 6}}) {
-    const auto [status, output] = run("sim --scene lab-dynamic --frames 6 --seed " +
-                                      std::to_string(seed) + " --out " + dir.string());
+    const auto [status, output] = run_stepmap("sim --scene lab-dynamic --frames 6 --seed " +
+                                              std::to_string(seed) + " --out " + dir.string());
     ASSERT_EQ(status, 0) << output;
   }
   // Same seed: every file identical. Another seed: the noisy files differ.
@@ -109,8 +103,8 @@ TEST(SimRecording, DeterministicAndConsistentWithItsTruth) {
   }
   for (const auto& d : {a, b, c}) fs::remove_all(d);
 
-  const auto [bad_status, bad_output] =
-      run("sim --scene nowhere --out " + (fs::temp_directory_path() / "stepmap_sim_bad").string());
+  const auto [bad_status, bad_output] = run_stepmap(
+      "sim --scene nowhere --out " + (fs::temp_directory_path() / "stepmap_sim_bad").string());
   EXPECT_NE(bad_status, 0);
   EXPECT_NE(bad_output.find("nowhere"), std::string::npos) << bad_output;
 }
