@@ -4,14 +4,23 @@
 #   #include "shaders/<name>.spv.h"   // defines: inline constexpr uint32_t <name>_spv[] = {...}
 set(STEPMAP_SHADER_OUT ${PROJECT_BINARY_DIR}/generated)
 
+#
+# Optional DEFINES compile one source into variants (a shader that needs a device feature gets its
+# own module, so a device without the feature never sees the capability):
+#   stepmap_add_shader(<name> <source> DEFINES NAME[=VALUE] ...)
 function(stepmap_add_shader name source)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "DEFINES")
+  set(define_flags "")
+  foreach(d IN LISTS arg_DEFINES)
+    list(APPEND define_flags "-D${d}")
+  endforeach()
   set(spv_header ${STEPMAP_SHADER_OUT}/shaders/${name}.spv.h)
   set(depfile ${STEPMAP_SHADER_OUT}/shaders/${name}.d)
   add_custom_command(
     OUTPUT ${spv_header}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${STEPMAP_SHADER_OUT}/shaders
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${PROJECT_SOURCE_DIR}/shaders
-            --vn ${name}_spv --depfile ${depfile} -o ${spv_header} ${source}
+            ${define_flags} --vn ${name}_spv --depfile ${depfile} -o ${spv_header} ${source}
     MAIN_DEPENDENCY ${source}
     DEPFILE ${depfile}
     COMMENT "glslang: ${name}.comp -> SPIR-V header"

@@ -6,8 +6,14 @@
 #include "runtime/context.h"
 #include "shaders/depth_points.spv.h"
 #include "shaders/scatter_max_heights.spv.h"
+#include "shaders/scatter_max_heights_native_float.spv.h"
 
 namespace stepmap::kernels {
+
+namespace {
+constexpr std::uint32_t kOrderedNoPoint = 0;                  // below every encoded height
+constexpr std::uint32_t kNegativeInfinityBits = 0xFF800000u;  // the native path's empty cell
+}  // namespace
 
 layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
                                                 std::uint32_t pixels, bool offsets,
@@ -131,18 +137,24 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
 
 Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const GridSpec& grid,
                                                   vk::StorageBuffer& points,
-                                                  std::uint32_t max_points) {
+                                                  std::uint32_t max_points,
+                                                  vk::ScatterRequest request) {
   STEPMAP_TRY(validate(grid));
+  auto path = vk::choose_scatter_path(ctx.snapshot(), request);
+  if (!path) return path.error();
   if (points.size() < VkDeviceSize{max_points} * 16) {
     return make_error("scatter-max: the points buffer holds fewer than " +
                       std::to_string(max_points) + " points");
   }
   ScatterMaxKernel k;
   k.grid_ = grid;
+  k.path_ = *path;
   k.max_points_ = max_points;
   vk::PipelineDesc desc;
-  desc.name = "scatter_max_heights";
-  desc.spirv = std::span<const std::uint32_t>(scatter_max_heights_spv);
+  const bool native = k.path_ == vk::ScatterPath::NativeFloat;
+  desc.name = native ? "scatter_max_heights_native_float" : "scatter_max_heights";
+  desc.spirv = native ? std::span<const std::uint32_t>(scatter_max_heights_native_float_spv)
+                      : std::span<const std::uint32_t>(scatter_max_heights_spv);
   desc.bindings = {vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer,
                    vk::BindingKind::StorageBuffer};
   desc.push_constant_bytes = sizeof(layouts::ScatterMaxPush);
@@ -172,7 +184,8 @@ Status ScatterMaxKernel::record(vk::FrameRecorder& frame, std::uint32_t count) {
     return make_error("scatter-max: " + std::to_string(count) +
                       " points, the kernel was made for " + std::to_string(max_points_));
   }
-  STEPMAP_TRY(frame.fill(heights_, 0u));
+  STEPMAP_TRY(frame.fill(
+      heights_, path_ == vk::ScatterPath::NativeFloat ? kNegativeInfinityBits : kOrderedNoPoint));
   STEPMAP_TRY(frame.fill(counts_, 0u));
   const layouts::ScatterMaxPush push = make_scatter_max_push(grid_, count);
   return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
@@ -184,9 +197,18 @@ Status ScatterMaxKernel::record_download(vk::FrameRecorder& frame) {
   return frame.download(counts_);
 }
 
-std::span<const std::uint32_t> ScatterMaxKernel::heights() {
-  const auto bytes = heights_.host_bytes();
-  return {reinterpret_cast<const std::uint32_t*>(bytes.data()), grid_.cell_count()};
+std::vector<std::uint32_t> ScatterMaxKernel::heights() {
+  std::vector<std::uint32_t> words(grid_.cell_count());
+  std::memcpy(words.data(), heights_.host_bytes().data(), words.size() * sizeof(std::uint32_t));
+  if (path_ == vk::ScatterPath::NativeFloat) {
+    const std::span<const std::uint32_t> n = counts();
+    for (std::size_t i = 0; i < words.size(); ++i) {
+      float h = 0.0f;
+      std::memcpy(&h, &words[i], sizeof h);
+      words[i] = n[i] == 0 ? kOrderedNoPoint : ordered_height(h);
+    }
+  }
+  return words;
 }
 
 std::span<const std::uint32_t> ScatterMaxKernel::counts() {

@@ -13,6 +13,7 @@
 #include "core/pose.h"
 #include "core/result.h"
 #include "runtime/buffer.h"
+#include "runtime/capabilities.h"
 #include "runtime/frame.h"
 #include "runtime/pipeline.h"
 #include "shaders/layouts/depth_points.h"
@@ -60,24 +61,30 @@ class DepthPointsKernel {
 
 class ScatterMaxKernel {
  public:
-  // A per-frame height grid for up to `max_points` points at a time.
+  // A per-frame height grid for up to `max_points` points at a time. `request` picks the atomic
+  // path (runtime/capabilities.h); Auto takes the native float one where the device has it.
   static Result<ScatterMaxKernel> create(const vk::Context& ctx, const GridSpec& grid,
-                                         vk::StorageBuffer& points, std::uint32_t max_points);
+                                         vk::StorageBuffer& points, std::uint32_t max_points,
+                                         vk::ScatterRequest request = vk::ScatterRequest::Auto);
 
   // Records the clear of both layers and the scatter of `count` points.
   Status record(vk::FrameRecorder& frame, std::uint32_t count);
   // Records the download of both layers (read them after the submit).
   Status record_download(vk::FrameRecorder& frame);
 
-  std::span<const std::uint32_t> heights();  // ordered-uint; valid after a download
+  // Valid after a download. Heights in the ordered-uint encoding (0 = no point) whichever path
+  // ran: the native path's floats are encoded on the host, so both compare with the reference.
+  std::vector<std::uint32_t> heights();
   std::span<const std::uint32_t> counts();
   const GridSpec& grid() const { return grid_; }
+  vk::ScatterPath path() const { return path_; }
   vk::StorageBuffer& heights_buffer() { return heights_; }
   vk::StorageBuffer& counts_buffer() { return counts_; }
 
  private:
   ScatterMaxKernel() = default;
   GridSpec grid_{};
+  vk::ScatterPath path_ = vk::ScatterPath::OrderedUint;
   std::uint32_t max_points_ = 0;
   vk::ComputePipeline pipeline_;
   vk::StorageBuffer heights_, counts_;

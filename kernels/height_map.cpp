@@ -76,6 +76,7 @@ Result<MergeHeightsKernel> MergeHeightsKernel::create(const vk::Context& ctx,
   }
   MergeHeightsKernel k;
   k.cells_ = static_cast<std::uint32_t>(b.cell_count());
+  k.native_float_ = frame_grid.path() == vk::ScatterPath::NativeFloat;
   vk::PipelineDesc desc;
   desc.name = "merge_heights";
   desc.spirv = std::span<const std::uint32_t>(merge_heights_spv);
@@ -101,7 +102,8 @@ Status MergeHeightsKernel::record(vk::FrameRecorder& frame, std::uint32_t frame_
                                   bool cumulative_max) {
   if (frame_index == kHeightNeverSeen)
     return make_error("merge heights: frame index 0xFFFFFFFF is reserved");
-  const layouts::MergeHeightsPush push{{cells_, frame_index, cumulative_max ? 1u : 0u, 0u}};
+  const layouts::MergeHeightsPush push{
+      {cells_, frame_index, cumulative_max ? 1u : 0u, native_float_ ? 1u : 0u}};
   return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
                         (cells_ + kDepthWorkgroup - 1) / kDepthWorkgroup, 1);
 }

@@ -51,6 +51,7 @@ class MergeHeightsKernel {
  private:
   MergeHeightsKernel() = default;
   std::uint32_t cells_ = 0;
+  bool native_float_ = false;  // the frame grid holds floats, not the ordered-uint encoding
   vk::ComputePipeline pipeline_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
 };

@@ -361,6 +361,19 @@ Result<Context> Context::create(const ContextOptions& options) {
   VkDeviceCreateInfo device_info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
   device_info.queueCreateInfoCount = 1;
   device_info.pQueueCreateInfos = &queue_info;
+  // Optional features the kernels may use (decided in capabilities.cpp from the snapshot): only
+  // what the snapshot says is there, so device creation cannot fail on them.
+  const std::vector<std::string> optional = optional_device_extensions(ctx.snapshot_);
+  std::vector<const char*> extension_names;
+  for (const std::string& e : optional) extension_names.push_back(e.c_str());
+  VkPhysicalDeviceShaderAtomicFloat2FeaturesEXT atomic_float2{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_2_FEATURES_EXT};
+  if (ctx.snapshot_.float32_atomic_min_max) {
+    atomic_float2.shaderBufferFloat32AtomicMinMax = VK_TRUE;
+    device_info.pNext = &atomic_float2;
+  }
+  device_info.enabledExtensionCount = static_cast<std::uint32_t>(extension_names.size());
+  device_info.ppEnabledExtensionNames = extension_names.empty() ? nullptr : extension_names.data();
   STEPMAP_VK_TRY(vkCreateDevice(ctx.physical_, &device_info, nullptr, &ctx.device_));
   vkGetDeviceQueue(ctx.device_, ctx.queue_family_, 0, &ctx.queue_);
   return ctx;

@@ -1,5 +1,6 @@
 #version 450
-// Merge of a frame's height grid (ordered-uint maxima and counts from scatter_max_heights) into
+// Merge of a frame's height grid (maxima, ordered-uint or float bits by path, and counts from
+// scatter_max_heights) into
 // the global height map (float metres, NaN = unknown), with count and last-seen layers. Cells the
 // frame observed take the frame's value, so an obstacle that moved away disappears once its old
 // cells are seen again; with the cumulative option they keep the maximum instead. Unobserved
@@ -26,7 +27,7 @@ void main() {
   if (i >= p.size.x) return;
   const uint n = frame_counts[i];
   if (n == 0u) return;
-  const float h = decode(frame_heights[i]);
+  const float h = p.size.w != 0u ? uintBitsToFloat(frame_heights[i]) : decode(frame_heights[i]);
   const float old = heights[i];
   // isnan(old): the first observation of the cell takes the new value in both modes.
   heights[i] = (p.size.z != 0u && !isnan(old)) ? max(old, h) : h;

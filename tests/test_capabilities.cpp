@@ -28,6 +28,25 @@ DeviceSnapshot device(std::uint32_t index, const std::string& name, DeviceType t
   return d;
 }
 
+TEST(ScatterPath, NativeOnlyWhereTheDeviceHasFloatMinMaxAtomics) {
+  DeviceSnapshot plain = device(0, "old GPU", DeviceType::DiscreteGpu);
+  DeviceSnapshot with = device(1, "new GPU", DeviceType::DiscreteGpu);
+  with.float32_atomic_min_max = true;
+  EXPECT_EQ(*choose_scatter_path(plain, ScatterRequest::Auto), ScatterPath::OrderedUint);
+  EXPECT_EQ(*choose_scatter_path(with, ScatterRequest::Auto), ScatterPath::NativeFloat);
+  EXPECT_EQ(*choose_scatter_path(with, ScatterRequest::Portable), ScatterPath::OrderedUint);
+  EXPECT_EQ(*choose_scatter_path(with, ScatterRequest::Native), ScatterPath::NativeFloat);
+  auto refused = choose_scatter_path(plain, ScatterRequest::Native);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("VK_EXT_shader_atomic_float2"), std::string::npos);
+  EXPECT_NE(refused.message().find("old GPU"), std::string::npos);
+  // The extensions to enable follow the snapshot, the dependency first.
+  EXPECT_TRUE(optional_device_extensions(plain).empty());
+  EXPECT_EQ(
+      optional_device_extensions(with),
+      (std::vector<std::string>{"VK_EXT_shader_atomic_float", "VK_EXT_shader_atomic_float2"}));
+}
+
 TEST(ChooseDevice, PrefersDiscreteThenIntegratedThenCpu) {
   std::vector<DeviceSnapshot> ds = {device(0, "llvmpipe", DeviceType::Cpu),
                                     device(1, "Intel UHD", DeviceType::IntegratedGpu),

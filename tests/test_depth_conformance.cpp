@@ -111,6 +111,17 @@ DepthCase random_case(test::Prng& rng, std::uint32_t w, std::uint32_t h) {
 
 class DepthConformance : public test::VulkanTest {
  protected:
+  // Which scatter-max path the kernels are made with: the portable one unless a parameterized
+  // test below forces each in turn (Auto would leave the portable path untested on lavapipe).
+  vk::ScatterRequest request_ = vk::ScatterRequest::Portable;
+
+  void expect_path(const kernels::ScatterMaxKernel& k) const {
+    if (request_ == vk::ScatterRequest::Portable) {
+      EXPECT_EQ(k.path(), vk::ScatterPath::OrderedUint);
+    } else if (request_ == vk::ScatterRequest::Native) {
+      EXPECT_EQ(k.path(), vk::ScatterPath::NativeFloat);
+    }
+  }
   struct Output {
     std::vector<reference::Point4> points;
     std::vector<std::uint32_t> heights, counts;
@@ -119,9 +130,10 @@ class DepthConformance : public test::VulkanTest {
     Output out;
     auto points = kernels::DepthPointsKernel::create(ctx, c.rays, c.camera.width);
     EXPECT_TRUE(points.ok()) << (points.ok() ? "" : points.message());
-    auto scatter =
-        kernels::ScatterMaxKernel::create(ctx, c.grid, points->points(), points->pixels());
+    auto scatter = kernels::ScatterMaxKernel::create(ctx, c.grid, points->points(),
+                                                     points->pixels(), request_);
     EXPECT_TRUE(scatter.ok()) << (scatter.ok() ? "" : scatter.message());
+    expect_path(*scatter);
     auto rec = vk::FrameRecorder::create(ctx);
     EXPECT_TRUE(rec.ok() && rec->begin().ok());
     EXPECT_TRUE(rec->fill(points->points(), 0xDEADBEEFu).ok());  // poison
@@ -136,7 +148,7 @@ class DepthConformance : public test::VulkanTest {
     const auto bytes = points->points().host_bytes();
     out.points.resize(points->pixels());
     std::memcpy(out.points.data(), bytes.data(), out.points.size() * sizeof(reference::Point4));
-    out.heights.assign(scatter->heights().begin(), scatter->heights().end());
+    out.heights = scatter->heights();
     out.counts.assign(scatter->counts().begin(), scatter->counts().end());
     return out;
   }
@@ -197,7 +209,30 @@ class DepthConformance : public test::VulkanTest {
   }
 };
 
-TEST_F(DepthConformance, RandomFramesPointsAndScatterMax) {
+// The scatter-max tests run once per atomic path, forced; the native one is a visible skip on a
+// device without VK_EXT_shader_atomic_float2.
+class DepthScatterPath : public DepthConformance,
+                         public ::testing::WithParamInterface<vk::ScatterRequest> {
+ protected:
+  void SetUp() override {
+    DepthConformance::SetUp();
+    if (IsSkipped()) return;
+    request_ = GetParam();
+    auto path = vk::choose_scatter_path(ctx().snapshot(), request_);
+    if (!path) GTEST_SKIP() << path.message();
+    std::printf("scatter-max path: %s\n", std::string(vk::to_string(*path)).c_str());
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(Paths, DepthScatterPath,
+                         ::testing::Values(vk::ScatterRequest::Portable,
+                                           vk::ScatterRequest::Native),
+                         [](const auto& param_info) {
+                           return param_info.param == vk::ScatterRequest::Native ? "NativeFloat"
+                                                                                 : "OrderedUint";
+                         });
+
+TEST_P(DepthScatterPath, RandomFramesPointsAndScatterMax) {
   const std::pair<std::uint32_t, std::uint32_t> sizes[] = {
       {160, 124}, {97, 61}, {640, 480}, {1, 1}, {33, 7}};
   for (std::uint64_t seed : test::test_seeds({1, 2, 3})) {
@@ -226,7 +261,7 @@ TEST_F(DepthConformance, ForcedStagingAgrees) {
 
 // Heavy contention: 200 000 points into 4 cells, with negative heights and both zeros; the
 // maximum must be exact (the ordered encoding makes atomicMax order-independent).
-TEST_F(DepthConformance, ScatterMaxUnderHeavyContentionIsExact) {
+TEST_P(DepthScatterPath, ScatterMaxUnderHeavyContentionIsExact) {
   const GridSpec grid = *grid_from_extent(0, 0, 0.2, 0.2, 0.1);  // 2 x 2 cells
   test::Prng rng(91);
   std::vector<reference::Point4> points;
@@ -245,9 +280,10 @@ TEST_F(DepthConformance, ScatterMaxUnderHeavyContentionIsExact) {
   vk::Context& c = ctx();
   auto buffer = vk::StorageBuffer::create(c, points.size() * 16, vk::HostAccess::Write);
   ASSERT_TRUE(buffer.ok());
-  auto scatter = kernels::ScatterMaxKernel::create(c, grid, *buffer,
-                                                   static_cast<std::uint32_t>(points.size()));
+  auto scatter = kernels::ScatterMaxKernel::create(
+      c, grid, *buffer, static_cast<std::uint32_t>(points.size()), request_);
   ASSERT_TRUE(scatter.ok()) << scatter.message();
+  expect_path(*scatter);
   auto rec = vk::FrameRecorder::create(c);
   ASSERT_TRUE(rec.ok() && rec->begin().ok());
   ASSERT_TRUE(rec->upload(*buffer, std::as_bytes(std::span(points))).ok());
@@ -256,8 +292,9 @@ TEST_F(DepthConformance, ScatterMaxUnderHeavyContentionIsExact) {
   ASSERT_TRUE(rec->submit_and_wait().ok());
   std::vector<std::uint32_t> heights, counts;
   reference::scatter_max_heights(points, grid, heights, counts);
+  const std::vector<std::uint32_t> kernel_heights = scatter->heights();
   for (std::size_t cell = 0; cell < 4; ++cell) {
-    EXPECT_EQ(scatter->heights()[cell], heights[cell]) << "cell " << cell;
+    EXPECT_EQ(kernel_heights[cell], heights[cell]) << "cell " << cell;
     EXPECT_EQ(scatter->counts()[cell], counts[cell]) << "cell " << cell;
     EXPECT_GT(counts[cell], 30000u);
   }
@@ -267,7 +304,7 @@ TEST_F(DepthConformance, ScatterMaxUnderHeavyContentionIsExact) {
 
 // Two frames of random points merged into the map (replace, then replace or cumulative max),
 // then the unknown-aware median in both window sizes: all exact against the reference.
-TEST_F(DepthConformance, MergeAndMedianMatchTheReferenceExactly) {
+TEST_P(DepthScatterPath, MergeAndMedianMatchTheReferenceExactly) {
   for (std::uint64_t seed : test::test_seeds({111, 112})) {
     std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
     test::Prng rng(seed);
@@ -277,7 +314,7 @@ TEST_F(DepthConformance, MergeAndMedianMatchTheReferenceExactly) {
     vk::Context& c = ctx();
     auto buffer = vk::StorageBuffer::create(c, VkDeviceSize{n} * 16, vk::HostAccess::Write);
     ASSERT_TRUE(buffer.ok());
-    auto scatter = kernels::ScatterMaxKernel::create(c, grid, *buffer, n);
+    auto scatter = kernels::ScatterMaxKernel::create(c, grid, *buffer, n, request_);
     auto map = kernels::DeviceHeightMap::create(c, grid);
     ASSERT_TRUE(scatter.ok() && map.ok());
     auto merge = kernels::MergeHeightsKernel::create(c, *scatter, *map);

@@ -6,7 +6,8 @@ STEPMAP_LAYOUT_NAMESPACE_BEGIN
 
 // Push constants of merge_heights.comp: the per-frame grid into the global map.
 struct MergeHeightsPush {
-  uvec4 size;  // cells, frame index (for last_seen), cumulative max (1) or replace (0), unused
+  uvec4 size;  // cells, frame index (for last_seen), cumulative max (1) or replace (0),
+               // frame-grid encoding: ordered uint (0) or float (1, the native scatter path)
 };
 
 // Push constants of median_heights.comp: the unknown-aware median of the global map.
