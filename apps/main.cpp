@@ -166,6 +166,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   map_depth_cmd->add_option("--flying", map_depth.flying_jump,
                             "Flying-pixel filter jump, relative (default 0.03 for ToF, 0 = off)");
+  map_depth_cmd
+      ->add_option("--max-slope", map_depth.max_slope_deg,
+                   "Drop points on surfaces steeper than this [deg]; 90 keeps all")
+      ->capture_default_str();
+  map_depth_cmd->add_option("--ply", map_depth.ply,
+                            "World point cloud (binary PLY; default OUT/points.ply, - for none)");
   map_depth_cmd->add_option("--device", map_depth.device, "Vulkan device: index or name substring");
   map_depth_cmd->add_option("--out", map_depth.out, "Output folder")->capture_default_str();
 

@@ -6,11 +6,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
+#include <optional>
 
 #include "core/calibration_file.h"
 #include "core/depth_image.h"
 #include "core/depth_rays.h"
 #include "core/height_map.h"
+#include "core/point_cloud.h"
 #include "core/recording.h"
 #include "kernels/depth_points.h"
 #include "kernels/height_map.h"
@@ -210,8 +213,34 @@ int run_map_depth(const MapDepthOptions& o) {
     return 1;
   }
   // The flying-pixel filter is the ToF's; Z-depth cameras leave holes at edges instead.
-  const float flying =
+  PointFilters filters;
+  filters.flying_jump =
       o.flying_jump >= 0 ? static_cast<float>(o.flying_jump) : (tof ? 0.03f : 0.0f);
+  if (!(o.max_slope_deg > 0 && o.max_slope_deg <= 90)) {
+    spdlog::error("map depth: --max-slope must lie in (0, 90] degrees");
+    return 2;
+  }
+  filters.steep_cos = o.max_slope_deg >= 90
+                          ? 0.0f
+                          : static_cast<float>(std::cos(o.max_slope_deg * std::numbers::pi / 180));
+  // The output folder first, so an unwritable one fails before any work.
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec) {
+    spdlog::error("map depth: cannot create {}: {}", o.out, ec.message());
+    return 2;
+  }
+  std::optional<PlyWriter> ply;
+  if (o.ply != "-") {
+    const std::string path =
+        o.ply.empty() ? (std::filesystem::path(o.out) / "points.ply").string() : o.ply;
+    auto writer = PlyWriter::open(path);
+    if (!writer) {
+      spdlog::error("{}", writer.message());
+      return 2;
+    }
+    ply = std::move(*writer);
+  }
   std::size_t merged = 0, skipped = 0;
   std::uint64_t bytes_up = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -230,9 +259,10 @@ int run_map_depth(const MapDepthOptions& o) {
     }
     const Pose& T_world_sensor = *frame.T_world_sensor;
     Status s = rec->begin();
-    if (s) s = points->record(*rec, depth->metres, offsets, T_world_sensor, near, far, flying);
+    if (s) s = points->record(*rec, depth->metres, offsets, T_world_sensor, near, far, filters);
     if (s) s = scatter->record(*rec, points->pixels());
     if (s) s = merge->record(*rec, frame.index, o.cumulative);
+    if (s && ply) s = rec->download(points->points());
     if (!s) {
       spdlog::warn("frame {}: {}; skipped", frame.index, s.message());
       ++skipped;
@@ -246,6 +276,15 @@ int run_map_depth(const MapDepthOptions& o) {
     }
     bytes_up = stats->bytes_host_to_device;
     ++merged;
+    if (ply) {
+      const auto bytes = points->points().host_bytes();
+      const std::span<const std::array<float, 4>> world(
+          reinterpret_cast<const std::array<float, 4>*>(bytes.data()), points->pixels());
+      if (auto written = ply->append(world); !written) {
+        spdlog::error("{}", written.message());
+        return 1;
+      }
+    }
   }
   // The median (or the raw map) comes back once, at the end: the map stays on the device.
   Status s = rec->begin();
@@ -262,7 +301,12 @@ int run_map_depth(const MapDepthOptions& o) {
   const HeightMap heights = o.median > 0 ? median->read_filtered() : map->read_heights();
   std::size_t known = 0;
   for (float h : heights.height) known += std::isfinite(h) ? 1 : 0;
-  std::filesystem::create_directories(o.out);
+  if (ply) {
+    if (auto closed = ply->close(); !closed) {
+      spdlog::error("{}", closed.message());
+      return 1;
+    }
+  }
   const std::string yaml = (std::filesystem::path(o.out) / "height.yaml").string();
   if (auto ok = write_height_map(yaml, heights); !ok) {
     spdlog::error("{}", ok.message());
@@ -273,9 +317,10 @@ int run_map_depth(const MapDepthOptions& o) {
   std::printf(
       "%zu frames merged, %zu skipped, %.1f ms per frame on %s; %llu bytes up per frame; %zu of "
       "%zu cells known\n"
-      "wrote %s\n",
+      "wrote %s%s\n",
       merged, skipped, merged ? 1000.0 * seconds / merged : 0.0, ctx->device_label().c_str(),
-      static_cast<unsigned long long>(bytes_up), known, heights.height.size(), yaml.c_str());
+      static_cast<unsigned long long>(bytes_up), known, heights.height.size(), yaml.c_str(),
+      ply ? (" and " + std::to_string(ply->count()) + " points as PLY").c_str() : "");
   return merged > 0 ? 0 : 1;
 }
 

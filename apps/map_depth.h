@@ -11,6 +11,10 @@ struct MapDepthOptions {
   int median = 1;           // 0: none, 1: 3x3, 2: 5x5
   double flying_jump =
       -1;  // relative jump of the flying-pixel filter (-1: 0.03 for ToF, off for Z)
+  // Points on surfaces steeper than this from horizontal are dropped (their heights are only
+  // lower bounds of their cells' tops); 90 keeps every point.
+  double max_slope_deg = 70;
+  std::string ply;  // world point cloud output (binary PLY); empty: DIR/points.ply, "-": none
   std::string device;
   // TUM RGB-D input instead of a recording: the dataset folder (depth.txt), the trajectory
   // (default DIR/groundtruth.txt), the depth camera's calibration and the PNGs' counts per metre.

@@ -13,6 +13,7 @@ add_library(stepmap_core
   occupancy_grid.cpp
   mocap.cpp
   mocap_body.cpp
+  point_cloud.cpp
   pose.cpp
   recording.cpp
   robot_model.cpp)

@@ -17,6 +17,17 @@ enum class DepthKind : std::uint8_t { kRadial, kZ };
 // with no ray (beyond the distortion's fold radius).
 std::vector<std::array<float, 4>> depth_ray_table(const CameraModel& camera, DepthKind kind);
 
+// The per-pixel filters of the depth path's point stage (shaders/depth_points.comp and its
+// reference), both off by default.
+struct PointFilters {
+  // > 0: drop flying pixels, which jump by more than this fraction of their range from both
+  // neighbours on one image axis and lie between them.
+  float flying_jump = 0.0f;
+  // > 0: drop points on surfaces steeper than acos(steep_cos) from horizontal (walls, box sides,
+  // risers), whose heights are only lower bounds of their cells' tops.
+  float steep_cos = 0.0f;
+};
+
 // The ordered-uint encoding of a height for scatter-max, and its inverse: order-preserving
 // over all non-NaN floats, -0 folded to +0; 0 is below every encoded value ("no point").
 std::uint32_t ordered_height(float h);

@@ -17,7 +17,7 @@ constexpr std::uint32_t kNegativeInfinityBits = 0xFF800000u;  // the native path
 
 layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
                                                 std::uint32_t pixels, bool offsets,
-                                                float flying_jump, std::uint32_t width) {
+                                                const PointFilters& filters, std::uint32_t width) {
   const Eigen::Matrix4d m = T_world_cam.matrix();
   const auto row = [&](int r) {
     return layouts::vec4{static_cast<float>(m(r, 0)), static_cast<float>(m(r, 1)),
@@ -27,7 +27,7 @@ layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float n
   push.world_row0 = row(0);
   push.world_row1 = row(1);
   push.world_row2 = row(2);
-  push.limits = {near, far, flying_jump, 0.0f};
+  push.limits = {near, far, filters.flying_jump, filters.steep_cos};
   push.size = {pixels, offsets ? 1u : 0u, width, 0u};
   return push;
 }
@@ -107,7 +107,7 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
 
 Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float> depth,
                                  std::span<const float> offsets, const Pose& T_world_cam,
-                                 float near, float far, float flying_jump) {
+                                 float near, float far, const PointFilters& filters) {
   if (depth.size() != pixels_) {
     return make_error("depth points: a frame of " + std::to_string(depth.size()) +
                       " pixels for a sensor of " + std::to_string(pixels_));
@@ -120,8 +120,11 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
   if (!(near >= 0 && far > near && std::isfinite(far))) {
     return make_error("depth points: the interval needs 0 <= near < far < infinity");
   }
-  if (!(flying_jump >= 0 && std::isfinite(flying_jump))) {
+  if (!(filters.flying_jump >= 0 && std::isfinite(filters.flying_jump))) {
     return make_error("depth points: the flying-pixel jump must be finite and >= 0");
+  }
+  if (!(filters.steep_cos >= 0 && filters.steep_cos < 1)) {
+    return make_error("depth points: the steep-surface cosine must lie in [0, 1)");
   }
   if (!rays_uploaded_) {
     STEPMAP_TRY(frame.upload(rays_, std::as_bytes(std::span(ray_table_))));
@@ -129,8 +132,8 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
   }
   STEPMAP_TRY(frame.upload(depth_, std::as_bytes(depth)));
   if (!offsets.empty()) STEPMAP_TRY(frame.upload(offsets_, std::as_bytes(offsets)));
-  const layouts::DepthPointsPush push = make_depth_points_push(
-      T_world_cam, near, far, pixels_, !offsets.empty(), flying_jump, width_);
+  const layouts::DepthPointsPush push =
+      make_depth_points_push(T_world_cam, near, far, pixels_, !offsets.empty(), filters, width_);
   return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
                         (pixels_ + kDepthWorkgroup - 1) / kDepthWorkgroup, 1);
 }

@@ -26,7 +26,8 @@ inline constexpr std::uint32_t kDepthWorkgroup = 64;
 
 layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
                                                 std::uint32_t pixels, bool offsets,
-                                                float flying_jump = 0.0f, std::uint32_t width = 0);
+                                                const PointFilters& filters = {},
+                                                std::uint32_t width = 0);
 layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points);
 
 class DepthPointsKernel {
@@ -39,10 +40,10 @@ class DepthPointsKernel {
   // Records the range upload (and the offset mask's, when given) and the dispatch. A frame of the
   // wrong size, an offset mask of the wrong shape, a bad pose or interval is refused before
   // anything is recorded.
-  // `flying_jump` > 0 also drops flying pixels (a relative jump to both neighbours on an axis).
+  // `filters` (core/depth_rays.h) drop flying pixels and points on steep surfaces.
   Status record(vk::FrameRecorder& frame, std::span<const float> depth,
                 std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
-                float flying_jump = 0.0f);
+                const PointFilters& filters = {});
 
   vk::StorageBuffer& points() { return points_; }  // pixels x vec4, on the device
   std::uint32_t pixels() const { return pixels_; }

@@ -68,6 +68,13 @@ std::vector<FlatRegion> flat_regions(const HeightMap& map, const TerrainFeatureO
           std::sqrt(12.0 * major + cell_area);  // + the cell's own extent (res^2 / 12 per axis)
       r.width = std::sqrt(12.0 * minor + cell_area);
       const Eigen::Vector2d axis = eig.eigenvectors().col(1);
+      if (o.max_over_cell) {
+        // The straddling rim: a cell's projected width on the region's axes, |cos| + |sin| of
+        // the axis against the grid, half of it in expectation over where the edge falls.
+        const double rim = 0.5 * g.resolution * (std::abs(axis.x()) + std::abs(axis.y()));
+        r.length = std::max(r.length - rim, g.resolution);
+        r.width = std::max(r.width - rim, g.resolution);
+      }
       r.orientation = std::atan2(axis.y(), axis.x());
       if (r.orientation <= -std::numbers::pi / 2) r.orientation += std::numbers::pi;
       if (r.orientation > std::numbers::pi / 2) r.orientation -= std::numbers::pi;

@@ -22,6 +22,10 @@ struct TerrainFeatureOptions {
   double floor_height = 0.02;    // regions at or below are floor
   double neighbour_step = 0.01;  // cells within this of a neighbour belong to its region [m]
   double min_area = 0.02;        // smaller regions are noise [m^2]
+  // A cell of a max-height map holds the highest point over its whole area, so a region is the
+  // top grown by the cells straddling its edges; its extents are corrected for that rim (half a
+  // cell's width projected on each axis). False for maps sampled at cell centres.
+  bool max_over_cell = true;
 };
 
 // Raised flat regions, largest first.

@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "core/depth_rays.h"
 #include "core/grid_spec.h"
 #include "core/pose.h"
 
@@ -17,10 +18,21 @@ using Point4 = std::array<float, 4>;  // x, y, z, valid (1) or 0 with all zero
 
 // Points in double precision (the kernel's float results are within the conformance test's
 // stated tolerance of these). `offsets` empty: no offset mask.
-// `flying_jump` > 0 drops flying pixels (see shaders/depth_points.comp); `width` is the image's.
+// `filters` drop flying pixels and points on steep surfaces (see shaders/depth_points.comp);
+// `width` is the image's.
 void depth_points(std::span<const float> depth, std::span<const std::array<float, 4>> rays,
                   std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
-                  std::vector<Point4>& points, float flying_jump = 0.0f, std::uint32_t width = 0);
+                  std::vector<Point4>& points, const PointFilters& filters = {},
+                  std::uint32_t width = 0);
+
+// Per pixel, |n_z| / |n| of the surface normal in the world from the two image-axis tangents
+// (each toward the neighbour with the smaller range step), in double; NaN where the slope is
+// unknown (a tangent missing, or the pixel itself unusable). A point is steep when this is below
+// PointFilters::steep_cos.
+std::vector<double> surface_normal_z(std::span<const float> depth,
+                                     std::span<const std::array<float, 4>> rays,
+                                     std::span<const float> offsets, const Pose& T_world_cam,
+                                     float near, float far, std::uint32_t width);
 
 // Which pixels the flying-pixel rule drops (1), on offset-corrected ranges.
 std::vector<std::uint8_t> flying_pixels(std::span<const float> depth,

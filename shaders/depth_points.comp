@@ -3,7 +3,8 @@
 // the sensor's offset mask, is checked (finite, positive, inside the calibrated near/far
 // interval), multiplied by its ray from the per-pixel table (unit rays for radial-distance ToF
 // sensors, (x, y, 1) rays for Z-depth cameras, undistortion included), and moved into the world
-// with T_world_cam; optionally flying pixels at depth edges are dropped. Invalid pixels (and
+// with T_world_cam; optionally flying pixels at depth edges and points on steep surfaces are
+// dropped. Invalid pixels (and
 // pixels without a ray: w = 0 in the table) give w = 0. Same meaning as reference/depth_points.cpp.
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/depth_points.h"
@@ -43,21 +44,60 @@ bool flying(int i, float d, int x, int y, int w, int h) {
   return result;
 }
 
+bool usable(float d, vec4 ray) {
+  return d > 0.0 && d >= p.limits.x && d <= p.limits.y && !isinf(d) && ray.w != 0.0;
+}
+
+// The tangent along one image axis: toward the neighbour (a, b: the pixel before and after) the
+// pixel is continuous with, i.e. the smaller range step, so a pixel on a box's top edge takes the
+// top's slope. Zero when neither neighbour is usable.
+vec3 tangent(vec3 c, float d, int a, int b, bool has_a, bool has_b) {
+  float da = 0.0, db = 0.0;
+  vec4 ra = vec4(0.0), rb = vec4(0.0);
+  if (has_a) {
+    da = corrected(a);
+    ra = texelFetch(rays, a);
+    has_a = usable(da, ra);
+  }
+  if (has_b) {
+    db = corrected(b);
+    rb = texelFetch(rays, b);
+    has_b = usable(db, rb);
+  }
+  if (has_a && (!has_b || abs(da - d) <= abs(db - d))) return da * ra.xyz - c;
+  if (has_b) return db * rb.xyz - c;
+  return vec3(0.0);
+}
+
+// A point on a steep surface (a wall, a box's side, a stair's riser) says only that something in
+// its cell rises at least that high: a max-height map that took it would under-report every cell
+// whose top the sensor never saw. So such points are dropped: the surface normal from the two
+// image-axis tangents, in the world, against cos(max slope) (p.limits.w; 0 = off). Where a
+// tangent is missing the slope is unknown and the point is kept.
+bool steep(vec3 c, float d, int i, int x, int y, int w, int h) {
+  const vec3 tx = tangent(c, d, i - 1, i + 1, x > 0, x + 1 < w);
+  const vec3 ty = tangent(c, d, i - w, i + w, y > 0, y + 1 < h);
+  const vec3 n = cross(tx, ty);
+  const float n2 = dot(n, n);
+  if (n2 == 0.0) return false;
+  const float nz = dot(p.world_row2.xyz, n);
+  return nz * nz < p.limits.w * p.limits.w * n2;
+}
+
 void main() {
   const uint i = gl_GlobalInvocationID.x;
   if (i >= p.size.x) return;
   const float d = corrected(int(i));
   const vec4 ray = texelFetch(rays, int(i));
   // NaN fails every comparison, so one test rejects NaN, zero, negative and out-of-interval.
-  bool valid = d > 0.0 && d >= p.limits.x && d <= p.limits.y && !isinf(d) && ray.w != 0.0;
-  if (valid && p.limits.z > 0.0) {
-    const int w = int(p.size.z);
-    const int h = int(p.size.x) / w;
-    valid = !flying(int(i), d, int(i) % w, int(i) / w, w, h);
-  }
+  bool valid = usable(d, ray);
   const vec3 c = d * ray.xyz;
-  const vec3 w = vec3(dot(p.world_row0.xyz, c) + p.world_row0.w,
-                      dot(p.world_row1.xyz, c) + p.world_row1.w,
-                      dot(p.world_row2.xyz, c) + p.world_row2.w);
-  points[i] = valid ? vec4(w, 1.0) : vec4(0.0);
+  const int w = int(p.size.z);
+  const int h = int(p.size.x) / w;
+  if (valid && p.limits.z > 0.0) valid = !flying(int(i), d, int(i) % w, int(i) / w, w, h);
+  if (valid && p.limits.w > 0.0) valid = !steep(c, d, int(i), int(i) % w, int(i) / w, w, h);
+  const vec3 world = vec3(dot(p.world_row0.xyz, c) + p.world_row0.w,
+                          dot(p.world_row1.xyz, c) + p.world_row1.w,
+                          dot(p.world_row2.xyz, c) + p.world_row2.w);
+  points[i] = valid ? vec4(world, 1.0) : vec4(0.0);
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <optional>
 
 #include "core/calibration_file.h"
 #include "core/depth_image.h"
@@ -260,12 +261,31 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   }
   TofOptions tof_options;
   tof_options.pattern_seed = o.seed * 7919 + 7;
+  // The depth sensors' footprints are scored against the scene's tops at each frame's time (a
+  // static scene's once).
+  bool scene_moves = false;
+  for (const SceneObject& object : scene.objects) scene_moves = scene_moves || !object.path.empty();
+  std::optional<HeightMap> static_top;
+  if (!scene_moves) {
+    auto traced_start = TracedScene::build(scene, 0.0);
+    if (!traced_start) return traced_start.error();
+    static_top = truth_height_map(*traced_start, *grid, 3);
+  }
   for (std::size_t r = 0; r < rigs.size(); ++r) {
     const Rig& rig = rigs[r];
     fs::create_directories(root / rig.name, ec);
     if (rig.kind == "tof") fs::create_directories(root / "truth" / rig.name, ec);
     std::vector<FrameEntry> frames;
     std::vector<StampedPoseEntry> truth_poses;
+    std::vector<std::uint8_t> footprint(grid->cell_count(), 0);
+    auto add_footprint = [&](const TracedScene& traced, const CameraRays& rays, const Pose& T,
+                             double max_range) {
+      std::optional<HeightMap> moving_top;
+      if (!static_top) moving_top = truth_height_map(traced, *grid, 3);
+      const auto seen =
+          seen_top_cells(traced, rays, T, static_top ? *static_top : *moving_top, max_range);
+      for (std::size_t c = 0; c < seen.size(); ++c) footprint[c] |= seen[c];
+    };
     for (std::uint32_t k = 0;; ++k) {
       const double t = rig.phase_s + k / kSensorRate;
       if (t >= duration - 1e-9) break;
@@ -324,6 +344,7 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
         }
         frames.push_back({k, stamp, {range, amplitude}});
         ++summary.tof_frames;
+        add_footprint(*traced, tof_rays, T_world_sensor, tof_options.wrap_range);
       } else {
         DepthOptions options = depth_options_base;
         options.seed = frame_seed;
@@ -334,12 +355,26 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
                                       options.counts_per_metre));
         frames.push_back({k, stamp, {file}});
         ++summary.depth_frames;
+        add_footprint(*traced, depth_rays, T_world_sensor, options.max_range);
       }
     }
     const std::vector<std::string> columns = rig.kind == "tof"
                                                  ? std::vector<std::string>{"range", "amplitude"}
                                                  : std::vector<std::string>{"file"};
     STEPMAP_TRY(write_frames_csv((root / rig.name / "frames.csv").string(), frames, columns));
+    if (rig.kind != "camera") {
+      // Row 0 = the highest y, as map images.
+      std::vector<std::uint8_t> flipped(footprint.size());
+      for (std::uint32_t j = 0; j < grid->height; ++j) {
+        std::copy_n(footprint.begin() + static_cast<std::ptrdiff_t>(std::size_t{j} * grid->width),
+                    grid->width,
+                    flipped.begin() + static_cast<std::ptrdiff_t>(
+                                          std::size_t{grid->height - 1 - j} * grid->width));
+      }
+      fs::create_directories(root / "truth" / rig.name, ec);
+      STEPMAP_TRY(write_mask_png(root / "truth" / rig.name / "footprint.png", grid->width,
+                                 grid->height, flipped));
+    }
     STEPMAP_TRY(write_tum_trajectory((root / "truth" / (rig.name + ".txt")).string(), truth_poses));
   }
 

@@ -368,6 +368,39 @@ void vertical_rays(const TracedScene& scene, const GridSpec& grid, int supersamp
 
 }  // namespace
 
+std::vector<std::uint8_t> seen_top_cells(const TracedScene& scene, const CameraRays& rays,
+                                         const Pose& T_world_cam, const HeightMap& top,
+                                         double max_range, double tolerance) {
+  const GridSpec& grid = top.grid;
+  std::vector<std::uint8_t> seen(grid.cell_count(), 0);
+  const std::size_t w = std::size_t{rays.camera.width} * static_cast<std::size_t>(rays.supersample);
+  const std::size_t rows = rays.normal.size() / w;
+  std::mutex merge;
+  parallel_for(rows, 16, [&](std::size_t r0, std::size_t r1) {
+    std::vector<Ray> ray_buffer;
+    std::vector<Hit> hits;
+    trace_rows(scene, rays, T_world_cam, r0, r1, ray_buffer, hits);
+    std::vector<std::uint32_t> cells;
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+      const int object = hits[k].object;
+      if (object == kMissId || object == kRobotId || object == kRobotMarkerId) continue;
+      const Eigen::Vector3f offset = hits[k].t * ray_buffer[k].direction;
+      if (offset.norm() > max_range) continue;
+      const Eigen::Vector3f p = ray_buffer[k].origin + offset;
+      const double i = std::floor((p.x() - grid.x0) / grid.resolution);
+      const double j = std::floor((p.y() - grid.y0) / grid.resolution);
+      if (i < 0 || j < 0 || i >= grid.width || j >= grid.height) continue;
+      const std::size_t cell =
+          grid.index(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
+      if (p.z() < top.height[cell] - tolerance) continue;
+      cells.push_back(static_cast<std::uint32_t>(cell));
+    }
+    const std::lock_guard<std::mutex> lock(merge);
+    for (std::uint32_t c : cells) seen[c] = 1;
+  });
+  return seen;
+}
+
 HeightMap truth_height_map(const TracedScene& scene, const GridSpec& grid, int supersample) {
   HeightMap map = HeightMap::filled(grid, 0.0f);
   vertical_rays(scene, grid, supersample,

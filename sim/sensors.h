@@ -96,6 +96,15 @@ FloorTruth truth_floor(const TracedScene& scene, const GridSpec& grid, int super
 std::vector<std::uint8_t> seen_floor_cells(const TracedScene& scene, const CameraRays& rays,
                                            const Pose& T_world_cam, const GridSpec& grid);
 
+// Cells whose top a depth sensor's frame saw: 1 where at least one ray within `max_range` hits
+// a surface of the scene (not the robot) in the cell no more than `tolerance` below the cell's
+// top in `top` (the truth height map on `grid`). A cell of which only the floor beside a box, or
+// the box's side, was in view is not seen: its maximum height was not measurable. The depth
+// path's accuracy is scored over the union of these footprints. Row j = 0 is the lowest y.
+std::vector<std::uint8_t> seen_top_cells(const TracedScene& scene, const CameraRays& rays,
+                                         const Pose& T_world_cam, const HeightMap& top,
+                                         double max_range, double tolerance = 0.01);
+
 // A deterministic standard normal from (seed, stream, index): the same on any thread count.
 double hashed_gaussian(std::uint64_t seed, std::uint64_t stream, std::uint64_t index);
 double hashed_uniform(std::uint64_t seed, std::uint64_t stream, std::uint64_t index);

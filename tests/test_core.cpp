@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "core/camera.h"
 #include "core/floor_mosaic.h"
 #include "core/frame_checks.h"
 #include "core/grid_spec.h"
+#include "core/point_cloud.h"
 #include "core/pose.h"
 
 namespace stepmap {
@@ -146,6 +149,37 @@ TEST(FloorMosaic, DisplayImagePutsHighestYOnTop) {
   EXPECT_EQ(img.at(0, 0)[2], 30);
   EXPECT_EQ(img.at(0, 1)[0], 7);  // never seen
   EXPECT_EQ(m.seen_cells(), 1u);
+}
+
+TEST(PointCloud, PlyRoundTripSkipsInvalidPointsAndRefusesTruncation) {
+  const std::string path = (std::filesystem::temp_directory_path() / "stepmap_cloud.ply").string();
+  {
+    auto writer = PlyWriter::open(path);
+    ASSERT_TRUE(writer.ok()) << writer.message();
+    const std::array<float, 4> frame1[] = {{1, 2, 3, 1}, {0, 0, 0, 0}, {-1.5f, 0.25f, 0.125f, 1}};
+    const std::array<float, 4> frame2[] = {{4, 5, 6, 1}};
+    ASSERT_TRUE(writer->append(frame1).ok());
+    ASSERT_TRUE(writer->append(frame2).ok());
+    EXPECT_EQ(writer->count(), 3u);
+    ASSERT_TRUE(writer->close().ok());
+  }
+  auto points = read_ply_points(path);
+  ASSERT_TRUE(points.ok()) << points.message();
+  ASSERT_EQ(points->size(), 3u);
+  EXPECT_EQ((*points)[1], (std::array<float, 3>{-1.5f, 0.25f, 0.125f}));
+  EXPECT_EQ((*points)[2], (std::array<float, 3>{4, 5, 6}));
+  // Cut short by one coordinate: refused, with the reason.
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - 4);
+  auto truncated = read_ply_points(path);
+  ASSERT_FALSE(truncated.ok());
+  EXPECT_NE(truncated.message().find("truncated"), std::string::npos) << truncated.message();
+  std::ofstream(path) << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                         "property float y\nproperty float z\nend_header\n1 2 3\n";
+  auto ascii = read_ply_points(path);
+  ASSERT_FALSE(ascii.ok());
+  EXPECT_NE(ascii.message().find("binary_little_endian"), std::string::npos) << ascii.message();
+  EXPECT_FALSE(read_ply_points(path + ".missing").ok());
+  std::filesystem::remove(path);
 }
 
 }  // namespace

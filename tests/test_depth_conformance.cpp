@@ -57,7 +57,8 @@ struct DepthCase {
   std::vector<float> depth, offsets;
   Pose T_world_cam = Pose::Identity();
   float near = 0.3f, far = 7.5f;
-  float flying_jump = 0.0f;  // 0: no flying-pixel filter
+  PointFilters filters;  // each on in half the cases
+  bool surface = false;  // ranges of a smooth surface rather than independent random ones
   GridSpec grid;
 };
 
@@ -75,11 +76,23 @@ DepthCase random_case(test::Prng& rng, std::uint32_t w, std::uint32_t h) {
   c.rays = depth_ray_table(c.camera, c.kind);
   c.near = static_cast<float>(rng.uniform(0.1, 0.5));
   c.far = static_cast<float>(rng.uniform(3, 8));
-  c.flying_jump = rng.uniform() < 0.5 ? 0.0f : static_cast<float>(rng.uniform(0.01, 0.2));
+  c.filters.flying_jump = rng.uniform() < 0.5 ? 0.0f : static_cast<float>(rng.uniform(0.01, 0.2));
+  c.filters.steep_cos = rng.uniform() < 0.5 ? 0.0f : static_cast<float>(rng.uniform(0.2, 0.7));
+  // Half the frames are independent random ranges (every slope, every jump); half are a surface
+  // seen by a sensor (a slanted floor with a raised step and a little noise), where the filters
+  // make real decisions on whole regions.
+  c.surface = rng.uniform() < 0.5;
+  const bool surface = c.surface;
+  const double base = rng.uniform(0.8, 2.0), slope = rng.uniform(0.5, 3.0);
   for (std::uint32_t i = 0; i < w * h; ++i) {
     const double u = rng.uniform();
+    const std::uint32_t x = i % w, y = i / w;
     // Mostly valid ranges, plus every kind of bad pixel a sensor produces.
     float d = static_cast<float>(rng.uniform(0.2, 9.0));
+    if (surface) {
+      d = static_cast<float>(base + slope * (h - y) / h - (x > w / 2 ? 0.3 : 0.0) +
+                             rng.normal() * 0.002);
+    }
     if (u < 0.04)
       d = kNaN;
     else if (u < 0.06)
@@ -138,7 +151,7 @@ class DepthConformance : public test::VulkanTest {
     EXPECT_TRUE(rec.ok() && rec->begin().ok());
     EXPECT_TRUE(rec->fill(points->points(), 0xDEADBEEFu).ok());  // poison
     const Status s1 =
-        points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far, c.flying_jump);
+        points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far, c.filters);
     EXPECT_TRUE(s1.ok()) << (s1.ok() ? "" : s1.message());
     EXPECT_TRUE(scatter->record(*rec, points->pixels()).ok());
     EXPECT_TRUE(rec->download(points->points()).ok());
@@ -157,7 +170,21 @@ class DepthConformance : public test::VulkanTest {
     const Output k = run_kernels(ctx, c);
     std::vector<reference::Point4> ref;
     reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref,
-                            c.flying_jump, c.camera.width);
+                            c.filters, c.camera.width);
+    // The steep-surface test is a threshold on a slope the kernel computes in float from
+    // differences of neighbouring points (cancellation: relative error about 1e-7 * |p| / |t|,
+    // with neighbours at least range / (1.2 * width) apart, so <= 1e-4 at 640 px). Pixels whose
+    // double-precision slope lies within 2e-3 of the threshold may fall either way; they are
+    // excused from the validity comparison, and counted.
+    std::vector<double> normal_z;
+    if (c.filters.steep_cos > 0) {
+      normal_z = reference::surface_normal_z(c.depth, c.rays, c.offsets, c.T_world_cam, c.near,
+                                             c.far, c.camera.width);
+    }
+    const auto borderline = [&](std::size_t i) {
+      return !normal_z.empty() && std::abs(normal_z[i] - c.filters.steep_cos) < 2e-3;
+    };
+    std::size_t excused = 0;
     // Tolerance: the kernel works in float (a product and a 3-term dot product, possibly fused),
     // the oracle in double; at most a few float ulps of the magnitudes involved, i.e.
     // 1e-6 * (1 + |t|_1 + 3 d |ray|_inf) metres per coordinate.
@@ -165,6 +192,10 @@ class DepthConformance : public test::VulkanTest {
     std::size_t valid = 0, worst = 0;
     double worst_excess = 0;
     for (std::size_t i = 0; i < ref.size(); ++i) {
+      if (k.points[i][3] != ref[i][3] && borderline(i)) {
+        ++excused;
+        continue;
+      }
       ASSERT_EQ(k.points[i][3], ref[i][3])
           << "validity differs at pixel " << i << " (depth " << c.depth[i] << ")";
       if (ref[i][3] == 0.0f) {
@@ -194,8 +225,13 @@ class DepthConformance : public test::VulkanTest {
                                  << ", " << k.points[worst][1] << ", " << k.points[worst][2]
                                  << ") reference (" << ref[worst][0] << ", " << ref[worst][1]
                                  << ", " << ref[worst][2] << ")";
-    EXPECT_GT(valid,
-              ref.size() / 10);  // random ranges: the flying-pixel filter, when on, drops many
+    // Independent random ranges have random slopes, so the steep-surface filter drops most of
+    // them; otherwise most pixels are valid (the flying-pixel filter, when on, drops many).
+    if (c.surface || c.filters.steep_cos == 0) {
+      EXPECT_GT(valid, ref.size() / 10);
+    }
+    EXPECT_LE(excused, ref.size() / 200 + 1) << "too many pixels near the steep threshold";
+    if (excused > 0) std::printf("%zu pixels at the steep threshold excused\n", excused);
     // Scatter-max on the kernel's own points: bit-exact.
     std::vector<std::uint32_t> heights, counts;
     reference::scatter_max_heights(k.points, c.grid, heights, counts);

@@ -63,7 +63,9 @@ TEST(TerrainFeatures, RotatedBoxTopAndNoise) {
     }
   }
   map.at(20, 20) = map.at(21, 20) = 0.4f;
-  const auto regions = flat_regions(map);
+  TerrainFeatureOptions options;
+  options.max_over_cell = false;  // drawn at cell centres
+  const auto regions = flat_regions(map, options);
   ASSERT_EQ(regions.size(), 1u);
   EXPECT_NEAR(regions[0].length, 0.5, 0.01);
   EXPECT_NEAR(regions[0].width, 0.3, 0.01);

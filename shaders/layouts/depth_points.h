@@ -10,7 +10,8 @@ struct DepthPointsPush {
   vec4 world_row0;  // rows of T_world_cam: R | t
   vec4 world_row1;
   vec4 world_row2;
-  vec4 limits;      // near, far [m] (the calibrated interval), flying-pixel jump (relative; 0 = off), unused
+  vec4 limits;      // near, far [m] (the calibrated interval), flying-pixel jump (relative; 0 = off),
+                    // cos(max surface slope) (0 = off: no point is steep)
   uvec4 size;       // pixels, whether an offset mask is applied (0/1), image width [px], unused
 };
 
