@@ -16,7 +16,9 @@
 #include "core/depth_rays.h"
 #include "core/robot_model.h"
 #include "kernels/depth_points.h"
+#include "kernels/height_map.h"
 #include "reference/depth_points.h"
+#include "reference/height_map_ops.h"
 #include "runtime/frame.h"
 #include "sim/sensors.h"
 #include "sim/walk.h"
@@ -173,9 +175,168 @@ void vulkan_stage(benchmark::State& state, std::string sensor, bool with_scatter
   state.SetLabel(ctx->device_label());
 }
 
+// The grid of a depth_path benchmark around the sensor: 4 m at 1 cm or 20 m at 2 cm.
+GridSpec path_grid(const DepthFrame& f, const std::string& grid) {
+  const Eigen::Vector3d c = f.T_world_cam.translation();
+  return grid == "20m_2cm"
+             ? *grid_from_extent(std::floor(c.x()) - 10.0, std::floor(c.y()) - 10.0, 20.0, 20.0,
+                                 0.02)
+             : *grid_from_extent(std::floor(c.x()) - 1.0, std::floor(c.y()) - 2.0, 4.0, 4.0, 0.01);
+}
+
+double share_on_grid(std::span<const reference::Point4> points, const GridSpec& g) {
+  std::size_t valid = 0, on = 0;
+  for (const auto& p : points) {
+    if (p[3] == 0) continue;
+    ++valid;
+    on += p[0] >= g.x0 && p[1] >= g.y0 && p[0] < g.x0 + g.width_m() && p[1] < g.y0 + g.height_m();
+  }
+  return valid ? static_cast<double>(on) / valid : 0;
+}
+
+// What `stepmap map depth` does per frame, with its default filters (flying pixels for the ToF,
+// steep surfaces at 70 degrees for both): points, scatter-max, merge into the global map.
+PointFilters path_filters(const std::string& sensor) {
+  PointFilters filters;
+  filters.flying_jump = sensor == "sr2" ? 0.03f : 0.0f;
+  filters.steep_cos = static_cast<float>(std::cos(70.0 * std::numbers::pi / 180.0));
+  return filters;
+}
+
+void path_reference(benchmark::State& state, std::string sensor, std::string grid_name) {
+  const DepthFrame& f = depth_frame(sensor);
+  const GridSpec grid = path_grid(f, grid_name);
+  const PointFilters filters = path_filters(sensor);
+  std::vector<reference::Point4> points;
+  reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, points, filters,
+                          f.camera.width);
+  if (share_on_grid(points, grid) < 0.95) {
+    state.SkipWithError(
+        ("only " + std::to_string(share_on_grid(points, grid)) + " of the points land on the grid")
+            .c_str());
+    return;
+  }
+  reference::HeightLayers map{std::vector<float>(grid.cell_count(), std::nanf("")),
+                              std::vector<std::uint32_t>(grid.cell_count(), 0),
+                              std::vector<std::uint32_t>(grid.cell_count(), 0xFFFFFFFFu)};
+  std::vector<std::uint32_t> heights, counts;
+  std::uint32_t frame = 0;
+  for (auto _ : state) {
+    reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, points, filters,
+                            f.camera.width);
+    reference::scatter_max_heights(points, grid, heights, counts);
+    reference::merge_heights(heights, counts, frame++, false, map);
+    benchmark::DoNotOptimize(map.height.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * f.depth.size()));
+  state.SetLabel("cpu, 1 thread");
+}
+
+void path_vulkan(benchmark::State& state, std::string sensor, std::string grid_name) {
+  std::string why;
+  vk::Context* ctx = vulkan_context(&why);
+  if (!ctx) {
+    state.SkipWithError(("no Vulkan device: " + why).c_str());
+    return;
+  }
+  const DepthFrame& f = depth_frame(sensor);
+  const GridSpec grid = path_grid(f, grid_name);
+  const PointFilters filters = path_filters(sensor);
+  std::vector<reference::Point4> expected;
+  reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, expected, filters,
+                          f.camera.width);
+  if (share_on_grid(expected, grid) < 0.95) {
+    state.SkipWithError(("only " + std::to_string(share_on_grid(expected, grid)) +
+                         " of the points land on the grid")
+                            .c_str());
+    return;
+  }
+  auto points = kernels::DepthPointsKernel::create(*ctx, f.rays, f.camera.width);
+  if (!points) {
+    state.SkipWithError(points.message().c_str());
+    return;
+  }
+  auto scatter = kernels::ScatterMaxKernel::create(*ctx, grid, points->points(), points->pixels());
+  auto map = kernels::DeviceHeightMap::create(*ctx, grid);
+  if (!scatter || !map) {
+    state.SkipWithError("device buffers could not be created");
+    return;
+  }
+  auto merge = kernels::MergeHeightsKernel::create(*ctx, *scatter, *map);
+  auto rec = vk::FrameRecorder::create(*ctx);
+  if (!merge || !rec) {
+    state.SkipWithError("kernels could not be created");
+    return;
+  }
+  // Verify once (and pay the JIT): the frame's height grid bit-exact against the reference's
+  // scatter of the kernel's own points, and the valid points the same as the reference's but for
+  // the pixels at the steep threshold (under 0.5 %).
+  bool ok = rec->begin().ok() && map->record_clear(*rec).ok() &&
+            points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, filters).ok() &&
+            scatter->record(*rec, points->pixels()).ok() && merge->record(*rec, 0, false).ok() &&
+            rec->download(points->points()).ok() && scatter->record_download(*rec).ok() &&
+            rec->submit_and_wait().ok();
+  if (ok) {
+    std::vector<reference::Point4> kernel_points(points->pixels());
+    std::memcpy(kernel_points.data(), points->points().host_bytes().data(),
+                kernel_points.size() * 16);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      differ += (kernel_points[i][3] != 0) != (expected[i][3] != 0);
+    std::vector<std::uint32_t> heights, counts;
+    reference::scatter_max_heights(kernel_points, grid, heights, counts);
+    const std::vector<std::uint32_t> kernel_heights = scatter->heights();
+    ok = differ * 200 <= expected.size() &&
+         std::equal(heights.begin(), heights.end(), kernel_heights.begin());
+  }
+  if (!ok) {
+    state.SkipWithError("kernel output disagrees with the reference");
+    return;
+  }
+  double gpu_ms = 0;
+  std::uint32_t frame = 1;
+  std::uint64_t bytes_up = 0, bytes_down = 0;
+  for (auto _ : state) {
+    Status st = rec->begin();
+    if (st) st = points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, filters);
+    if (st) st = scatter->record(*rec, points->pixels());
+    if (st) st = merge->record(*rec, frame++, false);
+    if (!st) {
+      state.SkipWithError(st.message().c_str());
+      break;
+    }
+    auto stats = rec->submit_and_wait();
+    if (!stats) {
+      state.SkipWithError(stats.message().c_str());
+      break;
+    }
+    gpu_ms += stats->gpu_ms;
+    bytes_up = stats->bytes_host_to_device;
+    bytes_down = stats->bytes_device_to_host;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * f.depth.size()));
+  state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
+  state.counters["bytes_up"] = static_cast<double>(bytes_up);
+  state.counters["bytes_down"] = static_cast<double>(bytes_down);
+  state.SetLabel(ctx->device_label() + ", " + std::string(vk::to_string(scatter->path())));
+}
+
 }  // namespace
 
 void register_depth_benchmarks() {
+  for (const char* sensor : {"sr2", "kinect", "hd"}) {
+    for (const char* grid : {"4m_1cm", "20m_2cm"}) {
+      const std::string name = std::string(sensor) + "/" + grid;
+      benchmark::RegisterBenchmark(("depth_path/reference/" + name).c_str(), path_reference,
+                                   std::string(sensor), std::string(grid))
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+      benchmark::RegisterBenchmark(("depth_path/vulkan/" + name).c_str(), path_vulkan,
+                                   std::string(sensor), std::string(grid))
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
+  }
   for (const char* sensor : {"sr2", "kinect", "hd"}) {
     const std::string s = sensor;
     benchmark::RegisterBenchmark(("depth_stage/points/reference/" + s).c_str(), points_reference, s)
