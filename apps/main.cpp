@@ -170,6 +170,13 @@ int main(int argc, char** argv) {
       ->add_option("--max-slope", map_depth.max_slope_deg,
                    "Drop points on surfaces steeper than this [deg]; 90 keeps all")
       ->capture_default_str();
+  map_depth_cmd->add_option("--robot", map_depth.robot, "hrp2, nao or a robot YAML (body filter)")
+      ->capture_default_str();
+  map_depth_cmd
+      ->add_option("--body-margin", map_depth.body_margin, "Body filter margin around each box [m]")
+      ->capture_default_str();
+  map_depth_cmd->add_flag("!--no-body-filter", map_depth.body_filter,
+                          "Keep the points on the robot's own body");
   map_depth_cmd->add_option("--ply", map_depth.ply,
                             "World point cloud (binary PLY; default OUT/points.ply, - for none)");
   map_depth_cmd->add_option("--device", map_depth.device, "Vulkan device: index or name substring");

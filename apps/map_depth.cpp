@@ -15,6 +15,8 @@
 #include "core/height_map.h"
 #include "core/point_cloud.h"
 #include "core/recording.h"
+#include "core/robot_body.h"
+#include "core/robot_model.h"
 #include "kernels/depth_points.h"
 #include "kernels/height_map.h"
 #include "localize/pose_history.h"
@@ -31,6 +33,8 @@ struct FrameInput {
   std::uint32_t index = 0;
   std::string file;
   Result<Pose> T_world_sensor = make_error("no pose");
+  // The robot's own body at the frame's time (empty without robot.csv), or why it is unknown.
+  Result<std::vector<BodyBox>> body = std::vector<BodyBox>{};
 };
 
 // What the mapping loop needs, from either source.
@@ -85,6 +89,15 @@ Result<DepthSource> from_recording(const MapDepthOptions& o) {
       if (fit) (void)history.push(trial.times[f], fit->T_world_body);
     }
   }
+  // The body filter needs the robot's joint angles and a head-mounted sensor.
+  std::optional<RobotModel> robot;
+  if (o.body_filter && body && !recording->robot.states.empty()) {
+    auto model = load_robot(o.robot);
+    if (!model) return model.error();
+    robot = std::move(*model);
+    spdlog::info("body filter: {} from robot.csv and body '{}', margin {:.3f} m", o.robot,
+                 body->name, o.body_margin);
+  }
   for (const FrameEntry& entry : recording->frames.at(sensor->name)) {
     FrameInput in;
     in.index = entry.index;
@@ -93,6 +106,9 @@ Result<DepthSource> from_recording(const MapDepthOptions& o) {
       auto pose = history.at_sensor_time(entry.t);
       in.T_world_sensor =
           pose ? Result<Pose>(*pose * *body->T_body_sensor) : Result<Pose>(pose.error());
+      // robot.csv is stamped on the robot's clock, taken as the sensor's: their offset (a few
+      // ms) moves a swinging foot by millimetres, inside the margin.
+      if (robot && pose) in.body = body_from_log(*robot, recording->robot, *pose, entry.t);
     } else {
       in.T_world_sensor = *src.calibration.T_world_cam;
     }
@@ -214,6 +230,7 @@ int run_map_depth(const MapDepthOptions& o) {
   }
   // The flying-pixel filter is the ToF's; Z-depth cameras leave holes at edges instead.
   PointFilters filters;
+  filters.body_margin = static_cast<float>(o.body_margin);
   filters.flying_jump =
       o.flying_jump >= 0 ? static_cast<float>(o.flying_jump) : (tof ? 0.03f : 0.0f);
   if (!(o.max_slope_deg > 0 && o.max_slope_deg <= 90)) {
@@ -257,9 +274,17 @@ int run_map_depth(const MapDepthOptions& o) {
       ++skipped;
       continue;
     }
+    if (!frame.body) {
+      spdlog::warn("frame {}: {}; skipped", frame.index, frame.body.message());
+      ++skipped;
+      continue;
+    }
     const Pose& T_world_sensor = *frame.T_world_sensor;
     Status s = rec->begin();
-    if (s) s = points->record(*rec, depth->metres, offsets, T_world_sensor, near, far, filters);
+    if (s) {
+      s = points->record(*rec, depth->metres, offsets, T_world_sensor, near, far, filters,
+                         *frame.body);
+    }
     if (s) s = scatter->record(*rec, points->pixels());
     if (s) s = merge->record(*rec, frame.index, o.cumulative);
     if (s && ply) s = rec->download(points->points());

@@ -14,6 +14,11 @@ struct MapDepthOptions {
   // Points on surfaces steeper than this from horizontal are dropped (their heights are only
   // lower bounds of their cells' tops); 90 keeps every point.
   double max_slope_deg = 70;
+  // The body filter: with robot.csv in the recording and the sensor on the head's mocap body,
+  // the points on the robot's own body (this robot's boxes, grown by the margin) are dropped.
+  std::string robot = "hrp2";
+  double body_margin = 0.03;
+  bool body_filter = true;
   std::string ply;  // world point cloud output (binary PLY); empty: DIR/points.ply, "-": none
   std::string device;
   // TUM RGB-D input instead of a recording: the dataset folder (depth.txt), the trajectory

@@ -15,6 +15,7 @@ add_library(stepmap_core
   mocap_body.cpp
   point_cloud.cpp
   pose.cpp
+  robot_body.cpp
   recording.cpp
   robot_model.cpp)
 target_link_libraries(stepmap_core PUBLIC stepmap_options Eigen3::Eigen

@@ -26,6 +26,9 @@ struct PointFilters {
   // > 0: drop points on surfaces steeper than acos(steep_cos) from horizontal (walls, box sides,
   // risers), whose heights are only lower bounds of their cells' tops.
   float steep_cos = 0.0f;
+  // The body filter's margin: each of the robot's boxes grows by this on every side, for the
+  // errors of the encoders, the chain and the head's pose [m].
+  float body_margin = 0.03f;
 };
 
 // The ordered-uint encoding of a height for scatter-max, and its inverse: order-preserving

@@ -40,6 +40,24 @@ layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_
   return push;
 }
 
+std::vector<layouts::BodyBoxGpu> pack_body_boxes(std::span<const BodyBox> body, float margin) {
+  std::vector<layouts::BodyBoxGpu> out;
+  for (const BodyBox& b : body) {
+    const Eigen::Matrix4d m = b.T_world_box.inverse().matrix();
+    const auto row = [&](int r) {
+      return layouts::vec4{static_cast<float>(m(r, 0)), static_cast<float>(m(r, 1)),
+                           static_cast<float>(m(r, 2)), static_cast<float>(m(r, 3))};
+    };
+    out.push_back(
+        {row(0),
+         row(1),
+         row(2),
+         {static_cast<float>(b.size.x() / 2) + margin, static_cast<float>(b.size.y() / 2) + margin,
+          static_cast<float>(b.size.z() / 2) + margin, 0.0f}});
+  }
+  return out;
+}
+
 Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
                                                     std::span<const std::array<float, 4>> rays,
                                                     std::uint32_t image_width) {
@@ -59,7 +77,8 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   desc.name = "depth_points";
   desc.spirv = std::span<const std::uint32_t>(depth_points_spv);
   desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::UniformTexelBuffer,
-                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer};
+                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::StorageBuffer};
   desc.push_constant_bytes = sizeof(layouts::DepthPointsPush);
   desc.specialization = {kDepthWorkgroup};
   desc.max_descriptor_sets = 1;
@@ -77,6 +96,9 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   auto ray_buffer = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Write, kTexels);
   auto offsets = vk::StorageBuffer::create(ctx, n * sizeof(float), vk::HostAccess::Write, kTexels);
   auto points = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Read);
+  auto boxes = vk::StorageBuffer::create(ctx, kMaxBodyBoxes * sizeof(layouts::BodyBoxGpu),
+                                         vk::HostAccess::Write);
+  if (!boxes) return boxes.error();
   if (!depth) return depth.error();
   if (!ray_buffer) return ray_buffer.error();
   if (!offsets) return offsets.error();
@@ -85,6 +107,7 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   k.rays_ = std::move(*ray_buffer);
   k.offsets_ = std::move(*offsets);
   k.points_ = std::move(*points);
+  k.boxes_ = std::move(*boxes);
   auto depth_view = vk::BufferView::create(ctx, k.depth_.handle(), VK_FORMAT_R32_SFLOAT, n * 4);
   auto rays_view =
       vk::BufferView::create(ctx, k.rays_.handle(), VK_FORMAT_R32G32B32A32_SFLOAT, n * 16);
@@ -98,7 +121,8 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.depth_view_.handle()},
                                            {VK_NULL_HANDLE, k.rays_view_.handle()},
                                            {VK_NULL_HANDLE, k.offsets_view_.handle()},
-                                           {k.points_.handle(), VK_NULL_HANDLE}};
+                                           {k.points_.handle(), VK_NULL_HANDLE},
+                                           {k.boxes_.handle(), VK_NULL_HANDLE}};
   auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();
   k.set_ = *set;
@@ -107,7 +131,8 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
 
 Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float> depth,
                                  std::span<const float> offsets, const Pose& T_world_cam,
-                                 float near, float far, const PointFilters& filters) {
+                                 float near, float far, const PointFilters& filters,
+                                 std::span<const BodyBox> body) {
   if (depth.size() != pixels_) {
     return make_error("depth points: a frame of " + std::to_string(depth.size()) +
                       " pixels for a sensor of " + std::to_string(pixels_));
@@ -126,14 +151,32 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
   if (!(filters.steep_cos >= 0 && filters.steep_cos < 1)) {
     return make_error("depth points: the steep-surface cosine must lie in [0, 1)");
   }
+  if (body.size() > kMaxBodyBoxes) {
+    return make_error("depth points: " + std::to_string(body.size()) + " body boxes (at most " +
+                      std::to_string(kMaxBodyBoxes) + ")");
+  }
+  if (!body.empty() && !(filters.body_margin >= 0 && std::isfinite(filters.body_margin))) {
+    return make_error("depth points: the body margin must be finite and >= 0");
+  }
+  for (const BodyBox& b : body) {
+    STEPMAP_TRY(validate_pose(b.T_world_box, "depth points: a body box"));
+    if (!(b.size.allFinite() && b.size.minCoeff() >= 0)) {
+      return make_error("depth points: a body box with a negative or non-finite size");
+    }
+  }
   if (!rays_uploaded_) {
     STEPMAP_TRY(frame.upload(rays_, std::as_bytes(std::span(ray_table_))));
     rays_uploaded_ = true;
   }
   STEPMAP_TRY(frame.upload(depth_, std::as_bytes(depth)));
   if (!offsets.empty()) STEPMAP_TRY(frame.upload(offsets_, std::as_bytes(offsets)));
-  const layouts::DepthPointsPush push =
+  layouts::DepthPointsPush push =
       make_depth_points_push(T_world_cam, near, far, pixels_, !offsets.empty(), filters, width_);
+  if (!body.empty()) {
+    const std::vector<layouts::BodyBoxGpu> packed = pack_body_boxes(body, filters.body_margin);
+    STEPMAP_TRY(frame.upload(boxes_, std::as_bytes(std::span(packed))));
+    push.size.w = static_cast<std::uint32_t>(packed.size());
+  }
   return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
                         (pixels_ + kDepthWorkgroup - 1) / kDepthWorkgroup, 1);
 }

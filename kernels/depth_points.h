@@ -12,6 +12,7 @@
 #include "core/grid_spec.h"
 #include "core/pose.h"
 #include "core/result.h"
+#include "core/robot_body.h"
 #include "runtime/buffer.h"
 #include "runtime/capabilities.h"
 #include "runtime/frame.h"
@@ -23,6 +24,10 @@ namespace stepmap::kernels {
 // One invocation per pixel or point, 64 per workgroup (8 llvmpipe lanes x 8; any GPU's warp
 // or wave divides it).
 inline constexpr std::uint32_t kDepthWorkgroup = 64;
+inline constexpr std::uint32_t kMaxBodyBoxes = 32;
+
+// The boxes as the shader reads them (world-to-box rows, half extents plus the margin).
+std::vector<layouts::BodyBoxGpu> pack_body_boxes(std::span<const BodyBox> body, float margin);
 
 layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
                                                 std::uint32_t pixels, bool offsets,
@@ -40,10 +45,11 @@ class DepthPointsKernel {
   // Records the range upload (and the offset mask's, when given) and the dispatch. A frame of the
   // wrong size, an offset mask of the wrong shape, a bad pose or interval is refused before
   // anything is recorded.
-  // `filters` (core/depth_rays.h) drop flying pixels and points on steep surfaces.
+  // `filters` (core/depth_rays.h) drop flying pixels and points on steep surfaces; `body` (up to
+  // kMaxBodyBoxes boxes) drops the points on the robot's own body, grown by filters.body_margin.
   Status record(vk::FrameRecorder& frame, std::span<const float> depth,
                 std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
-                const PointFilters& filters = {});
+                const PointFilters& filters = {}, std::span<const BodyBox> body = {});
 
   vk::StorageBuffer& points() { return points_; }  // pixels x vec4, on the device
   std::uint32_t pixels() const { return pixels_; }
@@ -55,7 +61,7 @@ class DepthPointsKernel {
   bool rays_uploaded_ = false;
   std::vector<std::array<float, 4>> ray_table_;
   vk::ComputePipeline pipeline_;
-  vk::StorageBuffer depth_, rays_, offsets_, points_;
+  vk::StorageBuffer depth_, rays_, offsets_, points_, boxes_;
   vk::BufferView depth_view_, rays_view_, offsets_view_;  // how the shader reads the inputs
   VkDescriptorSet set_ = VK_NULL_HANDLE;
 };

@@ -1,6 +1,7 @@
 #include "reference/depth_points.h"
 
 #include <cmath>
+#include <limits>
 
 #include "core/depth_rays.h"
 
@@ -77,9 +78,20 @@ std::vector<double> surface_normal_z(std::span<const float> depth,
   return out;
 }
 
+double depth_inside_body(const Eigen::Vector3d& p, std::span<const BodyBox> body, double margin) {
+  double best = -std::numeric_limits<double>::infinity();
+  for (const BodyBox& b : body) {
+    const Eigen::Vector3d local = b.T_world_box.inverse() * p;
+    const Eigen::Vector3d half = b.size / 2 + Eigen::Vector3d::Constant(margin);
+    best = std::max(best, (half - local.cwiseAbs()).minCoeff());
+  }
+  return best;
+}
+
 void depth_points(std::span<const float> depth, std::span<const std::array<float, 4>> rays,
                   std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
-                  std::vector<Point4>& points, const PointFilters& filters, std::uint32_t width) {
+                  std::vector<Point4>& points, const PointFilters& filters, std::uint32_t width,
+                  std::span<const BodyBox> body) {
   points.assign(depth.size(), Point4{0, 0, 0, 0});
   const std::vector<std::uint8_t> flying =
       flying_pixels(depth, offsets, width, filters.flying_jump);
@@ -97,6 +109,7 @@ void depth_points(std::span<const float> depth, std::span<const std::array<float
     const Eigen::Vector3d c =
         static_cast<double>(d) * Eigen::Vector3d(rays[i][0], rays[i][1], rays[i][2]);
     const Eigen::Vector3d w = T_world_cam * c;
+    if (!body.empty() && depth_inside_body(w, body, filters.body_margin) > 0) continue;
     points[i] = {static_cast<float>(w.x()), static_cast<float>(w.y()), static_cast<float>(w.z()),
                  1.0f};
   }

@@ -11,6 +11,7 @@
 #include "core/depth_rays.h"
 #include "core/grid_spec.h"
 #include "core/pose.h"
+#include "core/robot_body.h"
 
 namespace stepmap::reference {
 
@@ -23,7 +24,11 @@ using Point4 = std::array<float, 4>;  // x, y, z, valid (1) or 0 with all zero
 void depth_points(std::span<const float> depth, std::span<const std::array<float, 4>> rays,
                   std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
                   std::vector<Point4>& points, const PointFilters& filters = {},
-                  std::uint32_t width = 0);
+                  std::uint32_t width = 0, std::span<const BodyBox> body = {});
+
+// How far a world point lies inside the robot's body: the largest, over the boxes grown by
+// `margin`, of the smallest distance to a face from inside (> 0: on the body; <= 0: off it).
+double depth_inside_body(const Eigen::Vector3d& p, std::span<const BodyBox> body, double margin);
 
 // Per pixel, |n_z| / |n| of the surface normal in the world from the two image-axis tangents
 // (each toward the neighbour with the smaller range step), in double; NaN where the slope is

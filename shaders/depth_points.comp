@@ -3,8 +3,8 @@
 // the sensor's offset mask, is checked (finite, positive, inside the calibrated near/far
 // interval), multiplied by its ray from the per-pixel table (unit rays for radial-distance ToF
 // sensors, (x, y, 1) rays for Z-depth cameras, undistortion included), and moved into the world
-// with T_world_cam; optionally flying pixels at depth edges and points on steep surfaces are
-// dropped. Invalid pixels (and
+// with T_world_cam; optionally flying pixels at depth edges, points on steep surfaces and points
+// on the robot's own body are dropped. Invalid pixels (and
 // pixels without a ray: w = 0 in the table) give w = 0. Same meaning as reference/depth_points.cpp.
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/depth_points.h"
@@ -17,6 +17,7 @@ layout(set = 0, binding = 0) uniform samplerBuffer depth;    // R32_SFLOAT
 layout(set = 0, binding = 1) uniform samplerBuffer rays;     // R32G32B32A32_SFLOAT
 layout(set = 0, binding = 2) uniform samplerBuffer offsets;  // R32_SFLOAT
 layout(std430, set = 0, binding = 3) writeonly buffer Points { vec4 points[]; };
+layout(std430, set = 0, binding = 4) readonly buffer Boxes { BodyBoxGpu boxes[]; };
 
 layout(push_constant) uniform Push { DepthPointsPush p; };
 
@@ -84,6 +85,19 @@ bool steep(vec3 c, float d, int i, int x, int y, int w, int h) {
   return nz * nz < p.limits.w * p.limits.w * n2;
 }
 
+// The body filter: a point inside one of the robot's own boxes (legs, feet, torso, from its
+// encoders and the head's mocap pose, grown by a margin for their errors) is the robot, not the
+// world.
+bool on_body(vec3 q) {
+  for (uint b = 0u; b < p.size.w; ++b) {
+    const vec3 local = vec3(dot(boxes[b].box_row0.xyz, q) + boxes[b].box_row0.w,
+                            dot(boxes[b].box_row1.xyz, q) + boxes[b].box_row1.w,
+                            dot(boxes[b].box_row2.xyz, q) + boxes[b].box_row2.w);
+    if (all(lessThan(abs(local), boxes[b].half_size.xyz))) return true;
+  }
+  return false;
+}
+
 void main() {
   const uint i = gl_GlobalInvocationID.x;
   if (i >= p.size.x) return;
@@ -99,5 +113,6 @@ void main() {
   const vec3 world = vec3(dot(p.world_row0.xyz, c) + p.world_row0.w,
                           dot(p.world_row1.xyz, c) + p.world_row1.w,
                           dot(p.world_row2.xyz, c) + p.world_row2.w);
+  if (valid && p.size.w > 0u) valid = !on_body(world);
   points[i] = valid ? vec4(world, 1.0) : vec4(0.0);
 }

@@ -17,9 +17,9 @@
 #include "core/mocap_body.h"
 #include "core/occupancy_grid.h"
 #include "core/recording.h"
+#include "core/robot_body.h"
 #include "core/robot_model.h"
 #include "sim/mocap_sim.h"
-#include "sim/robot_body.h"
 #include "sim/sensors.h"
 #include "sim/walk.h"
 
@@ -345,6 +345,9 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
         frames.push_back({k, stamp, {range, amplitude}});
         ++summary.tof_frames;
         add_footprint(*traced, tof_rays, T_world_sensor, tof_options.wrap_range);
+        STEPMAP_TRY(write_mask_png(root / "truth" / rig.name / ("robot_" + frame_name(k, "png")),
+                                   rig.camera.width, rig.camera.height,
+                                   robot_pixels(*traced, tof_rays, T_world_sensor)));
       } else {
         DepthOptions options = depth_options_base;
         options.seed = frame_seed;
@@ -356,6 +359,10 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
         frames.push_back({k, stamp, {file}});
         ++summary.depth_frames;
         add_footprint(*traced, depth_rays, T_world_sensor, options.max_range);
+        fs::create_directories(root / "truth" / rig.name, ec);
+        STEPMAP_TRY(write_mask_png(root / "truth" / rig.name / ("robot_" + file), rig.camera.width,
+                                   rig.camera.height,
+                                   robot_pixels(*traced, depth_rays, T_world_sensor)));
       }
     }
     const std::vector<std::string> columns = rig.kind == "tof"

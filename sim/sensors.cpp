@@ -401,6 +401,25 @@ std::vector<std::uint8_t> seen_top_cells(const TracedScene& scene, const CameraR
   return seen;
 }
 
+std::vector<std::uint8_t> robot_pixels(const TracedScene& scene, const CameraRays& rays,
+                                       const Pose& T_world_cam) {
+  const std::size_t ss = static_cast<std::size_t>(rays.supersample);
+  const std::size_t width = rays.camera.width, w = width * ss;
+  std::vector<std::uint8_t> mask(width * rays.camera.height, 0);
+  // Each band of rows covers whole pixels (ss ray rows each) and writes only its own pixels.
+  parallel_for(rays.camera.height, 8, [&](std::size_t y0, std::size_t y1) {
+    std::vector<Ray> ray_buffer;
+    std::vector<Hit> hits;
+    trace_rows(scene, rays, T_world_cam, y0 * ss, y1 * ss, ray_buffer, hits);
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+      if (hits[k].object != kRobotId && hits[k].object != kRobotMarkerId) continue;
+      const std::size_t row = y0 * ss + k / w, col = k % w;
+      mask[(row / ss) * width + col / ss] = 1;
+    }
+  });
+  return mask;
+}
+
 HeightMap truth_height_map(const TracedScene& scene, const GridSpec& grid, int supersample) {
   HeightMap map = HeightMap::filled(grid, 0.0f);
   vertical_rays(scene, grid, supersample,

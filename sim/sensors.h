@@ -105,6 +105,12 @@ std::vector<std::uint8_t> seen_top_cells(const TracedScene& scene, const CameraR
                                          const Pose& T_world_cam, const HeightMap& top,
                                          double max_range, double tolerance = 0.01);
 
+// Pixels of a frame that see the robot itself: 1 where at least one of the pixel's rays first
+// hits the robot's body or its markers. Row-major from the top image row. The body filter of the
+// depth path is scored against this.
+std::vector<std::uint8_t> robot_pixels(const TracedScene& scene, const CameraRays& rays,
+                                       const Pose& T_world_cam);
+
 // A deterministic standard normal from (seed, stream, index): the same on any thread count.
 double hashed_gaussian(std::uint64_t seed, std::uint64_t stream, std::uint64_t index);
 double hashed_uniform(std::uint64_t seed, std::uint64_t stream, std::uint64_t index);

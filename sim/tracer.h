@@ -10,6 +10,7 @@
 #include <span>
 
 #include "core/result.h"
+#include "core/robot_body.h"
 #include "sim/parallel.h"
 #include "sim/scene.h"
 
@@ -27,11 +28,7 @@ inline constexpr int kRobotId = -3;        // the robot's own body
 inline constexpr int kRobotMarkerId = -4;  // the dark markers on its head
 
 // A box at T_world_box (its centre), of `size` along its own axes: how the robot's links are drawn.
-struct OrientedBox {
-  Pose T_world_box = Pose::Identity();
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();
-  bool marker = false;  // a dark head marker rather than the body
-};
+using OrientedBox = BodyBox;  // core/robot_body.h
 
 struct Hit {
   float t = 0;                                       // along the ray's direction (its units)

@@ -57,8 +57,9 @@ struct DepthCase {
   std::vector<float> depth, offsets;
   Pose T_world_cam = Pose::Identity();
   float near = 0.3f, far = 7.5f;
-  PointFilters filters;  // each on in half the cases
-  bool surface = false;  // ranges of a smooth surface rather than independent random ones
+  PointFilters filters;       // each on in half the cases
+  bool surface = false;       // ranges of a smooth surface rather than independent random ones
+  std::vector<BodyBox> body;  // the body filter's boxes, in a third of the cases
   GridSpec grid;
 };
 
@@ -119,6 +120,27 @@ DepthCase random_case(test::Prng& rng, std::uint32_t w, std::uint32_t h) {
   c.T_world_cam.translation() =
       Eigen::Vector3d(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(0.4, 1.6));
   c.grid = *grid_from_extent(-6, -6, 12, 12, rng.uniform() < 0.5 ? 0.02 : 0.05);
+  if (rng.uniform() < 0.34) {
+    // Boxes around points the frame holds, so the filter drops some: centred on the world points
+    // of random valid pixels, 0.05 .. 0.6 m a side, at any orientation.
+    std::vector<reference::Point4> points;
+    reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, points);
+    const std::uint32_t boxes = 1 + rng.below(12);
+    for (std::uint32_t b = 0; b < boxes * 20 && c.body.size() < boxes; ++b) {
+      const auto& q = points[rng.below(static_cast<std::uint32_t>(points.size()))];
+      if (q[3] == 0) continue;
+      BodyBox box;
+      box.T_world_box.linear() =
+          Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+              .normalized()
+              .toRotationMatrix();
+      box.T_world_box.translation() = Eigen::Vector3d(q[0], q[1], q[2]);
+      box.size =
+          Eigen::Vector3d(rng.uniform(0.05, 0.6), rng.uniform(0.05, 0.6), rng.uniform(0.05, 0.6));
+      c.body.push_back(box);
+    }
+    c.filters.body_margin = static_cast<float>(rng.uniform(0, 0.05));
+  }
   return c;
 }
 
@@ -151,7 +173,7 @@ class DepthConformance : public test::VulkanTest {
     EXPECT_TRUE(rec.ok() && rec->begin().ok());
     EXPECT_TRUE(rec->fill(points->points(), 0xDEADBEEFu).ok());  // poison
     const Status s1 =
-        points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far, c.filters);
+        points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far, c.filters, c.body);
     EXPECT_TRUE(s1.ok()) << (s1.ok() ? "" : s1.message());
     EXPECT_TRUE(scatter->record(*rec, points->pixels()).ok());
     EXPECT_TRUE(rec->download(points->points()).ok());
@@ -170,7 +192,7 @@ class DepthConformance : public test::VulkanTest {
     const Output k = run_kernels(ctx, c);
     std::vector<reference::Point4> ref;
     reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref,
-                            c.filters, c.camera.width);
+                            c.filters, c.camera.width, c.body);
     // The steep-surface test is a threshold on a slope the kernel computes in float from
     // differences of neighbouring points (cancellation: relative error about 1e-7 * |p| / |t|,
     // with neighbours at least range / (1.2 * width) apart, so <= 1e-4 at 640 px). Pixels whose
@@ -181,9 +203,26 @@ class DepthConformance : public test::VulkanTest {
       normal_z = reference::surface_normal_z(c.depth, c.rays, c.offsets, c.T_world_cam, c.near,
                                              c.far, c.camera.width);
     }
+    // The body test compares the kernel's float point, moved into each box in float, with the
+    // box's faces: points within 1e-4 m of a face (30x the point tolerance below, plus the
+    // transform's own rounding) may fall either way, and are excused too.
+    std::vector<reference::Point4> unfiltered;
+    if (!c.body.empty()) {
+      reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, unfiltered,
+                              c.filters, c.camera.width);
+    }
     const auto borderline = [&](std::size_t i) {
-      return !normal_z.empty() && std::abs(normal_z[i] - c.filters.steep_cos) < 2e-3;
+      if (!normal_z.empty() && std::abs(normal_z[i] - c.filters.steep_cos) < 2e-3) return true;
+      if (unfiltered.empty() || unfiltered[i][3] == 0) return false;
+      const Eigen::Vector3d q(unfiltered[i][0], unfiltered[i][1], unfiltered[i][2]);
+      return std::abs(reference::depth_inside_body(q, c.body, c.filters.body_margin)) < 1e-4;
     };
+    if (!c.body.empty()) {
+      std::size_t on_body = 0;
+      for (std::size_t i = 0; i < ref.size(); ++i)
+        on_body += unfiltered[i][3] != 0 && ref[i][3] == 0;
+      std::printf("%zu body boxes drop %zu points\n", c.body.size(), on_body);
+    }
     std::size_t excused = 0;
     // Tolerance: the kernel works in float (a product and a 3-term dot product, possibly fused),
     // the oracle in double; at most a few float ulps of the magnitudes involved, i.e.
@@ -231,7 +270,7 @@ class DepthConformance : public test::VulkanTest {
       EXPECT_GT(valid, ref.size() / 10);
     }
     EXPECT_LE(excused, ref.size() / 200 + 1) << "too many pixels near the steep threshold";
-    if (excused > 0) std::printf("%zu pixels at the steep threshold excused\n", excused);
+    if (excused > 0) std::printf("%zu pixels at a filter's threshold excused\n", excused);
     // Scatter-max on the kernel's own points: bit-exact.
     std::vector<std::uint32_t> heights, counts;
     reference::scatter_max_heights(k.points, c.grid, heights, counts);
@@ -450,6 +489,23 @@ TEST_F(DepthConformance, BadFramesAreRefusedBeforeRecording) {
   bad.linear()(0, 0) = kNaN;
   EXPECT_FALSE(points->record(*rec, c.depth, {}, bad, c.near, c.far).ok());
   EXPECT_FALSE(points->record(*rec, c.depth, {}, c.T_world_cam, 5.0f, 1.0f).ok());
+  // Body boxes: too many, a degenerate pose, a negative size, a bad margin.
+  std::vector<BodyBox> body(kernels::kMaxBodyBoxes + 1);
+  for (auto& b : body) b.size = Eigen::Vector3d::Constant(0.1);
+  auto too_many = points->record(*rec, c.depth, {}, c.T_world_cam, c.near, c.far, {}, body);
+  ASSERT_FALSE(too_many.ok());
+  EXPECT_NE(too_many.message().find("body boxes"), std::string::npos) << too_many.message();
+  body.resize(2);
+  body[1].T_world_box.translation().x() = kNaN;
+  EXPECT_FALSE(points->record(*rec, c.depth, {}, c.T_world_cam, c.near, c.far, {}, body).ok());
+  body[1] = BodyBox{};
+  body[1].size = Eigen::Vector3d(0.1, -0.1, 0.1);
+  EXPECT_FALSE(points->record(*rec, c.depth, {}, c.T_world_cam, c.near, c.far, {}, body).ok());
+  body[1].size = Eigen::Vector3d::Constant(0.1);
+  PointFilters bad_margin;
+  bad_margin.body_margin = kNaN;
+  EXPECT_FALSE(
+      points->record(*rec, c.depth, {}, c.T_world_cam, c.near, c.far, bad_margin, body).ok());
   EXPECT_TRUE(rec->submit_and_wait().ok());  // an empty frame is fine
 }
 

@@ -5,9 +5,10 @@
 #include <cmath>
 
 #include "core/kinematics.h"
+#include "core/robot_body.h"
 #include "core/robot_model.h"
-#include "sim/robot_body.h"
 #include "sim/scene.h"
+#include "sim/tracer.h"
 #include "tests/prng.h"
 
 namespace stepmap {
@@ -62,7 +63,7 @@ TEST(Kinematics, DrawnBodyFollowsTheChain) {
   sole.translation().y() = -0.095;
   auto r = leg_inverse(robot->chain, false, sole);
   ASSERT_TRUE(l.ok() && r.ok());
-  const auto boxes = sim::robot_body_boxes(*robot, pelvis, *l, *r);
+  const auto boxes = robot_body_boxes(*robot, pelvis, *l, *r);
   ASSERT_EQ(boxes.size(), 9u);  // 2 x (thigh, shin, foot) + pelvis, torso, head
   // The left foot box stands on the floor at the sole's place.
   const Eigen::Vector3d foot = boxes[2].T_world_box.translation();

@@ -10,17 +10,26 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
 
+#include "core/depth_rays.h"
 #include "core/height_map.h"
+#include "core/kinematics.h"
 #include "core/point_cloud.h"
+#include "core/recording.h"
+#include "core/robot_body.h"
+#include "core/robot_model.h"
 #include "planner/terrain_features.h"
 #include "reference/depth_points.h"
 #include "sim/scene.h"
 #include "sim/sensors.h"
+#include "sim/tracer.h"
+#include "sim/walk.h"
 
 #include "tests/cli.h"
+#include "tests/prng.h"
 
 namespace stepmap {
 namespace {
@@ -99,6 +108,8 @@ std::optional<HeightMap> map_and_score(const fs::path& dir, const std::string& s
     return std::nullopt;
   }
   EXPECT_EQ(status, 0) << output;
+  // The recording has robot.csv and head-mounted sensors: the body filter is on.
+  EXPECT_NE(output.find("body filter: hrp2"), std::string::npos) << output;
   auto map = read_height_map((out / "height.yaml").string());
   EXPECT_TRUE(map.ok()) << (map.ok() ? "" : map.message());
   if (!map) return std::nullopt;
@@ -282,6 +293,84 @@ TEST(MapDepth, BoxTopsFromTheMap) {
   }
   EXPECT_EQ(checked, 2u);
   fs::remove_all(dir);
+}
+
+// The body filter against the simulator's robot-pixel truth: a Z-depth camera on the head of the
+// walking HRP-2, pitched 80 degrees down so that its own legs and feet fill part of the view. The
+// body to drop is what a recording knows: the encoders' angles (the true ones off by up to 0.3
+// degrees per joint, as the simulator's hidden compliance) and the head's pose from mocap (1 mm
+// and 0.1 degrees off), through the chain, grown by the 3 cm margin.
+TEST(MapDepth, BodyFilterAgainstTheRobotPixelTruth) {
+  auto scene = sim::load_scene("lab");
+  auto robot = robot_preset("hrp2");
+  ASSERT_TRUE(scene.ok() && robot.ok());
+  auto walk = sim::ScriptedWalk::plan(*scene, *robot, sim::walk_parameters_for(*robot));
+  ASSERT_TRUE(walk.ok()) << walk.message();
+  CameraModel camera;
+  camera.width = 320;
+  camera.height = 240;
+  camera.fx = camera.fy = 288;
+  camera.cx = 159.5;
+  camera.cy = 119.5;
+  const sim::CameraRays rays = sim::make_camera_rays(camera, 1);
+  const auto table = depth_ray_table(camera, DepthKind::kZ);
+  test::Prng rng(77);
+  std::size_t robot_seen = 0, robot_removed = 0, world_seen = 0, world_removed = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double t = 0.3 + k * (walk->duration() - 0.6) / 7;
+    auto left = walk->leg_angles_at(t, true);
+    auto right = walk->leg_angles_at(t, false);
+    ASSERT_TRUE(left.ok() && right.ok());
+    const auto body = robot_body_boxes(*robot, walk->pelvis_at(t), *left, *right);
+    auto traced = sim::TracedScene::build(*scene, t, body);
+    ASSERT_TRUE(traced.ok());
+    const Pose T_world_cam = walk->head_at(t) * sim::head_sensor_pose(Eigen::Vector3d(0.1, 0, 0),
+                                                                      80 * std::numbers::pi / 180);
+    const DepthImage depth = sim::render_z_depth(*traced, rays, T_world_cam);
+    const auto truth = sim::robot_pixels(*traced, rays, T_world_cam);
+    // What the recording knows.
+    RobotLog log;
+    log.joint_names = joint_names();
+    RobotState state{t, true, {}};
+    const double error = 0.3 * std::numbers::pi / 180;
+    for (std::size_t j = 0; j < 12; ++j) {
+      state.joints.push_back((j < 6 ? *left : *right)[j % 6] + rng.uniform(-error, error));
+    }
+    log.states = {state};
+    Pose T_world_head = walk->head_at(t);
+    T_world_head.translation() += 0.001 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    T_world_head.linear() =
+        T_world_head.linear() *
+        Eigen::AngleAxisd(0.1 * std::numbers::pi / 180,
+                          Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized())
+            .toRotationMatrix();
+    auto estimated = body_from_log(*robot, log, T_world_head, t);
+    ASSERT_TRUE(estimated.ok()) << estimated.message();
+    PointFilters filters;  // the default 3 cm margin
+    std::vector<reference::Point4> kept, all;
+    reference::depth_points(depth.metres, table, {}, T_world_cam, 0.1f, 8.0f, all, filters,
+                            camera.width);
+    reference::depth_points(depth.metres, table, {}, T_world_cam, 0.1f, 8.0f, kept, filters,
+                            camera.width, *estimated);
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (all[i][3] == 0) continue;
+      const bool removed = kept[i][3] == 0;
+      if (truth[i]) {
+        ++robot_seen;
+        robot_removed += removed;
+      } else {
+        ++world_seen;
+        world_removed += removed;
+      }
+    }
+  }
+  const double removed = static_cast<double>(robot_removed) / robot_seen;
+  const double kept = 1.0 - static_cast<double>(world_removed) / world_seen;
+  std::printf("body filter: %zu robot pixels, %.2f %% removed; %zu world pixels, %.2f %% kept\n",
+              robot_seen, 100 * removed, world_seen, 100 * kept);
+  ASSERT_GT(robot_seen, 2000u) << "the legs must be in view";
+  EXPECT_GE(removed, 0.99);
+  EXPECT_GE(kept, 0.99);
 }
 
 TEST(MapDepth, FlyingPixelFilterAgainstTheMixedPixelTruth) {

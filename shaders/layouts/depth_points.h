@@ -12,7 +12,17 @@ struct DepthPointsPush {
   vec4 world_row2;
   vec4 limits;      // near, far [m] (the calibrated interval), flying-pixel jump (relative; 0 = off),
                     // cos(max surface slope) (0 = off: no point is steep)
-  uvec4 size;       // pixels, whether an offset mask is applied (0/1), image width [px], unused
+  uvec4 size;       // pixels, whether an offset mask is applied (0/1), image width [px],
+                    // body boxes in the Boxes buffer (0 = no body filter)
+};
+
+// One box of the robot's body in depth_points.comp's Boxes buffer: the world-to-box transform's
+// rows and the half extents, the filter's margin included. Points inside any box are dropped.
+struct BodyBoxGpu {
+  vec4 box_row0;  // rows of T_box_world: R^T | -R^T t
+  vec4 box_row1;
+  vec4 box_row2;
+  vec4 half_size;  // x, y, z half extents + margin [m], unused
 };
 
 // Push constants of scatter_max_heights.comp: points into the per-frame height grid.
@@ -29,6 +39,7 @@ static_assert(offsetof(stepmap::layouts::DepthPointsPush, world_row0) == 0);
 static_assert(offsetof(stepmap::layouts::DepthPointsPush, limits) == 48);
 static_assert(offsetof(stepmap::layouts::DepthPointsPush, size) == 64);
 static_assert(sizeof(stepmap::layouts::ScatterMaxPush) == 32);
+static_assert(sizeof(stepmap::layouts::BodyBoxGpu) == 64);
 static_assert(offsetof(stepmap::layouts::ScatterMaxPush, size) == 16);
 #endif
 

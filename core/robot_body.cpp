@@ -1,0 +1,72 @@
+#include "core/robot_body.h"
+
+#include <algorithm>
+#include <string>
+
+namespace stepmap {
+
+std::vector<BodyBox> robot_body_boxes(const RobotModel& robot, const Pose& T_world_pelvis,
+                                      const LegAngles& left, const LegAngles& right) {
+  const KinematicChain& c = robot.chain;
+  std::vector<BodyBox> boxes;
+  auto at = [&](const Pose& T_pelvis_frame, const Eigen::Vector3d& offset,
+                const Eigen::Vector3d& size) {
+    Pose T = T_world_pelvis * T_pelvis_frame;
+    T.translation() += T.linear() * offset;
+    boxes.push_back({T, size});
+  };
+  const double w = c.limb_width;
+  for (bool is_left : {true, false}) {
+    const LegFrames f = leg_forward(c, is_left, is_left ? left : right);
+    // Links shortened a little at their joints so neighbouring boxes do not overlap much.
+    at(f.hip, Eigen::Vector3d(0, 0, -c.thigh / 2), Eigen::Vector3d(w, w, 0.9 * c.thigh));
+    at(f.knee, Eigen::Vector3d(0, 0, -c.shin / 2), Eigen::Vector3d(0.9 * w, 0.9 * w, 0.9 * c.shin));
+    at(f.sole, Eigen::Vector3d(0, 0, c.ankle_height / 2),
+       Eigen::Vector3d(robot.foot_length, robot.foot_width, c.ankle_height));
+  }
+  at(Pose::Identity(), Eigen::Vector3d(0, 0, 0), c.pelvis_size);
+  at(Pose::Identity(), Eigen::Vector3d(0, 0, c.pelvis_size.z() / 2 + c.torso_size.z() / 2),
+     c.torso_size);
+  at(pelvis_to_head(c), Eigen::Vector3d::Zero(), c.head_size);
+  for (const KinematicChain::HeadMarker& m : c.head_markers) {
+    at(pelvis_to_head(c), m.centre, Eigen::Vector3d(m.size.x(), m.size.y(), 0.002));
+    boxes.back().marker = true;
+  }
+  return boxes;
+}
+
+Result<std::vector<BodyBox>> body_from_log(const RobotModel& robot, const RobotLog& log,
+                                           const Pose& T_world_head, double t) {
+  if (log.states.empty()) return make_error("body: robot.csv has no states");
+  const std::vector<std::string> names = joint_names();
+  std::vector<std::size_t> column(names.size());
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const auto it = std::find(log.joint_names.begin(), log.joint_names.end(), names[j]);
+    if (it == log.joint_names.end()) return make_error("body: robot.csv has no joint " + names[j]);
+    column[j] = static_cast<std::size_t>(it - log.joint_names.begin());
+  }
+  const auto& states = log.states;
+  if (t < states.front().t || t > states.back().t) {
+    return make_error("body: t = " + std::to_string(t) + " s lies outside robot.csv (" +
+                      std::to_string(states.front().t) + " .. " + std::to_string(states.back().t) +
+                      " s)");
+  }
+  const auto after = std::lower_bound(states.begin(), states.end(), t,
+                                      [](const RobotState& s, double v) { return s.t < v; });
+  const RobotState& b = *after;
+  const RobotState& a = after == states.begin() ? b : *(after - 1);
+  const double span = b.t - a.t;
+  const double w = span > 0 ? (t - a.t) / span : 0.0;
+  LegAngles left{}, right{};
+  for (std::size_t j = 0; j < 12; ++j) {
+    const std::size_t c = column[j];
+    if (c >= a.joints.size() || c >= b.joints.size())
+      return make_error("body: a short robot.csv row");
+    const double q = (1 - w) * a.joints[c] + w * b.joints[c];
+    (j < 6 ? left : right)[j % 6] = q;
+  }
+  const Pose T_world_pelvis = T_world_head * pelvis_to_head(robot.chain).inverse();
+  return robot_body_boxes(robot, T_world_pelvis, left, right);
+}
+
+}  // namespace stepmap

@@ -1,0 +1,36 @@
+#pragma once
+// The robot's body as oriented boxes, from its kinematic chain and joint angles: pelvis, torso,
+// head (and its markers), thighs, shins and feet. The simulator draws these into the traced scene
+// (so head sensors see the robot's own legs and feet, as a real robot's do), and the depth path
+// drops the points inside them (the body filter), from the encoders and the head's mocap pose.
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/kinematics.h"
+#include "core/pose.h"
+#include "core/recording.h"
+#include "core/result.h"
+#include "core/robot_model.h"
+
+namespace stepmap {
+
+struct BodyBox {
+  Pose T_world_box = Pose::Identity();  // the box's centre and axes
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  bool marker = false;  // a dark head marker rather than the body
+};
+
+std::vector<BodyBox> robot_body_boxes(const RobotModel& robot, const Pose& T_world_pelvis,
+                                      const LegAngles& left, const LegAngles& right);
+
+// The body at time t as a recording knows it: the joint angles of robot.csv (linearly
+// interpolated between its states; the first 6 joints are the left leg's, the next 6 the right's,
+// as core/kinematics.h names them) and the head's pose (the head's mocap body, whose frame is the
+// chain's head frame), the pelvis placed under the head through the chain. Errors when t lies
+// outside the log or the log lacks the leg joints.
+Result<std::vector<BodyBox>> body_from_log(const RobotModel& robot, const RobotLog& log,
+                                           const Pose& T_world_head, double t);
+
+}  // namespace stepmap
