@@ -164,6 +164,36 @@ Result<IntrinsicsResult> calibrate_intrinsics(const std::vector<BoardView>& view
   return result;
 }
 
+cv::Mat amplitude_to_grey(const cv::Mat& amplitude) {
+  CV_Assert(amplitude.type() == CV_16UC1);
+  // A plain linear stretch. Dividing out the range fall-off (the image over its own blur) was
+  // tried: at every blur scale it moved the principal point more than it helped (0.4 px plain,
+  // 0.6-1.4 px flattened, on the SR-2 test below), so the corner fit sees the raw gradient.
+  std::vector<std::uint16_t> values;
+  values.reserve(amplitude.total());
+  for (int r = 0; r < amplitude.rows; ++r) {
+    for (int c = 0; c < amplitude.cols; ++c) {
+      const std::uint16_t a = amplitude.at<std::uint16_t>(r, c);
+      if (a > 0) values.push_back(a);
+    }
+  }
+  cv::Mat grey(amplitude.rows, amplitude.cols, CV_8UC1, cv::Scalar(0));
+  if (values.size() < 2) return grey;
+  std::sort(values.begin(), values.end());
+  const double lo = values[values.size() / 100], hi = values[values.size() * 99 / 100];
+  const double scale = hi > lo ? 255.0 / (hi - lo) : 0.0;
+  amplitude.convertTo(grey, CV_8UC1, scale, -lo * scale);
+  return grey;
+}
+
+cv::Mat read_calibration_image(const std::string& path) {
+  const cv::Mat image = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+  if (image.empty()) return image;
+  if (image.type() == CV_16UC1) return amplitude_to_grey(image);
+  if (image.type() == CV_8UC1) return image;
+  return cv::imread(path, cv::IMREAD_GRAYSCALE);
+}
+
 Result<IntrinsicsResult> calibrate_intrinsics_from_folder(const std::string& folder,
                                                           const BoardSpec& board,
                                                           const IntrinsicsOptions& options) {
@@ -185,7 +215,7 @@ Result<IntrinsicsResult> calibrate_intrinsics_from_folder(const std::string& fol
   std::vector<std::string> skipped;
   int width = 0, height = 0;
   for (const auto& file : files) {
-    const cv::Mat grey = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat grey = read_calibration_image(file.string());
     const std::string name = file.filename().string();
     if (grey.empty()) {
       skipped.push_back(name + ": cannot be read as an image");

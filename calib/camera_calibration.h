@@ -35,8 +35,16 @@ Result<IntrinsicsResult> calibrate_intrinsics(const std::vector<BoardView>& view
                                               const BoardSpec& board,
                                               const IntrinsicsOptions& options = {});
 
-// Every .png/.jpg/.jpeg/.bmp/.tif(f) in a folder, in name order; views where the board is not
-// found are reported in skipped_views.
+// A 16-bit amplitude image (a time-of-flight sensor's, whose values span a few hundred to tens of
+// thousands with range) as 8-bit grey for the corner detector: stretched linearly between the 1st
+// and 99th percentiles of its non-zero pixels.
+cv::Mat amplitude_to_grey(const cv::Mat& amplitude);
+// An image for calibration: 8-bit as grey, 16-bit (ToF amplitude) stretched as above; empty when
+// it cannot be read.
+cv::Mat read_calibration_image(const std::string& path);
+
+// Every .png/.jpg/.jpeg/.bmp/.tif(f) in a folder, in name order, colour, grey or 16-bit ToF
+// amplitude images alike; views where the board is not found are reported in skipped_views.
 Result<IntrinsicsResult> calibrate_intrinsics_from_folder(const std::string& folder,
                                                           const BoardSpec& board,
                                                           const IntrinsicsOptions& options = {});

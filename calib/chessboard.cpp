@@ -67,11 +67,16 @@ Result<std::vector<Eigen::Vector2d>> detect_corners(const cv::Mat& image, const 
   // the neighbouring corners pulls the estimate (seen at 0.9), and on a distant 13x12 board with
   // 10 px squares this refinement halves the sector detector's own error (floor-pose test).
   double spacing = 1e9;
+  // Along rows and down columns: non-square pixels (a ToF's) make the two differ.
+  const auto pair_spacing = [&](int a_index, int b_index) {
+    const auto& a = found[static_cast<std::size_t>(a_index)];
+    const auto& b = found[static_cast<std::size_t>(b_index)];
+    spacing = std::min(spacing, static_cast<double>(std::hypot(a.x - b.x, a.y - b.y)));
+  };
   for (int j = 0; j < board.rows; ++j) {
-    for (int i = 0; i + 1 < board.cols; ++i) {
-      const auto& a = found[static_cast<std::size_t>(j * board.cols + i)];
-      const auto& b = found[static_cast<std::size_t>(j * board.cols + i + 1)];
-      spacing = std::min(spacing, static_cast<double>(std::hypot(a.x - b.x, a.y - b.y)));
+    for (int i = 0; i < board.cols; ++i) {
+      if (i + 1 < board.cols) pair_spacing(j * board.cols + i, j * board.cols + i + 1);
+      if (j + 1 < board.rows) pair_spacing(j * board.cols + i, (j + 1) * board.cols + i);
     }
   }
   const int half = std::clamp(static_cast<int>(spacing * 0.6), 2, 11);

@@ -95,4 +95,40 @@ ImageRGB8 render_checkerboard(const Checkerboard& board, const CameraModel& came
   return image;
 }
 
+std::vector<float> render_checkerboard_amplitude(const Checkerboard& board,
+                                                 const CameraModel& camera, const Pose& T_cam_board,
+                                                 const AmplitudeRenderOptions& options) {
+  std::vector<float> amplitude(std::size_t{camera.width} * camera.height, 0.0f);
+  const Pose T_board_cam = T_cam_board.inverse();
+  const Eigen::Matrix3d R = T_board_cam.linear();
+  const Eigen::Vector3d o = T_board_cam.translation();
+  const int n = std::max(1, options.supersample);
+  parallel_for(camera.height, 8, [&](std::size_t v0, std::size_t v1) {
+    for (std::size_t v = v0; v < v1; ++v) {
+      for (std::uint32_t u = 0; u < camera.width; ++u) {
+        double acc = 0;
+        for (int sy = 0; sy < n; ++sy) {
+          for (int sx = 0; sx < n; ++sx) {
+            double x = 0, y = 0;
+            undistort_normalized(
+                camera.distortion, (u + (sx + 0.5) / n - 0.5 - camera.cx) / camera.fx,
+                (static_cast<double>(v) + (sy + 0.5) / n - 0.5 - camera.cy) / camera.fy, x, y);
+            const Eigen::Vector3d ray = R * Eigen::Vector3d(x, y, 1.0).normalized();
+            if (std::abs(ray.z()) < 1e-12) continue;
+            const double t = -o.z() / ray.z();  // the unit ray's length to the plane: the range
+            if (t <= 0) continue;
+            const double grey =
+                checkerboard_value(board, o.x() + t * ray.x(), o.y() + t * ray.y(), options.board);
+            acc += options.amplitude_at_1m * (grey / 255.0) * std::abs(ray.z()) / (t * t);
+          }
+        }
+        double a = acc / (n * n);
+        a += options.noise_fraction * a * pixel_noise(options.seed, v * camera.width + u);
+        amplitude[v * camera.width + u] = static_cast<float>(std::max(a, 0.0));
+      }
+    }
+  });
+  return amplitude;
+}
+
 }  // namespace stepmap::sim

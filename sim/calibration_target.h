@@ -5,6 +5,7 @@
 // undistorted to its ray and intersected with the board), so edges are exact up to the
 // supersampling, and corner detection error is the detector's own.
 #include <cstdint>
+#include <vector>
 
 #include "core/camera.h"
 #include "core/image.h"
@@ -35,6 +36,22 @@ struct TargetRenderOptions {
 // The raw (distorted) image of the board at T_cam_board, grey in all three channels.
 ImageRGB8 render_checkerboard(const Checkerboard& board, const CameraModel& camera,
                               const Pose& T_cam_board, const TargetRenderOptions& options = {});
+
+// A time-of-flight sensor's amplitude image of the board (its intrinsics are calibrated on these,
+// paper 000 section IV): per sub-pixel, amplitude_at_1m x reflectivity x cos(incidence) / r^2
+// (the board's grey level / 255 as reflectivity), averaged over the pixel, with Gaussian noise of
+// `noise_fraction` of the amplitude. Row-major from the top row; what the sensor writes as its
+// 16-bit amplitude PNG.
+struct AmplitudeRenderOptions {
+  int supersample = 4;
+  double amplitude_at_1m = 20000;
+  double noise_fraction = 0.02;
+  std::uint64_t seed = 1;
+  TargetRenderOptions board;  // grey levels of the squares, border and background
+};
+std::vector<float> render_checkerboard_amplitude(const Checkerboard& board,
+                                                 const CameraModel& camera, const Pose& T_cam_board,
+                                                 const AmplitudeRenderOptions& options = {});
 
 // Grey level of the board surface at board-frame (x, y), before noise.
 std::uint8_t checkerboard_value(const Checkerboard& board, double x, double y,

@@ -374,3 +374,88 @@ TEST(Calibration, TofOffsetMaskFromAWallRemovesTheInjectedOffsets) {
 
 }  // namespace
 }  // namespace stepmap
+
+namespace stepmap {
+namespace {
+
+// The ToF's own intrinsics by Zhang's method on its amplitude images (paper 000, section IV): an
+// SR-2 (160 x 124, non-square pixels) given a lens distortion, 16 views of a 5 x 4 board of
+// 90 mm squares at 0.9 .. 1.2 m (18 px squares: at 60 mm, 12 x 9 px, the corner detector's own
+// bias moved fx by 0.7 %), rendered as the sensor's 16-bit amplitude (reflectivity, range
+// fall-off, incidence, 2 % noise), written as the PNGs it records, and calibrated from the folder.
+TEST(Calibration, TofIntrinsicsFromAmplitudeImages) {
+  CameraModel truth = sim::swissranger_sr2();
+  truth.distortion.k1 = -0.18;
+  truth.distortion.k2 = 0.06;
+  const calib::BoardSpec board{5, 4, 0.09};
+  const auto dir = temp_dir("tof_amplitude");
+  // Tilted views, then views pushed toward the image's corners and edges (the distortion is
+  // learnt where the corners reach).
+  const double tilts[][4] = {
+      {0.0, 0.0, 0.0, 0.0},     {0.45, 0.0, 0.05, 0.02},   {-0.45, 0.1, -0.05, 0},
+      {0.1, 0.45, 0.0, 0.04},   {0.0, -0.45, 0.02, -0.04}, {0.3, 0.3, -0.08, -0.05},
+      {-0.3, -0.3, 0.08, 0.05}, {0.3, -0.3, 0.1, -0.06},   {-0.3, 0.3, -0.1, 0.06},
+      {0.1, 0.0, 0.2, 0.14},    {0.0, 0.1, -0.2, -0.14},   {-0.1, 0.1, 0.2, -0.14},
+      {0.1, -0.1, -0.2, 0.14},  {0.0, 0.2, 0.22, 0.0},     {0.2, 0.0, -0.22, 0.0},
+      {0.1, 0.1, 0.0, 0.16}};
+  int k = 0;
+  // The image region the boards' corners covered (the model is learnt there only).
+  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+  for (const auto& t : tilts) {
+    sim::AmplitudeRenderOptions render;
+    render.seed = 300 + static_cast<std::uint64_t>(k);
+    const Pose T_cam_board = view_of_board(board, 0.9 + 0.1 * (k % 4), t[0], t[1], t[2], t[3]);
+    for (const Eigen::Vector3d& corner : calib::board_points(board)) {
+      Eigen::Vector2d px;
+      if (!calib::project(truth, T_cam_board * corner, px)) continue;
+      if (px.x() < 0 || px.y() < 0 || px.x() > truth.width || px.y() > truth.height) continue;
+      u0 = std::min(u0, px.x());
+      u1 = std::max(u1, px.x());
+      v0 = std::min(v0, px.y());
+      v1 = std::max(v1, px.y());
+    }
+    DepthImage amplitude(truth.width, truth.height);
+    amplitude.metres = sim::render_checkerboard_amplitude(
+        {board.cols, board.rows, board.square_m, 1}, truth, T_cam_board, render);
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", k++);
+    ASSERT_TRUE(write_depth_png16((dir / name).string(), amplitude, 1.0).ok());
+  }
+  calib::IntrinsicsOptions options;
+  options.zero_tangent = true;
+  auto run = calib::calibrate_intrinsics_from_folder(dir.string(), board, options);
+  ASSERT_TRUE(run.ok()) << run.message();
+  for (const auto& s : run->skipped_views) std::printf("skipped %s\n", s.c_str());
+  const CameraModel& c = run->calibration.camera;
+  std::printf(
+      "ToF amplitude boards (%zu of 16 used): fx %.3f (%.3f) fy %.3f (%.3f) cx %.3f (%.3f) cy "
+      "%.3f (%.3f) k1 %.4f (%.4f) rms %.3f px\n",
+      run->used_views.size(), c.fx, truth.fx, c.fy, truth.fy, c.cx, truth.cx, c.cy, truth.cy,
+      c.distortion.k1, truth.distortion.k1, run->calibration.rms_px);
+  EXPECT_GE(run->used_views.size(), 13u);
+  // Focal lengths within 0.5 %, the principal point within 1 px (Zhang's weakest parameter, at
+  // 160 px and 0.1 px of corner error), k1 within 0.01.
+  EXPECT_NEAR(c.fx, truth.fx, 0.005 * truth.fx);
+  EXPECT_NEAR(c.fy, truth.fy, 0.005 * truth.fy);
+  EXPECT_NEAR(c.cx, truth.cx, 1.0);
+  EXPECT_NEAR(c.cy, truth.cy, 1.0);
+  EXPECT_NEAR(c.distortion.k1, truth.distortion.k1, 0.01);
+  // The whole model where the boards were: distorted projections of the same rays agree.
+  double worst = 0;
+  for (double x = -0.45; x <= 0.45; x += 0.01) {
+    for (double y = -0.45; y <= 0.45; y += 0.01) {
+      Eigen::Vector2d a, b;
+      if (!calib::project(truth, {x, y, 1}, a) || !calib::project(c, {x, y, 1}, b)) continue;
+      if (a.x() < u0 || a.y() < v0 || a.x() > u1 || a.y() > v1) continue;
+      worst = std::max(worst, (a - b).norm());
+    }
+  }
+  std::printf("corners covered u %.1f..%.1f, v %.1f..%.1f px; worst difference there %.3f px\n", u0,
+              u1, v0, v1, worst);
+  // Within 1 px: the extremes of the covered region are where k2 and k3 trade off (0.86 px seen).
+  EXPECT_LT(worst, 1.0);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace stepmap
