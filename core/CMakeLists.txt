@@ -1,5 +1,7 @@
 add_library(stepmap_core
+  blobs.cpp
   c3d.cpp
+  colour_classes.cpp
   calibration_file.cpp
   camera.cpp
   depth_image.cpp

@@ -1,5 +1,6 @@
 #include "core/grid_spec.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -68,6 +69,43 @@ std::string to_string(const GridSpec& grid) {
   out << "GridSpec{origin=(" << grid.x0 << ", " << grid.y0 << "), res=" << grid.resolution
       << ", cells=" << grid.width << "x" << grid.height << "}";
   return out.str();
+}
+
+namespace {
+
+std::vector<std::array<std::int32_t, 2>> cover_axis(double fine0, double fine_res,
+                                                    std::uint32_t fine_n, double coarse0,
+                                                    double coarse_res, std::uint32_t coarse_n) {
+  std::vector<std::array<std::int32_t, 2>> out(coarse_n);
+  const auto n = static_cast<std::int64_t>(fine_n);
+  for (std::uint32_t c = 0; c < coarse_n; ++c) {
+    const double a = coarse0 + c * coarse_res, b = a + coarse_res;
+    // Fine centres fine0 + (i + 0.5) r in [a, b).
+    auto first = static_cast<std::int64_t>(std::ceil((a - fine0) / fine_res - 0.5));
+    auto last = static_cast<std::int64_t>(std::ceil((b - fine0) / fine_res - 0.5)) - 1;
+    first = std::max<std::int64_t>(first, 0);
+    last = std::min<std::int64_t>(last, n - 1);
+    if (first > last) {
+      const auto under =
+          static_cast<std::int64_t>(std::floor((a + 0.5 * coarse_res - fine0) / fine_res));
+      first = last = under;
+      if (under < 0 || under >= n) {
+        first = 1;
+        last = 0;
+      }
+    }
+    out[c] = {static_cast<std::int32_t>(first), static_cast<std::int32_t>(last)};
+  }
+  return out;
+}
+
+}  // namespace
+
+CellCover cell_cover(const GridSpec& fine, const GridSpec& coarse) {
+  return {
+      cover_axis(fine.x0, fine.resolution, fine.width, coarse.x0, coarse.resolution, coarse.width),
+      cover_axis(fine.y0, fine.resolution, fine.height, coarse.y0, coarse.resolution,
+                 coarse.height)};
 }
 
 }  // namespace stepmap

@@ -2,10 +2,12 @@
 // GridSpec: the floor grid every map and kernel shares (DESIGN.md, Conventions/Grids).
 // Cell (i, j) covers [x0 + i*res, x0 + (i+1)*res) x [y0 + j*res, y0 + (j+1)*res) and is sampled
 // at its centre; in memory row j = 0 is the lowest y, cells are stored row-major (index j*W + i).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/result.h"
 
@@ -41,5 +43,15 @@ Result<GridSpec> grid_from_extent(double x0, double y0, double width_m, double h
 Result<GridSpec> parse_grid(std::string_view text);
 
 std::string to_string(const GridSpec& grid);
+
+// Which cells of `fine` each cell of `coarse` gathers when a layer is resampled to another grid:
+// per coarse column, the fine columns whose centres lie in it, [first, last] (clamped to the
+// grid); a coarse column with none (a finer grid, or past the fine grid's edge) takes the fine
+// column under its centre, and (1, 0) when even that is off the grid. `rows` likewise. Computed
+// once per grid pair, shared by the occupancy kernel's host wrapper and its reference.
+struct CellCover {
+  std::vector<std::array<std::int32_t, 2>> columns, rows;
+};
+CellCover cell_cover(const GridSpec& fine, const GridSpec& coarse);
 
 }  // namespace stepmap

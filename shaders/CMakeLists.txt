@@ -7,3 +7,6 @@ stepmap_add_shader(scatter_max_heights_native_float
                    DEFINES STEPMAP_NATIVE_FLOAT_MAX)
 stepmap_add_shader(merge_heights ${CMAKE_CURRENT_SOURCE_DIR}/merge_heights.comp)
 stepmap_add_shader(median_heights ${CMAKE_CURRENT_SOURCE_DIR}/median_heights.comp)
+stepmap_add_shader(segment_floor ${CMAKE_CURRENT_SOURCE_DIR}/segment_floor.comp)
+stepmap_add_shader(morph_mask ${CMAKE_CURRENT_SOURCE_DIR}/morph_mask.comp)
+stepmap_add_shader(occupancy_from_mask ${CMAKE_CURRENT_SOURCE_DIR}/occupancy_from_mask.comp)

@@ -44,6 +44,7 @@ target_link_libraries(test_sim_recording PRIVATE stepmap_localize nlohmann_json:
 add_dependencies(test_sim_recording stepmap)
 stepmap_test(test_kinematics test_kinematics.cpp)
 stepmap_test(test_depth_conformance test_depth_conformance.cpp)
+stepmap_test(test_camera_conformance test_camera_conformance.cpp)
 stepmap_test(test_map_depth test_map_depth.cpp)
 target_compile_definitions(test_map_depth PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_map_depth PRIVATE nlohmann_json::nlohmann_json stepmap_planner)

@@ -1,0 +1,38 @@
+#pragma once
+// Connected components of an obstacle mask on a grid, with their moments (paper 000, section
+// III-C: each obstacle's blob, its centroid, area, axes and orientation). 8-connectivity; labels
+// 1, 2, ... in raster order of each component's first cell (row 0 first, then by column), so
+// any two implementations agree exactly (DESIGN.md). This runs on the CPU: see
+// docs/ARCHITECTURE.md for why, with the numbers.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/grid_spec.h"
+
+namespace stepmap {
+
+// Labels per cell (0 = background) of a width x height mask (non-zero = set); `count` gets the
+// number of components.
+std::vector<std::uint32_t> label_components(std::span<const std::uint32_t> mask,
+                                            std::uint32_t width, std::uint32_t height,
+                                            std::uint32_t& count);
+
+struct Blob {
+  std::uint32_t label = 0;
+  std::size_t cells = 0;
+  double area = 0;                        // [m^2]
+  double cx = 0, cy = 0;                  // centroid [m]
+  double major_axis = 0, minor_axis = 0;  // side lengths of the rectangle with its moments [m]
+  double orientation = 0;                 // major axis heading [rad], in (-pi/2, pi/2]
+  std::uint32_t i0 = 0, j0 = 0, i1 = 0, j1 = 0;  // bounding box [cells], inclusive
+  int colour_class = -1;  // the most common class among its cells (segment layer), -1 if none
+};
+
+// Moments of each labelled component on `grid` (cell centres; a rectangle of side L filled at
+// cell centres has variance (L^2 - res^2) / 12 along it). `segment`, when given, names each
+// blob's colour class (values 2 + k as reference/camera_path.h).
+std::vector<Blob> blob_moments(std::span<const std::uint32_t> labels, std::uint32_t count,
+                               const GridSpec& grid, std::span<const std::uint32_t> segment = {});
+
+}  // namespace stepmap

@@ -1,0 +1,204 @@
+#include "kernels/camera_path.h"
+
+#include <cstring>
+
+#include "kernels/depth_points.h"  // pack_body_boxes: the robot's boxes as both kernels read them
+#include "runtime/context.h"
+#include "shaders/layouts/camera_path.h"
+#include "shaders/morph_mask.spv.h"
+#include "shaders/occupancy_from_mask.spv.h"
+#include "shaders/segment_floor.spv.h"
+
+namespace stepmap::kernels {
+
+namespace {
+
+// 16 x 4 cells per workgroup: 64 invocations, 8 llvmpipe lanes x 8 (any GPU's warp divides it).
+constexpr std::uint32_t kGroupX = 16, kGroupY = 4;
+
+std::uint32_t groups(std::uint32_t n, std::uint32_t per) {
+  return std::max(1u, (n + per - 1) / per);
+}
+
+std::vector<std::uint32_t> read_words(vk::StorageBuffer& b, std::size_t n) {
+  std::vector<std::uint32_t> v(n);
+  std::memcpy(v.data(), b.host_bytes().data(), n * sizeof(std::uint32_t));
+  return v;
+}
+
+}  // namespace
+
+Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
+                                                        DeviceFloorMosaic& mosaic,
+                                                        std::span<const ColourClass> classes,
+                                                        const GridSpec& occupancy_grid,
+                                                        const SegmentationOptions& options) {
+  if (classes.empty() || classes.size() > kMaxColourClasses) {
+    return make_error("segmentation: 1 to " + std::to_string(kMaxColourClasses) +
+                      " colour classes (got " + std::to_string(classes.size()) + ")");
+  }
+  if (options.open_x == 0 || options.open_y == 0 || options.open_x > 63 || options.open_y > 63) {
+    return make_error("segmentation: the opening's rectangle must be 1 .. 63 cells a side");
+  }
+  if (!(options.body_margin >= 0 && std::isfinite(options.body_margin))) {
+    return make_error("segmentation: the body margin must be finite and >= 0");
+  }
+  STEPMAP_TRY(validate(occupancy_grid));
+  SegmentationKernels k;
+  k.grid_ = mosaic.grid();
+  k.occupancy_grid_ = occupancy_grid;
+  k.options_ = options;
+  k.pitch_ = mosaic.pitch();
+  k.class_count_ = static_cast<std::uint32_t>(classes.size());
+  const VkDeviceSize cells = k.grid_.cell_count();
+  auto make = [&](VkDeviceSize bytes, vk::HostAccess access) {
+    return vk::StorageBuffer::create(ctx, bytes, access);
+  };
+  auto cls = make(kMaxColourClasses * sizeof(layouts::ColourClassGpu), vk::HostAccess::Write);
+  auto boxes = make(kMaxRobotBoxes * sizeof(layouts::BodyBoxGpu), vk::HostAccess::Write);
+  auto segment = make(cells * 4, vk::HostAccess::Read);
+  auto a = make(cells * 4, vk::HostAccess::None);
+  auto b = make(cells * 4, vk::HostAccess::Read);
+  const CellCover cover = cell_cover(k.grid_, occupancy_grid);
+  for (const auto& c : cover.columns) k.cover_words_.insert(k.cover_words_.end(), {c[0], c[1]});
+  for (const auto& r : cover.rows) k.cover_words_.insert(k.cover_words_.end(), {r[0], r[1]});
+  auto cover_buffer = make(k.cover_words_.size() * 4, vk::HostAccess::Write);
+  auto occupancy = make(VkDeviceSize{occupancy_grid.cell_count()} * 4, vk::HostAccess::Read);
+  for (auto* r : {&cls, &boxes, &segment, &a, &b, &cover_buffer, &occupancy}) {
+    if (!*r) return r->error();
+  }
+  k.classes_ = std::move(*cls);
+  k.boxes_ = std::move(*boxes);
+  k.segment_ = std::move(*segment);
+  k.mask_a_ = std::move(*a);
+  k.mask_b_ = std::move(*b);
+  k.cover_ = std::move(*cover_buffer);
+  k.occupancy_ = std::move(*occupancy);
+  // The class table, written once (it does not change per frame).
+  std::vector<layouts::ColourClassGpu> table;
+  for (const ColourClass& c : classes) {
+    const auto pack = [](const std::array<std::uint8_t, 3>& v) {
+      return std::uint32_t{v[0]} | (std::uint32_t{v[1]} << 8) | (std::uint32_t{v[2]} << 16);
+    };
+    table.push_back({{pack(c.lo), pack(c.hi), 0u, 0u}});
+  }
+  k.class_table_ = std::move(table);
+
+  auto pipeline = [&](const char* name, std::span<const std::uint32_t> spirv, std::size_t bindings,
+                      std::uint32_t push, std::uint32_t sets) {
+    vk::PipelineDesc desc;
+    desc.name = name;
+    desc.spirv = spirv;
+    desc.bindings = std::vector<vk::BindingKind>(bindings, vk::BindingKind::StorageBuffer);
+    desc.push_constant_bytes = push;
+    desc.specialization = {kGroupX, kGroupY};
+    desc.max_descriptor_sets = sets;
+    return vk::ComputePipeline::create(ctx, desc);
+  };
+  auto sp = pipeline("segment_floor", segment_floor_spv, 5, sizeof(layouts::SegmentFloorPush), 1);
+  auto mp = pipeline("morph_mask", morph_mask_spv, 2, sizeof(layouts::MorphMaskPush), 4);
+  auto op = pipeline("occupancy_from_mask", occupancy_from_mask_spv, 4,
+                     sizeof(layouts::OccupancyPush), 1);
+  if (!sp) return sp.error();
+  if (!mp) return mp.error();
+  if (!op) return op.error();
+  k.segment_pipeline_ = std::move(*sp);
+  k.morph_pipeline_ = std::move(*mp);
+  k.occupancy_pipeline_ = std::move(*op);
+  const vk::BindingResource seg_res[] = {{mosaic.rgba().handle(), VK_NULL_HANDLE},
+                                         {mosaic.last_seen().handle(), VK_NULL_HANDLE},
+                                         {k.classes_.handle(), VK_NULL_HANDLE},
+                                         {k.boxes_.handle(), VK_NULL_HANDLE},
+                                         {k.segment_.handle(), VK_NULL_HANDLE}};
+  auto seg_set = k.segment_pipeline_.bind(seg_res);
+  if (!seg_set) return seg_set.error();
+  k.segment_set_ = *seg_set;
+  // segment -> A (erode x) -> B (erode y) -> A (dilate x) -> B (dilate y).
+  VkBuffer chain[5] = {k.segment_.handle(), k.mask_a_.handle(), k.mask_b_.handle(),
+                       k.mask_a_.handle(), k.mask_b_.handle()};
+  for (int p = 0; p < 4; ++p) {
+    const vk::BindingResource res[] = {{chain[p], VK_NULL_HANDLE}, {chain[p + 1], VK_NULL_HANDLE}};
+    auto set = k.morph_pipeline_.bind(res);
+    if (!set) return set.error();
+    k.morph_sets_[p] = *set;
+  }
+  const vk::BindingResource occ_res[] = {{k.mask_b_.handle(), VK_NULL_HANDLE},
+                                         {k.segment_.handle(), VK_NULL_HANDLE},
+                                         {k.cover_.handle(), VK_NULL_HANDLE},
+                                         {k.occupancy_.handle(), VK_NULL_HANDLE}};
+  auto occ_set = k.occupancy_pipeline_.bind(occ_res);
+  if (!occ_set) return occ_set.error();
+  k.occupancy_set_ = *occ_set;
+  return k;
+}
+
+Status SegmentationKernels::record(vk::FrameRecorder& frame, std::span<const BodyBox> body) {
+  if (body.size() > kMaxRobotBoxes) {
+    return make_error("segmentation: " + std::to_string(body.size()) + " robot boxes (at most " +
+                      std::to_string(kMaxRobotBoxes) + ")");
+  }
+  for (const BodyBox& b : body) {
+    STEPMAP_TRY(validate_pose(b.T_world_box, "segmentation: a robot box"));
+    if (!(b.size.allFinite() && b.size.minCoeff() >= 0)) {
+      return make_error("segmentation: a robot box with a negative or non-finite size");
+    }
+  }
+  if (!tables_uploaded_) {
+    // Fixed for the kernels' life: uploaded with the first frame.
+    STEPMAP_TRY(frame.upload(cover_, std::as_bytes(std::span(cover_words_))));
+    STEPMAP_TRY(frame.upload(classes_, std::as_bytes(std::span(class_table_))));
+    tables_uploaded_ = true;
+  }
+  if (!body.empty()) {
+    const auto packed = pack_body_boxes(body, options_.body_margin);
+    STEPMAP_TRY(frame.upload(boxes_, std::as_bytes(std::span(packed))));
+  }
+  layouts::SegmentFloorPush sp{};
+  sp.grid = {static_cast<float>(grid_.x0), static_cast<float>(grid_.y0),
+             static_cast<float>(grid_.resolution), 0.0f};
+  sp.size = {grid_.width, grid_.height, pitch_, class_count_};
+  sp.body = {static_cast<std::uint32_t>(body.size()), 0u, 0u, 0u};
+  const std::uint32_t gx = groups(grid_.width, kGroupX), gy = groups(grid_.height, kGroupY);
+  STEPMAP_TRY(
+      frame.dispatch(segment_pipeline_, segment_set_, std::as_bytes(std::span(&sp, 1)), gx, gy));
+  for (std::uint32_t p = 0; p < 4; ++p) {
+    layouts::MorphMaskPush mp{};
+    const bool along_x = (p & 1u) == 0;
+    mp.size = {grid_.width, grid_.height, along_x ? options_.open_x : options_.open_y, p};
+    mp.source = {p == 0 ? 1u : 0u, 0u, 0u, 0u};
+    STEPMAP_TRY(
+        frame.dispatch(morph_pipeline_, morph_sets_[p], std::as_bytes(std::span(&mp, 1)), gx, gy));
+  }
+  layouts::OccupancyPush op{};
+  op.size = {grid_.width, grid_.height, occupancy_grid_.width, occupancy_grid_.height};
+  return frame.dispatch(occupancy_pipeline_, occupancy_set_, std::as_bytes(std::span(&op, 1)),
+                        groups(occupancy_grid_.width, kGroupX),
+                        groups(occupancy_grid_.height, kGroupY));
+}
+
+Status SegmentationKernels::record_download(vk::FrameRecorder& frame, bool segment_too) {
+  STEPMAP_TRY(frame.download(mask_b_));
+  if (segment_too) STEPMAP_TRY(frame.download(segment_));
+  return frame.download(occupancy_);
+}
+
+std::vector<std::uint32_t> SegmentationKernels::mask() {
+  return read_words(mask_b_, grid_.cell_count());
+}
+std::vector<std::uint32_t> SegmentationKernels::segment() {
+  return read_words(segment_, grid_.cell_count());
+}
+std::vector<std::uint32_t> SegmentationKernels::occupancy_values() {
+  return read_words(occupancy_, occupancy_grid_.cell_count());
+}
+
+OccupancyGrid SegmentationKernels::occupancy() {
+  const std::vector<std::uint32_t> v = occupancy_values();
+  OccupancyGrid g = OccupancyGrid::filled(occupancy_grid_, kOccUnknown);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    g.cells[i] = v[i] == 100 ? kOccOccupied : (v[i] == 0 ? kOccFree : kOccUnknown);
+  }
+  return g;
+}
+
+}  // namespace stepmap::kernels

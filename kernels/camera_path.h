@@ -1,0 +1,68 @@
+#pragma once
+// Host wrappers of the camera path's kernels after the warp (shaders/segment_floor.comp,
+// shaders/morph_mask.comp, shaders/occupancy_from_mask.comp): the device mosaic's colours to the
+// segment layer, the opening of the obstacle mask, and the occupancy grid at its own
+// resolution. Same meaning as reference/camera_path.h. All record into the caller's frame, after
+// the warp, so a frame's camera path is one submit.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/colour_classes.h"
+#include "core/grid_spec.h"
+#include "core/occupancy_grid.h"
+#include "core/result.h"
+#include "core/robot_body.h"
+#include "kernels/device_floor_mosaic.h"
+#include "runtime/buffer.h"
+#include "runtime/frame.h"
+#include "runtime/pipeline.h"
+#include "shaders/layouts/camera_path.h"
+
+namespace stepmap::kernels {
+
+struct SegmentationOptions {
+  std::uint32_t open_x = 3, open_y = 3;  // the opening's rectangle [cells]
+  float body_margin = 0.03f;             // around the robot's boxes whose floor is never obstacle
+};
+
+class SegmentationKernels {
+ public:
+  static constexpr std::uint32_t kMaxRobotBoxes = 32;
+
+  static Result<SegmentationKernels> create(const vk::Context& ctx, DeviceFloorMosaic& mosaic,
+                                            std::span<const ColourClass> classes,
+                                            const GridSpec& occupancy_grid,
+                                            const SegmentationOptions& options = {});
+
+  // Records the segmentation, the four passes of the opening and the occupancy grid. `body`:
+  // the robot's boxes this frame (up to kMaxRobotBoxes).
+  Status record(vk::FrameRecorder& frame, std::span<const BodyBox> body = {});
+  // Records the downloads: the opened mask and the occupancy grid (what labelling and the
+  // planner need), and the segment layer when asked.
+  Status record_download(vk::FrameRecorder& frame, bool segment_too = false);
+
+  // After a download.
+  std::vector<std::uint32_t> mask();
+  std::vector<std::uint32_t> segment();
+  std::vector<std::uint32_t> occupancy_values();  // 100, 0 or 255 per cell
+  OccupancyGrid occupancy();
+
+  const GridSpec& grid() const { return grid_; }
+  const GridSpec& occupancy_grid() const { return occupancy_grid_; }
+
+ private:
+  SegmentationKernels() = default;
+  GridSpec grid_{}, occupancy_grid_{};
+  SegmentationOptions options_{};
+  std::uint32_t pitch_ = 0, class_count_ = 0;
+  vk::ComputePipeline segment_pipeline_, morph_pipeline_, occupancy_pipeline_;
+  vk::StorageBuffer classes_, boxes_, segment_, mask_a_, mask_b_, cover_, occupancy_;
+  bool tables_uploaded_ = false;
+  std::vector<std::int32_t> cover_words_;
+  std::vector<layouts::ColourClassGpu> class_table_;
+  VkDescriptorSet segment_set_ = VK_NULL_HANDLE, occupancy_set_ = VK_NULL_HANDLE;
+  VkDescriptorSet morph_sets_[4] = {VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE};
+};
+
+}  // namespace stepmap::kernels

@@ -1,0 +1,345 @@
+// The camera path after the warp, kernel against reference: shaders/segment_floor.comp,
+// morph_mask.comp and occupancy_from_mask.comp against reference/camera_path.cpp on random
+// mosaics, colour classes, robot boxes, structuring elements and occupancy grids; the CPU
+// labelling (core/blobs.h) against OpenCV; YUV against OpenCV on every colour.
+//
+// Tolerances: the segment layer, the opened mask and the occupancy grid are exact (integer
+// arithmetic, and the occupancy cover computed once on the host), except segment cells whose
+// centre lies within 1e-4 m of a robot box's edge: the kernel tests the footprint in float, the
+// reference in double (float's 6e-8 relative error on coordinates of a few metres is 1e-6 m).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+
+#include "core/blobs.h"
+#include "core/colour_classes.h"
+#include "kernels/camera_path.h"
+#include "kernels/device_floor_mosaic.h"
+#include "prng.h"
+#include "reference/camera_path.h"
+#include "vulkan_fixture.h"
+
+namespace stepmap {
+namespace {
+
+TEST(ColourClasses, YuvMatchesOpenCvOnEveryColour) {
+  cv::Mat rgb(4096, 4096, CV_8UC3);
+  for (int i = 0; i < 1 << 24; ++i) {
+    std::uint8_t* p = rgb.ptr<std::uint8_t>(0) + 3 * i;
+    p[0] = static_cast<std::uint8_t>(i & 255);
+    p[1] = static_cast<std::uint8_t>((i >> 8) & 255);
+    p[2] = static_cast<std::uint8_t>(i >> 16);
+  }
+  cv::Mat yuv;
+  cv::cvtColor(rgb, yuv, cv::COLOR_RGB2YUV);
+  std::size_t mismatches = 0;
+  for (int i = 0; i < 1 << 24; ++i) {
+    const std::uint8_t* p = rgb.ptr<std::uint8_t>(0) + 3 * i;
+    const std::uint8_t* q = yuv.ptr<std::uint8_t>(0) + 3 * i;
+    const Yuv m = rgb_to_yuv(p[0], p[1], p[2]);
+    mismatches += m.y != q[0] || m.u != q[1] || m.v != q[2];
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+
+TEST(ColourClasses, LearnWriteReadAndRefuseBadFiles) {
+  test::Prng rng(5);
+  std::vector<std::array<std::uint8_t, 3>> red;
+  for (int i = 0; i < 2000; ++i) {
+    red.push_back({static_cast<std::uint8_t>(180 + rng.below(40)),
+                   static_cast<std::uint8_t>(20 + rng.below(30)),
+                   static_cast<std::uint8_t>(20 + rng.below(30))});
+  }
+  red.push_back({255, 255, 255});  // one outlier, trimmed away
+  auto cls = learn_colour_class("red", red);
+  ASSERT_TRUE(cls.ok()) << cls.message();
+  std::size_t inside = 0;
+  for (const auto& p : red) inside += cls->contains(rgb_to_yuv(p[0], p[1], p[2]));
+  EXPECT_GE(inside, red.size() * 98 / 100);
+  EXPECT_FALSE(cls->contains(rgb_to_yuv(255, 255, 255)));
+  EXPECT_FALSE(cls->contains(rgb_to_yuv(196, 196, 186)));  // the lab's floor
+  EXPECT_FALSE(learn_colour_class("few", std::span(red).first(5)).ok());
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "stepmap_classes.yaml").string();
+  ASSERT_TRUE(write_colour_classes(path, {*cls}).ok());
+  auto back = read_colour_classes(path);
+  ASSERT_TRUE(back.ok()) << back.message();
+  ASSERT_EQ(back->size(), 1u);
+  EXPECT_EQ((*back)[0].name, "red");
+  EXPECT_EQ((*back)[0].lo, cls->lo);
+  EXPECT_EQ((*back)[0].hi, cls->hi);
+  std::ofstream(path) << "classes:\n  - {name: bad, y: [200, 100], u: [0, 255], v: [0, 255]}\n";
+  auto inverted = read_colour_classes(path);
+  ASSERT_FALSE(inverted.ok());
+  EXPECT_NE(inverted.message().find("'bad' y"), std::string::npos) << inverted.message();
+  std::ofstream(path) << "nothing: here\n";
+  EXPECT_FALSE(read_colour_classes(path).ok());
+  EXPECT_FALSE(read_colour_classes(path + ".missing").ok());
+  std::filesystem::remove(path);
+}
+
+// Labels against OpenCV's connectedComponentsWithStats (8-connectivity): the same partition,
+// numbered in raster order of first cells; areas and centroids agree.
+TEST(Blobs, LabelsMatchOpenCvAndRasterOrder) {
+  for (std::uint64_t seed : test::test_seeds({21, 22, 23})) {
+    test::Prng rng(seed);
+    const std::uint32_t w = 40 + rng.below(200), h = 30 + rng.below(150);
+    std::vector<std::uint32_t> mask(std::size_t{w} * h, 0);
+    cv::Mat m(static_cast<int>(h), static_cast<int>(w), CV_8UC1, cv::Scalar(0));
+    // Random rectangles and specks, touching in places (diagonals included).
+    for (int r = 0; r < 40; ++r) {
+      const std::uint32_t x = rng.below(w), y = rng.below(h);
+      const std::uint32_t rw = 1 + rng.below(20), rh = 1 + rng.below(20);
+      for (std::uint32_t j = y; j < std::min(h, y + rh); ++j) {
+        for (std::uint32_t i = x; i < std::min(w, x + rw); ++i) {
+          mask[std::size_t{j} * w + i] = 1;
+          m.at<std::uint8_t>(static_cast<int>(j), static_cast<int>(i)) = 1;
+        }
+      }
+    }
+    for (int s = 0; s < 200; ++s) {
+      const std::uint32_t i = rng.below(w), j = rng.below(h);
+      mask[std::size_t{j} * w + i] = 1;
+      m.at<std::uint8_t>(static_cast<int>(j), static_cast<int>(i)) = 1;
+    }
+    std::uint32_t count = 0;
+    const auto labels = label_components(mask, w, h, count);
+    cv::Mat cv_labels, stats, centroids;
+    const int cv_count =
+        cv::connectedComponentsWithStats(m, cv_labels, stats, centroids, 8, CV_32S);
+    ASSERT_EQ(static_cast<int>(count) + 1, cv_count) << "seed " << seed;
+    // Same partition: a bijection between the two labellings.
+    std::vector<int> to_cv(count + 1, -1);
+    std::uint32_t next_first = 1;
+    for (std::uint32_t j = 0; j < h; ++j) {
+      for (std::uint32_t i = 0; i < w; ++i) {
+        const std::uint32_t l = labels[std::size_t{j} * w + i];
+        const int c = cv_labels.at<int>(static_cast<int>(j), static_cast<int>(i));
+        ASSERT_EQ(l == 0, c == 0);
+        if (l == 0) continue;
+        if (to_cv[l] < 0) {
+          ASSERT_EQ(l, next_first++) << "labels must appear in raster order";
+          to_cv[l] = c;
+        }
+        ASSERT_EQ(to_cv[l], c) << "cell (" << i << ", " << j << ")";
+      }
+    }
+    const GridSpec grid{0.0, 0.0, 1.0, w, h};
+    const auto blobs = blob_moments(labels, count, grid);
+    ASSERT_EQ(blobs.size(), count);
+    for (const Blob& b : blobs) {
+      const int c = to_cv[b.label];
+      EXPECT_EQ(static_cast<int>(b.cells), stats.at<int>(c, cv::CC_STAT_AREA));
+      // Cell centres are at i + 0.5 here, OpenCV's at i.
+      EXPECT_NEAR(b.cx - 0.5, centroids.at<double>(c, 0), 1e-9);
+      EXPECT_NEAR(b.cy - 0.5, centroids.at<double>(c, 1), 1e-9);
+    }
+  }
+}
+
+TEST(Blobs, RectangleMoments) {
+  // A 0.6 x 0.4 m rectangle rotated 20 degrees on a 1 cm grid, filled at cell centres.
+  const GridSpec grid{-1.0, -1.0, 0.01, 200, 200};
+  std::vector<std::uint32_t> mask(grid.cell_count(), 0);
+  const double a = 20 * std::numbers::pi / 180;
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      const double x = grid.cell_centre_x(i) - 0.1, y = grid.cell_centre_y(j) + 0.05;
+      const double u = x * std::cos(a) + y * std::sin(a), v = -x * std::sin(a) + y * std::cos(a);
+      mask[grid.index(i, j)] = std::abs(u) < 0.3 && std::abs(v) < 0.2;
+    }
+  }
+  std::uint32_t count = 0;
+  const auto labels = label_components(mask, grid.width, grid.height, count);
+  ASSERT_EQ(count, 1u);
+  const auto blobs = blob_moments(labels, count, grid);
+  EXPECT_NEAR(blobs[0].cx, 0.1, 0.002);
+  EXPECT_NEAR(blobs[0].cy, -0.05, 0.002);
+  EXPECT_NEAR(blobs[0].major_axis, 0.6, 0.005);
+  EXPECT_NEAR(blobs[0].minor_axis, 0.4, 0.005);
+  EXPECT_NEAR(blobs[0].orientation, a, 0.005);
+  EXPECT_NEAR(blobs[0].area, 0.24, 0.003);
+}
+
+// Morphology against OpenCV's erode/dilate (rectangular element, default anchor and border).
+TEST(CameraReference, OpeningMatchesOpenCv) {
+  test::Prng rng(31);
+  for (int t = 0; t < 12; ++t) {
+    const std::uint32_t w = 20 + rng.below(100), h = 20 + rng.below(80);
+    const std::uint32_t kx = 1 + rng.below(8), ky = 1 + rng.below(8);
+    std::vector<std::uint32_t> segment(std::size_t{w} * h);
+    cv::Mat m(static_cast<int>(h), static_cast<int>(w), CV_8UC1);
+    for (std::size_t i = 0; i < segment.size(); ++i) {
+      const double u = rng.uniform();
+      segment[i] = u < 0.1 ? 0 : (u < 0.55 ? 1 : 2 + rng.below(3));
+      m.data[i] = segment[i] >= 2 ? 1 : 0;
+    }
+    const auto opened = reference::open_obstacles(segment, w, h, kx, ky);
+    cv::Mat e, d;
+    const cv::Mat element = cv::getStructuringElement(
+        cv::MORPH_RECT, cv::Size(static_cast<int>(kx), static_cast<int>(ky)));
+    cv::erode(m, e, element);
+    cv::dilate(e, d, element);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < opened.size(); ++i) differ += opened[i] != d.data[i];
+    EXPECT_EQ(differ, 0u) << w << "x" << h << " element " << kx << "x" << ky;
+  }
+}
+
+class CameraConformance : public test::VulkanTest {};
+
+TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
+  for (std::uint64_t seed : test::test_seeds({41, 42, 43, 44})) {
+    std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+    test::Prng rng(seed);
+    const double res = rng.uniform() < 0.5 ? 0.01 : 0.02;
+    const GridSpec grid{rng.uniform(-3, 0), rng.uniform(-3, 0), res, 37 + rng.below(300),
+                        29 + rng.below(250)};
+    // Colour classes: boxes around a few random colours; the mosaic: blobs of those colours,
+    // floor-like noise elsewhere, and never-seen holes.
+    std::vector<ColourClass> classes;
+    std::vector<std::array<std::uint8_t, 3>> centres;
+    const std::uint32_t n_classes = 1 + rng.below(static_cast<std::uint32_t>(kMaxColourClasses));
+    for (std::uint32_t k = 0; k < n_classes; ++k) {
+      const std::array<std::uint8_t, 3> c{rng.byte(), rng.byte(), rng.byte()};
+      centres.push_back(c);
+      std::vector<std::array<std::uint8_t, 3>> samples;
+      for (int s = 0; s < 200; ++s) {
+        samples.push_back(
+            {static_cast<std::uint8_t>(std::clamp(c[0] + int(rng.below(21)) - 10, 0, 255)),
+             static_cast<std::uint8_t>(std::clamp(c[1] + int(rng.below(21)) - 10, 0, 255)),
+             static_cast<std::uint8_t>(std::clamp(c[2] + int(rng.below(21)) - 10, 0, 255))});
+      }
+      classes.push_back(*learn_colour_class("c" + std::to_string(k), samples));
+    }
+    const std::uint32_t pitch = kernels::mosaic_row_pitch(grid.width);
+    std::vector<std::uint32_t> rgba(std::size_t{pitch} * grid.height, 0xDEADBEEFu);
+    std::vector<std::uint32_t> seen(rgba.size(), 0xFFFFFFFFu);
+    for (std::uint32_t j = 0; j < grid.height; ++j) {
+      for (std::uint32_t i = 0; i < grid.width; ++i) {
+        const std::size_t m = std::size_t{j} * pitch + i;
+        if (rng.uniform() < 0.1) continue;  // never seen
+        seen[m] = rng.below(50);
+        const bool blob = ((i / 9) + (j / 7)) % 3 == 0 || rng.uniform() < 0.05;
+        if (blob) {
+          const auto& c = centres[(i / 9 + j / 7) % centres.size()];
+          rgba[m] = pack_rgba(c[0], c[1], c[2]);
+        } else {
+          rgba[m] = pack_rgba(rng.byte(), rng.byte(), rng.byte());
+        }
+      }
+    }
+    // Robot boxes standing on the grid, some tilted.
+    std::vector<BodyBox> body;
+    for (std::uint32_t b = 0; b < rng.below(8); ++b) {
+      BodyBox box;
+      box.T_world_box.linear() =
+          (Eigen::AngleAxisd(rng.uniform(-3.14, 3.14), Eigen::Vector3d::UnitZ()) *
+           Eigen::AngleAxisd(rng.uniform(-0.3, 0.3), Eigen::Vector3d::UnitX()))
+              .toRotationMatrix();
+      box.T_world_box.translation() =
+          Eigen::Vector3d(grid.x0 + rng.uniform(0, grid.width_m()),
+                          grid.y0 + rng.uniform(0, grid.height_m()), rng.uniform(0.02, 0.6));
+      box.size = Eigen::Vector3d(rng.uniform(0.05, 0.4), rng.uniform(0.05, 0.3), 0.1);
+      body.push_back(box);
+    }
+    kernels::SegmentationOptions options;
+    options.open_x = 1 + rng.below(6);
+    options.open_y = 1 + rng.below(6);
+    options.body_margin = static_cast<float>(rng.uniform(0, 0.05));
+    // Occupancy at a coarser, a finer and an offset non-integer resolution.
+    const double coarse_res =
+        res * (rng.uniform() < 0.3 ? 0.7 : (rng.uniform() < 0.5 ? 5.0 : 2.37));
+    const GridSpec occ{grid.x0 + rng.uniform(-0.3, 0.3), grid.y0 + rng.uniform(-0.3, 0.3),
+                       coarse_res, static_cast<std::uint32_t>(grid.width_m() / coarse_res) + 3,
+                       static_cast<std::uint32_t>(grid.height_m() / coarse_res) + 2};
+
+    vk::Context& c = ctx();
+    auto mosaic = kernels::DeviceFloorMosaic::create(c, grid);
+    ASSERT_TRUE(mosaic.ok());
+    auto kernels = kernels::SegmentationKernels::create(c, *mosaic, classes, occ, options);
+    ASSERT_TRUE(kernels.ok()) << kernels.message();
+    auto rec = vk::FrameRecorder::create(c);
+    ASSERT_TRUE(rec.ok() && rec->begin().ok());
+    ASSERT_TRUE(rec->upload(mosaic->rgba(), std::as_bytes(std::span(rgba))).ok());
+    ASSERT_TRUE(rec->upload(mosaic->last_seen(), std::as_bytes(std::span(seen))).ok());
+    const Status recorded = kernels->record(*rec, body);
+    ASSERT_TRUE(recorded.ok()) << recorded.message();
+    ASSERT_TRUE(kernels->record_download(*rec, true).ok());
+    ASSERT_TRUE(rec->submit_and_wait().ok());
+
+    const auto k_segment = kernels->segment();
+    const auto ref_segment =
+        reference::segment_floor(rgba, seen, pitch, grid, classes, body, options.body_margin);
+    std::size_t excused = 0, obstacles = 0, under_robot = 0;
+    for (std::uint32_t j = 0; j < grid.height; ++j) {
+      for (std::uint32_t i = 0; i < grid.width; ++i) {
+        const std::size_t cell = grid.index(i, j);
+        obstacles += ref_segment[cell] >= reference::kSegmentClass0;
+        const double d = reference::depth_under_body(grid.cell_centre_x(i), grid.cell_centre_y(j),
+                                                     body, options.body_margin);
+        under_robot += d > 0;
+        if (k_segment[cell] != ref_segment[cell] && std::abs(d) < 1e-4) {
+          ++excused;
+          continue;
+        }
+        ASSERT_EQ(k_segment[cell], ref_segment[cell]) << "cell (" << i << ", " << j << ")";
+      }
+    }
+    EXPECT_GT(obstacles, grid.cell_count() / 10);
+    EXPECT_LE(excused, 2u);
+    std::printf(
+        "  %ux%u cells, %u classes, %zu obstacle cells, %zu under %zu robot boxes, "
+        "opening %ux%u, occupancy %ux%u at %.4f m; %zu excused\n",
+        grid.width, grid.height, n_classes, obstacles, under_robot, body.size(), options.open_x,
+        options.open_y, occ.width, occ.height, occ.resolution, excused);
+    // The rest on the kernel's own segment layer: exact.
+    const auto ref_mask = reference::open_obstacles(k_segment, grid.width, grid.height,
+                                                    options.open_x, options.open_y);
+    const auto k_mask = kernels->mask();
+    for (std::size_t cell = 0; cell < ref_mask.size(); ++cell) {
+      ASSERT_EQ(k_mask[cell], ref_mask[cell]) << "mask cell " << cell;
+    }
+    const auto ref_occ = reference::occupancy_from_mask(ref_mask, k_segment, grid, occ);
+    const auto k_occ = kernels->occupancy_values();
+    std::size_t occupied = 0;
+    for (std::size_t cell = 0; cell < ref_occ.size(); ++cell) {
+      ASSERT_EQ(k_occ[cell], ref_occ[cell]) << "occupancy cell " << cell;
+      occupied += ref_occ[cell] == 100;
+    }
+    EXPECT_GT(occupied, 0u);
+  }
+}
+
+TEST_F(CameraConformance, BadInputIsRefused) {
+  const GridSpec grid{0, 0, 0.01, 50, 40};
+  vk::Context& c = ctx();
+  auto mosaic = kernels::DeviceFloorMosaic::create(c, grid);
+  ASSERT_TRUE(mosaic.ok());
+  ColourClass red;
+  EXPECT_FALSE(kernels::SegmentationKernels::create(c, *mosaic, {}, grid).ok());
+  kernels::SegmentationOptions zero;
+  zero.open_x = 0;
+  EXPECT_FALSE(
+      kernels::SegmentationKernels::create(c, *mosaic, std::span(&red, 1), grid, zero).ok());
+  GridSpec bad = grid;
+  bad.resolution = -1;
+  EXPECT_FALSE(kernels::SegmentationKernels::create(c, *mosaic, std::span(&red, 1), bad).ok());
+  auto k = kernels::SegmentationKernels::create(c, *mosaic, std::span(&red, 1), grid);
+  ASSERT_TRUE(k.ok()) << k.message();
+  auto rec = vk::FrameRecorder::create(c);
+  ASSERT_TRUE(rec.ok() && rec->begin().ok());
+  std::vector<BodyBox> body(kernels::SegmentationKernels::kMaxRobotBoxes + 1);
+  EXPECT_FALSE(k->record(*rec, body).ok());
+  body.resize(1);
+  body[0].T_world_box.translation().x() = std::nan("");
+  EXPECT_FALSE(k->record(*rec, body).ok());
+  EXPECT_TRUE(rec->submit_and_wait().ok());
+}
+
+}  // namespace
+}  // namespace stepmap
