@@ -8,6 +8,7 @@
 #include "apps/calibrate.h"
 #include "apps/demo_warp.h"
 #include "apps/devices.h"
+#include "apps/map_camera.h"
 #include "apps/map_depth.h"
 #include "apps/plan.h"
 #include "sim/recorder.h"
@@ -182,7 +183,47 @@ int main(int argc, char** argv) {
   map_depth_cmd->add_option("--device", map_depth.device, "Vulkan device: index or name substring");
   map_depth_cmd->add_option("--out", map_depth.out, "Output folder")->capture_default_str();
 
+  stepmap::apps::MapCameraOptions map_camera;
+  auto* map_camera_cmd = map_cmd->add_subcommand(
+      "camera", "Floor mosaic, obstacles, blobs and occupancy grid from a head camera (Vulkan)");
+  map_camera_cmd->add_option("--recording", map_camera.recording, "Recording folder")->required();
+  map_camera_cmd->add_option("--sensor", map_camera.sensor, "Camera name (default: the first)");
+  map_camera_cmd->add_option("--classes", map_camera.classes,
+                             "Colour thresholds (stepmap segment learn)");
+  map_camera_cmd->add_option("--grid", map_camera.grid, "x0,y0,width_m,height_m,res")
+      ->capture_default_str();
+  map_camera_cmd
+      ->add_option("--time-offset", map_camera.time_offset, "Sensor-to-mocap clock offset [s]")
+      ->capture_default_str();
+  map_camera_cmd->add_option("--occupancy-res", map_camera.occupancy_resolution,
+                             "Occupancy grid resolution [m] (default: the grid's)");
+  map_camera_cmd->add_option("--open", map_camera.open, "Opening element size [cells]")
+      ->capture_default_str();
+  map_camera_cmd->add_option("--robot", map_camera.robot, "hrp2, nao or a robot YAML (feet mask)")
+      ->capture_default_str();
+  map_camera_cmd->add_option("--body-margin", map_camera.body_margin, "Feet mask margin [m]")
+      ->capture_default_str();
+  map_camera_cmd->add_flag("!--no-feet-mask", map_camera.body_mask,
+                           "Let the robot's own feet become obstacles");
+  map_camera_cmd->add_option("--device", map_camera.device,
+                             "Vulkan device: index or name substring");
+  map_camera_cmd->add_option("--out", map_camera.out, "Output folder")->capture_default_str();
+
+  stepmap::apps::SegmentLearnOptions segment_learn;
+  auto* segment_cmd = app.add_subcommand("segment", "Colour segmentation set-up");
+  segment_cmd->require_subcommand(1);
+  auto* learn_cmd = segment_cmd->add_subcommand("learn", "Colour thresholds from labelled samples");
+  learn_cmd->add_option("--sample", segment_learn.samples, "IMAGE:MASK:NAME (repeatable)")
+      ->required();
+  learn_cmd->add_option("--trim", segment_learn.trim, "Outlier fraction dropped per channel end")
+      ->capture_default_str();
+  learn_cmd->add_option("--margin", segment_learn.margin, "Levels added around the kept range")
+      ->capture_default_str();
+  learn_cmd->add_option("--out", segment_learn.out, "Thresholds file")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+  if (map_camera_cmd->parsed()) return stepmap::apps::run_map_camera(map_camera);
+  if (learn_cmd->parsed()) return stepmap::apps::run_segment_learn(segment_learn);
   if (map_depth_cmd->parsed()) return stepmap::apps::run_map_depth(map_depth);
   if (sim_cmd->parsed()) {
     auto summary = stepmap::sim::write_simulation(sim);

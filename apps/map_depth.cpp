@@ -1,5 +1,7 @@
 #include "apps/map_depth.h"
 
+#include "apps/sensor_frames.h"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -48,70 +50,31 @@ struct DepthSource {
 Result<DepthSource> from_recording(const MapDepthOptions& o) {
   auto recording = open_recording(o.recording);
   if (!recording) return recording.error();
-  const SensorEntry* sensor = nullptr;
-  for (const SensorEntry& s : recording->sensors) {
-    if ((o.sensor.empty() && (s.kind == "tof" || s.kind == "depth")) || s.name == o.sensor) {
-      sensor = &s;
-      break;
-    }
-  }
-  if (!sensor || (sensor->kind != "tof" && sensor->kind != "depth")) {
-    return make_error("map depth: no depth or ToF sensor '" + o.sensor + "' in " + o.recording +
-                      "/sensors.yaml");
-  }
-  DepthSource src;
-  const auto calibration_path = recording->root / sensor->calibration;
-  auto calibration = read_calibration(calibration_path.string());
-  if (!calibration) return calibration.error();
-  src.calibration = std::move(*calibration);
-  src.calibration_dir = calibration_path.parent_path();
-  src.tof = sensor->kind == "tof";
-  // Where the sensor was: its mocap body's track, or its fixed floor pose.
-  const MocapBody* body = sensor->body.empty() ? nullptr : recording->body(sensor->body);
-  if (!body && !src.calibration.T_world_cam) {
-    return make_error("map depth: sensor '" + sensor->name +
-                      "' has neither a mocap body nor a floor pose");
-  }
-  if (body && !body->T_body_sensor) {
-    return make_error("map depth: body '" + body->name +
-                      "' has no T_body_sensor (run stepmap calibrate extrinsics)");
-  }
-  const MocapTrial& trial = recording->mocap.trial;
-  localize::PoseHistoryOptions history_options;
-  history_options.capacity = trial.frame_count() + 1;
-  history_options.sensor_to_mocap_offset_s = o.offset;
-  history_options.max_gap_s = 3.5 / trial.rate_hz;
-  localize::PoseHistory history(history_options);
-  if (body) {
-    const auto columns = localize::marker_columns(*body, trial);
-    for (std::size_t f = 0; f < trial.frame_count(); ++f) {
-      auto fit = localize::fit_body_in_frame(*body, trial, columns, f);
-      if (fit) (void)history.push(trial.times[f], fit->T_world_body);
-    }
-  }
-  // The body filter needs the robot's joint angles and a head-mounted sensor.
-  std::optional<RobotModel> robot;
-  if (o.body_filter && body && !recording->robot.states.empty()) {
+  SensorFramesOptions options;
+  options.sensor = o.sensor;
+  options.kinds = {"tof", "depth"};
+  options.offset_s = o.offset;
+  if (o.body_filter && !recording->robot.states.empty()) {
     auto model = load_robot(o.robot);
     if (!model) return model.error();
-    robot = std::move(*model);
-    spdlog::info("body filter: {} from robot.csv and body '{}', margin {:.3f} m", o.robot,
-                 body->name, o.body_margin);
+    options.robot = std::move(*model);
   }
-  for (const FrameEntry& entry : recording->frames.at(sensor->name)) {
+  auto sensor = sensor_frames(*recording, options);
+  if (!sensor) return make_error("map depth: " + sensor.message());
+  if (sensor->has_robot_body) {
+    spdlog::info("body filter: {} from robot.csv and body '{}', margin {:.3f} m", o.robot,
+                 sensor->sensor.body, o.body_margin);
+  }
+  DepthSource src;
+  src.calibration = std::move(sensor->calibration);
+  src.calibration_dir = sensor->calibration_dir;
+  src.tof = sensor->sensor.kind == "tof";
+  for (SensorFrame& f : sensor->frames) {
     FrameInput in;
-    in.index = entry.index;
-    in.file = recording->frame_file(sensor->name, entry).string();
-    if (body) {
-      auto pose = history.at_sensor_time(entry.t);
-      in.T_world_sensor =
-          pose ? Result<Pose>(*pose * *body->T_body_sensor) : Result<Pose>(pose.error());
-      // robot.csv is stamped on the robot's clock, taken as the sensor's: their offset (a few
-      // ms) moves a swinging foot by millimetres, inside the margin.
-      if (robot && pose) in.body = body_from_log(*robot, recording->robot, *pose, entry.t);
-    } else {
-      in.T_world_sensor = *src.calibration.T_world_cam;
-    }
+    in.index = f.index;
+    in.file = f.file;
+    in.T_world_sensor = std::move(f.T_world_sensor);
+    in.body = std::move(f.body);
     src.frames.push_back(std::move(in));
   }
   return src;

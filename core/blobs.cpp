@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 
 namespace stepmap {
 
@@ -122,6 +123,22 @@ std::vector<Blob> blob_moments(std::span<const std::uint32_t> labels, std::uint3
     b.minor_axis = std::sqrt(12.0 * (minor + cell_variance));
     const Eigen::Vector2d axis = eig.eigenvectors().col(1);
     b.orientation = std::atan2(axis.y(), axis.x());
+    if (major < 1.2 * minor && s.n >= 4) {
+      // Near-square: the moments are nearly isotropic and their axes say nothing; the minimum-
+      // area rectangle around the cells gives the sides' heading (modulo 90 degrees).
+      std::vector<cv::Point2f> points;
+      for (std::uint32_t j = s.j0; j <= s.j1; ++j) {
+        for (std::uint32_t i = s.i0; i <= s.i1; ++i) {
+          if (labels[grid.index(i, j)] == l) {
+            points.emplace_back(static_cast<float>(i), static_cast<float>(j));
+          }
+        }
+      }
+      const cv::RotatedRect r = cv::minAreaRect(points);
+      double angle = r.angle * std::numbers::pi / 180.0;
+      if (r.size.width < r.size.height) angle += std::numbers::pi / 2;
+      b.orientation = angle;
+    }
     if (b.orientation <= -std::numbers::pi / 2) b.orientation += std::numbers::pi;
     if (b.orientation > std::numbers::pi / 2) b.orientation -= std::numbers::pi;
     b.i0 = s.i0;

@@ -24,7 +24,9 @@ struct Blob {
   double area = 0;                        // [m^2]
   double cx = 0, cy = 0;                  // centroid [m]
   double major_axis = 0, minor_axis = 0;  // side lengths of the rectangle with its moments [m]
-  double orientation = 0;                 // major axis heading [rad], in (-pi/2, pi/2]
+  // Major axis heading [rad], in (-pi/2, pi/2], from the moments; for a near-square blob
+  // (major/minor variance < 1.2), the heading of a side of its minimum-area rectangle.
+  double orientation = 0;
   std::uint32_t i0 = 0, j0 = 0, i1 = 0, j1 = 0;  // bounding box [cells], inclusive
   int colour_class = -1;  // the most common class among its cells (segment layer), -1 if none
 };

@@ -46,6 +46,11 @@ Result<std::vector<BodyBox>> body_from_log(const RobotModel& robot, const RobotL
     column[j] = static_cast<std::size_t>(it - log.joint_names.begin());
   }
   const auto& states = log.states;
+  // A stamp just outside the log (a sensor frame before its first state, on a clock a few ms
+  // apart) takes the nearest state, within one state interval.
+  const double slack = states.size() > 1 ? states[1].t - states[0].t : 0.0;
+  if (t < states.front().t && t >= states.front().t - slack) t = states.front().t;
+  if (t > states.back().t && t <= states.back().t + slack) t = states.back().t;
   if (t < states.front().t || t > states.back().t) {
     return make_error("body: t = " + std::to_string(t) + " s lies outside robot.csv (" +
                       std::to_string(states.front().t) + " .. " + std::to_string(states.back().t) +

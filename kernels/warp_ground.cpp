@@ -6,6 +6,7 @@
 #include <span>
 
 #include "core/frame_checks.h"
+#include "kernels/depth_points.h"  // pack_body_boxes: the robot boxes as the kernels read them
 #include "runtime/context.h"
 #include "shaders/warp_ground.spv.h"
 
@@ -74,7 +75,7 @@ vk::PipelineDesc warp_ground_pipeline_desc(const WarpGroundConfig& config,
   desc.name = "warp_ground";
   desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
   desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer};
+                   vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer};
   desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
   desc.specialization = {config.workgroup_x, config.workgroup_y, rational_distortion ? 1u : 0u};
   desc.max_descriptor_sets = 1;
@@ -116,9 +117,16 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
   if (!view) return view.error();
   k.image_words_ = std::move(view.value());
 
+  auto occluders = vk::StorageBuffer::create(
+      ctx, 2 * sizeof(layouts::vec4) + kMaxOccluders * sizeof(layouts::BodyBoxGpu),
+      vk::HostAccess::Write);
+  if (!occluders) return occluders.error();
+  k.occluders_ = std::move(*occluders);
+
   const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.image_words_.handle()},
                                            {mosaic.rgba().handle(), VK_NULL_HANDLE},
-                                           {mosaic.last_seen().handle(), VK_NULL_HANDLE}};
+                                           {mosaic.last_seen().handle(), VK_NULL_HANDLE},
+                                           {k.occluders_.handle(), VK_NULL_HANDLE}};
   auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();
   k.set_ = *set;
@@ -126,8 +134,40 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
 }
 
 Status WarpGroundKernel::record(vk::FrameRecorder& frame, const ImageRGB8View& image,
-                                const Pose& T_world_cam, std::uint32_t frame_index) {
+                                const Pose& T_world_cam, std::uint32_t frame_index,
+                                std::span<const BodyBox> occluders, float margin) {
   STEPMAP_TRY(check_floor_camera_frame(camera_, image, T_world_cam, grid_));
+  if (occluders.size() > kMaxOccluders) {
+    return make_error("warp: " + std::to_string(occluders.size()) + " robot boxes (at most " +
+                      std::to_string(kMaxOccluders) + ")");
+  }
+  if (!(margin >= 0 && std::isfinite(margin))) {
+    return make_error("warp: the robot boxes' margin must be finite and >= 0");
+  }
+  for (const BodyBox& b : occluders) {
+    STEPMAP_TRY(validate_pose(b.T_world_box, "warp: a robot box"));
+    if (!(b.size.allFinite() && b.size.minCoeff() >= 0)) {
+      return make_error("warp: a robot box with a negative or non-finite size");
+    }
+  }
+  // The occluders' header and boxes: uploaded whenever there are boxes; without them the buffer
+  // is cleared on the device once (a count of 0.0), so frames without a robot move no extra bytes.
+  if (occluders.empty() && !occluders_cleared_) {
+    STEPMAP_TRY(frame.fill(occluders_, 0u));
+    occluders_cleared_ = true;
+  } else if (!occluders.empty()) {
+    const Eigen::Vector3d c = T_world_cam.translation();
+    std::vector<layouts::vec4> words = {
+        {static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()),
+         static_cast<float>(occluders.size())},
+        {static_cast<float>(grid_.x0), static_cast<float>(grid_.y0),
+         static_cast<float>(grid_.resolution), 0.0f}};
+    for (const layouts::BodyBoxGpu& b : pack_body_boxes(occluders, margin)) {
+      words.insert(words.end(), {b.box_row0, b.box_row1, b.box_row2, b.half_size});
+    }
+    STEPMAP_TRY(frame.upload(occluders_, std::as_bytes(std::span(words))));
+    occluders_cleared_ = false;
+  }
   const layouts::WarpGroundPush push =
       make_warp_ground_push(camera_, T_world_cam, grid_, pitch_, frame_index);
   STEPMAP_TRY(frame.upload(image_, std::as_bytes(image.pixels)));

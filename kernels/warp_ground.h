@@ -3,12 +3,14 @@
 // camera frame into the device-resident floor mosaic. Same meaning as reference/warp_ground.h.
 #include <cstdint>
 #include <optional>
+#include <span>
 
 #include "core/camera.h"
 #include "core/grid_spec.h"
 #include "core/image.h"
 #include "core/pose.h"
 #include "core/result.h"
+#include "core/robot_body.h"
 #include "kernels/device_floor_mosaic.h"
 #include "runtime/buffer.h"
 #include "runtime/capabilities.h"
@@ -52,8 +54,12 @@ class WarpGroundKernel {
 
   // Records the image upload and the warp dispatch. A bad frame (wrong size, invalid pose, camera
   // below the floor) is refused before anything is recorded: the mosaic stays as it was.
+  // `occluders` (up to kMaxOccluders): the robot's own boxes this frame, grown by `margin`; cells
+  // seen through them keep what the mosaic held.
   Status record(vk::FrameRecorder& frame, const ImageRGB8View& image, const Pose& T_world_cam,
-                std::uint32_t frame_index);
+                std::uint32_t frame_index, std::span<const BodyBox> occluders = {},
+                float margin = 0.03f);
+  static constexpr std::uint32_t kMaxOccluders = 32;
 
   const WarpGroundConfig& config() const { return config_; }
 
@@ -64,8 +70,10 @@ class WarpGroundKernel {
   std::uint32_t pitch_ = 0;
   WarpGroundConfig config_{};
   vk::ComputePipeline pipeline_;
-  vk::StorageBuffer image_;     // the raw RGB8 bytes as uploaded
-  vk::BufferView image_words_;  // the same bytes as R32_UINT texels, how the shader reads them
+  vk::StorageBuffer image_;         // the raw RGB8 bytes as uploaded
+  vk::BufferView image_words_;      // the same bytes as R32_UINT texels, how the shader reads them
+  vk::StorageBuffer occluders_;     // header (camera, count; grid) + the robot's boxes
+  bool occluders_cleared_ = false;  // the buffer holds a count of 0
   VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 

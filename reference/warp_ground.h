@@ -3,12 +3,14 @@
 // every cell itself from T_world_cam, K and the distortion (it does not share the kernel's cell ->
 // camera map). Same meaning as shaders/warp_ground.comp. Never includes kernels/.
 #include <cstdint>
+#include <span>
 
 #include "core/camera.h"
 #include "core/floor_mosaic.h"
 #include "core/image.h"
 #include "core/pose.h"
 #include "core/result.h"
+#include "core/robot_body.h"
 
 namespace stepmap::reference {
 
@@ -39,7 +41,15 @@ double sample_bilinear(const ImageRGB8View& image, double u, double v, int c);
 // Warps one frame into `mosaic` (overwrite semantics): every cell whose centre projects inside the
 // image gets the rounded bilinear colour and last_seen = frame_index; all other cells keep their
 // values. Refuses bad frames (same checks as the kernel) without touching the mosaic.
+// `occluders`: the robot's own boxes this frame, grown by `margin`; a cell whose line of sight
+// from the camera centre passes through one shows the robot, not the floor, and is not written.
 Status warp_ground(const ImageRGB8View& image, const CameraModel& camera, const Pose& T_world_cam,
-                   std::uint32_t frame_index, FloorMosaic& mosaic);
+                   std::uint32_t frame_index, FloorMosaic& mosaic,
+                   std::span<const BodyBox> occluders = {}, double margin = 0.03);
+
+// Whether the segment from `camera` to the floor point (x, y, 0) meets a box grown by `margin`;
+// boxes that hold the camera (the head it is mounted on) are left out.
+bool line_of_sight_blocked(const Eigen::Vector3d& camera, double x, double y,
+                           std::span<const BodyBox> boxes, double margin);
 
 }  // namespace stepmap::reference

@@ -11,6 +11,7 @@
 // from 3.0 to 1.5 ms on a 1000x1000 grid). The layers therefore have a row pitch that is a
 // multiple of 4 cells (grid_size.w below).
 #extension GL_GOOGLE_include_directive : require
+#include "layouts/depth_points.h"
 #include "layouts/warp_ground.h"
 
 layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
@@ -24,6 +25,13 @@ layout(constant_id = 2) const bool RATIONAL_DISTORTION = true;
 layout(set = 0, binding = 0) uniform usamplerBuffer image_words;
 layout(std430, set = 0, binding = 1) buffer Mosaic { uvec4 mosaic_rgba[]; };
 layout(std430, set = 0, binding = 2) buffer LastSeen { uvec4 last_seen[]; };
+// The robot's own boxes this frame: a cell whose line of sight from the camera passes through one
+// shows the robot, not the floor, and keeps what the mosaic held.
+layout(std430, set = 0, binding = 3) readonly buffer Occluders {
+  vec4 occ_camera;  // camera centre in the world [m], box count
+  vec4 occ_grid;    // grid x0, y0, resolution [m], unused
+  BodyBoxGpu occ_boxes[];
+};
 
 layout(push_constant) uniform Push { WarpGroundPush p; };
 
@@ -72,6 +80,37 @@ uint sample_packed(float u, float v, uint img_w, uint img_h) {
   return rgb.r | (rgb.g << 8u) | (rgb.b << 16u) | (255u << 24u);
 }
 
+// Whether the segment from the camera centre to the floor point (x, y, 0) meets a box (slab test
+// in each box's frame), leaving out boxes that hold the camera.
+bool occluded(vec2 xy) {
+  const vec3 C = occ_camera.xyz, P = vec3(xy, 0.0);
+  const uint n = uint(occ_camera.w);
+  for (uint k = 0u; k < n; ++k) {
+    const BodyBoxGpu b = occ_boxes[k];
+    const vec3 c = vec3(dot(b.box_row0.xyz, C) + b.box_row0.w, dot(b.box_row1.xyz, C) + b.box_row1.w,
+                        dot(b.box_row2.xyz, C) + b.box_row2.w);
+    const vec3 q = vec3(dot(b.box_row0.xyz, P) + b.box_row0.w, dot(b.box_row1.xyz, P) + b.box_row1.w,
+                        dot(b.box_row2.xyz, P) + b.box_row2.w);
+    // A box holding the camera (the head it is mounted on) is one the camera looks out of.
+    if (all(lessThan(abs(c), b.half_size.xyz))) continue;
+    const vec3 d = q - c;
+    float t0 = 0.0, t1 = 1.0;
+    bool miss = false;
+    for (int a = 0; a < 3; ++a) {
+      const float h = b.half_size[a];
+      if (abs(d[a]) < 1e-12) {
+        miss = miss || abs(c[a]) >= h;
+      } else {
+        const float ta = (-h - c[a]) / d[a], tb = (h - c[a]) / d[a];
+        t0 = max(t0, min(ta, tb));
+        t1 = min(t1, max(ta, tb));
+      }
+    }
+    if (!miss && t0 < t1) return true;
+  }
+  return false;
+}
+
 void main() {
   const uint grid_w = p.grid_size.x;
   const uint grid_h = p.grid_size.y;
@@ -109,8 +148,15 @@ void main() {
                                uvec4(lessThanEqual(u, vec4(float(img_w - 1u)))) &
                                uvec4(lessThanEqual(v, vec4(float(img_h - 1u)))));
   const bvec4 in_grid = lessThan(uvec4(i0) + uvec4(0u, 1u, 2u, 3u), uvec4(grid_w));
-  const bvec4 write = bvec4(uvec4(in_front) & uvec4(before_fold) & uvec4(in_image) & uvec4(in_grid));
+  bvec4 write = bvec4(uvec4(in_front) & uvec4(before_fold) & uvec4(in_image) & uvec4(in_grid));
   if (!any(write)) return;
+  if (occ_camera.w > 0.0) {
+    const float y = occ_grid.y + (fj + 0.5) * occ_grid.z;
+    for (int l = 0; l < 4; ++l) {
+      if (write[l] && occluded(vec2(occ_grid.x + (ii[l] + 0.5) * occ_grid.z, y))) write[l] = false;
+    }
+    if (!any(write)) return;
+  }
 
   const uint quad = (j * pitch + i0) >> 2u;
   uvec4 old_rgba = uvec4(0u);

@@ -401,23 +401,39 @@ std::vector<std::uint8_t> seen_top_cells(const TracedScene& scene, const CameraR
   return seen;
 }
 
-std::vector<std::uint8_t> robot_pixels(const TracedScene& scene, const CameraRays& rays,
-                                       const Pose& T_world_cam) {
+namespace {
+
+// Per pixel, whether any (any_ray) or every one of its rays first hits an object `hit` accepts.
+template <typename Accept>
+std::vector<std::uint8_t> pixels_hitting(const TracedScene& scene, const CameraRays& rays,
+                                         const Pose& T_world_cam, bool any_ray, Accept hit) {
   const std::size_t ss = static_cast<std::size_t>(rays.supersample);
   const std::size_t width = rays.camera.width, w = width * ss;
-  std::vector<std::uint8_t> mask(width * rays.camera.height, 0);
-  // Each band of rows covers whole pixels (ss ray rows each) and writes only its own pixels.
+  std::vector<std::uint8_t> mask(width * rays.camera.height, any_ray ? 0 : 1);
   parallel_for(rays.camera.height, 8, [&](std::size_t y0, std::size_t y1) {
     std::vector<Ray> ray_buffer;
     std::vector<Hit> hits;
     trace_rows(scene, rays, T_world_cam, y0 * ss, y1 * ss, ray_buffer, hits);
     for (std::size_t k = 0; k < hits.size(); ++k) {
-      if (hits[k].object != kRobotId && hits[k].object != kRobotMarkerId) continue;
       const std::size_t row = y0 * ss + k / w, col = k % w;
-      mask[(row / ss) * width + col / ss] = 1;
+      const bool accepted = hit(hits[k].object);
+      if (accepted == any_ray) mask[(row / ss) * width + col / ss] = any_ray ? 1 : 0;
     }
   });
   return mask;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> object_pixels(const TracedScene& scene, const CameraRays& rays,
+                                        const Pose& T_world_cam, int object) {
+  return pixels_hitting(scene, rays, T_world_cam, false, [&](int id) { return id == object; });
+}
+
+std::vector<std::uint8_t> robot_pixels(const TracedScene& scene, const CameraRays& rays,
+                                       const Pose& T_world_cam) {
+  return pixels_hitting(scene, rays, T_world_cam, true,
+                        [](int id) { return id == kRobotId || id == kRobotMarkerId; });
 }
 
 HeightMap truth_height_map(const TracedScene& scene, const GridSpec& grid, int supersample) {
@@ -438,12 +454,18 @@ FloorTruth truth_floor(const TracedScene& scene, const GridSpec& grid, int super
                    std::vector<std::uint8_t>(grid.cell_count())};
   vertical_rays(scene, grid, supersample,
                 [&](std::uint32_t i, std::uint32_t j, const std::vector<Hit>& hits, float) {
+                  std::size_t patch_rays = 0;
                   for (const Hit& h : hits) {
                     if (h.object < 0) continue;
                     const bool planar =
                         scene.scene().objects[static_cast<std::size_t>(h.object)].planar();
-                    (planar ? truth.patch : truth.solid)[grid.index(i, j)] = 1;
+                    if (planar) {
+                      ++patch_rays;
+                    } else {
+                      truth.solid[grid.index(i, j)] = 1;
+                    }
                   }
+                  if (2 * patch_rays > hits.size()) truth.patch[grid.index(i, j)] = 1;
                 });
   return truth;
 }

@@ -82,8 +82,10 @@ std::vector<float> tof_offset_pattern(const CameraModel& camera, const TofOption
 // in the cell (floor = 0).
 HeightMap truth_height_map(const TracedScene& scene, const GridSpec& grid, int supersample = 3);
 
-// Floor occupancy truth in two layers (1 = set): cells a flat coloured patch covers, and cells
-// a solid object covers seen from above (any of the supersample^2 vertical rays).
+// Floor occupancy truth in two layers (1 = set): cells a flat coloured patch covers for the most
+// part (more than half of the supersample^2 vertical rays: how a map image of the floor samples
+// it, so a patch's boundary is unbiased), and cells a solid object covers seen from above (any of
+// the rays: the conservative layer the camera path's scoring keeps its distance from).
 struct FloorTruth {
   GridSpec grid;
   std::vector<std::uint8_t> patch;
@@ -110,6 +112,10 @@ std::vector<std::uint8_t> seen_top_cells(const TracedScene& scene, const CameraR
 // depth path is scored against this.
 std::vector<std::uint8_t> robot_pixels(const TracedScene& scene, const CameraRays& rays,
                                        const Pose& T_world_cam);
+// Pixels whose rays all first hit scene object `object` (an index into the scene's objects):
+// the labelled samples colour classes are learnt from.
+std::vector<std::uint8_t> object_pixels(const TracedScene& scene, const CameraRays& rays,
+                                        const Pose& T_world_cam, int object);
 
 // A deterministic standard normal from (seed, stream, index): the same on any thread count.
 double hashed_gaussian(std::uint64_t seed, std::uint64_t stream, std::uint64_t index);

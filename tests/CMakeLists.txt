@@ -51,3 +51,7 @@ target_link_libraries(test_map_depth PRIVATE nlohmann_json::nlohmann_json stepma
 add_dependencies(test_map_depth stepmap)
 stepmap_test(test_terrain_features test_terrain_features.cpp)
 target_link_libraries(test_terrain_features PRIVATE stepmap_planner)
+stepmap_test(test_map_camera test_map_camera.cpp)
+target_compile_definitions(test_map_camera PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
+target_link_libraries(test_map_camera PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_map_camera stepmap)

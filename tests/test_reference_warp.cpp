@@ -41,8 +41,10 @@ TEST(ReferenceWarp, ProjectionMatchesOpenCvProjectPoints) {
     const auto d = cam.distortion.as_opencv();
     cv::Mat dist(1, 8, CV_64F, const_cast<double*>(d.data()));
 
+    // Draw until 200 points projected (a camera looking steeply down sees little of the square,
+    // and its distortion folds early): every seed gets the same number of comparisons.
     int compared = 0;
-    for (int n = 0; n < 500; ++n) {
+    for (int n = 0; n < 50000 && compared < 200; ++n) {
       const double X = rng.uniform(-4, 4), Y = rng.uniform(-4, 4);
       const auto p = reference::project_floor_point(cam, T, X, Y, fold);
       if (p.outcome == reference::ProjectionOutcome::BehindCamera ||
@@ -56,7 +58,7 @@ TEST(ReferenceWarp, ProjectionMatchesOpenCvProjectPoints) {
       EXPECT_NEAR(p.v, image[0].y, 1e-6 * std::max(1.0, std::abs(image[0].y)));
       ++compared;
     }
-    EXPECT_GT(compared, 100);
+    EXPECT_EQ(compared, 200);
   }
 }
 

@@ -268,6 +268,88 @@ TEST_F(WarpConformance, TwoDispatchesInOneSubmitApplyInOrder) {
       << "frame-1 stamps differ beyond boundary cells";
 }
 
+// The robot's own boxes between the camera and the floor: the cells seen through them keep what
+// the mosaic held, on both sides. Exact but for cells whose line of sight grazes a box (the
+// kernel's slab test is in float): a cell is excused when moving every face by 0.1 mm changes
+// the reference's answer.
+TEST_F(WarpConformance, RobotBoxesHideTheFloorBehindThem) {
+  test::Prng rng(57);
+  for (int k = 0; k < 6; ++k) {
+    test::WarpCase c = draw_case(rng, 160 + rng.below(200), 120 + rng.below(160));
+    // Boxes hanging below the camera and ahead of it (legs, feet), and one around the camera
+    // itself (the head it is mounted on, which must not hide anything).
+    const Eigen::Vector3d cam = c.T_world_cam.translation();
+    const Eigen::Vector3d ahead = c.T_world_cam.linear().col(2);
+    std::vector<BodyBox> boxes;
+    BodyBox head;
+    head.T_world_box.translation() = cam;
+    head.size = Eigen::Vector3d(0.2, 0.2, 0.2);
+    boxes.push_back(head);
+    for (int b = 0; b < 6; ++b) {
+      BodyBox box;
+      const double along = rng.uniform(0.2, 0.9);
+      Eigen::Vector3d centre = cam + along * cam.z() * ahead;
+      centre.z() = rng.uniform(0.05, 0.6) * cam.z();
+      centre.x() += rng.uniform(-0.2, 0.2);
+      centre.y() += rng.uniform(-0.2, 0.2);
+      box.T_world_box.translation() = centre;
+      box.T_world_box.linear() =
+          (Eigen::AngleAxisd(rng.uniform(-3.1, 3.1), Eigen::Vector3d::UnitZ()) *
+           Eigen::AngleAxisd(rng.uniform(-0.4, 0.4), Eigen::Vector3d::UnitY()))
+              .toRotationMatrix();
+      box.size =
+          Eigen::Vector3d(rng.uniform(0.05, 0.3), rng.uniform(0.05, 0.2), rng.uniform(0.05, 0.5));
+      boxes.push_back(box);
+    }
+    const float margin = static_cast<float>(rng.uniform(0, 0.04));
+    vk::Context& vc = ctx();
+    auto mosaic = kernels::DeviceFloorMosaic::create(vc, c.grid);
+    ASSERT_TRUE(mosaic.ok());
+    auto kernel = kernels::WarpGroundKernel::create(vc, c.camera, *mosaic);
+    ASSERT_TRUE(kernel.ok()) << kernel.message();
+    auto rec = vk::FrameRecorder::create(vc);
+    ASSERT_TRUE(rec.ok() && rec->begin().ok());
+    ASSERT_TRUE(rec->fill(mosaic->rgba(), kPoisonRgba).ok());
+    ASSERT_TRUE(rec->fill(mosaic->last_seen(), kPoisonStamp).ok());
+    const Status recorded = kernel->record(*rec, c.image, c.T_world_cam, 3, boxes, margin);
+    ASSERT_TRUE(recorded.ok()) << recorded.message();
+    ASSERT_TRUE(mosaic->record_download(*rec).ok());
+    ASSERT_TRUE(rec->submit_and_wait().ok());
+    const FloorMosaic kernel_mosaic = mosaic->read();
+    FloorMosaic ref = FloorMosaic::blank(c.grid);
+    ref.rgba.assign(ref.rgba.size(), kPoisonRgba);
+    ref.last_seen.assign(ref.last_seen.size(), kPoisonStamp);
+    ASSERT_TRUE(
+        reference::warp_ground(c.image, c.camera, c.T_world_cam, 3, ref, boxes, margin).ok());
+    FloorMosaic open_view = FloorMosaic::blank(c.grid);
+    ASSERT_TRUE(reference::warp_ground(c.image, c.camera, c.T_world_cam, 3, open_view).ok());
+    const double fold = fold_radius_sq(c.camera.distortion);
+    std::size_t hidden = 0, excused = 0, mismatched = 0;
+    for (std::uint32_t j = 0; j < c.grid.height; ++j) {
+      for (std::uint32_t i = 0; i < c.grid.width; ++i) {
+        const std::size_t cell = c.grid.index(i, j);
+        const bool kw = kernel_mosaic.last_seen[cell] == 3, rw = ref.last_seen[cell] == 3;
+        hidden += open_view.last_seen[cell] == 3 && !rw;
+        if (kw == rw) continue;
+        const double x = c.grid.cell_centre_x(i), y = c.grid.cell_centre_y(j);
+        const bool grazing = reference::line_of_sight_blocked(c.T_world_cam.translation(), x, y,
+                                                              boxes, margin + 1e-4) !=
+                             reference::line_of_sight_blocked(c.T_world_cam.translation(), x, y,
+                                                              boxes, std::max(0.0, margin - 1e-4));
+        const auto p = reference::project_floor_point(c.camera, c.T_world_cam, x, y, fold);
+        (grazing || near_boundary(c.camera, p, fold) ? excused : mismatched)++;
+      }
+    }
+    std::printf("  %ux%u grid: %zu cells hidden by the boxes, %zu excused, %zu mismatched\n",
+                c.grid.width, c.grid.height, hidden, excused, mismatched);
+    EXPECT_EQ(mismatched, 0u);
+    EXPECT_LE(excused, hidden / 50 + 5);
+    if (k == 0) {
+      EXPECT_GT(hidden, 0u);
+    }
+  }
+}
+
 TEST_F(WarpConformance, BadFramesAreRefusedAndTheMapIsUntouched) {
   test::Prng rng(test::test_seeds({51}).front());
   const test::WarpCase c = draw_case(rng, 64, 48);

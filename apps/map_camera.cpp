@@ -1,0 +1,320 @@
+#include "apps/map_camera.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "apps/sensor_frames.h"
+#include "core/blobs.h"
+#include "core/colour_classes.h"
+#include "core/floor_mosaic.h"
+#include "core/image_io.h"
+#include "core/occupancy_grid.h"
+#include "kernels/camera_path.h"
+#include "kernels/device_floor_mosaic.h"
+#include "kernels/warp_ground.h"
+#include "runtime/context.h"
+#include "runtime/frame.h"
+
+namespace stepmap::apps {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A mask on the grid as a PNG, row 0 = the highest y (as map images).
+Status write_grid_mask(const std::string& path, const GridSpec& grid,
+                       const std::vector<std::uint32_t>& mask) {
+  cv::Mat image(static_cast<int>(grid.height), static_cast<int>(grid.width), CV_8UC1);
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      image.at<std::uint8_t>(static_cast<int>(grid.height - 1 - j), static_cast<int>(i)) =
+          mask[grid.index(i, j)] ? 255 : 0;
+    }
+  }
+  if (!cv::imwrite(path, image)) return make_error("cannot write " + path);
+  return ok_status();
+}
+
+// The segment layer for people: never-seen cells dark grey, floor light grey, each class in its
+// display colour; row 0 = the highest y.
+Status write_segments(const std::string& path, const GridSpec& grid,
+                      const std::vector<std::uint32_t>& segment,
+                      const std::vector<ColourClass>& classes) {
+  ImageRGB8 image(grid.width, grid.height);
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      const std::uint32_t v = segment[grid.index(i, j)];
+      std::uint8_t* px = image.at(i, grid.height - 1 - j);
+      std::array<std::uint8_t, 3> c{64, 64, 64};
+      if (v == 1) c = {200, 200, 200};
+      if (v >= 2 && v - 2 < classes.size()) c = classes[v - 2].display;
+      std::copy(c.begin(), c.end(), px);
+    }
+  }
+  return write_png(path, image);
+}
+
+nlohmann::json blobs_json(const std::vector<Blob>& blobs, const std::vector<ColourClass>& classes) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Blob& b : blobs) {
+    list.push_back(
+        {{"label", b.label},
+         {"class",
+          b.colour_class >= 0 ? classes[static_cast<std::size_t>(b.colour_class)].name : ""},
+         {"cells", b.cells},
+         {"area_m2", b.area},
+         {"centroid", {b.cx, b.cy}},
+         {"major_axis_m", b.major_axis},
+         {"minor_axis_m", b.minor_axis},
+         {"orientation_rad", b.orientation},
+         {"bbox_cells", {b.i0, b.j0, b.i1, b.j1}}});
+  }
+  return list;
+}
+
+}  // namespace
+
+int run_map_camera(const MapCameraOptions& o) {
+  auto grid = parse_grid(o.grid);
+  if (!grid) {
+    spdlog::error("--grid: {}", grid.message());
+    return 2;
+  }
+  if (o.classes.empty()) {
+    spdlog::error(
+        "map camera: --classes FILE is required (the colour thresholds; write them "
+        "with stepmap segment learn)");
+    return 2;
+  }
+  auto classes = read_colour_classes(o.classes);
+  if (!classes) {
+    spdlog::error("map camera: {}", classes.message());
+    return 2;
+  }
+  GridSpec occupancy_grid = *grid;
+  if (o.occupancy_resolution > 0) {
+    auto g = grid_from_extent(grid->x0, grid->y0, grid->width_m(), grid->height_m(),
+                              o.occupancy_resolution);
+    if (!g) {
+      spdlog::error("--occupancy-res: {}", g.message());
+      return 2;
+    }
+    occupancy_grid = *g;
+  }
+  auto recording = open_recording(o.recording);
+  if (!recording) {
+    spdlog::error("map camera: {}", recording.message());
+    return 2;
+  }
+  SensorFramesOptions frames_options;
+  frames_options.sensor = o.sensor;
+  frames_options.kinds = {"camera"};
+  frames_options.offset_s = o.time_offset;
+  if (o.body_mask && !recording->robot.states.empty()) {
+    auto model = load_robot(o.robot);
+    if (!model) {
+      spdlog::error("map camera: {}", model.message());
+      return 2;
+    }
+    frames_options.robot = std::move(*model);
+  }
+  auto sensor = sensor_frames(*recording, frames_options);
+  if (!sensor) {
+    spdlog::error("map camera: {}", sensor.message());
+    return 2;
+  }
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) {
+    spdlog::error("map camera: cannot create {}: {}", o.out, ec.message());
+    return 2;
+  }
+  if (sensor->has_robot_body) {
+    spdlog::info("feet mask: {} from robot.csv and body '{}', margin {:.3f} m", o.robot,
+                 sensor->sensor.body, o.body_margin);
+  }
+
+  vk::ContextOptions context_options;
+  context_options.device_selector = o.device;
+  auto ctx = vk::Context::create(context_options);
+  if (!ctx) {
+    spdlog::error("{}", ctx.message());
+    return 1;
+  }
+  const CameraModel& camera = sensor->calibration.camera;
+  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, *grid);
+  if (!mosaic) {
+    spdlog::error("map camera: {}", mosaic.message());
+    return 1;
+  }
+  auto warp = kernels::WarpGroundKernel::create(*ctx, camera, *mosaic);
+  kernels::SegmentationOptions seg_options;
+  seg_options.open_x = seg_options.open_y = o.open;
+  seg_options.body_margin = static_cast<float>(o.body_margin);
+  auto segmentation =
+      kernels::SegmentationKernels::create(*ctx, *mosaic, *classes, occupancy_grid, seg_options);
+  auto rec = vk::FrameRecorder::create(*ctx);
+  if (!warp || !segmentation || !rec) {
+    spdlog::error("map camera: {}", !warp           ? warp.message()
+                                    : !segmentation ? segmentation.message()
+                                                    : rec.message());
+    return 1;
+  }
+  if (!rec->begin() || !mosaic->record_clear(*rec) || !rec->submit_and_wait()) {
+    spdlog::error("map camera: the mosaic could not be cleared");
+    return 1;
+  }
+  std::size_t merged = 0, skipped = 0;
+  std::uint64_t bytes_up = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (const SensorFrame& frame : sensor->frames) {
+    auto image = read_image_rgb8(frame.file);
+    if (!image) {
+      spdlog::warn("frame {}: {}; skipped", frame.index, image.message());
+      ++skipped;
+      continue;
+    }
+    if (!frame.T_world_sensor || !frame.body) {
+      spdlog::warn("frame {}: {}; skipped", frame.index,
+                   !frame.T_world_sensor ? frame.T_world_sensor.message() : frame.body.message());
+      ++skipped;
+      continue;
+    }
+    Status s = rec->begin();
+    // The robot's boxes hide the floor behind them: those cells keep what the mosaic held.
+    if (s) {
+      s = warp->record(*rec, *image, *frame.T_world_sensor, frame.index, *frame.body,
+                       static_cast<float>(o.body_margin));
+    }
+    // The robot is handled by the warp (what it hides keeps its older colour), so no floor cell
+    // takes the robot's colours; the segmentation's footprint mask stays off here: it would also
+    // clear a real obstacle the robot happens to stand beside or on.
+    if (s) s = segmentation->record(*rec);
+    if (!s) {
+      spdlog::warn("frame {}: {}; skipped", frame.index, s.message());
+      ++skipped;
+      (void)rec->submit_and_wait();
+      continue;
+    }
+    auto stats = rec->submit_and_wait();
+    if (!stats) {
+      spdlog::error("frame {}: {}", frame.index, stats.message());
+      return 1;
+    }
+    bytes_up = stats->bytes_host_to_device;
+    ++merged;
+  }
+  if (merged == 0) {
+    spdlog::error("map camera: no frame could be mapped ({} skipped)", skipped);
+    return 1;
+  }
+  Status s = rec->begin();
+  if (s) s = mosaic->record_download(*rec);
+  if (s) s = segmentation->record_download(*rec, true);
+  if (!s || !rec->submit_and_wait()) {
+    spdlog::error("map camera: the maps could not be read back");
+    return 1;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const FloorMosaic floor = mosaic->read();
+  const std::vector<std::uint32_t> mask = segmentation->mask();
+  const std::vector<std::uint32_t> segment = segmentation->segment();
+  std::uint32_t count = 0;
+  const auto labels = label_components(mask, grid->width, grid->height, count);
+  const std::vector<Blob> blobs = blob_moments(labels, count, *grid, segment);
+  const fs::path out(o.out);
+  Status written = write_png((out / "mosaic.png").string(), mosaic_to_image(floor));
+  if (written) written = write_grid_mask((out / "obstacles.png").string(), *grid, mask);
+  if (written) written = write_segments((out / "segments.png").string(), *grid, segment, *classes);
+  if (written)
+    written = write_occupancy_map((out / "occupancy.yaml").string(), segmentation->occupancy());
+  if (written) {
+    std::ofstream json(out / "blobs.json");
+    json << blobs_json(blobs, *classes).dump(2) << "\n";
+    if (!json) written = make_error("cannot write " + (out / "blobs.json").string());
+  }
+  if (!written) {
+    spdlog::error("map camera: {}", written.message());
+    return 1;
+  }
+  std::printf(
+      "%zu frames mapped, %zu skipped, %.1f ms per frame on %s; %llu bytes up per frame; %zu of "
+      "%zu cells seen, %u blobs\nwrote %s\n",
+      merged, skipped, 1000.0 * seconds / static_cast<double>(merged), ctx->device_label().c_str(),
+      static_cast<unsigned long long>(bytes_up), floor.seen_cells(), floor.grid.cell_count(), count,
+      o.out.c_str());
+  return 0;
+}
+
+int run_segment_learn(const SegmentLearnOptions& o) {
+  if (o.samples.empty()) {
+    spdlog::error("segment learn: give at least one --sample IMAGE:MASK:NAME");
+    return 2;
+  }
+  std::map<std::string, std::vector<std::array<std::uint8_t, 3>>> pixels;
+  std::vector<std::string> order;
+  for (const std::string& spec : o.samples) {
+    const auto a = spec.find(':'), b = spec.rfind(':');
+    if (a == std::string::npos || a == b) {
+      spdlog::error("segment learn: --sample '{}' is not IMAGE:MASK:NAME", spec);
+      return 2;
+    }
+    const std::string image_path = spec.substr(0, a), mask_path = spec.substr(a + 1, b - a - 1);
+    const std::string name = spec.substr(b + 1);
+    auto image = read_image_rgb8(image_path);
+    const cv::Mat mask = cv::imread(mask_path, cv::IMREAD_GRAYSCALE);
+    if (!image || mask.empty()) {
+      spdlog::error("segment learn: {}", !image ? image.message() : "cannot read " + mask_path);
+      return 2;
+    }
+    if (static_cast<std::uint32_t>(mask.cols) != image->width ||
+        static_cast<std::uint32_t>(mask.rows) != image->height) {
+      spdlog::error("segment learn: {} is {}x{}, its image {}x{}", mask_path, mask.cols, mask.rows,
+                    image->width, image->height);
+      return 2;
+    }
+    if (!pixels.count(name)) order.push_back(name);
+    auto& list = pixels[name];
+    for (std::uint32_t v = 0; v < image->height; ++v) {
+      for (std::uint32_t u = 0; u < image->width; ++u) {
+        if (mask.at<std::uint8_t>(static_cast<int>(v), static_cast<int>(u)) == 0) continue;
+        const std::uint8_t* p = image->at(u, v);
+        list.push_back({p[0], p[1], p[2]});
+      }
+    }
+  }
+  if (order.size() > kMaxColourClasses) {
+    spdlog::error("segment learn: {} classes (at most {})", order.size(), kMaxColourClasses);
+    return 2;
+  }
+  LearnOptions learn;
+  learn.trim = o.trim;
+  learn.margin = o.margin;
+  std::vector<ColourClass> classes;
+  for (const std::string& name : order) {
+    auto c = learn_colour_class(name, pixels[name], learn);
+    if (!c) {
+      spdlog::error("segment learn: {}", c.message());
+      return 2;
+    }
+    std::printf("%s: %zu samples, Y %d..%d U %d..%d V %d..%d\n", name.c_str(), pixels[name].size(),
+                c->lo[0], c->hi[0], c->lo[1], c->hi[1], c->lo[2], c->hi[2]);
+    classes.push_back(*c);
+  }
+  if (auto ok = write_colour_classes(o.out, classes); !ok) {
+    spdlog::error("{}", ok.message());
+    return 1;
+  }
+  std::printf("wrote %s\n", o.out.c_str());
+  return 0;
+}
+
+}  // namespace stepmap::apps

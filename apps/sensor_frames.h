@@ -1,0 +1,51 @@
+#pragma once
+// A recording's sensor, frame by frame, as the mapping commands need it: its calibration, and
+// for each frame the file, where the sensor was (its mocap body's track through the pose
+// history and T_body_sensor, or its fixed floor pose) and the robot's own body at that time (from
+// robot.csv and the head's pose), or why either is unknown. Shared by `map depth` and
+// `map camera`.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/calibration_file.h"
+#include "core/recording.h"
+#include "core/result.h"
+#include "core/robot_body.h"
+#include "core/robot_model.h"
+
+namespace stepmap::apps {
+
+struct SensorFrame {
+  std::uint32_t index = 0;
+  double stamp = 0;  // the sensor's clock [s]
+  std::string file;  // the frame's first file column
+  Result<Pose> T_world_sensor = make_error("no pose");
+  Result<Pose> T_world_body = make_error("no body pose");  // the sensor's mocap body (the head)
+  // The robot's boxes at the frame's stamp (empty when the body filter is off or unavailable).
+  Result<std::vector<BodyBox>> body = std::vector<BodyBox>{};
+};
+
+struct SensorFrames {
+  SensorEntry sensor;
+  CameraCalibration calibration;
+  std::filesystem::path calibration_dir;  // files the calibration names are relative to it
+  bool has_body_track = false;            // on a mocap body (else fixed)
+  bool has_robot_body = false;            // robot boxes computed per frame
+  std::vector<SensorFrame> frames;
+};
+
+struct SensorFramesOptions {
+  std::string sensor;              // name; empty: the first of `kinds`
+  std::vector<std::string> kinds;  // accepted sensor kinds
+  double offset_s = 0;             // sensor-to-mocap clock offset
+  // The robot description for the body boxes; empty: none computed.
+  std::optional<RobotModel> robot;
+};
+
+// Errors: no such sensor (or not of an accepted kind), an unreadable calibration, a sensor with
+// neither a mocap body nor a floor pose, a body without T_body_sensor.
+Result<SensorFrames> sensor_frames(const Recording& recording, const SensorFramesOptions& options);
+
+}  // namespace stepmap::apps
