@@ -13,5 +13,6 @@ void register_warp_benchmarks();
 void register_planner_benchmarks();
 void register_sim_benchmarks();
 void register_depth_benchmarks();
+void register_camera_benchmarks();
 
 }  // namespace stepmap::bench

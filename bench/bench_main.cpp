@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   stepmap::bench::register_planner_benchmarks();
   stepmap::bench::register_sim_benchmarks();
   stepmap::bench::register_depth_benchmarks();
+  stepmap::bench::register_camera_benchmarks();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   stepmap::bench::release_vulkan();

@@ -25,6 +25,23 @@ Status check_floor_camera_frame(const CameraModel& camera, const ImageRGB8View& 
         "T_world_cam puts the camera at z = " + std::to_string(T_world_cam.translation().z()) +
         " m, not above the floor (z = 0)");
   }
+  // The view must reach the floor: some ray through the image's corners or centre points down.
+  const Eigen::Matrix3d R = T_world_cam.linear();
+  const double corners[5][2] = {{0, 0},
+                                {camera.width - 1.0, 0},
+                                {0, camera.height - 1.0},
+                                {camera.width - 1.0, camera.height - 1.0},
+                                {camera.cx, camera.cy}};
+  bool sees_floor = false;
+  for (const auto& c : corners) {
+    double x = 0, y = 0;
+    undistort_normalized(camera.distortion, (c[0] - camera.cx) / camera.fx,
+                         (c[1] - camera.cy) / camera.fy, x, y);
+    sees_floor = sees_floor || (R * Eigen::Vector3d(x, y, 1.0)).z() < 0;
+  }
+  if (!sees_floor) {
+    return make_error("T_world_cam looks above the horizon: no ray of the image reaches the floor");
+  }
   return ok_status();
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Runs the stepmap binary (STEPMAP_BINARY, set by tests/CMakeLists.txt) with arguments, for the
 // end-to-end tests of its commands: the exit status and everything it printed.
+#include <sys/wait.h>
+
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -14,7 +16,8 @@ inline std::pair<int, std::string> run_stepmap(const std::string& args) {
   if (!pipe) return {-1, output};
   char buf[512];
   while (fgets(buf, sizeof buf, pipe)) output += buf;
-  return {pclose(pipe), output};
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};  // the exit code
 }
 
 }  // namespace stepmap::test

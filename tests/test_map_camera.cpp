@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/calibration_file.h"
+#include "core/colour_classes.h"
 #include "core/occupancy_grid.h"
 #include "core/recording.h"
 #include "sim/scene.h"
@@ -115,8 +116,9 @@ CameraScore score(const fs::path& rec, const fs::path& map, const GridSpec& grid
 
 // Class samples: for each coloured patch, the pixels of a few frames that see only it (the
 // simulator traces which object each pixel's rays hit), eroded by 2 px off its edges.
-void write_samples(const fs::path& rec, const fs::path& dir, std::vector<std::string>& args) {
-  auto scene = sim::load_scene("lab");
+void write_samples(const fs::path& rec, const fs::path& dir, std::vector<std::string>& args,
+                   const std::string& scene_name = "lab") {
+  auto scene = sim::load_scene(scene_name);
   ASSERT_TRUE(scene.ok());
   auto calibration = read_calibration((rec / "head_camera.yaml").string());
   ASSERT_TRUE(calibration.ok());
@@ -230,6 +232,194 @@ TEST(MapCamera, SimulatedLabAgainstTruth) {
   // The occupancy grid came with it, in map_server form.
   auto occupancy = read_occupancy_map((map / "occupancy.yaml").string());
   ASSERT_TRUE(occupancy.ok()) << occupancy.message();
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+// Bad input: a missing or unreadable thresholds file stops before any work; a frame of the wrong
+// size or a truncated file is skipped with its reason and the others are mapped; a mounting that
+// puts the camera below the floor skips every frame and says so.
+TEST(MapCamera, BadInputIsReportedAndSkipped) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_map_camera_bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path rec = dir / "rec";
+  auto [status, output] = run_stepmap("sim --scene lab --frames 8 --seed 3 --out " + rec.string());
+  ASSERT_EQ(status, 0) << output;
+  {
+    std::ofstream classes(dir / "classes.yaml");
+    classes << "classes:\n  - {name: red, y: [60, 110], u: [90, 140], v: [190, 255]}\n";
+  }
+  std::ifstream clocks_file(rec / "truth" / "clocks.json");
+  const auto clocks = nlohmann::json::parse(clocks_file);
+  char offset[32];
+  std::snprintf(offset, sizeof offset, "%.6f",
+                clocks["sensors"]["head_camera"]["sensor_to_mocap_offset_s"].get<double>());
+  const std::string base = "map camera --recording " + rec.string() + " --time-offset " + offset +
+                           " --out " + (dir / "map").string();
+  std::tie(status, output) = run_stepmap(base);
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(output.find("--classes"), std::string::npos) << output;
+  std::tie(status, output) = run_stepmap(base + " --classes " + (dir / "none.yaml").string());
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(output.find("none.yaml"), std::string::npos) << output;
+  // Frame 2 at the wrong size, frame 3 cut short.
+  cv::imwrite((rec / "head_camera" / "000002.png").string(),
+              cv::Mat(240, 320, CV_8UC3, cv::Scalar(9)));
+  fs::resize_file(rec / "head_camera" / "000003.png", 100);
+  std::tie(status, output) = run_stepmap(base + " --classes " + (dir / "classes.yaml").string());
+  if (status != 0 && output.find("mesa-vulkan-drivers") != std::string::npos &&
+      !std::getenv("STEPMAP_REQUIRE_VULKAN")) {
+    GTEST_SKIP() << "SKIPPED (no Vulkan device): " << output;
+  }
+  EXPECT_EQ(status, 0) << output;
+  EXPECT_NE(output.find("frame 2: image is 320x240"), std::string::npos) << output;
+  EXPECT_NE(output.find("frame 3:"), std::string::npos) << output;
+  EXPECT_NE(output.find("6 frames mapped, 2 skipped"), std::string::npos) << output;
+  // The camera mounted 3 m under its body: below the floor in every frame.
+  std::string bodies;
+  {
+    std::ifstream in(rec / "bodies.yaml");
+    bodies.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto at = bodies.find("head_camera_body");
+  ASSERT_NE(at, std::string::npos);
+  const auto t = bodies.find("translation: [", at);
+  ASSERT_NE(t, std::string::npos);
+  const auto end = bodies.find(']', t);
+  bodies.replace(t, end - t + 1, "translation: [0, 0, -3]");
+  std::ofstream(rec / "bodies.yaml") << bodies;
+  std::tie(status, output) = run_stepmap(base + " --classes " + (dir / "classes.yaml").string());
+  EXPECT_EQ(status, 1) << output;
+  EXPECT_NE(output.find("not above the floor"), std::string::npos) << output;
+  EXPECT_NE(output.find("no frame could be mapped"), std::string::npos) << output;
+  fs::remove_all(dir);
+}
+
+// A moving obstacle (lab-dynamic's crossing patch, which slides across the room) leaves no trace
+// where it was once that floor is seen again: seen cells are overwritten. Checked against the
+// patch's path in the simulator's objects file.
+TEST(MapCamera, MovedObstacleDisappearsFromWhereItWas) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_map_camera_dynamic";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path rec = dir / "rec";
+  auto [status, output] =
+      run_stepmap("sim --scene lab-dynamic --frames 60 --seed 5 --out " + rec.string());
+  ASSERT_EQ(status, 0) << output;
+  fs::create_directories(dir / "samples");
+  std::vector<std::string> samples;
+  write_samples(rec, dir / "samples", samples, "lab-dynamic");
+  std::string learn = "segment learn --margin 8 --out " + (dir / "classes.yaml").string();
+  for (const auto& sample : samples) learn += " --sample " + sample;
+  std::tie(status, output) = run_stepmap(learn);
+  ASSERT_EQ(status, 0) << output;
+  std::ifstream clocks_file(rec / "truth" / "clocks.json");
+  const auto clocks = nlohmann::json::parse(clocks_file);
+  char offset[32];
+  std::snprintf(offset, sizeof offset, "%.6f",
+                clocks["sensors"]["head_camera"]["sensor_to_mocap_offset_s"].get<double>());
+  std::tie(status, output) = run_stepmap("map camera --recording " + rec.string() + " --classes " +
+                                         (dir / "classes.yaml").string() + " --time-offset " +
+                                         offset + " --out " + (dir / "map").string());
+  if (status != 0 && output.find("mesa-vulkan-drivers") != std::string::npos &&
+      !std::getenv("STEPMAP_REQUIRE_VULKAN")) {
+    GTEST_SKIP() << "SKIPPED (no Vulkan device): " << output;
+  }
+  ASSERT_EQ(status, 0) << output;
+  std::ifstream objects_file(rec / "truth" / "objects.json");
+  const auto objects = nlohmann::json::parse(objects_file);
+  const nlohmann::json* patch = nullptr;
+  for (const auto& o : objects) {
+    if (o["name"] == "crossing_patch") patch = &o;
+  }
+  ASSERT_NE(patch, nullptr);
+  // Its pose at the recording's first and last frames (linear between keyframes).
+  const auto at = [&](double t) {
+    const auto& path = (*patch)["path"];
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+      const double t0 = path[k][0].get<double>(), t1 = path[k + 1][0].get<double>();
+      if (t <= t1) {
+        const double w = (t - t0) / (t1 - t0);
+        return Eigen::Vector2d(
+            (1 - w) * path[k][1].get<double>() + w * path[k + 1][1].get<double>(),
+            (1 - w) * path[k][2].get<double>() + w * path[k + 1][2].get<double>());
+      }
+    }
+    return Eigen::Vector2d(path.back()[1].get<double>(), path.back()[2].get<double>());
+  };
+  // Over the cells the last frame saw (the simulator's seen mask), the map shows the patch where
+  // it is at that frame and nowhere else: cells it covered earlier, now seen again, are free.
+  // Cells within 2 cm of the patch's outline are left out (its motion over the frame).
+  const GridSpec grid = *grid_from_extent(-2, -2, 4, 4, 0.01);
+  const auto seen_last = read_grid_png(rec / "truth" / "head_camera" / "seen_000059.png", grid);
+  const auto obstacles = read_grid_png(dir / "map" / "obstacles.png", grid);
+  ASSERT_FALSE(seen_last.empty() || obstacles.empty());
+  const double t_last = 59 / 15.0;
+  const Eigen::Vector2d now = at(t_last);
+  const auto& path = (*patch)["path"];
+  double yaw = 0;  // degrees along the path, linear like the position
+  for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+    const double t0 = path[k][0].get<double>(), t1 = path[k + 1][0].get<double>();
+    if (t_last <= t1) {
+      const double w = (t_last - t0) / (t1 - t0);
+      yaw = (1 - w) * path[k][3].get<double>() + w * path[k + 1][3].get<double>();
+      break;
+    }
+  }
+  const double c = std::cos(yaw), sn = std::sin(yaw);
+  // Where the patch slides over another (coplanar) patch the renderer's depth test flickers
+  // between the two: those cells, and 2 cm around them, are left out.
+  const auto under_other_patch = [&](double x, double y) {
+    for (const auto& o : objects) {
+      if (!o["planar"].get<bool>() || o["name"] == "crossing_patch") continue;
+      const double a = o["orientation"].get<double>();
+      const double dx = x - o["x"].get<double>(), dy = y - o["y"].get<double>();
+      const double ou = std::abs(std::cos(a) * dx + std::sin(a) * dy);
+      const double ov = std::abs(-std::sin(a) * dx + std::cos(a) * dy);
+      if (ou < o["major_axis"].get<double>() / 2 + 0.02 &&
+          ov < o["minor_axis"].get<double>() / 2 + 0.02) {
+        return true;
+      }
+    }
+    return false;
+  };
+  std::size_t under = 0, under_mapped = 0, stale = 0, seen_free = 0;
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      const std::size_t cell = grid.index(i, j);
+      if (!seen_last[cell]) continue;
+      const Eigen::Vector2d d = Eigen::Vector2d(grid.cell_centre_x(i), grid.cell_centre_y(j)) - now;
+      const double u = std::abs(c * d.x() + sn * d.y()), v = std::abs(-sn * d.x() + c * d.y());
+      const double outside = std::max(u, v) - 0.25;  // a 0.5 m square
+      if (std::abs(outside) < 0.02) continue;
+      if (under_other_patch(grid.cell_centre_x(i), grid.cell_centre_y(j))) continue;
+      if (outside < 0) {
+        ++under;
+        under_mapped += obstacles[cell];
+      } else {
+        ++seen_free;
+        stale += obstacles[cell];
+      }
+    }
+  }
+  std::printf("last frame: %zu cells under the patch, %zu mapped; %zu other cells, %zu obstacle\n",
+              under, under_mapped, seen_free, stale);
+  ASSERT_GT(under, 500u) << "the patch must be in the last frame's view";
+  EXPECT_GE(under_mapped, under * 95 / 100);
+  // Elsewhere only the scene's other patches (red, blue) may be obstacles, not the orange trail.
+  std::size_t trail = 0;
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      const std::size_t cell = grid.index(i, j);
+      if (!seen_last[cell] || !obstacles[cell]) continue;
+      const Eigen::Vector2d p(grid.cell_centre_x(i), grid.cell_centre_y(j));
+      if (under_other_patch(p.x(), p.y())) continue;
+      // The patch swept the segment from (0, -1.6) toward `now`, 0.5 m wide.
+      if (std::abs(p.x()) < 0.3 && p.y() < now.y() - 0.27) ++trail;
+    }
+  }
+  std::printf("orange trail behind the patch in view: %zu cells\n", trail);
+  EXPECT_LE(trail, 5u);  // a boundary cell or two
   if (!HasFailure()) fs::remove_all(dir);
 }
 

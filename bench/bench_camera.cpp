@@ -1,0 +1,275 @@
+// camera_path/<variant>/<grid>: the whole per-frame camera path on a 640x480 distorted head-camera
+// frame of the lab floor (bench/warp_scene.h, >= 90 % of the grid seen): the undistort + warp into
+// the mosaic, YUV segmentation against the floor's patch colours, the 3x3 opening, the occupancy
+// grid and the connected components with their moments. items_per_second = floor cells per
+// second.
+//  - reference: the scalar oracles, one thread;
+//  - vulkan: warp, segmentation, opening and occupancy in one submit; the mask and the occupancy
+//    grid come back and the labelling runs on the CPU (docs/ARCHITECTURE.md says why);
+//  - opencv: the chain a user writes (remap, warpPerspective, cvtColor, inRange per class,
+//    erode/dilate, connectedComponentsWithStats) on all cores.
+// Each variant's obstacle mask is checked against the reference's before timing.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "bench/bench_common.h"
+#include "bench/warp_scene.h"
+#include "core/blobs.h"
+#include "core/colour_classes.h"
+#include "kernels/camera_path.h"
+#include "kernels/device_floor_mosaic.h"
+#include "kernels/warp_ground.h"
+#include "reference/camera_path.h"
+#include "reference/warp_ground.h"
+#include "runtime/frame.h"
+#include "sim/floor_scene.h"
+
+namespace stepmap::bench {
+
+namespace {
+
+constexpr std::uint32_t kOpen = 3;
+
+const WarpScene& scene(std::uint32_t cells) {
+  static std::map<std::uint32_t, std::unique_ptr<WarpScene>> cache;
+  auto& s = cache[cells];
+  if (!s) s = std::make_unique<WarpScene>(make_warp_scene(cells));
+  return *s;
+}
+
+// One class per patch colour of the lab floor: its YUV +- 12 levels.
+std::vector<ColourClass> patch_classes() {
+  std::vector<ColourClass> classes;
+  for (const sim::FloorPatch& p : sim::lab_floor_scene().patches) {
+    const Yuv c = rgb_to_yuv(p.colour[0], p.colour[1], p.colour[2]);
+    bool known = false;
+    for (const ColourClass& k : classes) known = known || k.contains(c);
+    if (known || classes.size() == kMaxColourClasses) continue;
+    ColourClass cls;
+    cls.name = "patch" + std::to_string(classes.size());
+    const std::uint8_t v[3] = {c.y, c.u, c.v};
+    for (std::size_t ch = 0; ch < 3; ++ch) {
+      cls.lo[ch] = static_cast<std::uint8_t>(std::max(0, v[ch] - 12));
+      cls.hi[ch] = static_cast<std::uint8_t>(std::min(255, v[ch] + 12));
+    }
+    classes.push_back(cls);
+  }
+  return classes;
+}
+
+struct ReferenceOutput {
+  std::vector<std::uint32_t> mask, occupancy;
+  std::uint32_t blobs = 0;
+};
+
+ReferenceOutput reference_frame(const WarpScene& s, const std::vector<ColourClass>& classes,
+                                FloorMosaic& mosaic, std::uint32_t frame) {
+  ReferenceOutput out;
+  (void)reference::warp_ground(s.image, s.camera, s.T_world_cam, frame, mosaic);
+  const auto segment =
+      reference::segment_floor(mosaic.rgba, mosaic.last_seen, s.grid.width, s.grid, classes);
+  out.mask = reference::open_obstacles(segment, s.grid.width, s.grid.height, kOpen, kOpen);
+  out.occupancy = reference::occupancy_from_mask(out.mask, segment, s.grid, s.grid);
+  const auto labels = label_components(out.mask, s.grid.width, s.grid.height, out.blobs);
+  benchmark::DoNotOptimize(blob_moments(labels, out.blobs, s.grid, segment).data());
+  return out;
+}
+
+double mask_agreement(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) same += (a[i] != 0) == (b[i] != 0);
+  return a.empty() ? 0.0 : static_cast<double>(same) / a.size();
+}
+
+bool check(benchmark::State& state, const WarpScene& s) {
+  if (s.coverage < 0.9) {
+    state.SkipWithError(
+        ("the frame sees only " + std::to_string(s.coverage) + " of the grid").c_str());
+    return false;
+  }
+  state.counters["coverage"] = s.coverage;
+  return true;
+}
+
+void finish(benchmark::State& state, const WarpScene& s) {
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(s.grid.cell_count()));
+}
+
+void camera_reference(benchmark::State& state, std::uint32_t cells) {
+  const WarpScene& s = scene(cells);
+  if (!check(state, s)) return;
+  const auto classes = patch_classes();
+  FloorMosaic mosaic = FloorMosaic::blank(s.grid);
+  std::uint32_t frame = 0, blobs = 0;
+  for (auto _ : state) blobs = reference_frame(s, classes, mosaic, frame++).blobs;
+  state.counters["blobs"] = blobs;
+  finish(state, s);
+  state.SetLabel("CPU reference, 1 thread");
+}
+
+void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
+  std::string why;
+  vk::Context* ctx = vulkan_context(&why);
+  if (!ctx) {
+    state.SkipWithError(("no Vulkan device: " + why).c_str());
+    return;
+  }
+  const WarpScene& s = scene(cells);
+  if (!check(state, s)) return;
+  const auto classes = patch_classes();
+  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, s.grid);
+  auto rec = vk::FrameRecorder::create(*ctx);
+  if (!mosaic || !rec) {
+    state.SkipWithError("device buffers could not be created");
+    return;
+  }
+  auto warp = kernels::WarpGroundKernel::create(*ctx, s.camera, *mosaic);
+  kernels::SegmentationOptions options;
+  options.open_x = options.open_y = kOpen;
+  auto seg = kernels::SegmentationKernels::create(*ctx, *mosaic, classes, s.grid, options);
+  if (!warp || !seg) {
+    state.SkipWithError((!warp ? warp.message() : seg.message()).c_str());
+    return;
+  }
+  // Verify (and pay the JIT): the mask against the reference's (the warp's colours may differ
+  // by one level, which moves a few boundary cells).
+  bool ok = rec->begin().ok() && mosaic->record_clear(*rec).ok() &&
+            warp->record(*rec, s.image, s.T_world_cam, 1).ok() && seg->record(*rec).ok() &&
+            seg->record_download(*rec).ok() && rec->submit_and_wait().ok();
+  FloorMosaic ref_mosaic = FloorMosaic::blank(s.grid);
+  const ReferenceOutput ref = reference_frame(s, classes, ref_mosaic, 1);
+  const double agree = ok ? mask_agreement(seg->mask(), ref.mask) : 0.0;
+  if (agree < 0.999) {
+    state.SkipWithError(
+        ("kernel mask disagrees with the reference: " + std::to_string(agree)).c_str());
+    return;
+  }
+  std::uint32_t frame = 2, blobs = 0;
+  double gpu_ms = 0;
+  std::uint64_t up = 0, down = 0;
+  std::map<std::string, double> stage_ms;
+  for (auto _ : state) {
+    Status st = rec->begin();
+    if (st) st = warp->record(*rec, s.image, s.T_world_cam, frame++);
+    if (st) st = seg->record(*rec);
+    if (st) st = seg->record_download(*rec);
+    if (!st) {
+      state.SkipWithError(st.message().c_str());
+      break;
+    }
+    auto stats = rec->submit_and_wait();
+    if (!stats) {
+      state.SkipWithError(stats.message().c_str());
+      break;
+    }
+    const auto mask = seg->mask();
+    const auto labels = label_components(mask, s.grid.width, s.grid.height, blobs);
+    benchmark::DoNotOptimize(blob_moments(labels, blobs, s.grid).data());
+    gpu_ms += stats->gpu_ms;
+    for (const auto& d : stats->dispatches) stage_ms[d.label] += d.gpu_ms;
+    up = stats->bytes_host_to_device;
+    down = stats->bytes_device_to_host;
+  }
+  state.counters["blobs"] = blobs;
+  state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
+  for (const auto& [label, ms] : stage_ms) {
+    state.counters["gpu_ms_" + label] = benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
+  }
+  state.counters["bytes_up"] = static_cast<double>(up);
+  state.counters["bytes_down"] = static_cast<double>(down);
+  // The least a device path can move: the raw image up, the occupancy grid (1 byte a cell) down.
+  state.counters["bytes_min"] = static_cast<double>(s.image.size_bytes() + s.grid.cell_count());
+  finish(state, s);
+  state.SetLabel(ctx->device_label());
+}
+
+void camera_opencv(benchmark::State& state, std::uint32_t cells) {
+  const WarpScene& s = scene(cells);
+  if (!check(state, s)) return;
+  cv::setNumThreads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const auto classes = patch_classes();
+  const cv::Mat K =
+      (cv::Mat_<double>(3, 3) << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1);
+  const auto dist_v = s.camera.distortion.as_opencv();
+  const cv::Mat dist(1, 8, CV_64F, const_cast<double*>(dist_v.data()));
+  const cv::Size size(static_cast<int>(s.camera.width), static_cast<int>(s.camera.height));
+  cv::Mat map1, map2;
+  cv::initUndistortRectifyMap(K, dist, cv::Mat(), K, size, CV_16SC2, map1, map2);
+  const Pose T_cam_world = s.T_world_cam.inverse();
+  Eigen::Matrix3d cell_to_cam;
+  cell_to_cam.col(0) = T_cam_world.linear().col(0) * s.grid.resolution;
+  cell_to_cam.col(1) = T_cam_world.linear().col(1) * s.grid.resolution;
+  cell_to_cam.col(2) = T_cam_world.linear().col(0) * s.grid.cell_centre_x(0) +
+                       T_cam_world.linear().col(1) * s.grid.cell_centre_y(0) +
+                       T_cam_world.translation();
+  Eigen::Matrix3d k;
+  k << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1;
+  const Eigen::Matrix3d H = k * cell_to_cam;
+  cv::Mat Hcv(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) Hcv.at<double>(r, c) = H(r, c);
+  const cv::Mat raw(size, CV_8UC3, const_cast<std::uint8_t*>(s.image.pixels.data()));
+  const cv::Mat element = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(kOpen, kOpen));
+  const cv::Size grid_size(static_cast<int>(s.grid.width), static_cast<int>(s.grid.height));
+  cv::Mat undistorted, floor, yuv, in_class, mask, eroded, opened, labels, stats, centroids;
+  int blobs = 0;
+  auto run = [&] {
+    cv::remap(raw, undistorted, map1, map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    cv::warpPerspective(undistorted, floor, Hcv, grid_size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                        cv::BORDER_CONSTANT);
+    cv::cvtColor(floor, yuv, cv::COLOR_RGB2YUV);
+    mask = cv::Mat::zeros(grid_size, CV_8UC1);
+    for (const ColourClass& c : classes) {
+      cv::inRange(yuv, cv::Scalar(c.lo[0], c.lo[1], c.lo[2]), cv::Scalar(c.hi[0], c.hi[1], c.hi[2]),
+                  in_class);
+      mask |= in_class;
+    }
+    cv::erode(mask, eroded, element);
+    cv::dilate(eroded, opened, element);
+    blobs = cv::connectedComponentsWithStats(opened, labels, stats, centroids, 8, CV_32S) - 1;
+  };
+  run();
+  FloorMosaic ref_mosaic = FloorMosaic::blank(s.grid);
+  const ReferenceOutput ref = reference_frame(s, classes, ref_mosaic, 1);
+  std::vector<std::uint32_t> cv_mask(s.grid.cell_count());
+  for (std::size_t i = 0; i < cv_mask.size(); ++i) cv_mask[i] = opened.data[i] != 0;
+  const double agree = mask_agreement(cv_mask, ref.mask);
+  if (agree < 0.99) {
+    state.SkipWithError(
+        ("OpenCV mask disagrees with the reference: " + std::to_string(agree)).c_str());
+    return;
+  }
+  state.counters["agree"] = agree;
+  for (auto _ : state) {
+    run();
+    benchmark::DoNotOptimize(stats.data);
+  }
+  state.counters["blobs"] = blobs;
+  finish(state, s);
+  state.SetLabel("OpenCV " CV_VERSION ", " + std::to_string(cv::getNumThreads()) + " threads");
+}
+
+}  // namespace
+
+void register_camera_benchmarks() {
+  for (std::uint32_t cells : {400u, 1000u}) {
+    const std::string n = std::to_string(cells);
+    benchmark::RegisterBenchmark(("camera_path/reference/" + n).c_str(), camera_reference, cells)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("camera_path/vulkan/" + n).c_str(), camera_vulkan, cells)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("camera_path/opencv/" + n).c_str(), camera_opencv, cells)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
+}
+
+}  // namespace stepmap::bench
