@@ -229,6 +229,19 @@ TEST(MapCamera, SimulatedLabAgainstTruth) {
     EXPECT_LT(std::abs(dtheta), 2 * std::numbers::pi / 180) << object["name"];
   }
   EXPECT_GE(matched, 2u);
+  // The same recording with the clock offset left 10 ms off (paper 000, section VI: what an
+  // uncompensated offset costs). Reported, not bounded: the automatic estimate is not built yet.
+  {
+    std::snprintf(offset_text, sizeof offset_text, "%.6f", offset - 0.010);
+    const fs::path off_map = dir / "map_10ms";
+    auto [off_status, off_output] = run_stepmap(
+        "map camera --recording " + rec.string() + " --classes " + (dir / "classes.yaml").string() +
+        " --time-offset " + offset_text + " --grid=-2,-2,4,4,0.01 --out " + off_map.string());
+    ASSERT_EQ(off_status, 0) << off_output;
+    const CameraScore off = score(rec, off_map, grid);
+    std::printf("with the clock offset 10 ms off: %.1f %% mapped, obstacle IoU %.4f\n",
+                100 * off.coverage, off.iou);
+  }
   // The occupancy grid came with it, in map_server form.
   auto occupancy = read_occupancy_map((map / "occupancy.yaml").string());
   ASSERT_TRUE(occupancy.ok()) << occupancy.message();
