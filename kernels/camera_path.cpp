@@ -57,8 +57,10 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   auto cls = make(kMaxColourClasses * sizeof(layouts::ColourClassGpu), vk::HostAccess::Write);
   auto boxes = make(kMaxRobotBoxes * sizeof(layouts::BodyBoxGpu), vk::HostAccess::Write);
   auto segment = make(cells * 4, vk::HostAccess::Read);
-  auto a = make(cells * 4, vk::HostAccess::None);
-  auto b = make(cells * 4, vk::HostAccess::Read);
+  k.words_per_row_ = (k.grid_.width + 31) / 32;
+  const VkDeviceSize mask_bytes = VkDeviceSize{k.words_per_row_} * k.grid_.height * 4;
+  auto a = make(mask_bytes, vk::HostAccess::Read);
+  auto b = make(mask_bytes, vk::HostAccess::None);
   const CellCover cover = cell_cover(k.grid_, occupancy_grid);
   for (const auto& c : cover.columns) k.cover_words_.insert(k.cover_words_.end(), {c[0], c[1]});
   for (const auto& r : cover.rows) k.cover_words_.insert(k.cover_words_.end(), {r[0], r[1]});
@@ -96,7 +98,7 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
     return vk::ComputePipeline::create(ctx, desc);
   };
   auto sp = pipeline("segment_floor", segment_floor_spv, 5, sizeof(layouts::SegmentFloorPush), 1);
-  auto mp = pipeline("morph_mask", morph_mask_spv, 2, sizeof(layouts::MorphMaskPush), 4);
+  auto mp = pipeline("morph_mask", morph_mask_spv, 2, sizeof(layouts::MorphMaskPush), 5);
   auto op = pipeline("occupancy_from_mask", occupancy_from_mask_spv, 4,
                      sizeof(layouts::OccupancyPush), 1);
   if (!sp) return sp.error();
@@ -113,16 +115,16 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   auto seg_set = k.segment_pipeline_.bind(seg_res);
   if (!seg_set) return seg_set.error();
   k.segment_set_ = *seg_set;
-  // segment -> A (erode x) -> B (erode y) -> A (dilate x) -> B (dilate y).
-  VkBuffer chain[5] = {k.segment_.handle(), k.mask_a_.handle(), k.mask_b_.handle(),
-                       k.mask_a_.handle(), k.mask_b_.handle()};
-  for (int p = 0; p < 4; ++p) {
+  // segment -> A (pack) -> B (erode x) -> A (erode y) -> B (dilate x) -> A (dilate y).
+  VkBuffer chain[6] = {k.segment_.handle(), k.mask_a_.handle(), k.mask_b_.handle(),
+                       k.mask_a_.handle(),  k.mask_b_.handle(), k.mask_a_.handle()};
+  for (int p = 0; p < 5; ++p) {
     const vk::BindingResource res[] = {{chain[p], VK_NULL_HANDLE}, {chain[p + 1], VK_NULL_HANDLE}};
     auto set = k.morph_pipeline_.bind(res);
     if (!set) return set.error();
     k.morph_sets_[p] = *set;
   }
-  const vk::BindingResource occ_res[] = {{k.mask_b_.handle(), VK_NULL_HANDLE},
+  const vk::BindingResource occ_res[] = {{k.mask_a_.handle(), VK_NULL_HANDLE},
                                          {k.segment_.handle(), VK_NULL_HANDLE},
                                          {k.cover_.handle(), VK_NULL_HANDLE},
                                          {k.occupancy_.handle(), VK_NULL_HANDLE}};
@@ -161,13 +163,15 @@ Status SegmentationKernels::record(vk::FrameRecorder& frame, std::span<const Bod
   const std::uint32_t gx = groups(grid_.width, kGroupX), gy = groups(grid_.height, kGroupY);
   STEPMAP_TRY(
       frame.dispatch(segment_pipeline_, segment_set_, std::as_bytes(std::span(&sp, 1)), gx, gy));
-  for (std::uint32_t p = 0; p < 4; ++p) {
+  const std::uint32_t wx = groups(words_per_row_, kGroupX);
+  for (std::uint32_t p = 0; p < 5; ++p) {
     layouts::MorphMaskPush mp{};
-    const bool along_x = (p & 1u) == 0;
-    mp.size = {grid_.width, grid_.height, along_x ? options_.open_x : options_.open_y, p};
-    mp.source = {p == 0 ? 1u : 0u, 0u, 0u, 0u};
+    const std::uint32_t pass = p == 0 ? 0 : p - 1;  // the packing pass carries no pass of its own
+    const bool along_x = (pass & 1u) == 0;
+    mp.size = {grid_.width, grid_.height, along_x ? options_.open_x : options_.open_y, pass};
+    mp.source = {p == 0 ? 1u : 0u, words_per_row_, 0u, 0u};
     STEPMAP_TRY(
-        frame.dispatch(morph_pipeline_, morph_sets_[p], std::as_bytes(std::span(&mp, 1)), gx, gy));
+        frame.dispatch(morph_pipeline_, morph_sets_[p], std::as_bytes(std::span(&mp, 1)), wx, gy));
   }
   layouts::OccupancyPush op{};
   op.size = {grid_.width, grid_.height, occupancy_grid_.width, occupancy_grid_.height};
@@ -177,13 +181,21 @@ Status SegmentationKernels::record(vk::FrameRecorder& frame, std::span<const Bod
 }
 
 Status SegmentationKernels::record_download(vk::FrameRecorder& frame, bool segment_too) {
-  STEPMAP_TRY(frame.download(mask_b_));
+  STEPMAP_TRY(frame.download(mask_a_));
   if (segment_too) STEPMAP_TRY(frame.download(segment_));
   return frame.download(occupancy_);
 }
 
 std::vector<std::uint32_t> SegmentationKernels::mask() {
-  return read_words(mask_b_, grid_.cell_count());
+  const std::vector<std::uint32_t> words =
+      read_words(mask_a_, std::size_t{words_per_row_} * grid_.height);
+  std::vector<std::uint32_t> cells(grid_.cell_count());
+  for (std::uint32_t j = 0; j < grid_.height; ++j) {
+    for (std::uint32_t i = 0; i < grid_.width; ++i) {
+      cells[grid_.index(i, j)] = (words[std::size_t{j} * words_per_row_ + i / 32] >> (i % 32)) & 1u;
+    }
+  }
+  return cells;
 }
 std::vector<std::uint32_t> SegmentationKernels::segment() {
   return read_words(segment_, grid_.cell_count());

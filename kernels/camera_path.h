@@ -38,8 +38,8 @@ class SegmentationKernels {
   // Records the segmentation, the four passes of the opening and the occupancy grid. `body`:
   // the robot's boxes this frame (up to kMaxRobotBoxes).
   Status record(vk::FrameRecorder& frame, std::span<const BodyBox> body = {});
-  // Records the downloads: the opened mask and the occupancy grid (what labelling and the
-  // planner need), and the segment layer when asked.
+  // Records the downloads: the opened mask (packed 32 cells a word: 1/32 of the bytes) and the
+  // occupancy grid (what labelling and the planner need), and the segment layer when asked.
   Status record_download(vk::FrameRecorder& frame, bool segment_too = false);
 
   // After a download.
@@ -55,14 +55,15 @@ class SegmentationKernels {
   SegmentationKernels() = default;
   GridSpec grid_{}, occupancy_grid_{};
   SegmentationOptions options_{};
-  std::uint32_t pitch_ = 0, class_count_ = 0;
+  std::uint32_t pitch_ = 0, class_count_ = 0, words_per_row_ = 0;
   vk::ComputePipeline segment_pipeline_, morph_pipeline_, occupancy_pipeline_;
   vk::StorageBuffer classes_, boxes_, segment_, mask_a_, mask_b_, cover_, occupancy_;
   bool tables_uploaded_ = false;
   std::vector<std::int32_t> cover_words_;
   std::vector<layouts::ColourClassGpu> class_table_;
   VkDescriptorSet segment_set_ = VK_NULL_HANDLE, occupancy_set_ = VK_NULL_HANDLE;
-  VkDescriptorSet morph_sets_[4] = {VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE};
+  VkDescriptorSet morph_sets_[5] = {VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE,
+                                    VK_NULL_HANDLE};
 };
 
 }  // namespace stepmap::kernels

@@ -1,10 +1,12 @@
 #version 450
-// One separable pass of the opening of the obstacle mask (paper 000, section III-C: erosion
-// removes specks of noise, dilation restores the obstacles' extent) with a rectangular
-// structuring element: a minimum (erode) or maximum (dilate) over `size` cells along x or y,
-// anchored at size / 2 as OpenCV anchors it. Cells outside the grid are left out of the window,
-// as OpenCV's default border does (they neither erode nor dilate). The first pass reads the
-// segment layer (obstacle = a colour class). Same meaning as reference/camera_path.cpp.
+// The opening of the obstacle mask (paper 000, section III-C: erosion removes specks of noise,
+// dilation restores the obstacles' extent) with a rectangular structuring element, on a mask
+// packed 32 cells to a word (bit b of word w in a row is cell 32 w + b): one pass packs the
+// segment layer (obstacle = a colour class), then four separable passes take the minimum (erode)
+// or maximum (dilate) over `size` cells along x (shifts of the word and its neighbours) or y
+// (whole words of the rows around), anchored at size / 2 as OpenCV anchors it. Cells outside
+// the grid are left out of the window, as OpenCV's default border does (they neither erode nor
+// dilate); bits past the grid's width are written 0. Same meaning as reference/camera_path.cpp.
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/camera_path.h"
 
@@ -15,28 +17,59 @@ layout(std430, set = 0, binding = 1) writeonly buffer Destination { uint destina
 
 layout(push_constant) uniform Push { MorphMaskPush p; };
 
-uint obstacle(uint index) {
-  const uint v = source[index];
-  return p.source.x != 0u ? (v >= STEPMAP_SEGMENT_CLASS0 ? 1u : 0u) : v;
+// The bits of word `word` that are cells of the grid.
+uint valid_bits(uint word) {
+  const uint cells = min(32u, p.size.x - min(p.size.x, word * 32u));
+  return cells >= 32u ? 0xFFFFFFFFu : (1u << cells) - 1u;
 }
 
 void main() {
-  const uvec2 cell = gl_GlobalInvocationID.xy;
-  const uint w = p.size.x, h = p.size.y;
-  if (cell.x >= w || cell.y >= h) return;
+  const uint word = gl_GlobalInvocationID.x;
+  const uint y = gl_GlobalInvocationID.y;
+  const uint w = p.size.x, h = p.size.y, words = p.source.y;
+  if (word >= words || y >= h) return;
+  const uint out_index = y * words + word;
+  if (p.source.x != 0u) {  // pack the segment layer
+    uint bits = 0u;
+    for (uint b = 0u; b < 32u; ++b) {
+      const uint x = word * 32u + b;
+      if (x < w && source[y * w + x] >= STEPMAP_SEGMENT_CLASS0) bits |= 1u << b;
+    }
+    destination[out_index] = bits;
+    return;
+  }
   const bool along_x = (p.size.w & 1u) == 0u;
   const bool dilate = p.size.w >= 2u;
+  const uint neutral = dilate ? 0u : 0xFFFFFFFFu;
   const int anchor = int(p.size.z / 2u);
-  const int first = -anchor, last = int(p.size.z) - 1 - anchor;
-  const int at = along_x ? int(cell.x) : int(cell.y);
-  const int extent = along_x ? int(w) : int(h);
-  uint result = dilate ? 0u : 1u;
-  for (int d = first; d <= last; ++d) {
-    const int k = at + d;
-    if (k < 0 || k >= extent) continue;  // outside the grid: neither erodes nor dilates
-    const uint index = along_x ? cell.y * w + uint(k) : uint(k) * w + cell.x;
-    const uint v = obstacle(index);
-    result = dilate ? max(result, v) : min(result, v);
+  const int first = -anchor, last = int(p.size.z) - 1 - anchor;  // within -31 .. 31
+  uint result = neutral;
+  if (along_x) {
+    // The word and its neighbours, with the bits outside the grid neutral.
+    const uint valid = valid_bits(word);
+    uint cur = source[out_index];
+    cur = dilate ? (cur & valid) : (cur | ~valid);
+    uint prev = neutral, next = neutral;
+    if (word > 0u) prev = source[out_index - 1u];  // always whole words of the grid
+    if (word + 1u < words) {
+      const uint next_valid = valid_bits(word + 1u);
+      next = source[out_index + 1u];
+      next = dilate ? (next & next_valid) : (next | ~next_valid);
+    }
+    for (int d = first; d <= last; ++d) {
+      // Bit b of `shifted` is cell 32 word + b + d.
+      uint shifted = cur;
+      if (d > 0) shifted = (cur >> uint(d)) | (next << uint(32 - d));
+      if (d < 0) shifted = (cur << uint(-d)) | (prev >> uint(32 + d));
+      result = dilate ? (result | shifted) : (result & shifted);
+    }
+  } else {
+    for (int d = first; d <= last; ++d) {
+      const int yy = int(y) + d;
+      if (yy < 0 || yy >= int(h)) continue;  // outside the grid: neither erodes nor dilates
+      const uint v = source[uint(yy) * words + word];
+      result = dilate ? (result | v) : (result & v);
+    }
   }
-  destination[cell.y * w + cell.x] = result;
+  destination[out_index] = result & valid_bits(word);
 }

@@ -9,7 +9,7 @@
 
 layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
 
-layout(std430, set = 0, binding = 0) readonly buffer Mask { uint mask[]; };
+layout(std430, set = 0, binding = 0) readonly buffer Mask { uint mask[]; };  // 32 cells a word
 layout(std430, set = 0, binding = 1) readonly buffer Segment { uint segment[]; };
 layout(std430, set = 0, binding = 2) readonly buffer Cover { ivec2 cover[]; };  // columns, rows
 layout(std430, set = 0, binding = 3) writeonly buffer Occupancy { uint occupancy[]; };
@@ -21,11 +21,12 @@ void main() {
   if (cell.x >= p.size.z || cell.y >= p.size.w) return;
   const ivec2 xs = cover[cell.x];
   const ivec2 ys = cover[p.size.z + cell.y];
+  const uint words = (p.size.x + 31u) / 32u;
   bool occupied = false, seen = false;
   for (int j = ys.x; j <= ys.y; ++j) {
     for (int i = xs.x; i <= xs.y; ++i) {
       const uint index = uint(j) * p.size.x + uint(i);
-      occupied = occupied || mask[index] != 0u;
+      occupied = occupied || ((mask[uint(j) * words + uint(i) / 32u] >> (uint(i) & 31u)) & 1u) != 0u;
       seen = seen || segment[index] != STEPMAP_SEGMENT_UNSEEN;
     }
   }

@@ -193,7 +193,7 @@ TEST(CameraReference, OpeningMatchesOpenCv) {
 class CameraConformance : public test::VulkanTest {};
 
 TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
-  for (std::uint64_t seed : test::test_seeds({41, 42, 43, 44})) {
+  for (std::uint64_t seed : test::test_seeds({41, 42, 43, 44, 45, 46})) {
     std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
     test::Prng rng(seed);
     const double res = rng.uniform() < 0.5 ? 0.01 : 0.02;
@@ -248,8 +248,9 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
       body.push_back(box);
     }
     kernels::SegmentationOptions options;
-    options.open_x = 1 + rng.below(6);
-    options.open_y = 1 + rng.below(6);
+    // Small elements, and now and then large ones (up to 63: shifts across whole words).
+    options.open_x = rng.uniform() < 0.3 ? 20 + rng.below(44) : 1 + rng.below(6);
+    options.open_y = rng.uniform() < 0.3 ? 20 + rng.below(44) : 1 + rng.below(6);
     options.body_margin = static_cast<float>(rng.uniform(0, 0.05));
     // Occupancy at a coarser, a finer and an offset non-integer resolution.
     const double coarse_res =
@@ -311,7 +312,9 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
       ASSERT_EQ(k_occ[cell], ref_occ[cell]) << "occupancy cell " << cell;
       occupied += ref_occ[cell] == 100;
     }
-    EXPECT_GT(occupied, 0u);
+    if (options.open_x < 20 && options.open_y < 20) {
+      EXPECT_GT(occupied, 0u);  // large elements may open everything away
+    }
   }
 }
 

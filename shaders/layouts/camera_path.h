@@ -22,12 +22,13 @@ struct ColourClassGpu {
   uvec4 bounds;  // lo, hi, unused, unused
 };
 
-// Push constants of morph_mask.comp: one separable pass of the opening (erode, then dilate) of
-// the obstacle mask with a rectangular structuring element.
+// Push constants of morph_mask.comp: the packing of the obstacle mask (32 cells a word), or one
+// separable pass of its opening (erode, then dilate) with a rectangular structuring element.
 struct MorphMaskPush {
-  uvec4 size;    // grid width, grid height [cells], element size along the pass [cells],
+  uvec4 size;    // grid width, grid height [cells], element size along the pass [cells, 1..63],
                  // pass: 0 erode along x, 1 erode along y, 2 dilate along x, 3 dilate along y
-  uvec4 source;  // 1: the source is the segment layer (obstacle = value >= CLASS0), 0: a mask
+  uvec4 source;  // 1: pack the segment layer (obstacle = value >= CLASS0), 0: a pass on words;
+                 // words per row; unused x2
 };
 
 // Push constants of occupancy_from_mask.comp: the mask and the segment layer to an occupancy
