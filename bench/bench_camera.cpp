@@ -194,35 +194,14 @@ void camera_opencv(benchmark::State& state, std::uint32_t cells) {
   if (!check(state, s)) return;
   cv::setNumThreads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   const auto classes = patch_classes();
-  const cv::Mat K =
-      (cv::Mat_<double>(3, 3) << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1);
-  const auto dist_v = s.camera.distortion.as_opencv();
-  const cv::Mat dist(1, 8, CV_64F, const_cast<double*>(dist_v.data()));
-  const cv::Size size(static_cast<int>(s.camera.width), static_cast<int>(s.camera.height));
-  cv::Mat map1, map2;
-  cv::initUndistortRectifyMap(K, dist, cv::Mat(), K, size, CV_16SC2, map1, map2);
-  const Pose T_cam_world = s.T_world_cam.inverse();
-  Eigen::Matrix3d cell_to_cam;
-  cell_to_cam.col(0) = T_cam_world.linear().col(0) * s.grid.resolution;
-  cell_to_cam.col(1) = T_cam_world.linear().col(1) * s.grid.resolution;
-  cell_to_cam.col(2) = T_cam_world.linear().col(0) * s.grid.cell_centre_x(0) +
-                       T_cam_world.linear().col(1) * s.grid.cell_centre_y(0) +
-                       T_cam_world.translation();
-  Eigen::Matrix3d k;
-  k << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1;
-  const Eigen::Matrix3d H = k * cell_to_cam;
-  cv::Mat Hcv(3, 3, CV_64F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) Hcv.at<double>(r, c) = H(r, c);
-  const cv::Mat raw(size, CV_8UC3, const_cast<std::uint8_t*>(s.image.pixels.data()));
+  const OpenCvWarp warp = make_opencv_warp(s);
+  const cv::Mat raw(warp.image_size, CV_8UC3, const_cast<std::uint8_t*>(s.image.pixels.data()));
   const cv::Mat element = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(kOpen, kOpen));
-  const cv::Size grid_size(static_cast<int>(s.grid.width), static_cast<int>(s.grid.height));
+  const cv::Size grid_size = warp.grid_size;
   cv::Mat undistorted, floor, yuv, in_class, mask, eroded, opened, labels, stats, centroids;
   int blobs = 0;
   auto run = [&] {
-    cv::remap(raw, undistorted, map1, map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-    cv::warpPerspective(undistorted, floor, Hcv, grid_size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                        cv::BORDER_CONSTANT);
+    warp.run(raw, undistorted, floor);
     cv::cvtColor(floor, yuv, cv::COLOR_RGB2YUV);
     mask = cv::Mat::zeros(grid_size, CV_8UC1);
     for (const ColourClass& c : classes) {

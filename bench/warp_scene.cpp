@@ -1,6 +1,8 @@
 #include "bench/warp_scene.h"
 
 #include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "reference/warp_ground.h"
 #include "sim/floor_scene.h"
@@ -46,6 +48,39 @@ WarpScene make_warp_scene(std::uint32_t cells) {
   s.grid = GridSpec{hit.x() - side / 2, hit.y() - side / 2, res, cells, cells};
   s.coverage = coverage_of(s.camera, s.T_world_cam, s.grid, s.image);
   return s;
+}
+
+OpenCvWarp make_opencv_warp(const WarpScene& s) {
+  OpenCvWarp w;
+  const cv::Mat K =
+      (cv::Mat_<double>(3, 3) << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1);
+  const auto dist_v = s.camera.distortion.as_opencv();
+  const cv::Mat dist(1, 8, CV_64F, const_cast<double*>(dist_v.data()));
+  w.image_size = cv::Size(static_cast<int>(s.camera.width), static_cast<int>(s.camera.height));
+  w.grid_size = cv::Size(static_cast<int>(s.grid.width), static_cast<int>(s.grid.height));
+  cv::initUndistortRectifyMap(K, dist, cv::Mat(), K, w.image_size, CV_16SC2, w.map1, w.map2);
+  // Grid cell (i, j) -> undistorted pixel: K * [r1 r2 t] * (cell -> floor point).
+  const Pose T_cam_world = s.T_world_cam.inverse();
+  Eigen::Matrix3d cell_to_cam;
+  cell_to_cam.col(0) = T_cam_world.linear().col(0) * s.grid.resolution;
+  cell_to_cam.col(1) = T_cam_world.linear().col(1) * s.grid.resolution;
+  cell_to_cam.col(2) = T_cam_world.linear().col(0) * s.grid.cell_centre_x(0) +
+                       T_cam_world.linear().col(1) * s.grid.cell_centre_y(0) +
+                       T_cam_world.translation();
+  Eigen::Matrix3d k;
+  k << s.camera.fx, 0, s.camera.cx, 0, s.camera.fy, s.camera.cy, 0, 0, 1;
+  const Eigen::Matrix3d H = k * cell_to_cam;
+  w.H = cv::Mat(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) w.H.at<double>(r, c) = H(r, c);
+  }
+  return w;
+}
+
+void OpenCvWarp::run(const cv::Mat& raw, cv::Mat& undistorted, cv::Mat& floor) const {
+  cv::remap(raw, undistorted, map1, map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::warpPerspective(undistorted, floor, H, grid_size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                      cv::BORDER_CONSTANT);
 }
 
 }  // namespace stepmap::bench

@@ -22,30 +22,13 @@
 #include "sim/sensors.h"
 #include "sim/tracer.h"
 #include "tests/cli.h"
+#include "tests/grid_masks.h"
 
 namespace stepmap {
 namespace {
 
 namespace fs = std::filesystem;
 using test::run_stepmap;
-
-// A grid-aligned mask PNG (row 0 = the highest y) as row-major cells, row 0 = the lowest y.
-std::vector<std::uint8_t> read_grid_png(const fs::path& file, const GridSpec& grid) {
-  const cv::Mat image = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  std::vector<std::uint8_t> mask;
-  if (image.empty() || static_cast<std::uint32_t>(image.cols) != grid.width ||
-      static_cast<std::uint32_t>(image.rows) != grid.height) {
-    return mask;
-  }
-  mask.resize(grid.cell_count());
-  for (std::uint32_t j = 0; j < grid.height; ++j) {
-    for (std::uint32_t i = 0; i < grid.width; ++i) {
-      mask[grid.index(i, j)] =
-          image.at<std::uint8_t>(static_cast<int>(grid.height - 1 - j), static_cast<int>(i)) != 0;
-    }
-  }
-  return mask;
-}
 
 struct CameraScore {
   std::size_t scored = 0, mapped = 0;
@@ -60,7 +43,7 @@ CameraScore score(const fs::path& rec, const fs::path& map, const GridSpec& grid
   std::vector<std::uint8_t> seen(grid.cell_count(), 0);
   for (const auto& entry : fs::directory_iterator(rec / "truth" / "head_camera")) {
     if (entry.path().filename().string().rfind("seen_", 0) != 0) continue;
-    const auto m = read_grid_png(entry.path(), grid);
+    const auto m = test::read_grid_png(entry.path(), grid);
     for (std::size_t c = 0; c < m.size(); ++c) seen[c] |= m[c];
   }
   auto patches = read_occupancy_map((rec / "truth" / "floor_patches.yaml").string());
@@ -76,7 +59,7 @@ CameraScore score(const fs::path& rec, const fs::path& map, const GridSpec& grid
   cv::dilate(solid_mask, near_solid,
              cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
   const cv::Mat mosaic = cv::imread((map / "mosaic.png").string(), cv::IMREAD_COLOR);
-  const auto obstacles = read_grid_png(map / "obstacles.png", grid);
+  const auto obstacles = test::read_grid_png(map / "obstacles.png", grid);
   EXPECT_FALSE(mosaic.empty() || obstacles.empty());
   if (mosaic.empty() || obstacles.empty()) return s;
   std::size_t both = 0, either = 0;
@@ -364,8 +347,9 @@ TEST(MapCamera, MovedObstacleDisappearsFromWhereItWas) {
   // it is at that frame and nowhere else: cells it covered earlier, now seen again, are free.
   // Cells within 2 cm of the patch's outline are left out (its motion over the frame).
   const GridSpec grid = *grid_from_extent(-2, -2, 4, 4, 0.01);
-  const auto seen_last = read_grid_png(rec / "truth" / "head_camera" / "seen_000059.png", grid);
-  const auto obstacles = read_grid_png(dir / "map" / "obstacles.png", grid);
+  const auto seen_last =
+      test::read_grid_png(rec / "truth" / "head_camera" / "seen_000059.png", grid);
+  const auto obstacles = test::read_grid_png(dir / "map" / "obstacles.png", grid);
   ASSERT_FALSE(seen_last.empty() || obstacles.empty());
   const double t_last = 59 / 15.0;
   const Eigen::Vector2d now = at(t_last);

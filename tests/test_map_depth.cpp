@@ -29,6 +29,7 @@
 #include "sim/walk.h"
 
 #include "tests/cli.h"
+#include "tests/grid_masks.h"
 #include "tests/prng.h"
 
 namespace stepmap {
@@ -44,25 +45,6 @@ struct Score {
   double outliers = 0;  // fraction of observed footprint cells off by more than 5 cm
   std::size_t footprint = 0, observed = 0;
 };
-
-// The simulator's footprint of a sensor (truth/<sensor>/footprint.png: the cells whose top some
-// ray of some frame hit; PNG row 0 = the highest y), as a row-major mask with row 0 = lowest y.
-std::vector<std::uint8_t> read_footprint(const fs::path& file, const GridSpec& grid) {
-  const cv::Mat image = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  std::vector<std::uint8_t> mask;
-  if (image.empty() || static_cast<std::uint32_t>(image.cols) != grid.width ||
-      static_cast<std::uint32_t>(image.rows) != grid.height) {
-    return mask;
-  }
-  mask.resize(grid.cell_count());
-  for (std::uint32_t j = 0; j < grid.height; ++j) {
-    for (std::uint32_t i = 0; i < grid.width; ++i) {
-      mask[grid.index(i, j)] =
-          image.at<std::uint8_t>(static_cast<int>(grid.height - 1 - j), static_cast<int>(i)) != 0;
-    }
-  }
-  return mask;
-}
 
 // Against the truth over the footprint: RMSE over the footprint cells the map observed, and the
 // share observed (so a filter cannot buy accuracy by dropping cells).
@@ -113,7 +95,7 @@ std::optional<HeightMap> map_and_score(const fs::path& dir, const std::string& s
   auto map = read_height_map((out / "height.yaml").string());
   EXPECT_TRUE(map.ok()) << (map.ok() ? "" : map.message());
   if (!map) return std::nullopt;
-  const auto footprint = read_footprint(dir / "truth" / sensor / "footprint.png", truth.grid);
+  const auto footprint = test::read_grid_png(dir / "truth" / sensor / "footprint.png", truth.grid);
   EXPECT_FALSE(footprint.empty()) << "no footprint truth for " << sensor;
   const Score s = score(*map, truth, footprint);
   std::printf(
@@ -173,8 +155,9 @@ TEST(MapDepth, SimulatedLabAgainstTruth) {
   EXPECT_FALSE(fs::exists(dir / "map_tum" / "points.ply"));
   auto tum_map = read_height_map((dir / "map_tum" / "height.yaml").string());
   ASSERT_TRUE(tum_map.ok()) << tum_map.message();
-  const Score tum = score(*tum_map, *truth,
-                          read_footprint(dir / "truth" / "depth" / "footprint.png", truth->grid));
+  const Score tum =
+      score(*tum_map, *truth,
+            test::read_grid_png(dir / "truth" / "depth" / "footprint.png", truth->grid));
   std::printf("TUM input, exact poses: %.1f %% observed, RMSE %.4f m\n%s", 100 * tum.coverage,
               tum.rmse, output.c_str());
   EXPECT_GE(tum.coverage, 0.90);
@@ -251,7 +234,8 @@ TEST(MapDepth, BoxTopsFromTheMap) {
   }
   std::ifstream objects_file(rec / "truth" / "objects.json");
   const auto objects = nlohmann::json::parse(objects_file);
-  const auto footprint = read_footprint(rec / "truth" / "depth" / "footprint.png", truth->grid);
+  const auto footprint =
+      test::read_grid_png(rec / "truth" / "depth" / "footprint.png", truth->grid);
   const auto regions = flat_regions(*map);
   for (const FlatRegion& r : regions) {
     std::printf("region: %.4f x %.4f at %.4f, centre (%.3f, %.3f), %zu cells\n", r.length, r.width,
