@@ -30,21 +30,13 @@ namespace stepmap::apps {
 
 namespace {
 
-// One frame to merge: its range file and where the sensor was (or why that is unknown).
-struct FrameInput {
-  std::uint32_t index = 0;
-  std::string file;
-  Result<Pose> T_world_sensor = make_error("no pose");
-  // The robot's own body at the frame's time (empty without robot.csv), or why it is unknown.
-  Result<std::vector<BodyBox>> body = std::vector<BodyBox>{};
-};
-
-// What the mapping loop needs, from either source.
+// What the mapping loop needs, from either source: per frame its range file, where the sensor
+// was and the robot's body (apps/sensor_frames.h), or why either is unknown.
 struct DepthSource {
   CameraCalibration calibration;
   std::filesystem::path calibration_dir;  // where the offset mask lies
   bool tof = false;
-  std::vector<FrameInput> frames;
+  std::vector<SensorFrame> frames;
 };
 
 Result<DepthSource> from_recording(const MapDepthOptions& o) {
@@ -69,14 +61,7 @@ Result<DepthSource> from_recording(const MapDepthOptions& o) {
   src.calibration = std::move(sensor->calibration);
   src.calibration_dir = sensor->calibration_dir;
   src.tof = sensor->sensor.kind == "tof";
-  for (SensorFrame& f : sensor->frames) {
-    FrameInput in;
-    in.index = f.index;
-    in.file = f.file;
-    in.T_world_sensor = std::move(f.T_world_sensor);
-    in.body = std::move(f.body);
-    src.frames.push_back(std::move(in));
-  }
+  src.frames = std::move(sensor->frames);
   return src;
 }
 
@@ -105,8 +90,9 @@ Result<DepthSource> from_tum(const MapDepthOptions& o) {
   for (const auto& p : *poses) (void)history.push(p.t, p.pose);
   std::uint32_t index = 0;
   for (const StampedFile& f : *list) {
-    FrameInput in;
+    SensorFrame in;
     in.index = index++;
+    in.stamp = f.t;
     in.file = (root / f.file).string();
     in.T_world_sensor = history.at_sensor_time(f.t);
     src.frames.push_back(std::move(in));
@@ -224,7 +210,7 @@ int run_map_depth(const MapDepthOptions& o) {
   std::size_t merged = 0, skipped = 0;
   std::uint64_t bytes_up = 0;
   const auto start = std::chrono::steady_clock::now();
-  for (const FrameInput& frame : source->frames) {
+  for (const SensorFrame& frame : source->frames) {
     const std::string& file = frame.file;
     auto depth = tof ? read_depth_tiff(file) : read_depth_png16(file, calibration->depth_scale);
     if (!depth) {

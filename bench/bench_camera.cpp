@@ -35,13 +35,6 @@ namespace {
 
 constexpr std::uint32_t kOpen = 3;
 
-const WarpScene& scene(std::uint32_t cells) {
-  static std::map<std::uint32_t, std::unique_ptr<WarpScene>> cache;
-  auto& s = cache[cells];
-  if (!s) s = std::make_unique<WarpScene>(make_warp_scene(cells));
-  return *s;
-}
-
 // One class per patch colour of the lab floor: its YUV +- 12 levels.
 std::vector<ColourClass> patch_classes() {
   std::vector<ColourClass> classes;
@@ -86,30 +79,15 @@ double mask_agreement(const std::vector<std::uint32_t>& a, const std::vector<std
   return a.empty() ? 0.0 : static_cast<double>(same) / a.size();
 }
 
-bool check(benchmark::State& state, const WarpScene& s) {
-  if (s.coverage < 0.9) {
-    state.SkipWithError(
-        ("the frame sees only " + std::to_string(s.coverage) + " of the grid").c_str());
-    return false;
-  }
-  state.counters["coverage"] = s.coverage;
-  return true;
-}
-
-void finish(benchmark::State& state, const WarpScene& s) {
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
-                          static_cast<std::int64_t>(s.grid.cell_count()));
-}
-
 void camera_reference(benchmark::State& state, std::uint32_t cells) {
-  const WarpScene& s = scene(cells);
-  if (!check(state, s)) return;
+  const WarpScene& s = cached_warp_scene(cells);
+  if (!check_warp_scene(state, s)) return;
   const auto classes = patch_classes();
   FloorMosaic mosaic = FloorMosaic::blank(s.grid);
   std::uint32_t frame = 0, blobs = 0;
   for (auto _ : state) blobs = reference_frame(s, classes, mosaic, frame++).blobs;
   state.counters["blobs"] = blobs;
-  finish(state, s);
+  set_cell_throughput(state, s);
   state.SetLabel("CPU reference, 1 thread");
 }
 
@@ -120,8 +98,8 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
     state.SkipWithError(("no Vulkan device: " + why).c_str());
     return;
   }
-  const WarpScene& s = scene(cells);
-  if (!check(state, s)) return;
+  const WarpScene& s = cached_warp_scene(cells);
+  if (!check_warp_scene(state, s)) return;
   const auto classes = patch_classes();
   auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, s.grid);
   auto rec = vk::FrameRecorder::create(*ctx);
@@ -185,13 +163,13 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
   state.counters["bytes_down"] = static_cast<double>(down);
   // The least a device path can move: the raw image up, the occupancy grid (1 byte a cell) down.
   state.counters["bytes_min"] = static_cast<double>(s.image.size_bytes() + s.grid.cell_count());
-  finish(state, s);
+  set_cell_throughput(state, s);
   state.SetLabel(ctx->device_label());
 }
 
 void camera_opencv(benchmark::State& state, std::uint32_t cells) {
-  const WarpScene& s = scene(cells);
-  if (!check(state, s)) return;
+  const WarpScene& s = cached_warp_scene(cells);
+  if (!check_warp_scene(state, s)) return;
   cv::setNumThreads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   const auto classes = patch_classes();
   const OpenCvWarp warp = make_opencv_warp(s);
@@ -230,7 +208,7 @@ void camera_opencv(benchmark::State& state, std::uint32_t cells) {
     benchmark::DoNotOptimize(stats.data);
   }
   state.counters["blobs"] = blobs;
-  finish(state, s);
+  set_cell_throughput(state, s);
   state.SetLabel("OpenCV " CV_VERSION ", " + std::to_string(cv::getNumThreads()) + " threads");
 }
 

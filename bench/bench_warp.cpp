@@ -23,13 +23,6 @@ namespace stepmap::bench {
 
 namespace {
 
-const WarpScene& scene(std::uint32_t cells) {
-  static std::map<std::uint32_t, std::unique_ptr<WarpScene>> cache;
-  auto& s = cache[cells];
-  if (!s) s = std::make_unique<WarpScene>(make_warp_scene(cells));
-  return *s;
-}
-
 FloorMosaic reference_mosaic(const WarpScene& s) {
   FloorMosaic m = FloorMosaic::blank(s.grid);
   (void)reference::warp_ground(s.image, s.camera, s.T_world_cam, 1, m);
@@ -50,24 +43,9 @@ double agreement(const FloorMosaic& a, const FloorMosaic& b, int tol) {
   return both ? static_cast<double>(ok) / both : 0.0;
 }
 
-bool check_scene(benchmark::State& state, const WarpScene& s) {
-  if (s.coverage < 0.9) {
-    state.SkipWithError(
-        ("scene covers only " + std::to_string(s.coverage * 100) + " % of the grid").c_str());
-    return false;
-  }
-  state.counters["coverage"] = s.coverage;
-  return true;
-}
-
-void set_throughput(benchmark::State& state, const WarpScene& s) {
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
-                          static_cast<std::int64_t>(s.grid.cell_count()));
-}
-
 void warp_reference(benchmark::State& state, std::uint32_t cells) {
-  const WarpScene& s = scene(cells);
-  if (!check_scene(state, s)) return;
+  const WarpScene& s = cached_warp_scene(cells);
+  if (!check_warp_scene(state, s)) return;
   FloorMosaic m = FloorMosaic::blank(s.grid);
   std::uint32_t frame = 0;
   for (auto _ : state) {
@@ -75,7 +53,7 @@ void warp_reference(benchmark::State& state, std::uint32_t cells) {
     if (!st) state.SkipWithError(st.message().c_str());
     benchmark::DoNotOptimize(m.rgba.data());
   }
-  set_throughput(state, s);
+  set_cell_throughput(state, s);
   state.SetLabel("CPU reference, 1 thread");
 }
 
@@ -87,8 +65,8 @@ void warp_vulkan(benchmark::State& state, std::uint32_t cells,
     state.SkipWithError(("no Vulkan device: " + why).c_str());
     return;
   }
-  const WarpScene& s = scene(cells);
-  if (!check_scene(state, s)) return;
+  const WarpScene& s = cached_warp_scene(cells);
+  if (!check_warp_scene(state, s)) return;
   auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, s.grid);
   auto rec = vk::FrameRecorder::create(*ctx);
   if (!mosaic || !rec) {
@@ -130,7 +108,7 @@ void warp_vulkan(benchmark::State& state, std::uint32_t cells,
     for (const auto& d : stats->dispatches) stage_ms[d.label] += d.gpu_ms;
     bytes_up = stats->bytes_host_to_device;
   }
-  set_throughput(state, s);
+  set_cell_throughput(state, s);
   state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
   for (const auto& [label, ms] : stage_ms) {
     state.counters["gpu_ms_" + label] = benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
@@ -144,8 +122,8 @@ void warp_vulkan(benchmark::State& state, std::uint32_t cells,
 // The chain a user writes for a distorted camera: undistortion maps once, then per frame
 // cv::remap (undistort) and cv::warpPerspective onto the grid.
 void warp_opencv(benchmark::State& state, std::uint32_t cells) {
-  const WarpScene& s = scene(cells);
-  if (!check_scene(state, s)) return;
+  const WarpScene& s = cached_warp_scene(cells);
+  if (!check_warp_scene(state, s)) return;
   cv::setNumThreads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   const OpenCvWarp warp = make_opencv_warp(s);
   const cv::Mat raw(warp.image_size, CV_8UC3, const_cast<std::uint8_t*>(s.image.pixels.data()));
@@ -178,7 +156,7 @@ void warp_opencv(benchmark::State& state, std::uint32_t cells) {
     run();
     benchmark::DoNotOptimize(floor.data);
   }
-  set_throughput(state, s);
+  set_cell_throughput(state, s);
   state.SetLabel("OpenCV " CV_VERSION ", " + std::to_string(cv::getNumThreads()) + " threads");
 }
 

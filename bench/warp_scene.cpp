@@ -1,8 +1,11 @@
 #include "bench/warp_scene.h"
 
 #include <cmath>
+#include <map>
+#include <memory>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "reference/warp_ground.h"
 #include "sim/floor_scene.h"
@@ -48,6 +51,28 @@ WarpScene make_warp_scene(std::uint32_t cells) {
   s.grid = GridSpec{hit.x() - side / 2, hit.y() - side / 2, res, cells, cells};
   s.coverage = coverage_of(s.camera, s.T_world_cam, s.grid, s.image);
   return s;
+}
+
+const WarpScene& cached_warp_scene(std::uint32_t cells) {
+  static std::map<std::uint32_t, std::unique_ptr<WarpScene>> cache;
+  auto& s = cache[cells];
+  if (!s) s = std::make_unique<WarpScene>(make_warp_scene(cells));
+  return *s;
+}
+
+bool check_warp_scene(benchmark::State& state, const WarpScene& s) {
+  if (s.coverage < 0.9) {
+    state.SkipWithError(
+        ("scene covers only " + std::to_string(s.coverage * 100) + " % of the grid").c_str());
+    return false;
+  }
+  state.counters["coverage"] = s.coverage;
+  return true;
+}
+
+void set_cell_throughput(benchmark::State& state, const WarpScene& s) {
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(s.grid.cell_count()));
 }
 
 OpenCvWarp make_opencv_warp(const WarpScene& s) {

@@ -1,6 +1,8 @@
 #pragma once
 // The warp benchmarks' input: a 640x480 head camera with barrel distortion over the lab floor, and
 // a square floor grid that it sees at least 90 % of (checked, not assumed).
+#include <benchmark/benchmark.h>
+
 #include <cstdint>
 #include <opencv2/core.hpp>
 
@@ -22,6 +24,16 @@ struct WarpScene {
 // `cells` per side; the grid's extent is fixed (it depends only on the view), so every size warps
 // the same floor at a different resolution.
 WarpScene make_warp_scene(std::uint32_t cells);
+
+// The scene of each size, made once per process (the warp and camera-path benchmarks share it).
+const WarpScene& cached_warp_scene(std::uint32_t cells);
+
+// Refuses (SkipWithError) a scene that sees under 90 % of its grid, so no variant wins by
+// skipping work; records the coverage otherwise.
+bool check_warp_scene(benchmark::State& state, const WarpScene& s);
+
+// items_per_second = grid cells per second.
+void set_cell_throughput(benchmark::State& state, const WarpScene& s);
 
 // The OpenCV chain a user writes for a distorted camera, set up for a scene: undistortion maps
 // once (cv::initUndistortRectifyMap), then per frame cv::remap and cv::warpPerspective of the

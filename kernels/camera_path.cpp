@@ -20,12 +20,6 @@ std::uint32_t groups(std::uint32_t n, std::uint32_t per) {
   return std::max(1u, (n + per - 1) / per);
 }
 
-std::vector<std::uint32_t> read_words(vk::StorageBuffer& b, std::size_t n) {
-  std::vector<std::uint32_t> v(n);
-  std::memcpy(v.data(), b.host_bytes().data(), n * sizeof(std::uint32_t));
-  return v;
-}
-
 }  // namespace
 
 Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
@@ -188,7 +182,7 @@ Status SegmentationKernels::record_download(vk::FrameRecorder& frame, bool segme
 
 std::vector<std::uint32_t> SegmentationKernels::mask() {
   const std::vector<std::uint32_t> words =
-      read_words(mask_a_, std::size_t{words_per_row_} * grid_.height);
+      mask_a_.read_words(std::size_t{words_per_row_} * grid_.height);
   std::vector<std::uint32_t> cells(grid_.cell_count());
   for (std::uint32_t j = 0; j < grid_.height; ++j) {
     for (std::uint32_t i = 0; i < grid_.width; ++i) {
@@ -198,10 +192,10 @@ std::vector<std::uint32_t> SegmentationKernels::mask() {
   return cells;
 }
 std::vector<std::uint32_t> SegmentationKernels::segment() {
-  return read_words(segment_, grid_.cell_count());
+  return segment_.read_words(grid_.cell_count());
 }
 std::vector<std::uint32_t> SegmentationKernels::occupancy_values() {
-  return read_words(occupancy_, occupancy_grid_.cell_count());
+  return occupancy_.read_words(occupancy_grid_.cell_count());
 }
 
 OccupancyGrid SegmentationKernels::occupancy() {

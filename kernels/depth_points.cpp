@@ -244,8 +244,7 @@ Status ScatterMaxKernel::record_download(vk::FrameRecorder& frame) {
 }
 
 std::vector<std::uint32_t> ScatterMaxKernel::heights() {
-  std::vector<std::uint32_t> words(grid_.cell_count());
-  std::memcpy(words.data(), heights_.host_bytes().data(), words.size() * sizeof(std::uint32_t));
+  std::vector<std::uint32_t> words = heights_.read_words(grid_.cell_count());
   if (path_ == vk::ScatterPath::NativeFloat) {
     const std::span<const std::uint32_t> n = counts();
     for (std::size_t i = 0; i < words.size(); ++i) {

@@ -18,12 +18,6 @@ HeightMap read_floats(const GridSpec& grid, vk::StorageBuffer& buffer) {
   return m;
 }
 
-std::vector<std::uint32_t> read_words(std::size_t n, vk::StorageBuffer& buffer) {
-  std::vector<std::uint32_t> v(n);
-  std::memcpy(v.data(), buffer.host_bytes().data(), n * sizeof(std::uint32_t));
-  return v;
-}
-
 }  // namespace
 
 Result<DeviceHeightMap> DeviceHeightMap::create(const vk::Context& ctx, const GridSpec& grid) {
@@ -59,10 +53,10 @@ HeightMap DeviceHeightMap::read_heights() {
   return read_floats(grid_, heights_);
 }
 std::vector<std::uint32_t> DeviceHeightMap::read_counts() {
-  return read_words(grid_.cell_count(), counts_);
+  return counts_.read_words(grid_.cell_count());
 }
 std::vector<std::uint32_t> DeviceHeightMap::read_last_seen() {
-  return read_words(grid_.cell_count(), last_seen_);
+  return last_seen_.read_words(grid_.cell_count());
 }
 
 Result<MergeHeightsKernel> MergeHeightsKernel::create(const vk::Context& ctx,

@@ -1,5 +1,7 @@
 #include "runtime/buffer.h"
 
+#include <cstring>
+
 #include "runtime/context.h"
 #include "runtime/vk_check.h"
 
@@ -68,6 +70,12 @@ Result<StorageBuffer> StorageBuffer::create(const Context& ctx, VkDeviceSize siz
     sb.staging_ = std::move(staging.value());
   }
   return sb;
+}
+
+std::vector<std::uint32_t> StorageBuffer::read_words(std::size_t n) {
+  std::vector<std::uint32_t> words(n);
+  std::memcpy(words.data(), host_bytes().data(), n * sizeof(std::uint32_t));
+  return words;
 }
 
 std::span<std::byte> StorageBuffer::host_bytes() {

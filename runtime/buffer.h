@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "core/result.h"
 #include "runtime/capabilities.h"
@@ -66,6 +67,8 @@ class StorageBuffer {
   // device memory itself when it is mappable, otherwise the staging buffer (the FrameRecorder
   // records the copy between the two).
   std::span<std::byte> host_bytes();
+  // The first `n` 32-bit words of host_bytes(), copied (after a download).
+  std::vector<std::uint32_t> read_words(std::size_t n);
   VkBuffer staging_handle() const { return staging_ ? staging_->handle() : VK_NULL_HANDLE; }
 
  private:

@@ -305,13 +305,18 @@ TofFrame render_tof(const TracedScene& scene, const CameraRays& rays, const Pose
   return f;
 }
 
-std::vector<std::uint8_t> seen_floor_cells(const TracedScene& scene, const CameraRays& rays,
-                                           const Pose& T_world_cam, const GridSpec& grid) {
+namespace {
+
+// Cells of `grid` in which some ray of a frame first hits a surface that `counts(hit, point,
+// cell)` accepts. Bands share cells, so each collects its own and merges under a lock (setting a
+// flag is order-independent: the result does not depend on the thread count).
+template <class Counts>
+std::vector<std::uint8_t> cells_hit(const TracedScene& scene, const CameraRays& rays,
+                                    const Pose& T_world_cam, const GridSpec& grid,
+                                    Counts&& counts) {
   std::vector<std::uint8_t> seen(grid.cell_count(), 0);
   const std::size_t w = std::size_t{rays.camera.width} * static_cast<std::size_t>(rays.supersample);
   const std::size_t rows = rays.normal.size() / w;
-  // Bands share cells, so each collects its own and merges under a lock (setting a flag is
-  // order-independent: the result does not depend on the thread count).
   std::mutex merge;
   parallel_for(rows, 16, [&](std::size_t r0, std::size_t r1) {
     std::vector<Ray> ray_buffer;
@@ -319,23 +324,34 @@ std::vector<std::uint8_t> seen_floor_cells(const TracedScene& scene, const Camer
     trace_rows(scene, rays, T_world_cam, r0, r1, ray_buffer, hits);
     std::vector<std::uint32_t> cells;
     for (std::size_t k = 0; k < hits.size(); ++k) {
-      // The floor, or a flat patch lying on it (the camera saw that floor cell's colour).
-      const int object = hits[k].object;
-      const bool floor =
-          object == kFloorId ||
-          (object >= 0 && scene.scene().objects[static_cast<std::size_t>(object)].planar());
-      if (!floor) continue;
-      const Eigen::Vector3f p = ray_buffer[k].origin + hits[k].t * ray_buffer[k].direction;
+      if (hits[k].object == kMissId) continue;
+      const Eigen::Vector3f offset = hits[k].t * ray_buffer[k].direction;
+      const Eigen::Vector3f p = ray_buffer[k].origin + offset;
       const double i = std::floor((p.x() - grid.x0) / grid.resolution);
       const double j = std::floor((p.y() - grid.y0) / grid.resolution);
       if (i < 0 || j < 0 || i >= grid.width || j >= grid.height) continue;
-      cells.push_back(static_cast<std::uint32_t>(
-          grid.index(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j))));
+      const std::size_t cell =
+          grid.index(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
+      if (counts(hits[k], offset.norm(), p, cell))
+        cells.push_back(static_cast<std::uint32_t>(cell));
     }
     const std::lock_guard<std::mutex> lock(merge);
     for (std::uint32_t c : cells) seen[c] = 1;
   });
   return seen;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> seen_floor_cells(const TracedScene& scene, const CameraRays& rays,
+                                           const Pose& T_world_cam, const GridSpec& grid) {
+  // The floor, or a flat patch lying on it (the camera saw that floor cell's colour).
+  return cells_hit(scene, rays, T_world_cam, grid,
+                   [&](const Hit& hit, float, const Eigen::Vector3f&, std::size_t) {
+                     return hit.object == kFloorId ||
+                            (hit.object >= 0 &&
+                             scene.scene().objects[static_cast<std::size_t>(hit.object)].planar());
+                   });
 }
 
 namespace {
@@ -371,34 +387,11 @@ void vertical_rays(const TracedScene& scene, const GridSpec& grid, int supersamp
 std::vector<std::uint8_t> seen_top_cells(const TracedScene& scene, const CameraRays& rays,
                                          const Pose& T_world_cam, const HeightMap& top,
                                          double max_range, double tolerance) {
-  const GridSpec& grid = top.grid;
-  std::vector<std::uint8_t> seen(grid.cell_count(), 0);
-  const std::size_t w = std::size_t{rays.camera.width} * static_cast<std::size_t>(rays.supersample);
-  const std::size_t rows = rays.normal.size() / w;
-  std::mutex merge;
-  parallel_for(rows, 16, [&](std::size_t r0, std::size_t r1) {
-    std::vector<Ray> ray_buffer;
-    std::vector<Hit> hits;
-    trace_rows(scene, rays, T_world_cam, r0, r1, ray_buffer, hits);
-    std::vector<std::uint32_t> cells;
-    for (std::size_t k = 0; k < hits.size(); ++k) {
-      const int object = hits[k].object;
-      if (object == kMissId || object == kRobotId || object == kRobotMarkerId) continue;
-      const Eigen::Vector3f offset = hits[k].t * ray_buffer[k].direction;
-      if (offset.norm() > max_range) continue;
-      const Eigen::Vector3f p = ray_buffer[k].origin + offset;
-      const double i = std::floor((p.x() - grid.x0) / grid.resolution);
-      const double j = std::floor((p.y() - grid.y0) / grid.resolution);
-      if (i < 0 || j < 0 || i >= grid.width || j >= grid.height) continue;
-      const std::size_t cell =
-          grid.index(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
-      if (p.z() < top.height[cell] - tolerance) continue;
-      cells.push_back(static_cast<std::uint32_t>(cell));
-    }
-    const std::lock_guard<std::mutex> lock(merge);
-    for (std::uint32_t c : cells) seen[c] = 1;
-  });
-  return seen;
+  return cells_hit(scene, rays, T_world_cam, top.grid,
+                   [&](const Hit& hit, float range, const Eigen::Vector3f& p, std::size_t cell) {
+                     if (hit.object == kRobotId || hit.object == kRobotMarkerId) return false;
+                     return range <= max_range && p.z() >= top.height[cell] - tolerance;
+                   });
 }
 
 namespace {
