@@ -317,10 +317,12 @@ TEST_P(DepthScatterPath, RandomFramesPointsAndScatterMax) {
       SCOPED_TRACE(testing::Message() << "seed " << seed << ", " << w << "x" << h);
       const DepthCase c = random_case(rng, w, h);
       if (w * h == 1) {
-        // One pixel: whatever it is, both sides agree (the case may well be invalid).
+        // One pixel: whatever it is, both sides agree (the case may well be invalid), with the
+        // same filters and body boxes as the kernel ran.
         const Output k = run_kernels(ctx(), c);
         std::vector<reference::Point4> ref;
-        reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref);
+        reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref,
+                                c.filters, c.camera.width, c.body);
         EXPECT_EQ(k.points[0][3], ref[0][3]);
         continue;
       }
