@@ -10,6 +10,7 @@
 #include "apps/devices.h"
 #include "apps/map_camera.h"
 #include "apps/map_depth.h"
+#include "apps/overhead.h"
 #include "apps/plan.h"
 #include "sim/recorder.h"
 
@@ -221,7 +222,53 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   learn_cmd->add_option("--out", segment_learn.out, "Thresholds file")->capture_default_str();
 
+  stepmap::apps::LocalizeOverheadOptions localize_overhead;
+  auto* localize_cmd = app.add_subcommand("localize", "Localize the robot from fixed cameras");
+  localize_cmd->require_subcommand(1);
+  auto* localize_overhead_cmd = localize_cmd->add_subcommand(
+      "overhead", "Head pose, feet and stance from an overhead image of the head markers");
+  localize_overhead_cmd->add_option("--image", localize_overhead.image, "Overhead colour image")
+      ->required();
+  localize_overhead_cmd->add_option("--calib", localize_overhead.calib, "Camera calibration")
+      ->required();
+  localize_overhead_cmd->add_option("--floor", localize_overhead.floor,
+                                    "Floor pose (stepmap calibrate floor; default: --calib's)");
+  localize_overhead_cmd->add_option("--robot", localize_overhead.robot, "nao or a robot YAML")
+      ->capture_default_str();
+  localize_overhead_cmd->add_option("--robot-log", localize_overhead.robot_log,
+                                    "robot.csv with the legs' encoder angles");
+  localize_overhead_cmd->add_option("--time", localize_overhead.time,
+                                    "The image's time on robot.csv's clock [s]");
+  localize_overhead_cmd->add_option("--support", localize_overhead.support,
+                                    "left|right (default: robot.csv's, else left)");
+  localize_overhead_cmd->add_option("--correction", localize_overhead.correction,
+                                    "Foot correction (stepmap eval overhead --correction-out)");
+  localize_overhead_cmd->add_flag("--no-parallax", localize_overhead.no_parallax,
+                                  "Take the markers at the floor (no eq. 5)");
+
+  stepmap::apps::EvalOverheadOptions eval_overhead;
+  auto* eval_cmd = app.add_subcommand("eval", "Evaluations in simulation against the truth");
+  eval_cmd->require_subcommand(1);
+  auto* eval_overhead_cmd = eval_cmd->add_subcommand(
+      "overhead", "Paper 001's footstep localization trials: errors with and without corrections");
+  eval_overhead_cmd->add_option("--trials", eval_overhead.trials, "Trials per support foot")
+      ->capture_default_str();
+  eval_overhead_cmd->add_option("--seed", eval_overhead.seed, "First evaluated seed")
+      ->capture_default_str();
+  eval_overhead_cmd
+      ->add_option("--calibration-seed", eval_overhead.calibration_seed,
+                   "First seed of the compliance correction's trials")
+      ->capture_default_str();
+  eval_overhead_cmd->add_flag("--true-calibration", eval_overhead.true_calibration,
+                              "Use the simulator's camera instead of calibrating it");
+  eval_overhead_cmd->add_option("--json", eval_overhead.json, "Write every trial and the table");
+  eval_overhead_cmd->add_option("--correction-out", eval_overhead.correction_out,
+                                "Write the calibrated foot correction");
+
   CLI11_PARSE(app, argc, argv);
+  if (localize_overhead_cmd->parsed())
+    return stepmap::apps::run_localize_overhead(localize_overhead);
+  if (eval_overhead_cmd->parsed()) return stepmap::apps::run_eval_overhead(eval_overhead);
   if (map_camera_cmd->parsed()) return stepmap::apps::run_map_camera(map_camera);
   if (learn_cmd->parsed()) return stepmap::apps::run_segment_learn(segment_learn);
   if (map_depth_cmd->parsed()) return stepmap::apps::run_map_depth(map_depth);

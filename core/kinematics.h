@@ -33,6 +33,7 @@ struct KinematicChain {
     Eigen::Vector2d size = Eigen::Vector2d::Zero();
   };
   std::vector<HeadMarker> head_markers;
+  double marker_thickness = 0.002;  // the visible face lies this much above the centre, halved
 };
 
 // Joint order in a leg and in robot.csv: left leg then right leg.

@@ -29,20 +29,19 @@ std::vector<BodyBox> robot_body_boxes(const RobotModel& robot, const Pose& T_wor
      c.torso_size);
   at(pelvis_to_head(c), Eigen::Vector3d::Zero(), c.head_size);
   for (const KinematicChain::HeadMarker& m : c.head_markers) {
-    at(pelvis_to_head(c), m.centre, Eigen::Vector3d(m.size.x(), m.size.y(), 0.002));
+    at(pelvis_to_head(c), m.centre, Eigen::Vector3d(m.size.x(), m.size.y(), c.marker_thickness));
     boxes.back().marker = true;
   }
   return boxes;
 }
 
-Result<std::vector<BodyBox>> body_from_log(const RobotModel& robot, const RobotLog& log,
-                                           const Pose& T_world_head, double t) {
-  if (log.states.empty()) return make_error("body: robot.csv has no states");
+Result<LogSample> leg_angles_from_log(const RobotLog& log, double t) {
+  if (log.states.empty()) return make_error("robot.csv has no states");
   const std::vector<std::string> names = joint_names();
   std::vector<std::size_t> column(names.size());
   for (std::size_t j = 0; j < names.size(); ++j) {
     const auto it = std::find(log.joint_names.begin(), log.joint_names.end(), names[j]);
-    if (it == log.joint_names.end()) return make_error("body: robot.csv has no joint " + names[j]);
+    if (it == log.joint_names.end()) return make_error("robot.csv has no joint " + names[j]);
     column[j] = static_cast<std::size_t>(it - log.joint_names.begin());
   }
   const auto& states = log.states;
@@ -51,8 +50,8 @@ Result<std::vector<BodyBox>> body_from_log(const RobotModel& robot, const RobotL
   const double slack = states.size() > 1 ? states[1].t - states[0].t : 0.0;
   if (t < states.front().t && t >= states.front().t - slack) t = states.front().t;
   if (t > states.back().t && t <= states.back().t + slack) t = states.back().t;
-  if (t < states.front().t || t > states.back().t) {
-    return make_error("body: t = " + std::to_string(t) + " s lies outside robot.csv (" +
+  if (!(t >= states.front().t && t <= states.back().t)) {
+    return make_error("t = " + std::to_string(t) + " s lies outside robot.csv (" +
                       std::to_string(states.front().t) + " .. " + std::to_string(states.back().t) +
                       " s)");
   }
@@ -62,16 +61,23 @@ Result<std::vector<BodyBox>> body_from_log(const RobotModel& robot, const RobotL
   const RobotState& a = after == states.begin() ? b : *(after - 1);
   const double span = b.t - a.t;
   const double w = span > 0 ? (t - a.t) / span : 0.0;
-  LegAngles left{}, right{};
+  LogSample sample;
+  sample.left_support = (w < 0.5 ? a : b).left_support;
   for (std::size_t j = 0; j < 12; ++j) {
     const std::size_t c = column[j];
-    if (c >= a.joints.size() || c >= b.joints.size())
-      return make_error("body: a short robot.csv row");
+    if (c >= a.joints.size() || c >= b.joints.size()) return make_error("a short robot.csv row");
     const double q = (1 - w) * a.joints[c] + w * b.joints[c];
-    (j < 6 ? left : right)[j % 6] = q;
+    sample.legs[j / 6][j % 6] = q;
   }
+  return sample;
+}
+
+Result<std::vector<BodyBox>> body_from_log(const RobotModel& robot, const RobotLog& log,
+                                           const Pose& T_world_head, double t) {
+  auto sample = leg_angles_from_log(log, t);
+  if (!sample) return make_error("body: " + sample.message());
   const Pose T_world_pelvis = T_world_head * pelvis_to_head(robot.chain).inverse();
-  return robot_body_boxes(robot, T_world_pelvis, left, right);
+  return robot_body_boxes(robot, T_world_pelvis, sample->legs[0], sample->legs[1]);
 }
 
 }  // namespace stepmap

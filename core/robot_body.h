@@ -3,6 +3,7 @@
 // head (and its markers), thighs, shins and feet. The simulator draws these into the traced scene
 // (so head sensors see the robot's own legs and feet, as a real robot's do), and the depth path
 // drops the points inside them (the body filter), from the encoders and the head's mocap pose.
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -24,6 +25,15 @@ struct BodyBox {
 
 std::vector<BodyBox> robot_body_boxes(const RobotModel& robot, const Pose& T_world_pelvis,
                                       const LegAngles& left, const LegAngles& right);
+
+// The joint angles of robot.csv at time t, linearly interpolated between its states (the first
+// 6 joints are the left leg's, the next 6 the right's, as core/kinematics.h names them), and the
+// support foot of the nearer state. Errors when t lies outside the log or the log lacks a joint.
+struct LogSample {
+  std::array<LegAngles, 2> legs{};  // left, right
+  bool left_support = true;
+};
+Result<LogSample> leg_angles_from_log(const RobotLog& log, double t);
 
 // The body at time t as a recording knows it: the joint angles of robot.csv (linearly
 // interpolated between its states; the first 6 joints are the left leg's, the next 6 the right's,

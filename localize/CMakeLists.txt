@@ -1,3 +1,4 @@
-#Localization from motion capture : rigid - body fits and the pose history.Uses core / only.
-add_library(stepmap_localize rigid_body.cpp pose_history.cpp)
-    target_link_libraries(stepmap_localize PUBLIC stepmap_core)
+# Localization: mocap rigid-body fits and the pose history; the overhead camera's head markers and
+# the feet from the leg chain. Uses core/ only.
+add_library(stepmap_localize rigid_body.cpp pose_history.cpp overhead.cpp)
+target_link_libraries(stepmap_localize PUBLIC stepmap_core PRIVATE yaml-cpp)

@@ -90,17 +90,6 @@ struct Rig {
   Pose T_world_fixed = Pose::Identity();
 };
 
-CameraModel kinect_colour_model() {  // paper 001's overhead Kinect
-  CameraModel c;
-  c.width = 640;
-  c.height = 480;
-  c.fx = c.fy = 525;
-  c.cx = 319.5;
-  c.cy = 239.5;
-  c.distortion.k1 = 0.02;
-  return c;
-}
-
 }  // namespace
 
 Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
@@ -142,24 +131,27 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   if (scene.overhead) {
     // Paper 001: a colour and a depth camera on the ceiling, looking straight down, image x
     // along the camera's yaw; nothing rides on the robot's head but its markers.
-    Pose T = Pose::Identity();
-    T.linear() = (Eigen::AngleAxisd(scene.overhead->yaw, Eigen::Vector3d::UnitZ()) *
-                  Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()))
-                     .toRotationMatrix();
-    T.translation() = Eigen::Vector3d(scene.overhead->x, scene.overhead->y, scene.overhead->height);
+    const Pose T = overhead_camera_pose(*scene.overhead);
     Pose T_depth = T;
     T_depth.translation() += T.linear() * Eigen::Vector3d(0.025, 0, 0);  // the IR camera's baseline
-    rigs = {
-        {"overhead", "camera", kinect_colour_model(), Pose::Identity(), -0.0071, 0.0, {}, true, T},
-        {"overhead_depth",
-         "depth",
-         depth_camera_model(hd_depth),
-         Pose::Identity(),
-         -0.0071,
-         0.0,
-         {},
-         true,
-         T_depth}};
+    rigs = {{"overhead",
+             "camera",
+             overhead_camera_model(),
+             Pose::Identity(),
+             -0.0071,
+             0.0,
+             {},
+             true,
+             T},
+            {"overhead_depth",
+             "depth",
+             depth_camera_model(hd_depth),
+             Pose::Identity(),
+             -0.0071,
+             0.0,
+             {},
+             true,
+             T_depth}};
   }
   const double body_yaw[3] = {0.0, 2.1, 4.2};
   for (std::size_t r = 0; r < rigs.size(); ++r) {
@@ -223,13 +215,9 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
     STEPMAP_TRY(write_calibration((root / (r.name + ".yaml")).string(), c));
   }
 
-  // The robot's hidden compliance: small fixed joint deflections that the body has but its
-  // encoders do not report (robot.csv carries the angles minus these).
+  // The robot's hidden compliance (sim/walk.h): joint deflections under load that the body has
+  // but its encoders do not report.
   const std::vector<std::string> joints = joint_names();
-  std::vector<double> compliance(joints.size());
-  for (std::size_t j = 0; j < joints.size(); ++j) {
-    compliance[j] = (2 * hashed_uniform(o.seed, 500, j) - 1) * 0.3 * std::numbers::pi / 180.0;
-  }
   auto body_at = [&](double t) -> Result<std::vector<OrientedBox>> {
     auto l = w.leg_angles_at(t, true);
     auto r = w.leg_angles_at(t, false);
@@ -247,7 +235,9 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   SimulationSummary summary;
   summary.duration_s = duration;
   summary.mocap_frames = trial.frame_count();
-  const CameraRays camera_rays = make_camera_rays(rigs[0].camera, 1);
+  // The overhead camera sees the head markers a few pixels across: 2x2 rays per pixel give
+  // their edges the partial pixels a real sensor integrates.
+  const CameraRays camera_rays = make_camera_rays(rigs[0].camera, scene.overhead ? 2 : 1);
   const CameraRays tof_rays = make_camera_rays(swissranger_sr2(), 2);
   const CameraRays depth_rays = make_camera_rays(depth_camera_model(hd_depth), 1);
   const DepthOptions depth_options_base;
@@ -398,6 +388,7 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
     if (!l || !r)
       return make_error("sim: the robot's legs at t = " + std::to_string(t) + " s do not reach");
     RobotState state{t, w.left_support_at(t), {}};
+    const auto compliance = hidden_compliance(o.seed, state.left_support);
     for (std::size_t j = 0; j < 6; ++j) state.joints.push_back((*l)[j] - compliance[j]);
     for (std::size_t j = 0; j < 6; ++j) state.joints.push_back((*r)[j] - compliance[6 + j]);
     log.states.push_back(std::move(state));
@@ -463,7 +454,11 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   STEPMAP_TRY(write_text(root / "truth" / "objects.json", objects.dump(2) + "\n"));
   STEPMAP_TRY(write_text(root / "truth" / "clocks.json", clocks.dump(2) + "\n"));
   nlohmann::json hidden;
-  for (std::size_t j = 0; j < joints.size(); ++j) hidden[joints[j]] = compliance[j];
+  for (const bool left_support : {true, false}) {
+    const auto compliance = hidden_compliance(o.seed, left_support);
+    for (std::size_t j = 0; j < joints.size(); ++j)
+      hidden[left_support ? "left_support" : "right_support"][joints[j]] = compliance[j];
+  }
   STEPMAP_TRY(write_text(root / "truth" / "compliance.json", hidden.dump(2) + "\n"));
   nlohmann::json info{{"scene", scene.name},
                       {"robot", robot->name},

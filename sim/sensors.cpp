@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <numbers>
 
 namespace stepmap::sim {
 
@@ -194,6 +195,26 @@ DepthImage render_z_depth(const TracedScene& scene, const CameraRays& rays, cons
     }
   });
   return out;
+}
+
+CameraModel overhead_camera_model() {
+  CameraModel c;
+  c.width = 640;
+  c.height = 480;
+  c.fx = c.fy = 525;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  c.distortion.k1 = 0.02;
+  return c;
+}
+
+Pose overhead_camera_pose(const OverheadCamera& camera) {
+  Pose T = Pose::Identity();
+  T.linear() = (Eigen::AngleAxisd(camera.yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(camera.x, camera.y, camera.height);
+  return T;
 }
 
 CameraModel swissranger_sr2() {

@@ -50,6 +50,11 @@ DepthImage render_z_depth(const TracedScene& scene, const CameraRays& rays, cons
 // The SR-2's 160 x 124 array (40 x 54 um pixels behind an 8 mm lens).
 CameraModel swissranger_sr2();
 
+// Paper 001's ceiling Kinect colour camera (640 x 480, 525 px focal length) and its pose over a
+// scene: optical axis straight down, image x along the camera's yaw.
+CameraModel overhead_camera_model();
+Pose overhead_camera_pose(const OverheadCamera& camera);
+
 struct TofOptions {
   double wrap_range = 7.5;         // m: ranges beyond wrap around (phase ambiguity)
   double noise_per_metre = 0.004;  // sigma = 4 mm per metre of range

@@ -168,14 +168,17 @@ Result<TracedScene> TracedScene::build(const Scene& scene, double t,
     attach(mesh, static_cast<int>(i));
   }
   if (!robot_body.empty()) {
-    Mesh mesh;
+    // The body and its dark head markers as two meshes, so hits tell them apart.
+    Mesh body, markers;
     for (const OrientedBox& b : robot_body) {
       Pose T = b.T_world_box;
       T.translation() -=
           T.linear() * Eigen::Vector3d(0, 0, b.size.z() / 2);  // add_box: bottom face
-      add_box(mesh, T, Primitive{PrimitiveKind::kBox, Eigen::Vector3d::Zero(), b.size});
+      add_box(b.marker ? markers : body, T,
+              Primitive{PrimitiveKind::kBox, Eigen::Vector3d::Zero(), b.size});
     }
-    attach(mesh, kRobotId);
+    attach(body, kRobotId);
+    if (!markers.vertices.empty()) attach(markers, kRobotMarkerId);
   }
   rtcSetSceneBuildQuality(impl->scene, RTC_BUILD_QUALITY_HIGH);
   rtcCommitScene(impl->scene);
@@ -310,6 +313,7 @@ void TracedScene::trace_single(std::span<const Ray> rays, std::span<Hit> hits) c
 Colour TracedScene::colour_at(const Hit& hit, const Eigen::Vector3f& p) const {
   if (hit.object >= 0) return scene_.objects[static_cast<std::size_t>(hit.object)].colour;
   if (hit.object == kRobotId) return Colour{150, 160, 185};
+  if (hit.object == kRobotMarkerId) return Colour{28, 28, 30};  // matt black tape
   const FloorLook& f = scene_.floor;
   if (f.tile <= 0) return f.colour;
   const auto a =
@@ -320,6 +324,7 @@ Colour TracedScene::colour_at(const Hit& hit, const Eigen::Vector3f& p) const {
 double TracedScene::reflectivity_at(const Hit& hit) const {
   if (hit.object >= 0) return scene_.objects[static_cast<std::size_t>(hit.object)].reflectivity;
   if (hit.object == kRobotId) return 0.5;
+  if (hit.object == kRobotMarkerId) return 0.1;
   return scene_.floor.reflectivity;
 }
 

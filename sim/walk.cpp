@@ -1,5 +1,7 @@
 #include "sim/walk.h"
 
+#include "sim/sensors.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -15,6 +17,21 @@ Pose head_sensor_pose(const Eigen::Vector3d& offset, double pitch) {
   p.linear().col(2) = z;
   p.translation() = offset;
   return p;
+}
+
+std::array<double, 12> hidden_compliance(std::uint64_t seed, bool left_support) {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  // Support leg, for left support: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll.
+  constexpr std::array<double, 6> kSupport{0.15, 0.8, -0.3, 0.5, -0.3, 0.5};
+  std::array<double, 12> q{};
+  const std::size_t support = left_support ? 0 : 6;
+  for (std::size_t j = 0; j < 6; ++j) {
+    // Mirroring swaps the sign of the yaw and roll joints.
+    const bool mirrored = !left_support && (j == 0 || j == 1 || j == 5);
+    q[support + j] = (mirrored ? -kSupport[j] : kSupport[j]) * kDeg;
+  }
+  for (std::size_t j = 0; j < 12; ++j) q[j] += (2 * hashed_uniform(seed, 500, j) - 1) * 0.08 * kDeg;
+  return q;
 }
 
 WalkParameters walk_parameters_for(const RobotModel& robot) {

@@ -3,6 +3,8 @@
 // and a fixed step length, one step per step cycle, and the head following them with the lateral
 // sway (towards the support foot, at half the step frequency) and the vertical bob (at the step
 // frequency) of a walking biped. Sensors on the head therefore move as on a real walking robot.
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "core/pose.h"
@@ -29,6 +31,14 @@ struct Footstep {
   bool left = true;
   double x = 0, y = 0, yaw = 0;  // sole centre
 };
+
+// The robot's hidden joint compliance: deflections under load that the body has and its encoders
+// do not report (robot.csv carries the true angles minus these), in robot.csv's joint order.
+// Mostly systematic, as a real robot's gear and structure compliance is: the support leg sags in
+// hip and ankle roll (mirrored for the other support) and gives a little in yaw, pitch and knee;
+// plus a small per-unit part drawn from the seed (at most 0.08 degrees per joint). Localization
+// that calibrates a correction on some trials can remove the systematic part, not the rest.
+std::array<double, 12> hidden_compliance(std::uint64_t seed, bool left_support);
 
 class ScriptedWalk {
  public:

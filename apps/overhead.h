@@ -1,0 +1,35 @@
+#pragma once
+#include <cstdint>
+#include <string>
+
+namespace stepmap::apps {
+
+struct LocalizeOverheadOptions {
+  std::string image, calib, floor, robot = "nao";
+  std::string robot_log;   // robot.csv: the legs' encoder angles (else the standing posture)
+  double time = -1;        // the image's time on robot.csv's clock (with robot_log)
+  std::string support;     // left|right (default: robot.csv's support flag, else left)
+  std::string correction;  // foot correction file (stepmap eval overhead --correction-out)
+  bool no_parallax = false;
+};
+
+// `stepmap localize overhead`: the head pose, both feet and the stance from one overhead image,
+// as JSON on stdout.
+int run_localize_overhead(const LocalizeOverheadOptions& options);
+
+struct EvalOverheadOptions {
+  std::uint32_t trials = 15;              // per support foot
+  std::uint64_t seed = 1;                 // evaluation seeds seed .. seed + 2 trials - 1
+  std::uint64_t calibration_seed = 1001;  // the compliance correction's trials (disjoint)
+  bool true_calibration = false;          // skip Zhang + floor pose; use the simulator's camera
+  std::string json;                       // write every trial and the table here
+  std::string correction_out;             // write the calibrated foot correction here
+};
+
+// `stepmap eval overhead`: paper 001's evaluation in simulation. Calibrates the overhead camera
+// from rendered boards (Zhang, then the floor pose), calibrates the compliance correction on
+// trials of other seeds, then localizes the feet on `trials` frames per support foot and prints
+// mean +- standard deviation of the errors against the truth, with and without each correction.
+int run_eval_overhead(const EvalOverheadOptions& options);
+
+}  // namespace stepmap::apps
