@@ -245,6 +245,25 @@ int main(int argc, char** argv) {
                                     "Foot correction (stepmap eval overhead --correction-out)");
   localize_overhead_cmd->add_flag("--no-parallax", localize_overhead.no_parallax,
                                   "Take the markers at the floor (no eq. 5)");
+  localize_overhead_cmd->add_option("--classes", localize_overhead.classes,
+                                    "Colour classes 'target' and 'obstacle' (default: built in)");
+  localize_overhead_cmd
+      ->add_option("--target-height", localize_overhead.target_height,
+                   "Height of the target's blob centre [m]")
+      ->capture_default_str();
+  localize_overhead_cmd->add_option("--depth", localize_overhead.depth,
+                                    "Overhead depth image (16-bit PNG)");
+  localize_overhead_cmd->add_option("--depth-calib", localize_overhead.depth_calib,
+                                    "The depth camera's calibration with its floor pose");
+  localize_overhead_cmd->add_option("--grid", localize_overhead.grid,
+                                    "Obstacle map grid x0,y0,width_m,height_m,res")
+      ->capture_default_str();
+  localize_overhead_cmd
+      ->add_option("--obstacle-height", localize_overhead.obstacle_height,
+                   "Cells whose top is higher are obstacles [m]")
+      ->capture_default_str();
+  localize_overhead_cmd->add_option("--map-out", localize_overhead.map_out,
+                                    "Write the obstacle map (map_server YAML + PGM)");
 
   stepmap::apps::EvalOverheadOptions eval_overhead;
   auto* eval_cmd = app.add_subcommand("eval", "Evaluations in simulation against the truth");

@@ -12,11 +12,17 @@
 #include "calib/camera_calibration.h"
 #include "calib/chessboard.h"
 #include "core/calibration_file.h"
+#include "core/colour_classes.h"
+#include "core/depth_image.h"
+#include "core/depth_rays.h"
+#include "core/grid_spec.h"
+#include "core/occupancy_grid.h"
 #include "core/image_io.h"
 #include "core/recording.h"
 #include "core/robot_body.h"
 #include "core/robot_model.h"
 #include "localize/overhead.h"
+#include "reference/depth_points.h"
 #include "sim/calibration_target.h"
 #include "sim/overhead_trials.h"
 #include "sim/scene.h"
@@ -139,6 +145,31 @@ MeanSd mean_sd(const std::vector<double>& v) {
 
 }  // namespace
 
+Result<OccupancyGrid> overhead_obstacle_map(const DepthImage& depth,
+                                            const CameraCalibration& calibration,
+                                            const GridSpec& grid, std::span<const BodyBox> body,
+                                            double min_height) {
+  if (!calibration.T_world_cam)
+    return make_error("the depth camera's calibration has no floor pose (T_world_cam)");
+  if (depth.width != calibration.camera.width || depth.height != calibration.camera.height)
+    return make_error("the depth image's size differs from its calibration's");
+  const auto rays = depth_ray_table(calibration.camera, DepthKind::kZ);
+  std::vector<reference::Point4> points;
+  PointFilters filters;
+  filters.flying_jump = 0.05f;
+  filters.body_margin = 0.03f;
+  reference::depth_points(depth.metres, rays, {}, *calibration.T_world_cam, 0.3f, 8.0f, points,
+                          filters, depth.width, body);
+  std::vector<std::uint32_t> heights, counts;
+  reference::scatter_max_heights(points, grid, heights, counts);
+  OccupancyGrid map = OccupancyGrid::filled(grid, kOccUnknown);
+  for (std::size_t c = 0; c < heights.size(); ++c) {
+    if (heights[c] == 0) continue;
+    map.cells[c] = height_from_ordered(heights[c]) > min_height ? kOccOccupied : kOccFree;
+  }
+  return map;
+}
+
 int run_localize_overhead(const LocalizeOverheadOptions& o) {
   auto calibration = read_calibration(o.calib);
   if (!calibration) {
@@ -240,6 +271,80 @@ int run_localize_overhead(const LocalizeOverheadOptions& o) {
   }
   out["markers"] = marks;  // the chain's head_markers order: front, rear left, rear right
   out["layout_rms_m"] = e->sighting.layout_rms_m;
+
+  // The world from above.
+  std::vector<ColourClass> classes = localize::overhead_colour_classes();
+  if (!o.classes.empty()) {
+    auto read = read_colour_classes(o.classes);
+    if (!read) {
+      spdlog::error("{}", read.message());
+      return 1;
+    }
+    classes = *read;
+  }
+  for (const ColourClass& c : classes) {
+    if (c.name != "target" && c.name != "obstacle") continue;
+    auto object = localize::locate_colour_object(*image, camera, c,
+                                                 c.name == "target" ? o.target_height : 0.0);
+    if (!object) {
+      out[c.name] = nullptr;
+      spdlog::warn("{}", object.message());
+      continue;
+    }
+    out[c.name] = {{"x", object->floor.x()},
+                   {"y", object->floor.y()},
+                   {"pixels", object->pixels},
+                   {"pixel", {object->pixel.x(), object->pixel.y()}}};
+  }
+  if (!o.depth.empty()) {
+    if (o.depth_calib.empty()) {
+      spdlog::error("--depth needs --depth-calib (the depth camera's calibration with its pose)");
+      return 1;
+    }
+    auto depth_calibration = read_calibration(o.depth_calib);
+    if (!depth_calibration) {
+      spdlog::error("{}", depth_calibration.message());
+      return 1;
+    }
+    if (!(depth_calibration->depth_scale > 0)) {
+      spdlog::error("{}: no depth_scale (counts per metre)", o.depth_calib);
+      return 1;
+    }
+    auto grid = parse_grid(o.grid);
+    if (!grid) {
+      spdlog::error("--grid: {}", grid.message());
+      return 1;
+    }
+    auto depth = read_depth_png16(o.depth, depth_calibration->depth_scale);
+    if (!depth) {
+      spdlog::error("{}", depth.message());
+      return 1;
+    }
+    // The robot's own body, where the localization puts it, is not an obstacle.
+    const std::vector<BodyBox> body =
+        robot_body_boxes(*robot, e->T_world_head * pelvis_to_head(robot->chain).inverse(),
+                         legs[0], legs[1]);
+    auto map = overhead_obstacle_map(*depth, *depth_calibration, *grid, body, o.obstacle_height);
+    if (!map) {
+      spdlog::error("{}: {}", o.depth, map.message());
+      return 1;
+    }
+    std::size_t occupied = 0, seen = 0;
+    for (const std::int8_t c : map->cells) {
+      occupied += c == kOccOccupied;
+      seen += c != kOccUnknown;
+    }
+    out["obstacle_map"] = {{"occupied_cells", occupied},
+                           {"seen_cells", seen},
+                           {"resolution", grid->resolution}};
+    if (!o.map_out.empty()) {
+      if (auto w = write_occupancy_map(o.map_out, *map); !w) {
+        spdlog::error("{}", w.message());
+        return 1;
+      }
+      out["obstacle_map"]["file"] = o.map_out;
+    }
+  }
   std::printf("%s\n", out.dump(2).c_str());
   return 0;
 }

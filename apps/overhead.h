@@ -1,6 +1,14 @@
 #pragma once
 #include <cstdint>
+#include <span>
 #include <string>
+
+#include "core/calibration_file.h"
+#include "core/depth_image.h"
+#include "core/grid_spec.h"
+#include "core/occupancy_grid.h"
+#include "core/result.h"
+#include "core/robot_body.h"
 
 namespace stepmap::apps {
 
@@ -11,7 +19,24 @@ struct LocalizeOverheadOptions {
   std::string support;     // left|right (default: robot.csv's support flag, else left)
   std::string correction;  // foot correction file (stepmap eval overhead --correction-out)
   bool no_parallax = false;
+  // The world from above: the colour image's target and obstacle, and with a depth image its
+  // obstacle map.
+  std::string classes;             // colour classes "target" and "obstacle" (default: built in)
+  double target_height = 0.05;     // the height the target's blob centre sees (a ball's radius)
+  std::string depth, depth_calib;  // overhead depth image and its calibration (with floor pose)
+  std::string grid = "-1,-1,2,2,0.02";
+  double obstacle_height = 0.03;  // cells whose top is higher are obstacles
+  std::string map_out;            // occupancy grid (map_server YAML + PGM)
 };
+
+// The obstacle map from the overhead depth camera (paper 001's Kinect): its points (the depth
+// path's reference, flying pixels and the localized robot's body removed) scatter-maxed into
+// `grid`; a cell whose top is above `min_height` is occupied, a cell with points below free, a
+// cell without points unknown.
+Result<OccupancyGrid> overhead_obstacle_map(const DepthImage& depth,
+                                            const CameraCalibration& calibration,
+                                            const GridSpec& grid, std::span<const BodyBox> body,
+                                            double min_height);
 
 // `stepmap localize overhead`: the head pose, both feet and the stance from one overhead image,
 // as JSON on stdout.

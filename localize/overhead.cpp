@@ -349,6 +349,63 @@ FootPoses feet_from_head(const KinematicChain& chain, const Pose& T_world_head,
           T_world_pelvis * leg_forward(chain, false, right).sole};
 }
 
+std::vector<ColourClass> overhead_colour_classes() {
+  ColourClass target{"target", {0, 0, 170}, {255, 255, 255}, {210, 30, 30}};
+  ColourClass obstacle{"obstacle", {0, 150, 0}, {255, 255, 125}, {30, 60, 200}};
+  return {target, obstacle};
+}
+
+Result<ObjectSighting> locate_colour_object(const ImageRGB8& image, const OverheadCamera& camera,
+                                            const ColourClass& colour, double height,
+                                            std::size_t min_pixels) {
+  STEPMAP_TRY(validate(camera));
+  if (image.width != camera.camera.width || image.height != camera.camera.height)
+    return make_error("overhead image size differs from the calibration's");
+  const double H = camera.T_world_cam.translation().z();
+  if (!(height >= 0 && height < H - 0.1))
+    return make_error("overhead: object height " + std::to_string(height) + " m is not below the camera");
+  const std::uint32_t w = image.width, h = image.height;
+  std::vector<std::uint32_t> mask(std::size_t{w} * h);
+  for (std::uint32_t v = 0; v < h; ++v) {
+    for (std::uint32_t u = 0; u < w; ++u) {
+      const std::uint8_t* px = image.at(u, v);
+      mask[std::size_t{v} * w + u] = colour.contains(rgb_to_yuv(px[0], px[1], px[2]));
+    }
+  }
+  std::uint32_t count = 0;
+  const std::vector<std::uint32_t> labels = label_components(mask, w, h, count);
+  std::vector<std::size_t> n(count + 1, 0);
+  std::vector<double> su(count + 1, 0), sv(count + 1, 0);
+  for (std::uint32_t v = 0; v < h; ++v) {
+    for (std::uint32_t u = 0; u < w; ++u) {
+      const std::uint32_t l = labels[std::size_t{v} * w + u];
+      if (l == 0) continue;
+      ++n[l];
+      su[l] += u;
+      sv[l] += v;
+    }
+  }
+  std::uint32_t best = 0;
+  for (std::uint32_t l = 1; l <= count; ++l) {
+    if (n[l] > n[best]) best = l;
+  }
+  if (best == 0 || n[best] < min_pixels) {
+    return make_error("overhead: no " + colour.name + " in the image (largest blob " +
+                      std::to_string(best == 0 ? 0 : n[best]) + " px, at least " +
+                      std::to_string(min_pixels) + " needed)");
+  }
+  ObjectSighting s;
+  s.pixels = n[best];
+  s.pixel = Eigen::Vector2d(su[best] / static_cast<double>(n[best]),
+                            sv[best] / static_cast<double>(n[best]));
+  auto p4 = floor_point(camera, s.pixel);
+  if (!p4) return p4.error();
+  s.floor = parallax_corrected(camera, *p4, height);
+  const double depth = H - height;
+  s.area_m2 = static_cast<double>(s.pixels) * (depth / camera.camera.fx) * (depth / camera.camera.fy);
+  return s;
+}
+
 Result<StanceEstimate> localize_stance(const ImageRGB8& image, const OverheadCamera& camera,
                                        const KinematicChain& chain,
                                        const std::array<LegAngles, 2>& legs, bool left_support,

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/colour_classes.h"
 #include "core/image.h"
 #include "core/kinematics.h"
 #include "core/pose.h"
@@ -136,6 +137,23 @@ Result<StanceEstimate> localize_stance(const ImageRGB8& image, const OverheadCam
                                        const KinematicChain& chain,
                                        const std::array<LegAngles, 2>& legs, bool left_support,
                                        const StanceOptions& options = {});
+
+// The world from above (paper 001's Fig. 13): a coloured object (the red ball that is the
+// target, the blue box that is the obstacle) as the largest blob of its colour class, its
+// centroid taken to the floor through eq. 5 at the height of the point the centroid sees (a
+// ball's centre: its radius).
+struct ObjectSighting {
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+  Eigen::Vector2d floor = Eigen::Vector2d::Zero();
+  std::size_t pixels = 0;
+  double area_m2 = 0;  // the blob's area at `height`
+};
+Result<ObjectSighting> locate_colour_object(const ImageRGB8& image, const OverheadCamera& camera,
+                                            const ColourClass& colour, double height,
+                                            std::size_t min_pixels = 12);
+// The overhead scene's target (red: V >= 170) and obstacle (blue: U >= 150, V <= 125) classes,
+// broad enough for their shaded sides; `stepmap segment learn` gives tighter ones.
+std::vector<ColourClass> overhead_colour_classes();
 
 // The floor heading of a pose's x axis.
 double yaw_of(const Pose& pose);

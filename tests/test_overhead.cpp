@@ -12,6 +12,7 @@
 #include <numbers>
 
 #include "core/calibration_file.h"
+#include "core/occupancy_grid.h"
 #include "core/recording.h"
 #include "core/robot_model.h"
 #include "localize/overhead.h"
@@ -314,6 +315,56 @@ TEST(OverheadCli, LocalizesTheFeetOfARecording) {
   std::printf("localize overhead over %zu frames: worst foot %.2f mm\n", frames->size(),
               worst * 1000);
   EXPECT_LT(worst, 0.005);
+
+  // The world from above on one frame: the red ball (the target) from the colour image, and the
+  // obstacle map from the depth image, against the scene's true objects.
+  {
+    const std::string frame = (*frames)[1].files[0];
+    const std::string map = (dir / "obstacles.yaml").string();
+    const auto [c, out] = test::run_stepmap(
+        "localize overhead --image " + (dir / "overhead" / frame).string() + " --calib " +
+        (dir / "overhead.yaml").string() + " --robot-log " + (dir / "robot.csv").string() +
+        " --time " + std::to_string(std::max(0.0, (*frames)[1].t)) + " --depth " +
+        (dir / "overhead_depth" / frame).string() + " --depth-calib " +
+        (dir / "overhead_depth.yaml").string() + " --grid -1,-1,2,2,0.02 --map-out " + map);
+    ASSERT_EQ(c, 0) << out;
+    const nlohmann::json j = nlohmann::json::parse(out);
+    const sim::Scene& scene = world().scene;
+    const sim::SceneObject* ball = nullptr;
+    const sim::SceneObject* box = nullptr;
+    for (const auto& o : scene.objects) (o.name == "ball" ? ball : box) = &o;
+    ASSERT_TRUE(ball && box);
+    const double target_error = std::hypot(j["target"]["x"].get<double>() - ball->x,
+                                           j["target"]["y"].get<double>() - ball->y);
+    auto grid = read_occupancy_map(map);
+    ASSERT_TRUE(grid.ok()) << grid.message();
+    // Cells by where they are: inside the box's or the ball's footprint, on their one-cell rim
+    // (edges are partly covered), or elsewhere (where the robot is, among others).
+    std::size_t box_cells = 0, box_occupied = 0, stray = 0;
+    const Eigen::Vector3d size = box->parts[0].size;
+    for (std::uint32_t jj = 0; jj < grid->grid.height; ++jj) {
+      for (std::uint32_t i = 0; i < grid->grid.width; ++i) {
+        const double x = grid->grid.x0 + (i + 0.5) * grid->grid.resolution;
+        const double y = grid->grid.y0 + (jj + 0.5) * grid->grid.resolution;
+        const double dx = std::abs(x - box->x) - size.x() / 2, dy = std::abs(y - box->y) - size.y() / 2;
+        const double db = std::hypot(x - ball->x, y - ball->y) - 0.05;
+        const bool occupied = grid->cells[grid->grid.index(i, jj)] == kOccOccupied;
+        if (dx < 0 && dy < 0) {
+          ++box_cells;
+          box_occupied += occupied;
+        } else if (occupied && std::max(dx, dy) > grid->grid.resolution &&
+                   db > grid->grid.resolution) {
+          ++stray;
+        }
+      }
+    }
+    std::printf("world from above: target %.2f mm off; box %zu of %zu cells occupied; %zu stray "
+                "occupied cells\n",
+                target_error * 1000, box_occupied, box_cells, stray);
+    EXPECT_LT(target_error, 0.005);
+    EXPECT_GE(box_occupied, box_cells * 95 / 100);
+    EXPECT_EQ(stray, 0u);  // the robot's own body is not an obstacle
+  }
 
   // A calibration without a floor pose, and a missing image: clear errors, non-zero exits.
   auto calibration = read_calibration((dir / "overhead.yaml").string());
