@@ -12,6 +12,7 @@
 #include "apps/map_depth.h"
 #include "apps/overhead.h"
 #include "apps/plan.h"
+#include "apps/run_overhead.h"
 #include "sim/recorder.h"
 
 int main(int argc, char** argv) {
@@ -255,8 +256,8 @@ int main(int argc, char** argv) {
                                     "Overhead depth image (16-bit PNG)");
   localize_overhead_cmd->add_option("--depth-calib", localize_overhead.depth_calib,
                                     "The depth camera's calibration with its floor pose");
-  localize_overhead_cmd->add_option("--grid", localize_overhead.grid,
-                                    "Obstacle map grid x0,y0,width_m,height_m,res")
+  localize_overhead_cmd
+      ->add_option("--grid", localize_overhead.grid, "Obstacle map grid x0,y0,width_m,height_m,res")
       ->capture_default_str();
   localize_overhead_cmd
       ->add_option("--obstacle-height", localize_overhead.obstacle_height,
@@ -284,7 +285,24 @@ int main(int argc, char** argv) {
   eval_overhead_cmd->add_option("--correction-out", eval_overhead.correction_out,
                                 "Write the calibrated foot correction");
 
+  stepmap::apps::RunOverheadOptions run_overhead;
+  auto* run_cmd = app.add_subcommand("run", "Closed-loop runs in simulation");
+  run_cmd->require_subcommand(1);
+  auto* run_overhead_cmd = run_cmd->add_subcommand(
+      "overhead", "Paper 001's NAO walking to a moving ball, localized from the ceiling camera");
+  run_overhead_cmd->add_option("--seed", run_overhead.seed, "Noise seed")->capture_default_str();
+  run_overhead_cmd->add_option("--max-steps", run_overhead.max_steps, "Give up after")
+      ->capture_default_str();
+  run_overhead_cmd->add_option("--epsilon", run_overhead.epsilon, "Planner heuristic weight")
+      ->capture_default_str();
+  run_overhead_cmd->add_option("--margin", run_overhead.margin, "Obstacle safety margin [m]")
+      ->capture_default_str();
+  run_overhead_cmd->add_flag("--true-calibration", run_overhead.true_calibration,
+                             "Use the simulator's camera instead of calibrating it");
+  run_overhead_cmd->add_option("--out", run_overhead.out, "Output folder")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+  if (run_overhead_cmd->parsed()) return stepmap::apps::run_overhead(run_overhead);
   if (localize_overhead_cmd->parsed())
     return stepmap::apps::run_localize_overhead(localize_overhead);
   if (eval_overhead_cmd->parsed()) return stepmap::apps::run_eval_overhead(eval_overhead);

@@ -16,8 +16,8 @@
 #include "core/depth_image.h"
 #include "core/depth_rays.h"
 #include "core/grid_spec.h"
-#include "core/occupancy_grid.h"
 #include "core/image_io.h"
+#include "core/occupancy_grid.h"
 #include "core/recording.h"
 #include "core/robot_body.h"
 #include "core/robot_model.h"
@@ -46,10 +46,8 @@ Pose rot(double angle, const Eigen::Vector3d& axis, const Eigen::Vector3d& t = {
   return p;
 }
 
-// Zhang's calibration of the overhead camera from `count` rendered views of paper 001's board
-// (50 mm squares) held 1.3 .. 2.3 m below it at varied tilts, then its floor pose from four
-// frames of the board lying on the floor under it: what `stepmap calibrate camera` and
-// `calibrate floor` do with real images.
+}  // namespace
+
 Result<localize::OverheadCamera> calibrate_overhead(const CameraModel& truth_camera,
                                                     const Pose& truth_T_world_cam, int count) {
   const sim::Checkerboard target = sim::paper001_board();
@@ -110,6 +108,29 @@ Result<localize::OverheadCamera> calibrate_overhead(const CameraModel& truth_cam
   return localize::OverheadCamera{camera, floor->T_world_cam};
 }
 
+Result<localize::FootCorrection> calibrate_compliance(
+    const sim::Scene& scene, const RobotModel& robot, const localize::OverheadCamera& camera,
+    const sim::CameraRays& rays, const Pose& truth_T_world_cam, std::uint64_t first_seed,
+    std::uint32_t trials) {
+  std::vector<localize::CorrectionSample> samples;
+  for (std::uint32_t k = 0; k < 2 * trials; ++k) {
+    const bool left = k < trials;
+    auto trial = sim::overhead_trial(scene, robot, rays, truth_T_world_cam, first_seed + k, left);
+    if (!trial)
+      return make_error("calibration trial " + std::to_string(first_seed + k) + ": " +
+                        trial.message());
+    auto e = localize::localize_stance(trial->image, camera, robot.chain, trial->encoders, left);
+    if (!e) {
+      spdlog::warn("calibration trial {} skipped: {}", first_seed + k, e.message());
+      continue;
+    }
+    samples.push_back({left, e->T_world_head, e->feet, {trial->left_foot, trial->right_foot}});
+  }
+  return localize::fit_foot_correction(samples);
+}
+
+namespace {
+
 struct TrialError {
   double foot_mm = 0;      // mean over both feet of the position error
   double support_mm = 0;   // the support foot's
@@ -166,6 +187,41 @@ Result<OccupancyGrid> overhead_obstacle_map(const DepthImage& depth,
   for (std::size_t c = 0; c < heights.size(); ++c) {
     if (heights[c] == 0) continue;
     map.cells[c] = height_from_ordered(heights[c]) > min_height ? kOccOccupied : kOccFree;
+  }
+  // The robot hides the floor under and behind it from the camera. Cells unseen only because
+  // the robot's own body stands between them and the camera are floor it stands or will stand
+  // on, not walls: free.
+  const Eigen::Vector3d eye = calibration.T_world_cam->translation();
+  auto body_hides = [&](const Eigen::Vector3d& floor_point) {
+    for (const BodyBox& b : body) {
+      const Pose T_box_world = b.T_world_box.inverse();
+      const Eigen::Vector3d p0 = T_box_world * floor_point, p1 = T_box_world * eye;
+      const Eigen::Vector3d half = b.size / 2 + Eigen::Vector3d::Constant(filters.body_margin);
+      // Slab test of the segment p0 -> p1 against the grown box.
+      double lo = 0, hi = 1;
+      for (int a = 0; a < 3 && lo <= hi; ++a) {
+        const double d = p1[a] - p0[a];
+        if (std::abs(d) < 1e-12) {
+          if (std::abs(p0[a]) > half[a]) hi = -1;
+          continue;
+        }
+        double t0 = (-half[a] - p0[a]) / d, t1 = (half[a] - p0[a]) / d;
+        if (t0 > t1) std::swap(t0, t1);
+        lo = std::max(lo, t0);
+        hi = std::min(hi, t1);
+      }
+      if (lo <= hi) return true;
+    }
+    return false;
+  };
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      std::int8_t& cell = map.cells[grid.index(i, j)];
+      if (cell != kOccUnknown) continue;
+      const Eigen::Vector3d centre(grid.x0 + (i + 0.5) * grid.resolution,
+                                   grid.y0 + (j + 0.5) * grid.resolution, 0.0);
+      if (body_hides(centre)) cell = kOccFree;
+    }
   }
   return map;
 }
@@ -321,9 +377,8 @@ int run_localize_overhead(const LocalizeOverheadOptions& o) {
       return 1;
     }
     // The robot's own body, where the localization puts it, is not an obstacle.
-    const std::vector<BodyBox> body =
-        robot_body_boxes(*robot, e->T_world_head * pelvis_to_head(robot->chain).inverse(),
-                         legs[0], legs[1]);
+    const std::vector<BodyBox> body = robot_body_boxes(
+        *robot, e->T_world_head * pelvis_to_head(robot->chain).inverse(), legs[0], legs[1]);
     auto map = overhead_obstacle_map(*depth, *depth_calibration, *grid, body, o.obstacle_height);
     if (!map) {
       spdlog::error("{}: {}", o.depth, map.message());
@@ -334,9 +389,8 @@ int run_localize_overhead(const LocalizeOverheadOptions& o) {
       occupied += c == kOccOccupied;
       seen += c != kOccUnknown;
     }
-    out["obstacle_map"] = {{"occupied_cells", occupied},
-                           {"seen_cells", seen},
-                           {"resolution", grid->resolution}};
+    out["obstacle_map"] = {
+        {"occupied_cells", occupied}, {"seen_cells", seen}, {"resolution", grid->resolution}};
     if (!o.map_out.empty()) {
       if (auto w = write_occupancy_map(o.map_out, *map); !w) {
         spdlog::error("{}", w.message());
@@ -383,22 +437,8 @@ int run_eval_overhead(const EvalOverheadOptions& o) {
     return sim::overhead_trial(*scene, *robot, rays, truth_T_world_cam, seed, left);
   };
   // The compliance correction, from trials of other seeds with their truth.
-  std::vector<localize::CorrectionSample> samples;
-  for (std::uint32_t k = 0; k < 2 * o.trials; ++k) {
-    const bool left = k < o.trials;
-    auto trial = trial_at(o.calibration_seed + k, left);
-    if (!trial) {
-      spdlog::error("calibration trial {}: {}", o.calibration_seed + k, trial.message());
-      return 1;
-    }
-    auto e = localize::localize_stance(trial->image, camera, robot->chain, trial->encoders, left);
-    if (!e) {
-      spdlog::warn("calibration trial {} skipped: {}", o.calibration_seed + k, e.message());
-      continue;
-    }
-    samples.push_back({left, e->T_world_head, e->feet, {trial->left_foot, trial->right_foot}});
-  }
-  auto correction = localize::fit_foot_correction(samples);
+  auto correction = calibrate_compliance(*scene, *robot, camera, rays, truth_T_world_cam,
+                                         o.calibration_seed, o.trials);
   if (!correction) {
     spdlog::error("{}", correction.message());
     return 1;

@@ -9,6 +9,10 @@
 #include "core/occupancy_grid.h"
 #include "core/result.h"
 #include "core/robot_body.h"
+#include "core/robot_model.h"
+#include "localize/overhead.h"
+#include "sim/scene.h"
+#include "sim/sensors.h"
 
 namespace stepmap::apps {
 
@@ -32,11 +36,27 @@ struct LocalizeOverheadOptions {
 // The obstacle map from the overhead depth camera (paper 001's Kinect): its points (the depth
 // path's reference, flying pixels and the localized robot's body removed) scatter-maxed into
 // `grid`; a cell whose top is above `min_height` is occupied, a cell with points below free, a
-// cell without points unknown.
+// cell without points unknown, unless the robot's own body is what hides it from the camera
+// (the floor it stands on and its shadow): free.
 Result<OccupancyGrid> overhead_obstacle_map(const DepthImage& depth,
                                             const CameraCalibration& calibration,
                                             const GridSpec& grid, std::span<const BodyBox> body,
                                             double min_height);
+
+// Zhang's calibration of the overhead camera from `count` rendered views of paper 001's board
+// (50 mm squares) held 1.3 .. 2.3 m below it at varied tilts, then its floor pose from four
+// frames of the board lying on the floor under it: what `stepmap calibrate camera` and
+// `calibrate floor` do with real images.
+Result<localize::OverheadCamera> calibrate_overhead(const CameraModel& truth_camera,
+                                                    const Pose& truth_T_world_cam, int count);
+
+// The compliance correction from `trials` simulated transitions per support foot (seeds
+// first_seed ..), localized through `camera` and compared with their truth: the calibration
+// session a real robot would go through with mocap on its feet.
+Result<localize::FootCorrection> calibrate_compliance(
+    const sim::Scene& scene, const RobotModel& robot, const localize::OverheadCamera& camera,
+    const sim::CameraRays& rays, const Pose& truth_T_world_cam, std::uint64_t first_seed,
+    std::uint32_t trials);
 
 // `stepmap localize overhead`: the head pose, both feet and the stance from one overhead image,
 // as JSON on stdout.

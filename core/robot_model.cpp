@@ -31,8 +31,10 @@ RobotModel hrp2() {
     r.steps.push_back({dx, y, -15 * kDeg});
     r.steps.push_back({dx, y, 15 * kDeg});
   }
+  // Turns on the spot, wider than the stance: a sole turned 30 degrees reaches 12 cm to the
+  // side, and at less than 19 cm it would overlap the support sole.
   r.steps.push_back({0.0, y - 0.02, -30 * kDeg});
-  r.steps.push_back({0.0, y + 0.02, 30 * kDeg});
+  r.steps.push_back({0.0, y - 0.02, 30 * kDeg});
   return r;
 }
 
@@ -51,10 +53,21 @@ RobotModel nao() {
   r.max_foothold_spread = 0.005;
   r.step_cycle_s = 0.5;
   r.chain = nao_chain();
+  // A sole turned 20 degrees about its centre reaches 6.9 cm to the side (8 cm x sin 20 +
+  // 4.4 cm x cos 20), so the turning steps land 3 cm wider than the stance, clear of the
+  // support sole; at the nominal width every turn would overlap it and the robot could not turn.
   const double y = -r.stance_width;
-  r.steps = {{0.06, y, 0},         {0.03, y, 0},        {-0.03, y, 0},         {0.0, y - 0.04, 0},
-             {0.0, y, -20 * kDeg}, {0.0, y, 20 * kDeg}, {0.04, y, -20 * kDeg}, {0.04, y, 20 * kDeg},
-             {0.04, y - 0.03, 0},  {0.0, y, 0}};
+  const double turn_y = y - 0.03;
+  r.steps = {{0.06, y, 0},
+             {0.03, y, 0},
+             {-0.03, y, 0},
+             {0.0, y - 0.04, 0},
+             {0.0, turn_y, -20 * kDeg},
+             {0.0, turn_y, 20 * kDeg},
+             {0.04, turn_y, -20 * kDeg},
+             {0.04, turn_y, 20 * kDeg},
+             {0.04, y - 0.03, 0},
+             {0.0, y, 0}};
   return r;
 }
 

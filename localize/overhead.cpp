@@ -363,7 +363,8 @@ Result<ObjectSighting> locate_colour_object(const ImageRGB8& image, const Overhe
     return make_error("overhead image size differs from the calibration's");
   const double H = camera.T_world_cam.translation().z();
   if (!(height >= 0 && height < H - 0.1))
-    return make_error("overhead: object height " + std::to_string(height) + " m is not below the camera");
+    return make_error("overhead: object height " + std::to_string(height) +
+                      " m is not below the camera");
   const std::uint32_t w = image.width, h = image.height;
   std::vector<std::uint32_t> mask(std::size_t{w} * h);
   for (std::uint32_t v = 0; v < h; ++v) {
@@ -402,7 +403,8 @@ Result<ObjectSighting> locate_colour_object(const ImageRGB8& image, const Overhe
   if (!p4) return p4.error();
   s.floor = parallax_corrected(camera, *p4, height);
   const double depth = H - height;
-  s.area_m2 = static_cast<double>(s.pixels) * (depth / camera.camera.fx) * (depth / camera.camera.fy);
+  s.area_m2 =
+      static_cast<double>(s.pixels) * (depth / camera.camera.fx) * (depth / camera.camera.fy);
   return s;
 }
 

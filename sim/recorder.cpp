@@ -45,18 +45,6 @@ CameraModel head_camera_model() {
   return c;
 }
 
-// A Kinect-like 640 x 480 depth camera (58 degrees across), or a RealSense-like 1280 x 720 one
-// (87 degrees across).
-CameraModel depth_camera_model(bool hd = false) {
-  CameraModel c;
-  c.width = hd ? 1280 : 640;
-  c.height = hd ? 720 : 480;
-  c.fx = c.fy = hd ? 670 : 575;
-  c.cx = (c.width - 1) / 2.0;
-  c.cy = (c.height - 1) / 2.0;
-  return c;
-}
-
 std::string frame_name(std::uint32_t k, const char* ext) {
   char name[32];
   std::snprintf(name, sizeof name, "%06u.%s", k, ext);
@@ -132,8 +120,7 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
     // Paper 001: a colour and a depth camera on the ceiling, looking straight down, image x
     // along the camera's yaw; nothing rides on the robot's head but its markers.
     const Pose T = overhead_camera_pose(*scene.overhead);
-    Pose T_depth = T;
-    T_depth.translation() += T.linear() * Eigen::Vector3d(0.025, 0, 0);  // the IR camera's baseline
+    const Pose T_depth = overhead_depth_pose(T);
     rigs = {{"overhead",
              "camera",
              overhead_camera_model(),

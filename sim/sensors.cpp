@@ -208,6 +208,22 @@ CameraModel overhead_camera_model() {
   return c;
 }
 
+Pose overhead_depth_pose(const Pose& T_world_colour) {
+  Pose T = T_world_colour;
+  T.translation() += T.linear() * Eigen::Vector3d(0.025, 0, 0);
+  return T;
+}
+
+CameraModel depth_camera_model(bool hd) {
+  CameraModel c;
+  c.width = hd ? 1280 : 640;
+  c.height = hd ? 720 : 480;
+  c.fx = c.fy = hd ? 670 : 575;
+  c.cx = (c.width - 1) / 2.0;
+  c.cy = (c.height - 1) / 2.0;
+  return c;
+}
+
 Pose overhead_camera_pose(const OverheadCamera& camera) {
   Pose T = Pose::Identity();
   T.linear() = (Eigen::AngleAxisd(camera.yaw, Eigen::Vector3d::UnitZ()) *

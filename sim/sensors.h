@@ -54,6 +54,12 @@ CameraModel swissranger_sr2();
 // scene: optical axis straight down, image x along the camera's yaw.
 CameraModel overhead_camera_model();
 Pose overhead_camera_pose(const OverheadCamera& camera);
+// The Kinect's depth (IR) camera beside its colour camera: 2.5 cm along image x.
+Pose overhead_depth_pose(const Pose& T_world_colour);
+
+// A Kinect-like 640 x 480 depth camera (58 degrees across), or a RealSense-like 1280 x 720 one
+// (87 degrees across).
+CameraModel depth_camera_model(bool hd = false);
 
 struct TofOptions {
   double wrap_range = 7.5;         // m: ranges beyond wrap around (phase ambiguity)

@@ -90,6 +90,25 @@ Result<ScriptedWalk> ScriptedWalk::plan(const Scene& scene, const RobotModel& ro
   return walk;
 }
 
+ScriptedWalk ScriptedWalk::standing(const RobotModel& robot, const WalkParameters& parameters,
+                                    const Footstep& left, const Footstep& right) {
+  ScriptedWalk walk;
+  walk.cycle_ = robot.step_cycle_s;
+  walk.stance_width_ = robot.stance_width;
+  walk.parameters_ = parameters;
+  walk.chain_ = robot.chain;
+  walk.steps_ = {left, right};
+  walk.steps_[0].t = walk.steps_[1].t = 0;
+  walk.steps_[0].left = true;
+  walk.steps_[1].left = false;
+  return walk;
+}
+
+void ScriptedWalk::add_step(bool left, double x, double y, double yaw, double at) {
+  const double t = std::max(last_landing(), at) + cycle_;
+  steps_.push_back({t, left, x, y, yaw});
+}
+
 namespace {
 
 Pose sole_pose(double x, double y, double yaw, double z) {

@@ -44,6 +44,13 @@ class ScriptedWalk {
  public:
   static Result<ScriptedWalk> plan(const Scene& scene, const RobotModel& robot,
                                    const WalkParameters& parameters);
+  // A robot executing footsteps as they are decided: it starts standing in `initial` (both soles
+  // down at t = 0; initial[0] the left, initial[1] the right), and each add_step() lands one step
+  // cycle after the last landing (or after `at`, if later: the robot stood still meanwhile).
+  static ScriptedWalk standing(const RobotModel& robot, const WalkParameters& parameters,
+                               const Footstep& left, const Footstep& right);
+  void add_step(bool left, double x, double y, double yaw, double at = 0);
+  double last_landing() const { return steps_.empty() ? 0 : steps_.back().t; }
 
   // T_world_pelvis (between the hip joints; x forward, y left, z up) and T_world_head (the
   // head's centre, through the rigid torso).

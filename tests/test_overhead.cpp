@@ -346,7 +346,8 @@ TEST(OverheadCli, LocalizesTheFeetOfARecording) {
       for (std::uint32_t i = 0; i < grid->grid.width; ++i) {
         const double x = grid->grid.x0 + (i + 0.5) * grid->grid.resolution;
         const double y = grid->grid.y0 + (jj + 0.5) * grid->grid.resolution;
-        const double dx = std::abs(x - box->x) - size.x() / 2, dy = std::abs(y - box->y) - size.y() / 2;
+        const double dx = std::abs(x - box->x) - size.x() / 2,
+                     dy = std::abs(y - box->y) - size.y() / 2;
         const double db = std::hypot(x - ball->x, y - ball->y) - 0.05;
         const bool occupied = grid->cells[grid->grid.index(i, jj)] == kOccOccupied;
         if (dx < 0 && dy < 0) {
@@ -358,9 +359,10 @@ TEST(OverheadCli, LocalizesTheFeetOfARecording) {
         }
       }
     }
-    std::printf("world from above: target %.2f mm off; box %zu of %zu cells occupied; %zu stray "
-                "occupied cells\n",
-                target_error * 1000, box_occupied, box_cells, stray);
+    std::printf(
+        "world from above: target %.2f mm off; box %zu of %zu cells occupied; %zu stray "
+        "occupied cells\n",
+        target_error * 1000, box_occupied, box_cells, stray);
     EXPECT_LT(target_error, 0.005);
     EXPECT_GE(box_occupied, box_cells * 95 / 100);
     EXPECT_EQ(stray, 0u);  // the robot's own body is not an obstacle
@@ -381,6 +383,46 @@ TEST(OverheadCli, LocalizesTheFeetOfARecording) {
                         (dir / "overhead.yaml").string());
   EXPECT_NE(c2, 0);
   EXPECT_NE(o2.find("nope.png"), std::string::npos) << o2;
+  fs::remove_all(dir);
+}
+
+// `stepmap run overhead`, paper 001's Fig. 13: the NAO reaches the ball after it moves and after
+// the box is put onto its path, never stepping on an obstacle, replanning at every transition
+// from its localized stance (mostly reusing the previous plan), with feet localized within 5 mm
+// of the truth.
+TEST(RunOverhead, ReachesTheMovedBallAroundTheMovedBox) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_run_overhead";
+  fs::remove_all(dir);
+  const auto [code, output] = test::run_stepmap("run overhead --seed 2 --out " + dir.string());
+  std::printf("%s", output.c_str());
+  ASSERT_EQ(code, 0) << output;
+  std::ifstream in(dir / "run.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["reached"].get<bool>());
+  EXPECT_EQ(j["collisions"].get<int>(), 0);
+  EXPECT_GT(j["min_clearance_m"].get<double>(), 0.01);
+  const int steps = j["steps"].get<int>();
+  EXPECT_GT(steps, 20);
+  // One replan per step taken (and one at the end that finds the robot at the goal), most of
+  // them keeping part of the previous plan.
+  EXPECT_GE(j["replans"].get<int>(), steps);
+  EXPECT_GT(j["replans_with_reuse"].get<int>(), steps / 2);
+  EXPECT_LT(j["foot_error_mm_mean"].get<double>(), 5.0);
+  EXPECT_LT(j["final_ball_distance_m"].get<double>(), 0.35);
+  bool ball_moved = false, box_moved = false;
+  for (const auto& e : j["log"]) {
+    if (!e.contains("event")) continue;
+    const std::string ev = e["event"].get<std::string>();
+    ball_moved = ball_moved || ev.find("ball") != std::string::npos;
+    box_moved = box_moved || ev.find("box") != std::string::npos;
+  }
+  EXPECT_TRUE(ball_moved);
+  EXPECT_TRUE(box_moved);
+  EXPECT_TRUE(fs::exists(dir / "step_000.png"));
+  // An unwritable output folder: a clear error before any work.
+  const auto [c2, o2] = test::run_stepmap("run overhead --out /proc/stepmap-nope");
+  EXPECT_NE(c2, 0);
+  EXPECT_NE(o2.find("cannot write"), std::string::npos) << o2;
   fs::remove_all(dir);
 }
 

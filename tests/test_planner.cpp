@@ -206,6 +206,25 @@ TEST(Robot, PresetsAndMirroring) {
   EXPECT_LT(l.y, 0);  // left support: the right foot lands on the right
 }
 
+// Every step of each preset's library is a valid step on an empty floor from the nominal stance,
+// for both support feet: a library step whose landing sole overlaps the support sole can never
+// be taken (the NAO's turns once did, and the robot could not turn at all).
+TEST(Robot, EveryLibraryStepIsTakeableOnAnEmptyFloor) {
+  for (const RobotModel& robot : {nao(), hrp2()}) {
+    const GridSpec g{-1, -1, 0.02, 100, 100};
+    FootstepPlanner p = make_planner(robot, OccupancyGrid::filled(g, kOccFree));
+    for (const Foot support : {Foot::Left, Foot::Right}) {
+      const planner::Stance from = planner::stance_at(0, 0, 0.3, support, robot.stance_width);
+      for (std::size_t k = 0; k < robot.steps.size(); ++k) {
+        const planner::Footstep to{
+            other(support), planner::apply_step(from.foot(support), support, robot.steps[k]), 0};
+        EXPECT_TRUE(p.step_valid(from, to))
+            << robot.name << " step " << k << " from " << planner::to_string(support) << " support";
+      }
+    }
+  }
+}
+
 TEST(Geometry, CoverageAgreesWithDenseSampling) {
   test::Prng rng(7);
   const GridSpec g{0, 0, 0.02, 60, 60};
