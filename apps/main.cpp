@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/calibrate.h"
+#include "apps/demo.h"
 #include "apps/demo_warp.h"
 #include "apps/devices.h"
 #include "apps/map_camera.h"
@@ -24,6 +25,26 @@ int main(int argc, char** argv) {
   auto* devices =
       app.add_subcommand("devices", "List Vulkan devices and what the kernels use of them");
   devices->add_flag("--json", json, "Machine-readable output");
+
+  stepmap::apps::DemoOptions loop;
+  auto* loop_cmd = app.add_subcommand(
+      "loop",
+      "Closed loop (in progress, to become `demo`): the robot walks to a moving goal, mapping and "
+      "replanning every step");
+  loop_cmd->add_option("--scene", loop.scene, "Embedded scene or scene YAML")
+      ->capture_default_str();
+  loop_cmd->add_option("--robot", loop.robot, "hrp2, nao or a robot YAML")->capture_default_str();
+  loop_cmd->add_option("--seed", loop.seed, "Noise seed")->capture_default_str();
+  loop_cmd->add_option("--steps", loop.steps, "At most this many steps")->capture_default_str();
+  loop_cmd->add_option("--grid", loop.grid, "Map grid x0,y0,width_m,height_m,res")
+      ->capture_default_str();
+  loop_cmd->add_option("--epsilon", loop.epsilon, "Planner heuristic weight")
+      ->capture_default_str();
+  loop_cmd->add_option("--device", loop.device,
+                       "Vulkan device: index or name substring (or STEPMAP_DEVICE)");
+  loop_cmd->add_flag("--validate", loop.validate, "Run with the Vulkan validation layer");
+  loop_cmd->add_flag("!--no-video", loop.video, "Keyframes only, no MP4");
+  loop_cmd->add_option("--out", loop.out, "Output folder")->capture_default_str();
 
   stepmap::apps::WarpDemoOptions demo;
   auto* demo_cmd = app.add_subcommand(
@@ -329,5 +350,6 @@ int main(int argc, char** argv) {
   if (plan_cmd->parsed()) return stepmap::apps::run_plan(plan);
   if (devices->parsed()) return stepmap::apps::run_devices(json);
   if (demo_cmd->parsed()) return stepmap::apps::run_warp_demo(demo);
+  if (loop_cmd->parsed()) return stepmap::apps::run_demo(loop);
   return 1;
 }

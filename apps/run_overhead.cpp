@@ -28,12 +28,6 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
-double gaussian(std::uint64_t seed, std::uint64_t stream, std::uint64_t k) {
-  const double u1 = std::max(sim::hashed_uniform(seed, stream, 2 * k), 1e-12);
-  const double u2 = sim::hashed_uniform(seed, stream, 2 * k + 1);
-  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * kPi * u2);
-}
-
 planner::FootPose foot_pose(const Pose& p) {
   return {p.translation().x(), p.translation().y(), localize::yaw_of(p)};
 }
@@ -439,9 +433,9 @@ int run_overhead(const RunOverheadOptions& o) {
     }
     // Execute the first step, as well as the robot can (3 mm, 1 degree).
     const planner::Footstep& next = plan.steps[0];
-    const double x = next.pose.x + 0.003 * gaussian(o.seed, 31, k);
-    const double y = next.pose.y + 0.003 * gaussian(o.seed, 32, k);
-    const double yaw = next.pose.theta + kPi / 180 * gaussian(o.seed, 33, k);
+    const double x = next.pose.x + 0.003 * sim::hashed_gaussian(o.seed, 31, k);
+    const double y = next.pose.y + 0.003 * sim::hashed_gaussian(o.seed, 32, k);
+    const double yaw = next.pose.theta + kPi / 180 * sim::hashed_gaussian(o.seed, 33, k);
     const bool left = next.foot == planner::Foot::Left;
     walk.add_step(left, x, y, yaw, now);
     now = walk.last_landing();

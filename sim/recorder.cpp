@@ -30,21 +30,6 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kSensorRate = 15.0;  // Hz, every head sensor
 
-CameraModel head_camera_model() {
-  CameraModel c;
-  c.width = 640;
-  c.height = 480;
-  c.fx = 520;
-  c.fy = 518;
-  c.cx = 321.4;
-  c.cy = 242.7;
-  c.distortion.k1 = -0.28;
-  c.distortion.k2 = 0.09;
-  c.distortion.p1 = 0.0006;
-  c.distortion.p2 = -0.0004;
-  return c;
-}
-
 std::string frame_name(std::uint32_t k, const char* ext) {
   char name[32];
   std::snprintf(name, sizeof name, "%06u.%s", k, ext);

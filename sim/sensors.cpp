@@ -214,6 +214,21 @@ Pose overhead_depth_pose(const Pose& T_world_colour) {
   return T;
 }
 
+CameraModel head_camera_model() {
+  CameraModel c;
+  c.width = 640;
+  c.height = 480;
+  c.fx = 520;
+  c.fy = 518;
+  c.cx = 321.4;
+  c.cy = 242.7;
+  c.distortion.k1 = -0.28;
+  c.distortion.k2 = 0.09;
+  c.distortion.p1 = 0.0006;
+  c.distortion.p2 = -0.0004;
+  return c;
+}
+
 CameraModel depth_camera_model(bool hd) {
   CameraModel c;
   c.width = hd ? 1280 : 640;

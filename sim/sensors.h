@@ -57,6 +57,9 @@ Pose overhead_camera_pose(const OverheadCamera& camera);
 // The Kinect's depth (IR) camera beside its colour camera: 2.5 cm along image x.
 Pose overhead_depth_pose(const Pose& T_world_colour);
 
+// The HRP-2's head camera: 640 x 480 with strong barrel distortion, as paper 000's.
+CameraModel head_camera_model();
+
 // A Kinect-like 640 x 480 depth camera (58 degrees across), or a RealSense-like 1280 x 720 one
 // (87 degrees across).
 CameraModel depth_camera_model(bool hd = false);

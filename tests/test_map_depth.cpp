@@ -282,8 +282,8 @@ TEST(MapDepth, BoxTopsFromTheMap) {
 // The body filter against the simulator's robot-pixel truth: a Z-depth camera on the head of the
 // walking HRP-2, pitched 80 degrees down so that its own legs and feet fill part of the view. The
 // body to drop is what a recording knows: the encoders' angles (the true ones off by up to 0.3
-// degrees per joint, the size of the simulator's hidden compliance) and the head's pose from mocap (1 mm
-// and 0.1 degrees off), through the chain, grown by the 3 cm margin.
+// degrees per joint, the size of the simulator's hidden compliance) and the head's pose from mocap
+// (1 mm and 0.1 degrees off), through the chain, grown by the 3 cm margin.
 TEST(MapDepth, BodyFilterAgainstTheRobotPixelTruth) {
   auto scene = sim::load_scene("lab");
   auto robot = robot_preset("hrp2");

@@ -1,0 +1,796 @@
+#include "apps/demo.h"
+
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <optional>
+
+#include "core/colour_classes.h"
+#include "core/depth_rays.h"
+#include "core/floor_mosaic.h"
+#include "core/grid_spec.h"
+#include "core/height_map.h"
+#include "core/image_io.h"
+#include "core/occupancy_grid.h"
+#include "core/robot_body.h"
+#include "core/robot_model.h"
+#include "kernels/camera_path.h"
+#include "kernels/depth_points.h"
+#include "kernels/device_floor_mosaic.h"
+#include "kernels/height_map.h"
+#include "kernels/warp_ground.h"
+#include "localize/rigid_body.h"
+#include "planner/planner.h"
+#include "runtime/context.h"
+#include "runtime/frame.h"
+#include "sim/mocap_sim.h"
+#include "sim/scene.h"
+#include "sim/sensors.h"
+#include "sim/tracer.h"
+#include "sim/walk.h"
+
+namespace stepmap::apps {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+constexpr double kPi = std::numbers::pi;
+// The depth sensor's interval: beyond 3 m its noise (growing with the square of the range) makes
+// floor cells look uneven to the foothold test.
+constexpr float kDepthFar = 3.0f;
+// Camera obstacles grow by this for the planner: the map's cells, the stance's error, and the
+// room a moving obstacle covers while the foot swings.
+constexpr double kObstacleMargin = 0.12;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+Pose floor_pose(double x, double y, double yaw) {
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  p.translation() = Eigen::Vector3d(x, y, 0);
+  return p;
+}
+
+double yaw_of(const Pose& p) {
+  return std::atan2(p.linear()(1, 0), p.linear()(0, 0));
+}
+
+// A mocap body's pose as the system measures it: its markers with 0.5 mm of noise, fitted.
+Result<Pose> mocap_fit(const MocapBody& body, const Pose& T_world_body, std::uint64_t seed,
+                       std::uint64_t stream, std::uint64_t frame) {
+  std::vector<Eigen::Vector3d> seen;
+  for (std::size_t m = 0; m < body.markers_in_body.size(); ++m) {
+    const std::uint64_t k = 3 * (frame * 16 + m);
+    seen.push_back(T_world_body * body.markers_in_body[m] +
+                   0.0005 * Eigen::Vector3d(sim::hashed_gaussian(seed, stream, k),
+                                            sim::hashed_gaussian(seed, stream, k + 1),
+                                            sim::hashed_gaussian(seed, stream, k + 2)));
+  }
+  auto fit = localize::fit_rigid_body(body.markers_in_body, seen, body.marker_labels);
+  if (!fit) return fit.error();
+  return fit->T_world_body;
+}
+
+// Signed distance from a floor point to an object's footprint (negative inside).
+double footprint_distance(const sim::SceneObject& object, double t, const Eigen::Vector2d& p) {
+  const Pose T = sim::object_transform(object, t);
+  double best = std::numeric_limits<double>::infinity();
+  for (const sim::Primitive& part : object.parts) {
+    const Eigen::Vector3d c3 = T * part.centre;
+    const Eigen::Vector2d c = c3.head<2>();
+    if (part.kind != sim::PrimitiveKind::kBox) {
+      best = std::min(best, (p - c).norm() - part.size.x());
+      continue;
+    }
+    const Eigen::Vector2d q = Eigen::Rotation2Dd(-yaw_of(T)) * (p - c);
+    const Eigen::Vector2d half = part.size.head<2>() / 2;
+    const Eigen::Vector2d d(std::abs(q.x()) - half.x(), std::abs(q.y()) - half.y());
+    const double outside = Eigen::Vector2d(std::max(d.x(), 0.0), std::max(d.y(), 0.0)).norm();
+    best = std::min(best, outside + std::min(std::max(d.x(), d.y()), 0.0));
+  }
+  return best;
+}
+
+// The closest a sole comes to any object's footprint, sampled over its area (< 0: on it).
+double sole_clearance(const RobotModel& robot, const sim::Scene& scene, double t, double x,
+                      double y, double yaw) {
+  const Eigen::Rotation2Dd R(yaw);
+  double best = std::numeric_limits<double>::infinity();
+  constexpr int kSamples = 16;
+  for (const sim::SceneObject& object : scene.objects) {
+    for (int i = 0; i <= kSamples; ++i) {
+      for (int j = 0; j <= kSamples; ++j) {
+        const Eigen::Vector2d local((static_cast<double>(i) / kSamples - 0.5) * robot.foot_length,
+                                    (static_cast<double>(j) / kSamples - 0.5) * robot.foot_width);
+        best = std::min(best, footprint_distance(object, t, Eigen::Vector2d(x, y) + R * local));
+      }
+    }
+  }
+  return best;
+}
+
+// Colour classes as paper 000 made them: sample pixels of each coloured floor obstacle, here
+// from a view straight down onto it with the robot's head camera.
+Result<std::vector<ColourClass>> learn_classes(const sim::Scene& scene,
+                                               const sim::CameraRays& rays) {
+  auto traced = sim::TracedScene::build(scene, 0.0);
+  if (!traced) return traced.error();
+  std::vector<ColourClass> classes;
+  for (std::size_t i = 0; i < scene.objects.size() && classes.size() < kMaxColourClasses; ++i) {
+    const sim::SceneObject& o = scene.objects[i];
+    if (!o.planar()) continue;
+    const Pose T_obj = sim::object_transform(o, 0.0);
+    Pose T_cam = Pose::Identity();
+    T_cam.linear() = Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    T_cam.translation() = T_obj.translation() + Eigen::Vector3d(0, 0, 1.2);
+    const ImageRGB8 image = sim::render_colour(*traced, rays, T_cam);
+    const auto mask = sim::object_pixels(*traced, rays, T_cam, static_cast<int>(i));
+    std::vector<std::array<std::uint8_t, 3>> samples;
+    for (std::size_t p = 0; p < mask.size(); ++p) {
+      if (mask[p])
+        samples.push_back({image.pixels[3 * p], image.pixels[3 * p + 1], image.pixels[3 * p + 2]});
+    }
+    LearnOptions learn;
+    learn.margin = 8;
+    auto c = learn_colour_class(o.name, samples, learn);
+    if (!c) return make_error("colour class " + o.name + ": " + c.message());
+    classes.push_back(*c);
+  }
+  if (classes.empty()) return make_error("the scene has no coloured floor obstacle to learn");
+  return classes;
+}
+
+struct Picture {
+  cv::Mat image;  // BGR, the floor grid scaled
+  int scale = 3;
+};
+
+// The floor as the robot knows it: the mosaic, obstacles tinted red (camera) and blue (depth
+// heights over 5 cm), the plan's soles yellow, the steps taken white, the goal magenta.
+Picture draw_floor(const FloorMosaic& mosaic, const OccupancyGrid& occupancy,
+                   const HeightMap& heights, const RobotModel& robot,
+                   const std::vector<planner::Footstep>& plan,
+                   const std::vector<std::array<double, 3>>& taken, const planner::Stance* goal) {
+  const GridSpec& g = mosaic.grid;
+  const ImageRGB8 floor = mosaic_to_image(mosaic);
+  Picture pic;
+  cv::Mat small(static_cast<int>(g.height), static_cast<int>(g.width), CV_8UC3);
+  for (std::uint32_t r = 0; r < g.height; ++r) {
+    for (std::uint32_t c = 0; c < g.width; ++c) {
+      const std::uint8_t* px = floor.at(c, r);
+      const std::uint32_t j = g.height - 1 - r;  // image row 0 = the highest y
+      const std::size_t cell = g.index(c, j);
+      double b = px[2], gr = px[1], rd = px[0];
+      if (occupancy.cells[cell] == kOccOccupied) rd = 0.5 * rd + 127, gr *= 0.5, b *= 0.5;
+      const float h = heights.height[cell];
+      if (std::isfinite(h) && h > 0.05f) b = 0.4 * b + 150, gr *= 0.5, rd *= 0.4;
+      small.at<cv::Vec3b>(static_cast<int>(r), static_cast<int>(c)) =
+          cv::Vec3b(static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(gr),
+                    static_cast<std::uint8_t>(rd));
+    }
+  }
+  cv::resize(small, pic.image, {}, pic.scale, pic.scale, cv::INTER_NEAREST);
+  auto to_px = [&](double x, double y) {
+    return cv::Point(
+        static_cast<int>(std::lround((x - g.x0) / g.resolution * pic.scale)),
+        static_cast<int>(std::lround((g.y0 + g.height_m() - y) / g.resolution * pic.scale)));
+  };
+  auto sole = [&](double x, double y, double yaw, const cv::Scalar& colour, int thickness) {
+    const Eigen::Rotation2Dd R(yaw);
+    std::vector<cv::Point> pts;
+    for (const auto& c : {Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1), Eigen::Vector2d(-1, -1),
+                          Eigen::Vector2d(1, -1)}) {
+      const Eigen::Vector2d p =
+          Eigen::Vector2d(x, y) +
+          R * Eigen::Vector2d(c.x() * robot.foot_length / 2, c.y() * robot.foot_width / 2);
+      pts.push_back(to_px(p.x(), p.y()));
+    }
+    cv::polylines(pic.image, pts, true, colour, thickness);
+  };
+  for (const auto& s : taken) sole(s[0], s[1], s[2], cv::Scalar(255, 255, 255), 1);
+  for (const planner::Footstep& s : plan)
+    sole(s.pose.x, s.pose.y, s.pose.theta, cv::Scalar(40, 220, 240), 1);
+  if (goal) {
+    sole(goal->left.x, goal->left.y, goal->left.theta, cv::Scalar(220, 40, 220), 2);
+    sole(goal->right.x, goal->right.y, goal->right.theta, cv::Scalar(220, 40, 220), 2);
+  }
+  return pic;
+}
+
+// The planner's view of the maps: what no sensor has seen yet is taken as open floor (the
+// robot replans as it sees more); the camera's obstacles are flat (stepped over, never on).
+void planner_maps(const OccupancyGrid& camera, const HeightMap& depth, OccupancyGrid& occupancy,
+                  HeightMap& heights) {
+  occupancy = camera;
+  heights = depth;
+  for (std::size_t c = 0; c < occupancy.cells.size(); ++c) {
+    if (occupancy.cells[c] == kOccUnknown) occupancy.cells[c] = kOccFree;
+    if (!std::isfinite(heights.height[c])) heights.height[c] = 0.0f;
+  }
+}
+
+// Occupied cells grown by `margin` (a disc around each occupied cell's centre).
+void inflate_obstacles(OccupancyGrid& map, double margin) {
+  const GridSpec& g = map.grid;
+  const int r = static_cast<int>(std::ceil(margin / g.resolution));
+  const std::vector<std::int8_t> before = map.cells;
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      if (before[g.index(i, j)] != kOccOccupied) continue;
+      for (int dj = -r; dj <= r; ++dj) {
+        for (int di = -r; di <= r; ++di) {
+          const long ii = static_cast<long>(i) + di, jj = static_cast<long>(j) + dj;
+          if (ii < 0 || jj < 0 || ii >= g.width || jj >= g.height) continue;
+          if (std::hypot(di, dj) * g.resolution > margin + 1e-9) continue;
+          map.cells[g.index(static_cast<std::uint32_t>(ii), static_cast<std::uint32_t>(jj))] =
+              kOccOccupied;
+        }
+      }
+    }
+  }
+}
+
+struct StageTimes {
+  double render = 0, localize = 0, device = 0, plan = 0, total = 0;
+};
+
+}  // namespace
+
+int run_demo(const DemoOptions& o) {
+  // Everything that can be refused, before any work.
+  auto loaded = sim::load_scene(o.scene);
+  if (!loaded) {
+    spdlog::error("demo: {}", loaded.message());
+    return 2;
+  }
+  sim::Scene scene = *loaded;
+  auto robot = load_robot(o.robot);
+  if (!robot) {
+    spdlog::error("demo: {}", robot.message());
+    return 2;
+  }
+  auto grid = parse_grid(o.grid);
+  if (!grid) {
+    spdlog::error("demo: --grid: {}", grid.message());
+    return 2;
+  }
+  if (!scene.goal) {
+    spdlog::error("demo: scene '{}' has no goal", scene.name);
+    return 2;
+  }
+  if (o.steps == 0 || !(o.epsilon >= 1)) {
+    spdlog::error("demo: --steps must be positive and --epsilon at least 1");
+    return 2;
+  }
+  for (const sim::SceneObject& object : scene.objects) {
+    if (footprint_distance(object, 0.0, Eigen::Vector2d(scene.goal->x, scene.goal->y)) <
+        robot->foot_length / 2) {
+      spdlog::error("demo: the goal ({:.2f}, {:.2f}) lies on obstacle '{}'", scene.goal->x,
+                    scene.goal->y, object.name);
+      return 2;
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec || !std::ofstream(fs::path(o.out) / "report.md")) {
+    spdlog::error("demo: {}: cannot write the output folder", o.out);
+    return 2;
+  }
+
+  // The robot's sensors (paper 000: a head camera and a range sensor, 60 degrees down), each on
+  // its mocap body on the head, and the goal's body.
+  const double head_scale = robot->chain.head_size.x() / 0.18;
+  const double pitch = 60.0 * kPi / 180.0;
+  const CameraModel camera_model = sim::head_camera_model();
+  const CameraModel depth_model = sim::depth_camera_model();
+  const Pose T_head_camera =
+      sim::head_sensor_pose(head_scale * Eigen::Vector3d(0.10, 0.03, 0.02), pitch);
+  const Pose T_head_depth =
+      sim::head_sensor_pose(head_scale * Eigen::Vector3d(0.11, 0.0, 0.07), pitch - 0.1);
+  const MocapBody head_body = sim::marker_tree("head", "head", 0.12);
+  const MocapBody goal_body = sim::marker_tree("goal", "goal", 0.3);
+  const sim::CameraRays camera_rays = sim::make_camera_rays(camera_model, 1);
+  const sim::CameraRays depth_rays = sim::make_camera_rays(depth_model, 1);
+  auto classes = learn_classes(scene, camera_rays);
+  if (!classes) {
+    spdlog::error("demo: {}", classes.message());
+    return 2;
+  }
+
+  // The device and the kernels of both paths.
+  vk::ContextOptions context_options;
+  context_options.device_selector = o.device;
+  context_options.validation = o.validate ? vk::Validation::Required : vk::Validation::Off;
+  auto ctx = vk::Context::create(context_options);
+  if (!ctx) {
+    spdlog::error("{}", ctx.message());
+    return 3;
+  }
+  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, *grid);
+  if (!mosaic) {
+    spdlog::error("demo: {}", mosaic.message());
+    return 3;
+  }
+  auto warp = kernels::WarpGroundKernel::create(*ctx, camera_model, *mosaic);
+  auto segmentation = kernels::SegmentationKernels::create(*ctx, *mosaic, *classes, *grid);
+  const auto ray_table = depth_ray_table(depth_model, DepthKind::kZ);
+  auto points = kernels::DepthPointsKernel::create(*ctx, ray_table, depth_model.width);
+  if (!warp || !segmentation || !points) {
+    spdlog::error("demo: {}", !warp           ? warp.message()
+                              : !segmentation ? segmentation.message()
+                                              : points.message());
+    return 3;
+  }
+  auto scatter = kernels::ScatterMaxKernel::create(*ctx, *grid, points->points(), points->pixels());
+  auto height_map = kernels::DeviceHeightMap::create(*ctx, *grid);
+  if (!scatter || !height_map) {
+    spdlog::error("demo: {}", !scatter ? scatter.message() : height_map.message());
+    return 3;
+  }
+  auto merge = kernels::MergeHeightsKernel::create(*ctx, *scatter, *height_map);
+  auto median = kernels::MedianHeightsKernel::create(*ctx, *height_map);
+  auto rec = vk::FrameRecorder::create(*ctx, 64);
+  if (!merge || !median || !rec) {
+    spdlog::error("demo: the depth kernels could not be created");
+    return 3;
+  }
+  if (!rec->begin() || !mosaic->record_clear(*rec) || !height_map->record_clear(*rec) ||
+      !rec->submit_and_wait()) {
+    spdlog::error("demo: the maps could not be cleared");
+    return 3;
+  }
+  PointFilters filters;
+  filters.steep_cos = static_cast<float>(std::cos(70.0 * kPi / 180.0));
+  filters.body_margin = 0.03f;
+
+  // The walk the robot executes, one planned step at a time.
+  const sim::WalkParameters parameters = sim::walk_parameters_for(*robot);
+  auto standing_foot = [&](bool left) {
+    const double side = (left ? 0.5 : -0.5) * robot->stance_width, yaw = scene.robot_start_yaw;
+    return sim::Footstep{0, left, scene.robot_start_x - side * std::sin(yaw),
+                         scene.robot_start_y + side * std::cos(yaw), yaw};
+  };
+  sim::ScriptedWalk walk =
+      sim::ScriptedWalk::standing(*robot, parameters, standing_foot(true), standing_foot(false));
+
+  planner::PlannerOptions planner_options;
+  planner_options.epsilon = o.epsilon;
+  planner_options.deadline_s = robot->step_cycle_s;
+  planner_options.reuse_epsilon = std::max(planner_options.reuse_epsilon, o.epsilon + 0.5);
+  std::optional<planner::FootstepPlanner> footstep_planner;
+  std::optional<planner::PlanResult> previous;
+  std::optional<Pose> goal_seen;  // the goal pose the planner's goal was made from
+
+  cv::VideoWriter video;
+  std::vector<std::array<double, 3>> taken;
+  nlohmann::json log = nlohmann::json::array();
+  std::ofstream csv(fs::path(o.out) / "footsteps.csv");
+  csv << "step,t,foot,x,y,theta,planned_x,planned_y,planned_theta,clearance_m\n";
+  struct Totals {
+    std::size_t steps = 0, replans = 0, reused = 0, no_plan = 0, overruns = 0, collisions = 0;
+    double min_clearance = std::numeric_limits<double>::infinity();
+    double stance_error_mm = 0;
+    StageTimes t;
+    std::uint64_t bytes_up = 0, bytes_down = 0;
+  } totals;
+  bool reached = false;
+  std::string stop_reason;
+  double now = 0;
+  OccupancyGrid camera_map;
+  HeightMap depth_map;
+  std::vector<std::uint32_t> last_seen;
+  const auto wall0 = Clock::now();
+  for (std::uint32_t k = 0; k <= o.steps; ++k) {
+    const auto step0 = Clock::now();
+    nlohmann::json entry{{"k", k}, {"t", now}};
+    // The experimenter: a box put onto the robot's current path, 0.8 m ahead of it.
+    if (k == 5 && previous) {
+      const Eigen::Vector2d here =
+          0.5 * (walk.foot_at(now, true).translation() + walk.foot_at(now, false).translation())
+                    .head<2>();
+      for (const planner::Footstep& s : previous->steps) {
+        if ((Eigen::Vector2d(s.pose.x, s.pose.y) - here).norm() < 0.8) continue;
+        for (sim::SceneObject& object : scene.objects) {
+          if (object.name != "box_a") continue;
+          object.x = s.pose.x;
+          object.y = s.pose.y;
+          object.path.clear();
+          entry["event"] = "box_a put onto the path at (" + std::to_string(s.pose.x) + ", " +
+                           std::to_string(s.pose.y) + ")";
+        }
+        break;
+      }
+    }
+
+    // The world now, as the sensors see it.
+    auto t0 = Clock::now();
+    const bool left_support = walk.steps().back().left;
+    std::array<LegAngles, 2> truth_legs{}, encoders{};
+    for (const bool left : {true, false}) {
+      auto q = walk.leg_angles_at(now, left);
+      if (!q) {
+        spdlog::error("demo: the robot's legs at step {}: {}", k, q.message());
+        return 1;
+      }
+      truth_legs[left ? 0 : 1] = *q;
+    }
+    const auto compliance = sim::hidden_compliance(o.seed, left_support);
+    for (std::size_t leg = 0; leg < 2; ++leg) {
+      for (std::size_t j = 0; j < 6; ++j)
+        encoders[leg][j] = truth_legs[leg][j] - compliance[6 * leg + j];
+    }
+    const Pose T_world_head_true = walk.head_at(now);
+    const auto body_true =
+        robot_body_boxes(*robot, walk.pelvis_at(now), truth_legs[0], truth_legs[1]);
+    auto traced = sim::TracedScene::build(scene, now, body_true);
+    if (!traced) {
+      spdlog::error("demo: {}", traced.message());
+      return 1;
+    }
+    sim::ColourOptions colour_options;
+    colour_options.seed = o.seed;
+    colour_options.frame = k;
+    const ImageRGB8 image =
+        sim::render_colour(*traced, camera_rays, T_world_head_true * T_head_camera, colour_options);
+    sim::DepthOptions depth_options;
+    depth_options.seed = o.seed;
+    depth_options.frame = k;
+    const DepthImage depth =
+        sim::render_z_depth(*traced, depth_rays, T_world_head_true * T_head_depth, depth_options);
+    totals.t.render += seconds_since(t0);
+
+    // Localization: the head and the goal from mocap, the legs from the encoders.
+    t0 = Clock::now();
+    auto T_world_head = mocap_fit(head_body, T_world_head_true, o.seed, 41, k);
+    const sim::Keyframe g =
+        scene.goal_path.empty() ? *scene.goal : sim::path_at(scene.goal_path, now);
+    auto T_world_goal = mocap_fit(goal_body, floor_pose(g.x, g.y, g.yaw), o.seed, 42, k);
+    if (!T_world_head || !T_world_goal) {
+      spdlog::error("demo: mocap: {}",
+                    !T_world_head ? T_world_head.message() : T_world_goal.message());
+      return 1;
+    }
+    const Pose T_world_pelvis = *T_world_head * pelvis_to_head(robot->chain).inverse();
+    const std::vector<BodyBox> body =
+        robot_body_boxes(*robot, T_world_pelvis, encoders[0], encoders[1]);
+    const Pose sole_left = T_world_pelvis * leg_forward(robot->chain, true, encoders[0]).sole;
+    const Pose sole_right = T_world_pelvis * leg_forward(robot->chain, false, encoders[1]).sole;
+    totals.t.localize += seconds_since(t0);
+
+    // Both paths in one submit; back come the occupancy grid and the height map.
+    t0 = Clock::now();
+    Status s = rec->begin();
+    if (s) s = warp->record(*rec, image, *T_world_head * T_head_camera, k, body, 0.03f);
+    if (s) s = segmentation->record(*rec);
+    if (s)
+      s = points->record(*rec, depth.metres, {}, *T_world_head * T_head_depth, 0.3f, kDepthFar,
+                         filters, body);
+    if (s) s = scatter->record(*rec, points->pixels());
+    if (s) s = merge->record(*rec, k, false);
+    // The planner reads the median-filtered map (3x3, filling holes with 5 known neighbours);
+    // the merged map itself stays unfiltered for the next frames.
+    if (s) s = median->record(*rec, 1, 5);
+    if (s) s = segmentation->record_download(*rec);
+    if (s) s = median->record_download(*rec);
+    if (s) s = height_map->record_download(*rec);
+    if (!s) {
+      spdlog::error("demo: step {}: {}", k, s.message());
+      (void)rec->submit_and_wait();
+      return 1;
+    }
+    auto stats = rec->submit_and_wait();
+    if (!stats) {
+      spdlog::error("demo: step {}: {}", k, stats.message());
+      return 1;
+    }
+    totals.bytes_up += stats->bytes_host_to_device;
+    totals.bytes_down += stats->bytes_device_to_host;
+    camera_map = segmentation->occupancy();
+    depth_map = median->read_filtered();
+    last_seen = height_map->read_last_seen();
+    totals.t.device += seconds_since(t0);
+
+    // Planning from the stance the robot knows.
+    t0 = Clock::now();
+    planner::Stance stance;
+    stance.support = left_support ? planner::Foot::Left : planner::Foot::Right;
+    stance.left = {sole_left.translation().x(), sole_left.translation().y(), yaw_of(sole_left)};
+    stance.right = {sole_right.translation().x(), sole_right.translation().y(), yaw_of(sole_right)};
+    const double stance_error =
+        0.5 *
+        ((sole_left.translation() - walk.foot_at(now, true).translation()).head<2>().norm() +
+         (sole_right.translation() - walk.foot_at(now, false).translation()).head<2>().norm());
+    totals.stance_error_mm += 1000 * stance_error;
+    entry["stance_error_mm"] = 1000 * stance_error;
+    OccupancyGrid plan_occupancy;
+    HeightMap plan_heights;
+    planner_maps(camera_map, depth_map, plan_occupancy, plan_heights);
+    inflate_obstacles(plan_occupancy, kObstacleMargin);
+    // Where the robot stands is floor it stands on, whatever moved onto the map there since.
+    for (const Pose* sole : {&sole_left, &sole_right}) {
+      const Eigen::Rotation2Dd R(yaw_of(*sole));
+      for (double u = -0.5; u <= 0.5; u += 0.05) {
+        for (double v = -0.5; v <= 0.5; v += 0.05) {
+          const Eigen::Vector2d p =
+              sole->translation().head<2>() +
+              R * Eigen::Vector2d(u * robot->foot_length, v * robot->foot_width);
+          const double ci = std::floor((p.x() - grid->x0) / grid->resolution);
+          const double cj = std::floor((p.y() - grid->y0) / grid->resolution);
+          if (ci < 0 || cj < 0 || ci >= grid->width || cj >= grid->height) continue;
+          const std::size_t c =
+              grid->index(static_cast<std::uint32_t>(ci), static_cast<std::uint32_t>(cj));
+          plan_occupancy.cells[c] = kOccFree;
+        }
+      }
+    }
+    if (!footstep_planner) {
+      auto terrain = planner::Terrain::create(plan_occupancy, plan_heights, true);
+      if (!terrain) {
+        spdlog::error("demo: {}", terrain.message());
+        return 1;
+      }
+      auto created = planner::FootstepPlanner::create(*robot, std::move(*terrain), planner_options);
+      if (!created) {
+        spdlog::error("demo: {}", created.message());
+        return 1;
+      }
+      footstep_planner.emplace(std::move(*created));
+    } else {
+      planner::Terrain& terrain = footstep_planner->mutable_terrain();
+      OccupancyGrid& occ = *terrain.mutable_occupancy();
+      HeightMap& hm = *terrain.mutable_heights();
+      std::uint32_t i0 = grid->width, j0 = grid->height, i1 = 0, j1 = 0;
+      for (std::uint32_t j = 0; j < grid->height; ++j) {
+        for (std::uint32_t i = 0; i < grid->width; ++i) {
+          const std::size_t c = grid->index(i, j);
+          if (occ.cells[c] == plan_occupancy.cells[c] && hm.height[c] == plan_heights.height[c])
+            continue;
+          occ.cells[c] = plan_occupancy.cells[c];
+          hm.height[c] = plan_heights.height[c];
+          i0 = std::min(i0, i);
+          j0 = std::min(j0, j);
+          i1 = std::max(i1, i);
+          j1 = std::max(j1, j);
+        }
+      }
+      if (i0 <= i1) footstep_planner->terrain_changed(i0, j0, i1, j1);
+    }
+    // The goal stance at the goal marker, redone when it moves.
+    if (!goal_seen || (goal_seen->translation() - T_world_goal->translation()).norm() > 0.05 ||
+        std::abs(std::remainder(yaw_of(*goal_seen) - yaw_of(*T_world_goal), 2 * kPi)) > 0.1) {
+      const planner::Stance goal =
+          planner::stance_at(T_world_goal->translation().x(), T_world_goal->translation().y(),
+                             yaw_of(*T_world_goal), planner::Foot::Left, robot->stance_width);
+      if (auto set = footstep_planner->set_goal(goal); !set) {
+        spdlog::warn("demo: step {}: goal refused: {}", k, set.message());
+        entry["goal_refused"] = set.message();
+      } else {
+        goal_seen = *T_world_goal;  // replan() follows a moved goal, keeping what still holds
+        entry["goal"] = {goal.left.x, goal.left.y, goal.left.theta};
+      }
+    }
+    if (!goal_seen) {
+      log.push_back(entry);
+      now += robot->step_cycle_s;
+      continue;
+    }
+    planner::PlanResult plan =
+        previous ? footstep_planner->replan(stance, *previous) : footstep_planner->plan(stance);
+    totals.t.plan += seconds_since(t0);
+    ++totals.replans;
+    totals.reused += plan.reused_steps > 0 ? 1 : 0;
+    totals.overruns += plan.time_s > planner_options.deadline_s + 0.001 ? 1 : 0;
+    entry["plan"] = {{"status", planner::to_string(plan.status)},
+                     {"steps", plan.steps.size()},
+                     {"cost", plan.cost},
+                     {"bound", plan.bound},
+                     {"expansions", plan.expansions},
+                     {"time_ms", 1000 * plan.time_s},
+                     {"reused_steps", plan.reused_steps}};
+    const bool at_goal = footstep_planner->at_goal(stance) ||
+                         (plan.status == planner::PlanStatus::Found && plan.steps.empty());
+    // A picture of the floor as the robot knows it, for the video and the keyframes.
+    const bool keyframe = k % 5 == 0 || at_goal;
+    if (o.video || keyframe) {
+      auto mosaic_rec = rec->begin();
+      if (mosaic_rec) mosaic_rec = mosaic->record_download(*rec);
+      if (mosaic_rec && rec->submit_and_wait()) {
+        const planner::Stance goal_stance = footstep_planner->goal();
+        const Picture pic = draw_floor(mosaic->read(), camera_map, depth_map, *robot, plan.steps,
+                                       taken, &goal_stance);
+        if (o.video) {
+          if (!video.isOpened()) {
+            video.open((fs::path(o.out) / "demo.mp4").string(),
+                       cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 4.0, pic.image.size());
+            if (!video.isOpened()) spdlog::warn("demo: no MP4 writer here; keyframes only");
+          }
+          if (video.isOpened()) video.write(pic.image);
+        }
+        if (keyframe) {
+          char name[32];
+          std::snprintf(name, sizeof name, "step_%03u.png", k);
+          cv::imwrite((fs::path(o.out) / name).string(), pic.image);
+        }
+      }
+    }
+    if (at_goal) {
+      reached = true;
+      entry["at_goal"] = true;
+      log.push_back(entry);
+      break;
+    }
+    if (k == o.steps) {
+      stop_reason = "the step limit (" + std::to_string(o.steps) + ") was reached";
+      log.push_back(entry);
+      break;
+    }
+    if (plan.steps.empty()) {
+      spdlog::warn("demo: step {}: no plan: {}", k, plan.reason);
+      ++totals.no_plan;
+      previous.reset();
+      log.push_back(entry);
+      now += robot->step_cycle_s;
+      if (totals.no_plan > 10) {
+        stop_reason = "no plan for ten cycles: " + plan.reason;
+        break;
+      }
+      continue;
+    }
+    // Execute the first step, with 5 mm and 1 degree of error.
+    const planner::Footstep& next = plan.steps[0];
+    const double x = next.pose.x + 0.005 * sim::hashed_gaussian(o.seed, 51, k);
+    const double y = next.pose.y + 0.005 * sim::hashed_gaussian(o.seed, 52, k);
+    const double yaw = next.pose.theta + kPi / 180 * sim::hashed_gaussian(o.seed, 53, k);
+    const bool left = next.foot == planner::Foot::Left;
+    walk.add_step(left, x, y, yaw, now);
+    now = walk.last_landing();
+    const double clearance = sole_clearance(*robot, scene, now, x, y, yaw);
+    totals.min_clearance = std::min(totals.min_clearance, clearance);
+    totals.collisions += clearance <= 0 ? 1 : 0;
+    ++totals.steps;
+    taken.push_back({x, y, yaw});
+    entry["step"] = {{"foot", left ? "left" : "right"},
+                     {"x", x},
+                     {"y", y},
+                     {"theta", yaw},
+                     {"clearance_m", clearance}};
+    csv << k << ',' << now << ',' << (left ? "left" : "right") << ',' << x << ',' << y << ',' << yaw
+        << ',' << next.pose.x << ',' << next.pose.y << ',' << next.pose.theta << ',' << clearance
+        << '\n';
+    log.push_back(entry);
+    previous = std::move(plan);
+    totals.t.total += seconds_since(step0);
+  }
+  const double wall_s = seconds_since(wall0);
+
+  // The final maps (the height map median-filtered once), and their accuracy against the truth.
+  Status s = rec->begin();
+  if (s) s = median->record(*rec, 1, 5);
+  if (s) s = median->record_download(*rec);
+  if (!s || !rec->submit_and_wait()) {
+    spdlog::error("demo: the final maps could not be read back");
+    return 1;
+  }
+  const HeightMap final_heights = median->read_filtered();
+  Status written = write_occupancy_map((fs::path(o.out) / "occupancy.yaml").string(), camera_map);
+  if (written)
+    written = write_height_map((fs::path(o.out) / "height.yaml").string(), final_heights);
+  if (!written) {
+    spdlog::error("demo: {}", written.message());
+    return 1;
+  }
+  auto traced_end = sim::TracedScene::build(scene, now);
+  double height_rmse = 0, obstacle_iou = 0;
+  std::size_t height_cells = 0;
+  if (traced_end) {
+    const HeightMap truth = sim::truth_height_map(*traced_end, *grid, 3);
+    const sim::FloorTruth floor = sim::truth_floor(*traced_end, *grid, 3);
+    double sum = 0;
+    std::size_t inter = 0, uni = 0;
+    for (std::size_t c = 0; c < truth.height.size(); ++c) {
+      // Heights are scored where the sensor looked in the last five steps: elsewhere a moved
+      // obstacle's old top stays until the floor is seen again, as it should.
+      const bool recent = c < last_seen.size() && last_seen[c] != kernels::kHeightNeverSeen &&
+                          last_seen[c] + 5 >= static_cast<std::uint32_t>(totals.replans);
+      if (recent && std::isfinite(final_heights.height[c]) && std::isfinite(truth.height[c])) {
+        const double d = final_heights.height[c] - truth.height[c];
+        sum += d * d;
+        ++height_cells;
+      }
+      if (camera_map.cells[c] == kOccUnknown) continue;
+      const bool mapped = camera_map.cells[c] == kOccOccupied, real = floor.patch[c] != 0;
+      inter += mapped && real;
+      uni += mapped || real;
+    }
+    height_rmse = height_cells ? std::sqrt(sum / static_cast<double>(height_cells)) : 0.0;
+    obstacle_iou = uni ? static_cast<double>(inter) / static_cast<double>(uni) : 1.0;
+  }
+  const double steps_done = static_cast<double>(std::max<std::size_t>(totals.replans, 1));
+  nlohmann::json report{{"scene", scene.name},
+                        {"robot", robot->name},
+                        {"seed", o.seed},
+                        {"device", ctx->device_label()},
+                        {"reached", reached},
+                        {"stop_reason", reached ? "" : stop_reason},
+                        {"steps", totals.steps},
+                        {"replans", totals.replans},
+                        {"replans_with_reuse", totals.reused},
+                        {"no_plan", totals.no_plan},
+                        {"deadline_overruns", totals.overruns},
+                        {"min_clearance_m", totals.min_clearance},
+                        {"collisions", totals.collisions},
+                        {"stance_error_mm_mean", totals.stance_error_mm / steps_done},
+                        {"height_rmse_m", height_rmse},
+                        {"height_cells", height_cells},
+                        {"camera_obstacle_iou", obstacle_iou},
+                        {"ms_per_step",
+                         {{"render", 1000 * totals.t.render / steps_done},
+                          {"localize", 1000 * totals.t.localize / steps_done},
+                          {"device", 1000 * totals.t.device / steps_done},
+                          {"plan", 1000 * totals.t.plan / steps_done}}},
+                        {"bytes_up_per_step", totals.bytes_up / steps_done},
+                        {"bytes_down_per_step", totals.bytes_down / steps_done},
+                        {"wall_s", wall_s},
+                        {"log", log}};
+  std::ofstream(fs::path(o.out) / "footsteps.json") << report.dump(2) << "\n";
+  {
+    std::ofstream md(fs::path(o.out) / "report.md");
+    md << "# stepmap loop: " << scene.name << ", " << robot->name << ", seed " << o.seed << "\n\n"
+       << (reached ? "Reached the goal" : "Stopped: " + stop_reason) << " after " << totals.steps
+       << " steps (" << wall_s << " s on " << ctx->device_label() << ").\n\n"
+       << "| figure | value |\n|---|---|\n"
+       << "| replans (at every stance change) | " << totals.replans << " |\n"
+       << "| replans reusing the previous plan | " << totals.reused << " |\n"
+       << "| no plan | " << totals.no_plan << " |\n"
+       << "| deadline overruns (> " << 1000 * planner_options.deadline_s << " ms + 1 ms) | "
+       << totals.overruns << " |\n"
+       << "| closest sole to an obstacle (truth) | " << 1000 * totals.min_clearance << " mm |\n"
+       << "| soles on an obstacle (truth) | " << totals.collisions << " |\n"
+       << "| stance from mocap + encoders, mean error | " << totals.stance_error_mm / steps_done
+       << " mm |\n"
+       << "| height map RMSE against the truth | " << 1000 * height_rmse << " mm over "
+       << height_cells << " cells |\n"
+       << "| camera obstacles IoU against the truth (seen cells) | " << obstacle_iou << " |\n"
+       << "| render (simulator) per step | " << 1000 * totals.t.render / steps_done << " ms |\n"
+       << "| mocap fit and chain per step | " << 1000 * totals.t.localize / steps_done << " ms |\n"
+       << "| camera + depth paths, one submit, with readback | "
+       << 1000 * totals.t.device / steps_done << " ms |\n"
+       << "| planning per step | " << 1000 * totals.t.plan / steps_done << " ms |\n"
+       << "| bytes up / down per step | " << totals.bytes_up / steps_done << " / "
+       << totals.bytes_down / steps_done << " |\n\n"
+       << "Keyframes (the floor as the robot knows it: mosaic, camera obstacles red, depth "
+          "obstacles blue, plan yellow, steps taken white, goal magenta):\n\n";
+    for (const auto& entry : fs::directory_iterator(o.out)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("step_", 0) == 0) md << "![" << name << "](" << name << ")\n";
+    }
+  }
+  std::printf(
+      "loop %s (seed %llu): %s after %zu steps; %zu replans (%zu reusing), %zu overruns; closest "
+      "sole %.0f mm, %zu collisions; heights %.1f mm RMSE, camera obstacles IoU %.3f; %.1f s\n"
+      "wrote %s\n",
+      scene.name.c_str(), static_cast<unsigned long long>(o.seed),
+      reached ? "reached the goal" : ("stopped: " + stop_reason).c_str(), totals.steps,
+      totals.replans, totals.reused, totals.overruns, 1000 * totals.min_clearance,
+      totals.collisions, 1000 * height_rmse, obstacle_iou, wall_s, o.out.c_str());
+  if (o.validate && ctx->validation_errors() > 0) {
+    spdlog::error("demo: {} validation errors", ctx->validation_errors());
+    return 1;
+  }
+  return reached && totals.collisions == 0 ? 0 : 2;
+}
+
+}  // namespace stepmap::apps

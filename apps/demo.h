@@ -1,0 +1,32 @@
+#pragma once
+#include <cstdint>
+#include <string>
+
+namespace stepmap::apps {
+
+struct DemoOptions {
+  std::string scene = "lab-dynamic";
+  std::string robot = "hrp2";
+  std::uint64_t seed = 1;
+  std::uint32_t steps = 60;  // at most this many steps
+  std::string grid = "-2,-2,4,4,0.02";
+  std::string device;
+  bool validate = false;
+  bool video = true;
+  double epsilon = 3.0;
+  std::string out = "stepmap-demo";
+};
+
+// `stepmap loop` (to become `stepmap demo` once it reaches its goal reliably; the planner's
+// speed on HRP-2's library is what holds it back): paper 000's closed loop in simulation. The HRP-2
+// walks from its start to the mocap-tracked goal in a room whose obstacles move. At every stance
+// change the simulator renders the head camera and the depth sensor. Mocap gives the head's pose (a
+// marker fit) and the encoders the legs' angles. The camera path (warp into the floor mosaic,
+// segmentation, opening, occupancy) and the depth path (points, scatter-max, merge) update the maps
+// on Vulkan in one submit. The planner replans on both maps from the stance the robot knows,
+// reusing the previous plan, and the robot executes the next step with a small error. An
+// experimenter puts a box onto the current path. Writes keyframes, a video, the maps, the footstep
+// log and a report; only the report reads the simulator's truth.
+int run_demo(const DemoOptions& options);
+
+}  // namespace stepmap::apps
