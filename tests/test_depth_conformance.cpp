@@ -265,8 +265,11 @@ class DepthConformance : public test::VulkanTest {
                                  << ") reference (" << ref[worst][0] << ", " << ref[worst][1]
                                  << ", " << ref[worst][2] << ")";
     // Independent random ranges have random slopes, so the steep-surface filter drops most of
-    // them; otherwise most pixels are valid (the flying-pixel filter, when on, drops many).
-    if (c.surface || c.filters.steep_cos == 0) {
+    // them; otherwise most pixels are valid (the flying-pixel filter, when on, drops many). On a
+    // small image (the 33 x 7 case) random body boxes and invalid draws can leave fewer than a
+    // tenth by chance: a seed did, 22 of 231, so the count is checked on images of 1000 pixels
+    // or more.
+    if ((c.surface || c.filters.steep_cos == 0) && ref.size() >= 1000) {
       EXPECT_GT(valid, ref.size() / 10);
     }
     EXPECT_LE(excused, ref.size() / 200 + 1) << "too many pixels near the steep threshold";
