@@ -84,44 +84,6 @@ Result<Pose> mocap_fit(const MocapBody& body, const Pose& T_world_body, std::uin
   return fit->T_world_body;
 }
 
-// Signed distance from a floor point to an object's footprint (negative inside).
-double footprint_distance(const sim::SceneObject& object, double t, const Eigen::Vector2d& p) {
-  const Pose T = sim::object_transform(object, t);
-  double best = std::numeric_limits<double>::infinity();
-  for (const sim::Primitive& part : object.parts) {
-    const Eigen::Vector3d c3 = T * part.centre;
-    const Eigen::Vector2d c = c3.head<2>();
-    if (part.kind != sim::PrimitiveKind::kBox) {
-      best = std::min(best, (p - c).norm() - part.size.x());
-      continue;
-    }
-    const Eigen::Vector2d q = Eigen::Rotation2Dd(-yaw_of(T)) * (p - c);
-    const Eigen::Vector2d half = part.size.head<2>() / 2;
-    const Eigen::Vector2d d(std::abs(q.x()) - half.x(), std::abs(q.y()) - half.y());
-    const double outside = Eigen::Vector2d(std::max(d.x(), 0.0), std::max(d.y(), 0.0)).norm();
-    best = std::min(best, outside + std::min(std::max(d.x(), d.y()), 0.0));
-  }
-  return best;
-}
-
-// The closest a sole comes to any object's footprint, sampled over its area (< 0: on it).
-double sole_clearance(const RobotModel& robot, const sim::Scene& scene, double t, double x,
-                      double y, double yaw) {
-  const Eigen::Rotation2Dd R(yaw);
-  double best = std::numeric_limits<double>::infinity();
-  constexpr int kSamples = 16;
-  for (const sim::SceneObject& object : scene.objects) {
-    for (int i = 0; i <= kSamples; ++i) {
-      for (int j = 0; j <= kSamples; ++j) {
-        const Eigen::Vector2d local((static_cast<double>(i) / kSamples - 0.5) * robot.foot_length,
-                                    (static_cast<double>(j) / kSamples - 0.5) * robot.foot_width);
-        best = std::min(best, footprint_distance(object, t, Eigen::Vector2d(x, y) + R * local));
-      }
-    }
-  }
-  return best;
-}
-
 // Colour classes as paper 000 made them: sample pixels of each coloured floor obstacle, here
 // from a view straight down onto it with the robot's head camera.
 Result<std::vector<ColourClass>> learn_classes(const sim::Scene& scene,
@@ -222,27 +184,6 @@ void planner_maps(const OccupancyGrid& camera, const HeightMap& depth, Occupancy
   }
 }
 
-// Occupied cells grown by `margin` (a disc around each occupied cell's centre).
-void inflate_obstacles(OccupancyGrid& map, double margin) {
-  const GridSpec& g = map.grid;
-  const int r = static_cast<int>(std::ceil(margin / g.resolution));
-  const std::vector<std::int8_t> before = map.cells;
-  for (std::uint32_t j = 0; j < g.height; ++j) {
-    for (std::uint32_t i = 0; i < g.width; ++i) {
-      if (before[g.index(i, j)] != kOccOccupied) continue;
-      for (int dj = -r; dj <= r; ++dj) {
-        for (int di = -r; di <= r; ++di) {
-          const long ii = static_cast<long>(i) + di, jj = static_cast<long>(j) + dj;
-          if (ii < 0 || jj < 0 || ii >= g.width || jj >= g.height) continue;
-          if (std::hypot(di, dj) * g.resolution > margin + 1e-9) continue;
-          map.cells[g.index(static_cast<std::uint32_t>(ii), static_cast<std::uint32_t>(jj))] =
-              kOccOccupied;
-        }
-      }
-    }
-  }
-}
-
 struct StageTimes {
   double render = 0, localize = 0, device = 0, plan = 0, total = 0;
 };
@@ -276,7 +217,7 @@ int run_demo(const DemoOptions& o) {
     return 2;
   }
   for (const sim::SceneObject& object : scene.objects) {
-    if (footprint_distance(object, 0.0, Eigen::Vector2d(scene.goal->x, scene.goal->y)) <
+    if (sim::footprint_distance(object, 0.0, Eigen::Vector2d(scene.goal->x, scene.goal->y)) <
         robot->foot_length / 2) {
       spdlog::error("demo: the goal ({:.2f}, {:.2f}) lies on obstacle '{}'", scene.goal->x,
                     scene.goal->y, object.name);
@@ -518,7 +459,7 @@ int run_demo(const DemoOptions& o) {
     OccupancyGrid plan_occupancy;
     HeightMap plan_heights;
     planner_maps(camera_map, depth_map, plan_occupancy, plan_heights);
-    inflate_obstacles(plan_occupancy, kObstacleMargin);
+    inflate_occupied(plan_occupancy, kObstacleMargin);
     // Where the robot stands is floor it stands on, whatever moved onto the map there since.
     for (const Pose* sole : {&sole_left, &sole_right}) {
       const Eigen::Rotation2Dd R(yaw_of(*sole));
@@ -657,7 +598,8 @@ int run_demo(const DemoOptions& o) {
     const bool left = next.foot == planner::Foot::Left;
     walk.add_step(left, x, y, yaw, now);
     now = walk.last_landing();
-    const double clearance = sole_clearance(*robot, scene, now, x, y, yaw);
+    const double clearance =
+        sim::sole_clearance(scene, now, x, y, yaw, robot->foot_length, robot->foot_width);
     totals.min_clearance = std::min(totals.min_clearance, clearance);
     totals.collisions += clearance <= 0 ? 1 : 0;
     ++totals.steps;

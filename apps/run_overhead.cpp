@@ -43,35 +43,6 @@ std::array<Eigen::Vector2d, 4> sole_corners(const RobotModel& robot, double x, d
   return c;
 }
 
-// Signed distance from a point to an object's floor footprint (negative inside): the box's
-// rectangle, the ball's circle.
-double footprint_distance(const sim::SceneObject& object, const Eigen::Vector2d& p) {
-  const Eigen::Vector2d c(object.x, object.y);
-  if (object.kind == sim::ObjectKind::kSphere) return (p - c).norm() - object.parts[0].size.x();
-  const Eigen::Vector2d q = Eigen::Rotation2Dd(-object.yaw) * (p - c);
-  const Eigen::Vector2d half = object.parts[0].size.head<2>() / 2;
-  const Eigen::Vector2d d(std::abs(q.x()) - half.x(), std::abs(q.y()) - half.y());
-  const double outside = Eigen::Vector2d(std::max(d.x(), 0.0), std::max(d.y(), 0.0)).norm();
-  return outside + std::min(std::max(d.x(), d.y()), 0.0);
-}
-
-// Distance between a sole and an object's footprint, sampled along the sole's outline and over
-// its area (negative: the sole stands on the object).
-double sole_clearance(const RobotModel& robot, const sim::SceneObject& object, double x, double y,
-                      double yaw) {
-  const auto c = sole_corners(robot, x, y, yaw);
-  double best = std::numeric_limits<double>::infinity();
-  constexpr int kSamples = 24;
-  for (int i = 0; i <= kSamples; ++i) {
-    for (int j = 0; j <= kSamples; ++j) {
-      const double s = static_cast<double>(i) / kSamples, u = static_cast<double>(j) / kSamples;
-      const Eigen::Vector2d p = c[2] + s * (c[3] - c[2]) + u * (c[1] - c[2]);
-      best = std::min(best, footprint_distance(object, p));
-    }
-  }
-  return best;
-}
-
 void draw_line(ImageRGB8& image, Eigen::Vector2d a, Eigen::Vector2d b,
                std::array<std::uint8_t, 3> colour) {
   const int n = static_cast<int>(std::ceil((b - a).lpNorm<Eigen::Infinity>())) + 1;
@@ -121,27 +92,6 @@ bool stance_clear(const OccupancyGrid& map, const RobotModel& robot, const plann
     }
   }
   return true;
-}
-
-// Occupied cells grown by `margin` (a disc): cells within it of an occupied cell's centre.
-void inflate_obstacles(OccupancyGrid& map, double margin) {
-  const GridSpec& g = map.grid;
-  const int r = static_cast<int>(std::ceil(margin / g.resolution));
-  const std::vector<std::int8_t> before = map.cells;
-  for (std::uint32_t j = 0; j < g.height; ++j) {
-    for (std::uint32_t i = 0; i < g.width; ++i) {
-      if (before[g.index(i, j)] != kOccOccupied) continue;
-      for (int dj = -r; dj <= r; ++dj) {
-        for (int di = -r; di <= r; ++di) {
-          const long ii = static_cast<long>(i) + di, jj = static_cast<long>(j) + dj;
-          if (ii < 0 || jj < 0 || ii >= g.width || jj >= g.height) continue;
-          if (std::hypot(di, dj) * g.resolution > margin + 1e-9) continue;
-          map.cells[g.index(static_cast<std::uint32_t>(ii), static_cast<std::uint32_t>(jj))] =
-              kOccOccupied;
-        }
-      }
-    }
-  }
 }
 
 }  // namespace
@@ -318,7 +268,7 @@ int run_overhead(const RunOverheadOptions& o) {
     }
     // A safety margin around what the map says is occupied: the map's cells are 2 cm, the
     // localization and the execution a few mm off, and a sole should not graze the box.
-    inflate_obstacles(*map, o.margin);
+    inflate_occupied(*map, o.margin);
     planner::Stance stance;
     stance.support = left_support ? planner::Foot::Left : planner::Foot::Right;
     stance.left = foot_pose(feet.left);
@@ -440,9 +390,8 @@ int run_overhead(const RunOverheadOptions& o) {
     walk.add_step(left, x, y, yaw, now);
     now = walk.last_landing();
     ++summary.steps;
-    double clearance = std::numeric_limits<double>::infinity();
-    for (const sim::SceneObject& object : scene.objects)
-      clearance = std::min(clearance, sole_clearance(*robot, object, x, y, yaw));
+    const double clearance =
+        sim::sole_clearance(scene, now, x, y, yaw, robot->foot_length, robot->foot_width);
     summary.min_clearance = std::min(summary.min_clearance, clearance);
     summary.collisions += clearance <= 0 ? 1 : 0;
     entry["step"] = {{"foot", left ? "left" : "right"},

@@ -106,4 +106,25 @@ Status write_occupancy_map(const std::string& yaml_path, const OccupancyGrid& ma
   return ok_status();
 }
 
+void inflate_occupied(OccupancyGrid& map, double margin) {
+  const GridSpec& g = map.grid;
+  if (!(margin > 0)) return;
+  const int r = static_cast<int>(std::ceil(margin / g.resolution));
+  const std::vector<std::int8_t> before = map.cells;
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      if (before[g.index(i, j)] != kOccOccupied) continue;
+      for (int dj = -r; dj <= r; ++dj) {
+        for (int di = -r; di <= r; ++di) {
+          const long ii = static_cast<long>(i) + di, jj = static_cast<long>(j) + dj;
+          if (ii < 0 || jj < 0 || ii >= g.width || jj >= g.height) continue;
+          if (std::hypot(di, dj) * g.resolution > margin + 1e-9) continue;
+          map.cells[g.index(static_cast<std::uint32_t>(ii), static_cast<std::uint32_t>(jj))] =
+              kOccOccupied;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace stepmap

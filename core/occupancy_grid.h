@@ -34,4 +34,8 @@ Result<OccupancyGrid> read_occupancy_map(const std::string& yaml_path);
 // Writes `<stem>.pgm` and `<stem>.yaml` (trinary: 0 occupied, 254 free, 205 unknown).
 Status write_occupancy_map(const std::string& yaml_path, const OccupancyGrid& map);
 
+// Occupied cells grown by `margin` metres (a disc about each occupied cell's centre): the safety
+// margin a planner keeps from what a map says is occupied.
+void inflate_occupied(OccupancyGrid& map, double margin);
+
 }  // namespace stepmap

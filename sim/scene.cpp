@@ -1,5 +1,9 @@
 #include "sim/scene.h"
 
+#include <Eigen/Geometry>
+
+#include <limits>
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -380,6 +384,42 @@ Pose object_transform(const SceneObject& o, double t) {
   p.linear() = Eigen::AngleAxisd(k.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   p.translation() = Eigen::Vector3d(k.x, k.y, 0);
   return p;
+}
+
+double footprint_distance(const SceneObject& object, double t, const Eigen::Vector2d& p) {
+  const Pose T = object_transform(object, t);
+  const double yaw = std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+  double best = std::numeric_limits<double>::infinity();
+  for (const Primitive& part : object.parts) {
+    const Eigen::Vector2d c = (T * part.centre).head<2>();
+    if (part.kind != PrimitiveKind::kBox) {
+      best = std::min(best, (p - c).norm() - part.size.x());
+      continue;
+    }
+    const Eigen::Vector2d q = Eigen::Rotation2Dd(-yaw) * (p - c);
+    const Eigen::Vector2d d(std::abs(q.x()) - part.size.x() / 2,
+                            std::abs(q.y()) - part.size.y() / 2);
+    const double outside = Eigen::Vector2d(std::max(d.x(), 0.0), std::max(d.y(), 0.0)).norm();
+    best = std::min(best, outside + std::min(std::max(d.x(), d.y()), 0.0));
+  }
+  return best;
+}
+
+double sole_clearance(const Scene& scene, double t, double x, double y, double yaw, double length,
+                      double width) {
+  const Eigen::Rotation2Dd R(yaw);
+  double best = std::numeric_limits<double>::infinity();
+  constexpr int kSamples = 20;
+  for (const SceneObject& object : scene.objects) {
+    for (int i = 0; i <= kSamples; ++i) {
+      for (int j = 0; j <= kSamples; ++j) {
+        const Eigen::Vector2d local((static_cast<double>(i) / kSamples - 0.5) * length,
+                                    (static_cast<double>(j) / kSamples - 0.5) * width);
+        best = std::min(best, footprint_distance(object, t, Eigen::Vector2d(x, y) + R * local));
+      }
+    }
+  }
+  return best;
 }
 
 }  // namespace stepmap::sim

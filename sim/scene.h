@@ -103,4 +103,12 @@ Keyframe path_at(const std::vector<Keyframe>& path, double t);
 // Object frame -> world at time t.
 Pose object_transform(const SceneObject& object, double t);
 
+// Signed distance from a floor point to an object's footprint at time t (negative inside): box
+// parts as their rectangles, spheres and cylinders as their discs. For scoring where feet land.
+double footprint_distance(const SceneObject& object, double t, const Eigen::Vector2d& p);
+// The closest a sole (length x width, centred at x, y, heading yaw) comes to any object's
+// footprint, sampled over its area (<= 0: it stands on one).
+double sole_clearance(const Scene& scene, double t, double x, double y, double yaw, double length,
+                      double width);
+
 }  // namespace stepmap::sim

@@ -8,6 +8,7 @@
 #include "core/floor_mosaic.h"
 #include "core/frame_checks.h"
 #include "core/grid_spec.h"
+#include "core/occupancy_grid.h"
 #include "core/point_cloud.h"
 #include "core/pose.h"
 
@@ -24,6 +25,29 @@ TEST(GridSpec, ParsesExtentAndRoundsCells) {
   EXPECT_EQ(g->index(3, 2), 2u * 400u + 3u);
   // 1.006 / 0.01 rounds to 101 (not truncated to 100).
   EXPECT_EQ(parse_grid("0,0,1.006,1,0.01")->width, 101u);
+}
+
+// A cell's safety margin is a disc: at 0.15 m on a 0.1 m grid, its 8 neighbours (at most
+// 0.141 m away) are taken, the next ring (0.2 m) is not; unknown cells inside it become occupied.
+TEST(OccupancyGrid, InflateOccupiedGrowsADisc) {
+  OccupancyGrid map = OccupancyGrid::filled(GridSpec{0, 0, 0.1, 10, 10}, kOccFree);
+  map.cells[map.grid.index(5, 5)] = kOccOccupied;
+  map.cells[map.grid.index(4, 5)] = kOccUnknown;
+  map.cells[map.grid.index(0, 0)] = kOccUnknown;
+  inflate_occupied(map, 0.15);
+  std::size_t occupied = 0;
+  for (std::uint32_t j = 0; j < 10; ++j) {
+    for (std::uint32_t i = 0; i < 10; ++i) {
+      const bool near =
+          std::max(std::abs(static_cast<int>(i) - 5), std::abs(static_cast<int>(j) - 5)) <= 1;
+      EXPECT_EQ(map.cells[map.grid.index(i, j)] == kOccOccupied, near) << i << "," << j;
+      occupied += map.cells[map.grid.index(i, j)] == kOccOccupied;
+    }
+  }
+  EXPECT_EQ(occupied, 9u);
+  EXPECT_EQ(map.cells[map.grid.index(0, 0)], kOccUnknown);
+  inflate_occupied(map, 0.0);  // no margin: unchanged
+  EXPECT_EQ(map.cells[map.grid.index(7, 5)], kOccFree);
 }
 
 TEST(GridSpec, RejectsBadText) {

@@ -61,6 +61,31 @@ TEST(SimScene, EmbeddedScenesParse) {
   EXPECT_DOUBLE_EQ(overhead->area_x, 2.0);
 }
 
+// Where feet land is scored against object footprints: a box's rectangle (signed), a sphere's
+// disc, a sole's closest approach.
+TEST(SimScene, FootprintDistancesOfABoxAndABall) {
+  sim::SceneObject box;
+  box.x = 1.0;
+  box.y = 2.0;
+  box.parts.push_back(
+      {sim::PrimitiveKind::kBox, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.2, 0.3, 0.1)});
+  EXPECT_NEAR(sim::footprint_distance(box, 0, {1.0, 2.0}), -0.1, 1e-12);
+  EXPECT_NEAR(sim::footprint_distance(box, 0, {1.2, 2.0}), 0.1, 1e-12);
+  EXPECT_NEAR(sim::footprint_distance(box, 0, {1.13, 2.19}), 0.05, 1e-12);
+  box.yaw = std::numbers::pi / 2;  // turned: the long side now along x
+  EXPECT_NEAR(sim::footprint_distance(box, 0, {1.2, 2.0}), 0.05, 1e-12);
+  sim::SceneObject ball;
+  ball.kind = sim::ObjectKind::kSphere;
+  ball.parts.push_back(
+      {sim::PrimitiveKind::kSphere, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.05, 0.05, 0.1)});
+  EXPECT_NEAR(sim::footprint_distance(ball, 0, {0.1, 0.0}), 0.05, 1e-12);
+  sim::Scene scene;
+  scene.objects = {ball};
+  // A 0.2 x 0.1 sole centred 0.25 m from the ball, heading toward it: its toe is 0.1 m short.
+  EXPECT_NEAR(sim::sole_clearance(scene, 0, -0.25, 0, 0, 0.2, 0.1), 0.1, 1e-9);
+  EXPECT_LT(sim::sole_clearance(scene, 0, -0.1, 0, 0, 0.2, 0.1), 0.0);
+}
+
 TEST(SimScene, BadScenesNameTheLineAndField) {
   auto unknown = parse_scene(
       "name: x\nobjects:\n  - {name: b, type: box, size: [1, 1, 1], pose: [0, 0, 0], colr: [1, 2, "
