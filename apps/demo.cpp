@@ -15,6 +15,7 @@
 #include <opencv2/videoio.hpp>
 #include <optional>
 
+#include "apps/closed_loop.h"
 #include "core/colour_classes.h"
 #include "core/depth_rays.h"
 #include "core/floor_mosaic.h"
@@ -55,17 +56,6 @@ constexpr double kObstacleMargin = 0.12;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-Pose floor_pose(double x, double y, double yaw) {
-  Pose p = Pose::Identity();
-  p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  p.translation() = Eigen::Vector3d(x, y, 0);
-  return p;
-}
-
-double yaw_of(const Pose& p) {
-  return std::atan2(p.linear()(1, 0), p.linear()(0, 0));
 }
 
 // A mocap body's pose as the system measures it: its markers with 0.5 mm of noise, fitted.
@@ -298,19 +288,10 @@ int run_demo(const DemoOptions& o) {
   filters.body_margin = 0.03f;
 
   // The walk the robot executes, one planned step at a time.
-  const sim::WalkParameters parameters = sim::walk_parameters_for(*robot);
-  auto standing_foot = [&](bool left) {
-    const double side = (left ? 0.5 : -0.5) * robot->stance_width, yaw = scene.robot_start_yaw;
-    return sim::Footstep{0, left, scene.robot_start_x - side * std::sin(yaw),
-                         scene.robot_start_y + side * std::cos(yaw), yaw};
-  };
   sim::ScriptedWalk walk =
-      sim::ScriptedWalk::standing(*robot, parameters, standing_foot(true), standing_foot(false));
-
-  planner::PlannerOptions planner_options;
-  planner_options.epsilon = o.epsilon;
-  planner_options.deadline_s = robot->step_cycle_s;
-  planner_options.reuse_epsilon = std::max(planner_options.reuse_epsilon, o.epsilon + 0.5);
+      sim::ScriptedWalk::standing(*robot, sim::walk_parameters_for(*robot), scene.robot_start_x,
+                                  scene.robot_start_y, scene.robot_start_yaw);
+  const planner::PlannerOptions planner_options = closed_loop_planner_options(*robot, o.epsilon);
   std::optional<planner::FootstepPlanner> footstep_planner;
   std::optional<planner::PlanResult> previous;
   std::optional<Pose> goal_seen;  // the goal pose the planner's goal was made from
@@ -332,7 +313,7 @@ int run_demo(const DemoOptions& o) {
   double now = 0;
   OccupancyGrid camera_map;
   HeightMap depth_map;
-  std::vector<std::uint32_t> last_seen;
+  std::uint32_t last_frame = 0;  // the last frame the maps took
   const auto wall0 = Clock::now();
   for (std::uint32_t k = 0; k <= o.steps; ++k) {
     const auto step0 = Clock::now();
@@ -359,23 +340,15 @@ int run_demo(const DemoOptions& o) {
     // The world now, as the sensors see it.
     auto t0 = Clock::now();
     const bool left_support = walk.steps().back().left;
-    std::array<LegAngles, 2> truth_legs{}, encoders{};
-    for (const bool left : {true, false}) {
-      auto q = walk.leg_angles_at(now, left);
-      if (!q) {
-        spdlog::error("demo: the robot's legs at step {}: {}", k, q.message());
-        return 1;
-      }
-      truth_legs[left ? 0 : 1] = *q;
+    auto legs = sim::leg_readings(walk, now, o.seed, left_support);
+    if (!legs) {
+      spdlog::error("demo: the robot's legs at step {}: {}", k, legs.message());
+      return 1;
     }
-    const auto compliance = sim::hidden_compliance(o.seed, left_support);
-    for (std::size_t leg = 0; leg < 2; ++leg) {
-      for (std::size_t j = 0; j < 6; ++j)
-        encoders[leg][j] = truth_legs[leg][j] - compliance[6 * leg + j];
-    }
+    const std::array<LegAngles, 2>& encoders = legs->encoders;
     const Pose T_world_head_true = walk.head_at(now);
     const auto body_true =
-        robot_body_boxes(*robot, walk.pelvis_at(now), truth_legs[0], truth_legs[1]);
+        robot_body_boxes(*robot, walk.pelvis_at(now), legs->truth[0], legs->truth[1]);
     auto traced = sim::TracedScene::build(scene, now, body_true);
     if (!traced) {
       spdlog::error("demo: {}", traced.message());
@@ -398,7 +371,7 @@ int run_demo(const DemoOptions& o) {
     auto T_world_head = mocap_fit(head_body, T_world_head_true, o.seed, 41, k);
     const sim::Keyframe g =
         scene.goal_path.empty() ? *scene.goal : sim::path_at(scene.goal_path, now);
-    auto T_world_goal = mocap_fit(goal_body, floor_pose(g.x, g.y, g.yaw), o.seed, 42, k);
+    auto T_world_goal = mocap_fit(goal_body, upright_pose(g.x, g.y, 0.0, g.yaw), o.seed, 42, k);
     if (!T_world_head || !T_world_goal) {
       spdlog::error("demo: mocap: {}",
                     !T_world_head ? T_world_head.message() : T_world_goal.message());
@@ -426,7 +399,9 @@ int run_demo(const DemoOptions& o) {
     if (s) s = median->record(*rec, 1, 5);
     if (s) s = segmentation->record_download(*rec);
     if (s) s = median->record_download(*rec);
-    if (s) s = height_map->record_download(*rec);
+    // The mosaic comes back only for the pictures (every step for the video, else every fifth).
+    const bool picture_frame = o.video || k % 5 == 0;
+    if (s && picture_frame) s = mosaic->record_download(*rec);
     if (!s) {
       spdlog::error("demo: step {}: {}", k, s.message());
       (void)rec->submit_and_wait();
@@ -441,7 +416,7 @@ int run_demo(const DemoOptions& o) {
     totals.bytes_down += stats->bytes_device_to_host;
     camera_map = segmentation->occupancy();
     depth_map = median->read_filtered();
-    last_seen = height_map->read_last_seen();
+    last_frame = k;
     totals.t.device += seconds_since(t0);
 
     // Planning from the stance the robot knows.
@@ -489,25 +464,10 @@ int run_demo(const DemoOptions& o) {
         return 1;
       }
       footstep_planner.emplace(std::move(*created));
-    } else {
-      planner::Terrain& terrain = footstep_planner->mutable_terrain();
-      OccupancyGrid& occ = *terrain.mutable_occupancy();
-      HeightMap& hm = *terrain.mutable_heights();
-      std::uint32_t i0 = grid->width, j0 = grid->height, i1 = 0, j1 = 0;
-      for (std::uint32_t j = 0; j < grid->height; ++j) {
-        for (std::uint32_t i = 0; i < grid->width; ++i) {
-          const std::size_t c = grid->index(i, j);
-          if (occ.cells[c] == plan_occupancy.cells[c] && hm.height[c] == plan_heights.height[c])
-            continue;
-          occ.cells[c] = plan_occupancy.cells[c];
-          hm.height[c] = plan_heights.height[c];
-          i0 = std::min(i0, i);
-          j0 = std::min(j0, j);
-          i1 = std::max(i1, i);
-          j1 = std::max(j1, j);
-        }
-      }
-      if (i0 <= i1) footstep_planner->terrain_changed(i0, j0, i1, j1);
+    } else if (auto updated = footstep_planner->update_maps(&plan_occupancy, &plan_heights);
+               !updated) {
+      spdlog::error("demo: {}", updated.message());
+      return 1;
     }
     // The goal stance at the goal marker, redone when it moves.
     if (!goal_seen || (goal_seen->translation() - T_world_goal->translation()).norm() > 0.05 ||
@@ -534,21 +494,20 @@ int run_demo(const DemoOptions& o) {
     ++totals.replans;
     totals.reused += plan.reused_steps > 0 ? 1 : 0;
     totals.overruns += plan.time_s > planner_options.deadline_s + 0.001 ? 1 : 0;
-    entry["plan"] = {{"status", planner::to_string(plan.status)},
-                     {"steps", plan.steps.size()},
-                     {"cost", plan.cost},
-                     {"bound", plan.bound},
-                     {"expansions", plan.expansions},
-                     {"time_ms", 1000 * plan.time_s},
-                     {"reused_steps", plan.reused_steps}};
+    entry["plan"] = plan_summary_json(plan);
     const bool at_goal = footstep_planner->at_goal(stance) ||
                          (plan.status == planner::PlanStatus::Found && plan.steps.empty());
     // A picture of the floor as the robot knows it, for the video and the keyframes.
     const bool keyframe = k % 5 == 0 || at_goal;
-    if (o.video || keyframe) {
-      auto mosaic_rec = rec->begin();
-      if (mosaic_rec) mosaic_rec = mosaic->record_download(*rec);
-      if (mosaic_rec && rec->submit_and_wait()) {
+    if (picture_frame || keyframe) {
+      // The goal's keyframe on an off step fetches the mosaic on its own.
+      bool fetched = picture_frame;
+      if (!fetched) {
+        auto mosaic_rec = rec->begin();
+        if (mosaic_rec) mosaic_rec = mosaic->record_download(*rec);
+        fetched = mosaic_rec && rec->submit_and_wait();
+      }
+      if (fetched) {
         const planner::Stance goal_stance = footstep_planner->goal();
         const Picture pic = draw_floor(mosaic->read(), camera_map, depth_map, *robot, plan.steps,
                                        taken, &goal_stance);
@@ -592,41 +551,36 @@ int run_demo(const DemoOptions& o) {
     }
     // Execute the first step, with 5 mm and 1 degree of error.
     const planner::Footstep& next = plan.steps[0];
-    const double x = next.pose.x + 0.005 * sim::hashed_gaussian(o.seed, 51, k);
-    const double y = next.pose.y + 0.005 * sim::hashed_gaussian(o.seed, 52, k);
-    const double yaw = next.pose.theta + kPi / 180 * sim::hashed_gaussian(o.seed, 53, k);
-    const bool left = next.foot == planner::Foot::Left;
-    walk.add_step(left, x, y, yaw, now);
-    now = walk.last_landing();
-    const double clearance =
-        sim::sole_clearance(scene, now, x, y, yaw, robot->foot_length, robot->foot_width);
-    totals.min_clearance = std::min(totals.min_clearance, clearance);
-    totals.collisions += clearance <= 0 ? 1 : 0;
+    const TakenStep step = take_step(walk, scene, *robot, next, now, 0.005, o.seed, 51, k);
+    now = step.landed_at;
+    totals.min_clearance = std::min(totals.min_clearance, step.clearance_m);
+    totals.collisions += step.clearance_m <= 0 ? 1 : 0;
     ++totals.steps;
-    taken.push_back({x, y, yaw});
-    entry["step"] = {{"foot", left ? "left" : "right"},
-                     {"x", x},
-                     {"y", y},
-                     {"theta", yaw},
-                     {"clearance_m", clearance}};
-    csv << k << ',' << now << ',' << (left ? "left" : "right") << ',' << x << ',' << y << ',' << yaw
-        << ',' << next.pose.x << ',' << next.pose.y << ',' << next.pose.theta << ',' << clearance
-        << '\n';
+    taken.push_back({step.x, step.y, step.yaw});
+    entry["step"] = {{"foot", step.left ? "left" : "right"},
+                     {"x", step.x},
+                     {"y", step.y},
+                     {"theta", step.yaw},
+                     {"clearance_m", step.clearance_m}};
+    csv << k << ',' << now << ',' << (step.left ? "left" : "right") << ',' << step.x << ','
+        << step.y << ',' << step.yaw << ',' << next.pose.x << ',' << next.pose.y << ','
+        << next.pose.theta << ',' << step.clearance_m << '\n';
     log.push_back(entry);
     previous = std::move(plan);
     totals.t.total += seconds_since(step0);
   }
   const double wall_s = seconds_since(wall0);
 
-  // The final maps (the height map median-filtered once), and their accuracy against the truth.
+  // The final maps (the last frame's median-filtered height map), and their accuracy against the
+  // truth, over the cells the depth sensor saw lately (its last-seen layer, fetched once here).
   Status s = rec->begin();
-  if (s) s = median->record(*rec, 1, 5);
-  if (s) s = median->record_download(*rec);
+  if (s) s = height_map->record_download(*rec);
   if (!s || !rec->submit_and_wait()) {
     spdlog::error("demo: the final maps could not be read back");
     return 1;
   }
-  const HeightMap final_heights = median->read_filtered();
+  const HeightMap& final_heights = depth_map;
+  const std::vector<std::uint32_t> last_seen = height_map->read_last_seen();
   Status written = write_occupancy_map((fs::path(o.out) / "occupancy.yaml").string(), camera_map);
   if (written)
     written = write_height_map((fs::path(o.out) / "height.yaml").string(), final_heights);
@@ -646,7 +600,7 @@ int run_demo(const DemoOptions& o) {
       // Heights are scored where the sensor looked in the last five steps: elsewhere a moved
       // obstacle's old top stays until the floor is seen again, as it should.
       const bool recent = c < last_seen.size() && last_seen[c] != kernels::kHeightNeverSeen &&
-                          last_seen[c] + 5 >= static_cast<std::uint32_t>(totals.replans);
+                          last_seen[c] + 5 > last_frame;
       if (recent && std::isfinite(final_heights.height[c]) && std::isfinite(truth.height[c])) {
         const double d = final_heights.height[c] - truth.height[c];
         sum += d * d;

@@ -36,7 +36,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 nlohmann::json pose_json(const Pose& p) {
   const Eigen::Vector3d t = p.translation();
-  return {{"x", t.x()}, {"y", t.y()}, {"z", t.z()}, {"theta", localize::yaw_of(p)}};
+  return {{"x", t.x()}, {"y", t.y()}, {"z", t.z()}, {"theta", yaw_of(p)}};
 }
 
 Pose rot(double angle, const Eigen::Vector3d& axis, const Eigen::Vector3d& t = {0, 0, 0}) {
@@ -45,8 +45,6 @@ Pose rot(double angle, const Eigen::Vector3d& axis, const Eigen::Vector3d& t = {
   p.translation() = t;
   return p;
 }
-
-}  // namespace
 
 Result<localize::OverheadCamera> calibrate_overhead(const CameraModel& truth_camera,
                                                     const Pose& truth_T_world_cam, int count) {
@@ -108,6 +106,17 @@ Result<localize::OverheadCamera> calibrate_overhead(const CameraModel& truth_cam
   return localize::OverheadCamera{camera, floor->T_world_cam};
 }
 
+}  // namespace
+
+Result<localize::OverheadCamera> set_up_overhead_camera(const CameraModel& truth_camera,
+                                                        const Pose& truth_T_world_cam,
+                                                        bool use_truth) {
+  if (use_truth) return localize::OverheadCamera{truth_camera, truth_T_world_cam};
+  auto calibrated = calibrate_overhead(truth_camera, truth_T_world_cam, 12);
+  if (!calibrated) return make_error("overhead calibration: " + calibrated.message());
+  return calibrated;
+}
+
 Result<localize::FootCorrection> calibrate_compliance(
     const sim::Scene& scene, const RobotModel& robot, const localize::OverheadCamera& camera,
     const sim::CameraRays& rays, const Pose& truth_T_world_cam, std::uint64_t first_seed,
@@ -145,10 +154,9 @@ TrialError score(const localize::StanceEstimate& e, const sim::OverheadTrial& t)
   s.foot_mm = 500 * (l + r);
   s.support_mm = 1000 * (t.left_support ? l : r);
   s.swing_mm = 1000 * (t.left_support ? r : l);
-  s.heading_deg =
-      std::abs(std::remainder(localize::yaw_of(e.T_world_head) - localize::yaw_of(t.T_world_head),
-                              2 * std::numbers::pi)) /
-      kDeg;
+  s.heading_deg = std::abs(std::remainder(yaw_of(e.T_world_head) - yaw_of(t.T_world_head),
+                                          2 * std::numbers::pi)) /
+                  kDeg;
   return s;
 }
 
@@ -422,15 +430,12 @@ int run_eval_overhead(const EvalOverheadOptions& o) {
   }
   const CameraModel truth_camera = sim::overhead_camera_model();
   const Pose truth_T_world_cam = sim::overhead_camera_pose(*scene->overhead);
-  localize::OverheadCamera camera{truth_camera, truth_T_world_cam};
-  if (!o.true_calibration) {
-    auto calibrated = calibrate_overhead(truth_camera, truth_T_world_cam, 12);
-    if (!calibrated) {
-      spdlog::error("overhead calibration: {}", calibrated.message());
-      return 1;
-    }
-    camera = *calibrated;
+  auto set_up = set_up_overhead_camera(truth_camera, truth_T_world_cam, o.true_calibration);
+  if (!set_up) {
+    spdlog::error("{}", set_up.message());
+    return 1;
   }
+  const localize::OverheadCamera camera = *set_up;
   const sim::CameraRays rays = sim::make_camera_rays(truth_camera, 2);
 
   auto trial_at = [&](std::uint64_t seed, bool left) {

@@ -43,12 +43,14 @@ Result<OccupancyGrid> overhead_obstacle_map(const DepthImage& depth,
                                             const GridSpec& grid, std::span<const BodyBox> body,
                                             double min_height);
 
-// Zhang's calibration of the overhead camera from `count` rendered views of paper 001's board
-// (50 mm squares) held 1.3 .. 2.3 m below it at varied tilts, then its floor pose from four
-// frames of the board lying on the floor under it: what `stepmap calibrate camera` and
-// `calibrate floor` do with real images.
-Result<localize::OverheadCamera> calibrate_overhead(const CameraModel& truth_camera,
-                                                    const Pose& truth_T_world_cam, int count);
+// The overhead camera as a session sets it up: by Zhang's calibration from 12 rendered views of
+// paper 001's board (50 mm squares) held 1.3 .. 2.3 m below it at varied tilts, then its floor
+// pose from four frames of the board lying on the floor under it, which is what `stepmap
+// calibrate camera` and `calibrate floor` do with real images; or, with `use_truth`, the
+// simulator's own camera.
+Result<localize::OverheadCamera> set_up_overhead_camera(const CameraModel& truth_camera,
+                                                        const Pose& truth_T_world_cam,
+                                                        bool use_truth);
 
 // The compliance correction from `trials` simulated transitions per support foot (seeds
 // first_seed ..), localized through `camera` and compared with their truth: the calibration

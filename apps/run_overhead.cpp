@@ -12,6 +12,7 @@
 #include <numbers>
 #include <optional>
 
+#include "apps/closed_loop.h"
 #include "apps/overhead.h"
 #include "core/image_io.h"
 #include "core/robot_body.h"
@@ -29,7 +30,7 @@ namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
 planner::FootPose foot_pose(const Pose& p) {
-  return {p.translation().x(), p.translation().y(), localize::yaw_of(p)};
+  return {p.translation().x(), p.translation().y(), yaw_of(p)};
 }
 
 // The sole's rectangle corners on the floor.
@@ -125,15 +126,12 @@ int run_overhead(const RunOverheadOptions& o) {
   const Pose T_depth = sim::overhead_depth_pose(T_cam);
   const sim::CameraRays rays = sim::make_camera_rays(truth_camera, 2);
   const sim::CameraRays depth_rays = sim::make_camera_rays(sim::depth_camera_model(), 1);
-  localize::OverheadCamera camera{truth_camera, T_cam};
-  if (!o.true_calibration) {
-    auto calibrated = calibrate_overhead(truth_camera, T_cam, 12);
-    if (!calibrated) {
-      spdlog::error("overhead calibration: {}", calibrated.message());
-      return 1;
-    }
-    camera = *calibrated;
+  auto set_up = set_up_overhead_camera(truth_camera, T_cam, o.true_calibration);
+  if (!set_up) {
+    spdlog::error("{}", set_up.message());
+    return 1;
   }
+  const localize::OverheadCamera camera = *set_up;
   CameraCalibration depth_calibration;
   depth_calibration.camera = sim::depth_camera_model();
   depth_calibration.T_world_cam = T_depth;  // the Kinect's factory registration to its colour
@@ -152,20 +150,10 @@ int run_overhead(const RunOverheadOptions& o) {
   }
   const ColourClass target_class = localize::overhead_colour_classes()[0];
 
-  const sim::WalkParameters parameters = sim::walk_parameters_for(*robot);
-  auto standing_foot = [&](bool left) {
-    const double side = (left ? 0.5 : -0.5) * robot->stance_width, yaw = scene.robot_start_yaw;
-    return sim::Footstep{0, left, scene.robot_start_x - side * std::sin(yaw),
-                         scene.robot_start_y + side * std::cos(yaw), yaw};
-  };
   sim::ScriptedWalk walk =
-      sim::ScriptedWalk::standing(*robot, parameters, standing_foot(true), standing_foot(false));
-
-  planner::PlannerOptions planner_options;
-  planner_options.epsilon = o.epsilon;
-  planner_options.deadline_s = robot->step_cycle_s;
-  // A kept plan was found at epsilon; searching for a better one only pays when it is worse.
-  planner_options.reuse_epsilon = std::max(planner_options.reuse_epsilon, o.epsilon + 0.5);
+      sim::ScriptedWalk::standing(*robot, sim::walk_parameters_for(*robot), scene.robot_start_x,
+                                  scene.robot_start_y, scene.robot_start_yaw);
+  const planner::PlannerOptions planner_options = closed_loop_planner_options(*robot, o.epsilon);
   std::optional<planner::FootstepPlanner> footstep_planner;
   std::optional<planner::PlanResult> previous;
   std::optional<Eigen::Vector2d> goal_target;  // the target position the goal was made for
@@ -208,21 +196,13 @@ int run_overhead(const RunOverheadOptions& o) {
     }
     // What the robot really is now, and what its encoders say.
     const bool left_support = walk.steps().back().left;
-    std::array<LegAngles, 2> truth_legs{}, encoders{};
-    for (const bool left : {true, false}) {
-      auto q = walk.leg_angles_at(now, left);
-      if (!q) {
-        spdlog::error("the robot's legs at step {}: {}", k, q.message());
-        return 1;
-      }
-      truth_legs[left ? 0 : 1] = *q;
+    auto legs = sim::leg_readings(walk, now, o.seed, left_support);
+    if (!legs) {
+      spdlog::error("the robot's legs at step {}: {}", k, legs.message());
+      return 1;
     }
-    const auto compliance = sim::hidden_compliance(o.seed, left_support);
-    for (std::size_t leg = 0; leg < 2; ++leg) {
-      for (std::size_t j = 0; j < 6; ++j)
-        encoders[leg][j] = truth_legs[leg][j] - compliance[6 * leg + j];
-    }
-    const auto body = robot_body_boxes(*robot, walk.pelvis_at(now), truth_legs[0], truth_legs[1]);
+    const std::array<LegAngles, 2>& encoders = legs->encoders;
+    const auto body = robot_body_boxes(*robot, walk.pelvis_at(now), legs->truth[0], legs->truth[1]);
     auto traced = sim::TracedScene::build(scene, now, body);
     if (!traced) {
       spdlog::error("{}", traced.message());
@@ -292,21 +272,9 @@ int run_overhead(const RunOverheadOptions& o) {
         return 1;
       }
       footstep_planner.emplace(std::move(*created));
-    } else {
-      OccupancyGrid& current = *footstep_planner->mutable_terrain().mutable_occupancy();
-      std::uint32_t i0 = grid->width, j0 = grid->height, i1 = 0, j1 = 0;
-      for (std::uint32_t j = 0; j < grid->height; ++j) {
-        for (std::uint32_t i = 0; i < grid->width; ++i) {
-          const std::size_t c = grid->index(i, j);
-          if (current.cells[c] == map->cells[c]) continue;
-          current.cells[c] = map->cells[c];
-          i0 = std::min(i0, i);
-          j0 = std::min(j0, j);
-          i1 = std::max(i1, i);
-          j1 = std::max(j1, j);
-        }
-      }
-      if (i0 <= i1) footstep_planner->terrain_changed(i0, j0, i1, j1);
+    } else if (auto updated = footstep_planner->update_maps(&*map, nullptr); !updated) {
+      spdlog::error("{}", updated.message());
+      return 1;
     }
     // The goal: standing in front of the ball, facing it, with room around the feet; redone when
     // the ball moves or an obstacle comes too near it. Approaches from the robot's side first,
@@ -355,13 +323,7 @@ int run_overhead(const RunOverheadOptions& o) {
     summary.overruns += plan.time_s > planner_options.deadline_s + 0.001 ? 1 : 0;
     summary.plan_time_s += plan.time_s;
     summary.max_plan_time_s = std::max(summary.max_plan_time_s, plan.time_s);
-    entry["plan"] = {{"status", planner::to_string(plan.status)},
-                     {"steps", plan.steps.size()},
-                     {"cost", plan.cost},
-                     {"bound", plan.bound},
-                     {"expansions", plan.expansions},
-                     {"time_ms", 1000 * plan.time_s},
-                     {"reused_steps", plan.reused_steps}};
+    entry["plan"] = plan_summary_json(plan);
     if (plan.status == planner::PlanStatus::Found && plan.steps.empty()) {
       // The planner's own goal test, on the lattice, says the robot stands at the goal.
       reached = true;
@@ -382,23 +344,17 @@ int run_overhead(const RunOverheadOptions& o) {
       continue;
     }
     // Execute the first step, as well as the robot can (3 mm, 1 degree).
-    const planner::Footstep& next = plan.steps[0];
-    const double x = next.pose.x + 0.003 * sim::hashed_gaussian(o.seed, 31, k);
-    const double y = next.pose.y + 0.003 * sim::hashed_gaussian(o.seed, 32, k);
-    const double yaw = next.pose.theta + kPi / 180 * sim::hashed_gaussian(o.seed, 33, k);
-    const bool left = next.foot == planner::Foot::Left;
-    walk.add_step(left, x, y, yaw, now);
-    now = walk.last_landing();
+    const TakenStep taken =
+        take_step(walk, scene, *robot, plan.steps[0], now, 0.003, o.seed, 31, k);
+    now = taken.landed_at;
     ++summary.steps;
-    const double clearance =
-        sim::sole_clearance(scene, now, x, y, yaw, robot->foot_length, robot->foot_width);
-    summary.min_clearance = std::min(summary.min_clearance, clearance);
-    summary.collisions += clearance <= 0 ? 1 : 0;
-    entry["step"] = {{"foot", left ? "left" : "right"},
-                     {"x", x},
-                     {"y", y},
-                     {"theta", yaw},
-                     {"clearance_m", clearance}};
+    summary.min_clearance = std::min(summary.min_clearance, taken.clearance_m);
+    summary.collisions += taken.clearance_m <= 0 ? 1 : 0;
+    entry["step"] = {{"foot", taken.left ? "left" : "right"},
+                     {"x", taken.x},
+                     {"y", taken.y},
+                     {"theta", taken.yaw},
+                     {"clearance_m", taken.clearance_m}};
     log.push_back(entry);
     previous = std::move(plan);
     // Keyframes: the overhead image with the plan (yellow) and the feet as localized (green).

@@ -46,4 +46,15 @@ Status validate_pose(const Pose& pose, const char* name) {
   return ok_status();
 }
 
+Pose upright_pose(double x, double y, double z, double yaw) {
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  p.translation() = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+double yaw_of(const Pose& pose) {
+  return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
+}
+
 }  // namespace stepmap

@@ -17,6 +17,11 @@ Pose make_pose(const Eigen::Vector3d& translation, const Eigen::Quaterniond& rot
 // Fails when the axis is (nearly) parallel to world z, where "level" is undefined.
 Result<Pose> look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
 
+// A pose turned about world z only (x forward on the floor): feet, a level head, floor objects.
+Pose upright_pose(double x, double y, double z, double yaw);
+// The floor heading of a pose's x axis.
+double yaw_of(const Pose& pose);
+
 // Finite entries, rotation orthonormal with determinant +1 (to 1e-6), last row (0 0 0 1).
 Status validate_pose(const Pose& pose, const char* name);
 

@@ -21,13 +21,6 @@ double wrap(double a) {
   return std::remainder(a, 2 * kPi);
 }
 
-Pose floor_pose(double x, double y, double z, double yaw) {
-  Pose p = Pose::Identity();
-  p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  p.translation() = Eigen::Vector3d(x, y, z);
-  return p;
-}
-
 double grey_of(const std::uint8_t* px) {
   return (px[0] + px[1] + px[2]) / 3.0;
 }
@@ -62,10 +55,6 @@ Fit2D fit_2d(const std::array<Eigen::Vector2d, 3>& model,
 }
 
 }  // namespace
-
-double yaw_of(const Pose& pose) {
-  return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
-}
 
 Status validate(const OverheadCamera& c) {
   STEPMAP_TRY(validate(c.camera));
@@ -334,7 +323,7 @@ Result<std::array<LegAngles, 2>> standing_posture(const KinematicChain& chain,
                                                   double stance_width) {
   std::array<LegAngles, 2> q{};
   for (const bool left : {true, false}) {
-    const Pose sole = floor_pose(0, (left ? 0.5 : -0.5) * stance_width, -chain.pelvis_height, 0);
+    const Pose sole = upright_pose(0, (left ? 0.5 : -0.5) * stance_width, -chain.pelvis_height, 0);
     auto angles = leg_inverse(chain, left, sole);
     if (!angles) return angles.error();
     q[left ? 0 : 1] = *angles;
@@ -425,7 +414,7 @@ Result<StanceEstimate> localize_stance(const ImageRGB8& image, const OverheadCam
       locate_head(image, camera, chain, e.head_height, options.markers, options.parallax);
   if (!sighting) return sighting.error();
   e.sighting = *sighting;
-  e.T_world_head = floor_pose(sighting->x, sighting->y, e.head_height, sighting->yaw);
+  e.T_world_head = upright_pose(sighting->x, sighting->y, e.head_height, sighting->yaw);
   e.feet = feet_from_head(chain, e.T_world_head, legs[0], legs[1]);
   if (options.correction)
     e.feet = apply_correction(*options.correction, left_support, e.T_world_head, e.feet);

@@ -155,7 +155,4 @@ Result<ObjectSighting> locate_colour_object(const ImageRGB8& image, const Overhe
 // broad enough for their shaded sides; `stepmap segment learn` gives tighter ones.
 std::vector<ColourClass> overhead_colour_classes();
 
-// The floor heading of a pose's x axis.
-double yaw_of(const Pose& pose);
-
 }  // namespace stepmap::localize

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <queue>
@@ -155,6 +156,45 @@ void FootstepPlanner::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::u
   const double t0 = clock_();
   field_.update_cells(terrain_, i0, j0, i1, j1);
   upkeep_s_ = clock_() - t0;
+}
+
+Status FootstepPlanner::update_maps(const OccupancyGrid* occupancy, const HeightMap* heights) {
+  OccupancyGrid* occ = terrain_.mutable_occupancy();
+  HeightMap* hm = terrain_.mutable_heights();
+  if ((occupancy != nullptr) != (occ != nullptr) || (heights != nullptr) != (hm != nullptr))
+    return make_error("planner: update_maps needs the same kinds of map the planner was made with");
+  auto same = [](const GridSpec& a, const GridSpec& b) {
+    return a.x0 == b.x0 && a.y0 == b.y0 && a.resolution == b.resolution && a.width == b.width &&
+           a.height == b.height;
+  };
+  if ((occupancy && !same(occupancy->grid, occ->grid)) ||
+      (heights && !same(heights->grid, hm->grid)))
+    return make_error("planner: update_maps needs maps on the planner's grids");
+  const GridSpec& g = terrain_.primary_grid();
+  std::uint32_t i0 = g.width, j0 = g.height, i1 = 0, j1 = 0;
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      const std::size_t c = g.index(i, j);
+      bool changed = false;
+      if (occupancy && occ->cells[c] != occupancy->cells[c]) {
+        occ->cells[c] = occupancy->cells[c];
+        changed = true;
+      }
+      // Bitwise, so that an unknown (NaN) cell staying unknown is no change.
+      if (heights && std::bit_cast<std::uint32_t>(hm->height[c]) !=
+                         std::bit_cast<std::uint32_t>(heights->height[c])) {
+        hm->height[c] = heights->height[c];
+        changed = true;
+      }
+      if (!changed) continue;
+      i0 = std::min(i0, i);
+      j0 = std::min(j0, j);
+      i1 = std::max(i1, i);
+      j1 = std::max(j1, j);
+    }
+  }
+  if (i0 <= i1) terrain_changed(i0, j0, i1, j1);
+  return ok_status();
 }
 
 double FootstepPlanner::h(const Stance& s) const {

@@ -86,6 +86,10 @@ class FootstepPlanner {
   // the heuristic is repaired there and foothold results in it are forgotten.
   Terrain& mutable_terrain() { return terrain_; }
   void terrain_changed(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1);
+  // A new frame of the maps the planner was created with (null: a map it does not have): the
+  // cells that differ are copied into the terrain and their bounding box reported as above.
+  // An error, with the terrain untouched, when a map is missing or its grid differs.
+  Status update_maps(const OccupancyGrid* occupancy, const HeightMap* heights);
 
   // Whether stepping from `from` with its non-support foot to `to` is valid; its cost.
   bool step_valid(const Stance& from, const Footstep& to, double* cost = nullptr) const;

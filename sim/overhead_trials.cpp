@@ -43,17 +43,10 @@ Result<OverheadTrial> overhead_trial(const Scene& scene, const RobotModel& robot
   trial.t = landing.t + 1e-4 + uniform(4) * o.max_delay_s;
   if (walk->left_support_at(trial.t) != left_support)
     return make_error("overhead trial: the support foot at the frame is not the landed one");
-  std::array<LegAngles, 2> truth{};
-  for (const bool left : {true, false}) {
-    auto q = walk->leg_angles_at(trial.t, left);
-    if (!q) return q.error();
-    truth[left ? 0 : 1] = *q;
-  }
-  const auto compliance = hidden_compliance(seed, left_support);
-  for (std::size_t leg = 0; leg < 2; ++leg) {
-    for (std::size_t j = 0; j < 6; ++j)
-      trial.encoders[leg][j] = truth[leg][j] - compliance[6 * leg + j];
-  }
+  auto legs = leg_readings(*walk, trial.t, seed, left_support);
+  if (!legs) return legs.error();
+  trial.encoders = legs->encoders;
+  const std::array<LegAngles, 2>& truth = legs->truth;
   trial.T_world_head = walk->head_at(trial.t);
   trial.left_foot = walk->foot_at(trial.t, true);
   trial.right_foot = walk->foot_at(trial.t, false);

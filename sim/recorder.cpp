@@ -355,14 +355,12 @@ Result<SimulationSummary> write_simulation(const SimulationOptions& o) {
   constexpr double kRobotRate = 50.0;
   for (std::uint32_t n = 0; n / kRobotRate <= duration + 1e-9; ++n) {
     const double t = n / kRobotRate;
-    auto l = w.leg_angles_at(t, true);
-    auto r = w.leg_angles_at(t, false);
-    if (!l || !r)
-      return make_error("sim: the robot's legs at t = " + std::to_string(t) + " s do not reach");
     RobotState state{t, w.left_support_at(t), {}};
-    const auto compliance = hidden_compliance(o.seed, state.left_support);
-    for (std::size_t j = 0; j < 6; ++j) state.joints.push_back((*l)[j] - compliance[j]);
-    for (std::size_t j = 0; j < 6; ++j) state.joints.push_back((*r)[j] - compliance[6 + j]);
+    auto legs = leg_readings(w, t, o.seed, state.left_support);
+    if (!legs)
+      return make_error("sim: the robot's legs at t = " + std::to_string(t) + " s do not reach");
+    for (const LegAngles& leg : legs->encoders)
+      state.joints.insert(state.joints.end(), leg.begin(), leg.end());
     log.states.push_back(std::move(state));
     left.push_back({t, w.foot_at(t, true)});
     right.push_back({t, w.foot_at(t, false)});

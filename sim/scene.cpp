@@ -388,7 +388,7 @@ Pose object_transform(const SceneObject& o, double t) {
 
 double footprint_distance(const SceneObject& object, double t, const Eigen::Vector2d& p) {
   const Pose T = object_transform(object, t);
-  const double yaw = std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+  const double yaw = yaw_of(T);
   double best = std::numeric_limits<double>::infinity();
   for (const Primitive& part : object.parts) {
     const Eigen::Vector2d c = (T * part.centre).head<2>();

@@ -91,17 +91,30 @@ Result<ScriptedWalk> ScriptedWalk::plan(const Scene& scene, const RobotModel& ro
 }
 
 ScriptedWalk ScriptedWalk::standing(const RobotModel& robot, const WalkParameters& parameters,
-                                    const Footstep& left, const Footstep& right) {
+                                    double x, double y, double yaw) {
   ScriptedWalk walk;
   walk.cycle_ = robot.step_cycle_s;
   walk.stance_width_ = robot.stance_width;
   walk.parameters_ = parameters;
   walk.chain_ = robot.chain;
-  walk.steps_ = {left, right};
-  walk.steps_[0].t = walk.steps_[1].t = 0;
-  walk.steps_[0].left = true;
-  walk.steps_[1].left = false;
+  for (const bool left : {true, false}) {
+    const double side = (left ? 0.5 : -0.5) * robot.stance_width;
+    walk.steps_.push_back({0.0, left, x - side * std::sin(yaw), y + side * std::cos(yaw), yaw});
+  }
   return walk;
+}
+
+Result<LegReadings> leg_readings(const ScriptedWalk& walk, double t, std::uint64_t seed,
+                                 bool left_support) {
+  LegReadings r;
+  const auto compliance = hidden_compliance(seed, left_support);
+  for (std::size_t leg = 0; leg < 2; ++leg) {
+    auto q = walk.leg_angles_at(t, leg == 0);
+    if (!q) return q.error();
+    r.truth[leg] = *q;
+    for (std::size_t j = 0; j < 6; ++j) r.encoders[leg][j] = (*q)[j] - compliance[6 * leg + j];
+  }
+  return r;
 }
 
 void ScriptedWalk::add_step(bool left, double x, double y, double yaw, double at) {

@@ -40,15 +40,25 @@ struct Footstep {
 // that calibrates a correction on some trials can remove the systematic part, not the rest.
 std::array<double, 12> hidden_compliance(std::uint64_t seed, bool left_support);
 
+class ScriptedWalk;
+
+// The legs at t: their true angles (what the simulator draws) and what the encoders report
+// (the truth minus hidden_compliance for the support foot), left leg first.
+struct LegReadings {
+  std::array<LegAngles, 2> truth{}, encoders{};
+};
+Result<LegReadings> leg_readings(const ScriptedWalk& walk, double t, std::uint64_t seed,
+                                 bool left_support);
+
 class ScriptedWalk {
  public:
   static Result<ScriptedWalk> plan(const Scene& scene, const RobotModel& robot,
                                    const WalkParameters& parameters);
-  // A robot executing footsteps as they are decided: it starts standing in `initial` (both soles
-  // down at t = 0; initial[0] the left, initial[1] the right), and each add_step() lands one step
-  // cycle after the last landing (or after `at`, if later: the robot stood still meanwhile).
-  static ScriptedWalk standing(const RobotModel& robot, const WalkParameters& parameters,
-                               const Footstep& left, const Footstep& right);
+  // A robot executing footsteps as they are decided: it starts standing, both soles down at
+  // t = 0 at the nominal width about (x, y) heading yaw, and each add_step() lands one step cycle
+  // after the last landing (or after `at`, if later: the robot stood still meanwhile).
+  static ScriptedWalk standing(const RobotModel& robot, const WalkParameters& parameters, double x,
+                               double y, double yaw);
   void add_step(bool left, double x, double y, double yaw, double at = 0);
   double last_landing() const { return steps_.empty() ? 0 : steps_.back().t; }
 

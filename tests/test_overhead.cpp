@@ -95,8 +95,8 @@ TEST(Overhead, MarkersFoundAndIdentifiedOnRenderedFrames) {
     }
     worst_head = std::max(
         worst_head, (Eigen::Vector2d(h->x, h->y) - t.T_world_head.translation().head<2>()).norm());
-    worst_yaw = std::max(
-        worst_yaw, std::abs(std::remainder(h->yaw - localize::yaw_of(t.T_world_head), 2 * M_PI)));
+    worst_yaw =
+        std::max(worst_yaw, std::abs(std::remainder(h->yaw - yaw_of(t.T_world_head), 2 * M_PI)));
   }
   std::printf("markers: worst %.2f mm; head %.2f mm, %.3f deg\n", worst_marker * 1000,
               worst_head * 1000, worst_yaw / kDeg);
@@ -122,7 +122,7 @@ TEST(Overhead, FeetFromTheHeadThroughTheStandingChain) {
   EXPECT_NEAR(left.x(), 0, 1e-9);
   EXPECT_NEAR(feet.left.translation().z(), 0, 1e-9);
   EXPECT_NEAR(feet.right.translation().z(), 0, 1e-9);
-  EXPECT_NEAR(localize::yaw_of(feet.left), 0.7, 1e-9);
+  EXPECT_NEAR(yaw_of(feet.left), 0.7, 1e-9);
 }
 
 void paint(ImageRGB8& image, const Eigen::Vector2d& centre, int radius, std::uint8_t grey) {

@@ -440,6 +440,37 @@ TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
   EXPECT_TRUE(p.at_goal(end));
 }
 
+// A new frame of the map handed over whole: the planner takes the cells that changed and plans
+// as one made on that map does; a map of another kind or grid is refused, the terrain untouched.
+TEST(Planner, UpdateMapsEqualsAPlannerOnTheNewMap) {
+  OccupancyGrid before = test::free_room(3.0, 2.0, 0.02);
+  OccupancyGrid after = before;
+  test::mark(after, 1.3, 0.4, 1.6, 1.6, kOccOccupied);
+  planner::PlannerOptions o;
+  o.epsilon = 3.0;
+  const Stance start = planner::stance_at(0.4, 1.0, 0, Foot::Left, 0.19);
+  const Stance goal = planner::stance_at(2.6, 1.0, 0, Foot::Left, 0.19);
+  FootstepPlanner updated = make_planner(hrp2(), before, o);
+  ASSERT_TRUE(updated.set_goal(goal).ok());
+  const PlanResult straight = updated.plan(start);
+  ASSERT_EQ(straight.status, PlanStatus::Found);
+  ASSERT_TRUE(updated.update_maps(&after, nullptr).ok());
+  FootstepPlanner fresh = make_planner(hrp2(), after, o);
+  ASSERT_TRUE(fresh.set_goal(goal).ok());
+  const PlanResult a = updated.plan(start), b = fresh.plan(start);
+  ASSERT_EQ(a.status, PlanStatus::Found) << a.reason;
+  ASSERT_EQ(b.status, PlanStatus::Found) << b.reason;
+  EXPECT_NEAR(a.cost, b.cost, 1e-9);
+  EXPECT_GT(a.cost, straight.cost);  // the wall forces a detour
+  EXPECT_EQ(independent_check(a, updated.robot(), {&after, nullptr, false}), "");
+
+  HeightMap heights = HeightMap::filled(after.grid, 0.0f);
+  EXPECT_FALSE(updated.update_maps(&after, &heights).ok());  // it has no height map
+  OccupancyGrid other = test::free_room(2.0, 2.0, 0.02);
+  EXPECT_FALSE(updated.update_maps(&other, nullptr).ok());
+  EXPECT_NEAR(updated.plan(start).cost, a.cost, 1e-9);
+}
+
 TEST(Planner, JoystickSidestepsAnObstacleAhead) {
   OccupancyGrid occ = test::free_room(3.0, 3.0, 0.01);
   FootstepPlanner p = make_planner(hrp2(), occ);
