@@ -1,7 +1,9 @@
 #include "apps/closed_loop.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
+#include <numeric>
 
 #include "sim/sensors.h"
 
@@ -11,6 +13,21 @@ planner::PlannerOptions closed_loop_planner_options(const RobotModel& robot, dou
   planner::PlannerOptions options;
   options.epsilon = epsilon;
   options.deadline_s = robot.step_cycle_s;
+  // The turns and side steps near a goal cost the distance heuristic whole plateaus of
+  // expansions; the free-space table knows them (no bound is reported with it).
+  options.free_space_heuristic = true;
+  // A lattice as fine as the robot needs and no finer: the heading bin is the largest that holds
+  // every turn of the library exactly (15 degrees for HRP-2's 15 and 30 degree turns, 20 for
+  // NAO's), and a long-stepping robot gets 2 cm cells (the maps' own; its steps are 10-30 cm).
+  // Each halving of a lattice axis is a halving of the states a search must fill before a
+  // detour around a new obstacle shows.
+  long gcd_tenths = 0;
+  for (const StepDelta& s : robot.steps) {
+    gcd_tenths = std::gcd(gcd_tenths, std::lround(std::abs(s.dtheta) * 1800 / std::numbers::pi));
+  }
+  if (gcd_tenths > 0 && 3600 % gcd_tenths == 0 && 3600 / gcd_tenths >= 12)
+    options.heading_bins = static_cast<std::uint32_t>(3600 / gcd_tenths);
+  options.lattice_xy = max_step_reach(robot) > 0.2 ? 0.02 : 0.01;
   options.reuse_epsilon = std::max(options.reuse_epsilon, epsilon + 0.5);
   return options;
 }

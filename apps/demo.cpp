@@ -53,6 +53,8 @@ constexpr float kDepthFar = 3.0f;
 // Camera obstacles grow by this for the planner: the map's cells, the stance's error, and the
 // room a moving obstacle covers while the foot swings.
 constexpr double kObstacleMargin = 0.12;
+// How close to a sole an experimenter brings a crossing obstacle before holding it still.
+constexpr double kHoldDistance = 0.30;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -337,6 +339,35 @@ int run_demo(const DemoOptions& o) {
       }
     }
 
+    // The experimenters carrying the crossing obstacles do not run the robot over: one that would
+    // come within kHoldDistance of a sole, or of the next planned landings, in the next two step
+    // cycles is put down where it is (a run-time edit of the scene; the robot only sees it).
+    {
+      std::vector<Eigen::Vector2d> feet = {walk.foot_at(now, true).translation().head<2>(),
+                                           walk.foot_at(now, false).translation().head<2>()};
+      if (previous) {
+        for (std::size_t i = 0; i < std::min<std::size_t>(2, previous->steps.size()); ++i)
+          feet.emplace_back(previous->steps[i].pose.x, previous->steps[i].pose.y);
+      }
+      for (sim::SceneObject& object : scene.objects) {
+        if (object.path.empty()) continue;
+        bool close = false;
+        for (double ahead = 0; ahead <= 2 * robot->step_cycle_s + 1e-9 && !close;
+             ahead += 0.25 * robot->step_cycle_s) {
+          for (const Eigen::Vector2d& p : feet)
+            close = close || sim::footprint_distance(object, now + ahead, p) < kHoldDistance;
+        }
+        if (!close) continue;
+        const Pose T = sim::object_transform(object, now);
+        object.x = T.translation().x();
+        object.y = T.translation().y();
+        object.yaw = yaw_of(T);
+        object.path.clear();
+        entry["event"] = object.name + " held at (" + std::to_string(object.x) + ", " +
+                         std::to_string(object.y) + "), short of the robot";
+      }
+    }
+
     // The world now, as the sensors see it.
     auto t0 = Clock::now();
     const bool left_support = walk.steps().back().left;
@@ -434,8 +465,16 @@ int run_demo(const DemoOptions& o) {
     OccupancyGrid plan_occupancy;
     HeightMap plan_heights;
     planner_maps(camera_map, depth_map, plan_occupancy, plan_heights);
+    // What is too tall to step onto gets the same margin as the camera's obstacles: the planner
+    // would otherwise set a sole down on the last cell before a box's edge, and the depth map's
+    // edge is a cell and the stance error away from the real one.
+    for (std::size_t c = 0; c < plan_occupancy.cells.size(); ++c) {
+      if (plan_heights.height[c] > robot->max_step_up) plan_occupancy.cells[c] = kOccOccupied;
+    }
     inflate_occupied(plan_occupancy, kObstacleMargin);
-    // Where the robot stands is floor it stands on, whatever moved onto the map there since.
+    // Where the robot stands is floor it stands on, whatever moved onto the map there since, and
+    // at the height its legs say (the depth map's cells under a sole are the last it saw of them,
+    // often a leg or the edge of something near).
     for (const Pose* sole : {&sole_left, &sole_right}) {
       const Eigen::Rotation2Dd R(yaw_of(*sole));
       for (double u = -0.5; u <= 0.5; u += 0.05) {
@@ -449,6 +488,7 @@ int run_demo(const DemoOptions& o) {
           const std::size_t c =
               grid->index(static_cast<std::uint32_t>(ci), static_cast<std::uint32_t>(cj));
           plan_occupancy.cells[c] = kOccFree;
+          plan_heights.height[c] = static_cast<float>(sole->translation().z());
         }
       }
     }
@@ -539,6 +579,15 @@ int run_demo(const DemoOptions& o) {
     }
     if (plan.steps.empty()) {
       spdlog::warn("demo: step {}: no plan: {}", k, plan.reason);
+      if (totals.no_plan == 0) {
+        // The maps the planner refused, for looking into why (stepmap plan reads them).
+        (void)write_occupancy_map((fs::path(o.out) / "no_plan_occupancy.yaml").string(),
+                                  plan_occupancy);
+        (void)write_height_map((fs::path(o.out) / "no_plan_height.yaml").string(), plan_heights);
+        entry["no_plan_stance"] = {{"left", {stance.left.x, stance.left.y, stance.left.theta}},
+                                   {"right", {stance.right.x, stance.right.y, stance.right.theta}},
+                                   {"support", planner::to_string(stance.support)}};
+      }
       ++totals.no_plan;
       previous.reset();
       log.push_back(entry);

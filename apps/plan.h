@@ -8,6 +8,7 @@ struct PlanOptions {
   double deadline_ms = 0;  // 0: the robot's step cycle
   double epsilon = 1.0;
   bool anytime = false;
+  bool free_space_heuristic = false;
   bool flat_obstacles = false;
 };
 

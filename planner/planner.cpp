@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <queue>
-#include <unordered_map>
 
 namespace stepmap::planner {
 
@@ -42,8 +41,16 @@ struct StanceKey {
   bool operator==(const StanceKey& o) const { return a == o.a && b == o.b; }
 };
 struct StanceKeyHash {
+  // The splitmix64 finaliser over both words: the open-addressing tables below index by the low
+  // bits, and a plain multiply leaves those depending on the low bits of x alone (every state in
+  // a lattice column shared a probe chain, which cost a third of the search time).
+  static std::uint64_t mix(std::uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
   std::size_t operator()(const StanceKey& k) const {
-    return k.a * 0x9E3779B97F4A7C15ull ^ (k.b + (k.a << 6));
+    return mix(k.a ^ mix(k.b + 0x9E3779B97F4A7C15ull));
   }
 };
 
@@ -53,10 +60,11 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
                                                 PlannerOptions options, Clock clock) {
   STEPMAP_TRY(validate(robot));
   if (!(options.lattice_xy > 0) || options.heading_bins < 4 || !(options.epsilon >= 1.0) ||
-      !(options.epsilon_step > 0) || !(options.goal_tolerance_xy > 0) || !(options.step_cost > 0)) {
+      !(options.epsilon_step > 0) || !(options.goal_tolerance_xy > 0) || !(options.step_cost > 0) ||
+      !(options.turn_cost >= 0) || !(options.side_cost >= 0)) {
     return make_error(
         "planner options: lattice > 0, >= 4 heading bins, epsilon >= 1, positive tolerances and "
-        "step cost");
+        "step cost, non-negative turn and side costs");
   }
   FootstepPlanner p;
   p.robot_ = std::move(robot);
@@ -87,6 +95,11 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   }
   // Snapping to the heading lattice can add up to half a bin to a step's turn.
   p.max_turn_ += M_PI / p.options_.heading_bins;
+  if (p.options_.free_space_heuristic) {
+    StepCosts costs{p.options_.step_cost, p.options_.turn_cost, p.options_.side_cost,
+                    p.options_.goal_tolerance_xy, p.options_.goal_tolerance_theta};
+    p.free_space_ = FreeSpaceCost::build(p.robot_, costs, p.options_.heading_bins);
+  }
   return p;
 }
 
@@ -116,12 +129,36 @@ std::uint64_t FootstepPlanner::lattice_key(const FootPose& f) const {
   return ix | (iy << 24) | (it << 48);
 }
 
+void FootstepPlanner::forget_footholds() const {
+  foothold_count_ = 0;
+  if (++foothold_generation_ == 0) {  // wrapped: every stale entry must read as unused again
+    std::fill(foothold_slots_.begin(), foothold_slots_.end(), FootholdSlot{});
+    foothold_generation_ = 1;
+  }
+}
+
 Foothold FootstepPlanner::foothold(const FootPose& f) const {
   const std::uint64_t key = lattice_key(f);
-  auto found = footholds_.find(key);
-  if (found != footholds_.end()) return found->second;
+  if (2 * (foothold_count_ + 1) > foothold_slots_.size()) {
+    std::vector<FootholdSlot> old(std::max<std::size_t>(1u << 12, 2 * foothold_slots_.size()));
+    old.swap(foothold_slots_);
+    const std::size_t mask = foothold_slots_.size() - 1;
+    for (const FootholdSlot& e : old) {
+      if (e.generation != foothold_generation_) continue;
+      std::size_t i = StanceKeyHash::mix(e.key) & mask;
+      while (foothold_slots_[i].generation == foothold_generation_) i = (i + 1) & mask;
+      foothold_slots_[i] = e;
+    }
+  }
+  const std::size_t mask = foothold_slots_.size() - 1;
+  std::size_t i = StanceKeyHash::mix(key) & mask;
+  while (foothold_slots_[i].generation == foothold_generation_) {
+    if (foothold_slots_[i].key == key) return foothold_slots_[i].foothold;
+    i = (i + 1) & mask;
+  }
   const Foothold fh = terrain_.foothold(f, robot_);
-  footholds_.emplace(key, fh);
+  foothold_slots_[i] = {key, foothold_generation_, fh};
+  ++foothold_count_;
   return fh;
 }
 
@@ -142,6 +179,20 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   }
   upkeep_s_ = clock_() - t0;
   goal_ = goal;
+  // The free-space table holds for the robot's nominal stance: both soles along one heading, the
+  // stance width apart (what stance_at makes, up to the lattice).
+  {
+    const double c = std::cos(goal.left.theta), sn = std::sin(goal.left.theta);
+    const double ax = goal.left.x - goal.right.x, ay = goal.left.y - goal.right.y;
+    const double along = c * ax + sn * ay, across = -sn * ax + c * ay;
+    free_space_goal_ = !free_space_.empty() &&
+                       std::abs(wrap_angle(goal.left.theta - goal.right.theta)) <=
+                           2 * M_PI / options_.heading_bins &&
+                       std::abs(along) <= 1.5 * options_.lattice_xy &&
+                       std::abs(across - robot_.stance_width) <= 1.5 * options_.lattice_xy;
+    goal_frame_ = {0.5 * (goal.left.x + goal.right.x), 0.5 * (goal.left.y + goal.right.y),
+                   goal.left.theta};
+  }
   goal_.left_z = terrain_.foothold(goal.left, robot_).z;
   goal_.right_z = terrain_.foothold(goal.right, robot_).z;
   has_goal_ = true;
@@ -151,7 +202,7 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
 void FootstepPlanner::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
                                       std::uint32_t j1) {
   terrain_.refresh(i0, j0, i1, j1);
-  footholds_.clear();  // cheap to refill; exactness over cleverness
+  forget_footholds();  // cheap to refill; exactness over cleverness
   if (!has_goal_) return;
   const double t0 = clock_();
   field_.update_cells(terrain_, i0, j0, i1, j1);
@@ -215,7 +266,13 @@ double FootstepPlanner::h(const Stance& s) const {
   const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
   const double by_heading =
       max_turn_ > 0 ? std::max(0.0, turn - options_.goal_tolerance_theta) / max_turn_ : 0.0;
-  return options_.step_cost * std::max(by_distance, by_heading);
+  const double bound = options_.step_cost * std::max(by_distance, by_heading);
+  if (!free_space_goal_) return bound;
+  const double c = std::cos(goal_frame_.theta), sn = std::sin(goal_frame_.theta);
+  const double dx = foot.x - goal_frame_.x, dy = foot.y - goal_frame_.y;
+  const double table = free_space_.at(
+      last, {c * dx + sn * dy, -sn * dx + c * dy, wrap_angle(foot.theta - goal_frame_.theta)});
+  return std::isfinite(table) ? std::max(bound, table) : bound;
 }
 
 bool FootstepPlanner::at_goal(const Stance& s) const {
@@ -456,7 +513,20 @@ PlanResult FootstepPlanner::search(const Stance& start,
     }
     const Stance here = n.stance;
     const double g = n.g;
+    const Foot swing = other(here.support);
     for (const StepDelta& step : robot_.steps) {
+      // A landing whose state is already as cheap as this step could make it (every step costs at
+      // least step_cost), or already expanded under weighted A* (no re-expansions), is skipped
+      // before its foothold and swing are checked: most successors on a lattice are such.
+      if (!options_.stance_states) {
+        const FootPose landed = snap(apply_step(here.foot(here.support), here.support, step));
+        const std::uint32_t known =
+            slot_of(StanceKey{lattice_key(landed) | (std::uint64_t(swing) << 63), 0});
+        if (known != kEmpty &&
+            ((nodes[known].closed && epsilon > 1.0) || nodes[known].g <= g + options_.step_cost)) {
+          continue;
+        }
+      }
       Stance next;
       double cost = 0;
       if (!transition(here, step, next, cost)) continue;
@@ -487,7 +557,7 @@ PlanResult FootstepPlanner::search(const Stance& start,
       out.cost += closing_cost;
     }
     out.status = PlanStatus::Found;
-    out.bound = epsilon;
+    out.bound = free_space_goal_ ? kInf : epsilon;  // the table is no proven lower bound
   } else if (out.deadline_hit || !out.reason.empty()) {
     extract(best);
     out.status = PlanStatus::Partial;
@@ -544,7 +614,7 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
     } else if (r.status == PlanStatus::NoPlan && !r.deadline_hit) {
       // This round found nothing cheaper than the incumbent: it is within this round's epsilon
       // (within 1, i.e. optimal, after the epsilon = 1 round).
-      best.bound = std::min(best.bound, eps);
+      if (!free_space_goal_) best.bound = std::min(best.bound, eps);
     }
     if (r.deadline_hit) best.deadline_hit = true;
     if (!options_.anytime || eps <= 1.0 || r.deadline_hit || r.status == PlanStatus::Partial) break;

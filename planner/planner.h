@@ -13,13 +13,13 @@
 #include <functional>
 #include <limits>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "core/result.h"
 #include "core/robot_model.h"
 #include "planner/distance_field.h"
 #include "planner/footstep.h"
+#include "planner/free_space_cost.h"
 #include "planner/terrain.h"
 
 namespace stepmap::planner {
@@ -43,6 +43,11 @@ struct PlannerOptions {
   // the whole stance (last foot and other foot), exact but with about the library size more
   // states. epsilon = 1 is optimal over the state space chosen.
   bool stance_states = false;
+  // Adds the free-space cost table (planner/free_space_cost.h) to the heuristic, for goals of the
+  // robot's nominal stance: it knows the turns and side steps that reaching the goal takes, which
+  // the distance field cannot. Far fewer expansions near the goal, but the table is an estimate,
+  // not a proven lower bound, so plans made with it report no suboptimality bound (bound = inf).
+  bool free_space_heuristic = false;
 };
 
 // Seconds on a monotonic clock; tests inject their own.
@@ -140,13 +145,27 @@ class FootstepPlanner {
   Stance goal_{};
   bool has_goal_ = false;
   DistanceField field_;
-  double reach_ = 0;     // the farthest a step lands from the support foot [m]
-  double reach2_ = 0;    // the farthest the same foot lands after two steps [m]
-  double max_turn_ = 0;  // the largest turn of one step, lattice rounding included [rad]
+  FreeSpaceCost free_space_;
+  bool free_space_goal_ = false;  // the goal is the nominal stance the table was built for
+  FootPose goal_frame_{};         // the goal stance's midpoint and heading
+  double reach_ = 0;              // the farthest a step lands from the support foot [m]
+  double reach2_ = 0;             // the farthest the same foot lands after two steps [m]
+  double max_turn_ = 0;           // the largest turn of one step, lattice rounding included [rad]
   StepDelta envelope_lo_, envelope_hi_;  // the step library's bounding box
   double upkeep_s_ = 0;
-  // Foothold results per lattice foot pose: most successors are generated many times.
-  mutable std::unordered_map<std::uint64_t, Foothold> footholds_;
+  // Foothold results per lattice foot pose: most successors are generated many times. Open
+  // addressing over a flat array (a node-based map spent a fifth of the search in lookups); an
+  // entry belongs to the table only while its generation is the current one, so forgetting
+  // everything after a map change is one increment.
+  struct FootholdSlot {
+    std::uint64_t key = 0;
+    std::uint32_t generation = 0;  // 0: never used
+    Foothold foothold;
+  };
+  mutable std::vector<FootholdSlot> foothold_slots_;
+  mutable std::size_t foothold_count_ = 0;
+  mutable std::uint32_t foothold_generation_ = 1;
+  void forget_footholds() const;
 };
 
 }  // namespace stepmap::planner
