@@ -5,6 +5,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "planner/geometry.h"
 #include "sim/sensors.h"
 
 namespace stepmap::apps {
@@ -30,6 +31,34 @@ planner::PlannerOptions closed_loop_planner_options(const RobotModel& robot, dou
   options.lattice_xy = max_step_reach(robot) > 0.2 ? 0.02 : 0.01;
   options.reuse_epsilon = std::max(options.reuse_epsilon, epsilon + 0.5);
   return options;
+}
+
+void stand_on_soles(const RobotModel& robot, const planner::PlannerOptions& options,
+                    const std::array<planner::FootPose, 2>& measured,
+                    const std::array<double, 2>& measured_z, OccupancyGrid& occupancy,
+                    HeightMap* heights) {
+  const GridSpec& g = occupancy.grid;
+  const double q = options.lattice_xy, bin = 2 * std::numbers::pi / options.heading_bins;
+  std::array<planner::FootPose, 4> soles;
+  std::array<double, 4> sole_z;
+  for (std::size_t f = 0; f < 2; ++f) {
+    soles[f] = measured[f];
+    soles[f + 2] = {std::round(measured[f].x / q) * q, std::round(measured[f].y / q) * q,
+                    std::round(measured[f].theta / bin) * bin};
+    sole_z[f] = sole_z[f + 2] = measured_z[f];
+  }
+  // Exactly the cells the planner's foothold test covers (a sliver counts).
+  for (std::size_t f = 0; f < soles.size(); ++f) {
+    const auto corners = planner::foot_corners(soles[f], robot.foot_length, robot.foot_width);
+    const std::vector<planner::Vec2> sole(corners.begin(), corners.end());
+    planner::for_each_covered_cell(g, sole, [&](std::uint32_t i, std::uint32_t j) {
+      const std::size_t cell = g.index(i, j);
+      occupancy.cells[cell] = kOccFree;
+      if (heights && cell < heights->height.size())
+        heights->height[cell] = static_cast<float>(sole_z[f]);
+      return true;
+    });
+  }
 }
 
 nlohmann::json plan_summary_json(const planner::PlanResult& plan) {

@@ -15,6 +15,8 @@
 #include <opencv2/videoio.hpp>
 #include <optional>
 
+#include <unistd.h>
+
 #include "apps/closed_loop.h"
 #include "core/colour_classes.h"
 #include "core/depth_rays.h"
@@ -32,6 +34,7 @@
 #include "kernels/warp_ground.h"
 #include "localize/rigid_body.h"
 #include "planner/planner.h"
+#include "reference/warp_ground.h"
 #include "runtime/context.h"
 #include "runtime/frame.h"
 #include "sim/mocap_sim.h"
@@ -176,6 +179,99 @@ void planner_maps(const OccupancyGrid& camera, const HeightMap& depth, Occupancy
   }
 }
 
+// Where the sensors were at the last frame, and the robot's true body then, for the scoring.
+struct LastView {
+  std::uint32_t frame = 0;
+  double t = 0;
+  Pose T_world_camera = Pose::Identity(), T_world_depth = Pose::Identity();
+  std::vector<BodyBox> body;
+};
+
+struct MapScore {
+  std::uint32_t frame = 0;
+  double height_rmse = 0, height_coverage = 0, obstacle_iou = 0, camera_coverage = 0;
+  std::size_t height_cells = 0, camera_cells = 0, obstacle_cells = 0;
+};
+
+MapScore score_maps(const sim::TracedScene& world, const GridSpec& grid,
+                    const sim::CameraRays& camera_rays, const sim::CameraRays& depth_rays,
+                    const LastView& view, const OccupancyGrid& camera_map, const HeightMap& heights,
+                    double depth_far) {
+  MapScore m;
+  const HeightMap truth = sim::truth_height_map(world, grid, 3);
+  const sim::FloorTruth floor = sim::truth_floor(world, grid, 3);
+  // The camera's view less its edge, two cells deep: a cell the frame saw only in part (at the
+  // image's border, or beside the robot's legs, which the warp masks with a margin) is not written
+  // by the warp, and a sliver of an obstacle there would score as missed.
+  const auto camera_view = sim::seen_floor_cells(world, camera_rays, view.T_world_camera, grid);
+  std::vector<std::uint8_t> camera_seen(camera_view.size(), 0);
+  for (std::uint32_t j = 2; j + 2 < grid.height; ++j) {
+    for (std::uint32_t i = 2; i + 2 < grid.width; ++i) {
+      bool all = true;
+      for (int dj = -2; dj <= 2 && all; ++dj)
+        for (int di = -2; di <= 2 && all; ++di)
+          all =
+              camera_view[grid.index(std::uint32_t(int(i) + di), std::uint32_t(int(j) + dj))] != 0;
+      camera_seen[grid.index(i, j)] = all ? 1 : 0;
+    }
+  }
+  // Nor does the warp write a cell whose line of sight passes within its margin (3 cm) of the
+  // robot's own boxes (by design: at the robot's feet that floor shows a leg as often as not).
+  const Eigen::Vector3d eye = view.T_world_camera.translation();
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      const std::size_t c = grid.index(i, j);
+      if (camera_seen[c] &&
+          reference::line_of_sight_blocked(eye, grid.x0 + (i + 0.5) * grid.resolution,
+                                           grid.y0 + (j + 0.5) * grid.resolution, view.body, 0.03))
+        camera_seen[c] = 0;
+    }
+  }
+  const auto depth_seen =
+      sim::seen_top_cells(world, depth_rays, view.T_world_depth, truth, depth_far);
+  // Cells within 10 cm of a solid obstacle's footprint.
+  const int reach = static_cast<int>(std::ceil(0.10 / grid.resolution));
+  std::vector<std::uint8_t> near_solid(grid.cell_count(), 0);
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      if (!floor.solid[grid.index(i, j)]) continue;
+      for (int dj = -reach; dj <= reach; ++dj) {
+        for (int di = -reach; di <= reach; ++di) {
+          const long ii = long(i) + di, jj = long(j) + dj;
+          if (ii < 0 || jj < 0 || ii >= long(grid.width) || jj >= long(grid.height)) continue;
+          if (std::hypot(di, dj) * grid.resolution > 0.10 + 1e-9) continue;
+          near_solid[grid.index(std::uint32_t(ii), std::uint32_t(jj))] = 1;
+        }
+      }
+    }
+  }
+  double sum = 0;
+  std::size_t depth_total = 0, inter = 0, uni = 0, camera_mapped = 0;
+  for (std::size_t c = 0; c < grid.cell_count(); ++c) {
+    if (depth_seen[c]) {
+      ++depth_total;
+      if (std::isfinite(heights.height[c]) && std::isfinite(truth.height[c])) {
+        const double d = heights.height[c] - truth.height[c];
+        sum += d * d;
+        ++m.height_cells;
+      }
+    }
+    if (!camera_seen[c] || near_solid[c]) continue;
+    ++m.camera_cells;
+    if (camera_map.cells[c] == kOccUnknown) continue;
+    ++camera_mapped;
+    const bool mapped = camera_map.cells[c] == kOccOccupied, real = floor.patch[c] != 0;
+    inter += mapped && real;
+    uni += mapped || real;
+  }
+  m.height_rmse = m.height_cells ? std::sqrt(sum / double(m.height_cells)) : 0.0;
+  m.height_coverage = depth_total ? double(m.height_cells) / double(depth_total) : 0.0;
+  m.camera_coverage = m.camera_cells ? double(camera_mapped) / double(m.camera_cells) : 0.0;
+  m.obstacle_iou = uni ? double(inter) / double(uni) : 1.0;
+  m.obstacle_cells = uni;
+  return m;
+}
+
 struct StageTimes {
   double render = 0, localize = 0, device = 0, plan = 0, total = 0;
 };
@@ -293,7 +389,11 @@ int run_demo(const DemoOptions& o) {
   sim::ScriptedWalk walk =
       sim::ScriptedWalk::standing(*robot, sim::walk_parameters_for(*robot), scene.robot_start_x,
                                   scene.robot_start_y, scene.robot_start_yaw);
-  const planner::PlannerOptions planner_options = closed_loop_planner_options(*robot, o.epsilon);
+  planner::PlannerOptions planner_options = closed_loop_planner_options(*robot, o.epsilon);
+  if (o.expansions > 0) {
+    planner_options.max_expansions = o.expansions;
+    planner_options.deadline_s = std::numeric_limits<double>::infinity();
+  }
   std::optional<planner::FootstepPlanner> footstep_planner;
   std::optional<planner::PlanResult> previous;
   std::optional<Pose> goal_seen;  // the goal pose the planner's goal was made from
@@ -304,7 +404,8 @@ int run_demo(const DemoOptions& o) {
   std::ofstream csv(fs::path(o.out) / "footsteps.csv");
   csv << "step,t,foot,x,y,theta,planned_x,planned_y,planned_theta,clearance_m\n";
   struct Totals {
-    std::size_t steps = 0, replans = 0, reused = 0, no_plan = 0, overruns = 0, collisions = 0;
+    std::size_t steps = 0, replans = 0, reused = 0, no_plan = 0, overruns = 0, collisions = 0,
+                relaxed = 0;
     double min_clearance = std::numeric_limits<double>::infinity();
     double stance_error_mm = 0;
     StageTimes t;
@@ -315,7 +416,8 @@ int run_demo(const DemoOptions& o) {
   double now = 0;
   OccupancyGrid camera_map;
   HeightMap depth_map;
-  std::uint32_t last_frame = 0;  // the last frame the maps took
+  std::optional<LastView> last_view;  // the last frame's sensor poses, for the scoring only
+  std::vector<MapScore> scores;
   const auto wall0 = Clock::now();
   for (std::uint32_t k = 0; k <= o.steps; ++k) {
     const auto step0 = Clock::now();
@@ -396,6 +498,8 @@ int run_demo(const DemoOptions& o) {
     const DepthImage depth =
         sim::render_z_depth(*traced, depth_rays, T_world_head_true * T_head_depth, depth_options);
     totals.t.render += seconds_since(t0);
+    last_view = LastView{k, now, T_world_head_true * T_head_camera,
+                         T_world_head_true * T_head_depth, body_true};
 
     // Localization: the head and the goal from mocap, the legs from the encoders.
     t0 = Clock::now();
@@ -447,8 +551,15 @@ int run_demo(const DemoOptions& o) {
     totals.bytes_down += stats->bytes_device_to_host;
     camera_map = segmentation->occupancy();
     depth_map = median->read_filtered();
-    last_frame = k;
     totals.t.device += seconds_since(t0);
+    // The report's map accuracy, every fifth frame: this frame's maps against the truth of this
+    // instant over what the sensors saw (scoring only; nothing in the loop reads it).
+    if (k % 5 == 0) {
+      MapScore score = score_maps(*traced, *grid, camera_rays, depth_rays, *last_view, camera_map,
+                                  depth_map, kDepthFar);
+      score.frame = k;
+      scores.push_back(score);
+    }
 
     // Planning from the stance the robot knows.
     t0 = Clock::now();
@@ -464,34 +575,23 @@ int run_demo(const DemoOptions& o) {
     entry["stance_error_mm"] = 1000 * stance_error;
     OccupancyGrid plan_occupancy;
     HeightMap plan_heights;
-    planner_maps(camera_map, depth_map, plan_occupancy, plan_heights);
-    // What is too tall to step onto gets the same margin as the camera's obstacles: the planner
-    // would otherwise set a sole down on the last cell before a box's edge, and the depth map's
-    // edge is a cell and the stance error away from the real one.
-    for (std::size_t c = 0; c < plan_occupancy.cells.size(); ++c) {
-      if (plan_heights.height[c] > robot->max_step_up) plan_occupancy.cells[c] = kOccOccupied;
-    }
-    inflate_occupied(plan_occupancy, kObstacleMargin);
-    // Where the robot stands is floor it stands on, whatever moved onto the map there since, and
-    // at the height its legs say (the depth map's cells under a sole are the last it saw of them,
-    // often a leg or the edge of something near).
-    for (const Pose* sole : {&sole_left, &sole_right}) {
-      const Eigen::Rotation2Dd R(yaw_of(*sole));
-      for (double u = -0.5; u <= 0.5; u += 0.05) {
-        for (double v = -0.5; v <= 0.5; v += 0.05) {
-          const Eigen::Vector2d p =
-              sole->translation().head<2>() +
-              R * Eigen::Vector2d(u * robot->foot_length, v * robot->foot_width);
-          const double ci = std::floor((p.x() - grid->x0) / grid->resolution);
-          const double cj = std::floor((p.y() - grid->y0) / grid->resolution);
-          if (ci < 0 || cj < 0 || ci >= grid->width || cj >= grid->height) continue;
-          const std::size_t c =
-              grid->index(static_cast<std::uint32_t>(ci), static_cast<std::uint32_t>(cj));
-          plan_occupancy.cells[c] = kOccFree;
-          plan_heights.height[c] = static_cast<float>(sole->translation().z());
-        }
+    auto make_plan_maps = [&](double margin) {
+      planner_maps(camera_map, depth_map, plan_occupancy, plan_heights);
+      // What is too tall to step onto gets the same margin as the camera's obstacles: the
+      // planner would otherwise set a sole down on the last cell before a box's edge, and the
+      // depth map's edge is a cell and the stance error away from the real one.
+      for (std::size_t c = 0; c < plan_occupancy.cells.size(); ++c) {
+        if (plan_heights.height[c] > robot->max_step_up) plan_occupancy.cells[c] = kOccOccupied;
       }
-    }
+      inflate_occupied(plan_occupancy, margin);
+      // Where the robot stands is floor it stands on, whatever moved onto the map there since,
+      // and at the height its legs say (the depth map's cells under a sole are the last it saw
+      // of them, often a leg or the edge of something near).
+      stand_on_soles(*robot, planner_options, {stance.left, stance.right},
+                     {sole_left.translation().z(), sole_right.translation().z()}, plan_occupancy,
+                     &plan_heights);
+    };
+    make_plan_maps(kObstacleMargin);
     if (!footstep_planner) {
       auto terrain = planner::Terrain::create(plan_occupancy, plan_heights, true);
       if (!terrain) {
@@ -530,6 +630,16 @@ int run_demo(const DemoOptions& o) {
     }
     planner::PlanResult plan =
         previous ? footstep_planner->replan(stance, *previous) : footstep_planner->plan(stance);
+    // Boxed in by the margins (an obstacle seen late, or set down next to the robot): step out
+    // on smaller ones, never on none. The full margin is back at the next step.
+    for (const double margin : {kObstacleMargin / 2, kObstacleMargin / 4}) {
+      if (!plan.steps.empty() || plan.status == planner::PlanStatus::Found) break;
+      make_plan_maps(margin);
+      if (!footstep_planner->update_maps(&plan_occupancy, &plan_heights)) break;
+      plan = footstep_planner->plan(stance);
+      entry["margin_m"] = margin;
+      ++totals.relaxed;
+    }
     totals.t.plan += seconds_since(t0);
     ++totals.replans;
     totals.reused += plan.reused_steps > 0 ? 1 : 0;
@@ -617,19 +727,23 @@ int run_demo(const DemoOptions& o) {
     log.push_back(entry);
     previous = std::move(plan);
     totals.t.total += seconds_since(step0);
+    // Progress on a terminal: the steps against the limit, and the time left at this pace.
+    if (isatty(STDERR_FILENO)) {
+      const double done = double(k + 1) / double(o.steps + 1);
+      const double left = seconds_since(wall0) * (1 - done) / done;
+      const int bar = static_cast<int>(30 * done);
+      std::fprintf(stderr, "\r[%-30s] step %u/%u, %.1f m to the goal, at most %.0f s left ",
+                   std::string(static_cast<std::size_t>(bar), '#').c_str(), k + 1, o.steps,
+                   std::hypot(step.x - T_world_goal->translation().x(),
+                              step.y - T_world_goal->translation().y()),
+                   left);
+    }
   }
+  if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
   const double wall_s = seconds_since(wall0);
 
-  // The final maps (the last frame's median-filtered height map), and their accuracy against the
-  // truth, over the cells the depth sensor saw lately (its last-seen layer, fetched once here).
-  Status s = rec->begin();
-  if (s) s = height_map->record_download(*rec);
-  if (!s || !rec->submit_and_wait()) {
-    spdlog::error("demo: the final maps could not be read back");
-    return 1;
-  }
+  // The final maps: the camera's occupancy and the last frame's median-filtered height map.
   const HeightMap& final_heights = depth_map;
-  const std::vector<std::uint32_t> last_seen = height_map->read_last_seen();
   Status written = write_occupancy_map((fs::path(o.out) / "occupancy.yaml").string(), camera_map);
   if (written)
     written = write_height_map((fs::path(o.out) / "height.yaml").string(), final_heights);
@@ -637,31 +751,42 @@ int run_demo(const DemoOptions& o) {
     spdlog::error("demo: {}", written.message());
     return 1;
   }
-  auto traced_end = sim::TracedScene::build(scene, now);
-  double height_rmse = 0, obstacle_iou = 0;
-  std::size_t height_cells = 0;
-  if (traced_end) {
-    const HeightMap truth = sim::truth_height_map(*traced_end, *grid, 3);
-    const sim::FloorTruth floor = sim::truth_floor(*traced_end, *grid, 3);
-    double sum = 0;
-    std::size_t inter = 0, uni = 0;
-    for (std::size_t c = 0; c < truth.height.size(); ++c) {
-      // Heights are scored where the sensor looked in the last five steps: elsewhere a moved
-      // obstacle's old top stays until the floor is seen again, as it should.
-      const bool recent = c < last_seen.size() && last_seen[c] != kernels::kHeightNeverSeen &&
-                          last_seen[c] + 5 > last_frame;
-      if (recent && std::isfinite(final_heights.height[c]) && std::isfinite(truth.height[c])) {
-        const double d = final_heights.height[c] - truth.height[c];
-        sum += d * d;
-        ++height_cells;
-      }
-      if (camera_map.cells[c] == kOccUnknown) continue;
-      const bool mapped = camera_map.cells[c] == kOccOccupied, real = floor.patch[c] != 0;
-      inter += mapped && real;
-      uni += mapped || real;
+  // Their accuracy against the truth, over what the sensors saw in the last frame, in the world of
+  // that instant (the simulator's own visibility, not the maps' last-seen layers): elsewhere a
+  // moved obstacle's old place keeps what was last seen of it, as it should until it is seen
+  // again. Camera cells within 10 cm of a solid obstacle are left out (the warp smears what stands
+  // off the floor: the paper's planar assumption), as in the camera path's own accuracy bounds.
+  if (last_view && (scores.empty() || scores.back().frame != last_view->frame)) {
+    auto traced_end = sim::TracedScene::build(scene, last_view->t, last_view->body);
+    if (traced_end) {
+      MapScore score = score_maps(*traced_end, *grid, camera_rays, depth_rays, *last_view,
+                                  camera_map, final_heights, kDepthFar);
+      score.frame = last_view->frame;
+      scores.push_back(score);
     }
-    height_rmse = height_cells ? std::sqrt(sum / static_cast<double>(height_cells)) : 0.0;
-    obstacle_iou = uni ? static_cast<double>(inter) / static_cast<double>(uni) : 1.0;
+  }
+  // The worst frame: the largest height error, and the smallest IoU among the frames with
+  // obstacle cells in view (at least 50: fewer make the ratio noise).
+  double height_rmse = 0, obstacle_iou = 1, height_coverage = 1, camera_coverage = 1;
+  std::size_t height_cells = 0, iou_frames = 0;
+  nlohmann::json score_log = nlohmann::json::array();
+  for (const MapScore& m : scores) {
+    height_rmse = std::max(height_rmse, m.height_rmse);
+    height_cells += m.height_cells;
+    height_coverage = std::min(height_coverage, m.height_coverage);
+    camera_coverage = std::min(camera_coverage, m.camera_coverage);
+    if (m.obstacle_cells >= 50) {
+      obstacle_iou = std::min(obstacle_iou, m.obstacle_iou);
+      ++iou_frames;
+    }
+    score_log.push_back({{"frame", m.frame},
+                         {"height_rmse_m", m.height_rmse},
+                         {"height_cells", m.height_cells},
+                         {"height_coverage", m.height_coverage},
+                         {"camera_cells", m.camera_cells},
+                         {"camera_coverage", m.camera_coverage},
+                         {"obstacle_cells", m.obstacle_cells},
+                         {"camera_obstacle_iou", m.obstacle_iou}});
   }
   const double steps_done = static_cast<double>(std::max<std::size_t>(totals.replans, 1));
   nlohmann::json report{{"scene", scene.name},
@@ -674,13 +799,18 @@ int run_demo(const DemoOptions& o) {
                         {"replans", totals.replans},
                         {"replans_with_reuse", totals.reused},
                         {"no_plan", totals.no_plan},
+                        {"replans_on_smaller_margins", totals.relaxed},
                         {"deadline_overruns", totals.overruns},
                         {"min_clearance_m", totals.min_clearance},
                         {"collisions", totals.collisions},
                         {"stance_error_mm_mean", totals.stance_error_mm / steps_done},
                         {"height_rmse_m", height_rmse},
                         {"height_cells", height_cells},
+                        {"height_coverage", height_coverage},
                         {"camera_obstacle_iou", obstacle_iou},
+                        {"camera_iou_frames", iou_frames},
+                        {"camera_coverage", camera_coverage},
+                        {"map_scores", score_log},
                         {"ms_per_step",
                          {{"render", 1000 * totals.t.render / steps_done},
                           {"localize", 1000 * totals.t.localize / steps_done},
@@ -693,22 +823,26 @@ int run_demo(const DemoOptions& o) {
   std::ofstream(fs::path(o.out) / "footsteps.json") << report.dump(2) << "\n";
   {
     std::ofstream md(fs::path(o.out) / "report.md");
-    md << "# stepmap loop: " << scene.name << ", " << robot->name << ", seed " << o.seed << "\n\n"
+    md << "# stepmap demo: " << scene.name << ", " << robot->name << ", seed " << o.seed << "\n\n"
        << (reached ? "Reached the goal" : "Stopped: " + stop_reason) << " after " << totals.steps
        << " steps (" << wall_s << " s on " << ctx->device_label() << ").\n\n"
        << "| figure | value |\n|---|---|\n"
        << "| replans (at every stance change) | " << totals.replans << " |\n"
        << "| replans reusing the previous plan | " << totals.reused << " |\n"
        << "| no plan | " << totals.no_plan << " |\n"
+       << "| replans on smaller obstacle margins (boxed in) | " << totals.relaxed << " |\n"
        << "| deadline overruns (> " << 1000 * planner_options.deadline_s << " ms + 1 ms) | "
        << totals.overruns << " |\n"
        << "| closest sole to an obstacle (truth) | " << 1000 * totals.min_clearance << " mm |\n"
        << "| soles on an obstacle (truth) | " << totals.collisions << " |\n"
        << "| stance from mocap + encoders, mean error | " << totals.stance_error_mm / steps_done
        << " mm |\n"
-       << "| height map RMSE against the truth | " << 1000 * height_rmse << " mm over "
-       << height_cells << " cells |\n"
-       << "| camera obstacles IoU against the truth (seen cells) | " << obstacle_iou << " |\n"
+       << "| height map RMSE against the truth, worst of " << scores.size()
+       << " frames (every fifth and the last, over what the depth sensor saw) | "
+       << 1000 * height_rmse << " mm (" << 100 * height_coverage << " % or more observed) |\n"
+       << "| camera obstacles IoU against the truth, worst of " << iou_frames
+       << " frames with obstacles in view (10 cm from solids left out) | " << obstacle_iou << " ("
+       << 100 * camera_coverage << " % or more mapped) |\n"
        << "| render (simulator) per step | " << 1000 * totals.t.render / steps_done << " ms |\n"
        << "| mocap fit and chain per step | " << 1000 * totals.t.localize / steps_done << " ms |\n"
        << "| camera + depth paths, one submit, with readback | "
@@ -724,7 +858,7 @@ int run_demo(const DemoOptions& o) {
     }
   }
   std::printf(
-      "loop %s (seed %llu): %s after %zu steps; %zu replans (%zu reusing), %zu overruns; closest "
+      "demo %s (seed %llu): %s after %zu steps; %zu replans (%zu reusing), %zu overruns; closest "
       "sole %.0f mm, %zu collisions; heights %.1f mm RMSE, camera obstacles IoU %.3f; %.1f s\n"
       "wrote %s\n",
       scene.name.c_str(), static_cast<unsigned long long>(o.seed),

@@ -13,12 +13,14 @@ struct DemoOptions {
   std::string device;
   bool validate = false;
   bool video = true;
-  double epsilon = 3.0;
+  double epsilon = 1.5;
+  // > 0: plan with this budget of expansions per replan instead of the step cycle's wall-clock
+  // deadline, so that a run is the same on any machine (the tests use it).
+  std::size_t expansions = 0;
   std::string out = "stepmap-demo";
 };
 
-// `stepmap loop` (to become `stepmap demo` once it reaches its goal reliably; the planner's
-// speed on HRP-2's library is what holds it back): paper 000's closed loop in simulation. The HRP-2
+// `stepmap demo`, the main job: paper 000's closed loop in simulation. The HRP-2
 // walks from its start to the mocap-tracked goal in a room whose obstacles move. At every stance
 // change the simulator renders the head camera and the depth sensor. Mocap gives the head's pose (a
 // marker fit) and the encoders the legs' angles. The camera path (warp into the floor mosaic,

@@ -28,9 +28,9 @@ int main(int argc, char** argv) {
 
   stepmap::apps::DemoOptions loop;
   auto* loop_cmd = app.add_subcommand(
-      "loop",
-      "Closed loop (in progress, to become `demo`): the robot walks to a moving goal, mapping and "
-      "replanning every step");
+      "demo",
+      "The main job, paper 000's closed loop: the HRP-2 walks to a moving goal through a room "
+      "whose obstacles move, mapping on Vulkan and replanning at every step");
   loop_cmd->add_option("--scene", loop.scene, "Embedded scene or scene YAML")
       ->capture_default_str();
   loop_cmd->add_option("--robot", loop.robot, "hrp2, nao or a robot YAML")->capture_default_str();
@@ -43,12 +43,15 @@ int main(int argc, char** argv) {
   loop_cmd->add_option("--device", loop.device,
                        "Vulkan device: index or name substring (or STEPMAP_DEVICE)");
   loop_cmd->add_flag("--validate", loop.validate, "Run with the Vulkan validation layer");
+  loop_cmd->add_option("--expansions", loop.expansions,
+                       "Plan with this many expansions per replan instead of the step cycle's "
+                       "deadline (reproducible runs)");
   loop_cmd->add_flag("!--no-video", loop.video, "Keyframes only, no MP4");
   loop_cmd->add_option("--out", loop.out, "Output folder")->capture_default_str();
 
   stepmap::apps::WarpDemoOptions demo;
   auto* demo_cmd = app.add_subcommand(
-      "demo", "Warp a walking camera's frames onto the lab floor and write the mosaic");
+      "warp-demo", "Warp a walking camera's frames onto the lab floor and write the mosaic");
   demo_cmd->add_option("--out", demo.out_dir, "Output folder")->capture_default_str();
   demo_cmd->add_option("--backend", demo.backend, "vulkan or reference")->capture_default_str();
   demo_cmd->add_option("--device", demo.device,

@@ -253,6 +253,7 @@ int run_overhead(const RunOverheadOptions& o) {
     stance.support = left_support ? planner::Foot::Left : planner::Foot::Right;
     stance.left = foot_pose(feet.left);
     stance.right = foot_pose(feet.right);
+    stand_on_soles(*robot, planner_options, {stance.left, stance.right}, {0.0, 0.0}, *map, nullptr);
     entry["stance_error_mm"] = foot_error_mm;
     entry["stance"] = {{"support", left_support ? "left" : "right"},
                        {"left", {stance.left.x, stance.left.y, stance.left.theta}},

@@ -485,6 +485,12 @@ PlanResult FootstepPlanner::search(const Stance& start,
       out.deadline_hit = true;
       break;
     }
+    if (options_.max_expansions > 0 && expansions_this_call_ >= options_.max_expansions) {
+      out.deadline_hit = true;
+      out.reason = "expansion budget (" + std::to_string(options_.max_expansions) +
+                   ") spent before a complete plan; returning the best partial plan";
+      break;
+    }
     if (nodes.size() > options_.max_states) {
       out.reason = "memory bound reached (" + std::to_string(options_.max_states) + " states)";
       break;
@@ -505,6 +511,7 @@ PlanResult FootstepPlanner::search(const Stance& start,
     if (n.closed || f > n.g + epsilon * n.h + 1e-12) continue;  // stale entry
     n.closed = true;
     ++out.expansions;
+    ++expansions_this_call_;
     if (n.h < nodes[best].h || (n.h == nodes[best].h && n.g < nodes[best].g)) best = id;
     Footstep closing;
     double closing_cost = 0;
@@ -575,6 +582,7 @@ PlanResult FootstepPlanner::search(const Stance& start,
 
 PlanResult FootstepPlanner::plan(const Stance& start_in) {
   const double t0 = clock_();
+  expansions_this_call_ = 0;
   PlanResult out;
   const Stance start0 = snap(start_in);
   out.start = start0;
@@ -627,6 +635,7 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
 
 PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& previous) {
   const double t0 = clock_();
+  expansions_this_call_ = 0;
   Stance current = snap(current_in);
   for (Foot f : {Foot::Left, Foot::Right}) {
     const Foothold fh = terrain_.foothold(current.foot(f), robot_);
@@ -640,9 +649,13 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
     current.z(f) = fh.z;
   }
   // Where along the previous plan the robot stands: the stance after step k.
+  // The robot lands a little off the plan and then snaps to the lattice: a neighbouring node is
+  // still the planned one.
+  const double same_xy = std::max(0.02, 1.5 * options_.lattice_xy);
+  const double same_theta = std::max(0.09, 0.75 * 2 * M_PI / options_.heading_bins);
   auto same = [&](const FootPose& a, const FootPose& b) {
-    return std::hypot(a.x - b.x, a.y - b.y) < 0.02 &&
-           std::abs(wrap_angle(a.theta - b.theta)) < 0.09;
+    return std::hypot(a.x - b.x, a.y - b.y) < same_xy &&
+           std::abs(wrap_angle(a.theta - b.theta)) < same_theta;
   };
   std::size_t k = previous.steps.size() + 1;
   {

@@ -31,7 +31,11 @@ struct PlannerOptions {
   bool anytime = false;             // lower epsilon by epsilon_step to 1 while time remains
   double epsilon_step = 0.5;
   double deadline_s = std::numeric_limits<double>::infinity();  // per plan()/replan() call
-  std::size_t max_states = 4'000'000;                           // memory bound (~100 bytes a state)
+  // A budget of expansions per plan()/replan() call (0: none), met like the deadline: the best
+  // partial plan. Unlike a wall-clock deadline it gives the same plans on any machine and under
+  // any load (sanitizers, a busy CI), which is what reproducible closed-loop tests need.
+  std::size_t max_expansions = 0;
+  std::size_t max_states = 4'000'000;   // memory bound (~100 bytes a state)
   double goal_tolerance_xy = 0.05;      // the last sole centre before the closing step, [m]
   double goal_tolerance_theta = 0.175;  // each foot, [rad] (10 degrees)
   double step_cost = 1.0;               // every step
@@ -153,6 +157,7 @@ class FootstepPlanner {
   double max_turn_ = 0;           // the largest turn of one step, lattice rounding included [rad]
   StepDelta envelope_lo_, envelope_hi_;  // the step library's bounding box
   double upkeep_s_ = 0;
+  mutable std::size_t expansions_this_call_ = 0;  // against max_expansions
   // Foothold results per lattice foot pose: most successors are generated many times. Open
   // addressing over a flat array (a node-based map spent a fifth of the search in lookups); an
   // entry belongs to the table only while its generation is the current one, so forgetting
