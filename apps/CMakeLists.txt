@@ -1,4 +1,4 @@
-add_executable(stepmap main.cpp calibrate.cpp demo.cpp demo_warp.cpp devices.cpp map_camera.cpp map_depth.cpp
+add_executable(stepmap main.cpp calibrate.cpp demo.cpp loop_maps.cpp demo_warp.cpp devices.cpp map_camera.cpp map_depth.cpp
                overhead.cpp plan.cpp run_overhead.cpp closed_loop.cpp sensor_frames.cpp)
 target_link_libraries(stepmap PRIVATE stepmap_kernels stepmap_reference stepmap_sim stepmap_planner
                       stepmap_calib stepmap_localize opencv_imgcodecs opencv_imgproc opencv_videoio

@@ -18,8 +18,8 @@
 #include <unistd.h>
 
 #include "apps/closed_loop.h"
+#include "apps/loop_maps.h"
 #include "core/colour_classes.h"
-#include "core/depth_rays.h"
 #include "core/floor_mosaic.h"
 #include "core/grid_spec.h"
 #include "core/height_map.h"
@@ -27,16 +27,9 @@
 #include "core/occupancy_grid.h"
 #include "core/robot_body.h"
 #include "core/robot_model.h"
-#include "kernels/camera_path.h"
-#include "kernels/depth_points.h"
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/height_map.h"
-#include "kernels/warp_ground.h"
 #include "localize/rigid_body.h"
 #include "planner/planner.h"
 #include "reference/warp_ground.h"
-#include "runtime/context.h"
-#include "runtime/frame.h"
 #include "sim/mocap_sim.h"
 #include "sim/scene.h"
 #include "sim/sensors.h"
@@ -300,6 +293,10 @@ int run_demo(const DemoOptions& o) {
     spdlog::error("demo: scene '{}' has no goal", scene.name);
     return 2;
   }
+  if (o.backend != "vulkan" && o.backend != "reference") {
+    spdlog::error("demo: --backend {}: not a backend (vulkan or reference)", o.backend);
+    return 2;
+  }
   if (o.steps == 0 || !(o.epsilon >= 1)) {
     spdlog::error("demo: --steps must be positive and --epsilon at least 1");
     return 2;
@@ -313,7 +310,7 @@ int run_demo(const DemoOptions& o) {
     }
   }
   std::error_code ec;
-  fs::create_directories(o.out, ec);
+  fs::create_directories(o.keep_frames > 0 ? fs::path(o.out) / "frames" : fs::path(o.out), ec);
   if (ec || !std::ofstream(fs::path(o.out) / "report.md")) {
     spdlog::error("demo: {}: cannot write the output folder", o.out);
     return 2;
@@ -339,51 +336,21 @@ int run_demo(const DemoOptions& o) {
     return 2;
   }
 
-  // The device and the kernels of both paths.
-  vk::ContextOptions context_options;
-  context_options.device_selector = o.device;
-  context_options.validation = o.validate ? vk::Validation::Required : vk::Validation::Off;
-  auto ctx = vk::Context::create(context_options);
-  if (!ctx) {
-    spdlog::error("{}", ctx.message());
+  // The maps: both paths on the device in one submit per frame, or their scalar references.
+  LoopMapSettings map_settings;
+  map_settings.grid = *grid;
+  map_settings.camera = camera_model;
+  map_settings.depth_camera = depth_model;
+  map_settings.classes = *classes;
+  map_settings.depth_far = kDepthFar;
+  map_settings.device = o.device;
+  map_settings.validate = o.validate;
+  auto maps = create_loop_maps(o.backend, map_settings);
+  if (!maps) {
+    spdlog::error("demo: {}", maps.message());
     return 3;
   }
-  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, *grid);
-  if (!mosaic) {
-    spdlog::error("demo: {}", mosaic.message());
-    return 3;
-  }
-  auto warp = kernels::WarpGroundKernel::create(*ctx, camera_model, *mosaic);
-  auto segmentation = kernels::SegmentationKernels::create(*ctx, *mosaic, *classes, *grid);
-  const auto ray_table = depth_ray_table(depth_model, DepthKind::kZ);
-  auto points = kernels::DepthPointsKernel::create(*ctx, ray_table, depth_model.width);
-  if (!warp || !segmentation || !points) {
-    spdlog::error("demo: {}", !warp           ? warp.message()
-                              : !segmentation ? segmentation.message()
-                                              : points.message());
-    return 3;
-  }
-  auto scatter = kernels::ScatterMaxKernel::create(*ctx, *grid, points->points(), points->pixels());
-  auto height_map = kernels::DeviceHeightMap::create(*ctx, *grid);
-  if (!scatter || !height_map) {
-    spdlog::error("demo: {}", !scatter ? scatter.message() : height_map.message());
-    return 3;
-  }
-  auto merge = kernels::MergeHeightsKernel::create(*ctx, *scatter, *height_map);
-  auto median = kernels::MedianHeightsKernel::create(*ctx, *height_map);
-  auto rec = vk::FrameRecorder::create(*ctx, 64);
-  if (!merge || !median || !rec) {
-    spdlog::error("demo: the depth kernels could not be created");
-    return 3;
-  }
-  if (!rec->begin() || !mosaic->record_clear(*rec) || !height_map->record_clear(*rec) ||
-      !rec->submit_and_wait()) {
-    spdlog::error("demo: the maps could not be cleared");
-    return 3;
-  }
-  PointFilters filters;
-  filters.steep_cos = static_cast<float>(std::cos(70.0 * kPi / 180.0));
-  filters.body_margin = 0.03f;
+  LoopMaps& loop_maps = **maps;
 
   // The walk the robot executes, one planned step at a time.
   sim::ScriptedWalk walk =
@@ -409,7 +376,6 @@ int run_demo(const DemoOptions& o) {
     double min_clearance = std::numeric_limits<double>::infinity();
     double stance_error_mm = 0;
     StageTimes t;
-    std::uint64_t bytes_up = 0, bytes_down = 0;
   } totals;
   bool reached = false;
   std::string stop_reason;
@@ -519,38 +485,32 @@ int run_demo(const DemoOptions& o) {
     const Pose sole_right = T_world_pelvis * leg_forward(robot->chain, false, encoders[1]).sole;
     totals.t.localize += seconds_since(t0);
 
-    // Both paths in one submit; back come the occupancy grid and the height map.
+    // Both paths (one submit on the device); back come the occupancy grid and the height map,
+    // and the mosaic for the pictures (every step for the video, else every fifth).
     t0 = Clock::now();
-    Status s = rec->begin();
-    if (s) s = warp->record(*rec, image, *T_world_head * T_head_camera, k, body, 0.03f);
-    if (s) s = segmentation->record(*rec);
-    if (s)
-      s = points->record(*rec, depth.metres, {}, *T_world_head * T_head_depth, 0.3f, kDepthFar,
-                         filters, body);
-    if (s) s = scatter->record(*rec, points->pixels());
-    if (s) s = merge->record(*rec, k, false);
-    // The planner reads the median-filtered map (3x3, filling holes with 5 known neighbours);
-    // the merged map itself stays unfiltered for the next frames.
-    if (s) s = median->record(*rec, 1, 5);
-    if (s) s = segmentation->record_download(*rec);
-    if (s) s = median->record_download(*rec);
-    // The mosaic comes back only for the pictures (every step for the video, else every fifth).
     const bool picture_frame = o.video || k % 5 == 0;
-    if (s && picture_frame) s = mosaic->record_download(*rec);
-    if (!s) {
-      spdlog::error("demo: step {}: {}", k, s.message());
-      (void)rec->submit_and_wait();
+    LoopFrame frame;
+    frame.image = &image;
+    frame.T_world_camera = *T_world_head * T_head_camera;
+    frame.depth = &depth;
+    frame.T_world_depth = *T_world_head * T_head_depth;
+    frame.body = body;
+    frame.index = k;
+    frame.want_mosaic = picture_frame;
+    if (Status updated = loop_maps.update(frame); !updated) {
+      spdlog::error("demo: step {}: {}", k, updated.message());
       return 1;
     }
-    auto stats = rec->submit_and_wait();
-    if (!stats) {
-      spdlog::error("demo: step {}: {}", k, stats.message());
-      return 1;
+    camera_map = loop_maps.occupancy();
+    depth_map = loop_maps.heights();
+    if (k < o.keep_frames) {
+      char name[48];
+      std::snprintf(name, sizeof name, "occupancy_%03u.yaml", k);
+      Status kept = write_occupancy_map((fs::path(o.out) / "frames" / name).string(), camera_map);
+      std::snprintf(name, sizeof name, "height_%03u.yaml", k);
+      if (kept) kept = write_height_map((fs::path(o.out) / "frames" / name).string(), depth_map);
+      if (!kept) spdlog::warn("demo: frame {}: {}", k, kept.message());
     }
-    totals.bytes_up += stats->bytes_host_to_device;
-    totals.bytes_down += stats->bytes_device_to_host;
-    camera_map = segmentation->occupancy();
-    depth_map = median->read_filtered();
     totals.t.device += seconds_since(t0);
     // The report's map accuracy, every fifth frame: this frame's maps against the truth of this
     // instant over what the sensors saw (scoring only; nothing in the loop reads it).
@@ -650,17 +610,11 @@ int run_demo(const DemoOptions& o) {
     // A picture of the floor as the robot knows it, for the video and the keyframes.
     const bool keyframe = k % 5 == 0 || at_goal;
     if (picture_frame || keyframe) {
-      // The goal's keyframe on an off step fetches the mosaic on its own.
-      bool fetched = picture_frame;
-      if (!fetched) {
-        auto mosaic_rec = rec->begin();
-        if (mosaic_rec) mosaic_rec = mosaic->record_download(*rec);
-        fetched = mosaic_rec && rec->submit_and_wait();
-      }
-      if (fetched) {
+      auto floor_now = loop_maps.mosaic();
+      if (floor_now) {
         const planner::Stance goal_stance = footstep_planner->goal();
-        const Picture pic = draw_floor(mosaic->read(), camera_map, depth_map, *robot, plan.steps,
-                                       taken, &goal_stance);
+        const Picture pic =
+            draw_floor(*floor_now, camera_map, depth_map, *robot, plan.steps, taken, &goal_stance);
         if (o.video) {
           if (!video.isOpened()) {
             video.open((fs::path(o.out) / "demo.mp4").string(),
@@ -792,7 +746,7 @@ int run_demo(const DemoOptions& o) {
   nlohmann::json report{{"scene", scene.name},
                         {"robot", robot->name},
                         {"seed", o.seed},
-                        {"device", ctx->device_label()},
+                        {"device", loop_maps.label()},
                         {"reached", reached},
                         {"stop_reason", reached ? "" : stop_reason},
                         {"steps", totals.steps},
@@ -816,8 +770,8 @@ int run_demo(const DemoOptions& o) {
                           {"localize", 1000 * totals.t.localize / steps_done},
                           {"device", 1000 * totals.t.device / steps_done},
                           {"plan", 1000 * totals.t.plan / steps_done}}},
-                        {"bytes_up_per_step", totals.bytes_up / steps_done},
-                        {"bytes_down_per_step", totals.bytes_down / steps_done},
+                        {"bytes_up_per_step", loop_maps.bytes_up() / steps_done},
+                        {"bytes_down_per_step", loop_maps.bytes_down() / steps_done},
                         {"wall_s", wall_s},
                         {"log", log}};
   std::ofstream(fs::path(o.out) / "footsteps.json") << report.dump(2) << "\n";
@@ -825,7 +779,7 @@ int run_demo(const DemoOptions& o) {
     std::ofstream md(fs::path(o.out) / "report.md");
     md << "# stepmap demo: " << scene.name << ", " << robot->name << ", seed " << o.seed << "\n\n"
        << (reached ? "Reached the goal" : "Stopped: " + stop_reason) << " after " << totals.steps
-       << " steps (" << wall_s << " s on " << ctx->device_label() << ").\n\n"
+       << " steps (" << wall_s << " s on " << loop_maps.label() << ").\n\n"
        << "| figure | value |\n|---|---|\n"
        << "| replans (at every stance change) | " << totals.replans << " |\n"
        << "| replans reusing the previous plan | " << totals.reused << " |\n"
@@ -845,11 +799,11 @@ int run_demo(const DemoOptions& o) {
        << 100 * camera_coverage << " % or more mapped) |\n"
        << "| render (simulator) per step | " << 1000 * totals.t.render / steps_done << " ms |\n"
        << "| mocap fit and chain per step | " << 1000 * totals.t.localize / steps_done << " ms |\n"
-       << "| camera + depth paths, one submit, with readback | "
+       << "| camera + depth paths with readback (" << loop_maps.label() << ") | "
        << 1000 * totals.t.device / steps_done << " ms |\n"
        << "| planning per step | " << 1000 * totals.t.plan / steps_done << " ms |\n"
-       << "| bytes up / down per step | " << totals.bytes_up / steps_done << " / "
-       << totals.bytes_down / steps_done << " |\n\n"
+       << "| bytes up / down per step | " << loop_maps.bytes_up() / steps_done << " / "
+       << loop_maps.bytes_down() / steps_done << " |\n\n"
        << "Keyframes (the floor as the robot knows it: mosaic, camera obstacles red, depth "
           "obstacles blue, plan yellow, steps taken white, goal magenta):\n\n";
     for (const auto& entry : fs::directory_iterator(o.out)) {
@@ -865,8 +819,8 @@ int run_demo(const DemoOptions& o) {
       reached ? "reached the goal" : ("stopped: " + stop_reason).c_str(), totals.steps,
       totals.replans, totals.reused, totals.overruns, 1000 * totals.min_clearance,
       totals.collisions, 1000 * height_rmse, obstacle_iou, wall_s, o.out.c_str());
-  if (o.validate && ctx->validation_errors() > 0) {
-    spdlog::error("demo: {} validation errors", ctx->validation_errors());
+  if (o.validate && loop_maps.validation_errors() > 0) {
+    spdlog::error("demo: {} validation errors", loop_maps.validation_errors());
     return 1;
   }
   return reached && totals.collisions == 0 ? 0 : 2;

@@ -11,12 +11,14 @@ struct DemoOptions {
   std::uint32_t steps = 60;  // at most this many steps
   std::string grid = "-2,-2,4,4,0.02";
   std::string device;
+  std::string backend = "vulkan";  // or "reference": the scalar oracles on the CPU
   bool validate = false;
   bool video = true;
   double epsilon = 1.5;
   // > 0: plan with this budget of expansions per replan instead of the step cycle's wall-clock
   // deadline, so that a run is the same on any machine (the tests use it).
   std::size_t expansions = 0;
+  std::uint32_t keep_frames = 0;  // write the maps of the first N frames to out/frames/
   std::string out = "stepmap-demo";
 };
 

@@ -42,11 +42,17 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   loop_cmd->add_option("--device", loop.device,
                        "Vulkan device: index or name substring (or STEPMAP_DEVICE)");
+  loop_cmd
+      ->add_option("--backend", loop.backend,
+                   "vulkan (both paths on the device) or reference (their scalar oracles)")
+      ->capture_default_str();
   loop_cmd->add_flag("--validate", loop.validate, "Run with the Vulkan validation layer");
   loop_cmd->add_option("--expansions", loop.expansions,
                        "Plan with this many expansions per replan instead of the step cycle's "
                        "deadline (reproducible runs)");
   loop_cmd->add_flag("!--no-video", loop.video, "Keyframes only, no MP4");
+  loop_cmd->add_option("--keep-frames", loop.keep_frames,
+                       "Write the maps of the first N frames to OUT/frames/ (to compare backends)");
   loop_cmd->add_option("--out", loop.out, "Output folder")->capture_default_str();
 
   stepmap::apps::WarpDemoOptions demo;

@@ -6,6 +6,7 @@
 // sanitizers; the budget (60 000) is about what the 0.8 s step cycle buys on the CI machine.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -76,6 +77,67 @@ TEST_P(Demo, ReachesTheMovingGoalOffObstaclesReplanningEveryStep) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, Demo, ::testing::Values(1, 2, 3));
 
+// Both backends on one seed: each reaches the goal; over the first frames their maps agree
+// cell for cell within the conformance tolerances of the paths, and their plans' costs within 2 %.
+// Tolerances: the warp's colours may differ by one count of rounding between the float kernel and
+// the double reference, which can flip a cell at a colour threshold, so 99.5 % of the occupancy
+// cells must agree (the kernels themselves are exact on the same mosaic); the depth points agree
+// to the point transform's tolerance, so a point near a cell boundary may fall into the
+// neighbour: 99 % of the cells known in both within 1 mm, and known-ness the same on 99.5 %.
+TEST(DemoBackends, VulkanAndReferenceAgree) {
+  const fs::path base = fs::temp_directory_path() / "stepmap_demo_backends";
+  fs::remove_all(base);
+  nlohmann::json runs[2];
+  const char* backends[2] = {"vulkan", "reference"};
+  for (int b = 0; b < 2; ++b) {
+    const fs::path dir = base / backends[b];
+    const auto [code, output] =
+        test::run_stepmap(std::string("demo --seed 1 --expansions 60000 --no-video --keep-frames 3 "
+                                      "--backend ") +
+                          backends[b] + " --out " + dir.string());
+    std::printf("%s", output.c_str());
+    if (output.find("no Vulkan") != std::string::npos && !std::getenv("STEPMAP_REQUIRE_VULKAN"))
+      GTEST_SKIP() << "no Vulkan device";
+    ASSERT_EQ(code, 0) << backends[b] << ": " << output;
+    std::ifstream in(dir / "footsteps.json");
+    runs[b] = nlohmann::json::parse(in);
+    EXPECT_TRUE(runs[b]["reached"].get<bool>()) << backends[b];
+  }
+  for (int k = 0; k < 3; ++k) {
+    char occ[32], hm[32];
+    std::snprintf(occ, sizeof occ, "frames/occupancy_%03d.yaml", k);
+    std::snprintf(hm, sizeof hm, "frames/height_%03d.yaml", k);
+    auto oa = read_occupancy_map((base / "vulkan" / occ).string());
+    auto ob = read_occupancy_map((base / "reference" / occ).string());
+    auto ha = read_height_map((base / "vulkan" / hm).string());
+    auto hb = read_height_map((base / "reference" / hm).string());
+    ASSERT_TRUE(oa.ok() && ob.ok() && ha.ok() && hb.ok()) << "frame " << k;
+    ASSERT_EQ(oa->cells.size(), ob->cells.size());
+    std::size_t same = 0;
+    for (std::size_t c = 0; c < oa->cells.size(); ++c) same += oa->cells[c] == ob->cells[c];
+    EXPECT_GE(double(same), 0.995 * double(oa->cells.size())) << "frame " << k;
+    std::size_t both = 0, close = 0, known_same = 0;
+    for (std::size_t c = 0; c < ha->height.size(); ++c) {
+      const bool ka = std::isfinite(ha->height[c]), kb = std::isfinite(hb->height[c]);
+      known_same += ka == kb;
+      if (!ka || !kb) continue;
+      ++both;
+      close += std::abs(ha->height[c] - hb->height[c]) <= 0.001f;
+    }
+    std::printf("frame %d: occupancy %zu of %zu cells agree; heights %zu of %zu within 1 mm\n", k,
+                same, oa->cells.size(), close, both);
+    EXPECT_GT(both, 1000u) << "frame " << k;
+    EXPECT_GE(double(close), 0.99 * double(both)) << "frame " << k;
+    EXPECT_GE(double(known_same), 0.995 * double(ha->height.size())) << "frame " << k;
+    // The plan made on this frame's maps.
+    const auto& pa = runs[0]["log"][k]["plan"];
+    const auto& pb = runs[1]["log"][k]["plan"];
+    EXPECT_NEAR(pa["cost"].get<double>(), pb["cost"].get<double>(), 0.02 * pa["cost"].get<double>())
+        << "frame " << k;
+  }
+  fs::remove_all(base);
+}
+
 TEST(DemoBadInput, RefusedBeforeAnyWork) {
   // An unknown scene, an unknown robot, an unwritable folder, a goal on an obstacle.
   const fs::path scene = fs::temp_directory_path() / "stepmap_goal_on_box.yaml";
@@ -87,7 +149,8 @@ TEST(DemoBadInput, RefusedBeforeAnyWork) {
   }
   for (const std::string& args :
        {std::string("demo --scene nowhere"), std::string("demo --robot asimo"),
-        std::string("demo --out /proc/stepmap-demo"), "demo --scene " + scene.string()}) {
+        std::string("demo --out /proc/stepmap-demo"), std::string("demo --backend cuda"),
+        "demo --scene " + scene.string()}) {
     const auto [c, o] = test::run_stepmap(args);
     EXPECT_EQ(c, 2) << args << ": " << o;
     EXPECT_FALSE(o.empty()) << args;
