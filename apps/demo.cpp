@@ -682,7 +682,7 @@ int run_demo(const DemoOptions& o) {
     previous = std::move(plan);
     totals.t.total += seconds_since(step0);
     // Progress on a terminal: the steps against the limit, and the time left at this pace.
-    if (isatty(STDERR_FILENO)) {
+    if (!o.quiet && isatty(STDERR_FILENO)) {
       const double done = double(k + 1) / double(o.steps + 1);
       const double left = seconds_since(wall0) * (1 - done) / done;
       const int bar = static_cast<int>(30 * done);
@@ -693,7 +693,7 @@ int run_demo(const DemoOptions& o) {
                    left);
     }
   }
-  if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
+  if (!o.quiet && isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
   const double wall_s = seconds_since(wall0);
 
   // The final maps: the camera's occupancy and the last frame's median-filtered height map.
@@ -743,37 +743,39 @@ int run_demo(const DemoOptions& o) {
                          {"camera_obstacle_iou", m.obstacle_iou}});
   }
   const double steps_done = static_cast<double>(std::max<std::size_t>(totals.replans, 1));
-  nlohmann::json report{{"scene", scene.name},
-                        {"robot", robot->name},
-                        {"seed", o.seed},
-                        {"device", loop_maps.label()},
-                        {"reached", reached},
-                        {"stop_reason", reached ? "" : stop_reason},
-                        {"steps", totals.steps},
-                        {"replans", totals.replans},
-                        {"replans_with_reuse", totals.reused},
-                        {"no_plan", totals.no_plan},
-                        {"replans_on_smaller_margins", totals.relaxed},
-                        {"deadline_overruns", totals.overruns},
-                        {"min_clearance_m", totals.min_clearance},
-                        {"collisions", totals.collisions},
-                        {"stance_error_mm_mean", totals.stance_error_mm / steps_done},
-                        {"height_rmse_m", height_rmse},
-                        {"height_cells", height_cells},
-                        {"height_coverage", height_coverage},
-                        {"camera_obstacle_iou", obstacle_iou},
-                        {"camera_iou_frames", iou_frames},
-                        {"camera_coverage", camera_coverage},
-                        {"map_scores", score_log},
-                        {"ms_per_step",
-                         {{"render", 1000 * totals.t.render / steps_done},
-                          {"localize", 1000 * totals.t.localize / steps_done},
-                          {"device", 1000 * totals.t.device / steps_done},
-                          {"plan", 1000 * totals.t.plan / steps_done}}},
-                        {"bytes_up_per_step", loop_maps.bytes_up() / steps_done},
-                        {"bytes_down_per_step", loop_maps.bytes_down() / steps_done},
-                        {"wall_s", wall_s},
-                        {"log", log}};
+  nlohmann::json report{
+      {"scene", scene.name},
+      {"robot", robot->name},
+      {"seed", o.seed},
+      {"device", loop_maps.label()},
+      {"reached", reached},
+      {"stop_reason", reached ? "" : stop_reason},
+      {"steps", totals.steps},
+      {"replans", totals.replans},
+      {"replans_with_reuse", totals.reused},
+      {"no_plan", totals.no_plan},
+      {"replans_on_smaller_margins", totals.relaxed},
+      {"deadline_overruns", totals.overruns},
+      {"min_clearance_m", totals.min_clearance},
+      {"collisions", totals.collisions},
+      {"stance_error_mm_mean", totals.stance_error_mm / steps_done},
+      {"height_rmse_m", height_rmse},
+      {"height_cells", height_cells},
+      {"height_coverage", height_coverage},
+      {"camera_obstacle_iou", obstacle_iou},
+      {"camera_iou_frames", iou_frames},
+      {"camera_coverage", camera_coverage},
+      {"map_scores", score_log},
+      {"ms_per_step",
+       {{"total", 1000 * totals.t.total / std::max<double>(1.0, double(totals.steps))},
+        {"render", 1000 * totals.t.render / steps_done},
+        {"localize", 1000 * totals.t.localize / steps_done},
+        {"device", 1000 * totals.t.device / steps_done},
+        {"plan", 1000 * totals.t.plan / steps_done}}},
+      {"bytes_up_per_step", loop_maps.bytes_up() / steps_done},
+      {"bytes_down_per_step", loop_maps.bytes_down() / steps_done},
+      {"wall_s", wall_s},
+      {"log", log}};
   std::ofstream(fs::path(o.out) / "footsteps.json") << report.dump(2) << "\n";
   {
     std::ofstream md(fs::path(o.out) / "report.md");
@@ -811,14 +813,15 @@ int run_demo(const DemoOptions& o) {
       if (name.rfind("step_", 0) == 0) md << "![" << name << "](" << name << ")\n";
     }
   }
-  std::printf(
-      "demo %s (seed %llu): %s after %zu steps; %zu replans (%zu reusing), %zu overruns; closest "
-      "sole %.0f mm, %zu collisions; heights %.1f mm RMSE, camera obstacles IoU %.3f; %.1f s\n"
-      "wrote %s\n",
-      scene.name.c_str(), static_cast<unsigned long long>(o.seed),
-      reached ? "reached the goal" : ("stopped: " + stop_reason).c_str(), totals.steps,
-      totals.replans, totals.reused, totals.overruns, 1000 * totals.min_clearance,
-      totals.collisions, 1000 * height_rmse, obstacle_iou, wall_s, o.out.c_str());
+  if (!o.quiet)
+    std::printf(
+        "demo %s (seed %llu): %s after %zu steps; %zu replans (%zu reusing), %zu overruns; closest "
+        "sole %.0f mm, %zu collisions; heights %.1f mm RMSE, camera obstacles IoU %.3f; %.1f s\n"
+        "wrote %s\n",
+        scene.name.c_str(), static_cast<unsigned long long>(o.seed),
+        reached ? "reached the goal" : ("stopped: " + stop_reason).c_str(), totals.steps,
+        totals.replans, totals.reused, totals.overruns, 1000 * totals.min_clearance,
+        totals.collisions, 1000 * height_rmse, obstacle_iou, wall_s, o.out.c_str());
   if (o.validate && loop_maps.validation_errors() > 0) {
     spdlog::error("demo: {} validation errors", loop_maps.validation_errors());
     return 1;

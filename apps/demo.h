@@ -20,6 +20,7 @@ struct DemoOptions {
   std::size_t expansions = 0;
   std::uint32_t keep_frames = 0;  // write the maps of the first N frames to out/frames/
   std::string out = "stepmap-demo";
+  bool quiet = false;  // no progress bar and no summary on stdout (the benchmark)
 };
 
 // `stepmap demo`, the main job: paper 000's closed loop in simulation. The HRP-2

@@ -14,5 +14,6 @@ void register_planner_benchmarks();
 void register_sim_benchmarks();
 void register_depth_benchmarks();
 void register_camera_benchmarks();
+void register_demo_benchmarks();
 
 }  // namespace stepmap::bench

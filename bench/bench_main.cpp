@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   stepmap::bench::register_sim_benchmarks();
   stepmap::bench::register_depth_benchmarks();
   stepmap::bench::register_camera_benchmarks();
+  stepmap::bench::register_demo_benchmarks();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   stepmap::bench::release_vulkan();

@@ -103,6 +103,20 @@ planner::PlannerOptions mode_options(const std::string& mode) {
   o.deadline_s = 2.0;
   if (mode == "eps3") o.epsilon = 3.0;
   if (mode == "eps1.5") o.epsilon = 1.5;
+  // With the free-space cost table in the heuristic (no bound is reported with it).
+  if (mode == "table-eps1" || mode == "table-eps1.5") {
+    o.free_space_heuristic = true;
+    o.epsilon = mode == "table-eps1" ? 1.0 : 1.5;
+  }
+  // What `stepmap demo` plans with: the table, epsilon 1.5, a 2 cm lattice and 15 degree headings
+  // (HRP-2's turns are 15 and 30 degrees), the step cycle's deadline.
+  if (mode == "loop") {
+    o.free_space_heuristic = true;
+    o.epsilon = 1.5;
+    o.lattice_xy = 0.02;
+    o.heading_bins = 24;
+    o.deadline_s = 0.8;
+  }
   if (mode == "anytime") {
     o.epsilon = 3.0;
     o.anytime = true;
@@ -129,6 +143,7 @@ void plan_bench(benchmark::State& state, std::string map, std::string mode) {
   state.counters["found"] = last.status == planner::PlanStatus::Found;
   state.counters["deadline_overruns"] = static_cast<double>(overruns);
   state.counters["heuristic_ms"] = p->heuristic_upkeep_s() * 1e3;
+  state.counters["expansions"] = static_cast<double>(last.expansions);
 }
 
 // After the robot takes two steps of a lab plan: the replan with reuse against a plan from scratch.
@@ -173,7 +188,7 @@ void replan_bench(benchmark::State& state, std::string which, bool reuse) {
 
 void register_planner_benchmarks() {
   for (const char* map : {"lab", "real", "cluttered", "stairs"}) {
-    for (const char* mode : {"eps3", "eps1.5", "anytime"}) {
+    for (const char* mode : {"eps3", "eps1.5", "anytime", "table-eps1", "table-eps1.5", "loop"}) {
       benchmark::RegisterBenchmark((std::string("planner/plan/") + map + "/" + mode).c_str(),
                                    plan_bench, map, mode)
           ->Unit(benchmark::kMillisecond)

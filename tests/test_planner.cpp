@@ -355,6 +355,74 @@ TEST(Planner, DeadlineWithInjectedClockReturnsBestPartialPlan) {
   EXPECT_EQ(independent_check(r, p->robot(), {&occ, nullptr, false}), "");
 }
 
+TEST(Planner, ExpansionBudgetEndsTheSearchLikeADeadline) {
+  OccupancyGrid occ = test::free_room(6.0, 3.0, 0.02);
+  test::mark(occ, 2.5, 0.0, 2.6, 2.6, kOccOccupied);
+  planner::PlannerOptions o;
+  o.max_expansions = 200;
+  FootstepPlanner p = make_planner(hrp2(), occ, o);
+  ASSERT_TRUE(p.set_goal(planner::stance_at(5.5, 0.5, 0, Foot::Left, 0.19)).ok());
+  const PlanResult r = p.plan(planner::stance_at(0.5, 0.5, 0, Foot::Left, 0.19));
+  EXPECT_EQ(r.status, PlanStatus::Partial);
+  EXPECT_TRUE(r.deadline_hit);
+  EXPECT_LE(r.expansions, 200u);
+  EXPECT_NE(r.reason.find("expansion budget"), std::string::npos) << r.reason;
+  EXPECT_FALSE(r.steps.empty());
+  EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, false}), "");
+  // The same budget, the same plan: nothing depends on the clock.
+  const PlanResult again = p.plan(planner::stance_at(0.5, 0.5, 0, Foot::Left, 0.19));
+  ASSERT_EQ(again.steps.size(), r.steps.size());
+  EXPECT_EQ(again.cost, r.cost);
+}
+
+// The free-space cost table: zero at the goal, about the steps a straight walk takes, and as a
+// heuristic it turns a plateau of turning steps into a direct search. The case is one the closed
+// loop met: the goal 0.8 m away, behind the robot's left shoulder, so it must turn before walking.
+TEST(Planner, FreeSpaceTableGuidesTheTurnsNearTheGoal) {
+  const RobotModel robot = hrp2();
+  planner::StepCosts costs;
+  const planner::FreeSpaceCost table = planner::FreeSpaceCost::build(robot, costs, 72);
+  const double w = robot.stance_width;
+  EXPECT_EQ(table.at(Foot::Left, {0, w / 2, 0}), 0.0);
+  EXPECT_EQ(table.at(Foot::Right, {0, -w / 2, 0}), 0.0);
+  // 1.5 m straight behind the goal, facing it: at least 1.5 m / 0.3 m = 5 steps (the longest
+  // step is 0.30 m), and not many more.
+  const double straight = table.at(Foot::Left, {-1.5, w / 2, 0});
+  EXPECT_GE(straight, 5.0);
+  EXPECT_LE(straight, 7.5);
+  // Facing away costs more than facing the goal.
+  EXPECT_GT(table.at(Foot::Left, {-1.5, w / 2, M_PI}), straight + 2.0);
+  // Beyond its range the estimate continues at the best speed, without a jump at the edge.
+  const double r = table.reliable_range();
+  const double inside = table.at(Foot::Left, {-(r - 0.01), 0, 0});
+  const double outside = table.at(Foot::Left, {-(r + 0.01), 0, 0});
+  EXPECT_NEAR(outside, inside, 0.5);
+  EXPECT_NEAR(table.at(Foot::Left, {-(r + 1.0), 0, 0}) - outside, 1.0 / 0.3, 0.5);
+
+  const OccupancyGrid occ = test::free_room(4.0, 4.0, 0.02);
+  const Stance start = planner::stance_at(3.79, 2.63, 1.17, Foot::Left, w);
+  const Stance goal = planner::stance_at(3.20, 3.18, 0.94, Foot::Left, w);
+  planner::PlannerOptions plain;
+  plain.epsilon = 1.5;
+  FootstepPlanner a = make_planner(robot, occ, plain);
+  ASSERT_TRUE(a.set_goal(goal).ok());
+  const PlanResult bounded = a.plan(start);
+  ASSERT_EQ(bounded.status, PlanStatus::Found) << bounded.reason;
+  planner::PlannerOptions with_table;
+  with_table.epsilon = 1.0;
+  with_table.free_space_heuristic = true;
+  FootstepPlanner b = make_planner(robot, occ, with_table);
+  ASSERT_TRUE(b.set_goal(goal).ok());
+  const PlanResult guided = b.plan(start);
+  ASSERT_EQ(guided.status, PlanStatus::Found) << guided.reason;
+  EXPECT_EQ(independent_check(guided, b.robot(), {&occ, nullptr, false}), "");
+  EXPECT_LE(guided.cost, bounded.cost + 1e-9);
+  EXPECT_LE(50 * guided.expansions, bounded.expansions)
+      << guided.expansions << " vs " << bounded.expansions;
+  EXPECT_FALSE(std::isfinite(guided.bound)) << "the table is no proven lower bound";
+  EXPECT_EQ(bounded.bound, 1.5);
+}
+
 TEST(Planner, BadInputsAreClearErrors) {
   OccupancyGrid occ = test::free_room(2.0, 2.0, 0.02);
   test::mark(occ, 0.9, 0.9, 1.1, 1.1, kOccOccupied);
