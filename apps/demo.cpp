@@ -3,11 +3,13 @@
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
@@ -779,6 +781,10 @@ int run_demo(const DemoOptions& o) {
   std::ofstream(fs::path(o.out) / "footsteps.json") << report.dump(2) << "\n";
   {
     std::ofstream md(fs::path(o.out) / "report.md");
+    md << std::fixed << std::setprecision(1);
+    // The loop's own rate: a step's stages without the simulator's rendering.
+    const double loop_ms =
+        1000 * (totals.t.localize + totals.t.device + totals.t.plan) / steps_done;
     md << "# stepmap demo: " << scene.name << ", " << robot->name << ", seed " << o.seed << "\n\n"
        << (reached ? "Reached the goal" : "Stopped: " + stop_reason) << " after " << totals.steps
        << " steps (" << wall_s << " s on " << loop_maps.label() << ").\n\n"
@@ -804,14 +810,19 @@ int run_demo(const DemoOptions& o) {
        << "| camera + depth paths with readback (" << loop_maps.label() << ") | "
        << 1000 * totals.t.device / steps_done << " ms |\n"
        << "| planning per step | " << 1000 * totals.t.plan / steps_done << " ms |\n"
+       << "| frames per second of the loop (localize, maps, plan; rendering left out) | "
+       << 1000 / std::max(loop_ms, 1e-3) << " |\n"
        << "| bytes up / down per step | " << loop_maps.bytes_up() / steps_done << " / "
        << loop_maps.bytes_down() / steps_done << " |\n\n"
        << "Keyframes (the floor as the robot knows it: mosaic, camera obstacles red, depth "
           "obstacles blue, plan yellow, steps taken white, goal magenta):\n\n";
+    std::vector<std::string> keyframes;
     for (const auto& entry : fs::directory_iterator(o.out)) {
       const std::string name = entry.path().filename().string();
-      if (name.rfind("step_", 0) == 0) md << "![" << name << "](" << name << ")\n";
+      if (name.rfind("step_", 0) == 0) keyframes.push_back(name);
     }
+    std::sort(keyframes.begin(), keyframes.end());
+    for (const std::string& name : keyframes) md << "![" << name << "](" << name << ")\n";
   }
   if (!o.quiet)
     std::printf(
