@@ -185,7 +185,8 @@ struct LastView {
 struct MapScore {
   std::uint32_t frame = 0;
   double height_rmse = 0, height_coverage = 0, obstacle_iou = 0, camera_coverage = 0;
-  std::size_t height_cells = 0, camera_cells = 0, obstacle_cells = 0;
+  std::size_t height_cells = 0, camera_cells = 0, obstacle_cells = 0, obstacle_common = 0;
+  double height_sq_sum = 0;
 };
 
 MapScore score_maps(const sim::TracedScene& world, const GridSpec& grid,
@@ -264,6 +265,8 @@ MapScore score_maps(const sim::TracedScene& world, const GridSpec& grid,
   m.camera_coverage = m.camera_cells ? double(camera_mapped) / double(m.camera_cells) : 0.0;
   m.obstacle_iou = uni ? double(inter) / double(uni) : 1.0;
   m.obstacle_cells = uni;
+  m.obstacle_common = inter;
+  m.height_sq_sum = sum;
   return m;
 }
 
@@ -726,7 +729,14 @@ int run_demo(const DemoOptions& o) {
   double height_rmse = 0, obstacle_iou = 1, height_coverage = 1, camera_coverage = 1;
   std::size_t height_cells = 0, iou_frames = 0;
   nlohmann::json score_log = nlohmann::json::array();
+  // And over all scored frames together, as the paths' own bounds are stated (over a walk).
+  double pooled_sq = 0;
+  std::size_t pooled_cells = 0, pooled_common = 0, pooled_union = 0;
   for (const MapScore& m : scores) {
+    pooled_sq += m.height_sq_sum;
+    pooled_cells += m.height_cells;
+    pooled_common += m.obstacle_common;
+    pooled_union += m.obstacle_cells;
     height_rmse = std::max(height_rmse, m.height_rmse);
     height_cells += m.height_cells;
     height_coverage = std::min(height_coverage, m.height_coverage);
@@ -744,6 +754,8 @@ int run_demo(const DemoOptions& o) {
                          {"obstacle_cells", m.obstacle_cells},
                          {"camera_obstacle_iou", m.obstacle_iou}});
   }
+  const double pooled_height_rmse = pooled_cells ? std::sqrt(pooled_sq / double(pooled_cells)) : 0;
+  const double pooled_iou = pooled_union ? double(pooled_common) / double(pooled_union) : 1.0;
   const double steps_done = static_cast<double>(std::max<std::size_t>(totals.replans, 1));
   nlohmann::json report{
       {"scene", scene.name},
@@ -766,6 +778,8 @@ int run_demo(const DemoOptions& o) {
       {"height_coverage", height_coverage},
       {"camera_obstacle_iou", obstacle_iou},
       {"camera_iou_frames", iou_frames},
+      {"height_rmse_all_frames_m", pooled_height_rmse},
+      {"camera_obstacle_iou_all_frames", pooled_iou},
       {"camera_coverage", camera_coverage},
       {"map_scores", score_log},
       {"ms_per_step",
@@ -802,6 +816,9 @@ int run_demo(const DemoOptions& o) {
        << "| height map RMSE against the truth, worst of " << scores.size()
        << " frames (every fifth and the last, over what the depth sensor saw) | "
        << 1000 * height_rmse << " mm (" << 100 * height_coverage << " % or more observed) |\n"
+       << "| the same over all scored frames together: height RMSE, camera obstacles IoU | "
+       << 1000 * pooled_height_rmse << " mm, " << std::setprecision(3) << pooled_iou
+       << std::setprecision(1) << " |\n"
        << "| camera obstacles IoU against the truth, worst of " << iou_frames
        << " frames with obstacles in view (10 cm from solids left out) | " << obstacle_iou << " ("
        << 100 * camera_coverage << " % or more mapped) |\n"

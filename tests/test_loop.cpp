@@ -65,6 +65,10 @@ TEST_P(Demo, ReachesTheMovingGoalOffObstaclesReplanningEveryStep) {
   EXPECT_GE(j["camera_iou_frames"].get<int>(), 1);
   EXPECT_GE(j["camera_obstacle_iou"].get<double>(), 0.9);
   EXPECT_GE(j["camera_coverage"].get<double>(), 0.9);
+  // Over all scored frames together, as the paths state theirs over a walk: the depth path's
+  // 1 cm holds as it is; the camera's IoU is held to 0.93 at these 2 cm cells.
+  EXPECT_LE(j["height_rmse_all_frames_m"].get<double>(), 0.01);
+  EXPECT_GE(j["camera_obstacle_iou_all_frames"].get<double>(), 0.93);
   EXPECT_GT(j["bytes_up_per_step"].get<double>(), 640.0 * 480 * 3);  // the raw frames go up
   auto occupancy = read_occupancy_map((dir / "occupancy.yaml").string());
   auto heights = read_height_map((dir / "height.yaml").string());
