@@ -21,6 +21,7 @@
 
 #include "apps/closed_loop.h"
 #include "apps/loop_maps.h"
+#include "calib/tof_offsets.h"
 #include "core/colour_classes.h"
 #include "core/floor_mosaic.h"
 #include "core/grid_spec.h"
@@ -270,6 +271,30 @@ MapScore score_maps(const sim::TracedScene& world, const GridSpec& grid,
   return m;
 }
 
+// The ToF's offset mask from 50 frames of the simulator's wall 1.5 m in front of the sensor.
+Result<std::vector<float>> calibrate_tof_offsets(const CameraModel& tof,
+                                                 const sim::TofOptions& sensor) {
+  auto traced = sim::TracedScene::build(sim::tof_wall_scene(1.5), 0);
+  if (!traced) return traced.error();
+  const sim::CameraRays rays = sim::make_camera_rays(tof, 2);
+  Pose T = Pose::Identity();  // 1 m up, looking along +x: the wall is the plane z = 1.5
+  T.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  T.translation() = Eigen::Vector3d(0, 0, 1.0);
+  std::vector<DepthImage> frames;
+  for (std::uint64_t k = 0; k < 50; ++k) {
+    sim::TofOptions options = sensor;
+    options.seed = 1000003;  // the calibration session's own noise
+    options.frame = k;
+    frames.push_back(sim::render_tof(*traced, rays, T, options).range);
+  }
+  auto mask = calib::estimate_tof_offsets(frames, tof, Eigen::Vector3d::UnitZ(), 1.5);
+  if (!mask) return mask.error();
+  for (float& v : *mask) {
+    if (!std::isfinite(v)) v = 0;  // a pixel the wall session could not measure: uncorrected
+  }
+  return mask;
+}
+
 struct StageTimes {
   double render = 0, localize = 0, device = 0, plan = 0, total = 0;
 };
@@ -296,6 +321,10 @@ int run_demo(const DemoOptions& o) {
   }
   if (!scene.goal) {
     spdlog::error("demo: scene '{}' has no goal", scene.name);
+    return 2;
+  }
+  if (o.range_sensor != "tof" && o.range_sensor != "depth") {
+    spdlog::error("demo: --range-sensor {}: not a range sensor (tof or depth)", o.range_sensor);
     return 2;
   }
   if (o.backend != "vulkan" && o.backend != "reference") {
@@ -326,15 +355,20 @@ int run_demo(const DemoOptions& o) {
   const double head_scale = robot->chain.head_size.x() / 0.18;
   const double pitch = 60.0 * kPi / 180.0;
   const CameraModel camera_model = sim::head_camera_model();
-  const CameraModel depth_model = sim::depth_camera_model();
+  const bool tof = o.range_sensor == "tof";
+  const CameraModel depth_model = tof ? sim::swissranger_sr2() : sim::depth_camera_model();
   const Pose T_head_camera =
       sim::head_sensor_pose(head_scale * Eigen::Vector3d(0.10, 0.03, 0.02), pitch);
   const Pose T_head_depth =
-      sim::head_sensor_pose(head_scale * Eigen::Vector3d(0.11, 0.0, 0.07), pitch - 0.1);
+      tof ? sim::head_sensor_pose(head_scale * Eigen::Vector3d(0.10, -0.04, 0.02), pitch)
+          : sim::head_sensor_pose(head_scale * Eigen::Vector3d(0.11, 0.0, 0.07), pitch - 0.1);
   const MocapBody head_body = sim::marker_tree("head", "head", 0.12);
   const MocapBody goal_body = sim::marker_tree("goal", "goal", 0.3);
   const sim::CameraRays camera_rays = sim::make_camera_rays(camera_model, 1);
-  const sim::CameraRays depth_rays = sim::make_camera_rays(depth_model, 1);
+  // The ToF's four sub-rays a pixel blend at depth edges into mixed pixels, as a real one's do.
+  const sim::CameraRays depth_rays = sim::make_camera_rays(depth_model, tof ? 2 : 1);
+  sim::TofOptions tof_options;
+  tof_options.pattern_seed = o.seed * 7919 + 7;  // this sensor's own fixed offset pattern
   auto classes = learn_classes(scene, camera_rays);
   if (!classes) {
     spdlog::error("demo: {}", classes.message());
@@ -348,6 +382,18 @@ int run_demo(const DemoOptions& o) {
   map_settings.depth_camera = depth_model;
   map_settings.classes = *classes;
   map_settings.depth_far = kDepthFar;
+  if (tof) {
+    // Paper 000's offset calibration, done at set-up as in the lab: frames of a flat wall at a
+    // known distance, averaged against the plane (`stepmap calibrate tof`).
+    auto mask = calibrate_tof_offsets(depth_model, tof_options);
+    if (!mask) {
+      spdlog::error("demo: ToF offset mask: {}", mask.message());
+      return 1;
+    }
+    map_settings.radial = true;
+    map_settings.depth_offsets = std::move(*mask);
+    map_settings.flying_jump = 0.03f;
+  }
   map_settings.device = o.device;
   map_settings.validate = o.validate;
   auto maps = create_loop_maps(o.backend, map_settings);
@@ -463,11 +509,19 @@ int run_demo(const DemoOptions& o) {
     colour_options.frame = k;
     const ImageRGB8 image =
         sim::render_colour(*traced, camera_rays, T_world_head_true * T_head_camera, colour_options);
-    sim::DepthOptions depth_options;
-    depth_options.seed = o.seed;
-    depth_options.frame = k;
-    const DepthImage depth =
-        sim::render_z_depth(*traced, depth_rays, T_world_head_true * T_head_depth, depth_options);
+    DepthImage depth;
+    if (tof) {
+      tof_options.seed = o.seed;
+      tof_options.frame = k;
+      depth =
+          sim::render_tof(*traced, depth_rays, T_world_head_true * T_head_depth, tof_options).range;
+    } else {
+      sim::DepthOptions depth_options;
+      depth_options.seed = o.seed;
+      depth_options.frame = k;
+      depth =
+          sim::render_z_depth(*traced, depth_rays, T_world_head_true * T_head_depth, depth_options);
+    }
     totals.t.render += seconds_since(t0);
     last_view = LastView{k, now, T_world_head_true * T_head_camera,
                          T_world_head_true * T_head_depth, body_true};

@@ -26,6 +26,7 @@ PointFilters point_filters(const LoopMapSettings& s) {
   PointFilters f;
   f.steep_cos = static_cast<float>(std::cos(s.steep_degrees * std::numbers::pi / 180.0));
   f.body_margin = s.body_margin;
+  f.flying_jump = s.flying_jump;
   return f;
 }
 
@@ -49,8 +50,8 @@ class VulkanLoopMaps final : public LoopMaps {
       s = warp_->record(*rec_, *f.image, f.T_world_camera, f.index, f.body, settings_.body_margin);
     if (s) s = segmentation_->record(*rec_);
     if (s)
-      s = points_->record(*rec_, f.depth->metres, {}, f.T_world_depth, settings_.depth_near,
-                          settings_.depth_far, filters_, f.body);
+      s = points_->record(*rec_, f.depth->metres, settings_.depth_offsets, f.T_world_depth,
+                          settings_.depth_near, settings_.depth_far, filters_, f.body);
     if (s) s = scatter_->record(*rec_, points_->pixels());
     if (s) s = merge_->record(*rec_, f.index, false);
     // The planner reads the median-filtered map; the merged map stays unfiltered for the next
@@ -109,7 +110,8 @@ class VulkanLoopMaps final : public LoopMaps {
         kernels::SegmentationKernels::create(ctx_, *mosaic_, settings_.classes, g, seg);
     if (!segmentation) return segmentation.error();
     segmentation_.emplace(std::move(*segmentation));
-    const auto rays = depth_ray_table(settings_.depth_camera, DepthKind::kZ);
+    const auto rays = depth_ray_table(settings_.depth_camera,
+                                      settings_.radial ? DepthKind::kRadial : DepthKind::kZ);
     auto points = kernels::DepthPointsKernel::create(ctx_, rays, settings_.depth_camera.width);
     if (!points) return points.error();
     points_.emplace(std::move(*points));
@@ -164,7 +166,7 @@ class ReferenceLoopMaps final : public LoopMaps {
   explicit ReferenceLoopMaps(const LoopMapSettings& s)
       : settings_(s),
         filters_(point_filters(s)),
-        rays_(depth_ray_table(s.depth_camera, DepthKind::kZ)),
+        rays_(depth_ray_table(s.depth_camera, s.radial ? DepthKind::kRadial : DepthKind::kZ)),
         mosaic_(FloorMosaic::blank(s.grid)),
         occupancy_(OccupancyGrid::filled(s.grid, kOccUnknown)),
         heights_(HeightMap::filled(s.grid, std::numeric_limits<float>::quiet_NaN())) {
@@ -184,9 +186,9 @@ class ReferenceLoopMaps final : public LoopMaps {
     const auto mask = reference::open_obstacles(segment, g.width, g.height, 3, 3);
     const auto values = reference::occupancy_from_mask(mask, segment, g, g);
     std::vector<reference::Point4> points;
-    reference::depth_points(f.depth->metres, rays_, {}, f.T_world_depth, settings_.depth_near,
-                            settings_.depth_far, points, filters_, settings_.depth_camera.width,
-                            f.body);
+    reference::depth_points(f.depth->metres, rays_, settings_.depth_offsets, f.T_world_depth,
+                            settings_.depth_near, settings_.depth_far, points, filters_,
+                            settings_.depth_camera.width, f.body);
     std::vector<std::uint32_t> frame_heights, frame_counts;
     reference::scatter_max_heights(points, g, frame_heights, frame_counts);
     reference::merge_heights(frame_heights, frame_counts, f.index, false, layers_);

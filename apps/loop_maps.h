@@ -28,8 +28,11 @@ struct LoopMapSettings {
   CameraModel camera{}, depth_camera{};
   std::vector<ColourClass> classes;
   float depth_near = 0.3f, depth_far = 3.0f;
-  float body_margin = 0.03f;    // around the robot's own boxes, in both paths
-  float steep_degrees = 70.0f;  // depth points on steeper surfaces are dropped
+  bool radial = false;               // ToF ranges (distance along the ray), else Z-depth
+  std::vector<float> depth_offsets;  // the ToF's per-pixel offset mask (empty: none)
+  float flying_jump = 0.0f;          // the flying-pixel filter's range jump (0: off)
+  float body_margin = 0.03f;         // around the robot's own boxes, in both paths
+  float steep_degrees = 70.0f;       // depth points on steeper surfaces are dropped
   std::uint32_t median_radius = 1, median_min_known = 5;  // 3x3, holes filled from 5 neighbours
   std::string device;                                     // Vulkan device selector
   bool validate = false;

@@ -46,6 +46,11 @@ int main(int argc, char** argv) {
       ->add_option("--backend", loop.backend,
                    "vulkan (both paths on the device) or reference (their scalar oracles)")
       ->capture_default_str();
+  loop_cmd
+      ->add_option("--range-sensor", loop.range_sensor,
+                   "depth (Kinect-like Z-depth) or tof (SwissRanger-like, offset mask "
+                   "calibrated on a wall at set-up)")
+      ->capture_default_str();
   loop_cmd->add_flag("--validate", loop.validate, "Run with the Vulkan validation layer");
   loop_cmd->add_option("--expansions", loop.expansions,
                        "Plan with this many expansions per replan instead of the step cycle's "

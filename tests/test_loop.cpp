@@ -142,6 +142,28 @@ TEST(DemoBackends, VulkanAndReferenceAgree) {
   fs::remove_all(base);
 }
 
+// Paper 000's own range sensor in the loop: the SwissRanger-like ToF, its offset mask calibrated
+// at set-up on a simulated wall, radial ranges with the flying-pixel filter. A short run maps
+// heights within the depth path's 1 cm over what the ToF saw, and steps off obstacles.
+TEST(DemoTof, ShortRunMapsWithTheCalibratedTof) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_demo_tof";
+  fs::remove_all(dir);
+  const auto [code, output] = test::run_stepmap(
+      "demo --range-sensor tof --seed 1 --steps 12 --expansions 60000 --no-video --out " +
+      dir.string());
+  std::printf("%s", output.c_str());
+  if (output.find("no Vulkan") != std::string::npos && !std::getenv("STEPMAP_REQUIRE_VULKAN"))
+    GTEST_SKIP() << "no Vulkan device";
+  ASSERT_TRUE(code == 0 || code == 2) << output;  // 2: the step limit, as intended
+  std::ifstream in(dir / "footsteps.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["steps"].get<int>(), 12);
+  EXPECT_EQ(j["collisions"].get<int>(), 0);
+  EXPECT_GT(j["height_cells"].get<int>(), 500);
+  EXPECT_LE(j["height_rmse_all_frames_m"].get<double>(), 0.01);
+  fs::remove_all(dir);
+}
+
 TEST(DemoBadInput, RefusedBeforeAnyWork) {
   // An unknown scene, an unknown robot, an unwritable folder, a goal on an obstacle.
   const fs::path scene = fs::temp_directory_path() / "stepmap_goal_on_box.yaml";
@@ -154,7 +176,7 @@ TEST(DemoBadInput, RefusedBeforeAnyWork) {
   for (const std::string& args :
        {std::string("demo --scene nowhere"), std::string("demo --robot asimo"),
         std::string("demo --out /proc/stepmap-demo"), std::string("demo --backend cuda"),
-        "demo --scene " + scene.string()}) {
+        std::string("demo --range-sensor lidar"), "demo --scene " + scene.string()}) {
     const auto [c, o] = test::run_stepmap(args);
     EXPECT_EQ(c, 2) << args << ": " << o;
     EXPECT_FALSE(o.empty()) << args;
