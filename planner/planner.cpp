@@ -139,7 +139,10 @@ void FootstepPlanner::forget_footholds() const {
 
 Foothold FootstepPlanner::foothold(const FootPose& f) const {
   const std::uint64_t key = lattice_key(f);
-  if (2 * (foothold_count_ + 1) > foothold_slots_.size()) {
+  // Doubling rehashes the whole cache (ms at 10^6 entries): in the search's last 5 ms before its
+  // deadline it waits until the table is 7/8 full.
+  if (2 * (foothold_count_ + 1) > foothold_slots_.size() &&
+      (!defer_growth_ || 8 * (foothold_count_ + 1) > 7 * foothold_slots_.size())) {
     std::vector<FootholdSlot> old(std::max<std::size_t>(1u << 12, 2 * foothold_slots_.size()));
     old.swap(foothold_slots_);
     const std::size_t mask = foothold_slots_.size() - 1;
@@ -442,6 +445,11 @@ PlanResult FootstepPlanner::search(const Stance& start,
                      options_.stance_states ? foot_bits(s.foot(other(s.support))) : 0};
   };
   constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
+  bool out_of_time = false;  // a needed growth of the index would overrun the deadline
+  // The search stops a little before the deadline: building the result and freeing its tables
+  // (megabytes at 10^5 states, given back to the system page by page) takes about a millisecond,
+  // and the deadline is to hold within one.
+  const double stop_at = options_.deadline_s - std::min(0.0015, 0.05 * options_.deadline_s);
   // Adds or improves a state; returns its node, or -1 when it is dead (unreachable goal, or it
   // cannot beat the incumbent).
   auto add = [&](const Stance& s, double g, std::uint32_t parent) -> std::int64_t {
@@ -464,7 +472,16 @@ PlanResult FootstepPlanner::search(const Stance& start,
     if (g + hv >= incumbent_cost) return -1;  // cannot beat the plan we already have
     nodes.push_back({s, k, g, hv, parent, false});
     const std::uint32_t id = static_cast<std::uint32_t>(nodes.size() - 1);
-    if (2 * nodes.size() > slots.size()) grow();
+    // Growing the index rehashes every state (a few ms at 10^5 states): within 5 ms of the
+    // deadline it is put off (the table may fill to 7/8) and the search ends instead, so that the
+    // deadline holds within 1 ms.
+    if (2 * nodes.size() > slots.size()) {
+      if (8 * nodes.size() > 7 * slots.size() || clock_() - t0 < options_.deadline_s - 0.005) {
+        grow();
+      } else {
+        out_of_time = true;
+      }
+    }
     slot_of(k) = id;
     open.push({g + epsilon * hv, g, id});
     return id;
@@ -481,7 +498,9 @@ PlanResult FootstepPlanner::search(const Stance& start,
   std::uint32_t best = 0;  // the node closest to the goal, for a partial plan
   std::int64_t goal_node = -1;
   while (!open.empty()) {
-    if (clock_() - t0 > options_.deadline_s) {
+    const double elapsed = clock_() - t0;
+    defer_growth_ = elapsed > stop_at - 0.005;  // the foothold cache too, as the index above
+    if (out_of_time || elapsed > stop_at) {
       out.deadline_hit = true;
       break;
     }
@@ -541,6 +560,7 @@ PlanResult FootstepPlanner::search(const Stance& start,
     }
   }
   out.states = nodes.size();
+  defer_growth_ = false;
 
   auto extract = [&](std::uint32_t id) {
     std::vector<std::uint32_t> path;

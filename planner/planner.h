@@ -170,6 +170,8 @@ class FootstepPlanner {
   mutable std::vector<FootholdSlot> foothold_slots_;
   mutable std::size_t foothold_count_ = 0;
   mutable std::uint32_t foothold_generation_ = 1;
+  mutable bool defer_growth_ =
+      false;  // near a deadline: grow the foothold cache only when 7/8 full
   void forget_footholds() const;
 };
 
