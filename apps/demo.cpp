@@ -226,22 +226,13 @@ MapScore score_maps(const sim::TracedScene& world, const GridSpec& grid,
   }
   const auto depth_seen =
       sim::seen_top_cells(world, depth_rays, view.T_world_depth, truth, depth_far);
-  // Cells within 10 cm of a solid obstacle's footprint.
-  const int reach = static_cast<int>(std::ceil(0.10 / grid.resolution));
-  std::vector<std::uint8_t> near_solid(grid.cell_count(), 0);
-  for (std::uint32_t j = 0; j < grid.height; ++j) {
-    for (std::uint32_t i = 0; i < grid.width; ++i) {
-      if (!floor.solid[grid.index(i, j)]) continue;
-      for (int dj = -reach; dj <= reach; ++dj) {
-        for (int di = -reach; di <= reach; ++di) {
-          const long ii = long(i) + di, jj = long(j) + dj;
-          if (ii < 0 || jj < 0 || ii >= long(grid.width) || jj >= long(grid.height)) continue;
-          if (std::hypot(di, dj) * grid.resolution > 0.10 + 1e-9) continue;
-          near_solid[grid.index(std::uint32_t(ii), std::uint32_t(jj))] = 1;
-        }
-      }
-    }
+  // Cells within 10 cm of a solid obstacle's footprint: the solid layer grown as the planner's
+  // margins are.
+  OccupancyGrid near_solid = OccupancyGrid::filled(grid, kOccFree);
+  for (std::size_t c = 0; c < grid.cell_count(); ++c) {
+    if (floor.solid[c]) near_solid.cells[c] = kOccOccupied;
   }
+  inflate_occupied(near_solid, 0.10);
   double sum = 0;
   std::size_t depth_total = 0, inter = 0, uni = 0, camera_mapped = 0;
   for (std::size_t c = 0; c < grid.cell_count(); ++c) {
@@ -253,7 +244,7 @@ MapScore score_maps(const sim::TracedScene& world, const GridSpec& grid,
         ++m.height_cells;
       }
     }
-    if (!camera_seen[c] || near_solid[c]) continue;
+    if (!camera_seen[c] || near_solid.cells[c] == kOccOccupied) continue;
     ++m.camera_cells;
     if (camera_map.cells[c] == kOccUnknown) continue;
     ++camera_mapped;

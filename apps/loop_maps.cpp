@@ -178,10 +178,11 @@ class ReferenceLoopMaps final : public LoopMaps {
 
   Status update(const LoopFrame& f) override {
     const GridSpec& g = settings_.grid;
-    FloorMosaic next = mosaic_;
-    STEPMAP_TRY(reference::warp_ground(*f.image, settings_.camera, f.T_world_camera, f.index, next,
-                                       f.body, settings_.body_margin));
-    const auto segment = reference::segment_floor(next.rgba, next.last_seen, g.width, g,
+    // The reference warp refuses a bad frame without touching the mosaic, and nothing after it
+    // can fail: the maps stay as they were on an error.
+    STEPMAP_TRY(reference::warp_ground(*f.image, settings_.camera, f.T_world_camera, f.index,
+                                       mosaic_, f.body, settings_.body_margin));
+    const auto segment = reference::segment_floor(mosaic_.rgba, mosaic_.last_seen, g.width, g,
                                                   settings_.classes, f.body, settings_.body_margin);
     const auto mask = reference::open_obstacles(segment, g.width, g.height, 3, 3);
     const auto values = reference::occupancy_from_mask(mask, segment, g, g);
@@ -195,7 +196,6 @@ class ReferenceLoopMaps final : public LoopMaps {
     std::vector<float> filtered;
     reference::median_heights(layers_.height, g, settings_.median_radius,
                               settings_.median_min_known, filtered);
-    mosaic_ = std::move(next);
     for (std::size_t i = 0; i < values.size(); ++i)
       occupancy_.cells[i] =
           values[i] == 100 ? kOccOccupied : (values[i] == 0 ? kOccFree : kOccUnknown);

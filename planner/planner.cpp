@@ -195,6 +195,8 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
                        std::abs(across - robot_.stance_width) <= 1.5 * options_.lattice_xy;
     goal_frame_ = {0.5 * (goal.left.x + goal.right.x), 0.5 * (goal.left.y + goal.right.y),
                    goal.left.theta};
+    goal_frame_cos_ = std::cos(goal_frame_.theta);  // h() runs for every new state
+    goal_frame_sin_ = std::sin(goal_frame_.theta);
   }
   goal_.left_z = terrain_.foothold(goal.left, robot_).z;
   goal_.right_z = terrain_.foothold(goal.right, robot_).z;
@@ -271,7 +273,7 @@ double FootstepPlanner::h(const Stance& s) const {
       max_turn_ > 0 ? std::max(0.0, turn - options_.goal_tolerance_theta) / max_turn_ : 0.0;
   const double bound = options_.step_cost * std::max(by_distance, by_heading);
   if (!free_space_goal_) return bound;
-  const double c = std::cos(goal_frame_.theta), sn = std::sin(goal_frame_.theta);
+  const double c = goal_frame_cos_, sn = goal_frame_sin_;
   const double dx = foot.x - goal_frame_.x, dy = foot.y - goal_frame_.y;
   const double table = free_space_.at(
       last, {c * dx + sn * dy, -sn * dx + c * dy, wrap_angle(foot.theta - goal_frame_.theta)});

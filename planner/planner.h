@@ -152,9 +152,10 @@ class FootstepPlanner {
   FreeSpaceCost free_space_;
   bool free_space_goal_ = false;  // the goal is the nominal stance the table was built for
   FootPose goal_frame_{};         // the goal stance's midpoint and heading
-  double reach_ = 0;              // the farthest a step lands from the support foot [m]
-  double reach2_ = 0;             // the farthest the same foot lands after two steps [m]
-  double max_turn_ = 0;           // the largest turn of one step, lattice rounding included [rad]
+  double goal_frame_cos_ = 1, goal_frame_sin_ = 0;
+  double reach_ = 0;     // the farthest a step lands from the support foot [m]
+  double reach2_ = 0;    // the farthest the same foot lands after two steps [m]
+  double max_turn_ = 0;  // the largest turn of one step, lattice rounding included [rad]
   StepDelta envelope_lo_, envelope_hi_;  // the step library's bounding box
   double upkeep_s_ = 0;
   mutable std::size_t expansions_this_call_ = 0;  // against max_expansions
