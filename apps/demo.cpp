@@ -219,8 +219,8 @@ MapScore score_maps(const sim::TracedScene& world, const GridSpec& grid,
     for (std::uint32_t i = 0; i < grid.width; ++i) {
       const std::size_t c = grid.index(i, j);
       if (camera_seen[c] &&
-          reference::line_of_sight_blocked(eye, grid.x0 + (i + 0.5) * grid.resolution,
-                                           grid.y0 + (j + 0.5) * grid.resolution, view.body, 0.03))
+          line_of_sight_blocked(eye, grid.x0 + (i + 0.5) * grid.resolution,
+                                grid.y0 + (j + 0.5) * grid.resolution, view.body, 0.03))
         camera_seen[c] = 0;
     }
   }

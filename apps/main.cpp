@@ -232,7 +232,12 @@ int main(int argc, char** argv) {
   map_camera_cmd->add_option("--grid", map_camera.grid, "x0,y0,width_m,height_m,res")
       ->capture_default_str();
   map_camera_cmd
-      ->add_option("--time-offset", map_camera.time_offset, "Sensor-to-mocap clock offset [s]")
+      ->add_option("--time-offset", map_camera.time_offset,
+                   "Sensor-to-mocap clock offset [s], or auto (estimated from the frames)")
+      ->capture_default_str();
+  map_camera_cmd
+      ->add_option("--time-offset-range", map_camera.time_offset_range,
+                   "auto searches 0 +- this [s]")
       ->capture_default_str();
   map_camera_cmd->add_option("--occupancy-res", map_camera.occupancy_resolution,
                              "Occupancy grid resolution [m] (default: the grid's)");

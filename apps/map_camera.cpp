@@ -2,13 +2,17 @@
 
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 
 #include "apps/sensor_frames.h"
 #include "core/blobs.h"
@@ -19,6 +23,7 @@
 #include "kernels/camera_path.h"
 #include "kernels/device_floor_mosaic.h"
 #include "kernels/warp_ground.h"
+#include "localize/clock_offset.h"
 #include "runtime/context.h"
 #include "runtime/frame.h"
 
@@ -79,6 +84,56 @@ nlohmann::json blobs_json(const std::vector<Blob>& blobs, const std::vector<Colo
   return list;
 }
 
+// The frames the clock-offset estimate compares: at most `max_frames`, in runs of consecutive
+// frames spread over the recording (pairs are taken inside a run), each read once.
+struct OffsetFrames {
+  std::vector<ImageRGB8> images;
+  std::vector<localize::OffsetFrame> frames;
+};
+
+OffsetFrames offset_frames(const SensorFrames& sensor, std::size_t max_frames, std::size_t run) {
+  OffsetFrames out;
+  const std::size_t n = sensor.frames.size();
+  std::vector<std::size_t> picked;
+  if (n <= max_frames) {
+    for (std::size_t f = 0; f < n; ++f) picked.push_back(f);
+  } else {
+    const std::size_t runs = std::max<std::size_t>(1, max_frames / run);
+    for (std::size_t r = 0; r < runs; ++r) {
+      const std::size_t first = (n - run) * r / std::max<std::size_t>(1, runs - 1);
+      for (std::size_t f = first; f < first + run && f < n; ++f) picked.push_back(f);
+    }
+  }
+  out.images.reserve(picked.size());
+  std::vector<const SensorFrame*> kept;
+  for (std::size_t f : picked) {
+    auto image = read_image_rgb8(sensor.frames[f].file);
+    if (!image) continue;  // the mapping loop reports it
+    out.images.push_back(std::move(*image));
+    kept.push_back(&sensor.frames[f]);
+  }
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    localize::OffsetFrame frame;
+    frame.image = out.images[i];
+    frame.stamp = kept[i]->stamp;
+    if (kept[i]->body) frame.body = *kept[i]->body;
+    out.frames.push_back(std::move(frame));
+  }
+  return out;
+}
+
+nlohmann::json offset_json(const localize::ClockOffsetEstimate& e,
+                           const localize::SmoothingWindows& w) {
+  return {{"sensor_to_mocap_offset_s", e.offset_s},
+          {"smoothing_half_window_s", {{"position", w.position_s}, {"rotation", w.rotation_s}}},
+          {"sigma_s", e.sigma_s},
+          {"pairs", e.pairs},
+          {"points", e.points},
+          {"dropped_points", e.dropped_points},
+          {"coarse", {{"offsets_s", e.coarse_offsets}, {"cost", e.coarse_cost}}},
+          {"fine", {{"offsets_s", e.fine_offsets}, {"cost", e.fine_cost}}}};
+}
+
 }  // namespace
 
 int run_map_camera(const MapCameraOptions& o) {
@@ -113,10 +168,23 @@ int run_map_camera(const MapCameraOptions& o) {
     spdlog::error("map camera: {}", recording.message());
     return 2;
   }
+  const bool auto_offset = o.time_offset == "auto";
+  double time_offset = 0;
+  if (!auto_offset) {
+    char* end = nullptr;
+    time_offset = std::strtod(o.time_offset.c_str(), &end);
+    if (o.time_offset.empty() || *end != '\0' || !std::isfinite(time_offset)) {
+      spdlog::error("--time-offset: '{}' is neither seconds nor auto", o.time_offset);
+      return 2;
+    }
+  } else if (!(o.time_offset_range > 0) || !std::isfinite(o.time_offset_range)) {
+    spdlog::error("--time-offset-range: must be positive seconds");
+    return 2;
+  }
   SensorFramesOptions frames_options;
   frames_options.sensor = o.sensor;
   frames_options.kinds = {"camera"};
-  frames_options.offset_s = o.time_offset;
+  frames_options.offset_s = time_offset;
   if (o.body_mask && !recording->robot.states.empty()) {
     auto model = load_robot(o.robot);
     if (!model) {
@@ -129,6 +197,61 @@ int run_map_camera(const MapCameraOptions& o) {
   if (!sensor) {
     spdlog::error("map camera: {}", sensor.message());
     return 2;
+  }
+  std::optional<localize::ClockOffsetEstimate> estimate;
+  localize::SmoothingWindows smoothing;
+  if (auto_offset) {
+    if (!sensor->body_track) {
+      spdlog::error("map camera: --time-offset auto needs a camera on a mocap body; '{}' is fixed",
+                    sensor->sensor.name);
+      return 2;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const OffsetFrames offset_input = offset_frames(*sensor, 180, 30);
+    localize::ClockOffsetOptions offset_options;
+    offset_options.half_range_s = o.time_offset_range;
+    offset_options.body_margin_m = o.body_margin + 0.02;
+    const localize::PoseHistory& track = *sensor->body_track;
+    const Pose T_body_sensor = sensor->T_body_sensor;
+    // The estimate compares frames placed on the smoothed track. Interpolated, the marker noise
+    // would put a ripple at the mocap's period into the disagreement: when the rates divide,
+    // every frame falls at the same phase between two mocap frames. Marker noise moves a head's
+    // rotation far more than its centre (1 mrad is 2 mm on the floor 2 m away), so position and
+    // rotation each get the window that predicts held-out mocap frames best.
+    constexpr std::array<double, 6> kWindows{0.02, 0.04, 0.08, 0.15, 0.25, 0.4};  // +- [s]
+    auto windows = track.choose_smoothing_windows(kWindows);
+    if (!windows) {
+      spdlog::error("map camera: --time-offset auto: {}", windows.message());
+      return 1;
+    }
+    std::printf(
+        "head track smoothing (cross-validated): position +- %.0f ms, rotation +- %.0f ms\n",
+        1e3 * windows->position_s, 1e3 * windows->rotation_s);
+    auto e = localize::estimate_clock_offset(
+        sensor->calibration.camera, offset_input.frames,
+        [&](double t_mocap) -> Result<Pose> {
+          auto T = track.smoothed_at_mocap_time(t_mocap, windows->position_s, windows->rotation_s);
+          if (!T) return T.error();
+          return *T * T_body_sensor;
+        },
+        offset_options);
+    if (!e) {
+      spdlog::error("map camera: --time-offset auto: {}", e.message());
+      return 1;
+    }
+    std::printf(
+        "clock offset (auto): %.2f ms +- %.2f ms from %zu frame pairs, %zu floor points (%zu "
+        "dropped), %.1f s\n",
+        1e3 * e->offset_s, 1e3 * e->sigma_s, e->pairs, e->points, e->dropped_points,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    frames_options.offset_s = e->offset_s;
+    estimate = std::move(*e);
+    smoothing = *windows;
+    sensor = sensor_frames(*recording, frames_options);
+    if (!sensor) {
+      spdlog::error("map camera: {}", sensor.message());
+      return 2;
+    }
   }
   std::error_code ec;
   fs::create_directories(o.out, ec);
@@ -240,6 +363,11 @@ int run_map_camera(const MapCameraOptions& o) {
     std::ofstream json(out / "blobs.json");
     json << blobs_json(blobs, *classes).dump(2) << "\n";
     if (!json) written = make_error("cannot write " + (out / "blobs.json").string());
+  }
+  if (written && estimate) {
+    std::ofstream json(out / "clock_offset.json");
+    json << offset_json(*estimate, smoothing).dump(2) << "\n";
+    if (!json) written = make_error("cannot write " + (out / "clock_offset.json").string());
   }
   if (!written) {
     spdlog::error("map camera: {}", written.message());

@@ -7,8 +7,11 @@ namespace stepmap::apps {
 
 struct MapCameraOptions {
   std::string recording, sensor, grid = "-2,-2,4,4,0.01", out = "camera_map";
-  std::string classes;              // the colour classes' thresholds (stepmap segment learn)
-  double time_offset = 0.0;         // sensor-to-mocap clock offset [s]
+  std::string classes;  // the colour classes' thresholds (stepmap segment learn)
+  // The sensor-to-mocap clock offset: seconds, or "auto" (estimated from the frames themselves
+  // over 0 +- time_offset_range).
+  std::string time_offset = "0";
+  double time_offset_range = 0.1;   // [s]
   double occupancy_resolution = 0;  // 0: the mosaic's
   std::uint32_t open = 3;           // the opening's square element [cells]
   std::string robot = "hrp2";       // the robot whose feet are masked (robot.csv + head pose)

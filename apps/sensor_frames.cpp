@@ -76,6 +76,10 @@ Result<SensorFrames> sensor_frames(const Recording& recording, const SensorFrame
     }
     out.frames.push_back(std::move(f));
   }
+  if (body) {
+    out.body_track = std::move(history);
+    out.T_body_sensor = *body->T_body_sensor;
+  }
   return out;
 }
 

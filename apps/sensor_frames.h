@@ -14,6 +14,7 @@
 #include "core/result.h"
 #include "core/robot_body.h"
 #include "core/robot_model.h"
+#include "localize/pose_history.h"
 
 namespace stepmap::apps {
 
@@ -34,6 +35,10 @@ struct SensorFrames {
   bool has_body_track = false;            // on a mocap body (else fixed)
   bool has_robot_body = false;            // robot boxes computed per frame
   std::vector<SensorFrame> frames;
+  // The sensor's mocap body track and its mounting (a fixed sensor has none): the sensor's pose at
+  // any mocap time, as the clock-offset estimate queries it.
+  std::optional<localize::PoseHistory> body_track;
+  Pose T_body_sensor = Pose::Identity();
 };
 
 struct SensorFramesOptions {

@@ -1,6 +1,7 @@
 #include "core/robot_body.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace stepmap {
@@ -78,6 +79,30 @@ Result<std::vector<BodyBox>> body_from_log(const RobotModel& robot, const RobotL
   if (!sample) return make_error("body: " + sample.message());
   const Pose T_world_pelvis = T_world_head * pelvis_to_head(robot.chain).inverse();
   return robot_body_boxes(robot, T_world_pelvis, sample->legs[0], sample->legs[1]);
+}
+
+bool line_of_sight_blocked(const Eigen::Vector3d& camera, double x, double y,
+                           std::span<const BodyBox> boxes, double margin) {
+  for (const BodyBox& b : boxes) {
+    const Pose T_box_world = b.T_world_box.inverse();
+    const Eigen::Vector3d c = T_box_world * camera;
+    const Eigen::Vector3d d = T_box_world * Eigen::Vector3d(x, y, 0.0) - c;
+    const Eigen::Vector3d h = b.size / 2 + Eigen::Vector3d::Constant(margin);
+    if ((c.cwiseAbs() - h).maxCoeff() < 0) continue;  // the box the camera looks out of
+    double t0 = 0, t1 = 1;
+    bool miss = false;
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(d[a]) < 1e-12) {
+        miss = miss || std::abs(c[a]) >= h[a];
+      } else {
+        const double ta = (-h[a] - c[a]) / d[a], tb = (h[a] - c[a]) / d[a];
+        t0 = std::max(t0, std::min(ta, tb));
+        t1 = std::min(t1, std::max(ta, tb));
+      }
+    }
+    if (!miss && t0 < t1) return true;
+  }
+  return false;
 }
 
 }  // namespace stepmap

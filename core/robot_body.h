@@ -5,6 +5,7 @@
 // drops the points inside them (the body filter), from the encoders and the head's mocap pose.
 #include <array>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -42,5 +43,11 @@ Result<LogSample> leg_angles_from_log(const RobotLog& log, double t);
 // outside the log or the log lacks the leg joints.
 Result<std::vector<BodyBox>> body_from_log(const RobotModel& robot, const RobotLog& log,
                                            const Pose& T_world_head, double t);
+
+// Whether the segment from `camera` to the floor point (x, y, 0) meets a box grown by `margin`;
+// boxes that hold the camera (the head it is mounted on) are left out. The camera path's warp
+// leaves such floor unwritten (it shows the robot), and the clock-offset estimate leaves it out.
+bool line_of_sight_blocked(const Eigen::Vector3d& camera, double x, double y,
+                           std::span<const BodyBox> boxes, double margin);
 
 }  // namespace stepmap

@@ -6,6 +6,8 @@
 // the allowed one (the body was occluded), is an error, never an extrapolation.
 #include <cstddef>
 #include <deque>
+#include <span>
+#include <vector>
 
 #include "core/pose.h"
 #include "core/result.h"
@@ -23,6 +25,13 @@ struct StampedPose {
   Pose T_world_body = Pose::Identity();
 };
 
+// Smoothing windows chosen by leave-one-out cross-validation, and each candidate's score.
+struct SmoothingWindows {
+  double position_s = 0, rotation_s = 0;                 // half windows
+  std::vector<double> position_cv_rms, rotation_cv_rms;  // [m], [rad], per candidate
+  std::size_t frames_scored = 0;
+};
+
 class PoseHistory {
  public:
   explicit PoseHistory(PoseHistoryOptions options = {});
@@ -34,6 +43,22 @@ class PoseHistory {
   Result<Pose> at_sensor_time(double t_sensor) const;
   // The body pose at a mocap timestamp.
   Result<Pose> at_mocap_time(double t_mocap) const;
+  // The same, smoothed: a local quadratic fit (tricube weights) to the frames within
+  // +- half_window_s, in position and in rotation (as rotation vectors about the interpolated
+  // pose). It is centred, so a smooth motion comes out without lag; it takes out the marker noise
+  // that plain interpolation keeps. Its noise then no longer depends on where t falls between two
+  // mocap frames. Needs two frames on each side of t inside the window, and no gap over the limit.
+  // The rotation may take a wider window than the position (marker noise moves a body's
+  // rotation far more than its centre); 0: the same.
+  Result<Pose> smoothed_at_mocap_time(double t_mocap, double half_window_s,
+                                      double rotation_half_window_s = 0) const;
+
+  // The half windows for smoothed_at_mocap_time that predict held-out frames best (leave-one-out
+  // cross-validation over every `stride`-th frame, position and rotation each on its own): a
+  // body that moves slowly under noisy markers gets a wide window, one that turns quickly a
+  // narrow one. The data decide the trade between noise and lag.
+  Result<SmoothingWindows> choose_smoothing_windows(std::span<const double> candidates_s,
+                                                    std::size_t stride = 4) const;
 
   void set_offset(double sensor_to_mocap_offset_s) {
     options_.sensor_to_mocap_offset_s = sensor_to_mocap_offset_s;

@@ -48,30 +48,6 @@ double sample_bilinear(const ImageRGB8View& image, double u, double v, int c) {
   return top * (1.0 - fy) + bottom * fy;
 }
 
-bool line_of_sight_blocked(const Eigen::Vector3d& camera, double x, double y,
-                           std::span<const BodyBox> boxes, double margin) {
-  for (const BodyBox& b : boxes) {
-    const Pose T_box_world = b.T_world_box.inverse();
-    const Eigen::Vector3d c = T_box_world * camera;
-    const Eigen::Vector3d d = T_box_world * Eigen::Vector3d(x, y, 0.0) - c;
-    const Eigen::Vector3d h = b.size / 2 + Eigen::Vector3d::Constant(margin);
-    if ((c.cwiseAbs() - h).maxCoeff() < 0) continue;  // the box the camera looks out of
-    double t0 = 0, t1 = 1;
-    bool miss = false;
-    for (int a = 0; a < 3; ++a) {
-      if (std::abs(d[a]) < 1e-12) {
-        miss = miss || std::abs(c[a]) >= h[a];
-      } else {
-        const double ta = (-h[a] - c[a]) / d[a], tb = (h[a] - c[a]) / d[a];
-        t0 = std::max(t0, std::min(ta, tb));
-        t1 = std::min(t1, std::max(ta, tb));
-      }
-    }
-    if (!miss && t0 < t1) return true;
-  }
-  return false;
-}
-
 Status warp_ground(const ImageRGB8View& image, const CameraModel& camera, const Pose& T_world_cam,
                    std::uint32_t frame_index, FloorMosaic& mosaic,
                    std::span<const BodyBox> occluders, double margin) {
@@ -87,8 +63,8 @@ Status warp_ground(const ImageRGB8View& image, const CameraModel& camera, const 
                                                        grid.cell_centre_y(j), fold_r2);
       if (proj.outcome != ProjectionOutcome::InImage) continue;
       if (!occluders.empty() &&
-          line_of_sight_blocked(T_world_cam.translation(), grid.cell_centre_x(i),
-                                grid.cell_centre_y(j), occluders, margin)) {
+          stepmap::line_of_sight_blocked(T_world_cam.translation(), grid.cell_centre_x(i),
+                                         grid.cell_centre_y(j), occluders, margin)) {
         continue;
       }
       std::uint32_t rgb[3];

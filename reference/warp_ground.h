@@ -47,9 +47,4 @@ Status warp_ground(const ImageRGB8View& image, const CameraModel& camera, const 
                    std::uint32_t frame_index, FloorMosaic& mosaic,
                    std::span<const BodyBox> occluders = {}, double margin = 0.03);
 
-// Whether the segment from `camera` to the floor point (x, y, 0) meets a box grown by `margin`;
-// boxes that hold the camera (the head it is mounted on) are left out.
-bool line_of_sight_blocked(const Eigen::Vector3d& camera, double x, double y,
-                           std::span<const BodyBox> boxes, double margin);
-
 }  // namespace stepmap::reference

@@ -268,5 +268,114 @@ TEST(PoseHistory, InterpolatedPoseAccuracyWhileWalking) {
   EXPECT_LE(rms_axis, 0.1);
 }
 
+// A head tracked as by the simulator: the walking head's markers with 0.5 mm noise at 240 Hz
+// over 6 s, fitted frame by frame.
+PoseHistory noisy_walking_track(test::Prng& rng, double (*yaw)(double)) {
+  localize::PoseHistoryOptions options;
+  options.capacity = 240 * 6 + 1;
+  PoseHistory history(options);
+  const auto model = head_tree();
+  for (int frame = 0; frame <= 240 * 6; ++frame) {
+    const double t = frame / 240.0;
+    Pose truth = walking_head(t);
+    truth.linear() = Eigen::AngleAxisd(yaw(t), Eigen::Vector3d::UnitZ()) * truth.linear();
+    std::vector<Eigen::Vector3d> seen;
+    for (const auto& m : model) {
+      seen.push_back(truth * m +
+                     0.0005 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()));
+    }
+    auto fit = fit_rigid_body(model, seen);
+    EXPECT_TRUE(fit.ok());
+    if (fit) {
+      EXPECT_TRUE(history.push(t, fit->T_world_body).ok());
+    }
+  }
+  return history;
+}
+
+double no_extra_yaw(double) {
+  return 0.0;
+}
+// A head that shakes: 0.3 rad at 2.5 Hz, far quicker than the walk's own turns.
+double shaking_yaw(double t) {
+  return 0.3 * std::sin(2 * std::numbers::pi * 2.5 * t);
+}
+
+TEST(PoseHistory, SmoothingIsExactOnAQuadraticMotionAndTakesOutMarkerNoise) {
+  // A motion quadratic in time, in position and in rotation vector: the fit reproduces it.
+  const auto quadratic = [](double t) {
+    Pose p = Pose::Identity();
+    p.translation() = Eigen::Vector3d(0.2 * t + 0.5 * t * t, -0.1 * t, 1.4 - 0.3 * t * t);
+    p.linear() =
+        Eigen::AngleAxisd(0.3 + 0.4 * t - 0.2 * t * t, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return p;
+  };
+  PoseHistory exact({.capacity = 500});
+  for (int i = 0; i <= 480; ++i) ASSERT_TRUE(exact.push(i / 240.0, quadratic(i / 240.0)).ok());
+  for (double t : {0.3, 0.77, 1.2345, 1.6}) {
+    auto s = exact.smoothed_at_mocap_time(t, 0.05, 0.2);
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_LT((s->matrix() - quadratic(t).matrix()).cwiseAbs().maxCoeff(), 1e-9) << t;
+  }
+  // Refused: a window not positive, too few frames on one side (at the track's end), a gap.
+  EXPECT_FALSE(exact.smoothed_at_mocap_time(1.0, 0.0).ok());
+  EXPECT_FALSE(exact.smoothed_at_mocap_time(2.0 - 1 / 480.0, 0.05).ok());
+  PoseHistory gapped;
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(gapped.push(i / 240.0, quadratic(i / 240.0)).ok());
+  for (int i = 40; i < 60; ++i) ASSERT_TRUE(gapped.push(i / 240.0, quadratic(i / 240.0)).ok());
+  auto across = gapped.smoothed_at_mocap_time(18 / 240.0, 0.1);
+  ASSERT_FALSE(across.ok());
+  EXPECT_NE(across.message().find("gap"), std::string::npos) << across.message();
+
+  // Marker noise: the smoothed rotation is several times closer to the truth than the
+  // interpolated one, the position closer too.
+  test::Prng rng(33);
+  const PoseHistory track = noisy_walking_track(rng, no_extra_yaw);
+  double raw_rot = 0, smooth_rot = 0, raw_pos = 0, smooth_pos = 0;
+  int n = 0;
+  for (double t = 1.0; t < 5.0; t += 0.0371) {
+    const Pose truth = walking_head(t);
+    auto raw = track.at_mocap_time(t);
+    auto smooth = track.smoothed_at_mocap_time(t, 0.04, 0.15);
+    ASSERT_TRUE(raw.ok() && smooth.ok());
+    raw_rot += std::pow(Eigen::AngleAxisd(truth.linear().transpose() * raw->linear()).angle(), 2);
+    smooth_rot +=
+        std::pow(Eigen::AngleAxisd(truth.linear().transpose() * smooth->linear()).angle(), 2);
+    raw_pos += (raw->translation() - truth.translation()).squaredNorm();
+    smooth_pos += (smooth->translation() - truth.translation()).squaredNorm();
+    ++n;
+  }
+  std::printf("rotation rms: interpolated %.3f mrad, smoothed %.3f mrad; position %.3f / %.3f mm\n",
+              1e3 * std::sqrt(raw_rot / n), 1e3 * std::sqrt(smooth_rot / n),
+              1e3 * std::sqrt(raw_pos / n), 1e3 * std::sqrt(smooth_pos / n));
+  EXPECT_LT(smooth_rot, raw_rot / 9);  // a third of the rms or less
+  EXPECT_LT(smooth_pos, raw_pos / 2);
+}
+
+TEST(PoseHistory, CrossValidationWidensTheWindowForASteadyHeadAndNarrowsItForAShakingOne) {
+  const std::vector<double> windows{0.02, 0.04, 0.08, 0.15, 0.25, 0.4};
+  test::Prng rng(34);
+  auto steady = noisy_walking_track(rng, no_extra_yaw).choose_smoothing_windows(windows);
+  ASSERT_TRUE(steady.ok()) << steady.message();
+  auto shaking = noisy_walking_track(rng, shaking_yaw).choose_smoothing_windows(windows);
+  ASSERT_TRUE(shaking.ok()) << shaking.message();
+  std::printf(
+      "steady head: position +- %.0f ms, rotation +- %.0f ms; shaking head: rotation +- "
+      "%.0f ms\n",
+      1e3 * steady->position_s, 1e3 * steady->rotation_s, 1e3 * shaking->rotation_s);
+  EXPECT_GT(steady->frames_scored, 200u);
+  EXPECT_GE(steady->rotation_s, 0.15);
+  EXPECT_LE(shaking->rotation_s, 0.08);
+  EXPECT_LT(shaking->rotation_s, steady->rotation_s);
+  // Refused: no candidates, a window that is not positive, a track shorter than the windows.
+  EXPECT_FALSE(noisy_walking_track(rng, no_extra_yaw).choose_smoothing_windows({}).ok());
+  const std::vector<double> bad{0.05, -0.1};
+  EXPECT_FALSE(noisy_walking_track(rng, no_extra_yaw).choose_smoothing_windows(bad).ok());
+  PoseHistory short_track;
+  for (int i = 0; i < 30; ++i)
+    ASSERT_TRUE(short_track.push(i / 240.0, walking_head(i / 240.0)).ok());
+  EXPECT_FALSE(short_track.choose_smoothing_windows(windows).ok());
+}
+
 }  // namespace
 }  // namespace stepmap

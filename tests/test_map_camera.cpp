@@ -213,7 +213,7 @@ TEST(MapCamera, SimulatedLabAgainstTruth) {
   }
   EXPECT_GE(matched, 2u);
   // The same recording with the clock offset left 10 ms off (paper 000, section VI: what an
-  // uncompensated offset costs). Reported, not bounded: the automatic estimate is not built yet.
+  // uncompensated offset costs): reported.
   {
     std::snprintf(offset_text, sizeof offset_text, "%.6f", offset - 0.010);
     const fs::path off_map = dir / "map_10ms";
@@ -224,6 +224,29 @@ TEST(MapCamera, SimulatedLabAgainstTruth) {
     const CameraScore off = score(rec, off_map, grid);
     std::printf("with the clock offset 10 ms off: %.1f %% mapped, obstacle IoU %.4f\n",
                 100 * off.coverage, off.iou);
+  }
+  // The offset estimated from the frames themselves (searched over 0 +- 100 ms, the truth not
+  // given): within one mocap frame (1/240 s) of the simulator's, and the bounds met with it.
+  {
+    const fs::path auto_map = dir / "map_auto";
+    auto [auto_status, auto_output] = run_stepmap(
+        "map camera --recording " + rec.string() + " --classes " + (dir / "classes.yaml").string() +
+        " --time-offset auto --grid=-2,-2,4,4,0.01 --out " + auto_map.string());
+    ASSERT_EQ(auto_status, 0) << auto_output;
+    std::printf("%s", auto_output.c_str());
+    std::ifstream estimate_file(auto_map / "clock_offset.json");
+    const auto estimate = nlohmann::json::parse(estimate_file);
+    const double estimated = estimate["sensor_to_mocap_offset_s"].get<double>();
+    const double sigma = estimate["sigma_s"].get<double>();
+    std::printf("clock offset: estimated %.2f ms +- %.2f ms, truth %.2f ms\n", 1e3 * estimated,
+                1e3 * sigma, 1e3 * offset);
+    EXPECT_LT(std::abs(estimated - offset), 1.0 / 240);
+    EXPECT_LT(sigma, 1.0 / 240);
+    const CameraScore with_auto = score(rec, auto_map, grid);
+    std::printf("with the estimated offset: %.1f %% mapped, obstacle IoU %.4f\n",
+                100 * with_auto.coverage, with_auto.iou);
+    EXPECT_GE(with_auto.coverage, 0.95);
+    EXPECT_GE(with_auto.iou, 0.95);
   }
   // The occupancy grid came with it, in map_server form.
   auto occupancy = read_occupancy_map((map / "occupancy.yaml").string());
@@ -258,6 +281,23 @@ TEST(MapCamera, BadInputIsReportedAndSkipped) {
   std::tie(status, output) = run_stepmap(base + " --classes " + (dir / "none.yaml").string());
   EXPECT_EQ(status, 2);
   EXPECT_NE(output.find("none.yaml"), std::string::npos) << output;
+  // A clock offset that is neither seconds nor auto; an auto search of no width; an automatic
+  // estimate from 8 frames (half a second), too few for its frame pairs (up to 0.8 s apart):
+  // each a clear error before any frame is mapped.
+  const std::string with_classes = "map camera --recording " + rec.string() + " --classes " +
+                                   (dir / "classes.yaml").string() + " --out " +
+                                   (dir / "map").string();
+  std::tie(status, output) = run_stepmap(with_classes + " --time-offset soon");
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(output.find("'soon' is neither seconds nor auto"), std::string::npos) << output;
+  std::tie(status, output) =
+      run_stepmap(with_classes + " --time-offset auto --time-offset-range 0");
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(output.find("--time-offset-range"), std::string::npos) << output;
+  std::tie(status, output) = run_stepmap(with_classes + " --time-offset auto");
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(output.find("--time-offset auto: "), std::string::npos) << output;
+  EXPECT_EQ(output.find("frames mapped"), std::string::npos) << output;
   // Frame 2 at the wrong size, frame 3 cut short.
   cv::imwrite((rec / "head_camera" / "000002.png").string(),
               cv::Mat(240, 320, CV_8UC3, cv::Scalar(9)));

@@ -332,10 +332,10 @@ TEST_F(WarpConformance, RobotBoxesHideTheFloorBehindThem) {
         hidden += open_view.last_seen[cell] == 3 && !rw;
         if (kw == rw) continue;
         const double x = c.grid.cell_centre_x(i), y = c.grid.cell_centre_y(j);
-        const bool grazing = reference::line_of_sight_blocked(c.T_world_cam.translation(), x, y,
-                                                              boxes, margin + 1e-4) !=
-                             reference::line_of_sight_blocked(c.T_world_cam.translation(), x, y,
-                                                              boxes, std::max(0.0, margin - 1e-4));
+        const bool grazing =
+            line_of_sight_blocked(c.T_world_cam.translation(), x, y, boxes, margin + 1e-4) !=
+            line_of_sight_blocked(c.T_world_cam.translation(), x, y, boxes,
+                                  std::max(0.0, margin - 1e-4));
         const auto p = reference::project_floor_point(c.camera, c.T_world_cam, x, y, fold);
         (grazing || near_boundary(c.camera, p, fold) ? excused : mismatched)++;
       }
