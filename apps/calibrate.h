@@ -29,6 +29,17 @@ struct CalibrateExtrinsicsOptions {
 // fixed board seen by a mocap-tracked camera.
 int run_calibrate_extrinsics(const CalibrateExtrinsicsOptions& options);
 
+struct CalibrateMountingOptions {
+  std::string recording, sensor, obstacle, size, classes, colour_class, out;
+  double offset = 0.0;         // sensor-to-mocap clock offset [s]
+  double height = 0.0;         // the obstacle's top above the floor [m]
+  std::string robot = "hrp2";  // its legs may hide the obstacle (robot.csv + the head's pose)
+  double body_margin = 0.05;
+};
+// `stepmap calibrate mounting`: a head camera's T_body_sensor refined from a mocap-tracked
+// obstacle of known size on the floor (paper 000's marker-equipped obstacle).
+int run_calibrate_mounting(const CalibrateMountingOptions& options);
+
 struct CalibrateTofOptions {
   std::string frames, calib, out;
   double wall_distance = 0;  // m, along the optical axis (the wall faces the sensor squarely)

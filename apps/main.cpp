@@ -137,6 +137,29 @@ int main(int argc, char** argv) {
   extrinsics_cmd->add_option("--out", extrinsics.out,
                              "bodies.yaml to write (default: the recording's)");
 
+  stepmap::apps::CalibrateMountingOptions mounting;
+  auto* mounting_cmd = calibrate->add_subcommand(
+      "mounting", "A head camera's T_body_sensor refined from a mocap-tracked obstacle");
+  mounting_cmd->add_option("--recording", mounting.recording, "Recording folder")->required();
+  mounting_cmd->add_option("--sensor", mounting.sensor, "Camera name (default: the first)");
+  mounting_cmd->add_option("--obstacle", mounting.obstacle, "The obstacle's mocap body")
+      ->required();
+  mounting_cmd
+      ->add_option("--size", mounting.size,
+                   "The obstacle's footprint LENGTH,WIDTH [m] along its body's x and y")
+      ->required();
+  mounting_cmd->add_option("--height", mounting.height, "The obstacle's top above the floor [m]")
+      ->capture_default_str();
+  mounting_cmd->add_option("--classes", mounting.classes, "Colour thresholds file")->required();
+  mounting_cmd->add_option("--class", mounting.colour_class, "The obstacle's colour class")
+      ->required();
+  mounting_cmd->add_option("--offset", mounting.offset, "Sensor-to-mocap clock offset [s]")
+      ->capture_default_str();
+  mounting_cmd->add_option("--robot", mounting.robot, "hrp2, nao or a robot YAML (its legs)")
+      ->capture_default_str();
+  mounting_cmd->add_option("--out", mounting.out,
+                           "bodies.yaml to write (default: the recording's)");
+
   stepmap::apps::CalibrateTofOptions tof;
   auto* tof_cmd =
       calibrate->add_subcommand("tof", "The ToF camera's offset mask from frames of a flat wall");
@@ -365,6 +388,7 @@ int main(int argc, char** argv) {
   if (camera_cmd->parsed()) return stepmap::apps::run_calibrate_camera(camera);
   if (floor_cmd->parsed()) return stepmap::apps::run_calibrate_floor(floor);
   if (extrinsics_cmd->parsed()) return stepmap::apps::run_calibrate_extrinsics(extrinsics);
+  if (mounting_cmd->parsed()) return stepmap::apps::run_calibrate_mounting(mounting);
   if (tof_cmd->parsed()) return stepmap::apps::run_calibrate_tof(tof);
   if (info_cmd->parsed()) return stepmap::apps::run_mocap_info(mocap_in);
   if (convert_cmd->parsed()) return stepmap::apps::run_mocap_convert(mocap_in, mocap_out);

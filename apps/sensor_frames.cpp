@@ -7,6 +7,22 @@
 
 namespace stepmap::apps {
 
+localize::PoseHistory body_track(const Recording& recording, const MocapBody& body,
+                                 double offset_s) {
+  const MocapTrial& trial = recording.mocap.trial;
+  localize::PoseHistoryOptions history_options;
+  history_options.capacity = trial.frame_count() + 1;
+  history_options.sensor_to_mocap_offset_s = offset_s;
+  history_options.max_gap_s = 3.5 / trial.rate_hz;
+  localize::PoseHistory history(history_options);
+  const auto columns = localize::marker_columns(body, trial);
+  for (std::size_t f = 0; f < trial.frame_count(); ++f) {
+    auto fit = localize::fit_body_in_frame(body, trial, columns, f);
+    if (fit) (void)history.push(trial.times[f], fit->T_world_body);
+  }
+  return history;
+}
+
 Result<SensorFrames> sensor_frames(const Recording& recording, const SensorFramesOptions& o) {
   const auto accepted = [&](const std::string& kind) {
     return std::find(o.kinds.begin(), o.kinds.end(), kind) != o.kinds.end();
@@ -40,19 +56,8 @@ Result<SensorFrames> sensor_frames(const Recording& recording, const SensorFrame
                       "' has no T_body_sensor (run stepmap calibrate extrinsics)");
   }
   out.has_body_track = body != nullptr;
-  const MocapTrial& trial = recording.mocap.trial;
-  localize::PoseHistoryOptions history_options;
-  history_options.capacity = trial.frame_count() + 1;
-  history_options.sensor_to_mocap_offset_s = o.offset_s;
-  history_options.max_gap_s = 3.5 / trial.rate_hz;
-  localize::PoseHistory history(history_options);
-  if (body) {
-    const auto columns = localize::marker_columns(*body, trial);
-    for (std::size_t f = 0; f < trial.frame_count(); ++f) {
-      auto fit = localize::fit_body_in_frame(*body, trial, columns, f);
-      if (fit) (void)history.push(trial.times[f], fit->T_world_body);
-    }
-  }
+  localize::PoseHistory history =
+      body ? body_track(recording, *body, o.offset_s) : localize::PoseHistory();
   out.has_robot_body = o.robot && body && !recording.robot.states.empty();
   const auto it = recording.frames.find(sensor->name);
   if (it == recording.frames.end())

@@ -49,6 +49,11 @@ struct SensorFramesOptions {
   std::optional<RobotModel> robot;
 };
 
+// A mocap body's track over the whole recording (frames where fewer than three of its markers
+// are seen are left out), queried at sensor times with the offset.
+localize::PoseHistory body_track(const Recording& recording, const MocapBody& body,
+                                 double offset_s);
+
 // Errors: no such sensor (or not of an accepted kind), an unreadable calibration, a sensor with
 // neither a mocap body nor a floor pose, a body without T_body_sensor.
 Result<SensorFrames> sensor_frames(const Recording& recording, const SensorFramesOptions& options);
