@@ -197,30 +197,39 @@ Result<MountingFit> refine_mounting(const CameraModel& camera,
     }
   };
 
+  // The numerical Jacobian's columns at `mounting`: one residual pass per parameter; row i is
+  // then (columns[k][i] - r[i]) / kStep.
+  constexpr double kStep = 1e-6;
+  std::array<std::vector<double>, 6> columns;
+  const auto jacobian_at = [&](const Pose& mounting) {
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Matrix<double, 6, 1> xi = Eigen::Matrix<double, 6, 1>::Zero();
+      xi[k] = kStep;
+      residuals(mounting * exp_twist(xi), columns[static_cast<std::size_t>(k)]);
+    }
+  };
+  const auto jacobian_row = [&](const std::vector<double>& r, std::size_t i) {
+    Eigen::Matrix<double, 6, 1> J;
+    for (int k = 0; k < 6; ++k) J[k] = (columns[static_cast<std::size_t>(k)][i] - r[i]) / kStep;
+    return J;
+  };
+
   // Levenberg-Marquardt on the weighted squares, from `start`.
   const auto fit_from = [&](const Pose& start) -> Result<Pose> {
     Pose mounting = start;
     std::vector<double> r, shifted;
-    std::array<std::vector<double>, 6> columns;
     double lambda = 1e-6;
     for (std::uint32_t it = 0; it < o.iterations; ++it) {
       residuals(mounting, r);
       select(r);
-      // Numerical Jacobian: one residual evaluation per parameter.
-      constexpr double h = 1e-6;
-      for (int k = 0; k < 6; ++k) {
-        Eigen::Matrix<double, 6, 1> xi = Eigen::Matrix<double, 6, 1>::Zero();
-        xi[k] = h;
-        residuals(mounting * exp_twist(xi), columns[static_cast<std::size_t>(k)]);
-      }
+      jacobian_at(mounting);
       Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
       Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
       std::size_t n = 0;
       double cost = 0;
       for (std::size_t i = 0; i < r.size(); ++i) {
         if (!keep[i]) continue;
-        Eigen::Matrix<double, 6, 1> J;
-        for (int k = 0; k < 6; ++k) J[k] = (columns[static_cast<std::size_t>(k)][i] - r[i]) / h;
+        const Eigen::Matrix<double, 6, 1> J = jacobian_row(r, i);
         if (!J.allFinite()) continue;
         const double w = weight(r[i]);
         normal += w * J * J.transpose();
@@ -305,19 +314,12 @@ Result<MountingFit> refine_mounting(const CameraModel& camera,
   // around it, so points (or frames) are not independent. (J^T W J)^-1 alone, as if they were,
   // said 0.2 mm where seeds differ by 3 mm.
   {
-    constexpr double h = 1e-6;
-    std::array<std::vector<double>, 6> columns;
-    for (int k = 0; k < 6; ++k) {
-      Eigen::Matrix<double, 6, 1> xi = Eigen::Matrix<double, 6, 1>::Zero();
-      xi[k] = h;
-      residuals(*mounting * exp_twist(xi), columns[static_cast<std::size_t>(k)]);
-    }
+    jacobian_at(*mounting);
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
     std::map<long, Eigen::Matrix<double, 6, 1>> scores;
     for (std::size_t i = 0; i < r.size(); ++i) {
       if (!keep[i]) continue;
-      Eigen::Matrix<double, 6, 1> J;
-      for (int k = 0; k < 6; ++k) J[k] = (columns[static_cast<std::size_t>(k)][i] - r[i]) / h;
+      const Eigen::Matrix<double, 6, 1> J = jacobian_row(r, i);
       if (!J.allFinite()) continue;
       const double w = weight(r[i]);
       H += w * J * J.transpose();
