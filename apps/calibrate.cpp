@@ -324,6 +324,11 @@ int run_calibrate_mounting(const CalibrateMountingOptions& o) {
                   !head_windows ? head_windows.message() : obstacle_windows.message());
     return 1;
   }
+  std::printf(
+      "track smoothing (cross-validated): head +- %.0f / %.0f ms, obstacle +- %.0f / %.0f "
+      "ms (position / rotation)\n",
+      1e3 * head_windows->position_s, 1e3 * head_windows->rotation_s,
+      1e3 * obstacle_windows->position_s, 1e3 * obstacle_windows->rotation_s);
   const Pose T_body_sensor = sensor->T_body_sensor;
   const CameraModel& camera = sensor->calibration.camera;
   std::vector<localize::MountingFrame> frames;
