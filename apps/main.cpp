@@ -262,6 +262,9 @@ int main(int argc, char** argv) {
       ->add_option("--time-offset-range", map_camera.time_offset_range,
                    "auto searches 0 +- this [s]")
       ->capture_default_str();
+  map_camera_cmd->add_option("--height", map_camera.height_map,
+                             "A height map of the room (map depth): auto leaves out what stands "
+                             "on the floor");
   map_camera_cmd->add_option("--occupancy-res", map_camera.occupancy_resolution,
                              "Occupancy grid resolution [m] (default: the grid's)");
   map_camera_cmd->add_option("--open", map_camera.open, "Opening element size [cells]")

@@ -18,6 +18,7 @@
 #include "core/blobs.h"
 #include "core/colour_classes.h"
 #include "core/floor_mosaic.h"
+#include "core/height_map.h"
 #include "core/image_io.h"
 #include "core/occupancy_grid.h"
 #include "kernels/camera_path.h"
@@ -210,6 +211,32 @@ int run_map_camera(const MapCameraOptions& o) {
     const OffsetFrames offset_input = offset_frames(*sensor, 180, 30);
     localize::ClockOffsetOptions offset_options;
     offset_options.half_range_s = o.time_offset_range;
+    std::optional<OccupancyGrid> raised;
+    if (!o.height_map.empty()) {
+      auto heights = read_height_map(o.height_map);
+      if (!heights) {
+        spdlog::error("map camera: --height: {}", heights.message());
+        return 2;
+      }
+      raised = OccupancyGrid::filled(heights->grid, kOccFree);
+      std::size_t cells = 0;
+      for (std::size_t c = 0; c < heights->height.size(); ++c) {
+        if (heights->height[c] > 0.02f) {
+          raised->cells[c] = kOccOccupied;
+          ++cells;
+        }
+      }
+      inflate_occupied(*raised, 0.05);
+      std::printf("clock offset: %zu height-map cells above 2 cm left out, grown by 5 cm\n", cells);
+      offset_options.off_floor = [&raised](double x, double y) {
+        const GridSpec& g = raised->grid;
+        const double fi = std::floor((x - g.x0) / g.resolution);
+        const double fj = std::floor((y - g.y0) / g.resolution);
+        if (fi < 0 || fj < 0 || fi >= g.width || fj >= g.height) return false;
+        return raised->at(static_cast<std::uint32_t>(fi), static_cast<std::uint32_t>(fj)) ==
+               kOccOccupied;
+      };
+    }
     offset_options.body_margin_m = o.body_margin + 0.02;
     const localize::PoseHistory& track = *sensor->body_track;
     const Pose T_body_sensor = sensor->T_body_sensor;

@@ -11,7 +11,10 @@ struct MapCameraOptions {
   // The sensor-to-mocap clock offset: seconds, or "auto" (estimated from the frames themselves
   // over 0 +- time_offset_range).
   std::string time_offset = "0";
-  double time_offset_range = 0.1;   // [s]
+  double time_offset_range = 0.1;  // [s]
+  // A height map (stepmap map depth) of the same room: auto leaves out the floor within 5 cm of
+  // its cells above 2 cm (boxes, steps), which break the floor-plane assumption.
+  std::string height_map;
   double occupancy_resolution = 0;  // 0: the mosaic's
   std::uint32_t open = 3;           // the opening's square element [cells]
   std::string robot = "hrp2";       // the robot whose feet are masked (robot.csv + head pose)

@@ -110,6 +110,7 @@ PairCurve pair_curve(const CameraModel& camera, double fold_r2, const OffsetFram
   for (double Y = std::floor(box[1] / step) * step; Y <= box[3]; Y += step) {
     for (double X = std::floor(box[0] / step) * step; X <= box[2]; X += step) {
       if (std::hypot(X - eye_a.x(), Y - eye_a.y()) > o.max_range_m) continue;
+      if (o.off_floor && o.off_floor(X, Y)) continue;
       double u = 0, v = 0;
       if (!project(camera, fold_r2, pa[centre], X, Y, o.border_px, u, v) ||
           !project(camera, fold_r2, pb[centre], X, Y, o.border_px, u, v)) {

@@ -52,6 +52,11 @@ struct ClockOffsetOptions {
   std::uint32_t bootstrap_rounds = 200;
   double block_s = 1.0;  // bootstrap blocks: pairs whose first frames fall in the same second
   std::uint64_t seed = 1;
+  // Where the floor is not flat (a height map's boxes and steps, grown by a margin): floor
+  // points there are left out. Warped as if they were floor, the tops and sides of what stands
+  // on it disagree between frames at every offset, and pull the estimate (8.6 ms over 10 s of
+  // `lab`). Empty: every point is taken as floor.
+  std::function<bool(double x, double y)> off_floor;
 };
 
 struct ClockOffsetEstimate {

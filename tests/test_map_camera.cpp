@@ -461,6 +461,59 @@ TEST(MapCamera, MovedObstacleDisappearsFromWhereItWas) {
   if (!HasFailure()) fs::remove_all(dir);
 }
 
+// Over 10 s of `lab` the step and the boxes come into view. Warped as if they were floor, they
+// disagree between frames at every offset and pulled the automatic estimate 8.6 ms off. With the
+// depth path's height map of the same walk (not the truth), the estimate leaves them out and
+// comes within one mocap frame of the simulator's offset.
+TEST(MapCamera, ClockOffsetWithBoxesInViewLeavesOutWhatTheHeightMapRaises) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_clock_offset_heights";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path rec = dir / "rec";
+  auto [status, output] =
+      run_stepmap("sim --scene lab --frames 150 --seed 1 --out " + rec.string());
+  ASSERT_EQ(status, 0) << output;
+  std::ifstream clocks_file(rec / "truth" / "clocks.json");
+  const auto clocks = nlohmann::json::parse(clocks_file);
+  const double truth = clocks["sensors"]["head_camera"]["sensor_to_mocap_offset_s"].get<double>();
+  char depth_offset[32];
+  std::snprintf(depth_offset, sizeof depth_offset, "%.6f",
+                clocks["sensors"]["depth"]["sensor_to_mocap_offset_s"].get<double>());
+  std::tie(status, output) =
+      run_stepmap("map depth --recording " + rec.string() + " --sensor depth --offset " +
+                  depth_offset + " --grid=-2,-2,4,4,0.01 --out " + (dir / "depth").string());
+  if (status != 0 && output.find("mesa-vulkan-drivers") != std::string::npos &&
+      !std::getenv("STEPMAP_REQUIRE_VULKAN")) {
+    GTEST_SKIP() << "SKIPPED (no Vulkan device): " << output;
+  }
+  ASSERT_EQ(status, 0) << output;
+  {
+    std::ofstream classes(dir / "classes.yaml");
+    classes << "classes:\n  - {name: red, y: [60, 110], u: [90, 140], v: [190, 255]}\n";
+  }
+  std::tie(status, output) = run_stepmap(
+      "map camera --recording " + rec.string() + " --classes " + (dir / "classes.yaml").string() +
+      " --time-offset auto --height " + (dir / "depth" / "height.yaml").string() +
+      " --grid=-2,-2,4,4,0.01 --out " + (dir / "map").string());
+  ASSERT_EQ(status, 0) << output;
+  std::printf("%s", output.c_str());
+  EXPECT_NE(output.find("height-map cells above 2 cm left out"), std::string::npos) << output;
+  std::ifstream estimate_file(dir / "map" / "clock_offset.json");
+  const auto estimate = nlohmann::json::parse(estimate_file);
+  const double estimated = estimate["sensor_to_mocap_offset_s"].get<double>();
+  std::printf("clock offset with the height map: %.2f ms, truth %.2f ms\n", 1e3 * estimated,
+              1e3 * truth);
+  EXPECT_LT(std::abs(estimated - truth), 1.0 / 240);
+  // A height map that cannot be read stops before any work.
+  std::tie(status, output) =
+      run_stepmap("map camera --recording " + rec.string() + " --classes " +
+                  (dir / "classes.yaml").string() + " --time-offset auto --height " +
+                  (dir / "none.yaml").string() + " --out " + (dir / "map2").string());
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(output.find("--height"), std::string::npos) << output;
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
 // Paper 000 refined the camera's mounting on its marker body with a marker-equipped obstacle
 // whose position the mocap gave. `lab-dynamic` has one: the orange patch (0.5 x 0.5 m, 3 mm
 // thick) crossing the room on the mocap body `obstacle`. The recording's T_body_sensor is the
