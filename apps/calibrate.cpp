@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -316,9 +315,8 @@ int run_calibrate_mounting(const CalibrateMountingOptions& o) {
   // Both tracks smoothed, each with the windows cross-validation picks for it: the head's
   // interpolated rotation noise (about 2 mrad with the simulator's markers) is 4 mm on the floor
   // 2 m ahead, more than the mounting error sought.
-  constexpr std::array<double, 6> kWindows{0.02, 0.04, 0.08, 0.15, 0.25, 0.4};
-  auto head_windows = sensor->body_track->choose_smoothing_windows(kWindows);
-  auto obstacle_windows = obstacle_track.choose_smoothing_windows(kWindows);
+  auto head_windows = sensor->body_track->choose_smoothing_windows();
+  auto obstacle_windows = obstacle_track.choose_smoothing_windows();
   if (!head_windows || !obstacle_windows) {
     spdlog::error("calibrate mounting: {}",
                   !head_windows ? head_windows.message() : obstacle_windows.message());

@@ -2,7 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -245,8 +244,7 @@ int run_map_camera(const MapCameraOptions& o) {
     // every frame falls at the same phase between two mocap frames. Marker noise moves a head's
     // rotation far more than its centre (1 mrad is 2 mm on the floor 2 m away), so position and
     // rotation each get the window that predicts held-out mocap frames best.
-    constexpr std::array<double, 6> kWindows{0.02, 0.04, 0.08, 0.15, 0.25, 0.4};  // +- [s]
-    auto windows = track.choose_smoothing_windows(kWindows);
+    auto windows = track.choose_smoothing_windows();
     if (!windows) {
       spdlog::error("map camera: --time-offset auto: {}", windows.message());
       return 1;

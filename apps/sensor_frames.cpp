@@ -55,7 +55,6 @@ Result<SensorFrames> sensor_frames(const Recording& recording, const SensorFrame
     return make_error("body '" + body->name +
                       "' has no T_body_sensor (run stepmap calibrate extrinsics)");
   }
-  out.has_body_track = body != nullptr;
   localize::PoseHistory history =
       body ? body_track(recording, *body, o.offset_s) : localize::PoseHistory();
   out.has_robot_body = o.robot && body && !recording.robot.states.empty();

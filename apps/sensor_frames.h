@@ -32,7 +32,6 @@ struct SensorFrames {
   SensorEntry sensor;
   CameraCalibration calibration;
   std::filesystem::path calibration_dir;  // files the calibration names are relative to it
-  bool has_body_track = false;            // on a mocap body (else fixed)
   bool has_robot_body = false;            // robot boxes computed per frame
   std::vector<SensorFrame> frames;
   // The sensor's mocap body track and its mounting (a fixed sensor has none): the sensor's pose at

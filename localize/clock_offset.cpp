@@ -55,12 +55,11 @@ void sample_rgb(const ImageRGB8View& image, double u, double v, float out[3]) {
 
 // The floor the camera sees, as an axis-aligned box: a 9 x 9 grid of pixels cast onto z = 0,
 // rays clipped at max_range.
-bool floor_footprint(const CameraModel& camera, const Pose& T_world_cam, double max_range,
+void floor_footprint(const CameraModel& camera, const Pose& T_world_cam, double max_range,
                      double box[4]) {
   box[0] = box[1] = std::numeric_limits<double>::infinity();
   box[2] = box[3] = -std::numeric_limits<double>::infinity();
   const Eigen::Vector3d eye = T_world_cam.translation();
-  bool any = false;
   for (int a = 0; a <= 8; ++a) {
     for (int b = 0; b <= 8; ++b) {
       const double u = (camera.width - 1.0) * a / 8, v = (camera.height - 1.0) * b / 8;
@@ -75,10 +74,8 @@ bool floor_footprint(const CameraModel& camera, const Pose& T_world_cam, double 
       box[1] = std::min(box[1], hit.y());
       box[2] = std::max(box[2], hit.x());
       box[3] = std::max(box[3], hit.y());
-      any = true;
     }
   }
-  return any;
 }
 
 struct PairCurve {
@@ -101,7 +98,7 @@ PairCurve pair_curve(const CameraModel& camera, double fold_r2, const OffsetFram
     pb[k] = projector_of(poses_b[k]);
   }
   double box[4];
-  if (!floor_footprint(camera, poses_a[centre], o.max_range_m, box)) return curve;
+  floor_footprint(camera, poses_a[centre], o.max_range_m, box);
   const Eigen::Vector3d eye_a = poses_a[centre].translation(),
                         eye_b = poses_b[centre].translation();
   const double outlier = 3.0 * o.outlier_rms * o.outlier_rms;

@@ -6,10 +6,10 @@
 // its body's origin and aligned with its axes. In each frame, its outline in the image (the edge of
 // its colour class's largest blob) is cast onto the floor through the camera pose under the current
 // mounting, and taken into the obstacle's frame. There each outline point should lie on the
-// rectangle's edge. The mounting that minimises the squared distances (Gauss-Newton on a 6-DoF
-// correction, T_body_sensor * Exp([rho, phi]), Huber-weighted; points more than 5 cm off are left
-// out) is the refined one. A frame gives the outline as the image shows it. Where the robot's legs,
-// the obstacle's marker mast or another patch hide part of it, the outline there is not the
+// rectangle's edge. The mounting that minimises the squared distances (Levenberg-Marquardt on a
+// 6-DoF correction, T_body_sensor * Exp([rho, phi]), Huber-weighted; points more than 5 cm off are
+// left out) is the refined one. A frame gives the outline as the image shows it. Where the robot's
+// legs, the obstacle's marker mast or another patch hide part of it, the outline there is not the
 // obstacle's. Those points lie inside the rectangle, all on one side, and a Huber weight lets
 // them pull the fit (26 mm on `lab-dynamic`, whose crossing patch slides over the blue one).
 // The fit is therefore redone with Tukey's biweight, whose weight falls to zero. Outline points

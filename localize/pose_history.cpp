@@ -101,6 +101,17 @@ Result<Eigen::Vector3d> local_quadratic(const Rows& poses, double t, double half
   return Eigen::Vector3d(coefficients.row(0).transpose());
 }
 
+// The channels the fits smooth: a frame's position, and its rotation as a rotation vector about
+// R0 (the rotation the fit is centred on).
+Eigen::Vector3d position_of(const StampedPose& p) {
+  return p.T_world_body.translation();
+}
+
+Eigen::Vector3d rotation_about(const Eigen::Matrix3d& R0, const StampedPose& p) {
+  const Eigen::AngleAxisd r(R0.transpose() * p.T_world_body.linear());
+  return r.angle() * r.axis();
+}
+
 }  // namespace
 
 Result<Pose> PoseHistory::smoothed_at_mocap_time(double t, double half_window_s,
@@ -113,17 +124,14 @@ Result<Pose> PoseHistory::smoothed_at_mocap_time(double t, double half_window_s,
   auto centre = at_mocap_time(t);
   if (!centre) return centre.error();
   const Eigen::Matrix3d R0 = centre->linear();
-  auto position = local_quadratic(
-      poses_, t, half_window_s, options_.max_gap_s,
-      [](const StampedPose& p) { return p.T_world_body.translation(); }, poses_.end());
+  const auto rotation_channel = [&](const StampedPose& p) {
+    return rotation_about(R0, p);
+  };
+  auto position =
+      local_quadratic(poses_, t, half_window_s, options_.max_gap_s, position_of, poses_.end());
   if (!position) return position.error();
-  auto rotation = local_quadratic(
-      poses_, t, rotation_half_window_s, options_.max_gap_s,
-      [&](const StampedPose& p) {
-        const Eigen::AngleAxisd r(R0.transpose() * p.T_world_body.linear());
-        return Eigen::Vector3d(r.angle() * r.axis());
-      },
-      poses_.end());
+  auto rotation = local_quadratic(poses_, t, rotation_half_window_s, options_.max_gap_s,
+                                  rotation_channel, poses_.end());
   if (!rotation) return rotation.error();
   Pose out = Pose::Identity();
   const double angle = rotation->norm();
@@ -151,18 +159,15 @@ Result<SmoothingWindows> PoseHistory::choose_smoothing_windows(std::span<const d
     const auto held = poses_.begin() + static_cast<std::ptrdiff_t>(i);
     if (held->t - reach < poses_.front().t || held->t + reach > poses_.back().t) continue;
     const Eigen::Matrix3d R0 = held->T_world_body.linear();
+    const auto rotation_channel = [&](const StampedPose& q) {
+      return rotation_about(R0, q);
+    };
     bool all = true;
     for (std::size_t k = 0; k < n && all; ++k) {
-      auto fit_p = local_quadratic(
-          poses_, held->t, candidates_s[k], options_.max_gap_s,
-          [](const StampedPose& q) { return q.T_world_body.translation(); }, held);
-      auto fit_r = local_quadratic(
-          poses_, held->t, candidates_s[k], options_.max_gap_s,
-          [&](const StampedPose& q) {
-            const Eigen::AngleAxisd a(R0.transpose() * q.T_world_body.linear());
-            return Eigen::Vector3d(a.angle() * a.axis());
-          },
-          held);
+      auto fit_p =
+          local_quadratic(poses_, held->t, candidates_s[k], options_.max_gap_s, position_of, held);
+      auto fit_r = local_quadratic(poses_, held->t, candidates_s[k], options_.max_gap_s,
+                                   rotation_channel, held);
       all = fit_p.ok() && fit_r.ok();
       if (all) {
         p[k] = *fit_p - held->T_world_body.translation();

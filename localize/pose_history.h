@@ -4,6 +4,7 @@
 // the mocap system's latency); the pose there is interpolated between the two bracketing frames
 // (linear in position, slerp in rotation). A time outside the history, or inside a gap longer than
 // the allowed one (the body was occluded), is an error, never an extrapolation.
+#include <array>
 #include <cstddef>
 #include <deque>
 #include <span>
@@ -24,6 +25,11 @@ struct StampedPose {
   double t = 0;  // mocap clock [s]
   Pose T_world_body = Pose::Identity();
 };
+
+// The half windows choose_smoothing_windows tries by default [s]: from a few mocap frames to
+// half a step cycle.
+inline constexpr std::array<double, 6> kSmoothingWindowCandidates{0.02, 0.04, 0.08,
+                                                                  0.15, 0.25, 0.4};
 
 // Smoothing windows chosen by leave-one-out cross-validation, and each candidate's score.
 struct SmoothingWindows {
@@ -57,8 +63,9 @@ class PoseHistory {
   // cross-validation over every `stride`-th frame, position and rotation each on its own): a
   // body that moves slowly under noisy markers gets a wide window, one that turns quickly a
   // narrow one. The data decide the trade between noise and lag.
-  Result<SmoothingWindows> choose_smoothing_windows(std::span<const double> candidates_s,
-                                                    std::size_t stride = 4) const;
+  Result<SmoothingWindows> choose_smoothing_windows(
+      std::span<const double> candidates_s = kSmoothingWindowCandidates,
+      std::size_t stride = 4) const;
 
   void set_offset(double sensor_to_mocap_offset_s) {
     options_.sensor_to_mocap_offset_s = sensor_to_mocap_offset_s;
