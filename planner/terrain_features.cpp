@@ -2,10 +2,98 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
 namespace stepmap {
+
+namespace {
+
+// The central second moments (per unit area) of a rectangle L x W at `angle`, grown by the
+// axis-aligned square of side `cell` (their Minkowski sum: the set of cell centres whose cell
+// meets the rectangle). The sum is the convex hull of the pairwise vertex sums; its moments
+// come from the polygon formulas.
+Eigen::Matrix2d grown_rectangle_moments(double length, double width, double angle, double cell) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  std::array<Eigen::Vector2d, 16> points;
+  std::size_t n = 0;
+  for (const double a : {-0.5, 0.5}) {
+    for (const double b : {-0.5, 0.5}) {
+      const Eigen::Vector2d corner(a * length * c - b * width * s, a * length * s + b * width * c);
+      for (const double dx : {-0.5, 0.5}) {
+        for (const double dy : {-0.5, 0.5}) points[n++] = corner + Eigen::Vector2d(dx, dy) * cell;
+      }
+    }
+  }
+  // Monotone chain hull, counter-clockwise.
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+    return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y());
+  });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::array<Eigen::Vector2d, 32> hull;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  --k;  // the last point repeats the first
+  double area = 0, xx = 0, yy = 0, xy = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const Eigen::Vector2d& p = hull[i];
+    const Eigen::Vector2d& q = hull[(i + 1) % k];
+    const double w = p.x() * q.y() - q.x() * p.y();
+    area += w / 2;
+    xx += w * (p.x() * p.x() + p.x() * q.x() + q.x() * q.x()) / 12;
+    yy += w * (p.y() * p.y() + p.y() * q.y() + q.y() * q.y()) / 12;
+    xy += w * (p.x() * q.y() + 2 * p.x() * p.y() + 2 * q.x() * q.y() + q.x() * p.y()) / 24;
+  }
+  Eigen::Matrix2d m;
+  m << xx / area, xy / area, xy / area, yy / area;  // centred: the hull is point-symmetric
+  return m;
+}
+
+// Gauss-Newton on (length, width, angle) until the grown rectangle's moments are `target`,
+// starting from the given values (the ungrown estimate, close). Returns false, leaving the
+// values, when it does not converge.
+bool fit_grown_rectangle(const Eigen::Matrix2d& target, double cell, double& length, double& width,
+                         double& angle) {
+  Eigen::Vector3d p(length, width, angle);
+  auto residual = [&](const Eigen::Vector3d& q) {
+    const Eigen::Matrix2d m = grown_rectangle_moments(q(0), q(1), q(2), cell) - target;
+    return Eigen::Vector3d(m(0, 0), m(0, 1), m(1, 1));
+  };
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    const Eigen::Vector3d r0 = residual(p);
+    Eigen::Matrix3d jacobian;
+    for (int d = 0; d < 3; ++d) {
+      Eigen::Vector3d q = p;
+      const double h = d == 2 ? 1e-6 : 1e-6 * std::max(p(d), cell);
+      q(d) += h;
+      jacobian.col(d) = (residual(q) - r0) / h;
+    }
+    const Eigen::Vector3d step = jacobian.fullPivLu().solve(-r0);
+    if (!step.allFinite()) return false;
+    p += step;
+    p(0) = std::max(p(0), 0.1 * cell);
+    p(1) = std::max(p(1), 0.1 * cell);
+    if (std::abs(step(0)) < 1e-7 && std::abs(step(1)) < 1e-7 && std::abs(step(2)) < 1e-7) {
+      length = p(0);
+      width = p(1);
+      angle = p(2);
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
 
 std::vector<FlatRegion> flat_regions(const HeightMap& map, const TerrainFeatureOptions& o) {
   const GridSpec& g = map.grid;
@@ -68,14 +156,33 @@ std::vector<FlatRegion> flat_regions(const HeightMap& map, const TerrainFeatureO
           std::sqrt(12.0 * major + cell_area);  // + the cell's own extent (res^2 / 12 per axis)
       r.width = std::sqrt(12.0 * minor + cell_area);
       const Eigen::Vector2d axis = eig.eigenvectors().col(1);
-      if (o.max_over_cell) {
-        // The straddling rim: a cell's projected width on the region's axes, |cos| + |sin| of
-        // the axis against the grid, half of it in expectation over where the edge falls.
-        const double rim = 0.5 * g.resolution * (std::abs(axis.x()) + std::abs(axis.y()));
-        r.length = std::max(r.length - rim, g.resolution);
-        r.width = std::max(r.width - rim, g.resolution);
-      }
       r.orientation = std::atan2(axis.y(), axis.x());
+      if (o.cell_coverage > 0) {
+        // Cell centres sample the top grown by the covered square (the straddling rim): fit the
+        // rectangle whose grown outline has the region's second moments (the sampled moments
+        // plus the cell's own res^2 / 12, as above).
+        const double grow = o.cell_coverage * g.resolution;
+        const Eigen::Matrix2d grown = cov + Eigen::Matrix2d::Identity() * (cell_area / 12.0);
+        if (!fit_grown_rectangle(grown, grow, r.length, r.width, r.orientation)) {
+          // A top too small or too square for the fit: the first-order rim, half the grown
+          // square's width projected on the axes.
+          const double rim = 0.5 * grow * (std::abs(axis.x()) + std::abs(axis.y()));
+          r.length -= rim;
+          r.width -= rim;
+        } else {
+          // An edge along the cell rows meets every straddling cell at the same phase, so the
+          // raster cannot say where in its row the edge lies: take the middle, half the growth.
+          // An edge that crosses a row's width or more over its length samples every phase, and
+          // the grown model holds; in between, in proportion.
+          const double off_rows = std::abs(std::remainder(r.orientation, std::numbers::pi / 2));
+          const double phases_length = std::min(1.0, r.width * std::sin(off_rows) / grow);
+          const double phases_width = std::min(1.0, r.length * std::sin(off_rows) / grow);
+          r.length += 0.5 * grow * (1 - phases_length);
+          r.width += 0.5 * grow * (1 - phases_width);
+        }
+        r.length = std::max(r.length, g.resolution);
+        r.width = std::max(r.width, g.resolution);
+      }
       if (r.orientation <= -std::numbers::pi / 2) r.orientation += std::numbers::pi;
       if (r.orientation > std::numbers::pi / 2) r.orientation -= std::numbers::pi;
       regions.push_back(r);

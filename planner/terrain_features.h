@@ -22,10 +22,14 @@ struct TerrainFeatureOptions {
   double floor_height = 0.02;    // regions at or below are floor
   double neighbour_step = 0.01;  // cells within this of a neighbour belong to its region [m]
   double min_area = 0.02;        // smaller regions are noise [m^2]
-  // A cell of a max-height map holds the highest point over its whole area, so a region is the
-  // top grown by the cells straddling its edges; its extents are corrected for that rim (half a
-  // cell's width projected on each axis). False for maps sampled at cell centres.
-  bool max_over_cell = true;
+  // The part of a cell, per axis, whose highest point the cell holds: 1 for a max-height map of
+  // dense points (the depth path's), (s - 1) / s for a map of the maximum over s x s samples a
+  // cell (the simulator's truth maps), 0 for a map sampled at cell centres. A region is then the
+  // set of cells whose centre lies in the top grown by that square (the cells straddling its
+  // edges), and its extents are those of the rectangle whose grown outline has the region's
+  // second moments. Unbiased over where the edges fall against the cells; an edge on a cell
+  // boundary comes out short by up to the growth.
+  double cell_coverage = 1.0;
 };
 
 // Raised flat regions, largest first.

@@ -268,11 +268,10 @@ TEST(MapDepth, BoxTopsFromTheMap) {
     ++checked;
     ASSERT_NE(found, nullptr) << object["name"];
     std::printf("  mapped %.4f x %.4f at %.4f\n", found->length, found->width, found->height);
-    // The issue asks 1 cm; the extents reach 1.0 cm at worst here (low_box's length, 0.410 for
-    // 0.40: the straddling-rim correction is first order), so the bound held is 1.2 cm until the
-    // rectangle fit is exact. Heights: 1 cm.
-    EXPECT_NEAR(found->length, std::max(a, b), 0.012) << object["name"];
-    EXPECT_NEAR(found->width, std::min(a, b), 0.012) << object["name"];
+    // The issue's 1 cm (the grown-rectangle fit gives 2.3-4.0 mm here; the first-order rim
+    // correction it replaced gave up to 10.0 mm). Heights: 1 cm.
+    EXPECT_NEAR(found->length, std::max(a, b), 0.01) << object["name"];
+    EXPECT_NEAR(found->width, std::min(a, b), 0.01) << object["name"];
     EXPECT_NEAR(found->height, top, 0.01) << object["name"];
   }
   EXPECT_EQ(checked, 2u);
