@@ -32,6 +32,15 @@ layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float n
   return push;
 }
 
+std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push) {
+  std::uint32_t v = 0;
+  if (push.size.y != 0) v |= kStageOffsets;
+  if (push.limits.z > 0) v |= kStageFlying;
+  if (push.limits.w > 0) v |= kStageSteep;
+  if (push.size.w != 0) v |= kStageBody;
+  return v;
+}
+
 layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points) {
   layouts::ScatterMaxPush push{};
   push.grid = {static_cast<float>(grid.x0), static_cast<float>(grid.y0),
@@ -73,18 +82,7 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   k.pixels_ = static_cast<std::uint32_t>(rays.size());
   k.width_ = image_width;
   k.ray_table_.assign(rays.begin(), rays.end());
-  vk::PipelineDesc desc;
-  desc.name = "depth_points";
-  desc.spirv = std::span<const std::uint32_t>(depth_points_spv);
-  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::UniformTexelBuffer,
-                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer};
-  desc.push_constant_bytes = sizeof(layouts::DepthPointsPush);
-  desc.specialization = {kDepthWorkgroup};
-  desc.max_descriptor_sets = 1;
-  auto pipeline = vk::ComputePipeline::create(ctx, desc);
-  if (!pipeline) return pipeline.error();
-  k.pipeline_ = std::move(*pipeline);
+  k.ctx_ = &ctx;
   const VkDeviceSize n = k.pixels_;
   if (n > ctx.snapshot().max_texel_buffer_elements) {
     return make_error("depth points: " + std::to_string(n) +
@@ -95,7 +93,7 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   auto depth = vk::StorageBuffer::create(ctx, n * sizeof(float), vk::HostAccess::Write, kTexels);
   auto ray_buffer = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Write, kTexels);
   auto offsets = vk::StorageBuffer::create(ctx, n * sizeof(float), vk::HostAccess::Write, kTexels);
-  auto points = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Read);
+  auto points = vk::StorageBuffer::create(ctx, n * 16, vk::HostAccess::Read, kTexels);
   auto boxes = vk::StorageBuffer::create(ctx, kMaxBodyBoxes * sizeof(layouts::BodyBoxGpu),
                                          vk::HostAccess::Write);
   if (!boxes) return boxes.error();
@@ -118,15 +116,37 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   k.depth_view_ = std::move(*depth_view);
   k.rays_view_ = std::move(*rays_view);
   k.offsets_view_ = std::move(*offsets_view);
-  const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.depth_view_.handle()},
-                                           {VK_NULL_HANDLE, k.rays_view_.handle()},
-                                           {VK_NULL_HANDLE, k.offsets_view_.handle()},
-                                           {k.points_.handle(), VK_NULL_HANDLE},
-                                           {k.boxes_.handle(), VK_NULL_HANDLE}};
-  auto set = k.pipeline_.bind(resources);
-  if (!set) return set.error();
-  k.set_ = *set;
+  // The plain variant now, so that a device that cannot build the pipeline says so at once.
+  STEPMAP_TRY(k.variant_for(make_depth_points_push(Pose::Identity(), 0, 1, k.pixels_, false)));
   return k;
+}
+
+Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsPush& push) {
+  const std::uint32_t v = depth_points_variant(push);
+  if (sets_[v] != VK_NULL_HANDLE) return v;
+  vk::PipelineDesc desc;
+  desc.name = "depth_points";
+  desc.spirv = std::span<const std::uint32_t>(depth_points_spv);
+  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::UniformTexelBuffer,
+                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::StorageBuffer};
+  desc.push_constant_bytes = sizeof(layouts::DepthPointsPush);
+  desc.specialization = {kDepthWorkgroup, (v & kStageOffsets) ? 1u : 0u,
+                         (v & kStageFlying) ? 1u : 0u, (v & kStageSteep) ? 1u : 0u,
+                         (v & kStageBody) ? 1u : 0u};
+  desc.max_descriptor_sets = 1;
+  auto pipeline = vk::ComputePipeline::create(*ctx_, desc);
+  if (!pipeline) return pipeline.error();
+  const vk::BindingResource resources[] = {{VK_NULL_HANDLE, depth_view_.handle()},
+                                           {VK_NULL_HANDLE, rays_view_.handle()},
+                                           {VK_NULL_HANDLE, offsets_view_.handle()},
+                                           {points_.handle(), VK_NULL_HANDLE},
+                                           {boxes_.handle(), VK_NULL_HANDLE}};
+  auto set = pipeline->bind(resources);
+  if (!set) return set.error();
+  pipelines_[v] = std::move(*pipeline);
+  sets_[v] = *set;
+  return v;
 }
 
 Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float> depth,
@@ -177,7 +197,9 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
     STEPMAP_TRY(frame.upload(boxes_, std::as_bytes(std::span(packed))));
     push.size.w = static_cast<std::uint32_t>(packed.size());
   }
-  return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
+  auto v = variant_for(push);
+  if (!v) return v.error();
+  return frame.dispatch(pipelines_[*v], sets_[*v], std::as_bytes(std::span(&push, 1)),
                         (pixels_ + kDepthWorkgroup - 1) / kDepthWorkgroup, 1);
 }
 
@@ -188,9 +210,20 @@ Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const 
   STEPMAP_TRY(validate(grid));
   auto path = vk::choose_scatter_path(ctx.snapshot(), request);
   if (!path) return path.error();
+  if (max_points == 0) return make_error("scatter-max: a kernel for no points");
   if (points.size() < VkDeviceSize{max_points} * 16) {
     return make_error("scatter-max: the points buffer holds fewer than " +
                       std::to_string(max_points) + " points");
+  }
+  if ((points.usage() & VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT) == 0) {
+    return make_error(
+        "scatter-max: the points buffer was not made with "
+        "VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT");
+  }
+  if (max_points > ctx.snapshot().max_texel_buffer_elements) {
+    return make_error("scatter-max: " + std::to_string(max_points) +
+                      " points; the device's texel buffers hold " +
+                      std::to_string(ctx.snapshot().max_texel_buffer_elements));
   }
   ScatterMaxKernel k;
   k.grid_ = grid;
@@ -201,10 +234,10 @@ Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const 
   desc.name = native ? "scatter_max_heights_native_float" : "scatter_max_heights";
   desc.spirv = native ? std::span<const std::uint32_t>(scatter_max_heights_native_float_spv)
                       : std::span<const std::uint32_t>(scatter_max_heights_spv);
-  desc.bindings = {vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer,
+  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
                    vk::BindingKind::StorageBuffer};
   desc.push_constant_bytes = sizeof(layouts::ScatterMaxPush);
-  desc.specialization = {kDepthWorkgroup};
+  desc.specialization = {kDepthWorkgroup, kScatterRun};
   desc.max_descriptor_sets = 1;
   auto pipeline = vk::ComputePipeline::create(ctx, desc);
   if (!pipeline) return pipeline.error();
@@ -216,7 +249,11 @@ Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const 
   if (!counts) return counts.error();
   k.heights_ = std::move(*heights);
   k.counts_ = std::move(*counts);
-  const vk::BindingResource resources[] = {{points.handle(), VK_NULL_HANDLE},
+  auto view = vk::BufferView::create(ctx, points.handle(), VK_FORMAT_R32G32B32A32_SFLOAT,
+                                     VkDeviceSize{max_points} * 16);
+  if (!view) return view.error();
+  k.points_view_ = std::move(*view);
+  const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.points_view_.handle()},
                                            {k.heights_.handle(), VK_NULL_HANDLE},
                                            {k.counts_.handle(), VK_NULL_HANDLE}};
   auto set = k.pipeline_.bind(resources);
@@ -235,7 +272,8 @@ Status ScatterMaxKernel::record(vk::FrameRecorder& frame, std::uint32_t count) {
   STEPMAP_TRY(frame.fill(counts_, 0u));
   const layouts::ScatterMaxPush push = make_scatter_max_push(grid_, count);
   return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
-                        std::max(1u, (count + kDepthWorkgroup - 1) / kDepthWorkgroup), 1);
+                        std::max(1u, (count + kPointsPerScatterGroup - 1) / kPointsPerScatterGroup),
+                        1);
 }
 
 Status ScatterMaxKernel::record_download(vk::FrameRecorder& frame) {

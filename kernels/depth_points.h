@@ -25,6 +25,9 @@ namespace stepmap::kernels {
 // or wave divides it).
 inline constexpr std::uint32_t kDepthWorkgroup = 64;
 inline constexpr std::uint32_t kMaxBodyBoxes = 32;
+// Scatter-max: consecutive points per invocation, combined per cell before the atomics.
+inline constexpr std::uint32_t kScatterRun = 4;
+inline constexpr std::uint32_t kPointsPerScatterGroup = kDepthWorkgroup * kScatterRun;
 
 // The boxes as the shader reads them (world-to-box rows, half extents plus the margin).
 std::vector<layouts::BodyBoxGpu> pack_body_boxes(std::span<const BodyBox> body, float margin);
@@ -34,6 +37,18 @@ layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float n
                                                 const PointFilters& filters = {},
                                                 std::uint32_t width = 0);
 layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points);
+
+// The pipeline variant of depth_points.comp a frame needs: one bit per stage that its push
+// constants switch on (offset mask, flying pixels, steep surfaces, body boxes), the rest compiled
+// out. 16 variants, each made the first time a frame asks for it.
+enum DepthPointsStage : std::uint32_t {
+  kStageOffsets = 1,
+  kStageFlying = 2,
+  kStageSteep = 4,
+  kStageBody = 8,
+};
+inline constexpr std::uint32_t kDepthPointsVariants = 16;
+std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push);
 
 class DepthPointsKernel {
  public:
@@ -60,16 +75,22 @@ class DepthPointsKernel {
   std::uint32_t width_ = 0;
   bool rays_uploaded_ = false;
   std::vector<std::array<float, 4>> ray_table_;
-  vk::ComputePipeline pipeline_;
+  // The pipeline variant a frame needs is made then (a few tens of ms on lavapipe, once), so the
+  // context, which outlives every kernel made from it, is kept.
+  Result<std::uint32_t> variant_for(const layouts::DepthPointsPush& push);
+  const vk::Context* ctx_ = nullptr;
+  std::array<vk::ComputePipeline, kDepthPointsVariants> pipelines_;
+  std::array<VkDescriptorSet, kDepthPointsVariants> sets_{};  // null: not made yet
   vk::StorageBuffer depth_, rays_, offsets_, points_, boxes_;
   vk::BufferView depth_view_, rays_view_, offsets_view_;  // how the shader reads the inputs
-  VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 
 class ScatterMaxKernel {
  public:
-  // A per-frame height grid for up to `max_points` points at a time. `request` picks the atomic
-  // path (runtime/capabilities.h); Auto takes the native float one where the device has it.
+  // A per-frame height grid for up to `max_points` points at a time, read from `points` (vec4s,
+  // w = 0 for none), which must have been made with VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT
+  // (DepthPointsKernel's are). `request` picks the atomic path (runtime/capabilities.h); Auto
+  // takes the native float one where the device has it.
   static Result<ScatterMaxKernel> create(const vk::Context& ctx, const GridSpec& grid,
                                          vk::StorageBuffer& points, std::uint32_t max_points,
                                          vk::ScatterRequest request = vk::ScatterRequest::Auto);
@@ -95,6 +116,7 @@ class ScatterMaxKernel {
   std::uint32_t max_points_ = 0;
   vk::ComputePipeline pipeline_;
   vk::StorageBuffer heights_, counts_;
+  vk::BufferView points_view_;  // the points as the shader reads them
   VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 

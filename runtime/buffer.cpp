@@ -61,6 +61,7 @@ Result<StorageBuffer> StorageBuffer::create(const Context& ctx, VkDeviceSize siz
   if (!device) return device.error();
   StorageBuffer sb;
   sb.device_ = std::move(device.value());
+  sb.usage_ = usage;
   if (access != HostAccess::None && !sb.device_.host_mappable()) {
     const MemoryUse use = (access == HostAccess::Write) ? MemoryUse::Upload : MemoryUse::Readback;
     auto staging = Buffer::create(

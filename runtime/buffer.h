@@ -61,6 +61,7 @@ class StorageBuffer {
 
   VkBuffer handle() const { return device_.handle(); }
   VkDeviceSize size() const { return device_.size(); }
+  VkBufferUsageFlags usage() const { return usage_; }
   bool staged() const { return staging_.has_value(); }
 
   // Where the host writes bytes destined for the device buffer, or reads what came back: the
@@ -74,6 +75,7 @@ class StorageBuffer {
  private:
   Buffer device_;
   std::optional<Buffer> staging_;
+  VkBufferUsageFlags usage_ = 0;
 };
 
 }  // namespace stepmap::vk

@@ -11,6 +11,14 @@
 
 layout(local_size_x_id = 0, local_size_y = 1, local_size_z = 1) in;
 
+// Which stages this pipeline variant holds (kernels/depth_points.h, depth_points_variant). A
+// stage that is off is compiled out: llvmpipe runs both sides of every branch under a lane mask,
+// so a filter that the push constants switch off would still pay for its texel fetches.
+layout(constant_id = 1) const bool kOffsets = true;
+layout(constant_id = 2) const bool kFlying = true;
+layout(constant_id = 3) const bool kSteep = true;
+layout(constant_id = 4) const bool kBody = true;
+
 // Inputs are read as uniform texel buffers: a texel fetch is a SIMD gather on llvmpipe, where a
 // storage-buffer load is a scalar loop over the lanes (as the warp kernel found).
 layout(set = 0, binding = 0) uniform samplerBuffer depth;    // R32_SFLOAT
@@ -23,7 +31,7 @@ layout(push_constant) uniform Push { DepthPointsPush p; };
 
 float corrected(int i) {
   float d = texelFetch(depth, i).r;
-  if (p.size.y != 0u) d -= texelFetch(offsets, i).r;
+  if (kOffsets && p.size.y != 0u) d -= texelFetch(offsets, i).r;
   return d;
 }
 
@@ -108,11 +116,11 @@ void main() {
   const vec3 c = d * ray.xyz;
   const int w = int(p.size.z);
   const int h = int(p.size.x) / w;
-  if (valid && p.limits.z > 0.0) valid = !flying(int(i), d, int(i) % w, int(i) / w, w, h);
-  if (valid && p.limits.w > 0.0) valid = !steep(c, d, int(i), int(i) % w, int(i) / w, w, h);
+  if (kFlying && valid && p.limits.z > 0.0) valid = !flying(int(i), d, int(i) % w, int(i) / w, w, h);
+  if (kSteep && valid && p.limits.w > 0.0) valid = !steep(c, d, int(i), int(i) % w, int(i) / w, w, h);
   const vec3 world = vec3(dot(p.world_row0.xyz, c) + p.world_row0.w,
                           dot(p.world_row1.xyz, c) + p.world_row1.w,
                           dot(p.world_row2.xyz, c) + p.world_row2.w);
-  if (valid && p.size.w > 0u) valid = !on_body(world);
+  if (kBody && valid && p.size.w > 0u) valid = !on_body(world);
   points[i] = valid ? vec4(world, 1.0) : vec4(0.0);
 }

@@ -161,10 +161,18 @@ class DepthConformance : public test::VulkanTest {
     std::vector<reference::Point4> points;
     std::vector<std::uint32_t> heights, counts;
   };
-  Output run_kernels(vk::Context& ctx, const DepthCase& c) {
+  // With `reuse`, the frame goes through that kernel (made for c's camera) instead of a new one.
+  Output run_kernels(vk::Context& ctx, const DepthCase& c,
+                     kernels::DepthPointsKernel* reuse = nullptr) {
     Output out;
-    auto points = kernels::DepthPointsKernel::create(ctx, c.rays, c.camera.width);
-    EXPECT_TRUE(points.ok()) << (points.ok() ? "" : points.message());
+    Result<kernels::DepthPointsKernel> made =
+        reuse ? make_error("reused")
+              : kernels::DepthPointsKernel::create(ctx, c.rays, c.camera.width);
+    if (!reuse && !made.ok()) {
+      ADD_FAILURE() << made.message();
+      return out;
+    }
+    kernels::DepthPointsKernel* points = reuse ? reuse : &*made;
     auto scatter = kernels::ScatterMaxKernel::create(ctx, c.grid, points->points(),
                                                      points->pixels(), request_);
     EXPECT_TRUE(scatter.ok()) << (scatter.ok() ? "" : scatter.message());
@@ -188,8 +196,9 @@ class DepthConformance : public test::VulkanTest {
     return out;
   }
 
-  void check_case(vk::Context& ctx, const DepthCase& c) {
-    const Output k = run_kernels(ctx, c);
+  void check_case(vk::Context& ctx, const DepthCase& c,
+                  kernels::DepthPointsKernel* reuse = nullptr) {
+    const Output k = run_kernels(ctx, c, reuse);
     std::vector<reference::Point4> ref;
     reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref,
                             c.filters, c.camera.width, c.body);
@@ -310,6 +319,40 @@ INSTANTIATE_TEST_SUITE_P(Paths, DepthScatterPath,
                                                                                  : "OrderedUint";
                          });
 
+// The point kernel compiles out the stages a frame leaves off (one pipeline variant per set of
+// filters, made when first asked for): one kernel, frames of every set in turn and then again in
+// another order, each against the reference.
+TEST_P(DepthScatterPath, OneKernelThroughFramesOfEveryFilterSet) {
+  test::Prng rng(41);
+  const DepthCase first = random_case(rng, 97, 61);
+  auto points = kernels::DepthPointsKernel::create(ctx(), first.rays, first.camera.width);
+  ASSERT_TRUE(points.ok()) << points.message();
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t v = 0; v < kernels::kDepthPointsVariants; ++v) order.push_back(v);
+  for (std::uint32_t v = kernels::kDepthPointsVariants; v-- > 0;) order.push_back(v ^ 5u);
+  for (const std::uint32_t v : order) {
+    SCOPED_TRACE(testing::Message() << "stages " << v);
+    DepthCase c = random_case(rng, 97, 61);
+    // Body boxes come only with some draws: draw until the case has them when wanted.
+    for (int draw = 0; draw < 100 && c.body.empty() == ((v & kernels::kStageBody) != 0); ++draw) {
+      c = random_case(rng, 97, 61);
+    }
+    c.camera = first.camera;
+    c.rays = first.rays;
+    if (!(v & kernels::kStageBody)) c.body.clear();
+    ASSERT_EQ(c.body.empty(), (v & kernels::kStageBody) == 0);
+    if (!(v & kernels::kStageOffsets)) c.offsets.clear();
+    if ((v & kernels::kStageOffsets) && c.offsets.empty()) c.offsets.assign(c.depth.size(), 0.01f);
+    c.filters.flying_jump = (v & kernels::kStageFlying) ? 0.05f : 0.0f;
+    c.filters.steep_cos = (v & kernels::kStageSteep) ? 0.4f : 0.0f;
+    const layouts::DepthPointsPush push =
+        kernels::make_depth_points_push(c.T_world_cam, c.near, c.far, points->pixels(),
+                                        !c.offsets.empty(), c.filters, c.camera.width);
+    ASSERT_EQ(kernels::depth_points_variant(push) & ~kernels::kStageBody, v & ~kernels::kStageBody);
+    check_case(ctx(), c, &*points);
+  }
+}
+
 TEST_P(DepthScatterPath, RandomFramesPointsAndScatterMax) {
   const std::pair<std::uint32_t, std::uint32_t> sizes[] = {
       {160, 124}, {97, 61}, {640, 480}, {1, 1}, {33, 7}};
@@ -358,7 +401,8 @@ TEST_P(DepthScatterPath, ScatterMaxUnderHeavyContentionIsExact) {
     if (p[0] >= 0.1f && p[1] >= 0.1f && p[2] > 0) p[2] = -p[2];
   }
   vk::Context& c = ctx();
-  auto buffer = vk::StorageBuffer::create(c, points.size() * 16, vk::HostAccess::Write);
+  auto buffer = vk::StorageBuffer::create(c, points.size() * 16, vk::HostAccess::Write,
+                                          VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
   ASSERT_TRUE(buffer.ok());
   auto scatter = kernels::ScatterMaxKernel::create(
       c, grid, *buffer, static_cast<std::uint32_t>(points.size()), request_);
@@ -392,7 +436,8 @@ TEST_P(DepthScatterPath, MergeAndMedianMatchTheReferenceExactly) {
         *grid_from_extent(0, 0, rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), 0.02);
     const std::uint32_t n = 20000;
     vk::Context& c = ctx();
-    auto buffer = vk::StorageBuffer::create(c, VkDeviceSize{n} * 16, vk::HostAccess::Write);
+    auto buffer = vk::StorageBuffer::create(c, VkDeviceSize{n} * 16, vk::HostAccess::Write,
+                                            VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
     ASSERT_TRUE(buffer.ok());
     auto scatter = kernels::ScatterMaxKernel::create(c, grid, *buffer, n, request_);
     auto map = kernels::DeviceHeightMap::create(c, grid);
