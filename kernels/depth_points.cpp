@@ -32,6 +32,10 @@ layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float n
   return push;
 }
 
+std::uint32_t pixels_per_invocation(std::uint32_t image_width) {
+  return image_width % 4 == 0 ? 4u : 1u;
+}
+
 std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push) {
   std::uint32_t v = 0;
   if (push.size.y != 0) v |= kStageOffsets;
@@ -131,9 +135,12 @@ Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsP
                    vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
                    vk::BindingKind::StorageBuffer};
   desc.push_constant_bytes = sizeof(layouts::DepthPointsPush);
-  desc.specialization = {kDepthWorkgroup, (v & kStageOffsets) ? 1u : 0u,
-                         (v & kStageFlying) ? 1u : 0u, (v & kStageSteep) ? 1u : 0u,
-                         (v & kStageBody) ? 1u : 0u};
+  desc.specialization = {kDepthWorkgroup,
+                         (v & kStageOffsets) ? 1u : 0u,
+                         (v & kStageFlying) ? 1u : 0u,
+                         (v & kStageSteep) ? 1u : 0u,
+                         (v & kStageBody) ? 1u : 0u,
+                         pixels_per_invocation(width_)};
   desc.max_descriptor_sets = 1;
   auto pipeline = vk::ComputePipeline::create(*ctx_, desc);
   if (!pipeline) return pipeline.error();
@@ -199,8 +206,9 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
   }
   auto v = variant_for(push);
   if (!v) return v.error();
+  const std::uint32_t per_group = kDepthWorkgroup * pixels_per_invocation(width_);
   return frame.dispatch(pipelines_[*v], sets_[*v], std::as_bytes(std::span(&push, 1)),
-                        (pixels_ + kDepthWorkgroup - 1) / kDepthWorkgroup, 1);
+                        (pixels_ + per_group - 1) / per_group, 1);
 }
 
 Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const GridSpec& grid,
@@ -242,7 +250,7 @@ Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const 
   auto pipeline = vk::ComputePipeline::create(ctx, desc);
   if (!pipeline) return pipeline.error();
   k.pipeline_ = std::move(*pipeline);
-  const VkDeviceSize bytes = VkDeviceSize{grid.cell_count()} * sizeof(std::uint32_t);
+  const VkDeviceSize bytes = layer_bytes(grid);
   auto heights = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
   auto counts = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
   if (!heights) return heights.error();

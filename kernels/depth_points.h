@@ -25,6 +25,14 @@ namespace stepmap::kernels {
 // or wave divides it).
 inline constexpr std::uint32_t kDepthWorkgroup = 64;
 inline constexpr std::uint32_t kMaxBodyBoxes = 32;
+// A grid layer on the device (the frame grid's and the global map's): one 32-bit word a cell,
+// padded to a multiple of 4 cells so that the merge moves 4 cells per 16-byte access.
+inline constexpr std::uint32_t kCellsPerMergeInvocation = 4;
+inline VkDeviceSize layer_bytes(const GridSpec& grid) {
+  const VkDeviceSize cells = grid.cell_count();
+  return (cells + kCellsPerMergeInvocation - 1) / kCellsPerMergeInvocation *
+         kCellsPerMergeInvocation * 4;
+}
 // Scatter-max: consecutive points per invocation, combined per cell before the atomics.
 inline constexpr std::uint32_t kScatterRun = 4;
 inline constexpr std::uint32_t kPointsPerScatterGroup = kDepthWorkgroup * kScatterRun;
@@ -48,6 +56,9 @@ enum DepthPointsStage : std::uint32_t {
   kStageBody = 8,
 };
 inline constexpr std::uint32_t kDepthPointsVariants = 16;
+// Pixels each invocation of depth_points.comp takes along a row: 4 where the width allows (the
+// neighbours' fetches are shared), else 1.
+std::uint32_t pixels_per_invocation(std::uint32_t image_width);
 std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push);
 
 class DepthPointsKernel {

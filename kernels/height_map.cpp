@@ -24,7 +24,7 @@ Result<DeviceHeightMap> DeviceHeightMap::create(const vk::Context& ctx, const Gr
   STEPMAP_TRY(validate(grid));
   DeviceHeightMap m;
   m.grid_ = grid;
-  const VkDeviceSize bytes = VkDeviceSize{grid.cell_count()} * 4;
+  const VkDeviceSize bytes = layer_bytes(grid);
   auto h = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
   auto c = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
   auto s = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
@@ -98,8 +98,9 @@ Status MergeHeightsKernel::record(vk::FrameRecorder& frame, std::uint32_t frame_
     return make_error("merge heights: frame index 0xFFFFFFFF is reserved");
   const layouts::MergeHeightsPush push{
       {cells_, frame_index, cumulative_max ? 1u : 0u, native_float_ ? 1u : 0u}};
+  const std::uint32_t per_group = kDepthWorkgroup * kCellsPerMergeInvocation;
   return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
-                        (cells_ + kDepthWorkgroup - 1) / kDepthWorkgroup, 1);
+                        (cells_ + per_group - 1) / per_group, 1);
 }
 
 Result<MedianHeightsKernel> MedianHeightsKernel::create(const vk::Context& ctx,

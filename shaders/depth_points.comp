@@ -18,6 +18,10 @@ layout(constant_id = 1) const bool kOffsets = true;
 layout(constant_id = 2) const bool kFlying = true;
 layout(constant_id = 3) const bool kSteep = true;
 layout(constant_id = 4) const bool kBody = true;
+// Pixels per invocation, consecutive along a row (the image width is a multiple of it): each
+// pixel's left and right neighbours are the previous and next pixel's centres, so a row of 4
+// fetches 6 + 8 pixels for its neighbourhoods rather than 20.
+layout(constant_id = 5) const int kRow = 1;
 
 // Inputs are read as uniform texel buffers: a texel fetch is a SIMD gather on llvmpipe, where a
 // storage-buffer load is a scalar loop over the lanes (as the warp kernel found).
@@ -29,52 +33,41 @@ layout(std430, set = 0, binding = 4) readonly buffer Boxes { BodyBoxGpu boxes[];
 
 layout(push_constant) uniform Push { DepthPointsPush p; };
 
-float corrected(int i) {
-  float d = texelFetch(depth, i).r;
-  if (kOffsets && p.size.y != 0u) d -= texelFetch(offsets, i).r;
-  return d;
-}
+// One pixel's measurement and ray, fetched once and shared with its neighbours.
+struct Sample {
+  float d;   // range or Z, less the offset mask
+  vec4 ray;  // w = 0: no ray
+};
 
-// A flying pixel: a ToF pixel straddling a depth edge reports a range between the two surfaces,
-// so it jumps by more than `jump * d` from both of its neighbours on one axis (left and right, or
-// above and below) and lies between them. A good pixel on an edge is continuous with one side.
-// Neighbours outside the image or invalid do not make a pixel flying.
-bool flying(int i, float d, int x, int y, int w, int h) {
-  const float jump = p.limits.z * d;
-  bool result = false;
-  if (x > 0 && x + 1 < w) {
-    const float a = corrected(i - 1), b = corrected(i + 1);
-    result = result || (abs(d - a) > jump && abs(d - b) > jump && (d - a) * (d - b) < 0.0);
-  }
-  if (y > 0 && y + 1 < h) {
-    const float a = corrected(i - w), b = corrected(i + w);
-    result = result || (abs(d - a) > jump && abs(d - b) > jump && (d - a) * (d - b) < 0.0);
-  }
-  return result;
+Sample fetch(int i) {
+  Sample s;
+  s.d = texelFetch(depth, i).r;
+  if (kOffsets && p.size.y != 0u) s.d -= texelFetch(offsets, i).r;
+  s.ray = texelFetch(rays, i);
+  return s;
 }
 
 bool usable(float d, vec4 ray) {
   return d > 0.0 && d >= p.limits.x && d <= p.limits.y && !isinf(d) && ray.w != 0.0;
 }
 
-// The tangent along one image axis: toward the neighbour (a, b: the pixel before and after) the
-// pixel is continuous with, i.e. the smaller range step, so a pixel on a box's top edge takes the
-// top's slope. Zero when neither neighbour is usable.
-vec3 tangent(vec3 c, float d, int a, int b, bool has_a, bool has_b) {
-  float da = 0.0, db = 0.0;
-  vec4 ra = vec4(0.0), rb = vec4(0.0);
-  if (has_a) {
-    da = corrected(a);
-    ra = texelFetch(rays, a);
-    has_a = usable(da, ra);
-  }
-  if (has_b) {
-    db = corrected(b);
-    rb = texelFetch(rays, b);
-    has_b = usable(db, rb);
-  }
-  if (has_a && (!has_b || abs(da - d) <= abs(db - d))) return da * ra.xyz - c;
-  if (has_b) return db * rb.xyz - c;
+// A flying pixel: a ToF pixel straddling a depth edge reports a range between the two surfaces,
+// so it jumps by more than `jump * d` from both of its neighbours on one axis (left and right, or
+// above and below) and lies between them. A good pixel on an edge is continuous with one side.
+// Neighbours outside the image or invalid do not make a pixel flying.
+bool jumps_between(float d, float a, float b) {
+  const float jump = p.limits.z * d;
+  return abs(d - a) > jump && abs(d - b) > jump && (d - a) * (d - b) < 0.0;
+}
+
+// The tangent along one image axis: toward the neighbour (a before, b after) the pixel is
+// continuous with, i.e. the smaller range step, so a pixel on a box's top edge takes the top's
+// slope. Zero when neither neighbour is usable (or in the image).
+vec3 tangent(vec3 c, float d, Sample a, Sample b, bool has_a, bool has_b) {
+  has_a = has_a && usable(a.d, a.ray);
+  has_b = has_b && usable(b.d, b.ray);
+  if (has_a && (!has_b || abs(a.d - d) <= abs(b.d - d))) return a.d * a.ray.xyz - c;
+  if (has_b) return b.d * b.ray.xyz - c;
   return vec3(0.0);
 }
 
@@ -83,9 +76,7 @@ vec3 tangent(vec3 c, float d, int a, int b, bool has_a, bool has_b) {
 // whose top the sensor never saw. So such points are dropped: the surface normal from the two
 // image-axis tangents, in the world, against cos(max slope) (p.limits.w; 0 = off). Where a
 // tangent is missing the slope is unknown and the point is kept.
-bool steep(vec3 c, float d, int i, int x, int y, int w, int h) {
-  const vec3 tx = tangent(c, d, i - 1, i + 1, x > 0, x + 1 < w);
-  const vec3 ty = tangent(c, d, i - w, i + w, y > 0, y + 1 < h);
+bool steep(vec3 tx, vec3 ty) {
   const vec3 n = cross(tx, ty);
   const float n2 = dot(n, n);
   if (n2 == 0.0) return false;
@@ -107,20 +98,47 @@ bool on_body(vec3 q) {
 }
 
 void main() {
-  const uint i = gl_GlobalInvocationID.x;
-  if (i >= p.size.x) return;
-  const float d = corrected(int(i));
-  const vec4 ray = texelFetch(rays, int(i));
-  // NaN fails every comparison, so one test rejects NaN, zero, negative and out-of-interval.
-  bool valid = usable(d, ray);
-  const vec3 c = d * ray.xyz;
+  const int first = int(gl_GlobalInvocationID.x) * kRow;
+  if (first >= int(p.size.x)) return;
   const int w = int(p.size.z);
   const int h = int(p.size.x) / w;
-  if (kFlying && valid && p.limits.z > 0.0) valid = !flying(int(i), d, int(i) % w, int(i) / w, w, h);
-  if (kSteep && valid && p.limits.w > 0.0) valid = !steep(c, d, int(i), int(i) % w, int(i) / w, w, h);
-  const vec3 world = vec3(dot(p.world_row0.xyz, c) + p.world_row0.w,
-                          dot(p.world_row1.xyz, c) + p.world_row1.w,
-                          dot(p.world_row2.xyz, c) + p.world_row2.w);
-  if (kBody && valid && p.size.w > 0u) valid = !on_body(world);
-  points[i] = valid ? vec4(world, 1.0) : vec4(0.0);
+  const int y = first / w;
+  const int x0 = first - y * w;
+  const bool neighbours = (kFlying && p.limits.z > 0.0) || (kSteep && p.limits.w > 0.0);
+  // The window along the row: the pixel before, the pixel, the pixel after.
+  Sample before = Sample(0.0, vec4(0.0));
+  Sample here = fetch(first);
+  Sample after = Sample(0.0, vec4(0.0));
+  if (neighbours && x0 > 0) before = fetch(first - 1);
+  for (int k = 0; k < kRow; ++k) {
+    const int i = first + k;
+    const int x = x0 + k;
+    if (neighbours && x + 1 < w) after = fetch(i + 1);
+    const float d = here.d;
+    // NaN fails every comparison, so one test rejects NaN, zero, negative and out-of-interval.
+    bool valid = usable(d, here.ray);
+    const vec3 c = d * here.ray.xyz;
+    if (neighbours && valid) {
+      Sample above = Sample(0.0, vec4(0.0)), below = Sample(0.0, vec4(0.0));
+      if (y > 0) above = fetch(i - w);
+      if (y + 1 < h) below = fetch(i + w);
+      if (kFlying && p.limits.z > 0.0) {
+        valid = !((x > 0 && x + 1 < w && jumps_between(d, before.d, after.d)) ||
+                  (y > 0 && y + 1 < h && jumps_between(d, above.d, below.d)));
+      }
+      if (kSteep && valid && p.limits.w > 0.0) {
+        valid = !steep(tangent(c, d, before, after, x > 0, x + 1 < w),
+                       tangent(c, d, above, below, y > 0, y + 1 < h));
+      }
+    }
+    const vec3 world = vec3(dot(p.world_row0.xyz, c) + p.world_row0.w,
+                            dot(p.world_row1.xyz, c) + p.world_row1.w,
+                            dot(p.world_row2.xyz, c) + p.world_row2.w);
+    if (kBody && valid && p.size.w > 0u) valid = !on_body(world);
+    points[i] = valid ? vec4(world, 1.0) : vec4(0.0);
+    if (k + 1 < kRow) {
+      before = here;
+      here = neighbours ? after : fetch(i + 1);
+    }
+  }
 }

@@ -10,11 +10,14 @@
 
 layout(local_size_x_id = 0, local_size_y = 1, local_size_z = 1) in;
 
-layout(std430, set = 0, binding = 0) readonly buffer FrameHeights { uint frame_heights[]; };
-layout(std430, set = 0, binding = 1) readonly buffer FrameCounts { uint frame_counts[]; };
-layout(std430, set = 0, binding = 2) buffer Heights { float heights[]; };
-layout(std430, set = 0, binding = 3) buffer Counts { uint counts[]; };
-layout(std430, set = 0, binding = 4) buffer LastSeen { uint last_seen[]; };
+// Four cells per invocation, each layer moved as one uvec4 (the layers are padded to a multiple
+// of 4 cells): on llvmpipe a storage-buffer access is a per-lane loop, and a 16-byte access costs
+// what a 4-byte one does. Heights travel as bits, so NaN (unknown) is kept exactly.
+layout(std430, set = 0, binding = 0) readonly buffer FrameHeights { uvec4 frame_heights[]; };
+layout(std430, set = 0, binding = 1) readonly buffer FrameCounts { uvec4 frame_counts[]; };
+layout(std430, set = 0, binding = 2) buffer Heights { uvec4 heights[]; };
+layout(std430, set = 0, binding = 3) buffer Counts { uvec4 counts[]; };
+layout(std430, set = 0, binding = 4) buffer LastSeen { uvec4 last_seen[]; };
 
 layout(push_constant) uniform Push { MergeHeightsPush p; };
 
@@ -23,14 +26,23 @@ float decode(uint e) {
 }
 
 void main() {
-  const uint i = gl_GlobalInvocationID.x;
-  if (i >= p.size.x) return;
-  const uint n = frame_counts[i];
-  if (n == 0u) return;
-  const float h = p.size.w != 0u ? uintBitsToFloat(frame_heights[i]) : decode(frame_heights[i]);
-  const float old = heights[i];
-  // isnan(old): the first observation of the cell takes the new value in both modes.
-  heights[i] = (p.size.z != 0u && !isnan(old)) ? max(old, h) : h;
-  counts[i] = counts[i] + n;
-  last_seen[i] = p.size.y;
+  const uint q = gl_GlobalInvocationID.x;
+  if (q * 4u >= p.size.x) return;
+  // Padding cells have a count of 0 (the frame grid is cleared whole), so they are never merged.
+  const uvec4 n = frame_counts[q];
+  if (n == uvec4(0u)) return;
+  const uvec4 frame = frame_heights[q];
+  uvec4 height = heights[q], count = counts[q], seen = last_seen[q];
+  for (int k = 0; k < 4; ++k) {
+    if (n[k] == 0u) continue;
+    const float h = p.size.w != 0u ? uintBitsToFloat(frame[k]) : decode(frame[k]);
+    const float old = uintBitsToFloat(height[k]);
+    // isnan(old): the first observation of the cell takes the new value in both modes.
+    height[k] = floatBitsToUint((p.size.z != 0u && !isnan(old)) ? max(old, h) : h);
+    count[k] += n[k];
+    seen[k] = p.size.y;
+  }
+  heights[q] = height;
+  counts[q] = count;
+  last_seen[q] = seen;
 }
