@@ -51,8 +51,8 @@ class VulkanLoopMaps final : public LoopMaps {
     if (s) s = segmentation_->record(*rec_);
     if (s)
       s = points_->record(*rec_, f.depth->metres, settings_.depth_offsets, f.T_world_depth,
-                          settings_.depth_near, settings_.depth_far, filters_, f.body);
-    if (s) s = scatter_->record(*rec_, points_->pixels());
+                          settings_.depth_near, settings_.depth_far, filters_, f.body,
+                          &*scatter_);  // the scatter-max fused into the same dispatch
     if (s) s = merge_->record(*rec_, f.index, false);
     // The planner reads the median-filtered map; the merged map stays unfiltered for the next
     // frames.

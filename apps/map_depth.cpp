@@ -231,10 +231,10 @@ int run_map_depth(const MapDepthOptions& o) {
     const Pose& T_world_sensor = *frame.T_world_sensor;
     Status s = rec->begin();
     if (s) {
+      // The scatter-max fused into the point kernel's dispatch.
       s = points->record(*rec, depth->metres, offsets, T_world_sensor, near, far, filters,
-                         *frame.body);
+                         *frame.body, &*scatter);
     }
-    if (s) s = scatter->record(*rec, points->pixels());
     if (s) s = merge->record(*rec, frame.index, o.cumulative);
     if (s && ply) s = rec->download(points->points());
     if (!s) {

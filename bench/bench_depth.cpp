@@ -110,9 +110,13 @@ void scatter_reference(benchmark::State& state, std::string sensor) {
   state.SetLabel("cpu, 1 thread");
 }
 
-// Stage `points` alone, or points + scatter-max (the scatter stage is timed as the difference
-// in the report: both run in one submit, as the mapping path records them).
-void vulkan_stage(benchmark::State& state, std::string sensor, bool with_scatter) {
+// Stage `points` alone, points + scatter-max as two dispatches (the scatter stage is timed as
+// the difference in the report: both run in one submit), or the two fused in one dispatch (as
+// the mapping path records them).
+enum class StageMode { Points, PointsThenScatter, Fused };
+void vulkan_stage(benchmark::State& state, std::string sensor, StageMode mode) {
+  const bool with_scatter = mode == StageMode::PointsThenScatter;
+  kernels::ScatterMaxKernel* fused = nullptr;
   std::string why;
   vk::Context* ctx = vulkan_context(&why);
   if (!ctx) {
@@ -137,11 +141,14 @@ void vulkan_stage(benchmark::State& state, std::string sensor, bool with_scatter
     state.SkipWithError("device buffers could not be created");
     return;
   }
-  // Verify once (and pay the pipelines' JIT) before timing.
+  if (mode == StageMode::Fused) fused = &*scatter;
+  // Verify once (and pay the pipelines' JIT) before timing: the grid, by either route,
+  // bit-exact against the reference's scatter of the kernel's points.
   bool ok = rec->begin().ok() &&
-            points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f).ok() &&
-            scatter->record(*rec, points->pixels()).ok() && rec->download(points->points()).ok() &&
-            scatter->record_download(*rec).ok() && rec->submit_and_wait().ok();
+            points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, {}, {}, fused).ok() &&
+            (fused || scatter->record(*rec, points->pixels()).ok()) &&
+            rec->download(points->points()).ok() && scatter->record_download(*rec).ok() &&
+            rec->submit_and_wait().ok();
   if (ok) {
     std::vector<reference::Point4> kernel_points(points->pixels());
     std::memcpy(kernel_points.data(), points->points().host_bytes().data(),
@@ -157,7 +164,7 @@ void vulkan_stage(benchmark::State& state, std::string sensor, bool with_scatter
   double gpu_ms = 0;
   for (auto _ : state) {
     Status st = rec->begin();
-    if (st) st = points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f);
+    if (st) st = points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, {}, {}, fused);
     if (st && with_scatter) st = scatter->record(*rec, points->pixels());
     if (!st) {
       state.SkipWithError(st.message().c_str());
@@ -271,11 +278,11 @@ void path_vulkan(benchmark::State& state, std::string sensor, std::string grid_n
   // Verify once (and pay the JIT): the frame's height grid bit-exact against the reference's
   // scatter of the kernel's own points, and the valid points the same as the reference's but for
   // the pixels at the steep threshold (under 0.5 %).
-  bool ok = rec->begin().ok() && map->record_clear(*rec).ok() &&
-            points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, filters).ok() &&
-            scatter->record(*rec, points->pixels()).ok() && merge->record(*rec, 0, false).ok() &&
-            rec->download(points->points()).ok() && scatter->record_download(*rec).ok() &&
-            rec->submit_and_wait().ok();
+  bool ok =
+      rec->begin().ok() && map->record_clear(*rec).ok() &&
+      points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, filters, {}, &*scatter).ok() &&
+      merge->record(*rec, 0, false).ok() && rec->download(points->points()).ok() &&
+      scatter->record_download(*rec).ok() && rec->submit_and_wait().ok();
   if (ok) {
     std::vector<reference::Point4> kernel_points(points->pixels());
     std::memcpy(kernel_points.data(), points->points().host_bytes().data(),
@@ -298,8 +305,8 @@ void path_vulkan(benchmark::State& state, std::string sensor, std::string grid_n
   std::uint64_t bytes_up = 0, bytes_down = 0;
   for (auto _ : state) {
     Status st = rec->begin();
-    if (st) st = points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, filters);
-    if (st) st = scatter->record(*rec, points->pixels());
+    if (st)
+      st = points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, filters, {}, &*scatter);
     if (st) st = merge->record(*rec, frame++, false);
     if (!st) {
       state.SkipWithError(st.message().c_str());
@@ -342,7 +349,8 @@ void register_depth_benchmarks() {
     benchmark::RegisterBenchmark(("depth_stage/points/reference/" + s).c_str(), points_reference, s)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
-    benchmark::RegisterBenchmark(("depth_stage/points/vulkan/" + s).c_str(), vulkan_stage, s, false)
+    benchmark::RegisterBenchmark(("depth_stage/points/vulkan/" + s).c_str(), vulkan_stage, s,
+                                 StageMode::Points)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     benchmark::RegisterBenchmark(("depth_stage/scatter_max/reference/" + s).c_str(),
@@ -350,7 +358,11 @@ void register_depth_benchmarks() {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     benchmark::RegisterBenchmark(("depth_stage/points+scatter_max/vulkan/" + s).c_str(),
-                                 vulkan_stage, s, true)
+                                 vulkan_stage, s, StageMode::PointsThenScatter)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("depth_stage/points_fused_scatter_max/vulkan/" + s).c_str(),
+                                 vulkan_stage, s, StageMode::Fused)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
   }

@@ -6,6 +6,7 @@ add_library(stepmap_kernels
   height_map.cpp
   warp_ground.cpp)
 target_link_libraries(stepmap_kernels PUBLIC stepmap_core stepmap_runtime PRIVATE shader_warp_ground shader_depth_points
+                      shader_depth_points_native_float
                       shader_scatter_max_heights shader_scatter_max_heights_native_float
                       shader_merge_heights shader_median_heights
                       shader_segment_floor shader_morph_mask shader_occupancy_from_mask)

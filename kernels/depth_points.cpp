@@ -5,6 +5,7 @@
 
 #include "runtime/context.h"
 #include "shaders/depth_points.spv.h"
+#include "shaders/depth_points_native_float.spv.h"
 #include "shaders/scatter_max_heights.spv.h"
 #include "shaders/scatter_max_heights_native_float.spv.h"
 
@@ -36,13 +37,23 @@ std::uint32_t pixels_per_invocation(std::uint32_t image_width) {
   return image_width % 4 == 0 ? 4u : 1u;
 }
 
-std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push) {
+std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push, vk::ScatterPath path) {
   std::uint32_t v = 0;
   if (push.size.y != 0) v |= kStageOffsets;
   if (push.limits.z > 0) v |= kStageFlying;
   if (push.limits.w > 0) v |= kStageSteep;
   if (push.size.w != 0) v |= kStageBody;
+  if (push.grid_size.z != 0) {
+    v |= kStageScatter;
+    if (path == vk::ScatterPath::NativeFloat) v |= kStageNativeFloat;
+  }
   return v;
+}
+
+void set_scatter_grid(layouts::DepthPointsPush& push, const GridSpec& grid) {
+  const layouts::ScatterMaxPush s = make_scatter_max_push(grid, 0);
+  push.grid = s.grid;
+  push.grid_size = {grid.width, grid.height, 1u, 0u};
 }
 
 layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points) {
@@ -121,18 +132,31 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
   k.rays_view_ = std::move(*rays_view);
   k.offsets_view_ = std::move(*offsets_view);
   // The plain variant now, so that a device that cannot build the pipeline says so at once.
-  STEPMAP_TRY(k.variant_for(make_depth_points_push(Pose::Identity(), 0, 1, k.pixels_, false)));
+  STEPMAP_TRY(
+      k.variant_for(make_depth_points_push(Pose::Identity(), 0, 1, k.pixels_, false), nullptr));
   return k;
 }
 
-Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsPush& push) {
-  const std::uint32_t v = depth_points_variant(push);
+Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsPush& push,
+                                                     const ScatterMaxKernel* scatter_into) {
+  const std::uint32_t v = depth_points_variant(
+      push, scatter_into ? scatter_into->path() : vk::ScatterPath::OrderedUint);
   if (sets_[v] != VK_NULL_HANDLE) return v;
+  // Bindings 5 and 6 are the fused scatter's frame grid; the points buffer stands in for them in
+  // the variants that compile the scatter out (a statically used binding must hold a buffer).
+  VkBuffer heights = points_.handle(), counts = points_.handle();
+  if (v & kStageScatter) {
+    heights = fused_heights_;
+    counts = fused_counts_;
+  }
+  const bool native = (v & kStageNativeFloat) != 0;
   vk::PipelineDesc desc;
-  desc.name = "depth_points";
-  desc.spirv = std::span<const std::uint32_t>(depth_points_spv);
+  desc.name = native ? "depth_points_native_float" : "depth_points";
+  desc.spirv = native ? std::span<const std::uint32_t>(depth_points_native_float_spv)
+                      : std::span<const std::uint32_t>(depth_points_spv);
   desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::UniformTexelBuffer,
                    vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::StorageBuffer,      vk::BindingKind::StorageBuffer,
                    vk::BindingKind::StorageBuffer};
   desc.push_constant_bytes = sizeof(layouts::DepthPointsPush);
   desc.specialization = {kDepthWorkgroup,
@@ -140,7 +164,8 @@ Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsP
                          (v & kStageFlying) ? 1u : 0u,
                          (v & kStageSteep) ? 1u : 0u,
                          (v & kStageBody) ? 1u : 0u,
-                         pixels_per_invocation(width_)};
+                         pixels_per_invocation(width_),
+                         (v & kStageScatter) ? 1u : 0u};
   desc.max_descriptor_sets = 1;
   auto pipeline = vk::ComputePipeline::create(*ctx_, desc);
   if (!pipeline) return pipeline.error();
@@ -148,7 +173,9 @@ Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsP
                                            {VK_NULL_HANDLE, rays_view_.handle()},
                                            {VK_NULL_HANDLE, offsets_view_.handle()},
                                            {points_.handle(), VK_NULL_HANDLE},
-                                           {boxes_.handle(), VK_NULL_HANDLE}};
+                                           {boxes_.handle(), VK_NULL_HANDLE},
+                                           {heights, VK_NULL_HANDLE},
+                                           {counts, VK_NULL_HANDLE}};
   auto set = pipeline->bind(resources);
   if (!set) return set.error();
   pipelines_[v] = std::move(*pipeline);
@@ -159,7 +186,7 @@ Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsP
 Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float> depth,
                                  std::span<const float> offsets, const Pose& T_world_cam,
                                  float near, float far, const PointFilters& filters,
-                                 std::span<const BodyBox> body) {
+                                 std::span<const BodyBox> body, ScatterMaxKernel* scatter_into) {
   if (depth.size() != pixels_) {
     return make_error("depth points: a frame of " + std::to_string(depth.size()) +
                       " pixels for a sensor of " + std::to_string(pixels_));
@@ -197,15 +224,30 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
   }
   STEPMAP_TRY(frame.upload(depth_, std::as_bytes(depth)));
   if (!offsets.empty()) STEPMAP_TRY(frame.upload(offsets_, std::as_bytes(offsets)));
+  if (scatter_into) {
+    if (scatter_into->max_points() < pixels_) {
+      return make_error("depth points: the fused scatter's kernel takes " +
+                        std::to_string(scatter_into->max_points()) + " points, the frame has " +
+                        std::to_string(pixels_));
+    }
+    if (fused_heights_ == VK_NULL_HANDLE) {
+      fused_heights_ = scatter_into->heights_buffer().handle();
+      fused_counts_ = scatter_into->counts_buffer().handle();
+    } else if (fused_heights_ != scatter_into->heights_buffer().handle()) {
+      return make_error("depth points: this kernel fuses its scatter with another frame grid");
+    }
+  }
   layouts::DepthPointsPush push =
       make_depth_points_push(T_world_cam, near, far, pixels_, !offsets.empty(), filters, width_);
+  if (scatter_into) set_scatter_grid(push, scatter_into->grid());
   if (!body.empty()) {
     const std::vector<layouts::BodyBoxGpu> packed = pack_body_boxes(body, filters.body_margin);
     STEPMAP_TRY(frame.upload(boxes_, std::as_bytes(std::span(packed))));
     push.size.w = static_cast<std::uint32_t>(packed.size());
   }
-  auto v = variant_for(push);
+  auto v = variant_for(push, scatter_into);
   if (!v) return v.error();
+  if (scatter_into) STEPMAP_TRY(scatter_into->record_clear(frame));
   const std::uint32_t per_group = kDepthWorkgroup * pixels_per_invocation(width_);
   return frame.dispatch(pipelines_[*v], sets_[*v], std::as_bytes(std::span(&push, 1)),
                         (pixels_ + per_group - 1) / per_group, 1);
@@ -275,13 +317,17 @@ Status ScatterMaxKernel::record(vk::FrameRecorder& frame, std::uint32_t count) {
     return make_error("scatter-max: " + std::to_string(count) +
                       " points, the kernel was made for " + std::to_string(max_points_));
   }
-  STEPMAP_TRY(frame.fill(
-      heights_, path_ == vk::ScatterPath::NativeFloat ? kNegativeInfinityBits : kOrderedNoPoint));
-  STEPMAP_TRY(frame.fill(counts_, 0u));
+  STEPMAP_TRY(record_clear(frame));
   const layouts::ScatterMaxPush push = make_scatter_max_push(grid_, count);
   return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
                         std::max(1u, (count + kPointsPerScatterGroup - 1) / kPointsPerScatterGroup),
                         1);
+}
+
+Status ScatterMaxKernel::record_clear(vk::FrameRecorder& frame) {
+  STEPMAP_TRY(frame.fill(
+      heights_, path_ == vk::ScatterPath::NativeFloat ? kNegativeInfinityBits : kOrderedNoPoint));
+  return frame.fill(counts_, 0u);
 }
 
 Status ScatterMaxKernel::record_download(vk::FrameRecorder& frame) {

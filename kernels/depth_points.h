@@ -47,19 +47,27 @@ layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float n
 layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points);
 
 // The pipeline variant of depth_points.comp a frame needs: one bit per stage that its push
-// constants switch on (offset mask, flying pixels, steep surfaces, body boxes), the rest compiled
-// out. 16 variants, each made the first time a frame asks for it.
+// constants switch on (offset mask, flying pixels, steep surfaces, body boxes, the fused
+// scatter-max and its atomic path), the rest compiled out. Each is made the first time a frame
+// asks for it.
 enum DepthPointsStage : std::uint32_t {
   kStageOffsets = 1,
   kStageFlying = 2,
   kStageSteep = 4,
   kStageBody = 8,
+  kStageScatter = 16,
+  kStageNativeFloat = 32,  // the fused scatter's native float atomicMax
 };
-inline constexpr std::uint32_t kDepthPointsVariants = 16;
+inline constexpr std::uint32_t kDepthPointsVariants = 64;
 // Pixels each invocation of depth_points.comp takes along a row: 4 where the width allows (the
 // neighbours' fetches are shared), else 1.
 std::uint32_t pixels_per_invocation(std::uint32_t image_width);
-std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push);
+std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push,
+                                   vk::ScatterPath path = vk::ScatterPath::OrderedUint);
+// Sets the fused scatter's grid in the push constants.
+void set_scatter_grid(layouts::DepthPointsPush& push, const GridSpec& grid);
+
+class ScatterMaxKernel;
 
 class DepthPointsKernel {
  public:
@@ -73,9 +81,13 @@ class DepthPointsKernel {
   // anything is recorded.
   // `filters` (core/depth_rays.h) drop flying pixels and points on steep surfaces; `body` (up to
   // kMaxBodyBoxes boxes) drops the points on the robot's own body, grown by filters.body_margin.
+  // With `scatter_into` (a scatter kernel made on this kernel's points) the same dispatch also
+  // scatters the points into its frame grid, cleared first: what its record() would give, bit
+  // for bit, without a second pass over the points. A kernel fuses with one frame grid only.
   Status record(vk::FrameRecorder& frame, std::span<const float> depth,
                 std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
-                const PointFilters& filters = {}, std::span<const BodyBox> body = {});
+                const PointFilters& filters = {}, std::span<const BodyBox> body = {},
+                ScatterMaxKernel* scatter_into = nullptr);
 
   vk::StorageBuffer& points() { return points_; }  // pixels x vec4, on the device
   std::uint32_t pixels() const { return pixels_; }
@@ -88,10 +100,12 @@ class DepthPointsKernel {
   std::vector<std::array<float, 4>> ray_table_;
   // The pipeline variant a frame needs is made then (a few tens of ms on lavapipe, once), so the
   // context, which outlives every kernel made from it, is kept.
-  Result<std::uint32_t> variant_for(const layouts::DepthPointsPush& push);
+  Result<std::uint32_t> variant_for(const layouts::DepthPointsPush& push,
+                                    const ScatterMaxKernel* scatter_into);
   const vk::Context* ctx_ = nullptr;
   std::array<vk::ComputePipeline, kDepthPointsVariants> pipelines_;
-  std::array<VkDescriptorSet, kDepthPointsVariants> sets_{};  // null: not made yet
+  std::array<VkDescriptorSet, kDepthPointsVariants> sets_{};                 // null: not made yet
+  VkBuffer fused_heights_ = VK_NULL_HANDLE, fused_counts_ = VK_NULL_HANDLE;  // the fused grid
   vk::StorageBuffer depth_, rays_, offsets_, points_, boxes_;
   vk::BufferView depth_view_, rays_view_, offsets_view_;  // how the shader reads the inputs
 };
@@ -108,6 +122,8 @@ class ScatterMaxKernel {
 
   // Records the clear of both layers and the scatter of `count` points.
   Status record(vk::FrameRecorder& frame, std::uint32_t count);
+  // Records the clear alone (the fused scatter of DepthPointsKernel::record does the rest).
+  Status record_clear(vk::FrameRecorder& frame);
   // Records the download of both layers (read them after the submit).
   Status record_download(vk::FrameRecorder& frame);
 
@@ -116,6 +132,7 @@ class ScatterMaxKernel {
   std::vector<std::uint32_t> heights();
   std::span<const std::uint32_t> counts();
   const GridSpec& grid() const { return grid_; }
+  std::uint32_t max_points() const { return max_points_; }
   vk::ScatterPath path() const { return path_; }
   vk::StorageBuffer& heights_buffer() { return heights_; }
   vk::StorageBuffer& counts_buffer() { return counts_; }

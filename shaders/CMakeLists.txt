@@ -1,6 +1,8 @@
 # One target per shader: shader_<name> puts "shaders/<name>.spv.h" on the include path.
 stepmap_add_shader(warp_ground ${CMAKE_CURRENT_SOURCE_DIR}/warp_ground.comp)
 stepmap_add_shader(depth_points ${CMAKE_CURRENT_SOURCE_DIR}/depth_points.comp)
+stepmap_add_shader(depth_points_native_float ${CMAKE_CURRENT_SOURCE_DIR}/depth_points.comp
+                   DEFINES STEPMAP_NATIVE_FLOAT_MAX)
 stepmap_add_shader(scatter_max_heights ${CMAKE_CURRENT_SOURCE_DIR}/scatter_max_heights.comp)
 stepmap_add_shader(scatter_max_heights_native_float
                    ${CMAKE_CURRENT_SOURCE_DIR}/scatter_max_heights.comp

@@ -7,6 +7,9 @@
 // on the robot's own body are dropped. Invalid pixels (and
 // pixels without a ray: w = 0 in the table) give w = 0. Same meaning as reference/depth_points.cpp.
 #extension GL_GOOGLE_include_directive : require
+#ifdef STEPMAP_NATIVE_FLOAT_MAX
+#extension GL_EXT_shader_atomic_float2 : require
+#endif
 #include "layouts/depth_points.h"
 
 layout(local_size_x_id = 0, local_size_y = 1, local_size_z = 1) in;
@@ -22,6 +25,9 @@ layout(constant_id = 4) const bool kBody = true;
 // pixel's left and right neighbours are the previous and next pixel's centres, so a row of 4
 // fetches 6 + 8 pixels for its neighbourhoods rather than 20.
 layout(constant_id = 5) const int kRow = 1;
+// The fused scatter-max: each point also goes into the frame's height grid here, its row's runs
+// of one cell combined (scatter_cell.glsl), so the grid needs no second pass over the points.
+layout(constant_id = 6) const bool kScatter = false;
 
 // Inputs are read as uniform texel buffers: a texel fetch is a SIMD gather on llvmpipe, where a
 // storage-buffer load is a scalar loop over the lanes (as the warp kernel found).
@@ -30,8 +36,17 @@ layout(set = 0, binding = 1) uniform samplerBuffer rays;     // R32G32B32A32_SFL
 layout(set = 0, binding = 2) uniform samplerBuffer offsets;  // R32_SFLOAT
 layout(std430, set = 0, binding = 3) writeonly buffer Points { vec4 points[]; };
 layout(std430, set = 0, binding = 4) readonly buffer Boxes { BodyBoxGpu boxes[]; };
+// The frame grid of the fused scatter (the scatter kernel's layers; any buffer when unused).
+#ifdef STEPMAP_NATIVE_FLOAT_MAX
+layout(std430, set = 0, binding = 5) buffer Heights { float heights[]; };
+#else
+layout(std430, set = 0, binding = 5) buffer Heights { uint heights[]; };
+#endif
+layout(std430, set = 0, binding = 6) buffer Counts { uint counts[]; };
 
 layout(push_constant) uniform Push { DepthPointsPush p; };
+
+#include "scatter_cell.glsl"
 
 // One pixel's measurement and ray, fetched once and shared with its neighbours.
 struct Sample {
@@ -110,6 +125,9 @@ void main() {
   Sample here = fetch(first);
   Sample after = Sample(0.0, vec4(0.0));
   if (neighbours && x0 > 0) before = fetch(first - 1);
+  int run_cell = -1;  // the fused scatter's current run
+  float run_height = 0.0;
+  uint run_count = 0u;
   for (int k = 0; k < kRow; ++k) {
     const int i = first + k;
     const int x = x0 + k;
@@ -136,9 +154,23 @@ void main() {
                             dot(p.world_row2.xyz, c) + p.world_row2.w);
     if (kBody && valid && p.size.w > 0u) valid = !on_body(world);
     points[i] = valid ? vec4(world, 1.0) : vec4(0.0);
+    if (kScatter && p.grid_size.z != 0u) {
+      const int c = valid ? grid_cell(world, p.grid, p.grid_size.xy) : -1;
+      const float z = world.z == 0.0 ? 0.0 : world.z;  // -0 -> +0
+      if (c >= 0 && c == run_cell) {
+        run_height = max(run_height, z);
+        ++run_count;
+      } else if (c >= 0) {
+        scatter_run(run_cell, run_height, run_count);
+        run_cell = c;
+        run_height = z;
+        run_count = 1u;
+      }
+    }
     if (k + 1 < kRow) {
       before = here;
       here = neighbours ? after : fetch(i + 1);
     }
   }
+  if (kScatter && p.grid_size.z != 0u) scatter_run(run_cell, run_height, run_count);
 }

@@ -161,29 +161,43 @@ class DepthConformance : public test::VulkanTest {
     std::vector<reference::Point4> points;
     std::vector<std::uint32_t> heights, counts;
   };
-  // With `reuse`, the frame goes through that kernel (made for c's camera) instead of a new one.
-  Output run_kernels(vk::Context& ctx, const DepthCase& c,
-                     kernels::DepthPointsKernel* reuse = nullptr) {
+  // Kernels a run goes through instead of new ones (made for the case's camera and grid).
+  struct Reuse {
+    kernels::DepthPointsKernel* points;
+    kernels::ScatterMaxKernel* scatter;
+  };
+  // `fused`: the point kernel scatters into the frame grid itself, with no scatter dispatch.
+  Output run_kernels(vk::Context& ctx, const DepthCase& c, const Reuse* reuse, bool fused) {
     Output out;
-    Result<kernels::DepthPointsKernel> made =
+    Result<kernels::DepthPointsKernel> made_points =
         reuse ? make_error("reused")
               : kernels::DepthPointsKernel::create(ctx, c.rays, c.camera.width);
-    if (!reuse && !made.ok()) {
-      ADD_FAILURE() << made.message();
+    if (!reuse && !made_points.ok()) {
+      ADD_FAILURE() << made_points.message();
       return out;
     }
-    kernels::DepthPointsKernel* points = reuse ? reuse : &*made;
-    auto scatter = kernels::ScatterMaxKernel::create(ctx, c.grid, points->points(),
-                                                     points->pixels(), request_);
-    EXPECT_TRUE(scatter.ok()) << (scatter.ok() ? "" : scatter.message());
+    kernels::DepthPointsKernel* points = reuse ? reuse->points : &*made_points;
+    Result<kernels::ScatterMaxKernel> made_scatter =
+        reuse ? make_error("reused")
+              : kernels::ScatterMaxKernel::create(ctx, c.grid, points->points(), points->pixels(),
+                                                  request_);
+    if (!reuse && !made_scatter.ok()) {
+      ADD_FAILURE() << made_scatter.message();
+      return out;
+    }
+    kernels::ScatterMaxKernel* scatter = reuse ? reuse->scatter : &*made_scatter;
     expect_path(*scatter);
     auto rec = vk::FrameRecorder::create(ctx);
     EXPECT_TRUE(rec.ok() && rec->begin().ok());
     EXPECT_TRUE(rec->fill(points->points(), 0xDEADBEEFu).ok());  // poison
-    const Status s1 =
-        points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far, c.filters, c.body);
+    EXPECT_TRUE(rec->fill(scatter->heights_buffer(), 0xDEADBEEFu).ok());
+    EXPECT_TRUE(rec->fill(scatter->counts_buffer(), 0xDEADBEEFu).ok());
+    const Status s1 = points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far,
+                                     c.filters, c.body, fused ? scatter : nullptr);
     EXPECT_TRUE(s1.ok()) << (s1.ok() ? "" : s1.message());
-    EXPECT_TRUE(scatter->record(*rec, points->pixels()).ok());
+    if (!fused) {
+      EXPECT_TRUE(scatter->record(*rec, points->pixels()).ok());
+    }
     EXPECT_TRUE(rec->download(points->points()).ok());
     EXPECT_TRUE(scatter->record_download(*rec).ok());
     auto stats = rec->submit_and_wait();
@@ -196,9 +210,19 @@ class DepthConformance : public test::VulkanTest {
     return out;
   }
 
-  void check_case(vk::Context& ctx, const DepthCase& c,
-                  kernels::DepthPointsKernel* reuse = nullptr) {
-    const Output k = run_kernels(ctx, c, reuse);
+  void check_case(vk::Context& ctx, const DepthCase& c, const Reuse* reuse = nullptr) {
+    const Output k = run_kernels(ctx, c, reuse, false);
+    // The fused scatter gives the same points and the same frame grid, bit for bit.
+    {
+      const Output f = run_kernels(ctx, c, reuse, true);
+      ASSERT_EQ(f.points.size(), k.points.size());
+      ASSERT_EQ(std::memcmp(f.points.data(), k.points.data(),
+                            k.points.size() * sizeof(reference::Point4)),
+                0)
+          << "the fused kernel's points differ";
+      ASSERT_EQ(f.heights, k.heights) << "the fused scatter's heights differ";
+      ASSERT_EQ(f.counts, k.counts) << "the fused scatter's counts differ";
+    }
     std::vector<reference::Point4> ref;
     reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref,
                             c.filters, c.camera.width, c.body);
@@ -320,16 +344,23 @@ INSTANTIATE_TEST_SUITE_P(Paths, DepthScatterPath,
                          });
 
 // The point kernel compiles out the stages a frame leaves off (one pipeline variant per set of
-// filters, made when first asked for): one kernel, frames of every set in turn and then again in
-// another order, each against the reference.
+// filters and scatter, made when first asked for): one kernel, frames of every set in turn and
+// then again in another order, each against the reference, each with and without the fused
+// scatter.
 TEST_P(DepthScatterPath, OneKernelThroughFramesOfEveryFilterSet) {
   test::Prng rng(41);
   const DepthCase first = random_case(rng, 97, 61);
   auto points = kernels::DepthPointsKernel::create(ctx(), first.rays, first.camera.width);
   ASSERT_TRUE(points.ok()) << points.message();
+  auto scatter = kernels::ScatterMaxKernel::create(ctx(), first.grid, points->points(),
+                                                   points->pixels(), request_);
+  ASSERT_TRUE(scatter.ok()) << scatter.message();
+  const Reuse reuse{&*points, &*scatter};
   std::vector<std::uint32_t> order;
-  for (std::uint32_t v = 0; v < kernels::kDepthPointsVariants; ++v) order.push_back(v);
-  for (std::uint32_t v = kernels::kDepthPointsVariants; v-- > 0;) order.push_back(v ^ 5u);
+  // Every set of the four filters (the scatter's bits are taken by check_case's fused run).
+  const std::uint32_t filter_sets = kernels::kStageScatter;
+  for (std::uint32_t v = 0; v < filter_sets; ++v) order.push_back(v);
+  for (std::uint32_t v = filter_sets; v-- > 0;) order.push_back(v ^ 5u);
   for (const std::uint32_t v : order) {
     SCOPED_TRACE(testing::Message() << "stages " << v);
     DepthCase c = random_case(rng, 97, 61);
@@ -339,6 +370,7 @@ TEST_P(DepthScatterPath, OneKernelThroughFramesOfEveryFilterSet) {
     }
     c.camera = first.camera;
     c.rays = first.rays;
+    c.grid = first.grid;
     if (!(v & kernels::kStageBody)) c.body.clear();
     ASSERT_EQ(c.body.empty(), (v & kernels::kStageBody) == 0);
     if (!(v & kernels::kStageOffsets)) c.offsets.clear();
@@ -349,7 +381,12 @@ TEST_P(DepthScatterPath, OneKernelThroughFramesOfEveryFilterSet) {
         kernels::make_depth_points_push(c.T_world_cam, c.near, c.far, points->pixels(),
                                         !c.offsets.empty(), c.filters, c.camera.width);
     ASSERT_EQ(kernels::depth_points_variant(push) & ~kernels::kStageBody, v & ~kernels::kStageBody);
-    check_case(ctx(), c, &*points);
+    layouts::DepthPointsPush fused = push;
+    kernels::set_scatter_grid(fused, c.grid);
+    ASSERT_EQ(
+        kernels::depth_points_variant(fused, vk::ScatterPath::NativeFloat),
+        kernels::depth_points_variant(push) | kernels::kStageScatter | kernels::kStageNativeFloat);
+    check_case(ctx(), c, &reuse);
   }
 }
 
@@ -365,7 +402,7 @@ TEST_P(DepthScatterPath, RandomFramesPointsAndScatterMax) {
       if (w * h == 1) {
         // One pixel: whatever it is, both sides agree (the case may well be invalid), with the
         // same filters and body boxes as the kernel ran.
-        const Output k = run_kernels(ctx(), c);
+        const Output k = run_kernels(ctx(), c, nullptr, false);
         std::vector<reference::Point4> ref;
         reference::depth_points(c.depth, c.rays, c.offsets, c.T_world_cam, c.near, c.far, ref,
                                 c.filters, c.camera.width, c.body);

@@ -14,6 +14,8 @@ struct DepthPointsPush {
                     // cos(max surface slope) (0 = off: no point is steep)
   uvec4 size;       // pixels, whether an offset mask is applied (0/1), image width [px],
                     // body boxes in the Boxes buffer (0 = no body filter)
+  vec4 grid;        // the fused scatter's grid: x0, y0 [m], 1 / resolution [1/m], unused
+  uvec4 grid_size;  // its width, height [cells], scatter into it (0/1), unused
 };
 
 // One box of the robot's body in depth_points.comp's Boxes buffer: the world-to-box transform's
@@ -34,7 +36,9 @@ struct ScatterMaxPush {
 STEPMAP_LAYOUT_NAMESPACE_END
 
 #ifdef __cplusplus
-static_assert(sizeof(stepmap::layouts::DepthPointsPush) == 80);
+static_assert(sizeof(stepmap::layouts::DepthPointsPush) == 112);
+static_assert(offsetof(stepmap::layouts::DepthPointsPush, grid) == 80);
+static_assert(offsetof(stepmap::layouts::DepthPointsPush, grid_size) == 96);
 static_assert(offsetof(stepmap::layouts::DepthPointsPush, world_row0) == 0);
 static_assert(offsetof(stepmap::layouts::DepthPointsPush, limits) == 48);
 static_assert(offsetof(stepmap::layouts::DepthPointsPush, size) == 64);
