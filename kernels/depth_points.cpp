@@ -34,7 +34,10 @@ layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float n
 }
 
 std::uint32_t pixels_per_invocation(std::uint32_t image_width) {
-  return image_width % 4 == 0 ? 4u : 1u;
+  for (const std::uint32_t n : {8u, 4u, 2u}) {
+    if (image_width % n == 0) return n;
+  }
+  return 1;
 }
 
 std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push, vk::ScatterPath path) {

@@ -59,8 +59,10 @@ enum DepthPointsStage : std::uint32_t {
   kStageNativeFloat = 32,  // the fused scatter's native float atomicMax
 };
 inline constexpr std::uint32_t kDepthPointsVariants = 64;
-// Pixels each invocation of depth_points.comp takes along a row: 4 where the width allows (the
-// neighbours' fetches are shared), else 1.
+// Pixels each invocation of depth_points.comp takes along a row: 8 where the width allows, else
+// 4, 2 or 1. The neighbours' fetches are shared along the row, and the fused scatter combines
+// the row's points that fall in one cell (0.39 atomics a point at 8, 0.47 at 4 on a Kinect
+// frame).
 std::uint32_t pixels_per_invocation(std::uint32_t image_width);
 std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push,
                                    vk::ScatterPath path = vk::ScatterPath::OrderedUint);
@@ -83,7 +85,9 @@ class DepthPointsKernel {
   // kMaxBodyBoxes boxes) drops the points on the robot's own body, grown by filters.body_margin.
   // With `scatter_into` (a scatter kernel made on this kernel's points) the same dispatch also
   // scatters the points into its frame grid, cleared first: what its record() would give, bit
-  // for bit, without a second pass over the points. A kernel fuses with one frame grid only.
+  // for bit, without a second pass over the points. A kernel fuses with one frame grid only (its
+  // fused pipelines keep that grid's buffers bound), so the scatter kernel must live as long as
+  // frames are recorded with it.
   Status record(vk::FrameRecorder& frame, std::span<const float> depth,
                 std::span<const float> offsets, const Pose& T_world_cam, float near, float far,
                 const PointFilters& filters = {}, std::span<const BodyBox> body = {},

@@ -22,8 +22,8 @@ layout(constant_id = 2) const bool kFlying = true;
 layout(constant_id = 3) const bool kSteep = true;
 layout(constant_id = 4) const bool kBody = true;
 // Pixels per invocation, consecutive along a row (the image width is a multiple of it): each
-// pixel's left and right neighbours are the previous and next pixel's centres, so a row of 4
-// fetches 6 + 8 pixels for its neighbourhoods rather than 20.
+// pixel's left and right neighbours are the previous and next pixel's centres, so a row of 8
+// fetches 10 + 16 pixels for its neighbourhoods rather than 40.
 layout(constant_id = 5) const int kRow = 1;
 // The fused scatter-max: each point also goes into the frame's height grid here, its row's runs
 // of one cell combined (scatter_cell.glsl), so the grid needs no second pass over the points.
