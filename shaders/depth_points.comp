@@ -125,9 +125,7 @@ void main() {
   Sample here = fetch(first);
   Sample after = Sample(0.0, vec4(0.0));
   if (neighbours && x0 > 0) before = fetch(first - 1);
-  int run_cell = -1;  // the fused scatter's current run
-  float run_height = 0.0;
-  uint run_count = 0u;
+  Run run = kNoRun;  // the fused scatter's
   for (int k = 0; k < kRow; ++k) {
     const int i = first + k;
     const int x = x0 + k;
@@ -155,22 +153,12 @@ void main() {
     if (kBody && valid && p.size.w > 0u) valid = !on_body(world);
     points[i] = valid ? vec4(world, 1.0) : vec4(0.0);
     if (kScatter && p.grid_size.z != 0u) {
-      const int c = valid ? grid_cell(world, p.grid, p.grid_size.xy) : -1;
-      const float z = world.z == 0.0 ? 0.0 : world.z;  // -0 -> +0
-      if (c >= 0 && c == run_cell) {
-        run_height = max(run_height, z);
-        ++run_count;
-      } else if (c >= 0) {
-        scatter_run(run_cell, run_height, run_count);
-        run_cell = c;
-        run_height = z;
-        run_count = 1u;
-      }
+      add_point(run, valid ? grid_cell(world, p.grid, p.grid_size.xy) : -1, world.z);
     }
     if (k + 1 < kRow) {
       before = here;
       here = neighbours ? after : fetch(i + 1);
     }
   }
-  if (kScatter && p.grid_size.z != 0u) scatter_run(run_cell, run_height, run_count);
+  if (kScatter && p.grid_size.z != 0u) end_run(run);
 }

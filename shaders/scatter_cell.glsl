@@ -7,7 +7,7 @@
 //    encoded height.
 //  - native: atomicMax on the float itself over a grid cleared to -inf. The float maximum of a
 //    set is one of its members, so this is bit-exact too, provided -0 and +0 never meet (IEEE
-//    leaves max(-0, +0) open): callers fold -0 to +0.
+//    leaves max(-0, +0) open): add_point folds -0 to +0.
 // A run's maximum and count are exact in any grouping, so combining points before the atomics
 // (on llvmpipe each is a per-lane compare-and-swap loop) changes no bit.
 
@@ -34,4 +34,31 @@ void scatter_run(int cell, float h, uint n) {
   atomicMax(heights[cell], ordered(h));
 #endif
   atomicAdd(counts[cell], n);
+}
+
+// The run an invocation is gathering: consecutive points in one cell (-1: none yet).
+struct Run {
+  int cell;
+  float height;
+  uint count;
+};
+
+const Run kNoRun = Run(-1, 0.0, 0u);
+
+// Adds a point of height z in `cell` (-1: off the grid or invalid, skipped) to the run, first
+// scattering the run when the point starts a new one. -0 is folded to +0 here.
+void add_point(inout Run run, int cell, float z) {
+  if (cell < 0) return;
+  const float h = z == 0.0 ? 0.0 : z;
+  if (cell == run.cell) {
+    run.height = max(run.height, h);
+    ++run.count;
+  } else {
+    scatter_run(run.cell, run.height, run.count);
+    run = Run(cell, h, 1u);
+  }
+}
+
+void end_run(Run run) {
+  scatter_run(run.cell, run.height, run.count);
 }

@@ -3,7 +3,7 @@
 // height per cell), with a count layer; the atomic paths and their exactness are in
 // scatter_cell.glsl. The native path (STEPMAP_NATIVE_FLOAT_MAX) is built as its own module and
 // used only where the device reports VK_EXT_shader_atomic_float2's
-// shaderBufferFloat32AtomicMinMax. NaN is rejected by the point stage; -0 is folded to +0 here.
+// shaderBufferFloat32AtomicMinMax. NaN is rejected by the point stage; -0 is folded to +0 (add_point).
 // Same meaning as reference/scatter_max_heights.cpp.
 #extension GL_GOOGLE_include_directive : require
 #ifdef STEPMAP_NATIVE_FLOAT_MAX
@@ -34,25 +34,12 @@ layout(constant_id = 1) const uint kRun = 4u;
 
 void main() {
   const uint first = gl_GlobalInvocationID.x * kRun;
-  int cell = -1;
-  float h = 0.0;
-  uint n = 0u;
+  Run run = kNoRun;
   for (uint k = 0u; k < kRun; ++k) {
     const uint i = first + k;
     if (i >= p.size.z) break;
     const vec4 q = texelFetch(points, int(i));
-    const int c = q.w == 0.0 ? -1 : grid_cell(q.xyz, p.grid, p.size.xy);
-    if (c < 0) continue;
-    const float z = q.z == 0.0 ? 0.0 : q.z;  // -0 -> +0
-    if (c == cell) {
-      h = max(h, z);
-      ++n;
-    } else {
-      scatter_run(cell, h, n);
-      cell = c;
-      h = z;
-      n = 1u;
-    }
+    add_point(run, q.w == 0.0 ? -1 : grid_cell(q.xyz, p.grid, p.size.xy), q.z);
   }
-  scatter_run(cell, h, n);
+  end_run(run);
 }
