@@ -116,6 +116,7 @@ planner::PlannerOptions mode_options(const std::string& mode) {
     o.lattice_xy = 0.02;
     o.heading_bins = 24;
     o.deadline_s = 0.8;
+    o.repair_expansions = 0;
   }
   if (mode == "anytime") {
     o.epsilon = 3.0;
@@ -147,10 +148,14 @@ void plan_bench(benchmark::State& state, std::string map, std::string mode) {
 }
 
 // After the robot takes two steps of a lab plan: the replan with reuse against a plan from scratch.
+// `which` is step, obstacle or goal, at epsilon 3; with a loop- prefix, in the options `stepmap
+// demo` plans with (mode "loop", its reuse_epsilon as the closed loop sets it).
 void replan_bench(benchmark::State& state, std::string which, bool reuse) {
   const Query q = make_query("lab");
-  planner::PlannerOptions o = mode_options("eps3");
-  o.reuse_epsilon = 3.0;
+  const bool loop = which.rfind("loop-", 0) == 0;
+  if (loop) which = which.substr(5);
+  planner::PlannerOptions o = mode_options(loop ? "loop" : "eps3");
+  o.reuse_epsilon = loop ? o.epsilon + 0.5 : 3.0;
   auto p = make_planner(state, q, o);
   if (!p) return;
   const planner::PlanResult first = p->plan(q.start);
@@ -184,6 +189,59 @@ void replan_bench(benchmark::State& state, std::string which, bool reuse) {
   state.counters["cost"] = last.cost;
 }
 
+// An obstacle put onto the lab plan at 15 places (squares of 0.2, 0.3 and 0.5 m, centred on the
+// step at 30 % to 70 % of the plan), after the robot's first two steps: every replan of the
+// sweep per iteration, with reuse (mode eps3: the detour repair first) or from scratch. One
+// placement is a single draw of a search that is sensitive to where the obstacle lands; the
+// sweep is the figure to judge the repair by. Counters: repaired (of 15) and expansions (total).
+void replan_sweep_bench(benchmark::State& state, std::string mode, bool reuse) {
+  struct Case {
+    std::optional<planner::FootstepPlanner> planner;
+    planner::Stance after;
+    planner::PlanResult first;
+  };
+  std::vector<Case> cases;
+  for (double half : {0.1, 0.15, 0.25}) {
+    for (double frac : {0.3, 0.4, 0.5, 0.6, 0.7}) {
+      const Query q = make_query("lab");
+      planner::PlannerOptions o = mode_options(mode);
+      o.reuse_epsilon = mode == "loop" ? o.epsilon + 0.5 : 3.0;
+      Case c;
+      c.planner = make_planner(state, q, o);
+      if (!c.planner) return;
+      c.first = c.planner->plan(q.start);
+      if (c.first.status != planner::PlanStatus::Found || c.first.steps.size() < 6) {
+        state.SkipWithError("no first plan");
+        return;
+      }
+      c.after = c.first.start;
+      for (int k = 0; k < 2; ++k) {
+        c.after.support = c.first.steps[k].foot;
+        c.after.foot(c.after.support) = c.first.steps[k].pose;
+      }
+      const auto& s = c.first.steps[static_cast<std::size_t>(frac * c.first.steps.size())].pose;
+      OccupancyGrid* m = c.planner->mutable_terrain().mutable_occupancy();
+      block(*m, s.x - half, s.y - half, s.x + half, s.y + half);
+      c.planner->terrain_changed(0, 0, m->grid.width - 1, m->grid.height - 1);
+      cases.push_back(std::move(c));
+    }
+  }
+  std::size_t expansions = 0, repaired = 0, sweep_expansions = 0;
+  for (auto _ : state) {
+    repaired = sweep_expansions = 0;
+    for (Case& c : cases) {
+      const planner::PlanResult r =
+          reuse ? c.planner->replan(c.after, c.first) : c.planner->plan(c.after);
+      sweep_expansions += r.expansions;
+      repaired += r.reused && r.status == planner::PlanStatus::Found;
+    }
+    expansions += sweep_expansions;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(expansions));
+  state.counters["repaired"] = static_cast<double>(repaired);
+  state.counters["expansions"] = static_cast<double>(sweep_expansions);
+}
+
 }  // namespace
 
 void register_planner_benchmarks() {
@@ -195,11 +253,22 @@ void register_planner_benchmarks() {
           ->UseRealTime();
     }
   }
-  for (const char* which : {"step", "obstacle", "goal"}) {
+  for (const char* which :
+       {"step", "obstacle", "goal", "loop-step", "loop-obstacle", "loop-goal"}) {
     for (bool reuse : {true, false}) {
       benchmark::RegisterBenchmark(
           (std::string("planner/replan/") + which + "/" + (reuse ? "reuse" : "scratch")).c_str(),
           replan_bench, which, reuse)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
+  }
+  for (const char* mode : {"eps3", "loop"}) {
+    for (bool reuse : {true, false}) {
+      benchmark::RegisterBenchmark((std::string("planner/replan/obstacle-sweep-") + mode + "/" +
+                                    (reuse ? "reuse" : "scratch"))
+                                       .c_str(),
+                                   replan_sweep_bench, mode, reuse)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     }

@@ -215,6 +215,16 @@ double DistanceField::lower_bound(double x, double y) const {
   return std::max(0.0, d / kGridFactor - slack);
 }
 
+double DistanceField::separation_lower_bound(double x, double y, double tx, double ty) const {
+  const std::uint32_t a = cell_at(x, y), b = cell_at(tx, ty);
+  if (a == kNone || b == kNone || !std::isfinite(dist_[b])) return 0.0;
+  if (!std::isfinite(dist_[a])) return kInf;
+  // The graph distance between the two cells is at least the difference of their distances to
+  // the goal cells; it bounds the floor distance as lower_bound() does (grid factor, a cell
+  // diagonal at each end). The goal's moves since the build shift both alike.
+  return std::max(0.0, (dist_[a] - dist_[b]) / kGridFactor - 2.0 * grid_.resolution * M_SQRT2);
+}
+
 bool DistanceField::reachable(double x, double y) const {
   return std::isfinite(lower_bound(x, y));
 }

@@ -36,6 +36,11 @@ class DistanceField {
   // sole centre [m]; +inf when no path exists.
   double lower_bound(double x, double y) const;
   bool reachable(double x, double y) const;
+  // A lower bound on the floor distance between two sole centres, (x, y) and (tx, ty), by the
+  // triangle inequality of the field's own metric: d(p, t) >= d(p, goal) - d(t, goal). It sees
+  // walls where the straight line does not: around an obstacle between the two it grows. +inf
+  // when (x, y) has no path to the goal while (tx, ty) has.
+  double separation_lower_bound(double x, double y, double tx, double ty) const;
 
   std::uint64_t cells_updated() const { return cells_updated_; }  // work of the last upkeep
   double goal_slack_m() const { return goal_slack_; }

@@ -253,7 +253,35 @@ Status FootstepPlanner::update_maps(const OccupancyGrid* occupancy, const Height
   return ok_status();
 }
 
+double FootstepPlanner::steps_lower_bound(double distance, double turn, bool same_foot) const {
+  // Each step moves the last-placed foot's heading by at most max_turn_. To a pose of the same
+  // foot: two steps move that foot at most reach2_, and any move at all takes two. To a pose of
+  // the other foot: at least one step, the first placing it within reach_. Rounding the counts up
+  // to whole steps of the right parity would be tighter, but flat over wide regions, and a search
+  // on such plateaus wanders (thousands of expansions for a detour): they stay fractional.
+  const double by_turn = max_turn_ > 0 ? turn / max_turn_ : 0.0;
+  double n = 0;
+  if (same_foot) {
+    n = std::max(2.0 * distance / reach2_, by_turn);
+    if (distance > 1e-9 || turn > 1e-9) n = std::max(n, 2.0);
+  } else {
+    n = std::max({1.0, 1.0 + 2.0 * std::max(0.0, distance - reach_) / reach2_, by_turn});
+  }
+  return options_.step_cost * n;
+}
+
 double FootstepPlanner::h(const Stance& s) const {
+  const double bound = h_admissible(s);
+  if (!free_space_goal_ || !std::isfinite(bound)) return bound;
+  const FootPose& foot = s.foot(s.support);
+  const double c = goal_frame_cos_, sn = goal_frame_sin_;
+  const double dx = foot.x - goal_frame_.x, dy = foot.y - goal_frame_.y;
+  const double table = free_space_.at(
+      s.support, {c * dx + sn * dy, -sn * dx + c * dy, wrap_angle(foot.theta - goal_frame_.theta)});
+  return std::isfinite(table) ? std::max(bound, table) : bound;
+}
+
+double FootstepPlanner::h_admissible(const Stance& s) const {
   const Foot last = s.support;
   const FootPose& foot = s.foot(last);
   const double d = field_.lower_bound(foot.x, foot.y);
@@ -271,13 +299,7 @@ double FootstepPlanner::h(const Stance& s) const {
   const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
   const double by_heading =
       max_turn_ > 0 ? std::max(0.0, turn - options_.goal_tolerance_theta) / max_turn_ : 0.0;
-  const double bound = options_.step_cost * std::max(by_distance, by_heading);
-  if (!free_space_goal_) return bound;
-  const double c = goal_frame_cos_, sn = goal_frame_sin_;
-  const double dx = foot.x - goal_frame_.x, dy = foot.y - goal_frame_.y;
-  const double table = free_space_.at(
-      last, {c * dx + sn * dy, -sn * dx + c * dy, wrap_angle(foot.theta - goal_frame_.theta)});
-  return std::isfinite(table) ? std::max(bound, table) : bound;
+  return options_.step_cost * std::max(by_distance, by_heading);
 }
 
 bool FootstepPlanner::at_goal(const Stance& s) const {
@@ -398,14 +420,110 @@ bool FootstepPlanner::step_valid(const Stance& from, const Footstep& to, double*
   return true;
 }
 
-PlanResult FootstepPlanner::search(const Stance& start,
+struct FootstepPlanner::StanceGoal {
+  const FootstepPlanner& p;
+  // h, and the term w added to g to order OPEN: here epsilon h.
+  void estimate(const Stance& s, double epsilon, double& h, double& w) const {
+    h = p.h(s);
+    w = epsilon * h;
+  }
+  bool close(const Stance& s, std::vector<Footstep>* steps, double& cost) const {
+    Footstep closing;
+    if (!p.can_close(s, closing, cost)) return false;
+    if (steps) {
+      steps->clear();
+      if (!p.at_goal(s)) steps->push_back(closing);
+    }
+    return true;
+  }
+  double bound(double epsilon) const {
+    return p.free_space_goal_ ? kInf : epsilon;  // the table is no proven lower bound
+  }
+};
+
+// The goal of a repair: the last-placed foot within the goal tolerance of a stance on the
+// previous plan's valid tail (a target), from where that plan's next steps are still valid; the
+// rest of the tail closes the plan. Hitting a target's lattice pose exactly would take a search
+// of its own (a plateau of near misses, as at the goal); within the tolerance, the next two steps
+// of the tail are checked and costed from where the detour really ends (each is inside the
+// library's envelope, as a closing step is), and from there on the stances are the old ones.
+// The heuristic, the fewest steps into the nearest target's tolerance (over the larger of the
+// straight and the field's distance, so that it leads around the blockage rather than flooding
+// the floor in front of it) plus the tail's cost from there, is admissible for this goal; its plans
+// cost at least as much as the best plan to the goal stance, so the bound of a repaired plan is
+// measured by replan() against h(current).
+struct FootstepPlanner::RejoinGoal {
+  struct Target {
+    Foot foot;
+    FootPose pose;
+    std::size_t next;     // the tail's step that leaves this stance
+    std::size_t checked;  // the tail's steps from `next` on that are re-checked (1 or 2)
+    double rest_cost;     // of the tail after those
+  };
+  const FootstepPlanner& p;
+  std::vector<Footstep> tail;  // the previous plan from the first target's step on
+  std::vector<Target> targets;
+  // Only the estimated part (the steps into a target) is weighted by epsilon, not the tail's
+  // known cost: weighting that too would draw a weighted search to the targets nearest the goal,
+  // however long the way round to them. w <= epsilon h still holds (take the target that gives
+  // h), which is all the weighted bound needs.
+  void estimate(const Stance& s, double epsilon, double& h, double& w) const {
+    const FootPose& f = s.foot(s.support);
+    const double tol_xy = p.options_.goal_tolerance_xy, tol_theta = p.options_.goal_tolerance_theta;
+    h = w = kInf;
+    for (const Target& t : targets) {
+      const double apart = std::max(std::hypot(f.x - t.pose.x, f.y - t.pose.y),
+                                    p.field_.separation_lower_bound(f.x, f.y, t.pose.x, t.pose.y));
+      const double d = std::max(0.0, apart - tol_xy);
+      const double turn = std::max(0.0, std::abs(wrap_angle(f.theta - t.pose.theta)) - tol_theta);
+      const double steps = p.steps_lower_bound(d, turn, s.support == t.foot) +
+                           static_cast<double>(t.checked) * p.options_.step_cost;
+      h = std::min(h, steps + t.rest_cost);
+      w = std::min(w, epsilon * steps + t.rest_cost);
+    }
+  }
+  bool close(const Stance& s, std::vector<Footstep>* steps, double& cost) const {
+    const FootPose& f = s.foot(s.support);
+    const Target* chosen = nullptr;
+    for (const Target& t : targets) {
+      if (t.foot != s.support ||
+          std::hypot(f.x - t.pose.x, f.y - t.pose.y) > p.options_.goal_tolerance_xy + 1e-9 ||
+          std::abs(wrap_angle(f.theta - t.pose.theta)) > p.options_.goal_tolerance_theta + 1e-9)
+        continue;
+      Stance at = s;
+      double c = t.rest_cost;
+      bool ok = true;
+      for (std::size_t i = t.next; ok && i < t.next + t.checked; ++i) {
+        double step_cost = 0;
+        ok = p.step_valid(at, tail[i], &step_cost);
+        c += step_cost;
+        at.support = tail[i].foot;
+        at.foot(at.support) = tail[i].pose;
+        at.z(at.support) = tail[i].z;
+      }
+      if (ok && (!chosen || c < cost)) {
+        chosen = &t;
+        cost = c;
+      }
+    }
+    if (!chosen) return false;
+    if (steps) steps->assign(tail.begin() + static_cast<std::ptrdiff_t>(chosen->next), tail.end());
+    return true;
+  }
+  double bound(double) const { return kInf; }
+};
+
+template <class Goal>
+PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
                                    const std::vector<std::pair<Stance, double>>& seeds,
-                                   double incumbent_cost, double epsilon, double t0) const {
+                                   double incumbent_cost, double epsilon, double t0,
+                                   std::size_t expansion_cap) const {
   struct Node {
     Stance stance;
     StanceKey key;
     double g;
-    double h;
+    double h;  // admissible
+    double w;  // what orders OPEN: f = g + w, with w <= epsilon h
     std::uint32_t parent;
     bool closed;
   };
@@ -466,13 +584,14 @@ PlanResult FootstepPlanner::search(const Stance& start,
       n.parent = parent;
       n.stance = s;  // reached more cheaply, possibly from another stance
       n.closed = false;
-      open.push({g + epsilon * n.h, g, found});
+      open.push({g + n.w, g, found});
       return found;
     }
-    const double hv = h(s);
+    double hv = 0, wv = 0;
+    goal.estimate(s, epsilon, hv, wv);
     if (!std::isfinite(hv)) return -1;
     if (g + hv >= incumbent_cost) return -1;  // cannot beat the plan we already have
-    nodes.push_back({s, k, g, hv, parent, false});
+    nodes.push_back({s, k, g, hv, wv, parent, false});
     const std::uint32_t id = static_cast<std::uint32_t>(nodes.size() - 1);
     // Growing the index rehashes every state (a few ms at 10^5 states): within 5 ms of the
     // deadline it is put off (the table may fill to 7/8) and the search ends instead, so that the
@@ -485,7 +604,7 @@ PlanResult FootstepPlanner::search(const Stance& start,
       }
     }
     slot_of(k) = id;
-    open.push({g + epsilon * hv, g, id});
+    open.push({g + wv, g, id});
     return id;
   };
 
@@ -512,6 +631,10 @@ PlanResult FootstepPlanner::search(const Stance& start,
                    ") spent before a complete plan; returning the best partial plan";
       break;
     }
+    if (expansion_cap > 0 && out.expansions >= expansion_cap) {
+      out.reason = "expansion cap (" + std::to_string(expansion_cap) + ") reached";
+      break;
+    }
     if (nodes.size() > options_.max_states) {
       out.reason = "memory bound reached (" + std::to_string(options_.max_states) + " states)";
       break;
@@ -529,14 +652,13 @@ PlanResult FootstepPlanner::search(const Stance& start,
     }
     const std::uint32_t id = static_cast<std::uint32_t>(entry);
     Node& n = nodes[id];
-    if (n.closed || f > n.g + epsilon * n.h + 1e-12) continue;  // stale entry
+    if (n.closed || f > n.g + n.w + 1e-12) continue;  // stale entry
     n.closed = true;
     ++out.expansions;
     ++expansions_this_call_;
     if (n.h < nodes[best].h || (n.h == nodes[best].h && n.g < nodes[best].g)) best = id;
-    Footstep closing;
     double closing_cost = 0;
-    if (can_close(n.stance, closing, closing_cost) && n.g + closing_cost < incumbent_cost) {
+    if (goal.close(n.stance, nullptr, closing_cost) && n.g + closing_cost < incumbent_cost) {
       open.push({n.g + closing_cost, n.g + closing_cost, kGoalEntry | id});
     }
     const Stance here = n.stance;
@@ -578,15 +700,13 @@ PlanResult FootstepPlanner::search(const Stance& start,
   if (goal_node >= 0) {
     const std::uint32_t id = static_cast<std::uint32_t>(goal_node);
     extract(id);
-    Footstep closing;
+    std::vector<Footstep> closing;
     double closing_cost = 0;
-    can_close(nodes[id].stance, closing, closing_cost);
-    if (!at_goal(nodes[id].stance)) {
-      out.steps.push_back(closing);
-      out.cost += closing_cost;
-    }
+    goal.close(nodes[id].stance, &closing, closing_cost);
+    out.steps.insert(out.steps.end(), closing.begin(), closing.end());
+    out.cost += closing_cost;
     out.status = PlanStatus::Found;
-    out.bound = free_space_goal_ ? kInf : epsilon;  // the table is no proven lower bound
+    out.bound = goal.bound(epsilon);
   } else if (out.deadline_hit || !out.reason.empty()) {
     extract(best);
     out.status = PlanStatus::Partial;
@@ -634,7 +754,7 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
   double incumbent = kInf;
   std::size_t expansions = 0;
   for (;;) {
-    PlanResult r = search(start, {}, incumbent, eps, t0);
+    PlanResult r = search(StanceGoal{*this}, start, {}, incumbent, eps, t0);
     expansions += r.expansions;
     if (r.status == PlanStatus::Found) {
       incumbent = r.cost;
@@ -714,7 +834,7 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
   if (complete) {
     // The rest of the previous plan is still valid and still reaches the goal: keep it if it is
     // provably within reuse_epsilon of optimal (h(current) bounds the optimal cost from below).
-    const double lower = h(current);
+    const double lower = h_admissible(current);
     out.status = PlanStatus::Found;
     out.start = current;
     for (std::size_t i = k; i < previous.steps.size(); ++i) out.steps.push_back(previous.steps[i]);
@@ -729,7 +849,8 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
       return out;
     }
     // Otherwise search for something better, with the kept plan as the incumbent.
-    PlanResult better = search(current, prefix, g, std::max(options_.epsilon, 1.0), t0);
+    PlanResult better =
+        search(StanceGoal{*this}, current, prefix, g, std::max(options_.epsilon, 1.0), t0);
     if (better.status == PlanStatus::Found) {
       better.reused_steps = prefix.size();
       better.time_s = clock_() - t0;
@@ -741,14 +862,136 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
     out.time_s = clock_() - t0;
     return out;
   }
-  // Part of the plan is blocked (or the goal moved): search from the current stance, seeded with
-  // the valid prefix so the search can continue from its end.
-  PlanResult r = search(current, prefix, kInf, options_.epsilon, t0);
+  // Part of the plan is blocked: first try to step around the blockage back onto the plan's
+  // still-valid tail (a short search), and keep that when it is provably within reuse_epsilon
+  // of optimal, or when a full search finds nothing better.
+  const std::size_t blocked = k + prefix.size();
+  std::size_t repair_spent = 0;  // expansions of a repair that found no way back
+  if (blocked < previous.steps.size() && options_.repair_expansions > 0) {
+    PlanResult around = rejoin(current, previous, blocked, prefix, t0);
+    if (around.status == PlanStatus::Found) {
+      const double lower = h_admissible(current);
+      around.bound = lower > 0 ? around.cost / lower : kInf;
+      if (around.bound > options_.reuse_epsilon) {
+        PlanResult better =
+            search(StanceGoal{*this}, current, prefix, around.cost, options_.epsilon, t0);
+        better.expansions += around.expansions;
+        if (better.status == PlanStatus::Found) {
+          better.reused_steps = prefix.size();
+          better.time_s = clock_() - t0;
+          return better;
+        }
+        if (!better.deadline_hit) around.bound = std::min(around.bound, options_.epsilon);
+        around.expansions = better.expansions;
+        around.deadline_hit = better.deadline_hit;
+      }
+      around.time_s = clock_() - t0;
+      return around;
+    }
+    repair_spent = around.expansions;
+  }
+  // The goal moved, or there is no short way back onto the plan: search from the current stance,
+  // seeded with the valid prefix so the search can continue from its end.
+  PlanResult r = search(StanceGoal{*this}, current, prefix, kInf, options_.epsilon, t0);
   if (r.status == PlanStatus::NoPlan && !std::isfinite(h(current))) {
     r.reason = "goal unreachable: no walkable connection between start and goal in the map";
   }
   r.reused_steps = prefix.size();
+  r.expansions += repair_spent;
   r.time_s = clock_() - t0;
+  return r;
+}
+
+PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& previous,
+                                   std::size_t blocked,
+                                   const std::vector<std::pair<Stance, double>>& prefix,
+                                   double t0) const {
+  PlanResult none;
+  none.start = current;
+  const std::vector<Footstep>& steps = previous.steps;
+  const std::size_t n = steps.size();
+  if (blocked >= n) return none;
+  // The tail is worth rejoining only if it still ends at the goal.
+  {
+    Stance end = previous.start;
+    for (const Footstep& s : steps) {
+      end.support = s.foot;
+      end.foot(s.foot) = s.pose;
+    }
+    if (!at_goal(end)) return none;
+  }
+  // The previous plan's stances from the blocked step on, on the current map: whether each step
+  // after the blocked one is still valid from the stance before it, and its cost.
+  std::vector<char> valid(n, 0), lands(n, 0), stands(n, 0);
+  std::vector<double> cost(n, 0);
+  std::vector<Footstep> refreshed(steps.begin(), steps.end());
+  Stance s = prefix.empty() ? current : prefix.back().first;
+  for (std::size_t i = blocked; i < n; ++i) {
+    const Foothold fh = foothold(steps[i].pose);
+    refreshed[i].z = fh.ok ? fh.z : 0.0;
+    if (i > blocked) valid[i] = step_valid(s, refreshed[i], &cost[i]);
+    // Both feet of the stance after step i stand: this one, and the one placed before it (before
+    // the blocked step, a foot of the valid prefix).
+    lands[i] = fh.ok;
+    stands[i] = fh.ok && (i == blocked || lands[i - 1]);
+    s.support = steps[i].foot;
+    s.foot(s.support) = steps[i].pose;
+    s.z(s.support) = refreshed[i].z;
+  }
+  // Targets: the first few stances from which the whole rest of the plan is valid, nearest the
+  // blockage first (the detour is shortest there).
+  constexpr std::size_t kTargets = 6;
+  std::vector<char> tail_valid(n, 0);
+  tail_valid[n - 1] = 1;
+  for (std::size_t i = n - 1; i-- > blocked;) tail_valid[i] = tail_valid[i + 1] && valid[i + 1];
+  std::size_t first = n;
+  for (std::size_t m = blocked; m + 1 < n; ++m) {
+    if (tail_valid[m] && stands[m]) {
+      first = m;
+      break;
+    }
+  }
+  // A short tail is not worth it: stepping back onto a stance a few steps from the goal is a
+  // search as hard as reaching the goal itself (the lab sweep's blockages near the goal spent
+  // the repair's whole budget, or saved nothing).
+  constexpr std::size_t kMinTail = 7;
+  if (first == n || n - first < kMinTail) return none;
+  RejoinGoal goal{
+      *this, {refreshed.begin() + static_cast<std::ptrdiff_t>(first), refreshed.end()}, {}};
+  double rest = 0;
+  std::vector<double> rest_from(n + 1, 0);
+  for (std::size_t i = n; i-- > first;) rest_from[i] = (rest += cost[i]);
+  for (std::size_t m = first; m + 1 < n && goal.targets.size() < kTargets; ++m) {
+    if (!tail_valid[m] || !stands[m]) continue;
+    const std::size_t checked = std::min<std::size_t>(2, n - (m + 1));
+    goal.targets.push_back(
+        {steps[m].foot, steps[m].pose, m + 1 - first, checked, rest_from[m + 1 + checked]});
+  }
+  // A detour is a few steps: options_.repair_expansions at most, or it is no repair (what a
+  // failed repair spent is added to the full search's count). It is greedy, epsilon 3 at least:
+  // its plan is kept only when replan() proves it within reuse_epsilon of optimal, so its own
+  // bound does not matter, and at the planner's epsilon it took many times the expansions.
+  constexpr double kRepairEpsilon = 3.0;
+  PlanResult r = search(goal, current, prefix, kInf, std::max(kRepairEpsilon, options_.epsilon), t0,
+                        options_.repair_expansions);
+  if (r.status != PlanStatus::Found) {
+    none.expansions = r.expansions;
+    return none;
+  }
+  // What of the previous plan the repaired one kept: the prefix it went on from and the tail it
+  // rejoined.
+  r.reused = true;
+  auto same = [&](const Footstep& a, const Footstep& b) {
+    return a.foot == b.foot && lattice_key(a.pose) == lattice_key(b.pose);
+  };
+  const std::size_t k = blocked - prefix.size();
+  std::size_t front = 0, back = 0;
+  while (front < r.steps.size() && front < prefix.size() && same(r.steps[front], steps[k + front]))
+    ++front;
+  while (back + front < r.steps.size() && back < n - first &&
+         same(r.steps[r.steps.size() - 1 - back], steps[n - 1 - back]))
+    ++back;
+  r.reused_steps = front + back;
   return r;
 }
 

@@ -42,6 +42,11 @@ struct PlannerOptions {
   double turn_cost = 0.2;               // per radian of the step's turn
   double side_cost = 1.0;               // per metre off the nominal stance width
   double reuse_epsilon = 1.5;  // a still-valid previous plan is kept when within this of optimal
+  // When an obstacle blocks the previous plan: the expansions a repair may spend stepping around
+  // it back onto the plan's still-valid tail before the full search runs (0: no repair). The
+  // repair's heuristic is the distance-field one; with the free-space table, the full search
+  // did better in measurement (docs/PERFORMANCE.md), so the closed loop turns it off.
+  std::size_t repair_expansions = 2000;
   // Search states: false = the foot placed last (each node keeps the concrete stance it was
   // reached with, so every swing is still checked from where the swing foot really stood); true =
   // the whole stance (last foot and other foot), exact but with about the library size more
@@ -128,19 +133,36 @@ class FootstepPlanner {
   }  // time of the last heuristic build/update
 
  private:
-  struct Search;
+  struct StanceGoal;  // the search's goal: the goal stance, reached by a closing step
+  struct RejoinGoal;  // or a stance along the still-valid tail of the previous plan
   FootstepPlanner() = default;
   FootPose snap(const FootPose& p) const;
   Stance snap(const Stance& s) const;
   double h(const Stance& s) const;
+  // The part of h() that is a proven lower bound (h() without the free-space table).
+  double h_admissible(const Stance& s) const;
+  // A lower bound on the cost of the steps that move the last-placed foot `distance` metres and
+  // turn it by `turn` radians onto a pose of the same foot (two steps at least, unless already
+  // there) or of the other foot (one at least).
+  double steps_lower_bound(double distance, double turn, bool same_foot) const;
   Foothold foothold(const FootPose& p) const;
   std::uint64_t lattice_key(const FootPose& f) const;  // the lattice cell and heading bin of a foot
   bool transition(const Stance& from, const StepDelta& step, Stance& to, double& cost) const;
   // The goal test of the search: the last-placed foot is within tolerance of its goal foot and the
   // other foot can step exactly onto its own goal pose (the closing step, returned with its cost).
   bool can_close(const Stance& s, Footstep& closing, double& cost) const;
-  PlanResult search(const Stance& start, const std::vector<std::pair<Stance, double>>& seeds,
-                    double incumbent_cost, double epsilon, double t0) const;
+  // Weighted A* from `start` (and the seeds, each the child of the one before) to `goal`, which
+  // gives the heuristic, the goal test with the steps that close the plan, and the bound.
+  // expansion_cap > 0 ends the search after that many expansions, as a partial plan.
+  template <class Goal>
+  PlanResult search(const Goal& goal, const Stance& start,
+                    const std::vector<std::pair<Stance, double>>& seeds, double incumbent_cost,
+                    double epsilon, double t0, std::size_t expansion_cap = 0) const;
+  // Steps around a blockage of `previous` (its first invalid step is `blocked`; `prefix` the
+  // valid stances before it, from `current`) back onto the still-valid rest of it. Found, or
+  // NoPlan when there is no such tail or no short way onto it.
+  PlanResult rejoin(const Stance& current, const PlanResult& previous, std::size_t blocked,
+                    const std::vector<std::pair<Stance, double>>& prefix, double t0) const;
 
   RobotModel robot_;
   Terrain terrain_;

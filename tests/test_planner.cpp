@@ -508,6 +508,59 @@ TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
   EXPECT_TRUE(p.at_goal(end));
 }
 
+// A box lands on the plan early on a long walk: the replan steps around it and back onto the old
+// plan's tail (the detour repair) instead of planning the rest again. The repaired plan passes the
+// independent check, keeps the old steps before and after the detour, is within the reuse bound
+// and within the weighted bound of a fresh plan, and takes fewer expansions than one. With the
+// repair turned off the same replan is the seeded full search.
+TEST(Planner, BlockedPlanIsRepairedAroundTheObstacle) {
+  OccupancyGrid occ = test::free_room(7.0, 2.0, 0.01);
+  planner::PlannerOptions o;
+  o.epsilon = 3.0;
+  o.reuse_epsilon = 3.0;
+  FootstepPlanner p = make_planner(hrp2(), occ, o);
+  ASSERT_TRUE(p.set_goal(planner::stance_at(6.5, 1.0, 0, Foot::Left, 0.19)).ok());
+  const PlanResult first = p.plan(planner::stance_at(0.4, 1.0, 0, Foot::Left, 0.19));
+  ASSERT_EQ(first.status, PlanStatus::Found);
+  ASSERT_GE(first.steps.size(), 16u);
+  Stance after = first.start;
+  for (int k = 0; k < 2; ++k) {
+    after.support = first.steps[k].foot;
+    after.foot(after.support) = first.steps[k].pose;
+  }
+  const auto& blocked = first.steps[first.steps.size() / 3].pose;
+  const auto box = test::mark(*p.mutable_terrain().mutable_occupancy(), blocked.x - 0.15,
+                              blocked.y - 0.15, blocked.x + 0.15, blocked.y + 0.15, kOccOccupied);
+  p.terrain_changed(box.i0, box.j0, box.i1, box.j1);
+
+  const PlanResult around = p.replan(after, first);
+  ASSERT_EQ(around.status, PlanStatus::Found) << around.reason;
+  EXPECT_TRUE(around.reused);
+  EXPECT_EQ(independent_check(around, p.robot(), {p.mutable_terrain().occupancy(), nullptr, false}),
+            "");
+  EXPECT_LE(around.bound, o.reuse_epsilon);
+  // The old plan's last steps are the repaired plan's last steps.
+  ASSERT_GE(around.reused_steps, 8u);
+  for (std::size_t i = 1; i <= 4; ++i) {
+    const auto& a = around.steps[around.steps.size() - i];
+    const auto& b = first.steps[first.steps.size() - i];
+    EXPECT_EQ(a.foot, b.foot);
+    EXPECT_NEAR(a.pose.x, b.pose.x, 1e-9);
+    EXPECT_NEAR(a.pose.y, b.pose.y, 1e-9);
+  }
+  const PlanResult fresh = p.plan(after);
+  ASSERT_EQ(fresh.status, PlanStatus::Found);
+  EXPECT_LE(around.cost, o.epsilon * fresh.cost + 1e-9);
+  EXPECT_LT(around.expansions, fresh.expansions);
+
+  p.mutable_options().repair_expansions = 0;
+  const PlanResult searched = p.replan(after, first);
+  ASSERT_EQ(searched.status, PlanStatus::Found) << searched.reason;
+  EXPECT_FALSE(searched.reused);
+  EXPECT_EQ(
+      independent_check(searched, p.robot(), {p.mutable_terrain().occupancy(), nullptr, false}), "");
+}
+
 // A new frame of the map handed over whole: the planner takes the cells that changed and plans
 // as one made on that map does; a map of another kind or grid is refused, the terrain untouched.
 TEST(Planner, UpdateMapsEqualsAPlannerOnTheNewMap) {
