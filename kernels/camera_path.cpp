@@ -13,6 +13,9 @@ namespace stepmap::kernels {
 
 namespace {
 
+static_assert(kMaxColourClasses == STEPMAP_MAX_COLOUR_CLASSES,
+              "the segmentation's class table has a bit for every colour class");
+
 // 16 x 4 cells per workgroup: 64 invocations, 8 llvmpipe lanes x 8 (any GPU's warp divides it).
 constexpr std::uint32_t kGroupX = 16, kGroupY = 4;
 
@@ -43,42 +46,44 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   k.occupancy_grid_ = occupancy_grid;
   k.options_ = options;
   k.pitch_ = mosaic.pitch();
-  k.class_count_ = static_cast<std::uint32_t>(classes.size());
   const VkDeviceSize cells = k.grid_.cell_count();
   auto make = [&](VkDeviceSize bytes, vk::HostAccess access) {
     return vk::StorageBuffer::create(ctx, bytes, access);
   };
-  auto cls = make(kMaxColourClasses * sizeof(layouts::ColourClassGpu), vk::HostAccess::Write);
   auto boxes = make(kMaxRobotBoxes * sizeof(layouts::BodyBoxGpu), vk::HostAccess::Write);
+  auto table = make(STEPMAP_CLASS_TABLE_WORDS * 4, vk::HostAccess::Write);
   auto segment = make(cells * 4, vk::HostAccess::Read);
   k.words_per_row_ = (k.grid_.width + 31) / 32;
   const VkDeviceSize mask_bytes = VkDeviceSize{k.words_per_row_} * k.grid_.height * 4;
   auto a = make(mask_bytes, vk::HostAccess::Read);
   auto b = make(mask_bytes, vk::HostAccess::None);
+  auto seen = make(mask_bytes, vk::HostAccess::None);
   const CellCover cover = cell_cover(k.grid_, occupancy_grid);
   for (const auto& c : cover.columns) k.cover_words_.insert(k.cover_words_.end(), {c[0], c[1]});
   for (const auto& r : cover.rows) k.cover_words_.insert(k.cover_words_.end(), {r[0], r[1]});
   auto cover_buffer = make(k.cover_words_.size() * 4, vk::HostAccess::Write);
-  auto occupancy = make(VkDeviceSize{occupancy_grid.cell_count()} * 4, vk::HostAccess::Read);
-  for (auto* r : {&cls, &boxes, &segment, &a, &b, &cover_buffer, &occupancy}) {
+  k.occupancy_pitch_ = (occupancy_grid.width + 3) & ~3u;  // bytes a row
+  auto occupancy =
+      make(VkDeviceSize{k.occupancy_pitch_} * occupancy_grid.height, vk::HostAccess::Read);
+  for (auto* r : {&boxes, &table, &segment, &a, &b, &seen, &cover_buffer, &occupancy}) {
     if (!*r) return r->error();
   }
-  k.classes_ = std::move(*cls);
   k.boxes_ = std::move(*boxes);
+  k.classes_ = std::move(*table);
   k.segment_ = std::move(*segment);
   k.mask_a_ = std::move(*a);
   k.mask_b_ = std::move(*b);
+  k.seen_bits_ = std::move(*seen);
   k.cover_ = std::move(*cover_buffer);
   k.occupancy_ = std::move(*occupancy);
-  // The class table, written once (it does not change per frame).
-  std::vector<layouts::ColourClassGpu> table;
-  for (const ColourClass& c : classes) {
-    const auto pack = [](const std::array<std::uint8_t, 3>& v) {
-      return std::uint32_t{v[0]} | (std::uint32_t{v[1]} << 8) | (std::uint32_t{v[2]} << 16);
-    };
-    table.push_back({{pack(c.lo), pack(c.hi), 0u, 0u}});
+  // The class table (shaders/layouts/camera_path.h), written once: the classes do not change.
+  for (std::size_t i = 0; i < classes.size(); ++i) {
+    for (std::size_t channel = 0; channel < 3; ++channel) {
+      for (unsigned v = classes[i].lo[channel]; v <= classes[i].hi[channel]; ++v) {
+        k.class_table_[v] |= 1u << (8 * channel + i);
+      }
+    }
   }
-  k.class_table_ = std::move(table);
 
   auto pipeline = [&](const char* name, std::span<const std::uint32_t> spirv, std::size_t bindings,
                       std::uint32_t push, std::uint32_t sets) {
@@ -91,8 +96,8 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
     desc.max_descriptor_sets = sets;
     return vk::ComputePipeline::create(ctx, desc);
   };
-  auto sp = pipeline("segment_floor", segment_floor_spv, 5, sizeof(layouts::SegmentFloorPush), 1);
-  auto mp = pipeline("morph_mask", morph_mask_spv, 2, sizeof(layouts::MorphMaskPush), 5);
+  auto sp = pipeline("segment_floor", segment_floor_spv, 7, sizeof(layouts::SegmentFloorPush), 1);
+  auto mp = pipeline("morph_mask", morph_mask_spv, 2, sizeof(layouts::MorphMaskPush), 4);
   auto op = pipeline("occupancy_from_mask", occupancy_from_mask_spv, 4,
                      sizeof(layouts::OccupancyPush), 1);
   if (!sp) return sp.error();
@@ -101,25 +106,25 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   k.segment_pipeline_ = std::move(*sp);
   k.morph_pipeline_ = std::move(*mp);
   k.occupancy_pipeline_ = std::move(*op);
-  const vk::BindingResource seg_res[] = {{mosaic.rgba().handle(), VK_NULL_HANDLE},
-                                         {mosaic.last_seen().handle(), VK_NULL_HANDLE},
-                                         {k.classes_.handle(), VK_NULL_HANDLE},
-                                         {k.boxes_.handle(), VK_NULL_HANDLE},
-                                         {k.segment_.handle(), VK_NULL_HANDLE}};
+  const vk::BindingResource seg_res[] = {
+      {mosaic.rgba().handle(), VK_NULL_HANDLE}, {mosaic.last_seen().handle(), VK_NULL_HANDLE},
+      {k.boxes_.handle(), VK_NULL_HANDLE},      {k.segment_.handle(), VK_NULL_HANDLE},
+      {k.mask_a_.handle(), VK_NULL_HANDLE},     {k.seen_bits_.handle(), VK_NULL_HANDLE},
+      {k.classes_.handle(), VK_NULL_HANDLE}};
   auto seg_set = k.segment_pipeline_.bind(seg_res);
   if (!seg_set) return seg_set.error();
   k.segment_set_ = *seg_set;
-  // segment -> A (pack) -> B (erode x) -> A (erode y) -> B (dilate x) -> A (dilate y).
-  VkBuffer chain[6] = {k.segment_.handle(), k.mask_a_.handle(), k.mask_b_.handle(),
-                       k.mask_a_.handle(),  k.mask_b_.handle(), k.mask_a_.handle()};
-  for (int p = 0; p < 5; ++p) {
+  // The segmentation packs into A; A -> B (erode x) -> A (erode y) -> B (dilate x) -> A (dilate y).
+  VkBuffer chain[5] = {k.mask_a_.handle(), k.mask_b_.handle(), k.mask_a_.handle(),
+                       k.mask_b_.handle(), k.mask_a_.handle()};
+  for (int p = 0; p < 4; ++p) {
     const vk::BindingResource res[] = {{chain[p], VK_NULL_HANDLE}, {chain[p + 1], VK_NULL_HANDLE}};
     auto set = k.morph_pipeline_.bind(res);
     if (!set) return set.error();
     k.morph_sets_[p] = *set;
   }
   const vk::BindingResource occ_res[] = {{k.mask_a_.handle(), VK_NULL_HANDLE},
-                                         {k.segment_.handle(), VK_NULL_HANDLE},
+                                         {k.seen_bits_.handle(), VK_NULL_HANDLE},
                                          {k.cover_.handle(), VK_NULL_HANDLE},
                                          {k.occupancy_.handle(), VK_NULL_HANDLE}};
   auto occ_set = k.occupancy_pipeline_.bind(occ_res);
@@ -152,25 +157,23 @@ Status SegmentationKernels::record(vk::FrameRecorder& frame, std::span<const Bod
   layouts::SegmentFloorPush sp{};
   sp.grid = {static_cast<float>(grid_.x0), static_cast<float>(grid_.y0),
              static_cast<float>(grid_.resolution), 0.0f};
-  sp.size = {grid_.width, grid_.height, pitch_, class_count_};
-  sp.body = {static_cast<std::uint32_t>(body.size()), 0u, 0u, 0u};
-  const std::uint32_t gx = groups(grid_.width, kGroupX), gy = groups(grid_.height, kGroupY);
+  sp.size = {grid_.width, grid_.height, pitch_, 0u};
+  sp.body = {static_cast<std::uint32_t>(body.size()), words_per_row_, 0u, 0u};
+  const std::uint32_t wx = groups(words_per_row_, kGroupX), gy = groups(grid_.height, kGroupY);
   STEPMAP_TRY(
-      frame.dispatch(segment_pipeline_, segment_set_, std::as_bytes(std::span(&sp, 1)), gx, gy));
-  const std::uint32_t wx = groups(words_per_row_, kGroupX);
-  for (std::uint32_t p = 0; p < 5; ++p) {
+      frame.dispatch(segment_pipeline_, segment_set_, std::as_bytes(std::span(&sp, 1)), wx, gy));
+  for (std::uint32_t pass = 0; pass < 4; ++pass) {
     layouts::MorphMaskPush mp{};
-    const std::uint32_t pass = p == 0 ? 0 : p - 1;  // the packing pass carries no pass of its own
     const bool along_x = (pass & 1u) == 0;
     mp.size = {grid_.width, grid_.height, along_x ? options_.open_x : options_.open_y, pass};
-    mp.source = {p == 0 ? 1u : 0u, words_per_row_, 0u, 0u};
-    STEPMAP_TRY(
-        frame.dispatch(morph_pipeline_, morph_sets_[p], std::as_bytes(std::span(&mp, 1)), wx, gy));
+    mp.rows = {words_per_row_, 0u, 0u, 0u};
+    STEPMAP_TRY(frame.dispatch(morph_pipeline_, morph_sets_[pass], std::as_bytes(std::span(&mp, 1)),
+                               wx, gy));
   }
   layouts::OccupancyPush op{};
   op.size = {grid_.width, grid_.height, occupancy_grid_.width, occupancy_grid_.height};
   return frame.dispatch(occupancy_pipeline_, occupancy_set_, std::as_bytes(std::span(&op, 1)),
-                        groups(occupancy_grid_.width, kGroupX),
+                        groups(groups(occupancy_grid_.width, 4), kGroupX),
                         groups(occupancy_grid_.height, kGroupY));
 }
 
@@ -195,7 +198,16 @@ std::vector<std::uint32_t> SegmentationKernels::segment() {
   return segment_.read_words(grid_.cell_count());
 }
 std::vector<std::uint32_t> SegmentationKernels::occupancy_values() {
-  return occupancy_.read_words(occupancy_grid_.cell_count());
+  const std::span<const std::byte> bytes = occupancy_.host_bytes();
+  std::vector<std::uint32_t> v(occupancy_grid_.cell_count());
+  if (bytes.size() < std::size_t{occupancy_pitch_} * occupancy_grid_.height) return v;
+  for (std::uint32_t j = 0; j < occupancy_grid_.height; ++j) {
+    for (std::uint32_t i = 0; i < occupancy_grid_.width; ++i) {
+      v[occupancy_grid_.index(i, j)] =
+          std::to_integer<std::uint32_t>(bytes[std::size_t{j} * occupancy_pitch_ + i]);
+    }
+  }
+  return v;
 }
 
 OccupancyGrid SegmentationKernels::occupancy() {

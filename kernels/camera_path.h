@@ -4,6 +4,7 @@
 // segment layer, the opening of the obstacle mask, and the occupancy grid at its own
 // resolution. Same meaning as reference/camera_path.h. All record into the caller's frame, after
 // the warp, so a frame's camera path is one submit.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -35,7 +36,8 @@ class SegmentationKernels {
                                             const GridSpec& occupancy_grid,
                                             const SegmentationOptions& options = {});
 
-  // Records the segmentation, the four passes of the opening and the occupancy grid. `body`:
+  // Records the segmentation (which packs the obstacle mask too), the four passes of the opening
+  // and the occupancy grid. `body`:
   // the robot's boxes this frame (up to kMaxRobotBoxes).
   Status record(vk::FrameRecorder& frame, std::span<const BodyBox> body = {});
   // Records the downloads: the opened mask (packed 32 cells a word: 1/32 of the bytes) and the
@@ -55,15 +57,15 @@ class SegmentationKernels {
   SegmentationKernels() = default;
   GridSpec grid_{}, occupancy_grid_{};
   SegmentationOptions options_{};
-  std::uint32_t pitch_ = 0, class_count_ = 0, words_per_row_ = 0;
+  std::uint32_t pitch_ = 0, words_per_row_ = 0;
+  std::uint32_t occupancy_pitch_ = 0;  // bytes a row of the occupancy buffer (a byte a cell)
   vk::ComputePipeline segment_pipeline_, morph_pipeline_, occupancy_pipeline_;
-  vk::StorageBuffer classes_, boxes_, segment_, mask_a_, mask_b_, cover_, occupancy_;
+  vk::StorageBuffer boxes_, classes_, segment_, mask_a_, mask_b_, seen_bits_, cover_, occupancy_;
   bool tables_uploaded_ = false;
   std::vector<std::int32_t> cover_words_;
-  std::vector<layouts::ColourClassGpu> class_table_;
+  std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> class_table_{};
   VkDescriptorSet segment_set_ = VK_NULL_HANDLE, occupancy_set_ = VK_NULL_HANDLE;
-  VkDescriptorSet morph_sets_[5] = {VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE,
-                                    VK_NULL_HANDLE};
+  VkDescriptorSet morph_sets_[4] = {VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE};
 };
 
 }  // namespace stepmap::kernels

@@ -1,10 +1,10 @@
 #version 450
 // The opening of the obstacle mask (paper 000, section III-C: erosion removes specks of noise,
 // dilation restores the obstacles' extent) with a rectangular structuring element, on a mask
-// packed 32 cells to a word (bit b of word w in a row is cell 32 w + b): one pass packs the
-// segment layer (obstacle = a colour class), then four separable passes take the minimum (erode)
-// or maximum (dilate) over `size` cells along x (shifts of the word and its neighbours) or y
-// (whole words of the rows around), anchored at size / 2 as OpenCV anchors it. Cells outside
+// packed 32 cells to a word (bit b of word w in a row is cell 32 w + b; segment_floor.comp packs
+// it): four separable passes take the minimum (erode) or maximum (dilate) over `size` cells along
+// x (shifts of the word and its neighbours) or y (whole words of the rows around), anchored at
+// size / 2 as OpenCV anchors it. Cells outside
 // the grid are left out of the window, as OpenCV's default border does (they neither erode nor
 // dilate); bits past the grid's width are written 0. Same meaning as reference/camera_path.cpp.
 #extension GL_GOOGLE_include_directive : require
@@ -26,18 +26,9 @@ uint valid_bits(uint word) {
 void main() {
   const uint word = gl_GlobalInvocationID.x;
   const uint y = gl_GlobalInvocationID.y;
-  const uint w = p.size.x, h = p.size.y, words = p.source.y;
+  const uint h = p.size.y, words = p.rows.x;
   if (word >= words || y >= h) return;
   const uint out_index = y * words + word;
-  if (p.source.x != 0u) {  // pack the segment layer
-    uint bits = 0u;
-    for (uint b = 0u; b < 32u; ++b) {
-      const uint x = word * 32u + b;
-      if (x < w && source[y * w + x] >= STEPMAP_SEGMENT_CLASS0) bits |= 1u << b;
-    }
-    destination[out_index] = bits;
-    return;
-  }
   const bool along_x = (p.size.w & 1u) == 0u;
   const bool dilate = p.size.w >= 2u;
   const uint neutral = dilate ? 0u : 0xFFFFFFFFu;

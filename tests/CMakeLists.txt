@@ -4,12 +4,19 @@ include(GoogleTest)
 add_library(stepmap_test_support STATIC vulkan_fixture.cpp)
 target_link_libraries(stepmap_test_support PUBLIC stepmap_runtime GTest::gtest)
 
+# Scratch files go under this build tree's own tmp/ (TMPDIR, which fs::temp_directory_path reads):
+# the tests name their files, so two suites running at once on one machine (a plain and a
+# sanitizer build, or two clones) would otherwise write over each other's.
+set(STEPMAP_TEST_TMPDIR "${CMAKE_BINARY_DIR}/tmp")
+file(MAKE_DIRECTORY "${STEPMAP_TEST_TMPDIR}")
+
 function(stepmap_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE stepmap_test_support stepmap_kernels stepmap_reference
                         stepmap_sim GTest::gtest_main opencv_calib3d)
   # One process per test case: a crash or validation error is pinned to its test.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600 ENVIRONMENT "TMPDIR=${STEPMAP_TEST_TMPDIR}")
 endfunction()
 
 stepmap_test(test_core test_core.cpp)

@@ -216,6 +216,17 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
       }
       classes.push_back(*learn_colour_class("c" + std::to_string(k), samples));
     }
+    // Now and then a class whose box holds the first one's: a colour of both is the first's (the
+    // kernel's class table must keep the order), one only in the wider box the second's.
+    if (classes.size() < kMaxColourClasses && rng.uniform() < 0.5) {
+      ColourClass wide = classes.front();
+      wide.name = "wide";
+      for (std::size_t ch = 0; ch < 3; ++ch) {
+        wide.lo[ch] = static_cast<std::uint8_t>(std::max(0, wide.lo[ch] - 6));
+        wide.hi[ch] = static_cast<std::uint8_t>(std::min(255, wide.hi[ch] + 6));
+      }
+      classes.insert(classes.begin() + 1, wide);
+    }
     const std::uint32_t pitch = kernels::mosaic_row_pitch(grid.width);
     std::vector<std::uint32_t> rgba(std::size_t{pitch} * grid.height, 0xDEADBEEFu);
     std::vector<std::uint32_t> seen(rgba.size(), 0xFFFFFFFFu);
@@ -296,8 +307,9 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
     std::printf(
         "  %ux%u cells, %u classes, %zu obstacle cells, %zu under %zu robot boxes, "
         "opening %ux%u, occupancy %ux%u at %.4f m; %zu excused\n",
-        grid.width, grid.height, n_classes, obstacles, under_robot, body.size(), options.open_x,
-        options.open_y, occ.width, occ.height, occ.resolution, excused);
+        grid.width, grid.height, static_cast<unsigned>(classes.size()), obstacles, under_robot,
+        body.size(), options.open_x, options.open_y, occ.width, occ.height, occ.resolution,
+        excused);
     // The rest on the kernel's own segment layer: exact.
     const auto ref_mask = reference::open_obstacles(k_segment, grid.width, grid.height,
                                                     options.open_x, options.open_y);

@@ -558,7 +558,8 @@ TEST(Planner, BlockedPlanIsRepairedAroundTheObstacle) {
   ASSERT_EQ(searched.status, PlanStatus::Found) << searched.reason;
   EXPECT_FALSE(searched.reused);
   EXPECT_EQ(
-      independent_check(searched, p.robot(), {p.mutable_terrain().occupancy(), nullptr, false}), "");
+      independent_check(searched, p.robot(), {p.mutable_terrain().occupancy(), nullptr, false}),
+      "");
 }
 
 // A new frame of the map handed over whole: the planner takes the cells that changed and plans
