@@ -455,6 +455,23 @@ TEST(Planner, EnclosedGoalIsUnreachable) {
   EXPECT_NE(r.reason.find("unreachable"), std::string::npos);
 }
 
+// Where the robot stands after taking the first `n` steps of a plan.
+Stance stance_after(const PlanResult& plan, std::size_t n) {
+  Stance s = plan.start;
+  for (std::size_t k = 0; k < n && k < plan.steps.size(); ++k) {
+    s.support = plan.steps[k].foot;
+    s.foot(s.support) = plan.steps[k].pose;
+  }
+  return s;
+}
+
+// An obstacle square of 0.3 m put on the planner's map around `at`, and reported to it.
+void block_around(FootstepPlanner& p, const planner::FootPose& at) {
+  const auto box = test::mark(*p.mutable_terrain().mutable_occupancy(), at.x - 0.15, at.y - 0.15,
+                              at.x + 0.15, at.y + 0.15, kOccOccupied);
+  p.terrain_changed(box.i0, box.j0, box.i1, box.j1);
+}
+
 TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
   OccupancyGrid occ = test::free_room(4.0, 2.0, 0.01);
   planner::PlannerOptions o;
@@ -468,11 +485,7 @@ TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
   ASSERT_GE(first.steps.size(), 6u);
 
   // The robot takes two steps: the rest of the plan is kept, without a search.
-  Stance after = first.start;
-  for (int k = 0; k < 2; ++k) {
-    after.support = first.steps[k].foot;
-    after.foot(after.support) = first.steps[k].pose;
-  }
+  const Stance after = stance_after(first, 2);
   const PlanResult kept = p.replan(after, first);
   ASSERT_EQ(kept.status, PlanStatus::Found);
   EXPECT_TRUE(kept.reused);
@@ -481,10 +494,7 @@ TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
   EXPECT_LE(kept.bound, o.reuse_epsilon);
 
   // An obstacle lands on the plan: the replan is valid, and within the bound of a fresh plan.
-  const auto& blocked = first.steps[first.steps.size() / 2].pose;
-  const auto box = test::mark(*p.mutable_terrain().mutable_occupancy(), blocked.x - 0.15,
-                              blocked.y - 0.15, blocked.x + 0.15, blocked.y + 0.15, kOccOccupied);
-  p.terrain_changed(box.i0, box.j0, box.i1, box.j1);
+  block_around(p, first.steps[first.steps.size() / 2].pose);
   const PlanResult around = p.replan(after, first);
   ASSERT_EQ(around.status, PlanStatus::Found) << around.reason;
   EXPECT_FALSE(around.reused);
@@ -500,12 +510,7 @@ TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
   ASSERT_EQ(moved.status, PlanStatus::Found) << moved.reason;
   EXPECT_EQ(independent_check(moved, p.robot(), {p.mutable_terrain().occupancy(), nullptr, false}),
             "");
-  Stance end = moved.start;
-  for (const auto& s : moved.steps) {
-    end.support = s.foot;
-    end.foot(s.foot) = s.pose;
-  }
-  EXPECT_TRUE(p.at_goal(end));
+  EXPECT_TRUE(p.at_goal(stance_after(moved, moved.steps.size())));
 }
 
 // A box lands on the plan early on a long walk: the replan steps around it and back onto the old
@@ -523,15 +528,8 @@ TEST(Planner, BlockedPlanIsRepairedAroundTheObstacle) {
   const PlanResult first = p.plan(planner::stance_at(0.4, 1.0, 0, Foot::Left, 0.19));
   ASSERT_EQ(first.status, PlanStatus::Found);
   ASSERT_GE(first.steps.size(), 16u);
-  Stance after = first.start;
-  for (int k = 0; k < 2; ++k) {
-    after.support = first.steps[k].foot;
-    after.foot(after.support) = first.steps[k].pose;
-  }
-  const auto& blocked = first.steps[first.steps.size() / 3].pose;
-  const auto box = test::mark(*p.mutable_terrain().mutable_occupancy(), blocked.x - 0.15,
-                              blocked.y - 0.15, blocked.x + 0.15, blocked.y + 0.15, kOccOccupied);
-  p.terrain_changed(box.i0, box.j0, box.i1, box.j1);
+  const Stance after = stance_after(first, 2);
+  block_around(p, first.steps[first.steps.size() / 3].pose);
 
   const PlanResult around = p.replan(after, first);
   ASSERT_EQ(around.status, PlanStatus::Found) << around.reason;
