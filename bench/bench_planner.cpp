@@ -163,11 +163,7 @@ void replan_bench(benchmark::State& state, std::string which, bool reuse) {
     state.SkipWithError("no first plan");
     return;
   }
-  planner::Stance after = first.start;
-  for (int k = 0; k < 2; ++k) {
-    after.support = first.steps[k].foot;
-    after.foot(after.support) = first.steps[k].pose;
-  }
+  const planner::Stance after = planner::stance_after(first.start, std::span(first.steps).first(2));
   if (which == "obstacle") {
     const auto& s = first.steps[first.steps.size() / 2].pose;
     OccupancyGrid* m = p->mutable_terrain().mutable_occupancy();
@@ -214,11 +210,7 @@ void replan_sweep_bench(benchmark::State& state, std::string mode, bool reuse) {
         state.SkipWithError("no first plan");
         return;
       }
-      c.after = c.first.start;
-      for (int k = 0; k < 2; ++k) {
-        c.after.support = c.first.steps[k].foot;
-        c.after.foot(c.after.support) = c.first.steps[k].pose;
-      }
+      c.after = planner::stance_after(c.first.start, std::span(c.first.steps).first(2));
       const auto& s = c.first.steps[static_cast<std::size_t>(frac * c.first.steps.size())].pose;
       OccupancyGrid* m = c.planner->mutable_terrain().mutable_occupancy();
       block(*m, s.x - half, s.y - half, s.x + half, s.y + half);

@@ -11,6 +11,12 @@ double wrap_angle(double a) {
   return std::remainder(a, 2.0 * M_PI);
 }
 
+Stance stance_after(const Stance& start, std::span<const Footstep> steps) {
+  Stance s = start;
+  for (const Footstep& step : steps) take_step(s, step);
+  return s;
+}
+
 Stance stance_at(double x, double y, double theta, Foot support, double stance_width) {
   Stance s;
   s.support = support;

@@ -2,6 +2,7 @@
 // Footsteps and stances. A foot pose is its sole centre (x, y) on the floor and heading theta;
 // a stance is the support foot and both feet's poses (DESIGN.md, Conventions/Robots).
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -43,6 +44,16 @@ double wrap_angle(double a);
 
 // Both feet at the nominal width about a midpoint, heading theta.
 Stance stance_at(double x, double y, double theta, Foot support, double stance_width);
+
+// The stance once `step` is taken: its foot, where it landed, becomes the support.
+inline void take_step(Stance& s, const Footstep& step) {
+  s.support = step.foot;
+  s.foot(step.foot) = step.pose;
+  s.z(step.foot) = step.z;
+}
+
+// Where the robot stands after taking `steps` from `start`.
+Stance stance_after(const Stance& start, std::span<const Footstep> steps);
 
 // "x,y,theta[,left|right]" (the midpoint; left support by default).
 Result<Stance> parse_stance(std::string_view text, double stance_width);

@@ -497,9 +497,7 @@ struct FootstepPlanner::RejoinGoal {
         double step_cost = 0;
         ok = p.step_valid(at, tail[i], &step_cost);
         c += step_cost;
-        at.support = tail[i].foot;
-        at.foot(at.support) = tail[i].pose;
-        at.z(at.support) = tail[i].z;
+        take_step(at, tail[i]);
       }
       if (ok && (!chosen || c < cost)) {
         chosen = &t;
@@ -805,8 +803,7 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
     if (s.support == current.support && same(s.left, current.left) && same(s.right, current.right))
       k = 0;
     for (std::size_t i = 0; i < previous.steps.size() && k > previous.steps.size(); ++i) {
-      s.support = previous.steps[i].foot;
-      s.foot(s.support) = previous.steps[i].pose;
+      take_step(s, previous.steps[i]);
       if (s.support == current.support && same(s.left, current.left) &&
           same(s.right, current.right))
         k = i + 1;
@@ -830,11 +827,9 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
   const bool complete = prefix.size() == previous.steps.size() - k &&
                         (prefix.empty() ? at_goal(current) : at_goal(s));
 
-  PlanResult out;
   if (complete) {
-    // The rest of the previous plan is still valid and still reaches the goal: keep it if it is
-    // provably within reuse_epsilon of optimal (h(current) bounds the optimal cost from below).
-    const double lower = h_admissible(current);
+    // The rest of the previous plan is still valid and still reaches the goal.
+    PlanResult out;
     out.status = PlanStatus::Found;
     out.start = current;
     for (std::size_t i = k; i < previous.steps.size(); ++i) out.steps.push_back(previous.steps[i]);
@@ -843,24 +838,7 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
     out.cost = g;
     out.reused = true;
     out.reused_steps = prefix.size();
-    out.bound = lower > 0 ? g / lower : (g == 0 ? 1.0 : kInf);
-    if (out.bound <= options_.reuse_epsilon) {
-      out.time_s = clock_() - t0;
-      return out;
-    }
-    // Otherwise search for something better, with the kept plan as the incumbent.
-    PlanResult better =
-        search(StanceGoal{*this}, current, prefix, g, std::max(options_.epsilon, 1.0), t0);
-    if (better.status == PlanStatus::Found) {
-      better.reused_steps = prefix.size();
-      better.time_s = clock_() - t0;
-      return better;
-    }
-    out.expansions = better.expansions;
-    out.deadline_hit = better.deadline_hit;
-    if (!better.deadline_hit) out.bound = std::min(out.bound, std::max(options_.epsilon, 1.0));
-    out.time_s = clock_() - t0;
-    return out;
+    return keep_or_improve(std::move(out), current, prefix, t0);
   }
   // Part of the plan is blocked: first try to step around the blockage back onto the plan's
   // still-valid tail (a short search), and keep that when it is provably within reuse_epsilon
@@ -869,25 +847,8 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
   std::size_t repair_spent = 0;  // expansions of a repair that found no way back
   if (blocked < previous.steps.size() && options_.repair_expansions > 0) {
     PlanResult around = rejoin(current, previous, blocked, prefix, t0);
-    if (around.status == PlanStatus::Found) {
-      const double lower = h_admissible(current);
-      around.bound = lower > 0 ? around.cost / lower : kInf;
-      if (around.bound > options_.reuse_epsilon) {
-        PlanResult better =
-            search(StanceGoal{*this}, current, prefix, around.cost, options_.epsilon, t0);
-        better.expansions += around.expansions;
-        if (better.status == PlanStatus::Found) {
-          better.reused_steps = prefix.size();
-          better.time_s = clock_() - t0;
-          return better;
-        }
-        if (!better.deadline_hit) around.bound = std::min(around.bound, options_.epsilon);
-        around.expansions = better.expansions;
-        around.deadline_hit = better.deadline_hit;
-      }
-      around.time_s = clock_() - t0;
-      return around;
-    }
+    if (around.status == PlanStatus::Found)
+      return keep_or_improve(std::move(around), current, prefix, t0);
     repair_spent = around.expansions;
   }
   // The goal moved, or there is no short way back onto the plan: search from the current stance,
@@ -902,6 +863,28 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
   return r;
 }
 
+PlanResult FootstepPlanner::keep_or_improve(PlanResult kept, const Stance& current,
+                                            const std::vector<std::pair<Stance, double>>& prefix,
+                                            double t0) const {
+  const double lower = h_admissible(current);  // bounds the optimal cost from below
+  kept.bound = lower > 0 ? kept.cost / lower : (kept.cost == 0 ? 1.0 : kInf);
+  if (kept.bound > options_.reuse_epsilon) {
+    PlanResult better = search(StanceGoal{*this}, current, prefix, kept.cost, options_.epsilon, t0);
+    better.expansions += kept.expansions;
+    if (better.status == PlanStatus::Found) {
+      better.reused_steps = prefix.size();
+      better.time_s = clock_() - t0;
+      return better;
+    }
+    // Nothing cheaper: the kept plan is within this search's epsilon, if it ran to the end.
+    if (!better.deadline_hit) kept.bound = std::min(kept.bound, options_.epsilon);
+    kept.expansions = better.expansions;
+    kept.deadline_hit = better.deadline_hit;
+  }
+  kept.time_s = clock_() - t0;
+  return kept;
+}
+
 PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& previous,
                                    std::size_t blocked,
                                    const std::vector<std::pair<Stance, double>>& prefix,
@@ -912,14 +895,7 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
   const std::size_t n = steps.size();
   if (blocked >= n) return none;
   // The tail is worth rejoining only if it still ends at the goal.
-  {
-    Stance end = previous.start;
-    for (const Footstep& s : steps) {
-      end.support = s.foot;
-      end.foot(s.foot) = s.pose;
-    }
-    if (!at_goal(end)) return none;
-  }
+  if (!at_goal(stance_after(previous.start, steps))) return none;
   // The previous plan's stances from the blocked step on, on the current map: whether each step
   // after the blocked one is still valid from the stance before it, and its cost.
   std::vector<char> valid(n, 0), lands(n, 0), stands(n, 0);
@@ -934,9 +910,7 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
     // the blocked step, a foot of the valid prefix).
     lands[i] = fh.ok;
     stands[i] = fh.ok && (i == blocked || lands[i - 1]);
-    s.support = steps[i].foot;
-    s.foot(s.support) = steps[i].pose;
-    s.z(s.support) = refreshed[i].z;
+    take_step(s, refreshed[i]);
   }
   // Targets: the first few stances from which the whole rest of the plan is valid, nearest the
   // blockage first (the detour is shortest there).
@@ -958,9 +932,8 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
   if (first == n || n - first < kMinTail) return none;
   RejoinGoal goal{
       *this, {refreshed.begin() + static_cast<std::ptrdiff_t>(first), refreshed.end()}, {}};
-  double rest = 0;
-  std::vector<double> rest_from(n + 1, 0);
-  for (std::size_t i = n; i-- > first;) rest_from[i] = (rest += cost[i]);
+  std::vector<double> rest_from(n + 1, 0);  // the cost of steps i .. n - 1
+  for (std::size_t i = n; i-- > first;) rest_from[i] = rest_from[i + 1] + cost[i];
   for (std::size_t m = first; m + 1 < n && goal.targets.size() < kTargets; ++m) {
     if (!tail_valid[m] || !stands[m]) continue;
     const std::size_t checked = std::min<std::size_t>(2, n - (m + 1));

@@ -158,6 +158,11 @@ class FootstepPlanner {
   PlanResult search(const Goal& goal, const Stance& start,
                     const std::vector<std::pair<Stance, double>>& seeds, double incumbent_cost,
                     double epsilon, double t0, std::size_t expansion_cap = 0) const;
+  // A plan made of the previous one (kept whole, or repaired), from `current`: kept when it is
+  // provably within reuse_epsilon of optimal, else the full search runs with it as the incumbent
+  // and it stays only when nothing cheaper exists, with the bound that search proves.
+  PlanResult keep_or_improve(PlanResult kept, const Stance& current,
+                             const std::vector<std::pair<Stance, double>>& prefix, double t0) const;
   // Steps around a blockage of `previous` (its first invalid step is `blocked`; `prefix` the
   // valid stances before it, from `current`) back onto the still-valid rest of it. Found, or
   // NoPlan when there is no such tail or no short way onto it.

@@ -26,7 +26,6 @@ layout(std430, set = 0, binding = 4) writeonly buffer Mask { uint mask[]; };
 layout(std430, set = 0, binding = 5) writeonly buffer Seen { uint seen_bits[]; };
 layout(std430, set = 0, binding = 6) readonly buffer ClassTable { uint class_table[]; };
 
-
 layout(push_constant) uniform Push { SegmentFloorPush p; };
 
 uvec3 yuv(uint c) {
@@ -63,15 +62,15 @@ uint classify(uint rgba, uint x, uint y) {
   return value;
 }
 
-uint mask_bits = 0u, seen_bits_here = 0u;
-
-// One cell of the word: its segment value, and its bits (`bit` is its place in the word).
-void segment_cell(uint colour, uint last, uint x, uint y, uint bit) {
+// One cell of the word: its segment value, and its bits in the word's obstacle and seen layers
+// (`bit` is its place in the word).
+void segment_cell(uint colour, uint last, uint x, uint y, uint bit, inout uint obstacle_bits,
+                  inout uint seen_here) {
   if (x >= p.size.x) return;
   const uint value = last == 0xFFFFFFFFu ? STEPMAP_SEGMENT_UNSEEN : classify(colour, x, y);
   segment[y * p.size.x + x] = value;
-  if (value >= STEPMAP_SEGMENT_CLASS0) mask_bits |= 1u << bit;
-  if (value != STEPMAP_SEGMENT_UNSEEN) seen_bits_here |= 1u << bit;
+  if (value >= STEPMAP_SEGMENT_CLASS0) obstacle_bits |= 1u << bit;
+  if (value != STEPMAP_SEGMENT_UNSEEN) seen_here |= 1u << bit;
 }
 
 void main() {
@@ -83,17 +82,18 @@ void main() {
   // Groups of four that start inside the row end inside its padding: the pitch is a multiple of
   // 4 at least as large as the width.
   const uint groups = min(8u, (w - x0 + 3u) / 4u);
+  uint obstacle_bits = 0u, seen_here = 0u;
   for (uint g = 0u; g < groups; ++g) {
     const uint x = x0 + 4u * g;
     const uint m4 = (y * p.size.z + x) / 4u;
     const uvec4 colours = rgba4[m4];
     const uvec4 last = last_seen4[m4];
     // The four cells spelt out: a vector indexed by a loop counter is spilt to memory.
-    segment_cell(colours.x, last.x, x, y, 4u * g);
-    segment_cell(colours.y, last.y, x + 1u, y, 4u * g + 1u);
-    segment_cell(colours.z, last.z, x + 2u, y, 4u * g + 2u);
-    segment_cell(colours.w, last.w, x + 3u, y, 4u * g + 3u);
+    segment_cell(colours.x, last.x, x, y, 4u * g, obstacle_bits, seen_here);
+    segment_cell(colours.y, last.y, x + 1u, y, 4u * g + 1u, obstacle_bits, seen_here);
+    segment_cell(colours.z, last.z, x + 2u, y, 4u * g + 2u, obstacle_bits, seen_here);
+    segment_cell(colours.w, last.w, x + 3u, y, 4u * g + 3u, obstacle_bits, seen_here);
   }
-  mask[y * words + word] = mask_bits;
-  seen_bits[y * words + word] = seen_bits_here;
+  mask[y * words + word] = obstacle_bits;
+  seen_bits[y * words + word] = seen_here;
 }

@@ -456,13 +456,8 @@ TEST(Planner, EnclosedGoalIsUnreachable) {
 }
 
 // Where the robot stands after taking the first `n` steps of a plan.
-Stance stance_after(const PlanResult& plan, std::size_t n) {
-  Stance s = plan.start;
-  for (std::size_t k = 0; k < n && k < plan.steps.size(); ++k) {
-    s.support = plan.steps[k].foot;
-    s.foot(s.support) = plan.steps[k].pose;
-  }
-  return s;
+Stance after_steps(const PlanResult& plan, std::size_t n) {
+  return planner::stance_after(plan.start, std::span(plan.steps).first(n));
 }
 
 // An obstacle square of 0.3 m put on the planner's map around `at`, and reported to it.
@@ -472,20 +467,31 @@ void block_around(FootstepPlanner& p, const planner::FootPose& at) {
   p.terrain_changed(box.i0, box.j0, box.i1, box.j1);
 }
 
-TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
-  OccupancyGrid occ = test::free_room(4.0, 2.0, 0.01);
+// The replan tests' planner: HRP-2 at epsilon 3 (reuse_epsilon 3) in an empty corridor `length`
+// metres long and 2 m wide at 1 cm, its goal 0.5 m from the far end; plans start 0.4 m in.
+planner::PlannerOptions corridor_options() {
   planner::PlannerOptions o;
   o.epsilon = 3.0;
   o.reuse_epsilon = 3.0;
+  return o;
+}
+FootstepPlanner corridor_planner(double length, planner::PlannerOptions o = corridor_options()) {
+  FootstepPlanner p = make_planner(hrp2(), test::free_room(length, 2.0, 0.01), o);
+  EXPECT_TRUE(p.set_goal(planner::stance_at(length - 0.5, 1.0, 0, Foot::Left, 0.19)).ok());
+  return p;
+}
+const Stance kCorridorStart = planner::stance_at(0.4, 1.0, 0, Foot::Left, 0.19);
+
+TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
+  planner::PlannerOptions o = corridor_options();
   o.max_states = 400000;
-  FootstepPlanner p = make_planner(hrp2(), occ, o);
-  ASSERT_TRUE(p.set_goal(planner::stance_at(3.5, 1.0, 0, Foot::Left, 0.19)).ok());
-  const PlanResult first = p.plan(planner::stance_at(0.4, 1.0, 0, Foot::Left, 0.19));
+  FootstepPlanner p = corridor_planner(4.0, o);
+  const PlanResult first = p.plan(kCorridorStart);
   ASSERT_EQ(first.status, PlanStatus::Found);
   ASSERT_GE(first.steps.size(), 6u);
 
   // The robot takes two steps: the rest of the plan is kept, without a search.
-  const Stance after = stance_after(first, 2);
+  const Stance after = after_steps(first, 2);
   const PlanResult kept = p.replan(after, first);
   ASSERT_EQ(kept.status, PlanStatus::Found);
   EXPECT_TRUE(kept.reused);
@@ -510,7 +516,7 @@ TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
   ASSERT_EQ(moved.status, PlanStatus::Found) << moved.reason;
   EXPECT_EQ(independent_check(moved, p.robot(), {p.mutable_terrain().occupancy(), nullptr, false}),
             "");
-  EXPECT_TRUE(p.at_goal(stance_after(moved, moved.steps.size())));
+  EXPECT_TRUE(p.at_goal(planner::stance_after(moved.start, moved.steps)));
 }
 
 // A box lands on the plan early on a long walk: the replan steps around it and back onto the old
@@ -519,16 +525,12 @@ TEST(Planner, ReplanReusesThePlanAndHandlesObstacleAndGoalMoves) {
 // and within the weighted bound of a fresh plan, and takes fewer expansions than one. With the
 // repair turned off the same replan is the seeded full search.
 TEST(Planner, BlockedPlanIsRepairedAroundTheObstacle) {
-  OccupancyGrid occ = test::free_room(7.0, 2.0, 0.01);
-  planner::PlannerOptions o;
-  o.epsilon = 3.0;
-  o.reuse_epsilon = 3.0;
-  FootstepPlanner p = make_planner(hrp2(), occ, o);
-  ASSERT_TRUE(p.set_goal(planner::stance_at(6.5, 1.0, 0, Foot::Left, 0.19)).ok());
-  const PlanResult first = p.plan(planner::stance_at(0.4, 1.0, 0, Foot::Left, 0.19));
+  const planner::PlannerOptions o = corridor_options();
+  FootstepPlanner p = corridor_planner(7.0, o);
+  const PlanResult first = p.plan(kCorridorStart);
   ASSERT_EQ(first.status, PlanStatus::Found);
   ASSERT_GE(first.steps.size(), 16u);
-  const Stance after = stance_after(first, 2);
+  const Stance after = after_steps(first, 2);
   block_around(p, first.steps[first.steps.size() / 3].pose);
 
   const PlanResult around = p.replan(after, first);
