@@ -4,129 +4,194 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <queue>
+
+#include "planner/geometry.h"
 
 namespace stepmap::planner {
 
 namespace {
-constexpr float kUnreached = std::numeric_limits<float>::infinity();
+
+// One library step from a lattice state of the left foot at heading bin b: where the right foot
+// lands, in cells and bins from that state, and what the step costs (in table units, rounded
+// down).
+struct Offset {
+  std::int32_t b;       // the heading bin stepped from
+  std::int32_t di, dj;  // the landing's cells from the support sole
+  std::int32_t db;      // the landing's bins from the support's
+  std::uint32_t cost;
+};
+
+// The rounding of the planner's snap (half away from zero), and both neighbours when `v` is so
+// near a half that the planner's own arithmetic, done in the world frame, may round either way.
+int roundings(double v, long out[2]) {
+  out[0] = std::lround(v);
+  const double frac = v - std::floor(v);
+  if (std::abs(frac - 0.5) < 1e-6) {
+    out[1] = out[0] == static_cast<long>(std::floor(v)) ? out[0] + 1 : out[0] - 1;
+    return 2;
+  }
+  return 1;
+}
+
+}  // namespace
+
+int FreeSpaceCost::row_shift(double stance_width, double lattice_xy) {
+  return static_cast<int>(std::lround(stance_width / lattice_xy) % 2);
+}
+
+double FreeSpaceCost::goal_sole_y(double stance_width, double lattice_xy) {
+  return 0.5 * static_cast<double>(std::lround(stance_width / lattice_xy)) * lattice_xy;
 }
 
 FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& costs,
-                                   std::uint32_t heading_bins, double cell, double range) {
+                                   const StepReach& reach, double lattice_xy,
+                                   std::uint32_t heading_bins, double range,
+                                   std::size_t max_cells) {
   FreeSpaceCost t;
-  t.cell_ = cell;
-  t.range_ = range;
-  t.stance_width_ = robot.stance_width;
-  t.half_ = static_cast<std::uint32_t>(std::ceil(range / cell));
-  t.side_ = 2 * t.half_ + 1;
+  const double q = lattice_xy, bin = 2 * std::numbers::pi / heading_bins;
+  const long bins = heading_bins;
+  t.lattice_xy_ = q;
   t.bins_ = heading_bins;
+  t.shift_ = row_shift(robot.stance_width, q);
+  const long m = t.shift_;
+  const double cells_per_side = std::sqrt(double(max_cells) / heading_bins);
+  t.half_ = static_cast<int>(
+      std::max(1.0, std::min(std::ceil(range / q), std::floor((cells_per_side - 1) / 2))));
+  t.side_ = 2 * static_cast<std::uint32_t>(t.half_) + 1;
   const std::size_t plane = std::size_t(t.side_) * t.side_;
-  t.cost_.assign(plane * heading_bins, kUnreached);
-  const double bin = 2 * std::numbers::pi / heading_bins;
-  const int half = static_cast<int>(t.half_);
-  // The robot's best speed: the same foot's longest advance over two steps (a step from each
-  // support), so the stance advances at most half of it per step.
-  double two = 0;
-  for (const StepDelta& a : robot.steps) {
-    for (const StepDelta& b : robot.steps) {
-      const double c = std::cos(a.dtheta), s = std::sin(a.dtheta);
-      const double bx = b.dx, by = -b.dy;
-      two = std::max(two, std::hypot(a.dx + c * bx - s * by, a.dy + s * bx + c * by));
-    }
-  }
-  t.cost_per_metre_ = two > 0 ? 2 * costs.step_cost / two : 0.0;
+  const std::size_t n = plane * heading_bins;
+  const int half = t.half_;
 
-  // Backward over one step: the left foot placed last at s (a cell) came from the state of the
-  // right foot placed last at s', seen mirrored, such that the library step D from s' lands the
-  // right foot at mirror(s); so s' = mirror(s) o D^-1. With mirror(s) = (x, -y, -theta):
-  // theta' = -theta - dtheta and p' = (x, -y) - R(theta') (dx, dy). Per heading bin and step, the
-  // new bin and the offset in cells are fixed.
-  struct Back {
-    std::int32_t bin;
-    double di, dj;
-    float cost;
-  };
-  std::vector<Back> back(std::size_t(heading_bins) * robot.steps.size());
-  for (std::uint32_t b = 0; b < heading_bins; ++b) {
-    for (std::size_t k = 0; k < robot.steps.size(); ++k) {
-      const StepDelta& d = robot.steps[k];
-      const double theta_prev = -(b * bin) - d.dtheta;
-      const long nb = std::lround(theta_prev / bin);
-      const std::int32_t wrapped = static_cast<std::int32_t>(
-          ((nb % static_cast<long>(heading_bins)) + heading_bins) % heading_bins);
-      const double c = std::cos(theta_prev), s = std::sin(theta_prev);
-      back[b * robot.steps.size() + k] = {
-          wrapped, -(c * d.dx - s * d.dy) / cell, -(s * d.dx + c * d.dy) / cell,
-          static_cast<float>(costs.step_cost + costs.turn_cost * std::abs(d.dtheta) +
-                             costs.side_cost * std::abs(std::abs(d.dy) - robot.stance_width))};
-    }
-  }
-
-  using Entry = std::pair<float, std::uint32_t>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-  auto index = [&](std::uint32_t b, int i, int j) {
-    return b * plane + std::size_t(j + half) * t.side_ + std::size_t(i + half);
-  };
-  // The goal region: the left sole within tolerance of its goal pose (the closing step is free,
-  // as in the distance term).
-  const double gy = robot.stance_width / 2;
-  for (std::uint32_t b = 0; b < heading_bins; ++b) {
+  // The planner's steps from every heading bin, as it computes them: the landing rounded to the
+  // lattice, its cost from the rounded poses (the turn and the width measured against the
+  // support sole, as FootstepPlanner::step_valid does).
+  std::vector<Offset> offsets;
+  for (long b = 0; b < bins; ++b) {
     const double theta = std::remainder(b * bin, 2 * std::numbers::pi);
-    if (std::abs(theta) > costs.goal_tolerance_theta + 1e-9) continue;
-    const int r = static_cast<int>(std::ceil(costs.goal_tolerance_xy / cell));
-    const int j0 = static_cast<int>(std::lround(gy / cell));
-    for (int j = j0 - r; j <= j0 + r; ++j) {
-      for (int i = -r; i <= r; ++i) {
-        if (std::hypot(i * cell, j * cell - gy) > costs.goal_tolerance_xy + 1e-9) continue;
-        const std::size_t c = index(b, i, j);
-        t.cost_[c] = 0;
-        open.push({0.0f, static_cast<std::uint32_t>(c)});
+    const double c = std::cos(theta), s = std::sin(theta);
+    for (const StepDelta& d : robot.steps) {
+      long ri[2], rj[2], rb[2];
+      const int ni = roundings((c * d.dx - s * d.dy) / q, ri);
+      const int nj = roundings((s * d.dx + c * d.dy) / q, rj);
+      const int nb = roundings(d.dtheta / bin, rb);
+      for (int a = 0; a < ni; ++a) {
+        for (int e = 0; e < nj; ++e) {
+          for (int f = 0; f < nb; ++f) {
+            // A landing sole over the support sole is no step (the planner's test, on soles a
+            // hair smaller, so that rounding cannot drop a step the planner takes).
+            const FootPose support{0, 0, theta};
+            const FootPose landing{ri[a] * q, rj[e] * q, theta + rb[f] * bin};
+            const double l = robot.foot_length - 2e-6, wd = robot.foot_width - 2e-6;
+            if (polygons_overlap(foot_corners(landing, l, wd), foot_corners(support, l, wd)))
+              continue;
+            const double lateral = -s * (ri[a] * q) + c * (rj[e] * q);
+            const double turn = std::abs(std::remainder(rb[f] * bin, 2 * std::numbers::pi));
+            const double cost = costs.step_cost + costs.turn_cost * turn +
+                                costs.side_cost * std::abs(std::abs(lateral) - robot.stance_width);
+            const auto units = static_cast<std::uint32_t>(std::floor(cost * kUnits - 1e-6));
+            offsets.push_back({static_cast<std::int32_t>(b), static_cast<std::int32_t>(ri[a]),
+                               static_cast<std::int32_t>(rj[e]), static_cast<std::int32_t>(rb[f]),
+                               units});
+          }
+        }
       }
     }
   }
-  while (!open.empty()) {
-    const auto [g, c] = open.top();
-    open.pop();
-    if (g > t.cost_[c]) continue;
-    ++t.reached_;
-    const std::uint32_t b = static_cast<std::uint32_t>(c / plane);
-    const int i = static_cast<int>(c % plane % t.side_) - half;
-    const int j = static_cast<int>(c % plane / t.side_) - half;
-    for (std::size_t k = 0; k < robot.steps.size(); ++k) {
-      const Back& m = back[b * robot.steps.size() + k];
-      const int pi = static_cast<int>(std::lround(i + m.di));
-      const int pj = static_cast<int>(std::lround(-j + m.dj));
-      if (pi < -half || pi > half || pj < -half || pj > half) continue;
-      const std::size_t p = index(static_cast<std::uint32_t>(m.bin), pi, pj);
-      const float ng = g + m.cost;
-      if (ng < t.cost_[p]) {
-        t.cost_[p] = ng;
-        open.push({ng, static_cast<std::uint32_t>(p)});
+  // The right foot landing at (i + di, j + dj, b + db) is, mirrored, the left foot at
+  // (i + di, -(j + dj) - m, -(b + db)): the table state it leads to. Backward, a table state
+  // (i', j', b') is reached from (i' - di, -j' - dj - m, b) by each offset whose mirrored landing
+  // bin is b'.
+  auto wrap_bin = [&](long b) { return ((b % bins) + bins) % bins; };
+  std::vector<std::vector<Offset>> into(heading_bins);
+  std::vector<std::vector<Offset>> from(heading_bins);
+  for (const Offset& o : offsets) {
+    into[std::size_t(wrap_bin(-(o.b + o.db)))].push_back(o);
+    from[std::size_t(o.b)].push_back(o);
+  }
+  auto index = [&](long b, long i, long j) {
+    return (std::size_t(b) * t.side_ + std::size_t(j + half)) * t.side_ + std::size_t(i + half);
+  };
+  auto inside = [&](long i, long j) { return i >= -half && i <= half && j >= -half && j <= half; };
+
+  // Dial's algorithm over integer costs: one bucket per cost value.
+  t.cost_.assign(n, kSaturated);
+  std::vector<std::vector<std::uint32_t>> buckets(std::size_t(kSaturated) + 1);
+  auto offer = [&](std::size_t c, std::uint32_t units) {
+    if (units >= kSaturated || units >= t.cost_[c]) return;
+    t.cost_[c] = static_cast<std::uint16_t>(units);
+    buckets[units].push_back(static_cast<std::uint32_t>(c));
+  };
+  // The goal region: the left sole within tolerance of its goal pose (the closing step is free).
+  // A hair wider than the planner's test, so that rounding cannot shrink it.
+  const double gy = goal_sole_y(robot.stance_width, q);
+  const long gj = std::lround(gy / q - 0.5 * m);  // the left goal sole's row
+  const double tol_xy = costs.goal_tolerance_xy + 1e-6, tol_theta = costs.goal_tolerance_theta + 1e-6;
+  for (long b = 0; b < bins; ++b) {
+    if (std::abs(std::remainder(b * bin, 2 * std::numbers::pi)) > tol_theta) continue;
+    const long r = static_cast<long>(std::ceil(tol_xy / q));
+    for (long j = gj - r; j <= gj + r; ++j) {
+      for (long i = -r; i <= r; ++i) {
+        if (inside(i, j) && std::hypot(i * q, (j - gj) * q) <= tol_xy) offer(index(b, i, j), 0);
+      }
+    }
+  }
+  // A path that leaves the table: from its first state outside, at least the steps that the
+  // straight distance to the nearer goal sole and the heading still to turn take (the planner's
+  // own bound outside the table, so that its heuristic stays consistent across the edge).
+  auto outside_bound = [&](long i, long j, long b) {
+    const double x = i * q, y = (j + 0.5 * m) * q;
+    const double d = std::min(std::hypot(x, y - gy), std::hypot(x, y + gy));
+    const double turn = std::abs(std::remainder(b * bin, 2 * std::numbers::pi));
+    return steps_lower_bound(d, turn, costs, reach);
+  };
+  {
+    int band = 0;
+    for (const Offset& o : offsets) band = std::max({band, std::abs(o.di), std::abs(o.dj)});
+    for (long b = 0; b < bins; ++b) {
+      for (long j = -half; j <= half; ++j) {
+        for (long i = -half; i <= half; ++i) {
+          if (i > -half + band && i < half - band && j > -half + band && j < half - band)
+            i = half - band;  // the band's interior: every landing stays in the table
+          for (const Offset& o : from[std::size_t(b)]) {
+            const long li = i + o.di, lj = -(j + o.dj) - m;  // the landing, mirrored
+            if (inside(li, lj)) continue;
+            const double lb = outside_bound(li, lj, wrap_bin(-(b + o.db)));
+            offer(index(b, i, j),
+                  o.cost + static_cast<std::uint32_t>(std::floor(lb * kUnits - 1e-6)));
+          }
+        }
+      }
+    }
+  }
+  for (std::size_t units = 0; units < buckets.size(); ++units) {
+    std::vector<std::uint32_t> cells;
+    cells.swap(buckets[units]);  // freed as it is done: the frontier is what stays in memory
+    for (const std::uint32_t c : cells) {
+      if (t.cost_[c] != units) continue;  // improved since it was queued
+      ++t.reached_;
+      const long b2 = static_cast<long>(c / plane);
+      const long i2 = static_cast<long>(c % t.side_) - half;
+      const long j2 = static_cast<long>(c % plane / t.side_) - half;
+      for (const Offset& o : into[std::size_t(b2)]) {
+        const long i = i2 - o.di, j = -j2 - o.dj - m;
+        if (inside(i, j)) offer(index(o.b, i, j), static_cast<std::uint32_t>(units) + o.cost);
       }
     }
   }
   return t;
 }
 
-double FreeSpaceCost::at(Foot side, const FootPose& f) const {
-  if (cost_.empty()) return std::numeric_limits<double>::infinity();
-  const double r = std::hypot(f.x, f.y), reliable = reliable_range();
-  if (r <= reliable) return lookup(side, f.x, f.y, f.theta);
-  const double k = reliable / r;
-  return lookup(side, k * f.x, k * f.y, f.theta) + (r - reliable) * cost_per_metre_;
-}
-
-double FreeSpaceCost::lookup(Foot side, double x, double y_in, double theta_in) const {
-  const double y = side == Foot::Left ? y_in : -y_in;
-  const double theta = side == Foot::Left ? theta_in : -theta_in;
-  const long i = std::lround(x / cell_), j = std::lround(y / cell_);
-  const long h = static_cast<long>(half_);
-  if (i < -h || i > h || j < -h || j > h) return std::numeric_limits<double>::infinity();
-  const double bin = 2 * std::numbers::pi / bins_;
-  long b = std::lround(theta / bin) % static_cast<long>(bins_);
-  if (b < 0) b += bins_;
-  return cost_[std::size_t(b) * side_ * side_ + std::size_t(j + h) * side_ + std::size_t(i + h)];
+double steps_lower_bound(double distance, double turn, const StepCosts& costs,
+                         const StepReach& reach) {
+  // Steps n to cover D: the last-placed foot alternates sides, so an even n moves it at most
+  // (n/2) reach2 and an odd n at most reach + ((n-1)/2) reach2; n is at least the smaller bound.
+  // Each step turns a foot by at most max_turn. Both counts are lower bounds; so is their max.
+  const double D = std::max(0.0, distance - costs.goal_tolerance_xy);
+  const double even = 2.0 * D / reach.two;
+  const double odd = D > 0 ? std::max(1.0, 1.0 + 2.0 * (D - reach.one) / reach.two) : 0.0;
+  const double by_heading =
+      reach.turn > 0 ? std::max(0.0, turn - costs.goal_tolerance_theta) / reach.turn : 0.0;
+  return costs.step_cost * std::max(std::min(even, odd), by_heading);
 }
 
 }  // namespace stepmap::planner

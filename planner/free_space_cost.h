@@ -1,18 +1,31 @@
 #pragma once
-// The cost to reach the goal on an empty floor, as a table over where the last-placed foot stands
-// relative to the goal stance: the planner's second heuristic term, for the turns and the side
-// steps that the distance field cannot see (it knows how far a sole is from the goal, not which
-// way the robot faces). Near the goal that is most of the cost: a robot beside its goal and facing
-// away must turn before it can walk there, and with distance alone the search floods the plateau
-// of turning steps (a 9-step plan took 22 000 expansions at epsilon 3).
+// The cost to reach the goal on an empty floor, exactly, for every state of the planner's lattice:
+// the planner's second heuristic term, for the turns and the side steps that the distance field
+// cannot see (it knows how far a sole is from the goal, not which way the robot faces). Near the
+// goal that is most of the cost: a robot beside its goal and facing away must turn before it can
+// walk there, and with distance alone the search floods the plateau of turning steps (a 9-step
+// plan took 22 000 expansions at epsilon 3).
 //
-// Built once per robot by a backward Dijkstra over the step library, with the goal stance at the
-// origin: its left sole at (0, +w/2), its right at (0, -w/2), both heading along x (w the robot's
-// stance width). A right foot placed last is looked up mirrored (y -> -y, theta -> -theta), since
-// the library is the mirror image for right support. Cells of `cell` metres and the planner's
-// heading bins: each backward step rounds to the nearest cell, so the table is an estimate of the
-// lattice's own free-space cost, not a proven lower bound; the planner reports no suboptimality
-// bound when it uses it.
+// A proven lower bound, because it is the exact cost-to-go of a relaxation of the planner's own
+// graph. The planner's lattice is laid in the goal stance's frame (origin midway between the
+// goal soles, x along the goal heading) whenever it uses this table, so a library step from a
+// lattice state lands, after the planner's rounding, at a fixed offset in cells and heading bins
+// that depends only on the heading bin and the step: the same offsets here and in the search. The
+// relaxation drops what the map and the other foot forbid (obstacles, heights, the swing, the
+// soles' overlap) and prices the closing step at zero; every step of a real plan is a step of
+// the relaxed graph at the same cost, so the table never exceeds the cost of a real plan, and it
+// is consistent. Built once per robot and lattice by a backward Dijkstra from the goal region
+// (the last-placed sole within the goal tolerance of its goal sole), with costs rounded down to
+// 1/512.
+//
+// States: the foot placed last and its lattice indices (i, j, heading bin b) in the goal frame,
+// at x = i q, y = (j + shift / 2) q, theta = b 2 pi / bins. The goal soles are n = round(w / q)
+// cells apart (w the stance width), at y = +-n q / 2: with n odd the rows lie at half-cell offsets
+// (shift 1) so that both soles are on the lattice, and the width is kept exactly where the
+// lattice allows. The library is the mirror image for right support, and the goal stance is
+// symmetric about the frame's x axis, so a right foot placed last at (i, j, b) costs what a left
+// one at (i, -j - shift, -b) does: the table holds the left foot.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -26,32 +39,63 @@ struct StepCosts {
   double goal_tolerance_xy = 0.05, goal_tolerance_theta = 0.175;
 };
 
+// The most one step moves the last-placed foot (`one`), the most two steps move the same foot
+// (`two`), and the most a step turns a foot (`turn`), lattice rounding included.
+struct StepReach {
+  double one = 0, two = 0, turn = 0;
+};
+
+// A lower bound on the cost of reaching the goal tolerance from a last-placed sole `distance`
+// metres from the nearer goal sole and `turn` radians off the goal heading, from step counts
+// alone. The planner's first heuristic term, and the table's bound on what lies beyond it.
+double steps_lower_bound(double distance, double turn, const StepCosts& costs,
+                         const StepReach& reach);
+
 class FreeSpaceCost {
  public:
+  // Costs are held in units of 1/kUnits, rounded down; kSaturated units and more are stored as
+  // kSaturated (still a lower bound).
+  static constexpr double kUnits = 512.0;
+  static constexpr std::uint16_t kSaturated = 0xFFFF;
+
   FreeSpaceCost() = default;
+  // The table over |i|, |j| <= half, half the smaller of ceil(range / lattice_xy) and what
+  // `max_cells` cells allow at `heading_bins` headings.
+  // `reach` is the planner's (its bound beyond the table's edge: a path that leaves the table is
+  // priced by steps_lower_bound from where it leaves).
   static FreeSpaceCost build(const RobotModel& robot, const StepCosts& costs,
-                             std::uint32_t heading_bins, double cell = 0.025, double range = 2.0);
+                             const StepReach& reach, double lattice_xy,
+                             std::uint32_t heading_bins, double range, std::size_t max_cells);
+
+  // The rows' half-cell shift (0 or 1) and where the goal soles lie across the goal heading
+  // (+- n q / 2): the planner lays its lattice and puts its goal exactly so.
+  static int row_shift(double stance_width, double lattice_xy);
+  static double goal_sole_y(double stance_width, double lattice_xy);
 
   bool empty() const { return cost_.empty(); }
-  // The cost still to pay when the foot on `side` was placed last at `foot`, given in the goal
-  // stance's frame. Beyond `reliable_range()` of the goal the pose is moved in along the line to
-  // the goal, keeping its heading, and the distance left over is added at the robot's best speed
-  // (the library's longest two-step advance): continuous at the edge, so that the search is not
-  // drawn to where the table ends. +inf for a pose the table never reached.
-  double at(Foot side, const FootPose& foot_in_goal) const;
+  // A lower bound on the cost still to pay when the foot on `side` was placed last at lattice
+  // indices (i, j, b) of the goal frame, b in [0, heading_bins); negative outside the table.
+  double at(Foot side, long i, long j, long b) const {
+    if (side == Foot::Right) {
+      j = -j - shift_;
+      b = b == 0 ? 0 : static_cast<long>(bins_) - b;
+    }
+    const long h = half_;
+    if (i < -h || i > h || j < -h || j > h) return -1.0;
+    return cost_[(std::size_t(b) * side_ + std::size_t(j + h)) * side_ + std::size_t(i + h)] /
+           kUnits;
+  }
 
-  double cell() const { return cell_; }
-  double range() const { return range_; }
-  double stance_width() const { return stance_width_; }
-  double reliable_range() const { return range_ - 0.3; }
+  int half() const { return half_; }
+  double lattice_xy() const { return lattice_xy_; }
+  std::uint32_t heading_bins() const { return bins_; }
   std::size_t reached_cells() const { return reached_; }
 
  private:
-  double lookup(Foot side, double x, double y, double theta) const;
-  double cell_ = 0, range_ = 0, stance_width_ = 0;
-  double cost_per_metre_ = 0;                     // beyond the reliable range
-  std::uint32_t half_ = 0, side_ = 0, bins_ = 0;  // cells from the centre, per side, headings
-  std::vector<float> cost_;                       // [bin][j][i], left foot placed last
+  double lattice_xy_ = 0;
+  int half_ = 0, shift_ = 0;
+  std::uint32_t side_ = 0, bins_ = 0;
+  std::vector<std::uint16_t> cost_;  // [b][j][i], the left foot placed last
   std::size_t reached_ = 0;
 };
 

@@ -96,17 +96,30 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   // Snapping to the heading lattice can add up to half a bin to a step's turn.
   p.max_turn_ += M_PI / p.options_.heading_bins;
   if (p.options_.free_space_heuristic) {
-    StepCosts costs{p.options_.step_cost, p.options_.turn_cost, p.options_.side_cost,
-                    p.options_.goal_tolerance_xy, p.options_.goal_tolerance_theta};
-    p.free_space_ = FreeSpaceCost::build(p.robot_, costs, p.options_.heading_bins);
+    // Over the map's extent from any goal on it: its diagonal.
+    const GridSpec& g = p.terrain_.primary_grid();
+    const double diagonal = std::hypot(g.width * g.resolution, g.height * g.resolution);
+    p.free_space_ = FreeSpaceCost::build(p.robot_, p.step_costs(), p.step_reach(), q,
+                                         p.options_.heading_bins, diagonal + p.reach_,
+                                         p.options_.free_space_max_cells);
   }
   return p;
 }
 
+FootPose FootstepPlanner::to_lattice_frame(const FootPose& f) const {
+  const double dx = f.x - lattice_frame_.x, dy = f.y - lattice_frame_.y;
+  return {lattice_cos_ * dx + lattice_sin_ * dy, -lattice_sin_ * dx + lattice_cos_ * dy,
+          wrap_angle(f.theta - lattice_frame_.theta)};
+}
+
 FootPose FootstepPlanner::snap(const FootPose& f) const {
   const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
-  return {std::round(f.x / q) * q, std::round(f.y / q) * q,
-          wrap_angle(std::round(f.theta / bin) * bin)};
+  const FootPose l = to_lattice_frame(f);
+  const double u = std::round(l.x / q) * q;
+  const double v = (std::round(l.y / q - lattice_row_offset_) + lattice_row_offset_) * q;
+  return {lattice_frame_.x + lattice_cos_ * u - lattice_sin_ * v,
+          lattice_frame_.y + lattice_sin_ * u + lattice_cos_ * v,
+          wrap_angle(lattice_frame_.theta + std::round(l.theta / bin) * bin)};
 }
 
 Stance FootstepPlanner::snap(const Stance& s) const {
@@ -119,11 +132,13 @@ Stance FootstepPlanner::snap(const Stance& s) const {
 std::uint64_t FootstepPlanner::lattice_key(const FootPose& f) const {
   // 24 bits each for the x and y lattice indices (offset to be non-negative), then the heading bin.
   const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
+  const FootPose l = to_lattice_frame(f);
   const std::uint64_t ix =
-      static_cast<std::uint64_t>(std::llround(f.x / q) + (1ll << 23)) & 0xFFFFFFull;
+      static_cast<std::uint64_t>(std::llround(l.x / q) + (1ll << 23)) & 0xFFFFFFull;
   const std::uint64_t iy =
-      static_cast<std::uint64_t>(std::llround(f.y / q) + (1ll << 23)) & 0xFFFFFFull;
-  const long t = std::lround(f.theta / bin) % static_cast<long>(options_.heading_bins);
+      static_cast<std::uint64_t>(std::llround(l.y / q - lattice_row_offset_) + (1ll << 23)) &
+      0xFFFFFFull;
+  const long t = std::lround(l.theta / bin) % static_cast<long>(options_.heading_bins);
   const std::uint64_t it =
       static_cast<std::uint64_t>((t + options_.heading_bins) % options_.heading_bins);
   return ix | (iy << 24) | (it << 48);
@@ -165,14 +180,59 @@ Foothold FootstepPlanner::foothold(const FootPose& f) const {
   return fh;
 }
 
+StepCosts FootstepPlanner::step_costs() const {
+  return {options_.step_cost, options_.turn_cost, options_.side_cost, options_.goal_tolerance_xy,
+          options_.goal_tolerance_theta};
+}
+
 Status FootstepPlanner::set_goal(const Stance& goal_in) {
-  const Stance goal = snap(goal_in);
+  // The free-space table holds for the robot's nominal stance: both soles along one heading, the
+  // stance width apart (what stance_at makes).
+  const double c = std::cos(goal_in.left.theta), sn = std::sin(goal_in.left.theta);
+  const double ax = goal_in.left.x - goal_in.right.x, ay = goal_in.left.y - goal_in.right.y;
+  const double along = c * ax + sn * ay, across = -sn * ax + c * ay;
+  const bool nominal =
+      std::abs(wrap_angle(goal_in.left.theta - goal_in.right.theta)) <=
+          2 * M_PI / options_.heading_bins &&
+      std::abs(along) <= 1.5 * options_.lattice_xy &&
+      std::abs(across - robot_.stance_width) <= 1.5 * options_.lattice_xy;
+  // With the table, the lattice is the goal's frame, and a nominal goal's soles are put exactly
+  // where the table has them.
+  FootPose frame{};
+  if (!free_space_.empty()) {
+    frame = {0.5 * (goal_in.left.x + goal_in.right.x), 0.5 * (goal_in.left.y + goal_in.right.y),
+             goal_in.left.theta};
+  }
+  const FootPose old_frame = lattice_frame_;
+  const double old_cos = lattice_cos_, old_sin = lattice_sin_;
+  lattice_frame_ = frame;
+  if (!free_space_.empty())
+    lattice_row_offset_ =
+        0.5 * FreeSpaceCost::row_shift(robot_.stance_width, options_.lattice_xy);
+  lattice_cos_ = std::cos(frame.theta);  // snap() and h() run for every new state
+  lattice_sin_ = std::sin(frame.theta);
+  Stance goal = snap(goal_in);
+  if (!free_space_.empty() && nominal) {
+    const double v = FreeSpaceCost::goal_sole_y(robot_.stance_width, options_.lattice_xy);
+    goal.left = {frame.x - lattice_sin_ * v, frame.y + lattice_cos_ * v, frame.theta};
+    goal.right = {frame.x + lattice_sin_ * v, frame.y - lattice_cos_ * v, frame.theta};
+  }
+  auto restore = [&] {
+    lattice_frame_ = old_frame;
+    lattice_cos_ = old_cos;
+    lattice_sin_ = old_sin;
+  };
   for (Foot f : {Foot::Left, Foot::Right}) {
     const Foothold fh = terrain_.foothold(goal.foot(f), robot_);
-    if (!fh.ok)
+    if (!fh.ok) {
+      restore();
       return make_error(std::string("goal: the ") + to_string(f) +
                         " foot cannot stand there: " + fh.reason);
+    }
   }
+  // Foothold results are cached by lattice key, which means another pose in another frame.
+  if (frame.x != old_frame.x || frame.y != old_frame.y || frame.theta != old_frame.theta)
+    forget_footholds();
   const double t0 = clock_();
   const std::vector<Vec2> points = {{goal.left.x, goal.left.y}, {goal.right.x, goal.right.y}};
   if (!has_goal_) {
@@ -182,22 +242,7 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   }
   upkeep_s_ = clock_() - t0;
   goal_ = goal;
-  // The free-space table holds for the robot's nominal stance: both soles along one heading, the
-  // stance width apart (what stance_at makes, up to the lattice).
-  {
-    const double c = std::cos(goal.left.theta), sn = std::sin(goal.left.theta);
-    const double ax = goal.left.x - goal.right.x, ay = goal.left.y - goal.right.y;
-    const double along = c * ax + sn * ay, across = -sn * ax + c * ay;
-    free_space_goal_ = !free_space_.empty() &&
-                       std::abs(wrap_angle(goal.left.theta - goal.right.theta)) <=
-                           2 * M_PI / options_.heading_bins &&
-                       std::abs(along) <= 1.5 * options_.lattice_xy &&
-                       std::abs(across - robot_.stance_width) <= 1.5 * options_.lattice_xy;
-    goal_frame_ = {0.5 * (goal.left.x + goal.right.x), 0.5 * (goal.left.y + goal.right.y),
-                   goal.left.theta};
-    goal_frame_cos_ = std::cos(goal_frame_.theta);  // h() runs for every new state
-    goal_frame_sin_ = std::sin(goal_frame_.theta);
-  }
+  free_space_goal_ = !free_space_.empty() && nominal;
   goal_.left_z = terrain_.foothold(goal.left, robot_).z;
   goal_.right_z = terrain_.foothold(goal.right, robot_).z;
   has_goal_ = true;
@@ -271,35 +316,31 @@ double FootstepPlanner::steps_lower_bound(double distance, double turn, bool sam
 }
 
 double FootstepPlanner::h(const Stance& s) const {
-  const double bound = h_admissible(s);
-  if (!free_space_goal_ || !std::isfinite(bound)) return bound;
-  const FootPose& foot = s.foot(s.support);
-  const double c = goal_frame_cos_, sn = goal_frame_sin_;
-  const double dx = foot.x - goal_frame_.x, dy = foot.y - goal_frame_.y;
-  const double table = free_space_.at(
-      s.support, {c * dx + sn * dy, -sn * dx + c * dy, wrap_angle(foot.theta - goal_frame_.theta)});
-  return std::isfinite(table) ? std::max(bound, table) : bound;
-}
-
-double FootstepPlanner::h_admissible(const Stance& s) const {
   const Foot last = s.support;
   const FootPose& foot = s.foot(last);
-  const double d = field_.lower_bound(foot.x, foot.y);
-  if (!std::isfinite(d)) return kInf;
-  // Each step turns the last-placed foot by at most max_turn_, at a cost of at least step_cost; the
-  // plan ends with that foot within tolerance of its goal foot. Both counts are lower bounds, so
-  // their max is admissible; the heading term is what guides the search in the last metre, where
-  // the distance term is nearly flat. Steps n to cover D: the last-placed foot alternates sides, so
-  // an even n moves it at most (n/2) reach2_ and an odd n at most reach_ + ((n-1)/2) reach2_; n is
-  // at least the smaller bound.
-  const double D = std::max(0.0, d - options_.goal_tolerance_xy);
-  const double even = 2.0 * D / reach2_;
-  const double odd = D > 0 ? std::max(1.0, 1.0 + 2.0 * (D - reach_) / reach2_) : 0.0;
-  const double by_distance = std::min(even, odd);
+  const double field = field_.lower_bound(foot.x, foot.y);
+  if (!std::isfinite(field)) return kInf;
+  // The step counts over the distance left, by the field (which sees walls) and by the straight
+  // line to the nearer goal sole (tighter in the open: the field is a grid metric, less its
+  // slack), and over the turn left; the plan ends with the last-placed foot within tolerance of
+  // its goal foot.
+  const double straight = std::min(std::hypot(foot.x - goal_.left.x, foot.y - goal_.left.y),
+                                   std::hypot(foot.x - goal_.right.x, foot.y - goal_.right.y));
   const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
-  const double by_heading =
-      max_turn_ > 0 ? std::max(0.0, turn - options_.goal_tolerance_theta) / max_turn_ : 0.0;
-  return options_.step_cost * std::max(by_distance, by_heading);
+  const StepCosts costs = step_costs();
+  const double by_steps = planner::steps_lower_bound(std::max(field, straight), turn, costs, step_reach());
+  if (!free_space_goal_) return by_steps;
+  // The free-space table, for a state on the lattice (the start and seeds may lie off it).
+  const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
+  const FootPose l = to_lattice_frame(foot);
+  const double fi = l.x / q, fj = l.y / q - lattice_row_offset_, fb = l.theta / bin;
+  const double ri = std::round(fi), rj = std::round(fj), rb = std::round(fb);
+  if (std::abs(fi - ri) > 1e-6 || std::abs(fj - rj) > 1e-6 || std::abs(fb - rb) > 1e-6)
+    return by_steps;
+  const long bins = options_.heading_bins;
+  const long b = ((static_cast<long>(rb) % bins) + bins) % bins;
+  const double table = free_space_.at(last, static_cast<long>(ri), static_cast<long>(rj), b);
+  return std::max(by_steps, table);
 }
 
 bool FootstepPlanner::at_goal(const Stance& s) const {
@@ -437,7 +478,7 @@ struct FootstepPlanner::StanceGoal {
     return true;
   }
   double bound(double epsilon) const {
-    return p.free_space_goal_ ? kInf : epsilon;  // the table is no proven lower bound
+    return epsilon;
   }
 };
 
@@ -762,7 +803,7 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
     } else if (r.status == PlanStatus::NoPlan && !r.deadline_hit) {
       // This round found nothing cheaper than the incumbent: it is within this round's epsilon
       // (within 1, i.e. optimal, after the epsilon = 1 round).
-      if (!free_space_goal_) best.bound = std::min(best.bound, eps);
+      best.bound = std::min(best.bound, eps);
     }
     if (r.deadline_hit) best.deadline_hit = true;
     if (!options_.anytime || eps <= 1.0 || r.deadline_hit || r.status == PlanStatus::Partial) break;
@@ -866,7 +907,7 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
 PlanResult FootstepPlanner::keep_or_improve(PlanResult kept, const Stance& current,
                                             const std::vector<std::pair<Stance, double>>& prefix,
                                             double t0) const {
-  const double lower = h_admissible(current);  // bounds the optimal cost from below
+  const double lower = h(current);  // bounds the optimal cost from below
   kept.bound = lower > 0 ? kept.cost / lower : (kept.cost == 0 ? 1.0 : kInf);
   if (kept.bound > options_.reuse_epsilon) {
     PlanResult better = search(StanceGoal{*this}, current, prefix, kept.cost, options_.epsilon, t0);

@@ -54,9 +54,13 @@ struct PlannerOptions {
   bool stance_states = false;
   // Adds the free-space cost table (planner/free_space_cost.h) to the heuristic, for goals of the
   // robot's nominal stance: it knows the turns and side steps that reaching the goal takes, which
-  // the distance field cannot. Far fewer expansions near the goal, but the table is an estimate,
-  // not a proven lower bound, so plans made with it report no suboptimality bound (bound = inf).
+  // the distance field cannot. It is the exact cost on an empty floor, so it is a proven lower
+  // bound and the bounds stay proven; for that, the lattice is laid in the goal stance's frame
+  // (not the map's) whenever the table is in use. Built when the planner is made, over the map's
+  // extent from any goal, as far as `free_space_max_cells` cells (2 bytes each) allow; beyond
+  // that the distance terms alone guide the search.
   bool free_space_heuristic = false;
+  std::size_t free_space_max_cells = 16'000'000;
 };
 
 // Seconds on a monotonic clock; tests inject their own.
@@ -117,6 +121,9 @@ class FootstepPlanner {
   bool goal_test(const Stance& s, Footstep& closing, double& cost) const {
     return can_close(s, closing, cost);
   }
+  // The search's heuristic at a stance (a proven lower bound on the cost still to pay; consistent
+  // over the graph above).
+  double heuristic_at(const Stance& s) const { return h(s); }
 
   // Joystick: the safe step from `current` closest to moving the stance midpoint by (forward,
   // left) metres and `turn` radians; when the way ahead is blocked, a side step toward the freer
@@ -138,9 +145,14 @@ class FootstepPlanner {
   FootstepPlanner() = default;
   FootPose snap(const FootPose& p) const;
   Stance snap(const Stance& s) const;
+  // The heuristic: a proven lower bound on the cost still to pay, and consistent. The larger of
+  // the step counts over the distance field's and the straight distance, and the free-space table
+  // where it applies (a state on the lattice, the goal a nominal stance).
   double h(const Stance& s) const;
-  // The part of h() that is a proven lower bound (h() without the free-space table).
-  double h_admissible(const Stance& s) const;
+  // The lattice frame's coordinates of a pose: (x, y) along and across its heading, theta from it.
+  FootPose to_lattice_frame(const FootPose& p) const;
+  StepCosts step_costs() const;
+  StepReach step_reach() const { return {reach_, reach2_, max_turn_}; }
   // A lower bound on the cost of the steps that move the last-placed foot `distance` metres and
   // turn it by `turn` radians onto a pose of the same foot (two steps at least, unless already
   // there) or of the other foot (one at least).
@@ -178,8 +190,11 @@ class FootstepPlanner {
   DistanceField field_;
   FreeSpaceCost free_space_;
   bool free_space_goal_ = false;  // the goal is the nominal stance the table was built for
-  FootPose goal_frame_{};         // the goal stance's midpoint and heading
-  double goal_frame_cos_ = 1, goal_frame_sin_ = 0;
+  // The lattice's origin and axes: the map's, or with the free-space table the goal stance's
+  // midpoint and heading (set_goal).
+  FootPose lattice_frame_{};
+  double lattice_cos_ = 1, lattice_sin_ = 0;
+  double lattice_row_offset_ = 0;  // rows at y = (j + offset) q in the frame: 0 or 1/2
   double reach_ = 0;     // the farthest a step lands from the support foot [m]
   double reach2_ = 0;    // the farthest the same foot lands after two steps [m]
   double max_turn_ = 0;  // the largest turn of one step, lattice rounding included [rad]

@@ -375,30 +375,71 @@ TEST(Planner, ExpansionBudgetEndsTheSearchLikeADeadline) {
   EXPECT_EQ(again.cost, r.cost);
 }
 
-// The free-space cost table: zero at the goal, about the steps a straight walk takes, and as a
-// heuristic it turns a plateau of turning steps into a direct search. The case is one the closed
-// loop met: the goal 0.8 m away, behind the robot's left shoulder, so it must turn before walking.
+// The free-space table is the exact cost over the planner's lattice on an empty floor, less the
+// closing step: never above the cost of a plan (against the exhaustive search), and within a
+// step or two of it; the heuristic it is part of is consistent, across the table's edge too.
+TEST(Planner, FreeSpaceTableIsExactOnAnEmptyFloorAndConsistent) {
+  planner::PlannerOptions o;
+  o.stance_states = true;  // the oracle searches whole stances
+  o.lattice_xy = 0.02;
+  o.heading_bins = 16;
+  o.goal_tolerance_xy = 0.04;
+  o.goal_tolerance_theta = 0.4;
+  o.free_space_heuristic = true;
+  const OccupancyGrid occ = test::free_room(1.0, 0.9, 0.02);
+  FootstepPlanner p = make_planner(nao(), occ, o);
+  const double w = p.robot().stance_width;
+  const Stance goal = planner::stance_at(0.62, 0.47, 0.3, Foot::Left, w);
+  ASSERT_TRUE(p.set_goal(goal).ok());
+  EXPECT_EQ(p.heuristic_at(p.goal()), 0.0);
+  test::Prng rng(7);
+  for (int k = 0; k < 6; ++k) {
+    const Stance start =
+        planner::stance_at(rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.7), rng.uniform(-M_PI, M_PI),
+                           k % 2 ? Foot::Left : Foot::Right, w);
+    auto on = p.lattice_stance(start);
+    ASSERT_TRUE(on.ok());
+    const double h0 = p.heuristic_at(*on);
+    const double oracle = dijkstra_cost(p, start);
+    ASSERT_TRUE(std::isfinite(oracle));
+    EXPECT_LE(h0, oracle + 1e-9) << "start " << k;
+    // What the relaxation leaves out: the closing step (about one), and where the other foot
+    // stands and the room's walls (measured: one more step from two of these six starts).
+    EXPECT_GE(h0, oracle - 2.5) << "start " << k;
+    const PlanResult r = p.plan(start);
+    ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+    EXPECT_NEAR(r.cost, oracle, 1e-9) << "epsilon 1 with the table is optimal";
+    EXPECT_EQ(r.bound, 1.0);
+    EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, false}), "");
+  }
+
+  // Consistency, h(s) <= c(s, s') + h(s'), over random lattice states and all their steps, with a
+  // table small enough that the room crosses its edge (half a metre each way of the goal).
+  o.stance_states = false;
+  o.free_space_max_cells = 16 * 51 * 51;
+  FootstepPlanner small = make_planner(nao(), occ, o);
+  ASSERT_TRUE(small.set_goal(goal).ok());
+  int checked = 0;
+  for (int k = 0; k < 400; ++k) {
+    const Stance s = planner::stance_at(rng.uniform(0.1, 0.9), rng.uniform(0.1, 0.8),
+                                        rng.uniform(-M_PI, M_PI), k % 2 ? Foot::Left : Foot::Right,
+                                        w);
+    auto on = small.lattice_stance(s);
+    if (!on.ok()) continue;
+    const double hs = small.heuristic_at(*on);
+    for (const auto& [next, c] : small.successors(*on)) {
+      EXPECT_LE(hs, c + small.heuristic_at(next) + 1e-9);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 2000);
+}
+
+// The turning case that the closed loop met: the goal 0.8 m away, behind the robot's left
+// shoulder, so it must turn before walking. With the table, epsilon = 1 is optimal and cheap.
 TEST(Planner, FreeSpaceTableGuidesTheTurnsNearTheGoal) {
   const RobotModel robot = hrp2();
-  planner::StepCosts costs;
-  const planner::FreeSpaceCost table = planner::FreeSpaceCost::build(robot, costs, 72);
   const double w = robot.stance_width;
-  EXPECT_EQ(table.at(Foot::Left, {0, w / 2, 0}), 0.0);
-  EXPECT_EQ(table.at(Foot::Right, {0, -w / 2, 0}), 0.0);
-  // 1.5 m straight behind the goal, facing it: at least 1.5 m / 0.3 m = 5 steps (the longest
-  // step is 0.30 m), and not many more.
-  const double straight = table.at(Foot::Left, {-1.5, w / 2, 0});
-  EXPECT_GE(straight, 5.0);
-  EXPECT_LE(straight, 7.5);
-  // Facing away costs more than facing the goal.
-  EXPECT_GT(table.at(Foot::Left, {-1.5, w / 2, M_PI}), straight + 2.0);
-  // Beyond its range the estimate continues at the best speed, without a jump at the edge.
-  const double r = table.reliable_range();
-  const double inside = table.at(Foot::Left, {-(r - 0.01), 0, 0});
-  const double outside = table.at(Foot::Left, {-(r + 0.01), 0, 0});
-  EXPECT_NEAR(outside, inside, 0.5);
-  EXPECT_NEAR(table.at(Foot::Left, {-(r + 1.0), 0, 0}) - outside, 1.0 / 0.3, 0.5);
-
   const OccupancyGrid occ = test::free_room(4.0, 4.0, 0.02);
   const Stance start = planner::stance_at(3.79, 2.63, 1.17, Foot::Left, w);
   const Stance goal = planner::stance_at(3.20, 3.18, 0.94, Foot::Left, w);
@@ -416,11 +457,13 @@ TEST(Planner, FreeSpaceTableGuidesTheTurnsNearTheGoal) {
   const PlanResult guided = b.plan(start);
   ASSERT_EQ(guided.status, PlanStatus::Found) << guided.reason;
   EXPECT_EQ(independent_check(guided, b.robot(), {&occ, nullptr, false}), "");
-  EXPECT_LE(guided.cost, bounded.cost + 1e-9);
+  EXPECT_EQ(guided.bound, 1.0) << "the table is a proven lower bound";
+  EXPECT_EQ(bounded.bound, 1.5);
   EXPECT_LE(50 * guided.expansions, bounded.expansions)
       << guided.expansions << " vs " << bounded.expansions;
-  EXPECT_FALSE(std::isfinite(guided.bound)) << "the table is no proven lower bound";
-  EXPECT_EQ(bounded.bound, 1.5);
+  // The two lattices differ (the map's and the goal's frame), so the costs agree only roughly:
+  // the optimal plan on one is no dearer than the 1.5-bounded plan on the other, within a step.
+  EXPECT_LE(guided.cost, bounded.cost + 1.0);
 }
 
 TEST(Planner, BadInputsAreClearErrors) {
