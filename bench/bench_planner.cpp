@@ -103,19 +103,19 @@ planner::PlannerOptions mode_options(const std::string& mode) {
   o.deadline_s = 2.0;
   if (mode == "eps3") o.epsilon = 3.0;
   if (mode == "eps1.5") o.epsilon = 1.5;
-  // With the free-space cost table in the heuristic (no bound is reported with it).
+  // With the free-space cost table in the heuristic (a proven bound, so the bound is epsilon).
   if (mode == "table-eps1" || mode == "table-eps1.5") {
     o.free_space_heuristic = true;
     o.epsilon = mode == "table-eps1" ? 1.0 : 1.5;
   }
   // What `stepmap demo` plans with: the table, epsilon 1.5, a 2 cm lattice and 15 degree headings
   // (HRP-2's turns are 15 and 30 degrees), the step cycle's deadline.
-  if (mode == "loop") {
+  if (mode == "loop" || mode == "loop-eps1") {
     o.free_space_heuristic = true;
-    o.epsilon = 1.5;
+    o.epsilon = mode == "loop" ? 1.5 : 1.0;
     o.lattice_xy = 0.02;
     o.heading_bins = 24;
-    o.deadline_s = 0.8;
+    o.deadline_s = mode == "loop" ? 0.8 : 2.0;
     o.repair_expansions = 0;
   }
   if (mode == "anytime") {
@@ -145,6 +145,8 @@ void plan_bench(benchmark::State& state, std::string map, std::string mode) {
   state.counters["deadline_overruns"] = static_cast<double>(overruns);
   state.counters["heuristic_ms"] = p->heuristic_upkeep_s() * 1e3;
   state.counters["expansions"] = static_cast<double>(last.expansions);
+  // How much of the plan's cost the heuristic sees from the start (1: all of it).
+  state.counters["h_start"] = last.cost > 0 ? p->heuristic_at(last.start) / last.cost : 0.0;
 }
 
 // After the robot takes two steps of a lab plan: the replan with reuse against a plan from scratch.
@@ -234,11 +236,41 @@ void replan_sweep_bench(benchmark::State& state, std::string mode, bool reuse) {
   state.counters["expansions"] = static_cast<double>(sweep_expansions);
 }
 
+// The free-space table's build, done once when a planner is made: `lattice` is "1cm-5deg" (the
+// default lattice, the table capped at its default cell budget) or "2cm-15deg" (the loop's),
+// over the lab map's diagonal. items_per_second = table cells per second.
+void free_space_table_bench(benchmark::State& state, double lattice_xy, std::uint32_t bins) {
+  const RobotModel robot = robot_preset("hrp2").value();
+  const planner::PlannerOptions o;
+  planner::StepCosts costs{o.step_cost, o.turn_cost, o.side_cost, o.goal_tolerance_xy,
+                           o.goal_tolerance_theta};
+  // The planner's reach figures, as FootstepPlanner::create computes them, only approximately:
+  // they only price paths that leave the table, which is not what this measures.
+  const planner::StepReach reach{0.37, 0.62, 0.52 + M_PI / bins};
+  std::size_t cells = 0;
+  for (auto _ : state) {
+    const planner::FreeSpaceCost t = planner::FreeSpaceCost::build(
+        robot, costs, reach, lattice_xy, bins, std::hypot(4.0, 4.0) + 0.37, o.free_space_max_cells);
+    cells = (2 * std::size_t(t.half()) + 1) * (2 * std::size_t(t.half()) + 1) * bins;
+    benchmark::DoNotOptimize(t.at(planner::Foot::Left, 0, 0, 0));
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(cells * state.iterations()));
+  state.counters["cells"] = static_cast<double>(cells);
+}
+
 }  // namespace
 
 void register_planner_benchmarks() {
+  benchmark::RegisterBenchmark("planner/free_space_table/1cm-5deg", free_space_table_bench, 0.01,
+                               72u)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("planner/free_space_table/2cm-15deg", free_space_table_bench, 0.02,
+                               24u)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   for (const char* map : {"lab", "real", "cluttered", "stairs"}) {
-    for (const char* mode : {"eps3", "eps1.5", "anytime", "table-eps1", "table-eps1.5", "loop"}) {
+    for (const char* mode : {"eps3", "eps1.5", "anytime", "table-eps1", "table-eps1.5", "loop", "loop-eps1"}) {
       benchmark::RegisterBenchmark((std::string("planner/plan/") + map + "/" + mode).c_str(),
                                    plan_bench, map, mode)
           ->Unit(benchmark::kMillisecond)

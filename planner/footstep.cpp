@@ -8,6 +8,9 @@
 namespace stepmap::planner {
 
 double wrap_angle(double a) {
+  // Most angles are in range already, and std::remainder is a tenth of the search's time when
+  // called for all of them; for |a| <= pi it returns a itself, so the shortcut changes nothing.
+  if (a >= -M_PI && a <= M_PI) return a;
   return std::remainder(a, 2.0 * M_PI);
 }
 

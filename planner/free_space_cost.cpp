@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numbers>
 
 #include "planner/geometry.h"
@@ -108,12 +109,16 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
     into[std::size_t(wrap_bin(-(o.b + o.db)))].push_back(o);
     from[std::size_t(o.b)].push_back(o);
   }
+  // [j][i][b]: a cell's headings share cache lines (a state's predecessors are near it in the
+  // plane but spread over the headings).
   auto index = [&](long b, long i, long j) {
-    return (std::size_t(b) * t.side_ + std::size_t(j + half)) * t.side_ + std::size_t(i + half);
+    return (std::size_t(j + half) * t.side_ + std::size_t(i + half)) * heading_bins +
+           std::size_t(b);
   };
   auto inside = [&](long i, long j) { return i >= -half && i <= half && j >= -half && j <= half; };
 
-  // Dial's algorithm over integer costs: one bucket per cost value.
+  // Dial's algorithm over integer costs: one bucket per cost value. (Expanding wider buckets in
+  // memory order, for locality, was slower: the sort cost more than the loads it saved.)
   t.cost_.assign(n, kSaturated);
   std::vector<std::vector<std::uint32_t>> buckets(std::size_t(kSaturated) + 1);
   auto offer = [&](std::size_t c, std::uint32_t units) {
@@ -163,22 +168,77 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
       }
     }
   }
-  for (std::size_t units = 0; units < buckets.size(); ++units) {
+  // Each backward edge as one index delta: the predecessor of the state at (i2, j2) is at
+  // (i2 - di, -j2 - dj - m), so its index is (i2 - j2 side) bins plus a constant of the edge.
+  // Away from the edges of the table every predecessor is inside and goes unchecked.
+  struct Back {
+    std::int64_t delta;
+    std::int32_t di, dj;
+    std::uint32_t cost;
+  };
+  std::vector<std::vector<Back>> back(heading_bins);
+  int reach_cells = 0;
+  for (long b2 = 0; b2 < bins; ++b2) {
+    for (const Offset& o : into[std::size_t(b2)]) {
+      const std::int64_t k = ((std::int64_t(-o.dj) - m + half) * t.side_ + (half - o.di)) *
+                                 std::int64_t(heading_bins) +
+                             o.b;
+      back[std::size_t(b2)].push_back({k, o.di, o.dj, o.cost});
+      reach_cells = std::max({reach_cells, std::abs(o.di), std::abs(o.dj) + 1});
+    }
+  }
+  const long safe = half - reach_cells;
+  const std::int64_t row = std::int64_t(t.side_) * heading_bins;
+  for (std::size_t bucket = 0; bucket < buckets.size(); ++bucket) {
     std::vector<std::uint32_t> cells;
-    cells.swap(buckets[units]);  // freed as it is done: the frontier is what stays in memory
+    cells.swap(buckets[bucket]);  // freed as it is done: the frontier is what stays in memory
+    const auto units = static_cast<std::uint32_t>(bucket);
     for (const std::uint32_t c : cells) {
       if (t.cost_[c] != units) continue;  // improved since it was queued
       ++t.reached_;
-      const long b2 = static_cast<long>(c / plane);
-      const long i2 = static_cast<long>(c % t.side_) - half;
-      const long j2 = static_cast<long>(c % plane / t.side_) - half;
-      for (const Offset& o : into[std::size_t(b2)]) {
-        const long i = i2 - o.di, j = -j2 - o.dj - m;
-        if (inside(i, j)) offer(index(o.b, i, j), static_cast<std::uint32_t>(units) + o.cost);
+      const long b2 = static_cast<long>(c % heading_bins);
+      const long cell = static_cast<long>(c / heading_bins);
+      const long i2 = cell % t.side_ - half, j2 = cell / t.side_ - half;
+      const std::int64_t base = std::int64_t(i2) * heading_bins - std::int64_t(j2) * row;
+      const bool interior = std::abs(i2) <= safe && std::abs(j2) <= safe;
+      for (const Back& e : back[std::size_t(b2)]) {
+        if (!interior && !inside(i2 - e.di, -j2 - e.dj - m)) continue;
+        const std::size_t p = static_cast<std::size_t>(base + e.delta);
+        const std::uint32_t v = units + e.cost;
+        if (v < t.cost_[p] && v < kSaturated) {
+          t.cost_[p] = static_cast<std::uint16_t>(v);
+          buckets[v].push_back(static_cast<std::uint32_t>(p));
+        }
       }
     }
   }
   return t;
+}
+
+std::shared_ptr<const FreeSpaceCost> FreeSpaceCost::shared(const RobotModel& robot,
+                                                           const StepCosts& costs,
+                                                           const StepReach& reach,
+                                                           double lattice_xy,
+                                                           std::uint32_t heading_bins,
+                                                           double range, std::size_t max_cells) {
+  // Everything the table depends on, as numbers compared exactly.
+  std::vector<double> key = {robot.foot_length, robot.foot_width, robot.stance_width,
+                             costs.step_cost, costs.turn_cost, costs.side_cost,
+                             costs.goal_tolerance_xy, costs.goal_tolerance_theta, reach.one,
+                             reach.two, reach.turn, lattice_xy, double(heading_bins), range,
+                             double(max_cells)};
+  for (const StepDelta& d : robot.steps) key.insert(key.end(), {d.dx, d.dy, d.dtheta});
+  static std::mutex mutex;
+  static std::vector<std::pair<std::vector<double>, std::weak_ptr<const FreeSpaceCost>>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::erase_if(cache, [](const auto& e) { return e.second.expired(); });
+  for (const auto& [k, table] : cache) {
+    if (k == key) return table.lock();
+  }
+  auto table = std::make_shared<const FreeSpaceCost>(
+      build(robot, costs, reach, lattice_xy, heading_bins, range, max_cells));
+  cache.emplace_back(std::move(key), table);
+  return table;
 }
 
 double steps_lower_bound(double distance, double turn, const StepCosts& costs,

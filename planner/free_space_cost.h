@@ -27,6 +27,7 @@
 // one at (i, -j - shift, -b) does: the table holds the left foot.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/robot_model.h"
@@ -67,6 +68,15 @@ class FreeSpaceCost {
                              const StepReach& reach, double lattice_xy,
                              std::uint32_t heading_bins, double range, std::size_t max_cells);
 
+  // build(), or the table an earlier call with the same arguments made, while any holder of it
+  // lives: planners of one robot and lattice share one (it is immutable, and its build takes
+  // from a tenth of a second to seconds).
+  static std::shared_ptr<const FreeSpaceCost> shared(const RobotModel& robot,
+                                                     const StepCosts& costs,
+                                                     const StepReach& reach, double lattice_xy,
+                                                     std::uint32_t heading_bins, double range,
+                                                     std::size_t max_cells);
+
   // The rows' half-cell shift (0 or 1) and where the goal soles lie across the goal heading
   // (+- n q / 2): the planner lays its lattice and puts its goal exactly so.
   static int row_shift(double stance_width, double lattice_xy);
@@ -82,7 +92,7 @@ class FreeSpaceCost {
     }
     const long h = half_;
     if (i < -h || i > h || j < -h || j > h) return -1.0;
-    return cost_[(std::size_t(b) * side_ + std::size_t(j + h)) * side_ + std::size_t(i + h)] /
+    return cost_[(std::size_t(j + h) * side_ + std::size_t(i + h)) * bins_ + std::size_t(b)] /
            kUnits;
   }
 
@@ -95,7 +105,7 @@ class FreeSpaceCost {
   double lattice_xy_ = 0;
   int half_ = 0, shift_ = 0;
   std::uint32_t side_ = 0, bins_ = 0;
-  std::vector<std::uint16_t> cost_;  // [b][j][i], the left foot placed last
+  std::vector<std::uint16_t> cost_;  // [j][i][b], the left foot placed last
   std::size_t reached_ = 0;
 };
 

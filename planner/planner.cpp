@@ -66,6 +66,10 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
         "planner options: lattice > 0, >= 4 heading bins, epsilon >= 1, positive tolerances and "
         "step cost, non-negative turn and side costs");
   }
+  if (options.free_space_heuristic && options.step_cost < 0.01)
+    return make_error(
+        "planner options: the free-space table needs a step cost of at least 0.01 (it counts in "
+        "steps of 1/512)");
   FootstepPlanner p;
   p.robot_ = std::move(robot);
   p.terrain_ = std::move(terrain);
@@ -99,7 +103,7 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
     // Over the map's extent from any goal on it: its diagonal.
     const GridSpec& g = p.terrain_.primary_grid();
     const double diagonal = std::hypot(g.width * g.resolution, g.height * g.resolution);
-    p.free_space_ = FreeSpaceCost::build(p.robot_, p.step_costs(), p.step_reach(), q,
+    p.free_space_ = FreeSpaceCost::shared(p.robot_, p.step_costs(), p.step_reach(), q,
                                          p.options_.heading_bins, diagonal + p.reach_,
                                          p.options_.free_space_max_cells);
   }
@@ -199,20 +203,20 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   // With the table, the lattice is the goal's frame, and a nominal goal's soles are put exactly
   // where the table has them.
   FootPose frame{};
-  if (!free_space_.empty()) {
+  if (free_space_) {
     frame = {0.5 * (goal_in.left.x + goal_in.right.x), 0.5 * (goal_in.left.y + goal_in.right.y),
              goal_in.left.theta};
   }
   const FootPose old_frame = lattice_frame_;
   const double old_cos = lattice_cos_, old_sin = lattice_sin_;
   lattice_frame_ = frame;
-  if (!free_space_.empty())
+  if (free_space_)
     lattice_row_offset_ =
         0.5 * FreeSpaceCost::row_shift(robot_.stance_width, options_.lattice_xy);
   lattice_cos_ = std::cos(frame.theta);  // snap() and h() run for every new state
   lattice_sin_ = std::sin(frame.theta);
   Stance goal = snap(goal_in);
-  if (!free_space_.empty() && nominal) {
+  if (free_space_ && nominal) {
     const double v = FreeSpaceCost::goal_sole_y(robot_.stance_width, options_.lattice_xy);
     goal.left = {frame.x - lattice_sin_ * v, frame.y + lattice_cos_ * v, frame.theta};
     goal.right = {frame.x + lattice_sin_ * v, frame.y - lattice_cos_ * v, frame.theta};
@@ -242,7 +246,7 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   }
   upkeep_s_ = clock_() - t0;
   goal_ = goal;
-  free_space_goal_ = !free_space_.empty() && nominal;
+  free_space_goal_ = free_space_ && nominal;
   goal_.left_z = terrain_.foothold(goal.left, robot_).z;
   goal_.right_z = terrain_.foothold(goal.right, robot_).z;
   has_goal_ = true;
@@ -339,7 +343,7 @@ double FootstepPlanner::h(const Stance& s) const {
     return by_steps;
   const long bins = options_.heading_bins;
   const long b = ((static_cast<long>(rb) % bins) + bins) % bins;
-  const double table = free_space_.at(last, static_cast<long>(ri), static_cast<long>(rj), b);
+  const double table = free_space_->at(last, static_cast<long>(ri), static_cast<long>(rj), b);
   return std::max(by_steps, table);
 }
 
@@ -774,7 +778,7 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
   Stance start = start0;
   for (Foot f : {Foot::Left, Foot::Right}) {
     const Foothold fh = terrain_.foothold(start.foot(f), robot_);
-    if (!fh.ok) {
+    if (!fh.ok && !fh.uneven) {  // the robot stands where it stands: see Foothold::uneven
       out.reason =
           std::string("start: the ") + to_string(f) + " foot cannot stand there: " + fh.reason;
       return out;
@@ -820,7 +824,7 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
   Stance current = snap(current_in);
   for (Foot f : {Foot::Left, Foot::Right}) {
     const Foothold fh = terrain_.foothold(current.foot(f), robot_);
-    if (!fh.ok) {
+    if (!fh.ok && !fh.uneven) {
       PlanResult out;
       out.start = current;
       out.reason = std::string("current stance: the ") + to_string(f) +

@@ -60,7 +60,7 @@ struct PlannerOptions {
   // extent from any goal, as far as `free_space_max_cells` cells (2 bytes each) allow; beyond
   // that the distance terms alone guide the search.
   bool free_space_heuristic = false;
-  std::size_t free_space_max_cells = 16'000'000;
+  std::size_t free_space_max_cells = 8'000'000;
 };
 
 // Seconds on a monotonic clock; tests inject their own.
@@ -188,7 +188,7 @@ class FootstepPlanner {
   Stance goal_{};
   bool has_goal_ = false;
   DistanceField field_;
-  FreeSpaceCost free_space_;
+  std::shared_ptr<const FreeSpaceCost> free_space_;  // null: no table
   bool free_space_goal_ = false;  // the goal is the nominal stance the table was built for
   // The lattice's origin and axes: the map's, or with the free-space table the goal stance's
   // midpoint and heading (set_goal).

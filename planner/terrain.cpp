@@ -93,7 +93,8 @@ Foothold Terrain::foothold(const FootPose& foot, const RobotModel& robot) const 
           return true;
         });
     if (!known) return {false, 0, "the foot is on a cell of unknown height"};
-    if (hi - lo > robot.max_foothold_spread) return {false, 0, "the foothold is not flat enough"};
+    if (hi - lo > robot.max_foothold_spread)
+      return {false, hi, "the foothold is not flat enough", true};
     return {true, hi, nullptr};
   }
   return {true, 0.0, nullptr};

@@ -31,6 +31,9 @@ struct Foothold {
   bool ok = false;
   double z = 0;                  // the sole rests on the highest cell under it
   const char* reason = nullptr;  // why not, when !ok
+  // Not ok only because the heights under the sole spread too far (z is still their highest):
+  // where the robot already stands, that is noise in the map, not a reason to stop.
+  bool uneven = false;
 };
 
 class Terrain {
