@@ -270,7 +270,8 @@ void register_planner_benchmarks() {
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();
   for (const char* map : {"lab", "real", "cluttered", "stairs"}) {
-    for (const char* mode : {"eps3", "eps1.5", "anytime", "table-eps1", "table-eps1.5", "loop", "loop-eps1"}) {
+    for (const char* mode :
+         {"eps3", "eps1.5", "anytime", "table-eps1", "table-eps1.5", "loop", "loop-eps1"}) {
       benchmark::RegisterBenchmark((std::string("planner/plan/") + map + "/" + mode).c_str(),
                                    plan_bench, map, mode)
           ->Unit(benchmark::kMillisecond)

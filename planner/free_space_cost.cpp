@@ -34,7 +34,74 @@ int roundings(double v, long out[2]) {
   return 1;
 }
 
+// The planner's steps from every heading bin of a lattice in the goal frame, as it computes them:
+// the landing rounded to the lattice, its cost from the rounded poses (the turn and the width
+// measured against the support sole, as FootstepPlanner::step_valid does), for left support.
+std::vector<Offset> lattice_offsets(const RobotModel& robot, const StepCosts& costs, double q,
+                                    std::uint32_t heading_bins) {
+  std::vector<Offset> offsets;
+  const double bin = 2 * std::numbers::pi / heading_bins;
+  const long bins = heading_bins;
+  for (long b = 0; b < bins; ++b) {
+    const double theta = std::remainder(b * bin, 2 * std::numbers::pi);
+    const double c = std::cos(theta), s = std::sin(theta);
+    for (const StepDelta& d : robot.steps) {
+      long ri[2], rj[2], rb[2];
+      const int ni = roundings((c * d.dx - s * d.dy) / q, ri);
+      const int nj = roundings((s * d.dx + c * d.dy) / q, rj);
+      const int nb = roundings(d.dtheta / bin, rb);
+      for (int a = 0; a < ni; ++a) {
+        for (int e = 0; e < nj; ++e) {
+          for (int f = 0; f < nb; ++f) {
+            // A landing sole over the support sole is no step (the planner's test, on soles a
+            // hair smaller, so that rounding cannot drop a step the planner takes).
+            const FootPose support{0, 0, theta};
+            const FootPose landing{ri[a] * q, rj[e] * q, theta + rb[f] * bin};
+            const double l = robot.foot_length - 2e-6, wd = robot.foot_width - 2e-6;
+            if (polygons_overlap(foot_corners(landing, l, wd), foot_corners(support, l, wd)))
+              continue;
+            const double lateral = -s * (ri[a] * q) + c * (rj[e] * q);
+            const double turn = std::abs(std::remainder(rb[f] * bin, 2 * std::numbers::pi));
+            const double cost = costs.step_cost + costs.turn_cost * turn +
+                                costs.side_cost * std::abs(std::abs(lateral) - robot.stance_width);
+            const auto units =
+                static_cast<std::uint32_t>(std::floor(cost * FreeSpaceCost::kUnits - 1e-6));
+            offsets.push_back({static_cast<std::int32_t>(b), static_cast<std::int32_t>(ri[a]),
+                               static_cast<std::int32_t>(rj[e]), static_cast<std::int32_t>(rb[f]),
+                               units});
+          }
+        }
+      }
+    }
+  }
+  return offsets;
+}
+
 }  // namespace
+
+StepReach FreeSpaceCost::lattice_reach(const RobotModel& robot, double lattice_xy,
+                                       std::uint32_t heading_bins) {
+  const std::vector<Offset> offsets = lattice_offsets(robot, StepCosts{}, lattice_xy, heading_bins);
+  const long bins = heading_bins;
+  std::vector<std::vector<const Offset*>> from(heading_bins);
+  for (const Offset& o : offsets) from[std::size_t(o.b)].push_back(&o);
+  StepReach r;
+  for (const Offset& a : offsets) {
+    r.one = std::max(r.one, std::hypot(a.di, a.dj) * lattice_xy);
+    r.turn = std::max(r.turn, std::abs(a.db) * 2 * std::numbers::pi / heading_bins);
+    // From the right foot a landed (heading bin b + db), a right-support step is the mirror of a
+    // left-support step from bin -(b + db): it moves the left foot by (di, -dj) cells.
+    const long mirrored = ((-(a.b + a.db)) % bins + bins) % bins;
+    for (const Offset* b : from[std::size_t(mirrored)]) {
+      r.two = std::max(r.two, std::hypot(a.di + b->di, a.dj - b->dj) * lattice_xy);
+    }
+  }
+  // A hair more, for the planner's arithmetic in the world frame.
+  r.one += 1e-9;
+  r.two += 1e-9;
+  r.turn += 1e-9;
+  return r;
+}
 
 int FreeSpaceCost::row_shift(double stance_width, double lattice_xy) {
   return static_cast<int>(std::lround(stance_width / lattice_xy) % 2);
@@ -63,46 +130,14 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
   const std::size_t n = plane * heading_bins;
   const int half = t.half_;
 
-  // The planner's steps from every heading bin, as it computes them: the landing rounded to the
-  // lattice, its cost from the rounded poses (the turn and the width measured against the
-  // support sole, as FootstepPlanner::step_valid does).
-  std::vector<Offset> offsets;
-  for (long b = 0; b < bins; ++b) {
-    const double theta = std::remainder(b * bin, 2 * std::numbers::pi);
-    const double c = std::cos(theta), s = std::sin(theta);
-    for (const StepDelta& d : robot.steps) {
-      long ri[2], rj[2], rb[2];
-      const int ni = roundings((c * d.dx - s * d.dy) / q, ri);
-      const int nj = roundings((s * d.dx + c * d.dy) / q, rj);
-      const int nb = roundings(d.dtheta / bin, rb);
-      for (int a = 0; a < ni; ++a) {
-        for (int e = 0; e < nj; ++e) {
-          for (int f = 0; f < nb; ++f) {
-            // A landing sole over the support sole is no step (the planner's test, on soles a
-            // hair smaller, so that rounding cannot drop a step the planner takes).
-            const FootPose support{0, 0, theta};
-            const FootPose landing{ri[a] * q, rj[e] * q, theta + rb[f] * bin};
-            const double l = robot.foot_length - 2e-6, wd = robot.foot_width - 2e-6;
-            if (polygons_overlap(foot_corners(landing, l, wd), foot_corners(support, l, wd)))
-              continue;
-            const double lateral = -s * (ri[a] * q) + c * (rj[e] * q);
-            const double turn = std::abs(std::remainder(rb[f] * bin, 2 * std::numbers::pi));
-            const double cost = costs.step_cost + costs.turn_cost * turn +
-                                costs.side_cost * std::abs(std::abs(lateral) - robot.stance_width);
-            const auto units = static_cast<std::uint32_t>(std::floor(cost * kUnits - 1e-6));
-            offsets.push_back({static_cast<std::int32_t>(b), static_cast<std::int32_t>(ri[a]),
-                               static_cast<std::int32_t>(rj[e]), static_cast<std::int32_t>(rb[f]),
-                               units});
-          }
-        }
-      }
-    }
-  }
+  const std::vector<Offset> offsets = lattice_offsets(robot, costs, q, heading_bins);
   // The right foot landing at (i + di, j + dj, b + db) is, mirrored, the left foot at
   // (i + di, -(j + dj) - m, -(b + db)): the table state it leads to. Backward, a table state
   // (i', j', b') is reached from (i' - di, -j' - dj - m, b) by each offset whose mirrored landing
   // bin is b'.
-  auto wrap_bin = [&](long b) { return ((b % bins) + bins) % bins; };
+  auto wrap_bin = [&](long b) {
+    return ((b % bins) + bins) % bins;
+  };
   std::vector<std::vector<Offset>> into(heading_bins);
   std::vector<std::vector<Offset>> from(heading_bins);
   for (const Offset& o : offsets) {
@@ -115,7 +150,9 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
     return (std::size_t(j + half) * t.side_ + std::size_t(i + half)) * heading_bins +
            std::size_t(b);
   };
-  auto inside = [&](long i, long j) { return i >= -half && i <= half && j >= -half && j <= half; };
+  auto inside = [&](long i, long j) {
+    return i >= -half && i <= half && j >= -half && j <= half;
+  };
 
   // Dial's algorithm over integer costs: one bucket per cost value. (Expanding wider buckets in
   // memory order, for locality, was slower: the sort cost more than the loads it saved.)
@@ -130,7 +167,8 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
   // A hair wider than the planner's test, so that rounding cannot shrink it.
   const double gy = goal_sole_y(robot.stance_width, q);
   const long gj = std::lround(gy / q - 0.5 * m);  // the left goal sole's row
-  const double tol_xy = costs.goal_tolerance_xy + 1e-6, tol_theta = costs.goal_tolerance_theta + 1e-6;
+  const double tol_xy = costs.goal_tolerance_xy + 1e-6,
+               tol_theta = costs.goal_tolerance_theta + 1e-6;
   for (long b = 0; b < bins; ++b) {
     if (std::abs(std::remainder(b * bin, 2 * std::numbers::pi)) > tol_theta) continue;
     const long r = static_cast<long>(std::ceil(tol_xy / q));
@@ -142,7 +180,7 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
   }
   // A path that leaves the table: from its first state outside, at least the steps that the
   // straight distance to the nearer goal sole and the heading still to turn take (the planner's
-  // own bound outside the table, so that its heuristic stays consistent across the edge).
+  // own bound outside the table), so that the table stays a lower bound near its edge.
   auto outside_bound = [&](long i, long j, long b) {
     const double x = i * q, y = (j + 0.5 * m) * q;
     const double d = std::min(std::hypot(x, y - gy), std::hypot(x, y + gy));
@@ -215,17 +253,24 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
   return t;
 }
 
-std::shared_ptr<const FreeSpaceCost> FreeSpaceCost::shared(const RobotModel& robot,
-                                                           const StepCosts& costs,
-                                                           const StepReach& reach,
-                                                           double lattice_xy,
-                                                           std::uint32_t heading_bins,
-                                                           double range, std::size_t max_cells) {
+std::shared_ptr<const FreeSpaceCost> FreeSpaceCost::shared(
+    const RobotModel& robot, const StepCosts& costs, const StepReach& reach, double lattice_xy,
+    std::uint32_t heading_bins, double range, std::size_t max_cells) {
   // Everything the table depends on, as numbers compared exactly.
-  std::vector<double> key = {robot.foot_length, robot.foot_width, robot.stance_width,
-                             costs.step_cost, costs.turn_cost, costs.side_cost,
-                             costs.goal_tolerance_xy, costs.goal_tolerance_theta, reach.one,
-                             reach.two, reach.turn, lattice_xy, double(heading_bins), range,
+  std::vector<double> key = {robot.foot_length,
+                             robot.foot_width,
+                             robot.stance_width,
+                             costs.step_cost,
+                             costs.turn_cost,
+                             costs.side_cost,
+                             costs.goal_tolerance_xy,
+                             costs.goal_tolerance_theta,
+                             reach.one,
+                             reach.two,
+                             reach.turn,
+                             lattice_xy,
+                             double(heading_bins),
+                             range,
                              double(max_cells)};
   for (const StepDelta& d : robot.steps) key.insert(key.end(), {d.dx, d.dy, d.dtheta});
   static std::mutex mutex;

@@ -65,17 +65,22 @@ class FreeSpaceCost {
   // `reach` is the planner's (its bound beyond the table's edge: a path that leaves the table is
   // priced by steps_lower_bound from where it leaves).
   static FreeSpaceCost build(const RobotModel& robot, const StepCosts& costs,
-                             const StepReach& reach, double lattice_xy,
-                             std::uint32_t heading_bins, double range, std::size_t max_cells);
+                             const StepReach& reach, double lattice_xy, std::uint32_t heading_bins,
+                             double range, std::size_t max_cells);
 
   // build(), or the table an earlier call with the same arguments made, while any holder of it
   // lives: planners of one robot and lattice share one (it is immutable, and its build takes
   // from a tenth of a second to seconds).
   static std::shared_ptr<const FreeSpaceCost> shared(const RobotModel& robot,
-                                                     const StepCosts& costs,
-                                                     const StepReach& reach, double lattice_xy,
-                                                     std::uint32_t heading_bins, double range,
-                                                     std::size_t max_cells);
+                                                     const StepCosts& costs, const StepReach& reach,
+                                                     double lattice_xy, std::uint32_t heading_bins,
+                                                     double range, std::size_t max_cells);
+
+  // The exact reach of one and two steps and the largest turn on a lattice in the goal frame
+  // (every step from a lattice state lands at a fixed offset there): tighter than a reach that
+  // allows for rounding anywhere, and what bounds a state on that lattice.
+  static StepReach lattice_reach(const RobotModel& robot, double lattice_xy,
+                                 std::uint32_t heading_bins);
 
   // The rows' half-cell shift (0 or 1) and where the goal soles lie across the goal heading
   // (+- n q / 2): the planner lays its lattice and puts its goal exactly so.

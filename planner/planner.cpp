@@ -103,9 +103,10 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
     // Over the map's extent from any goal on it: its diagonal.
     const GridSpec& g = p.terrain_.primary_grid();
     const double diagonal = std::hypot(g.width * g.resolution, g.height * g.resolution);
-    p.free_space_ = FreeSpaceCost::shared(p.robot_, p.step_costs(), p.step_reach(), q,
-                                         p.options_.heading_bins, diagonal + p.reach_,
-                                         p.options_.free_space_max_cells);
+    p.lattice_reach_ = FreeSpaceCost::lattice_reach(p.robot_, q, p.options_.heading_bins);
+    p.free_space_ = FreeSpaceCost::shared(p.robot_, p.step_costs(), p.lattice_reach_, q,
+                                          p.options_.heading_bins, diagonal + p.reach_,
+                                          p.options_.free_space_max_cells);
   }
   return p;
 }
@@ -195,11 +196,10 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   const double c = std::cos(goal_in.left.theta), sn = std::sin(goal_in.left.theta);
   const double ax = goal_in.left.x - goal_in.right.x, ay = goal_in.left.y - goal_in.right.y;
   const double along = c * ax + sn * ay, across = -sn * ax + c * ay;
-  const bool nominal =
-      std::abs(wrap_angle(goal_in.left.theta - goal_in.right.theta)) <=
-          2 * M_PI / options_.heading_bins &&
-      std::abs(along) <= 1.5 * options_.lattice_xy &&
-      std::abs(across - robot_.stance_width) <= 1.5 * options_.lattice_xy;
+  const bool nominal = std::abs(wrap_angle(goal_in.left.theta - goal_in.right.theta)) <=
+                           2 * M_PI / options_.heading_bins &&
+                       std::abs(along) <= 1.5 * options_.lattice_xy &&
+                       std::abs(across - robot_.stance_width) <= 1.5 * options_.lattice_xy;
   // With the table, the lattice is the goal's frame, and a nominal goal's soles are put exactly
   // where the table has them.
   FootPose frame{};
@@ -211,8 +211,7 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   const double old_cos = lattice_cos_, old_sin = lattice_sin_;
   lattice_frame_ = frame;
   if (free_space_)
-    lattice_row_offset_ =
-        0.5 * FreeSpaceCost::row_shift(robot_.stance_width, options_.lattice_xy);
+    lattice_row_offset_ = 0.5 * FreeSpaceCost::row_shift(robot_.stance_width, options_.lattice_xy);
   lattice_cos_ = std::cos(frame.theta);  // snap() and h() run for every new state
   lattice_sin_ = std::sin(frame.theta);
   Stance goal = snap(goal_in);
@@ -331,20 +330,21 @@ double FootstepPlanner::h(const Stance& s) const {
   const double straight = std::min(std::hypot(foot.x - goal_.left.x, foot.y - goal_.left.y),
                                    std::hypot(foot.x - goal_.right.x, foot.y - goal_.right.y));
   const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
+  const double distance = std::max(field, straight);
   const StepCosts costs = step_costs();
-  const double by_steps = planner::steps_lower_bound(std::max(field, straight), turn, costs, step_reach());
-  if (!free_space_goal_) return by_steps;
-  // The free-space table, for a state on the lattice (the start and seeds may lie off it).
+  if (!free_space_goal_) return planner::steps_lower_bound(distance, turn, costs, step_reach());
+  // A state on the goal-frame lattice (the start and seeds may lie off it) gets the lattice's
+  // exact reach and the free-space table.
   const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
   const FootPose l = to_lattice_frame(foot);
   const double fi = l.x / q, fj = l.y / q - lattice_row_offset_, fb = l.theta / bin;
   const double ri = std::round(fi), rj = std::round(fj), rb = std::round(fb);
   if (std::abs(fi - ri) > 1e-6 || std::abs(fj - rj) > 1e-6 || std::abs(fb - rb) > 1e-6)
-    return by_steps;
+    return planner::steps_lower_bound(distance, turn, costs, step_reach());
   const long bins = options_.heading_bins;
   const long b = ((static_cast<long>(rb) % bins) + bins) % bins;
   const double table = free_space_->at(last, static_cast<long>(ri), static_cast<long>(rj), b);
-  return std::max(by_steps, table);
+  return std::max(planner::steps_lower_bound(distance, turn, costs, lattice_reach_), table);
 }
 
 bool FootstepPlanner::at_goal(const Stance& s) const {
@@ -481,9 +481,7 @@ struct FootstepPlanner::StanceGoal {
     }
     return true;
   }
-  double bound(double epsilon) const {
-    return epsilon;
-  }
+  double bound(double epsilon) const { return epsilon; }
 };
 
 // The goal of a repair: the last-placed foot within the goal tolerance of a stance on the
@@ -621,8 +619,11 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     if (found != kEmpty) {
       Node& n = nodes[found];
       if (g >= n.g) return found;
-      if (n.closed && epsilon > 1.0)
-        return found;  // weighted A* keeps its bound without re-expansions
+      // Reached more cheaply: reopened even when closed, at every epsilon. The heuristic is
+      // admissible but not consistent (its step counts: one step can move the last-placed sole
+      // farther than half of what two can), and weighted A* keeps its bound of epsilon over an
+      // inconsistent heuristic only with re-expansions. (Without them the lab's plans took
+      // 14-44 % fewer expansions, with no proof of the bound.)
       n.g = g;
       n.parent = parent;
       n.stance = s;  // reached more cheaply, possibly from another stance
@@ -709,14 +710,13 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     const Foot swing = other(here.support);
     for (const StepDelta& step : robot_.steps) {
       // A landing whose state is already as cheap as this step could make it (every step costs at
-      // least step_cost), or already expanded under weighted A* (no re-expansions), is skipped
-      // before its foothold and swing are checked: most successors on a lattice are such.
+      // least step_cost) is skipped before its foothold and swing are checked: most successors on
+      // a lattice are such.
       if (!options_.stance_states) {
         const FootPose landed = snap(apply_step(here.foot(here.support), here.support, step));
         const std::uint32_t known =
             slot_of(StanceKey{lattice_key(landed) | (std::uint64_t(swing) << 63), 0});
-        if (known != kEmpty &&
-            ((nodes[known].closed && epsilon > 1.0) || nodes[known].g <= g + options_.step_cost)) {
+        if (known != kEmpty && nodes[known].g <= g + options_.step_cost) {
           continue;
         }
       }

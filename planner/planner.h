@@ -121,8 +121,7 @@ class FootstepPlanner {
   bool goal_test(const Stance& s, Footstep& closing, double& cost) const {
     return can_close(s, closing, cost);
   }
-  // The search's heuristic at a stance (a proven lower bound on the cost still to pay; consistent
-  // over the graph above).
+  // The search's heuristic at a stance: a proven lower bound on the cost still to pay.
   double heuristic_at(const Stance& s) const { return h(s); }
 
   // Joystick: the safe step from `current` closest to moving the stance midpoint by (forward,
@@ -145,7 +144,8 @@ class FootstepPlanner {
   FootstepPlanner() = default;
   FootPose snap(const FootPose& p) const;
   Stance snap(const Stance& s) const;
-  // The heuristic: a proven lower bound on the cost still to pay, and consistent. The larger of
+  // The heuristic: a proven lower bound on the cost still to pay (not a consistent one: the
+  // search reopens states at every epsilon). The larger of
   // the step counts over the distance field's and the straight distance, and the free-space table
   // where it applies (a state on the lattice, the goal a nominal stance).
   double h(const Stance& s) const;
@@ -189,15 +189,16 @@ class FootstepPlanner {
   bool has_goal_ = false;
   DistanceField field_;
   std::shared_ptr<const FreeSpaceCost> free_space_;  // null: no table
+  StepReach lattice_reach_;       // with the table: the goal-frame lattice's exact reach
   bool free_space_goal_ = false;  // the goal is the nominal stance the table was built for
   // The lattice's origin and axes: the map's, or with the free-space table the goal stance's
   // midpoint and heading (set_goal).
   FootPose lattice_frame_{};
   double lattice_cos_ = 1, lattice_sin_ = 0;
   double lattice_row_offset_ = 0;  // rows at y = (j + offset) q in the frame: 0 or 1/2
-  double reach_ = 0;     // the farthest a step lands from the support foot [m]
-  double reach2_ = 0;    // the farthest the same foot lands after two steps [m]
-  double max_turn_ = 0;  // the largest turn of one step, lattice rounding included [rad]
+  double reach_ = 0;               // the farthest a step lands from the support foot [m]
+  double reach2_ = 0;              // the farthest the same foot lands after two steps [m]
+  double max_turn_ = 0;            // the largest turn of one step, lattice rounding included [rad]
   StepDelta envelope_lo_, envelope_hi_;  // the step library's bounding box
   double upkeep_s_ = 0;
   mutable std::size_t expansions_this_call_ = 0;  // against max_expansions
