@@ -86,8 +86,14 @@ StepReach FreeSpaceCost::lattice_reach(const RobotModel& robot, double lattice_x
   std::vector<std::vector<const Offset*>> from(heading_bins);
   for (const Offset& o : offsets) from[std::size_t(o.b)].push_back(&o);
   StepReach r;
+  const double bin = 2 * std::numbers::pi / heading_bins;
   for (const Offset& a : offsets) {
     r.one = std::max(r.one, std::hypot(a.di, a.dj) * lattice_xy);
+    double sx = 0, sy = 0, lx = 0, ly = 0;  // the support's and the landing's virtual midpoints
+    virtual_midpoint(Foot::Left, {0, 0, a.b * bin}, robot.stance_width, sx, sy);
+    virtual_midpoint(Foot::Right, {a.di * lattice_xy, a.dj * lattice_xy, (a.b + a.db) * bin},
+                     robot.stance_width, lx, ly);
+    r.mid = std::max(r.mid, std::hypot(lx - sx, ly - sy));
     r.turn = std::max(r.turn, std::abs(a.db) * 2 * std::numbers::pi / heading_bins);
     // From the right foot a landed (heading bin b + db), a right-support step is the mirror of a
     // left-support step from bin -(b + db): it moves the left foot by (di, -dj) cells.
@@ -100,6 +106,7 @@ StepReach FreeSpaceCost::lattice_reach(const RobotModel& robot, double lattice_x
   r.one += 1e-9;
   r.two += 1e-9;
   r.turn += 1e-9;
+  r.mid += 1e-9;
   return r;
 }
 
@@ -182,10 +189,12 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
   // straight distance to the nearer goal sole and the heading still to turn take (the planner's
   // own bound outside the table), so that the table stays a lower bound near its edge.
   auto outside_bound = [&](long i, long j, long b) {
-    const double x = i * q, y = (j + 0.5 * m) * q;
-    const double d = std::min(std::hypot(x, y - gy), std::hypot(x, y + gy));
-    const double turn = std::abs(std::remainder(b * bin, 2 * std::numbers::pi));
-    return steps_lower_bound(d, turn, costs, reach);
+    const FootPose sole{i * q, (j + 0.5 * m) * q, std::remainder(b * bin, 2 * std::numbers::pi)};
+    const double d = std::min(std::hypot(sole.x, sole.y - gy), std::hypot(sole.x, sole.y + gy));
+    double mx = 0, my = 0;  // the goal stance's virtual midpoints are both at the origin
+    virtual_midpoint(Foot::Left, sole, robot.stance_width, mx, my);
+    return steps_lower_bound(d, std::hypot(mx, my), std::abs(sole.theta), costs, reach,
+                             robot.stance_width);
   };
   {
     int band = 0;
@@ -286,17 +295,18 @@ std::shared_ptr<const FreeSpaceCost> FreeSpaceCost::shared(
   return table;
 }
 
-double steps_lower_bound(double distance, double turn, const StepCosts& costs,
-                         const StepReach& reach) {
-  // Steps n to cover D: the last-placed foot alternates sides, so an even n moves it at most
-  // (n/2) reach2 and an odd n at most reach + ((n-1)/2) reach2; n is at least the smaller bound.
-  // Each step turns a foot by at most max_turn. Both counts are lower bounds; so is their max.
-  const double D = std::max(0.0, distance - costs.goal_tolerance_xy);
-  const double even = 2.0 * D / reach.two;
-  const double odd = D > 0 ? std::max(1.0, 1.0 + 2.0 * (D - reach.one) / reach.two) : 0.0;
+double steps_lower_bound(double sole_distance, double mid_distance, double turn,
+                         const StepCosts& costs, const StepReach& reach, double stance_width) {
+  // Each count is a 1-Lipschitz function of what a step changes by at most its reach, over that
+  // reach: so each, and their max, is consistent. Within the goal tolerance the sole's virtual
+  // midpoint is within the tolerance plus the chord the tolerated turn swings it through.
+  const double by_sole = std::max(0.0, sole_distance - costs.goal_tolerance_xy) / reach.one;
+  const double mid_tolerance =
+      costs.goal_tolerance_xy + stance_width * std::sin(0.5 * costs.goal_tolerance_theta);
+  const double by_mid = reach.mid > 0 ? std::max(0.0, mid_distance - mid_tolerance) / reach.mid : 0;
   const double by_heading =
       reach.turn > 0 ? std::max(0.0, turn - costs.goal_tolerance_theta) / reach.turn : 0.0;
-  return costs.step_cost * std::max(std::min(even, odd), by_heading);
+  return costs.step_cost * std::max({by_sole, by_mid, by_heading});
 }
 
 }  // namespace stepmap::planner

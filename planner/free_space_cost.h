@@ -42,15 +42,30 @@ struct StepCosts {
 
 // The most one step moves the last-placed foot (`one`), the most two steps move the same foot
 // (`two`), and the most a step turns a foot (`turn`), lattice rounding included.
+// `mid`: the most a step moves the last-placed sole's virtual midpoint, the point half the stance
+// width to its inner side (where the stance midpoint is when the other foot stands nominally).
 struct StepReach {
-  double one = 0, two = 0, turn = 0;
+  double one = 0, two = 0, turn = 0, mid = 0;
 };
 
-// A lower bound on the cost of reaching the goal tolerance from a last-placed sole `distance`
-// metres from the nearer goal sole and `turn` radians off the goal heading, from step counts
-// alone. The planner's first heuristic term, and the table's bound on what lies beyond it.
-double steps_lower_bound(double distance, double turn, const StepCosts& costs,
-                         const StepReach& reach);
+// The virtual midpoint of a sole placed last on `side`: half the stance width inward.
+inline void virtual_midpoint(Foot side, const FootPose& sole, double stance_width, double& x,
+                             double& y) {
+  const double k = (side == Foot::Left ? 0.5 : -0.5) * stance_width;
+  x = sole.x + k * std::sin(sole.theta);
+  y = sole.y - k * std::cos(sole.theta);
+}
+
+// A lower bound on the cost of reaching the goal from step counts alone, and a consistent one: a
+// step costs at least step_cost and moves the last-placed sole at most reach.one (here
+// `sole_distance` from the nearer goal sole), its virtual midpoint at most reach.mid
+// (`mid_distance` from the nearer goal sole's virtual midpoint) and turns at most reach.turn
+// (`turn` off the goal heading); at the goal test all three are within the goal tolerance. The
+// midpoint's count is the tight one: a forward step moves the last-placed sole 0.36 m (it lands
+// beside the other) but the midpoint 0.30 m. The planner's first heuristic term, and the
+// table's bound on what lies beyond it.
+double steps_lower_bound(double sole_distance, double mid_distance, double turn,
+                         const StepCosts& costs, const StepReach& reach, double stance_width);
 
 class FreeSpaceCost {
  public:

@@ -89,6 +89,15 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
     }
   }
   p.reach2_ = two + 2 * q * M_SQRT1_2 + max_step_reach(p.robot_) * std::sin(half_bin);
+  // The virtual midpoint's reach (planner/free_space_cost.h): each library step's move of it,
+  // plus the landing's rounding (half a cell diagonal, and half a bin's swing of the offset).
+  for (const StepDelta& d : p.robot_.steps) {
+    double sx = 0, sy = 0, lx = 0, ly = 0;
+    virtual_midpoint(Foot::Left, {0, 0, 0}, p.robot_.stance_width, sx, sy);
+    virtual_midpoint(Foot::Right, {d.dx, d.dy, d.dtheta}, p.robot_.stance_width, lx, ly);
+    p.mid_reach_ = std::max(p.mid_reach_, std::hypot(lx - sx, ly - sy));
+  }
+  p.mid_reach_ += q * M_SQRT1_2 + 0.5 * p.robot_.stance_width * half_bin;
   for (const StepDelta& s : p.robot_.steps) p.max_turn_ = std::max(p.max_turn_, std::abs(s.dtheta));
   p.envelope_lo_ = p.envelope_hi_ = p.robot_.steps.front();
   for (const StepDelta& s : p.robot_.steps) {
@@ -246,6 +255,8 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   upkeep_s_ = clock_() - t0;
   goal_ = goal;
   free_space_goal_ = free_space_ && nominal;
+  virtual_midpoint(Foot::Left, goal_.left, robot_.stance_width, goal_mid_[0].x, goal_mid_[0].y);
+  virtual_midpoint(Foot::Right, goal_.right, robot_.stance_width, goal_mid_[1].x, goal_mid_[1].y);
   goal_.left_z = terrain_.foothold(goal.left, robot_).z;
   goal_.right_z = terrain_.foothold(goal.right, robot_).z;
   has_goal_ = true;
@@ -323,16 +334,30 @@ double FootstepPlanner::h(const Stance& s) const {
   const FootPose& foot = s.foot(last);
   const double field = field_.lower_bound(foot.x, foot.y);
   if (!std::isfinite(field)) return kInf;
-  // The step counts over the distance left, by the field (which sees walls) and by the straight
-  // line to the nearer goal sole (tighter in the open: the field is a grid metric, less its
-  // slack), and over the turn left; the plan ends with the last-placed foot within tolerance of
-  // its goal foot.
+  // Step counts (free_space_cost.h): over the straight distance to the nearer goal sole, the
+  // virtual midpoint's distance and the turn left, each consistent; and over the distance field's
+  // (which sees walls). The field is a grid metric: between two sole centres a step apart, L <= R1
+  // (a segment no wall crosses: the legs' test), its bound changes by at most 1.06 L plus four
+  // cells (the octile path along the segment's cells over the grid factor, and a cell at each
+  // end). Counted over that, it stays consistent too, so weighted A* keeps its bound without
+  // re-expansions.
   const double straight = std::min(std::hypot(foot.x - goal_.left.x, foot.y - goal_.left.y),
                                    std::hypot(foot.x - goal_.right.x, foot.y - goal_.right.y));
   const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
-  const double distance = std::max(field, straight);
+  const double cell = terrain_.primary_grid().resolution;
+  auto by_field = [&](const StepReach& r) {
+    return options_.step_cost * std::max(0.0, field - options_.goal_tolerance_xy) /
+           (1.06 * r.one + 4 * cell);
+  };
+  double mx = 0, my = 0;
+  virtual_midpoint(last, foot, robot_.stance_width, mx, my);
+  const double mid = std::min(std::hypot(mx - goal_mid_[0].x, my - goal_mid_[0].y),
+                              std::hypot(mx - goal_mid_[1].x, my - goal_mid_[1].y));
   const StepCosts costs = step_costs();
-  if (!free_space_goal_) return planner::steps_lower_bound(distance, turn, costs, step_reach());
+  const double w = robot_.stance_width;
+  if (!free_space_goal_)
+    return std::max(planner::steps_lower_bound(straight, mid, turn, costs, step_reach(), w),
+                    by_field(step_reach()));
   // A state on the goal-frame lattice (the start and seeds may lie off it) gets the lattice's
   // exact reach and the free-space table.
   const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
@@ -340,11 +365,13 @@ double FootstepPlanner::h(const Stance& s) const {
   const double fi = l.x / q, fj = l.y / q - lattice_row_offset_, fb = l.theta / bin;
   const double ri = std::round(fi), rj = std::round(fj), rb = std::round(fb);
   if (std::abs(fi - ri) > 1e-6 || std::abs(fj - rj) > 1e-6 || std::abs(fb - rb) > 1e-6)
-    return planner::steps_lower_bound(distance, turn, costs, step_reach());
+    return std::max(planner::steps_lower_bound(straight, mid, turn, costs, step_reach(), w),
+                    by_field(step_reach()));
   const long bins = options_.heading_bins;
   const long b = ((static_cast<long>(rb) % bins) + bins) % bins;
   const double table = free_space_->at(last, static_cast<long>(ri), static_cast<long>(rj), b);
-  return std::max(planner::steps_lower_bound(distance, turn, costs, lattice_reach_), table);
+  return std::max({planner::steps_lower_bound(straight, mid, turn, costs, lattice_reach_, w),
+                   by_field(lattice_reach_), table});
 }
 
 bool FootstepPlanner::at_goal(const Stance& s) const {
@@ -619,11 +646,9 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     if (found != kEmpty) {
       Node& n = nodes[found];
       if (g >= n.g) return found;
-      // Reached more cheaply: reopened even when closed, at every epsilon. The heuristic is
-      // admissible but not consistent (its step counts: one step can move the last-placed sole
-      // farther than half of what two can), and weighted A* keeps its bound of epsilon over an
-      // inconsistent heuristic only with re-expansions. (Without them the lab's plans took
-      // 14-44 % fewer expansions, with no proof of the bound.)
+      // Weighted A* keeps its bound without re-expansions, the heuristic being consistent (h()).
+      // With them, the loop's lab replan after an obstacle took 30.8 k expansions against 11.3 k.
+      if (n.closed && epsilon > 1.0) return found;
       n.g = g;
       n.parent = parent;
       n.stance = s;  // reached more cheaply, possibly from another stance
@@ -710,13 +735,14 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     const Foot swing = other(here.support);
     for (const StepDelta& step : robot_.steps) {
       // A landing whose state is already as cheap as this step could make it (every step costs at
-      // least step_cost) is skipped before its foothold and swing are checked: most successors on
-      // a lattice are such.
+      // least step_cost), or already expanded under weighted A* (no re-expansions), is skipped
+      // before its foothold and swing are checked: most successors on a lattice are such.
       if (!options_.stance_states) {
         const FootPose landed = snap(apply_step(here.foot(here.support), here.support, step));
         const std::uint32_t known =
             slot_of(StanceKey{lattice_key(landed) | (std::uint64_t(swing) << 63), 0});
-        if (known != kEmpty && nodes[known].g <= g + options_.step_cost) {
+        if (known != kEmpty &&
+            ((nodes[known].closed && epsilon > 1.0) || nodes[known].g <= g + options_.step_cost)) {
           continue;
         }
       }

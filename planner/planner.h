@@ -121,7 +121,8 @@ class FootstepPlanner {
   bool goal_test(const Stance& s, Footstep& closing, double& cost) const {
     return can_close(s, closing, cost);
   }
-  // The search's heuristic at a stance: a proven lower bound on the cost still to pay.
+  // The search's heuristic at a stance: a proven lower bound on the cost still to pay, and
+  // consistent over the graph above.
   double heuristic_at(const Stance& s) const { return h(s); }
 
   // Joystick: the safe step from `current` closest to moving the stance midpoint by (forward,
@@ -144,15 +145,15 @@ class FootstepPlanner {
   FootstepPlanner() = default;
   FootPose snap(const FootPose& p) const;
   Stance snap(const Stance& s) const;
-  // The heuristic: a proven lower bound on the cost still to pay (not a consistent one: the
-  // search reopens states at every epsilon). The larger of
-  // the step counts over the distance field's and the straight distance, and the free-space table
-  // where it applies (a state on the lattice, the goal a nominal stance).
+  // The heuristic: a proven lower bound on the cost still to pay, and consistent. The larger of
+  // the step counts (over the straight distance, the distance field's, the virtual midpoint's
+  // distance, and the turn) and the free-space table where it applies (a state on the lattice,
+  // the goal a nominal stance).
   double h(const Stance& s) const;
   // The lattice frame's coordinates of a pose: (x, y) along and across its heading, theta from it.
   FootPose to_lattice_frame(const FootPose& p) const;
   StepCosts step_costs() const;
-  StepReach step_reach() const { return {reach_, reach2_, max_turn_}; }
+  StepReach step_reach() const { return {reach_, reach2_, max_turn_, mid_reach_}; }
   // A lower bound on the cost of the steps that move the last-placed foot `distance` metres and
   // turn it by `turn` radians onto a pose of the same foot (two steps at least, unless already
   // there) or of the other foot (one at least).
@@ -199,6 +200,8 @@ class FootstepPlanner {
   double reach_ = 0;               // the farthest a step lands from the support foot [m]
   double reach2_ = 0;              // the farthest the same foot lands after two steps [m]
   double max_turn_ = 0;            // the largest turn of one step, lattice rounding included [rad]
+  double mid_reach_ = 0;  // the most a step moves the virtual midpoint (free_space_cost.h) [m]
+  Vec2 goal_mid_[2];      // the goal soles' virtual midpoints, left and right
   StepDelta envelope_lo_, envelope_hi_;  // the step library's bounding box
   double upkeep_s_ = 0;
   mutable std::size_t expansions_this_call_ = 0;  // against max_expansions

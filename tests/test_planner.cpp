@@ -432,6 +432,39 @@ TEST(Planner, FreeSpaceTableIsExactOnAnEmptyFloorAndAdmissible) {
   }
 }
 
+// The heuristic is consistent, h(s) <= c(s, s') + h(s') over every step (weighted A* relies on
+// it for its bound without re-expansions): random stances in a room with a box (the distance
+// field's term), with and without a table small enough that the room crosses its edge.
+TEST(Planner, HeuristicIsConsistent) {
+  OccupancyGrid occ = test::free_room(1.6, 1.2, 0.02);
+  test::mark(occ, 0.7, 0.3, 0.9, 0.8, kOccOccupied);
+  test::Prng rng(11);
+  for (const bool table : {false, true}) {
+    planner::PlannerOptions o;
+    o.lattice_xy = 0.02;
+    o.heading_bins = 16;
+    o.free_space_heuristic = table;
+    o.free_space_max_cells = 16 * 51 * 51;  // half a metre each way of the goal
+    FootstepPlanner p = make_planner(nao(), occ, o);
+    const double w = p.robot().stance_width;
+    ASSERT_TRUE(p.set_goal(planner::stance_at(1.3, 0.6, 0.3, Foot::Left, w)).ok());
+    int checked = 0;
+    for (int k = 0; k < 600; ++k) {
+      const Stance s =
+          planner::stance_at(rng.uniform(0.1, 1.5), rng.uniform(0.1, 1.1), rng.uniform(-M_PI, M_PI),
+                             k % 2 ? Foot::Left : Foot::Right, w);
+      auto on = p.lattice_stance(s);
+      if (!on.ok()) continue;
+      const double hs = p.heuristic_at(*on);
+      for (const auto& [next, c] : p.successors(*on)) {
+        EXPECT_LE(hs, c + p.heuristic_at(next) + 1e-9) << (table ? "with" : "without") << " table";
+        ++checked;
+      }
+    }
+    EXPECT_GT(checked, 3000);
+  }
+}
+
 // The turning case that the closed loop met: the goal 0.8 m away, behind the robot's left
 // shoulder, so it must turn before walking. With the table, epsilon = 1 is optimal and cheap.
 TEST(Planner, FreeSpaceTableGuidesTheTurnsNearTheGoal) {
