@@ -30,8 +30,10 @@ planner::PlannerOptions closed_loop_planner_options(const RobotModel& robot, dou
     options.heading_bins = static_cast<std::uint32_t>(3600 / gcd_tenths);
   options.lattice_xy = max_step_reach(robot) > 0.2 ? 0.02 : 0.01;
   options.reuse_epsilon = std::max(options.reuse_epsilon, epsilon + 0.5);
-  // The detour repair loses against the table-guided full search on this lattice (lab, 15
-  // obstacle placements: 3 repaired, 0.84x the full search's speed over all).
+  // The detour repair is off. With the free-space table a proven bound it now wins on this
+  // lattice (lab, 15 obstacle placements: 8 repaired, 1.27x fewer expansions than the full
+  // search), but in the ToF loop (seed 1) its plans led the robot along a box into a pocket that
+  // the noisy height map then closed, and it stood three steps without a plan.
   options.repair_expansions = 0;
   return options;
 }

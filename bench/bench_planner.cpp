@@ -116,7 +116,7 @@ planner::PlannerOptions mode_options(const std::string& mode) {
     o.lattice_xy = 0.02;
     o.heading_bins = 24;
     o.deadline_s = mode == "loop" ? 0.8 : 2.0;
-    o.repair_expansions = 0;
+    o.repair_expansions = 0;  // as the closed loop sets it
   }
   if (mode == "anytime") {
     o.epsilon = 3.0;
@@ -202,8 +202,9 @@ void replan_sweep_bench(benchmark::State& state, std::string mode, bool reuse) {
   for (double half : {0.1, 0.15, 0.25}) {
     for (double frac : {0.3, 0.4, 0.5, 0.6, 0.7}) {
       const Query q = make_query("lab");
-      planner::PlannerOptions o = mode_options(mode);
-      o.reuse_epsilon = mode == "loop" ? o.epsilon + 0.5 : 3.0;
+      planner::PlannerOptions o = mode_options(mode == "loop-repair" ? "loop" : mode);
+      o.reuse_epsilon = mode == "eps3" ? 3.0 : o.epsilon + 0.5;
+      if (mode == "loop-repair") o.repair_expansions = 2000;  // the loop's options, repair on
       Case c;
       c.planner = make_planner(state, q, o);
       if (!c.planner) return;
@@ -288,7 +289,7 @@ void register_planner_benchmarks() {
           ->UseRealTime();
     }
   }
-  for (const char* mode : {"eps3", "loop"}) {
+  for (const char* mode : {"eps3", "loop", "loop-repair"}) {
     for (bool reuse : {true, false}) {
       benchmark::RegisterBenchmark((std::string("planner/replan/obstacle-sweep-") + mode + "/" +
                                     (reuse ? "reuse" : "scratch"))

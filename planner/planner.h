@@ -44,8 +44,7 @@ struct PlannerOptions {
   double reuse_epsilon = 1.5;  // a still-valid previous plan is kept when within this of optimal
   // When an obstacle blocks the previous plan: the expansions a repair may spend stepping around
   // it back onto the plan's still-valid tail before the full search runs (0: no repair). The
-  // repair's heuristic is the distance-field one; with the free-space table, the full search
-  // did better in measurement (docs/PERFORMANCE.md), so the closed loop turns it off.
+  // repair's heuristic is the distance-field one (docs/PERFORMANCE.md has what it saves).
   std::size_t repair_expansions = 2000;
   // Search states: false = the foot placed last (each node keeps the concrete stance it was
   // reached with, so every swing is still checked from where the swing foot really stood); true =
