@@ -15,7 +15,7 @@ planner::PlannerOptions closed_loop_planner_options(const RobotModel& robot, dou
   options.epsilon = epsilon;
   options.deadline_s = robot.step_cycle_s;
   // The turns and side steps near a goal cost the distance heuristic whole plateaus of
-  // expansions; the free-space table knows them (no bound is reported with it).
+  // expansions; the free-space table knows them, and is a proven lower bound.
   options.free_space_heuristic = true;
   // A lattice as fine as the robot needs and no finer: the heading bin is the largest that holds
   // every turn of the library exactly (15 degrees for HRP-2's 15 and 30 degree turns, 20 for

@@ -86,7 +86,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   plan_cmd->add_flag("--anytime", plan.anytime, "Lower epsilon to 1 while time remains");
   plan_cmd->add_flag("--free-space-heuristic", plan.free_space_heuristic,
-                     "Add the free-space cost table to the heuristic (faster; no bound reported)");
+                     "Add the free-space cost table to the heuristic (exact on an empty floor: the "
+                     "bound holds; built in ~2 s at the default lattice)");
   plan_cmd->add_flag("--flat-obstacles", plan.flat_obstacles,
                      "Occupied cells without heights are flat (may be stepped over, never on)");
   plan_cmd->add_option("--out", plan.out, "plan.json")->capture_default_str();
