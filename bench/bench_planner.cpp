@@ -259,9 +259,39 @@ void free_space_table_bench(benchmark::State& state, double lattice_xy, std::uin
   state.counters["cells"] = static_cast<double>(cells);
 }
 
+// The heuristic's upkeep when the goal moves 0.5 m (set_goal between the query's goal and one
+// 0.5 m back along x, in the loop's options): beyond 0.3 m the field's distances are propagated again
+// from the new goal; its wall layer, which is the map's, stays. A move within 0.3 m keeps the
+// field (its bounds are lowered by the move), at no cost.
+void goal_upkeep_bench(benchmark::State& state, std::string map) {
+  const Query q = make_query(map);
+  auto p = make_planner(state, q, mode_options("loop"));
+  if (!p) return;
+  planner::Stance moved = q.goal;
+  moved.left.x -= 0.5;
+  moved.right.x -= 0.5;
+  bool back = false;
+  double upkeep = 0;
+  for (auto _ : state) {
+    if (!p->set_goal(back ? q.goal : moved).ok()) {
+      state.SkipWithError("the moved goal is not standable");
+      return;
+    }
+    upkeep += p->heuristic_upkeep_s();
+    back = !back;
+  }
+  state.counters["heuristic_ms"] = 1e3 * upkeep / static_cast<double>(state.iterations());
+}
+
 }  // namespace
 
 void register_planner_benchmarks() {
+  for (const char* map : {"lab", "real", "stairs"}) {
+    benchmark::RegisterBenchmark((std::string("planner/goal_upkeep/") + map).c_str(),
+                                 goal_upkeep_bench, map)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
   benchmark::RegisterBenchmark("planner/free_space_table/1cm-5deg", free_space_table_bench, 0.01,
                                72u)
       ->Unit(benchmark::kMillisecond)
