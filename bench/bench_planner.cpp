@@ -260,8 +260,8 @@ void free_space_table_bench(benchmark::State& state, double lattice_xy, std::uin
 }
 
 // The heuristic's upkeep when the goal moves 0.5 m (set_goal between the query's goal and one
-// 0.5 m back along x, in the loop's options): beyond 0.3 m the field's distances are propagated again
-// from the new goal; its wall layer, which is the map's, stays. A move within 0.3 m keeps the
+// 0.5 m back along x, in the loop's options): beyond 0.3 m the field's distances are propagated
+// again from the new goal; its wall layer, which is the map's, stays. A move within 0.3 m keeps the
 // field (its bounds are lowered by the move), at no cost.
 void goal_upkeep_bench(benchmark::State& state, std::string map) {
   const Query q = make_query(map);
