@@ -245,13 +245,10 @@ void free_space_table_bench(benchmark::State& state, double lattice_xy, std::uin
   const planner::PlannerOptions o;
   planner::StepCosts costs{o.step_cost, o.turn_cost, o.side_cost, o.goal_tolerance_xy,
                            o.goal_tolerance_theta};
-  // The planner's reach figures, as FootstepPlanner::create computes them, only approximately:
-  // they only price paths that leave the table, which is not what this measures.
-  const planner::StepReach reach{0.37, 0.62, 0.52 + M_PI / bins};
   std::size_t cells = 0;
   for (auto _ : state) {
     const planner::FreeSpaceCost t = planner::FreeSpaceCost::build(
-        robot, costs, reach, lattice_xy, bins, std::hypot(4.0, 4.0) + 0.37, o.free_space_max_cells);
+        robot, costs, lattice_xy, bins, std::hypot(4.0, 4.0) + 0.37, o.free_space_max_cells);
     cells = (2 * std::size_t(t.half()) + 1) * (2 * std::size_t(t.half()) + 1) * bins;
     benchmark::DoNotOptimize(t.at(planner::Foot::Left, 0, 0, 0));
   }

@@ -82,9 +82,6 @@ std::vector<Offset> lattice_offsets(const RobotModel& robot, const StepCosts& co
 StepReach FreeSpaceCost::lattice_reach(const RobotModel& robot, double lattice_xy,
                                        std::uint32_t heading_bins) {
   const std::vector<Offset> offsets = lattice_offsets(robot, StepCosts{}, lattice_xy, heading_bins);
-  const long bins = heading_bins;
-  std::vector<std::vector<const Offset*>> from(heading_bins);
-  for (const Offset& o : offsets) from[std::size_t(o.b)].push_back(&o);
   StepReach r;
   const double bin = 2 * std::numbers::pi / heading_bins;
   for (const Offset& a : offsets) {
@@ -94,17 +91,10 @@ StepReach FreeSpaceCost::lattice_reach(const RobotModel& robot, double lattice_x
     virtual_midpoint(Foot::Right, {a.di * lattice_xy, a.dj * lattice_xy, (a.b + a.db) * bin},
                      robot.stance_width, lx, ly);
     r.mid = std::max(r.mid, std::hypot(lx - sx, ly - sy));
-    r.turn = std::max(r.turn, std::abs(a.db) * 2 * std::numbers::pi / heading_bins);
-    // From the right foot a landed (heading bin b + db), a right-support step is the mirror of a
-    // left-support step from bin -(b + db): it moves the left foot by (di, -dj) cells.
-    const long mirrored = ((-(a.b + a.db)) % bins + bins) % bins;
-    for (const Offset* b : from[std::size_t(mirrored)]) {
-      r.two = std::max(r.two, std::hypot(a.di + b->di, a.dj - b->dj) * lattice_xy);
-    }
+    r.turn = std::max(r.turn, std::abs(a.db) * bin);
   }
   // A hair more, for the planner's arithmetic in the world frame.
   r.one += 1e-9;
-  r.two += 1e-9;
   r.turn += 1e-9;
   r.mid += 1e-9;
   return r;
@@ -119,13 +109,12 @@ double FreeSpaceCost::goal_sole_y(double stance_width, double lattice_xy) {
 }
 
 FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& costs,
-                                   const StepReach& reach, double lattice_xy,
-                                   std::uint32_t heading_bins, double range,
+                                   double lattice_xy, std::uint32_t heading_bins, double range,
                                    std::size_t max_cells) {
   FreeSpaceCost t;
+  const StepReach reach = lattice_reach(robot, lattice_xy, heading_bins);
   const double q = lattice_xy, bin = 2 * std::numbers::pi / heading_bins;
   const long bins = heading_bins;
-  t.lattice_xy_ = q;
   t.bins_ = heading_bins;
   t.shift_ = row_shift(robot.stance_width, q);
   const long m = t.shift_;
@@ -145,12 +134,8 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
   auto wrap_bin = [&](long b) {
     return ((b % bins) + bins) % bins;
   };
-  std::vector<std::vector<Offset>> into(heading_bins);
   std::vector<std::vector<Offset>> from(heading_bins);
-  for (const Offset& o : offsets) {
-    into[std::size_t(wrap_bin(-(o.b + o.db)))].push_back(o);
-    from[std::size_t(o.b)].push_back(o);
-  }
+  for (const Offset& o : offsets) from[std::size_t(o.b)].push_back(o);
   // [j][i][b]: a cell's headings share cache lines (a state's predecessors are near it in the
   // plane but spread over the headings).
   auto index = [&](long b, long i, long j) {
@@ -223,16 +208,14 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
     std::int32_t di, dj;
     std::uint32_t cost;
   };
-  std::vector<std::vector<Back>> back(heading_bins);
+  std::vector<std::vector<Back>> back(heading_bins);  // by the state's bin, -(b + db)
   int reach_cells = 0;
-  for (long b2 = 0; b2 < bins; ++b2) {
-    for (const Offset& o : into[std::size_t(b2)]) {
-      const std::int64_t k = ((std::int64_t(-o.dj) - m + half) * t.side_ + (half - o.di)) *
-                                 std::int64_t(heading_bins) +
-                             o.b;
-      back[std::size_t(b2)].push_back({k, o.di, o.dj, o.cost});
-      reach_cells = std::max({reach_cells, std::abs(o.di), std::abs(o.dj) + 1});
-    }
+  for (const Offset& o : offsets) {
+    const std::int64_t k =
+        ((std::int64_t(-o.dj) - m + half) * t.side_ + (half - o.di)) * std::int64_t(heading_bins) +
+        o.b;
+    back[std::size_t(wrap_bin(-(o.b + o.db)))].push_back({k, o.di, o.dj, o.cost});
+    reach_cells = std::max({reach_cells, std::abs(o.di), std::abs(o.dj) + 1});
   }
   const long safe = half - reach_cells;
   const std::int64_t row = std::int64_t(t.side_) * heading_bins;
@@ -242,7 +225,6 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
     const auto units = static_cast<std::uint32_t>(bucket);
     for (const std::uint32_t c : cells) {
       if (t.cost_[c] != units) continue;  // improved since it was queued
-      ++t.reached_;
       const long b2 = static_cast<long>(c % heading_bins);
       const long cell = static_cast<long>(c / heading_bins);
       const long i2 = cell % t.side_ - half, j2 = cell / t.side_ - half;
@@ -262,9 +244,11 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
   return t;
 }
 
-std::shared_ptr<const FreeSpaceCost> FreeSpaceCost::shared(
-    const RobotModel& robot, const StepCosts& costs, const StepReach& reach, double lattice_xy,
-    std::uint32_t heading_bins, double range, std::size_t max_cells) {
+std::shared_ptr<const FreeSpaceCost> FreeSpaceCost::shared(const RobotModel& robot,
+                                                           const StepCosts& costs,
+                                                           double lattice_xy,
+                                                           std::uint32_t heading_bins, double range,
+                                                           std::size_t max_cells) {
   // Everything the table depends on, as numbers compared exactly.
   std::vector<double> key = {robot.foot_length,
                              robot.foot_width,
@@ -274,9 +258,6 @@ std::shared_ptr<const FreeSpaceCost> FreeSpaceCost::shared(
                              costs.side_cost,
                              costs.goal_tolerance_xy,
                              costs.goal_tolerance_theta,
-                             reach.one,
-                             reach.two,
-                             reach.turn,
                              lattice_xy,
                              double(heading_bins),
                              range,
@@ -290,7 +271,7 @@ std::shared_ptr<const FreeSpaceCost> FreeSpaceCost::shared(
     if (k == key) return table.lock();
   }
   auto table = std::make_shared<const FreeSpaceCost>(
-      build(robot, costs, reach, lattice_xy, heading_bins, range, max_cells));
+      build(robot, costs, lattice_xy, heading_bins, range, max_cells));
   cache.emplace_back(std::move(key), table);
   return table;
 }

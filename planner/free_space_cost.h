@@ -40,12 +40,12 @@ struct StepCosts {
   double goal_tolerance_xy = 0.05, goal_tolerance_theta = 0.175;
 };
 
-// The most one step moves the last-placed foot (`one`), the most two steps move the same foot
-// (`two`), and the most a step turns a foot (`turn`), lattice rounding included.
-// `mid`: the most a step moves the last-placed sole's virtual midpoint, the point half the stance
-// width to its inner side (where the stance midpoint is when the other foot stands nominally).
+// The most one step moves the last-placed foot (`one`) and turns it (`turn`), lattice rounding
+// included; `mid`: the most a step moves the last-placed sole's virtual midpoint, the point half
+// the stance width to its inner side (where the stance midpoint is when the other foot stands
+// nominally).
 struct StepReach {
-  double one = 0, two = 0, turn = 0, mid = 0;
+  double one = 0, turn = 0, mid = 0;
 };
 
 // The virtual midpoint of a sole placed last on `side`: half the stance width inward.
@@ -76,22 +76,20 @@ class FreeSpaceCost {
 
   FreeSpaceCost() = default;
   // The table over |i|, |j| <= half, half the smaller of ceil(range / lattice_xy) and what
-  // `max_cells` cells allow at `heading_bins` headings.
-  // `reach` is the planner's (its bound beyond the table's edge: a path that leaves the table is
-  // priced by steps_lower_bound from where it leaves).
-  static FreeSpaceCost build(const RobotModel& robot, const StepCosts& costs,
-                             const StepReach& reach, double lattice_xy, std::uint32_t heading_bins,
-                             double range, std::size_t max_cells);
+  // `max_cells` cells allow at `heading_bins` headings. A path that leaves the table is priced
+  // from where it leaves by steps_lower_bound over lattice_reach(), as the planner prices it.
+  static FreeSpaceCost build(const RobotModel& robot, const StepCosts& costs, double lattice_xy,
+                             std::uint32_t heading_bins, double range, std::size_t max_cells);
 
   // build(), or the table an earlier call with the same arguments made, while any holder of it
   // lives: planners of one robot and lattice share one (it is immutable, and its build takes
   // from a tenth of a second to seconds).
   static std::shared_ptr<const FreeSpaceCost> shared(const RobotModel& robot,
-                                                     const StepCosts& costs, const StepReach& reach,
-                                                     double lattice_xy, std::uint32_t heading_bins,
-                                                     double range, std::size_t max_cells);
+                                                     const StepCosts& costs, double lattice_xy,
+                                                     std::uint32_t heading_bins, double range,
+                                                     std::size_t max_cells);
 
-  // The exact reach of one and two steps and the largest turn on a lattice in the goal frame
+  // The exact reach of a step and its largest turn on a lattice in the goal frame
   // (every step from a lattice state lands at a fixed offset there): tighter than a reach that
   // allows for rounding anywhere, and what bounds a state on that lattice.
   static StepReach lattice_reach(const RobotModel& robot, double lattice_xy,
@@ -117,16 +115,11 @@ class FreeSpaceCost {
   }
 
   int half() const { return half_; }
-  double lattice_xy() const { return lattice_xy_; }
-  std::uint32_t heading_bins() const { return bins_; }
-  std::size_t reached_cells() const { return reached_; }
 
  private:
-  double lattice_xy_ = 0;
   int half_ = 0, shift_ = 0;
   std::uint32_t side_ = 0, bins_ = 0;
   std::vector<std::uint16_t> cost_;  // [j][i][b], the left foot placed last
-  std::size_t reached_ = 0;
 };
 
 }  // namespace stepmap::planner

@@ -113,9 +113,8 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
     const GridSpec& g = p.terrain_.primary_grid();
     const double diagonal = std::hypot(g.width * g.resolution, g.height * g.resolution);
     p.lattice_reach_ = FreeSpaceCost::lattice_reach(p.robot_, q, p.options_.heading_bins);
-    p.free_space_ = FreeSpaceCost::shared(p.robot_, p.step_costs(), p.lattice_reach_, q,
-                                          p.options_.heading_bins, diagonal + p.reach_,
-                                          p.options_.free_space_max_cells);
+    p.free_space_ = FreeSpaceCost::shared(p.robot_, p.step_costs(), q, p.options_.heading_bins,
+                                          diagonal + p.reach_, p.options_.free_space_max_cells);
   }
   return p;
 }
@@ -312,7 +311,8 @@ Status FootstepPlanner::update_maps(const OccupancyGrid* occupancy, const Height
   return ok_status();
 }
 
-double FootstepPlanner::steps_lower_bound(double distance, double turn, bool same_foot) const {
+double FootstepPlanner::steps_to_pose_lower_bound(double distance, double turn,
+                                                  bool same_foot) const {
   // Each step moves the last-placed foot's heading by at most max_turn_. To a pose of the same
   // foot: two steps move that foot at most reach2_, and any move at all takes two. To a pose of
   // the other foot: at least one step, the first placing it within reach_. Rounding the counts up
@@ -356,7 +356,7 @@ double FootstepPlanner::h(const Stance& s) const {
   const StepCosts costs = step_costs();
   const double w = robot_.stance_width;
   if (!free_space_goal_)
-    return std::max(planner::steps_lower_bound(straight, mid, turn, costs, step_reach(), w),
+    return std::max(steps_lower_bound(straight, mid, turn, costs, step_reach(), w),
                     by_field(step_reach()));
   // A state on the goal-frame lattice (the start and seeds may lie off it) gets the lattice's
   // exact reach and the free-space table.
@@ -365,12 +365,12 @@ double FootstepPlanner::h(const Stance& s) const {
   const double fi = l.x / q, fj = l.y / q - lattice_row_offset_, fb = l.theta / bin;
   const double ri = std::round(fi), rj = std::round(fj), rb = std::round(fb);
   if (std::abs(fi - ri) > 1e-6 || std::abs(fj - rj) > 1e-6 || std::abs(fb - rb) > 1e-6)
-    return std::max(planner::steps_lower_bound(straight, mid, turn, costs, step_reach(), w),
+    return std::max(steps_lower_bound(straight, mid, turn, costs, step_reach(), w),
                     by_field(step_reach()));
   const long bins = options_.heading_bins;
   const long b = ((static_cast<long>(rb) % bins) + bins) % bins;
   const double table = free_space_->at(last, static_cast<long>(ri), static_cast<long>(rj), b);
-  return std::max({planner::steps_lower_bound(straight, mid, turn, costs, lattice_reach_, w),
+  return std::max({steps_lower_bound(straight, mid, turn, costs, lattice_reach_, w),
                    by_field(lattice_reach_), table});
 }
 
@@ -383,6 +383,16 @@ bool FootstepPlanner::at_goal(const Stance& s) const {
       return false;
   }
   return true;
+}
+
+std::string FootstepPlanner::stand(Stance& s) const {
+  for (Foot f : {Foot::Left, Foot::Right}) {
+    const Foothold fh = terrain_.foothold(s.foot(f), robot_);
+    if (!fh.ok && !fh.uneven)  // the robot stands where it stands: see Foothold::uneven
+      return std::string("the ") + to_string(f) + " foot cannot stand there: " + fh.reason;
+    s.z(f) = fh.z;
+  }
+  return {};
 }
 
 Result<Stance> FootstepPlanner::lattice_stance(const Stance& in) const {
@@ -546,7 +556,7 @@ struct FootstepPlanner::RejoinGoal {
                                     p.field_.separation_lower_bound(f.x, f.y, t.pose.x, t.pose.y));
       const double d = std::max(0.0, apart - tol_xy);
       const double turn = std::max(0.0, std::abs(wrap_angle(f.theta - t.pose.theta)) - tol_theta);
-      const double steps = p.steps_lower_bound(d, turn, s.support == t.foot) +
+      const double steps = p.steps_to_pose_lower_bound(d, turn, s.support == t.foot) +
                            static_cast<double>(t.checked) * p.options_.step_cost;
       h = std::min(h, steps + t.rest_cost);
       w = std::min(w, epsilon * steps + t.rest_cost);
@@ -802,14 +812,9 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
     return out;
   }
   Stance start = start0;
-  for (Foot f : {Foot::Left, Foot::Right}) {
-    const Foothold fh = terrain_.foothold(start.foot(f), robot_);
-    if (!fh.ok && !fh.uneven) {  // the robot stands where it stands: see Foothold::uneven
-      out.reason =
-          std::string("start: the ") + to_string(f) + " foot cannot stand there: " + fh.reason;
-      return out;
-    }
-    start.z(f) = fh.z;
+  if (const std::string why = stand(start); !why.empty()) {
+    out.reason = "start: " + why;
+    return out;
   }
   if (!std::isfinite(h(start))) {
     out.reason = "goal unreachable: no walkable connection between start and goal in the map";
@@ -848,16 +853,11 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
   const double t0 = clock_();
   expansions_this_call_ = 0;
   Stance current = snap(current_in);
-  for (Foot f : {Foot::Left, Foot::Right}) {
-    const Foothold fh = terrain_.foothold(current.foot(f), robot_);
-    if (!fh.ok && !fh.uneven) {
-      PlanResult out;
-      out.start = current;
-      out.reason = std::string("current stance: the ") + to_string(f) +
-                   " foot cannot stand there: " + fh.reason;
-      return out;
-    }
-    current.z(f) = fh.z;
+  if (const std::string why = stand(current); !why.empty()) {
+    PlanResult out;
+    out.start = current;
+    out.reason = "current stance: " + why;
+    return out;
   }
   // Where along the previous plan the robot stands: the stance after step k.
   // The robot lands a little off the plan and then snaps to the lattice: a neighbouring node is

@@ -152,11 +152,15 @@ class FootstepPlanner {
   // The lattice frame's coordinates of a pose: (x, y) along and across its heading, theta from it.
   FootPose to_lattice_frame(const FootPose& p) const;
   StepCosts step_costs() const;
-  StepReach step_reach() const { return {reach_, reach2_, max_turn_, mid_reach_}; }
+  StepReach step_reach() const { return {reach_, max_turn_, mid_reach_}; }
   // A lower bound on the cost of the steps that move the last-placed foot `distance` metres and
   // turn it by `turn` radians onto a pose of the same foot (two steps at least, unless already
   // there) or of the other foot (one at least).
-  double steps_lower_bound(double distance, double turn, bool same_foot) const;
+  double steps_to_pose_lower_bound(double distance, double turn, bool same_foot) const;
+  // The stance the robot stands in, its heights filled in from the map: why it cannot stand there
+  // (off the map, on an obstacle or on cells of unknown height), or empty. An uneven sole is no
+  // reason (Foothold::uneven).
+  std::string stand(Stance& s) const;
   Foothold foothold(const FootPose& p) const;
   std::uint64_t lattice_key(const FootPose& f) const;  // the lattice cell and heading bin of a foot
   bool transition(const Stance& from, const StepDelta& step, Stance& to, double& cost) const;
