@@ -376,8 +376,8 @@ int run_map_camera(const MapCameraOptions& o) {
   const std::vector<std::uint32_t> mask = segmentation->mask();
   const std::vector<std::uint32_t> segment = segmentation->segment();
   std::uint32_t count = 0;
-  const auto labels = label_components(mask, grid->width, grid->height, count);
-  const std::vector<Blob> blobs = blob_moments(labels, count, *grid, segment);
+  const auto runs = label_packed_runs(segmentation->mask_words(), grid->width, grid->height, count);
+  const std::vector<Blob> blobs = blob_moments(runs, count, *grid, segment);
   const fs::path out(o.out);
   Status written = write_png((out / "mosaic.png").string(), mosaic_to_image(floor));
   if (written) written = write_grid_mask((out / "obstacles.png").string(), *grid, mask);

@@ -146,9 +146,9 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
       state.SkipWithError(stats.message().c_str());
       break;
     }
-    const auto mask = seg->mask();
-    const auto labels = label_components(mask, s.grid.width, s.grid.height, blobs);
-    benchmark::DoNotOptimize(blob_moments(labels, blobs, s.grid).data());
+    // Labelled from the packed mask as the device holds it: runs, not cells.
+    const auto runs = label_packed_runs(seg->mask_words(), s.grid.width, s.grid.height, blobs);
+    benchmark::DoNotOptimize(blob_moments(runs, blobs, s.grid).data());
     gpu_ms += stats->gpu_ms;
     for (const auto& d : stats->dispatches) stage_ms[d.label] += d.gpu_ms;
     up = stats->bytes_host_to_device;

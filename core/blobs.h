@@ -37,4 +37,26 @@ struct Blob {
 std::vector<Blob> blob_moments(std::span<const std::uint32_t> labels, std::uint32_t count,
                                const GridSpec& grid, std::span<const std::uint32_t> segment = {});
 
+// A run of set cells in one row: cells [x0, x1) of row y, and its component's label.
+struct MaskRun {
+  std::uint32_t y = 0, x0 = 0, x1 = 0, label = 0;
+};
+
+// The same labelling as label_components, of a mask packed 32 cells a word (bit b of word w of
+// row y is cell (32 w + b, y), (width + 31) / 32 words a row, bits past the width ignored), as
+// runs in raster order: its cost goes with the mask's words and runs, not its cells, so an
+// obstacle mask that is mostly floor labels in a fraction of a cell-wise pass. A `words` span
+// shorter than the mask gives no runs and count 0.
+std::vector<MaskRun> label_packed_runs(std::span<const std::uint32_t> words, std::uint32_t width,
+                                       std::uint32_t height, std::uint32_t& count);
+
+// The label image of `runs` (0 where no run is), width x height.
+std::vector<std::uint32_t> labels_from_runs(std::span<const MaskRun> runs, std::uint32_t width,
+                                            std::uint32_t height);
+
+// blob_moments over runs: the same blobs as over their label image (the sums are taken a run at
+// a time, in closed form, so they agree to rounding).
+std::vector<Blob> blob_moments(std::span<const MaskRun> runs, std::uint32_t count,
+                               const GridSpec& grid, std::span<const std::uint32_t> segment = {});
+
 }  // namespace stepmap

@@ -184,8 +184,7 @@ Status SegmentationKernels::record_download(vk::FrameRecorder& frame, bool segme
 }
 
 std::vector<std::uint32_t> SegmentationKernels::mask() {
-  const std::vector<std::uint32_t> words =
-      mask_a_.read_words(std::size_t{words_per_row_} * grid_.height);
+  const std::vector<std::uint32_t> words = mask_words();
   std::vector<std::uint32_t> cells(grid_.cell_count());
   for (std::uint32_t j = 0; j < grid_.height; ++j) {
     for (std::uint32_t i = 0; i < grid_.width; ++i) {
@@ -193,6 +192,9 @@ std::vector<std::uint32_t> SegmentationKernels::mask() {
     }
   }
   return cells;
+}
+std::vector<std::uint32_t> SegmentationKernels::mask_words() {
+  return mask_a_.read_words(std::size_t{words_per_row_} * grid_.height);
 }
 std::vector<std::uint32_t> SegmentationKernels::segment() {
   return segment_.read_words(grid_.cell_count());

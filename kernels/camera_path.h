@@ -44,8 +44,10 @@ class SegmentationKernels {
   // occupancy grid (what labelling and the planner need), and the segment layer when asked.
   Status record_download(vk::FrameRecorder& frame, bool segment_too = false);
 
-  // After a download.
+  // After a download. mask(): one word a cell (0 or 1); mask_words(): as the device holds it,
+  // packed 32 cells a word, (width + 31) / 32 words a row, for label_packed_runs.
   std::vector<std::uint32_t> mask();
+  std::vector<std::uint32_t> mask_words();
   std::vector<std::uint32_t> segment();
   std::vector<std::uint32_t> occupancy_values();  // 100, 0 or 255 per cell
   OccupancyGrid occupancy();

@@ -141,6 +141,72 @@ TEST(Blobs, LabelsMatchOpenCvAndRasterOrder) {
   }
 }
 
+TEST(Blobs, PackedRunsLabelAsCellsDo) {
+  // label_packed_runs against label_components on random masks: the label images equal exactly
+  // (both number components in raster order of their first cells), and blob_moments over the
+  // runs equals it over the cells to rounding (the sums are taken in closed form a run at a
+  // time). Widths that are and are not multiples of 32, runs across word boundaries, and bits
+  // set past the width (which must be ignored).
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    test::Prng rng(seed);
+    const std::uint32_t w = seed % 4 == 0 ? 32 * (1 + rng.below(6)) : 1 + rng.below(200);
+    const std::uint32_t h = 1 + rng.below(120);
+    const std::uint32_t per_row = (w + 31) / 32;
+    std::vector<std::uint32_t> cells(std::size_t{w} * h, 0), words(std::size_t{per_row} * h, 0);
+    const double density = 0.05 + 0.6 * rng.uniform();
+    for (std::uint32_t j = 0; j < h; ++j) {
+      for (std::uint32_t i = 0; i < w; ++i) {
+        if (rng.uniform() < density) {
+          cells[std::size_t{j} * w + i] = 1;
+          words[std::size_t{j} * per_row + i / 32] |= 1u << (i % 32);
+        }
+      }
+      if (w % 32 != 0) words[std::size_t{j} * per_row + per_row - 1] |= 0xFFFFFFFFu << (w % 32);
+    }
+    std::uint32_t cell_count = 0, run_count = 0;
+    const auto labels = label_components(cells, w, h, cell_count);
+    const auto runs = label_packed_runs(words, w, h, run_count);
+    ASSERT_EQ(run_count, cell_count) << "seed " << seed;
+    const auto painted = labels_from_runs(runs, w, h);
+    for (std::size_t c = 0; c < labels.size(); ++c) {
+      ASSERT_EQ(painted[c], labels[c]) << "seed " << seed << " cell " << c % w << ", " << c / w;
+    }
+    const GridSpec grid{-0.3, 0.2, 0.01, w, h};
+    std::vector<std::uint32_t> segment(cells.size());
+    for (auto& v : segment) v = rng.below(5);
+    const auto a = blob_moments(labels, cell_count, grid, segment);
+    const auto b = blob_moments(runs, run_count, grid, segment);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].label, b[k].label);
+      EXPECT_EQ(a[k].cells, b[k].cells);
+      EXPECT_EQ(a[k].colour_class, b[k].colour_class);
+      EXPECT_EQ(a[k].i0, b[k].i0);
+      EXPECT_EQ(a[k].i1, b[k].i1);
+      EXPECT_EQ(a[k].j0, b[k].j0);
+      EXPECT_EQ(a[k].j1, b[k].j1);
+      // Sums of up to 24 k cell centres of at most 2 m: 1e-9 m is far above their rounding.
+      EXPECT_NEAR(a[k].cx, b[k].cx, 1e-9);
+      EXPECT_NEAR(a[k].cy, b[k].cy, 1e-9);
+      EXPECT_NEAR(a[k].area, b[k].area, 1e-12);
+      // Axes and orientation come from the covariance, a difference of sums: looser, and the
+      // heading only where the axes differ (a near-isotropic blob's heading is ill-posed, but
+      // both then take the same minimum-area rectangle).
+      EXPECT_NEAR(a[k].major_axis, b[k].major_axis, 1e-7);
+      EXPECT_NEAR(a[k].minor_axis, b[k].minor_axis, 1e-7);
+      if (a[k].major_axis > 1.01 * a[k].minor_axis) {
+        EXPECT_NEAR(std::remainder(a[k].orientation - b[k].orientation, std::numbers::pi), 0.0,
+                    1e-5);
+      }
+    }
+  }
+  // A span shorter than the mask is refused, not read past.
+  std::uint32_t count = 7;
+  const std::vector<std::uint32_t> short_words(3, 0xFFFFFFFFu);
+  EXPECT_TRUE(label_packed_runs(short_words, 64, 2, count).empty());
+  EXPECT_EQ(count, 0u);
+}
+
 TEST(Blobs, RectangleMoments) {
   // A 0.6 x 0.4 m rectangle rotated 20 degrees on a 1 cm grid, filled at cell centres.
   const GridSpec grid{-1.0, -1.0, 0.01, 200, 200};
