@@ -46,14 +46,23 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   k.occupancy_grid_ = occupancy_grid;
   k.options_ = options;
   k.pitch_ = mosaic.pitch();
-  const VkDeviceSize cells = k.grid_.cell_count();
   auto make = [&](VkDeviceSize bytes, vk::HostAccess access) {
     return vk::StorageBuffer::create(ctx, bytes, access);
   };
   auto boxes = make(kMaxRobotBoxes * sizeof(layouts::BodyBoxGpu), vk::HostAccess::Write);
-  auto table = make(STEPMAP_CLASS_TABLE_WORDS * 4, vk::HostAccess::Write);
-  auto segment = make(cells * 4, vk::HostAccess::Read);
+  // The segmentation reads the mosaic's layers as texel buffers of four cells a texel.
+  const VkDeviceSize texels = VkDeviceSize{k.pitch_} * k.grid_.height / 4;
+  if (texels > ctx.snapshot().max_texel_buffer_elements) {
+    return make_error("segmentation: a " + std::to_string(k.grid_.width) + "x" +
+                      std::to_string(k.grid_.height) + " mosaic needs " + std::to_string(texels) +
+                      " texel-buffer elements; the device allows " +
+                      std::to_string(ctx.snapshot().max_texel_buffer_elements));
+  }
+  auto table = vk::StorageBuffer::create(ctx, STEPMAP_CLASS_TABLE_WORDS * 4, vk::HostAccess::Write,
+                                         VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
   k.words_per_row_ = (k.grid_.width + 31) / 32;
+  // A byte a cell, 32 bytes for each mask word of a row (shaders/segment_floor.comp).
+  auto segment = make(VkDeviceSize{k.words_per_row_} * 32 * k.grid_.height, vk::HostAccess::Read);
   const VkDeviceSize mask_bytes = VkDeviceSize{k.words_per_row_} * k.grid_.height * 4;
   auto a = make(mask_bytes, vk::HostAccess::Read);
   auto b = make(mask_bytes, vk::HostAccess::None);
@@ -85,21 +94,39 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
     }
   }
 
-  auto pipeline = [&](const char* name, std::span<const std::uint32_t> spirv, std::size_t bindings,
-                      std::uint32_t push, std::uint32_t sets) {
+  auto rgba_view =
+      vk::BufferView::create(ctx, mosaic.rgba().handle(), VK_FORMAT_R32G32B32A32_UINT, texels * 16);
+  auto seen_view = vk::BufferView::create(ctx, mosaic.last_seen().handle(),
+                                          VK_FORMAT_R32G32B32A32_UINT, texels * 16);
+  auto table_view = vk::BufferView::create(ctx, k.classes_.handle(), VK_FORMAT_R32_UINT,
+                                           STEPMAP_CLASS_TABLE_WORDS * 4);
+  for (auto* v : {&rgba_view, &seen_view, &table_view}) {
+    if (!*v) return v->error();
+  }
+  k.rgba_view_ = std::move(*rgba_view);
+  k.last_seen_view_ = std::move(*seen_view);
+  k.classes_view_ = std::move(*table_view);
+
+  using vk::BindingKind;
+  auto pipeline = [&](const char* name, std::span<const std::uint32_t> spirv,
+                      std::vector<BindingKind> bindings, std::uint32_t push, std::uint32_t sets) {
     vk::PipelineDesc desc;
     desc.name = name;
     desc.spirv = spirv;
-    desc.bindings = std::vector<vk::BindingKind>(bindings, vk::BindingKind::StorageBuffer);
+    desc.bindings = std::move(bindings);
     desc.push_constant_bytes = push;
     desc.specialization = {kGroupX, kGroupY};
     desc.max_descriptor_sets = sets;
     return vk::ComputePipeline::create(ctx, desc);
   };
-  auto sp = pipeline("segment_floor", segment_floor_spv, 7, sizeof(layouts::SegmentFloorPush), 1);
-  auto mp = pipeline("morph_mask", morph_mask_spv, 2, sizeof(layouts::MorphMaskPush), 4);
-  auto op = pipeline("occupancy_from_mask", occupancy_from_mask_spv, 4,
-                     sizeof(layouts::OccupancyPush), 1);
+  const BindingKind storage = BindingKind::StorageBuffer, texel = BindingKind::UniformTexelBuffer;
+  auto sp = pipeline("segment_floor", segment_floor_spv,
+                     {texel, texel, storage, storage, storage, storage, texel},
+                     sizeof(layouts::SegmentFloorPush), 1);
+  auto mp =
+      pipeline("morph_mask", morph_mask_spv, {storage, storage}, sizeof(layouts::MorphMaskPush), 4);
+  auto op = pipeline("occupancy_from_mask", occupancy_from_mask_spv,
+                     {storage, storage, storage, storage}, sizeof(layouts::OccupancyPush), 1);
   if (!sp) return sp.error();
   if (!mp) return mp.error();
   if (!op) return op.error();
@@ -107,10 +134,10 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   k.morph_pipeline_ = std::move(*mp);
   k.occupancy_pipeline_ = std::move(*op);
   const vk::BindingResource seg_res[] = {
-      {mosaic.rgba().handle(), VK_NULL_HANDLE}, {mosaic.last_seen().handle(), VK_NULL_HANDLE},
-      {k.boxes_.handle(), VK_NULL_HANDLE},      {k.segment_.handle(), VK_NULL_HANDLE},
-      {k.mask_a_.handle(), VK_NULL_HANDLE},     {k.seen_bits_.handle(), VK_NULL_HANDLE},
-      {k.classes_.handle(), VK_NULL_HANDLE}};
+      {VK_NULL_HANDLE, k.rgba_view_.handle()},   {VK_NULL_HANDLE, k.last_seen_view_.handle()},
+      {k.boxes_.handle(), VK_NULL_HANDLE},       {k.segment_.handle(), VK_NULL_HANDLE},
+      {k.mask_a_.handle(), VK_NULL_HANDLE},      {k.seen_bits_.handle(), VK_NULL_HANDLE},
+      {VK_NULL_HANDLE, k.classes_view_.handle()}};
   auto seg_set = k.segment_pipeline_.bind(seg_res);
   if (!seg_set) return seg_set.error();
   k.segment_set_ = *seg_set;
@@ -197,7 +224,16 @@ std::vector<std::uint32_t> SegmentationKernels::mask_words() {
   return mask_a_.read_words(std::size_t{words_per_row_} * grid_.height);
 }
 std::vector<std::uint32_t> SegmentationKernels::segment() {
-  return segment_.read_words(grid_.cell_count());
+  const std::span<const std::byte> bytes = segment_.host_bytes();
+  const std::size_t row_bytes = std::size_t{words_per_row_} * 32;
+  std::vector<std::uint32_t> v(grid_.cell_count());
+  if (bytes.size() < row_bytes * grid_.height) return v;
+  for (std::uint32_t j = 0; j < grid_.height; ++j) {
+    for (std::uint32_t i = 0; i < grid_.width; ++i) {
+      v[grid_.index(i, j)] = std::to_integer<std::uint32_t>(bytes[j * row_bytes + i]);
+    }
+  }
+  return v;
 }
 std::vector<std::uint32_t> SegmentationKernels::occupancy_values() {
   const std::span<const std::byte> bytes = occupancy_.host_bytes();

@@ -63,6 +63,8 @@ class SegmentationKernels {
   std::uint32_t occupancy_pitch_ = 0;  // bytes a row of the occupancy buffer (a byte a cell)
   vk::ComputePipeline segment_pipeline_, morph_pipeline_, occupancy_pipeline_;
   vk::StorageBuffer boxes_, classes_, segment_, mask_a_, mask_b_, seen_bits_, cover_, occupancy_;
+  // Texel-buffer views the segmentation reads: the mosaic's two layers and the class table.
+  vk::BufferView rgba_view_, last_seen_view_, classes_view_;
   bool tables_uploaded_ = false;
   std::vector<std::int32_t> cover_words_;
   std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> class_table_{};

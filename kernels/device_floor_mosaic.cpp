@@ -8,9 +8,13 @@ Result<DeviceFloorMosaic> DeviceFloorMosaic::create(const vk::Context& ctx, cons
   STEPMAP_TRY(validate(grid));
   const VkDeviceSize bytes =
       VkDeviceSize{mosaic_row_pitch(grid.width)} * grid.height * sizeof(std::uint32_t);
-  auto rgba = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
+  // Texel buffers too: the segmentation reads both layers through texel-buffer views (a SIMD
+  // gather on llvmpipe, where a storage-buffer load is a loop over the lanes).
+  auto rgba = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read,
+                                        VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
   if (!rgba) return rgba.error();
-  auto seen = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
+  auto seen = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read,
+                                        VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
   if (!seen) return seen.error();
   return DeviceFloorMosaic(grid, std::move(rgba.value()), std::move(seen.value()));
 }
