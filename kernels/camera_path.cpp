@@ -23,6 +23,21 @@ std::uint32_t groups(std::uint32_t n, std::uint32_t per) {
   return std::max(1u, (n + per - 1) / per);
 }
 
+// Whether every occupancy cell gathers exactly the mosaic cell under it: the occupancy grid is
+// the mosaic's own.
+bool cover_is_identity(const CellCover& cover, const GridSpec& mosaic) {
+  if (cover.columns.size() != mosaic.width || cover.rows.size() != mosaic.height) return false;
+  for (std::size_t i = 0; i < cover.columns.size(); ++i) {
+    const auto c = static_cast<std::int32_t>(i);
+    if (cover.columns[i][0] != c || cover.columns[i][1] != c) return false;
+  }
+  for (std::size_t j = 0; j < cover.rows.size(); ++j) {
+    const auto r = static_cast<std::int32_t>(j);
+    if (cover.rows[j][0] != r || cover.rows[j][1] != r) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
@@ -71,7 +86,10 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   for (const auto& c : cover.columns) k.cover_words_.insert(k.cover_words_.end(), {c[0], c[1]});
   for (const auto& r : cover.rows) k.cover_words_.insert(k.cover_words_.end(), {r[0], r[1]});
   auto cover_buffer = make(k.cover_words_.size() * 4, vk::HostAccess::Write);
-  k.occupancy_pitch_ = (occupancy_grid.width + 3) & ~3u;  // bytes a row
+  k.occupancy_is_mosaic_grid_ = cover_is_identity(cover, k.grid_);
+  // Bytes a row: the dilation writes 32 cells per mask word, occupancy_from_mask.comp 4 a word.
+  k.occupancy_pitch_ =
+      k.occupancy_is_mosaic_grid_ ? k.words_per_row_ * 32 : (occupancy_grid.width + 3) & ~3u;
   auto occupancy =
       make(VkDeviceSize{k.occupancy_pitch_} * occupancy_grid.height, vk::HostAccess::Read);
   for (auto* r : {&boxes, &table, &segment, &a, &b, &seen, &cover_buffer, &occupancy}) {
@@ -123,8 +141,8 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   auto sp = pipeline("segment_floor", segment_floor_spv,
                      {texel, texel, storage, storage, storage, storage, texel},
                      sizeof(layouts::SegmentFloorPush), 1);
-  auto mp =
-      pipeline("morph_mask", morph_mask_spv, {storage, storage}, sizeof(layouts::MorphMaskPush), 4);
+  auto mp = pipeline("morph_mask", morph_mask_spv, {storage, storage, storage, storage},
+                     sizeof(layouts::MorphMaskPush), 2);
   auto op = pipeline("occupancy_from_mask", occupancy_from_mask_spv,
                      {storage, storage, storage, storage}, sizeof(layouts::OccupancyPush), 1);
   if (!sp) return sp.error();
@@ -141,11 +159,14 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   auto seg_set = k.segment_pipeline_.bind(seg_res);
   if (!seg_set) return seg_set.error();
   k.segment_set_ = *seg_set;
-  // The segmentation packs into A; A -> B (erode x) -> A (erode y) -> B (dilate x) -> A (dilate y).
-  VkBuffer chain[5] = {k.mask_a_.handle(), k.mask_b_.handle(), k.mask_a_.handle(),
-                       k.mask_b_.handle(), k.mask_a_.handle()};
-  for (int p = 0; p < 4; ++p) {
-    const vk::BindingResource res[] = {{chain[p], VK_NULL_HANDLE}, {chain[p + 1], VK_NULL_HANDLE}};
+  // The segmentation packs into A; A -> B (erode) -> A (dilate, and the occupancy grid when it is
+  // the mosaic's).
+  VkBuffer chain[3] = {k.mask_a_.handle(), k.mask_b_.handle(), k.mask_a_.handle()};
+  for (int p = 0; p < 2; ++p) {
+    const vk::BindingResource res[] = {{chain[p], VK_NULL_HANDLE},
+                                       {chain[p + 1], VK_NULL_HANDLE},
+                                       {k.seen_bits_.handle(), VK_NULL_HANDLE},
+                                       {k.occupancy_.handle(), VK_NULL_HANDLE}};
     auto set = k.morph_pipeline_.bind(res);
     if (!set) return set.error();
     k.morph_sets_[p] = *set;
@@ -189,14 +210,15 @@ Status SegmentationKernels::record(vk::FrameRecorder& frame, std::span<const Bod
   const std::uint32_t wx = groups(words_per_row_, kGroupX), gy = groups(grid_.height, kGroupY);
   STEPMAP_TRY(
       frame.dispatch(segment_pipeline_, segment_set_, std::as_bytes(std::span(&sp, 1)), wx, gy));
-  for (std::uint32_t pass = 0; pass < 4; ++pass) {
+  for (std::uint32_t pass = 0; pass < 2; ++pass) {
     layouts::MorphMaskPush mp{};
-    const bool along_x = (pass & 1u) == 0;
-    mp.size = {grid_.width, grid_.height, along_x ? options_.open_x : options_.open_y, pass};
-    mp.rows = {words_per_row_, 0u, 0u, 0u};
+    const bool dilate = pass == 1;
+    mp.size = {grid_.width, grid_.height, options_.open_x, pass};
+    mp.rows = {words_per_row_, options_.open_y, dilate && occupancy_is_mosaic_grid_ ? 1u : 0u, 0u};
     STEPMAP_TRY(frame.dispatch(morph_pipeline_, morph_sets_[pass], std::as_bytes(std::span(&mp, 1)),
                                wx, gy));
   }
+  if (occupancy_is_mosaic_grid_) return {};  // the dilation wrote it
   layouts::OccupancyPush op{};
   op.size = {grid_.width, grid_.height, occupancy_grid_.width, occupancy_grid_.height};
   return frame.dispatch(occupancy_pipeline_, occupancy_set_, std::as_bytes(std::span(&op, 1)),

@@ -36,8 +36,8 @@ class SegmentationKernels {
                                             const GridSpec& occupancy_grid,
                                             const SegmentationOptions& options = {});
 
-  // Records the segmentation (which packs the obstacle mask too), the four passes of the opening
-  // and the occupancy grid. `body`:
+  // Records the segmentation (which packs the obstacle mask too), the two passes of the opening
+  // and the occupancy grid (written by the dilation when it is the mosaic's own grid). `body`:
   // the robot's boxes this frame (up to kMaxRobotBoxes).
   Status record(vk::FrameRecorder& frame, std::span<const BodyBox> body = {});
   // Records the downloads: the opened mask (packed 32 cells a word: 1/32 of the bytes) and the
@@ -60,7 +60,8 @@ class SegmentationKernels {
   GridSpec grid_{}, occupancy_grid_{};
   SegmentationOptions options_{};
   std::uint32_t pitch_ = 0, words_per_row_ = 0;
-  std::uint32_t occupancy_pitch_ = 0;  // bytes a row of the occupancy buffer (a byte a cell)
+  std::uint32_t occupancy_pitch_ = 0;      // bytes a row of the occupancy buffer (a byte a cell)
+  bool occupancy_is_mosaic_grid_ = false;  // then the dilation writes it
   vk::ComputePipeline segment_pipeline_, morph_pipeline_, occupancy_pipeline_;
   vk::StorageBuffer boxes_, classes_, segment_, mask_a_, mask_b_, seen_bits_, cover_, occupancy_;
   // Texel-buffer views the segmentation reads: the mosaic's two layers and the class table.
@@ -69,7 +70,7 @@ class SegmentationKernels {
   std::vector<std::int32_t> cover_words_;
   std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> class_table_{};
   VkDescriptorSet segment_set_ = VK_NULL_HANDLE, occupancy_set_ = VK_NULL_HANDLE;
-  VkDescriptorSet morph_sets_[4] = {VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE, VK_NULL_HANDLE};
+  VkDescriptorSet morph_sets_[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // erode, dilate
 };
 
 }  // namespace stepmap::kernels

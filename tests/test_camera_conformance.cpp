@@ -332,9 +332,11 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
     // Occupancy at a coarser, a finer and an offset non-integer resolution.
     const double coarse_res =
         res * (rng.uniform() < 0.3 ? 0.7 : (rng.uniform() < 0.5 ? 5.0 : 2.37));
-    const GridSpec occ{grid.x0 + rng.uniform(-0.3, 0.3), grid.y0 + rng.uniform(-0.3, 0.3),
-                       coarse_res, static_cast<std::uint32_t>(grid.width_m() / coarse_res) + 3,
-                       static_cast<std::uint32_t>(grid.height_m() / coarse_res) + 2};
+    GridSpec occ{grid.x0 + rng.uniform(-0.3, 0.3), grid.y0 + rng.uniform(-0.3, 0.3), coarse_res,
+                 static_cast<std::uint32_t>(grid.width_m() / coarse_res) + 3,
+                 static_cast<std::uint32_t>(grid.height_m() / coarse_res) + 2};
+    // And every third seed on the mosaic's own grid, which the dilation writes itself.
+    if (seed % 3 == 0) occ = grid;
 
     vk::Context& c = ctx();
     auto mosaic = kernels::DeviceFloorMosaic::create(c, grid);

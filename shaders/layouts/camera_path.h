@@ -27,12 +27,13 @@ struct SegmentFloorPush {
                // words per row, unused x2
 };
 
-// Push constants of morph_mask.comp: one separable pass of the opening (erode, then dilate) of
-// the obstacle mask, packed 32 cells a word, with a rectangular structuring element.
+// Push constants of morph_mask.comp: one pass of the opening (the erosion, then the dilation)
+// of the obstacle mask, packed 32 cells a word, with a rectangular structuring element.
 struct MorphMaskPush {
-  uvec4 size;  // grid width, grid height [cells], element size along the pass [cells, 1..63],
-               // pass: 0 erode along x, 1 erode along y, 2 dilate along x, 3 dilate along y
-  uvec4 rows;  // mask words per row, unused x3
+  uvec4 size;  // grid width, grid height [cells], element width [cells, 1..63],
+               // pass: 0 erode, 1 dilate
+  uvec4 rows;  // mask words per row, element height [cells, 1..63], whether the dilation writes
+               // the occupancy grid (the mosaic's own grid), unused
 };
 
 // Push constants of occupancy_from_mask.comp: the mask and the seen layer to an occupancy
