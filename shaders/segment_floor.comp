@@ -57,7 +57,7 @@ bool under_robot(vec2 xy) {
 // table lookups, whatever the number of classes: a loop over the classes' bounds was 80 % of
 // this kernel's time on llvmpipe, even unrolled and without branches, and so was the same test
 // as arithmetic on the packed colour against bounds in push constants (10-bit fields with guard
-// bits: 1.5 against 1.0 ms at 400 x 400 cells and 8 classes).
+// bits: 1.5 against 1.0 ms at 400 x 400 cells and 5 classes).
 uint classify(uint rgba, uint x, uint y) {
   const uvec3 c = yuv(rgba);
   const uint held = texelFetch(class_table, int(c.x)).r & (texelFetch(class_table, int(c.y)).r >> 8u) &
