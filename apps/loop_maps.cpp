@@ -98,7 +98,7 @@ class VulkanLoopMaps final : public LoopMaps {
 
   Status build() {
     const GridSpec& g = settings_.grid;
-    auto mosaic = kernels::DeviceFloorMosaic::create(ctx_, g);
+    auto mosaic = kernels::DeviceFloorMosaic::create(ctx_, g, settings_.classes);
     if (!mosaic) return mosaic.error();
     mosaic_.emplace(std::move(*mosaic));
     auto warp = kernels::WarpGroundKernel::create(ctx_, settings_.camera, *mosaic_);
@@ -106,8 +106,7 @@ class VulkanLoopMaps final : public LoopMaps {
     warp_.emplace(std::move(*warp));
     kernels::SegmentationOptions seg;
     seg.body_margin = settings_.body_margin;
-    auto segmentation =
-        kernels::SegmentationKernels::create(ctx_, *mosaic_, settings_.classes, g, seg);
+    auto segmentation = kernels::SegmentationKernels::create(ctx_, *mosaic_, g, seg);
     if (!segmentation) return segmentation.error();
     segmentation_.emplace(std::move(*segmentation));
     const auto rays = depth_ray_table(settings_.depth_camera,

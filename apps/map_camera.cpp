@@ -297,7 +297,7 @@ int run_map_camera(const MapCameraOptions& o) {
     return 1;
   }
   const CameraModel& camera = sensor->calibration.camera;
-  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, *grid);
+  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, *grid, *classes);
   if (!mosaic) {
     spdlog::error("map camera: {}", mosaic.message());
     return 1;
@@ -307,7 +307,7 @@ int run_map_camera(const MapCameraOptions& o) {
   seg_options.open_x = seg_options.open_y = o.open;
   seg_options.body_margin = static_cast<float>(o.body_margin);
   auto segmentation =
-      kernels::SegmentationKernels::create(*ctx, *mosaic, *classes, occupancy_grid, seg_options);
+      kernels::SegmentationKernels::create(*ctx, *mosaic, occupancy_grid, seg_options);
   auto rec = vk::FrameRecorder::create(*ctx);
   if (!warp || !segmentation || !rec) {
     spdlog::error("map camera: {}", !warp           ? warp.message()

@@ -101,7 +101,7 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
   const WarpScene& s = cached_warp_scene(cells);
   if (!check_warp_scene(state, s)) return;
   const auto classes = patch_classes();
-  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, s.grid);
+  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, s.grid, classes);
   auto rec = vk::FrameRecorder::create(*ctx);
   if (!mosaic || !rec) {
     state.SkipWithError("device buffers could not be created");
@@ -110,7 +110,7 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
   auto warp = kernels::WarpGroundKernel::create(*ctx, s.camera, *mosaic);
   kernels::SegmentationOptions options;
   options.open_x = options.open_y = kOpen;
-  auto seg = kernels::SegmentationKernels::create(*ctx, *mosaic, classes, s.grid, options);
+  auto seg = kernels::SegmentationKernels::create(*ctx, *mosaic, s.grid, options);
   if (!warp || !seg) {
     state.SkipWithError((!warp ? warp.message() : seg.message()).c_str());
     return;

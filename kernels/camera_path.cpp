@@ -42,12 +42,12 @@ bool cover_is_identity(const CellCover& cover, const GridSpec& mosaic) {
 
 Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
                                                         DeviceFloorMosaic& mosaic,
-                                                        std::span<const ColourClass> classes,
                                                         const GridSpec& occupancy_grid,
                                                         const SegmentationOptions& options) {
-  if (classes.empty() || classes.size() > kMaxColourClasses) {
-    return make_error("segmentation: 1 to " + std::to_string(kMaxColourClasses) +
-                      " colour classes (got " + std::to_string(classes.size()) + ")");
+  if (!mosaic.classified()) {
+    return make_error(
+        "segmentation: the mosaic has no colour classes (DeviceFloorMosaic::create takes 1 to " +
+        std::to_string(kMaxColourClasses) + "), so the warp writes no class layer");
   }
   if (options.open_x == 0 || options.open_y == 0 || options.open_x > 63 || options.open_y > 63) {
     return make_error("segmentation: the opening's rectangle must be 1 .. 63 cells a side");
@@ -60,22 +60,20 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   k.grid_ = mosaic.grid();
   k.occupancy_grid_ = occupancy_grid;
   k.options_ = options;
-  k.pitch_ = mosaic.pitch();
   auto make = [&](VkDeviceSize bytes, vk::HostAccess access) {
     return vk::StorageBuffer::create(ctx, bytes, access);
   };
   auto boxes = make(kMaxRobotBoxes * sizeof(layouts::BodyBoxGpu), vk::HostAccess::Write);
-  // The segmentation reads the mosaic's layers as texel buffers of four cells a texel.
-  const VkDeviceSize texels = VkDeviceSize{k.pitch_} * k.grid_.height / 4;
+  k.words_per_row_ = (k.grid_.width + 31) / 32;
+  // The segmentation reads the mosaic's class layer as a texel buffer of 16 cells a texel.
+  const VkDeviceSize texels =
+      VkDeviceSize{class_layer_row_words(k.grid_.width)} * k.grid_.height / 4;
   if (texels > ctx.snapshot().max_texel_buffer_elements) {
     return make_error("segmentation: a " + std::to_string(k.grid_.width) + "x" +
                       std::to_string(k.grid_.height) + " mosaic needs " + std::to_string(texels) +
                       " texel-buffer elements; the device allows " +
                       std::to_string(ctx.snapshot().max_texel_buffer_elements));
   }
-  auto table = vk::StorageBuffer::create(ctx, STEPMAP_CLASS_TABLE_WORDS * 4, vk::HostAccess::Write,
-                                         VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
-  k.words_per_row_ = (k.grid_.width + 31) / 32;
   // A byte a cell, 32 bytes for each mask word of a row (shaders/segment_floor.comp).
   auto segment = make(VkDeviceSize{k.words_per_row_} * 32 * k.grid_.height, vk::HostAccess::Read);
   const VkDeviceSize mask_bytes = VkDeviceSize{k.words_per_row_} * k.grid_.height * 4;
@@ -92,38 +90,20 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
       k.occupancy_is_mosaic_grid_ ? k.words_per_row_ * 32 : (occupancy_grid.width + 3) & ~3u;
   auto occupancy =
       make(VkDeviceSize{k.occupancy_pitch_} * occupancy_grid.height, vk::HostAccess::Read);
-  for (auto* r : {&boxes, &table, &segment, &a, &b, &seen, &cover_buffer, &occupancy}) {
+  for (auto* r : {&boxes, &segment, &a, &b, &seen, &cover_buffer, &occupancy}) {
     if (!*r) return r->error();
   }
   k.boxes_ = std::move(*boxes);
-  k.classes_ = std::move(*table);
   k.segment_ = std::move(*segment);
   k.mask_a_ = std::move(*a);
   k.mask_b_ = std::move(*b);
   k.seen_bits_ = std::move(*seen);
   k.cover_ = std::move(*cover_buffer);
   k.occupancy_ = std::move(*occupancy);
-  // The class table (shaders/layouts/camera_path.h), written once: the classes do not change.
-  for (std::size_t i = 0; i < classes.size(); ++i) {
-    for (std::size_t channel = 0; channel < 3; ++channel) {
-      for (unsigned v = classes[i].lo[channel]; v <= classes[i].hi[channel]; ++v) {
-        k.class_table_[v] |= 1u << (8 * channel + i);
-      }
-    }
-  }
-
-  auto rgba_view =
-      vk::BufferView::create(ctx, mosaic.rgba().handle(), VK_FORMAT_R32G32B32A32_UINT, texels * 16);
-  auto seen_view = vk::BufferView::create(ctx, mosaic.last_seen().handle(),
-                                          VK_FORMAT_R32G32B32A32_UINT, texels * 16);
-  auto table_view = vk::BufferView::create(ctx, k.classes_.handle(), VK_FORMAT_R32_UINT,
-                                           STEPMAP_CLASS_TABLE_WORDS * 4);
-  for (auto* v : {&rgba_view, &seen_view, &table_view}) {
-    if (!*v) return v->error();
-  }
-  k.rgba_view_ = std::move(*rgba_view);
-  k.last_seen_view_ = std::move(*seen_view);
-  k.classes_view_ = std::move(*table_view);
+  auto class_view = vk::BufferView::create(ctx, mosaic.class_layer().handle(),
+                                           VK_FORMAT_R32G32B32A32_UINT, texels * 16);
+  if (!class_view) return class_view.error();
+  k.class_layer_view_ = std::move(*class_view);
 
   using vk::BindingKind;
   auto pipeline = [&](const char* name, std::span<const std::uint32_t> spirv,
@@ -138,9 +118,9 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
     return vk::ComputePipeline::create(ctx, desc);
   };
   const BindingKind storage = BindingKind::StorageBuffer, texel = BindingKind::UniformTexelBuffer;
-  auto sp = pipeline("segment_floor", segment_floor_spv,
-                     {texel, texel, storage, storage, storage, storage, texel},
-                     sizeof(layouts::SegmentFloorPush), 1);
+  auto sp =
+      pipeline("segment_floor", segment_floor_spv, {texel, storage, storage, storage, storage},
+               sizeof(layouts::SegmentFloorPush), 1);
   auto mp = pipeline("morph_mask", morph_mask_spv, {storage, storage, storage, storage},
                      sizeof(layouts::MorphMaskPush), 2);
   auto op = pipeline("occupancy_from_mask", occupancy_from_mask_spv,
@@ -151,11 +131,11 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   k.segment_pipeline_ = std::move(*sp);
   k.morph_pipeline_ = std::move(*mp);
   k.occupancy_pipeline_ = std::move(*op);
-  const vk::BindingResource seg_res[] = {
-      {VK_NULL_HANDLE, k.rgba_view_.handle()},   {VK_NULL_HANDLE, k.last_seen_view_.handle()},
-      {k.boxes_.handle(), VK_NULL_HANDLE},       {k.segment_.handle(), VK_NULL_HANDLE},
-      {k.mask_a_.handle(), VK_NULL_HANDLE},      {k.seen_bits_.handle(), VK_NULL_HANDLE},
-      {VK_NULL_HANDLE, k.classes_view_.handle()}};
+  const vk::BindingResource seg_res[] = {{VK_NULL_HANDLE, k.class_layer_view_.handle()},
+                                         {k.boxes_.handle(), VK_NULL_HANDLE},
+                                         {k.segment_.handle(), VK_NULL_HANDLE},
+                                         {k.mask_a_.handle(), VK_NULL_HANDLE},
+                                         {k.seen_bits_.handle(), VK_NULL_HANDLE}};
   auto seg_set = k.segment_pipeline_.bind(seg_res);
   if (!seg_set) return seg_set.error();
   k.segment_set_ = *seg_set;
@@ -195,7 +175,6 @@ Status SegmentationKernels::record(vk::FrameRecorder& frame, std::span<const Bod
   if (!tables_uploaded_) {
     // Fixed for the kernels' life: uploaded with the first frame.
     STEPMAP_TRY(frame.upload(cover_, std::as_bytes(std::span(cover_words_))));
-    STEPMAP_TRY(frame.upload(classes_, std::as_bytes(std::span(class_table_))));
     tables_uploaded_ = true;
   }
   if (!body.empty()) {
@@ -205,7 +184,7 @@ Status SegmentationKernels::record(vk::FrameRecorder& frame, std::span<const Bod
   layouts::SegmentFloorPush sp{};
   sp.grid = {static_cast<float>(grid_.x0), static_cast<float>(grid_.y0),
              static_cast<float>(grid_.resolution), 0.0f};
-  sp.size = {grid_.width, grid_.height, pitch_, 0u};
+  sp.size = {grid_.width, grid_.height, 0u, 0u};
   sp.body = {static_cast<std::uint32_t>(body.size()), words_per_row_, 0u, 0u};
   const std::uint32_t wx = groups(words_per_row_, kGroupX), gy = groups(grid_.height, kGroupY);
   STEPMAP_TRY(

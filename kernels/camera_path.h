@@ -1,9 +1,9 @@
 #pragma once
 // Host wrappers of the camera path's kernels after the warp (shaders/segment_floor.comp,
-// shaders/morph_mask.comp, shaders/occupancy_from_mask.comp): the device mosaic's colours to the
-// segment layer, the opening of the obstacle mask, and the occupancy grid at its own
-// resolution. Same meaning as reference/camera_path.h. All record into the caller's frame, after
-// the warp, so a frame's camera path is one submit.
+// shaders/morph_mask.comp, shaders/occupancy_from_mask.comp): the device mosaic's class layer
+// (written by the warp) to the segment layer, the opening of the obstacle mask, and the occupancy
+// grid at its own resolution. Same meaning as reference/camera_path.h. All record into the caller's
+// frame, after the warp, so a frame's camera path is one submit.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -31,8 +31,9 @@ class SegmentationKernels {
  public:
   static constexpr std::uint32_t kMaxRobotBoxes = 32;
 
+  // The mosaic must have colour classes (DeviceFloorMosaic::create): the warp classifies each
+  // colour it writes, and the segmentation reads those classes.
   static Result<SegmentationKernels> create(const vk::Context& ctx, DeviceFloorMosaic& mosaic,
-                                            std::span<const ColourClass> classes,
                                             const GridSpec& occupancy_grid,
                                             const SegmentationOptions& options = {});
 
@@ -59,16 +60,14 @@ class SegmentationKernels {
   SegmentationKernels() = default;
   GridSpec grid_{}, occupancy_grid_{};
   SegmentationOptions options_{};
-  std::uint32_t pitch_ = 0, words_per_row_ = 0;
+  std::uint32_t words_per_row_ = 0;
   std::uint32_t occupancy_pitch_ = 0;      // bytes a row of the occupancy buffer (a byte a cell)
   bool occupancy_is_mosaic_grid_ = false;  // then the dilation writes it
   vk::ComputePipeline segment_pipeline_, morph_pipeline_, occupancy_pipeline_;
-  vk::StorageBuffer boxes_, classes_, segment_, mask_a_, mask_b_, seen_bits_, cover_, occupancy_;
-  // Texel-buffer views the segmentation reads: the mosaic's two layers and the class table.
-  vk::BufferView rgba_view_, last_seen_view_, classes_view_;
+  vk::StorageBuffer boxes_, segment_, mask_a_, mask_b_, seen_bits_, cover_, occupancy_;
+  vk::BufferView class_layer_view_;  // the mosaic's class layer, 16 cells a texel
   bool tables_uploaded_ = false;
   std::vector<std::int32_t> cover_words_;
-  std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> class_table_{};
   VkDescriptorSet segment_set_ = VK_NULL_HANDLE, occupancy_set_ = VK_NULL_HANDLE;
   VkDescriptorSet morph_sets_[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // erode, dilate
 };

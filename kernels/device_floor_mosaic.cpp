@@ -1,26 +1,67 @@
 #include "kernels/device_floor_mosaic.h"
 
 #include <cstring>
+#include <string>
 
 namespace stepmap::kernels {
 
-Result<DeviceFloorMosaic> DeviceFloorMosaic::create(const vk::Context& ctx, const GridSpec& grid) {
+std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> make_class_table(
+    std::span<const ColourClass> classes) {
+  std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> table{};
+  for (std::size_t i = 0; i < classes.size() && i < kMaxColourClasses; ++i) {
+    for (std::size_t channel = 0; channel < 3; ++channel) {
+      for (unsigned v = classes[i].lo[channel]; v <= classes[i].hi[channel]; ++v) {
+        table[v] |= 1u << (8 * channel + i);
+      }
+    }
+  }
+  return table;
+}
+
+Result<DeviceFloorMosaic> DeviceFloorMosaic::create(const vk::Context& ctx, const GridSpec& grid,
+                                                    std::span<const ColourClass> classes) {
   STEPMAP_TRY(validate(grid));
+  if (classes.size() > kMaxColourClasses) {
+    return make_error("device mosaic: at most " + std::to_string(kMaxColourClasses) +
+                      " colour classes (got " + std::to_string(classes.size()) + ")");
+  }
+  DeviceFloorMosaic m;
+  m.grid_ = grid;
   const VkDeviceSize bytes =
       VkDeviceSize{mosaic_row_pitch(grid.width)} * grid.height * sizeof(std::uint32_t);
-  // Texel buffers too: the segmentation reads both layers through texel-buffer views (a SIMD
-  // gather on llvmpipe, where a storage-buffer load is a loop over the lanes).
-  auto rgba = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read,
-                                        VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+  // Texel buffers too: the segmentation may read these layers through texel-buffer views (a
+  // SIMD gather on llvmpipe, where a storage-buffer load is a loop over the lanes).
+  const VkBufferUsageFlags texel = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+  auto rgba = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read, texel);
   if (!rgba) return rgba.error();
-  auto seen = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read,
-                                        VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+  m.rgba_ = std::move(*rgba);
+  auto seen = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read, texel);
   if (!seen) return seen.error();
-  return DeviceFloorMosaic(grid, std::move(rgba.value()), std::move(seen.value()));
+  m.last_seen_ = std::move(*seen);
+  // The class layer and table exist without classes too (the warp binds them whatever), at
+  // their smallest then.
+  m.classes_.assign(classes.begin(), classes.end());
+  const VkDeviceSize class_bytes =
+      m.classified() ? VkDeviceSize{class_layer_row_words(grid.width)} * grid.height * 4 : 16;
+  auto layer = vk::StorageBuffer::create(ctx, class_bytes, vk::HostAccess::Read, texel);
+  if (!layer) return layer.error();
+  m.class_layer_ = std::move(*layer);
+  auto table =
+      vk::StorageBuffer::create(ctx, STEPMAP_CLASS_TABLE_WORDS * 4, vk::HostAccess::Write, texel);
+  if (!table) return table.error();
+  m.class_table_ = std::move(*table);
+  m.class_table_words_ = make_class_table(classes);
+  return m;
+}
+
+Status DeviceFloorMosaic::record_class_table(vk::FrameRecorder& frame) {
+  return frame.upload(class_table_, std::as_bytes(std::span(class_table_words_)));
 }
 
 Status DeviceFloorMosaic::record_clear(vk::FrameRecorder& frame) {
+  STEPMAP_TRY(record_class_table(frame));
   STEPMAP_TRY(frame.fill(rgba_, 0u));
+  STEPMAP_TRY(frame.fill(class_layer_, STEPMAP_SEGMENT_UNSEEN));
   return frame.fill(last_seen_, kNeverSeen);
 }
 
@@ -39,6 +80,24 @@ FloorMosaic DeviceFloorMosaic::read() {
     std::memcpy(&m.last_seen[grid_.index(0, j)], seen + std::size_t{j} * pitch(), row_bytes);
   }
   return m;
+}
+
+Status DeviceFloorMosaic::record_download_classes(vk::FrameRecorder& frame) {
+  if (!classified()) return make_error("device mosaic: no colour classes, so no class layer");
+  return frame.download(class_layer_);
+}
+
+std::vector<std::uint32_t> DeviceFloorMosaic::read_classes() {
+  std::vector<std::uint32_t> v(grid_.cell_count(), STEPMAP_SEGMENT_UNSEEN);
+  const std::span<const std::byte> bytes = class_layer_.host_bytes();
+  const std::size_t row_bytes = std::size_t{class_layer_row_words(grid_.width)} * 4;
+  if (!classified() || bytes.size() < row_bytes * grid_.height) return v;
+  for (std::uint32_t j = 0; j < grid_.height; ++j) {
+    for (std::uint32_t i = 0; i < grid_.width; ++i) {
+      v[grid_.index(i, j)] = std::to_integer<std::uint32_t>(bytes[j * row_bytes + i]);
+    }
+  }
+  return v;
 }
 
 }  // namespace stepmap::kernels

@@ -1,10 +1,18 @@
 #pragma once
 // The floor mosaic resident on the device: the colour and last-seen layers live in storage
-// buffers across frames; only a download (for files or the planner) brings them back.
+// buffers across frames; only a download (for files or the planner) brings them back. A mosaic
+// made with colour classes also holds a class layer, which the warp writes with the colours
+// (shaders/warp_ground.comp) and the segmentation reads (shaders/segment_floor.comp).
+#include <array>
+#include <span>
+#include <vector>
+
+#include "core/colour_classes.h"
 #include "core/floor_mosaic.h"
 #include "core/result.h"
 #include "runtime/buffer.h"
 #include "runtime/frame.h"
+#include "shaders/layouts/camera_path.h"
 
 namespace stepmap::kernels {
 
@@ -14,27 +22,55 @@ inline std::uint32_t mosaic_row_pitch(std::uint32_t width) {
   return (width + 3u) & ~3u;
 }
 
+// The class layer's row in 32-bit words: a byte a cell, rows padded to a multiple of 32 cells,
+// so 32 cells of a row are two 16-byte texels.
+inline std::uint32_t class_layer_row_words(std::uint32_t width) {
+  return (width + 31u) / 32u * 8u;
+}
+
+// The class table of shaders/layouts/camera_path.h for up to kMaxColourClasses classes.
+std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> make_class_table(
+    std::span<const ColourClass> classes);
+
 class DeviceFloorMosaic {
  public:
-  static Result<DeviceFloorMosaic> create(const vk::Context& ctx, const GridSpec& grid);
+  // `classes` (up to kMaxColourClasses, or none): the colour classes the warp classifies with.
+  static Result<DeviceFloorMosaic> create(const vk::Context& ctx, const GridSpec& grid,
+                                          std::span<const ColourClass> classes = {});
 
   const GridSpec& grid() const { return grid_; }
   std::uint32_t pitch() const { return mosaic_row_pitch(grid_.width); }
   vk::StorageBuffer& rgba() { return rgba_; }
   vk::StorageBuffer& last_seen() { return last_seen_; }
 
-  // Records: every cell to "never seen" (colour 0, last_seen = kNeverSeen).
+  // The colour classes, and what the warp keeps for them: the class layer (values as
+  // STEPMAP_SEGMENT_*: unseen, floor, or 2 + the first class that holds the colour) and the
+  // class table it looks colours up in (uploaded by record_clear or record_class_table).
+  bool classified() const { return !classes_.empty(); }
+  std::span<const ColourClass> classes() const { return classes_; }
+  vk::StorageBuffer& class_layer() { return class_layer_; }
+  vk::StorageBuffer& class_table() { return class_table_; }
+
+  // Records: every cell to "never seen" (colour 0, last_seen = kNeverSeen, class unseen), and
+  // the class table's upload. A new mosaic's layers hold anything until it is cleared.
   Status record_clear(vk::FrameRecorder& frame);
+  // Records the class table's upload alone (for a mosaic whose layers are written otherwise).
+  Status record_class_table(vk::FrameRecorder& frame);
   // Records: both layers back to the host; read them with `read` after submit_and_wait.
   Status record_download(vk::FrameRecorder& frame);
   FloorMosaic read();
+  // Records the class layer's download; `read_classes` gives it a value a cell afterwards.
+  Status record_download_classes(vk::FrameRecorder& frame);
+  std::vector<std::uint32_t> read_classes();
 
  private:
-  DeviceFloorMosaic(GridSpec g, vk::StorageBuffer rgba, vk::StorageBuffer seen)
-      : grid_(g), rgba_(std::move(rgba)), last_seen_(std::move(seen)) {}
-  GridSpec grid_;
+  DeviceFloorMosaic() = default;
+  GridSpec grid_{};
   vk::StorageBuffer rgba_;
   vk::StorageBuffer last_seen_;
+  std::vector<ColourClass> classes_;
+  vk::StorageBuffer class_layer_, class_table_;
+  std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> class_table_words_{};
 };
 
 }  // namespace stepmap::kernels

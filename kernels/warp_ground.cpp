@@ -69,15 +69,17 @@ layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const P
   return push;
 }
 
-vk::PipelineDesc warp_ground_pipeline_desc(const WarpGroundConfig& config,
-                                           bool rational_distortion) {
+vk::PipelineDesc warp_ground_pipeline_desc(const WarpGroundConfig& config, bool rational_distortion,
+                                           bool classify) {
   vk::PipelineDesc desc;
   desc.name = "warp_ground";
   desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
   desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer};
+                   vk::BindingKind::StorageBuffer,      vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer};
   desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
-  desc.specialization = {config.workgroup_x, config.workgroup_y, rational_distortion ? 1u : 0u};
+  desc.specialization = {config.workgroup_x, config.workgroup_y, rational_distortion ? 1u : 0u,
+                         classify ? 1u : 0u};
   desc.max_descriptor_sets = 1;
   return desc;
 }
@@ -105,7 +107,8 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
 
   const Distortion& d = camera.distortion;
   const bool rational = d.k4 != 0.0 || d.k5 != 0.0 || d.k6 != 0.0;
-  auto pipeline = vk::ComputePipeline::create(ctx, warp_ground_pipeline_desc(k.config_, rational));
+  auto pipeline = vk::ComputePipeline::create(
+      ctx, warp_ground_pipeline_desc(k.config_, rational, mosaic.classified()));
   if (!pipeline) return pipeline.error();
   k.pipeline_ = std::move(pipeline.value());
 
@@ -123,10 +126,17 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
   if (!occluders) return occluders.error();
   k.occluders_ = std::move(*occluders);
 
+  auto table_view = vk::BufferView::create(ctx, mosaic.class_table().handle(), VK_FORMAT_R32_UINT,
+                                           STEPMAP_CLASS_TABLE_WORDS * 4);
+  if (!table_view) return table_view.error();
+  k.class_table_view_ = std::move(*table_view);
+
   const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.image_words_.handle()},
                                            {mosaic.rgba().handle(), VK_NULL_HANDLE},
                                            {mosaic.last_seen().handle(), VK_NULL_HANDLE},
-                                           {k.occluders_.handle(), VK_NULL_HANDLE}};
+                                           {k.occluders_.handle(), VK_NULL_HANDLE},
+                                           {VK_NULL_HANDLE, k.class_table_view_.handle()},
+                                           {mosaic.class_layer().handle(), VK_NULL_HANDLE}};
   auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();
   k.set_ = *set;

@@ -5,12 +5,19 @@
 // outside the image keep their mosaic value; written cells get the frame index in last_seen.
 // Same meaning as reference/warp_ground.cpp.
 //
+// When the mosaic has colour classes (CLASSIFY), the warp also writes each written cell's class
+// into the mosaic's class layer, a byte a cell: floor or the first colour class that holds its
+// colour in YUV (reference/camera_path.cpp's segment_floor without the robot's footprint), and
+// unseen (0) where nothing was ever written. The colour is in registers here; the segmentation
+// then reads a byte a cell instead of the colour and last-seen words.
+//
 // Each invocation covers 4 consecutive cells of a row as vec4 lanes, with masks instead of
 // branches, and writes each layer with one 16-byte store: on llvmpipe a store is a per-lane
 // scatter, so one uvec4 store costs about what one uint store does (measured: stores alone went
 // from 3.0 to 1.5 ms on a 1000x1000 grid). The layers therefore have a row pitch that is a
 // multiple of 4 cells (grid_size.w below).
 #extension GL_GOOGLE_include_directive : require
+#include "layouts/camera_path.h"
 #include "layouts/depth_points.h"
 #include "layouts/warp_ground.h"
 
@@ -18,6 +25,8 @@ layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
 // Whether the distortion has a rational denominator (k4, k5, k6 not all zero): without one, the
 // division is skipped. Chosen per camera by the host.
 layout(constant_id = 2) const bool RATIONAL_DISTORTION = true;
+// Whether the class layer is written (the mosaic has colour classes).
+layout(constant_id = 3) const bool CLASSIFY = false;
 
 // The raw RGB8 image, 3 bytes per pixel, read as 32-bit texels of a uniform texel buffer (plus two
 // padding words so the three-word read at the last pixel stays in bounds). A texel fetch is a SIMD gather
@@ -33,7 +42,31 @@ layout(std430, set = 0, binding = 3) readonly buffer Occluders {
   BodyBoxGpu occ_boxes[];
 };
 
+// The class table (shaders/layouts/camera_path.h) and the class layer: a byte a cell, 4 cells a
+// word, 32 cells (8 words) for each 32 cells of a row, so that each 32 cells of a row are two
+// 16-byte texels for the segmentation.
+layout(set = 0, binding = 4) uniform usamplerBuffer class_table;
+layout(std430, set = 0, binding = 5) buffer ClassLayer { uint class_words[]; };
+
 layout(push_constant) uniform Push { WarpGroundPush p; };
+
+// YUV as BT.601 in OpenCV's 8-bit fixed point, exactly core/colour_classes.h's rgb_to_yuv.
+uvec3 yuv(uint c) {
+  const int r = int(c & 0xFFu), g = int((c >> 8) & 0xFFu), b = int((c >> 16) & 0xFFu);
+  const int y = (4899 * r + 9617 * g + 1868 * b + (1 << 13)) >> 14;
+  const int u = ((b - y) * 8061 + (128 << 14) + (1 << 13)) >> 14;
+  const int v = ((r - y) * 14369 + (128 << 14) + (1 << 13)) >> 14;
+  return uvec3(clamp(ivec3(y, u, v), 0, 255));
+}
+
+// The class value of a colour: three table lookups, the AND of which holds the classes that
+// contain it, the first being its lowest bit.
+uint class_value(uint rgba) {
+  const uvec3 c = yuv(rgba);
+  const uint held = texelFetch(class_table, int(c.x)).r & (texelFetch(class_table, int(c.y)).r >> 8u) &
+                    (texelFetch(class_table, int(c.z)).r >> 16u) & 0xFFu;
+  return held == 0u ? STEPMAP_SEGMENT_FLOOR : STEPMAP_SEGMENT_CLASS0 + uint(findLSB(held));
+}
 
 uint fetch_word(uint index) { return texelFetch(image_words, int(index)).r; }
 
@@ -173,4 +206,14 @@ void main() {
   stamp = mix(stamp, uvec4(p.frame.x), write);
   mosaic_rgba[quad] = mix(old_rgba, sampled, write);
   last_seen[quad] = stamp;
+  if (CLASSIFY) {
+    const uint class_index = j * (((grid_w + 31u) / 32u) * 8u) + i0 / 4u;
+    const uint old_classes = all(write) ? 0u : class_words[class_index];
+    uint classes = 0u;
+    for (uint l = 0u; l < 4u; ++l) {
+      const uint value = write[l] ? class_value(sampled[l]) : (old_classes >> (8u * l)) & 0xFFu;
+      classes |= value << (8u * l);
+    }
+    class_words[class_index] = classes;
+  }
 }

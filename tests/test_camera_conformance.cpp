@@ -258,6 +258,22 @@ TEST(CameraReference, OpeningMatchesOpenCv) {
 
 class CameraConformance : public test::VulkanTest {};
 
+// Class values a cell (grid order) as the device mosaic's class layer holds them: a byte a cell,
+// kernels::class_layer_row_words words a row; the padding past the width is 0xA5.
+std::vector<std::uint32_t> pack_class_layer(const std::vector<std::uint32_t>& values,
+                                            const GridSpec& grid) {
+  const std::size_t row_bytes = std::size_t{kernels::class_layer_row_words(grid.width)} * 4;
+  std::vector<std::uint8_t> bytes(row_bytes * grid.height, 0xA5);
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      bytes[j * row_bytes + i] = static_cast<std::uint8_t>(values[grid.index(i, j)]);
+    }
+  }
+  std::vector<std::uint32_t> words(bytes.size() / 4);
+  std::memcpy(words.data(), bytes.data(), bytes.size());
+  return words;
+}
+
 TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
   for (std::uint64_t seed : test::test_seeds({41, 42, 43, 44, 45, 46})) {
     std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
@@ -339,14 +355,23 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
     if (seed % 3 == 0) occ = grid;
 
     vk::Context& c = ctx();
-    auto mosaic = kernels::DeviceFloorMosaic::create(c, grid);
+    auto mosaic = kernels::DeviceFloorMosaic::create(c, grid, classes);
     ASSERT_TRUE(mosaic.ok());
-    auto kernels = kernels::SegmentationKernels::create(c, *mosaic, classes, occ, options);
+    auto kernels = kernels::SegmentationKernels::create(c, *mosaic, occ, options);
     ASSERT_TRUE(kernels.ok()) << kernels.message();
     auto rec = vk::FrameRecorder::create(c);
     ASSERT_TRUE(rec.ok() && rec->begin().ok());
     ASSERT_TRUE(rec->upload(mosaic->rgba(), std::as_bytes(std::span(rgba))).ok());
     ASSERT_TRUE(rec->upload(mosaic->last_seen(), std::as_bytes(std::span(seen))).ok());
+    // The class layer as the warp leaves it (each colour's class, which
+    // WarpConformance.ClassLayerHoldsEachWrittenColoursClass checks against the same reference):
+    // here from the reference without the robot, so the kernels' part is the robot's footprint,
+    // the packing, the opening and the occupancy. Bytes past the width hold junk, which the
+    // segmentation must ignore.
+    const auto classes_only =
+        reference::segment_floor(rgba, seen, pitch, grid, classes, {}, options.body_margin);
+    const auto class_layer = pack_class_layer(classes_only, grid);
+    ASSERT_TRUE(rec->upload(mosaic->class_layer(), std::as_bytes(std::span(class_layer))).ok());
     const Status recorded = kernels->record(*rec, body);
     ASSERT_TRUE(recorded.ok()) << recorded.message();
     ASSERT_TRUE(kernels->record_download(*rec, true).ok());
@@ -401,18 +426,23 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
 TEST_F(CameraConformance, BadInputIsRefused) {
   const GridSpec grid{0, 0, 0.01, 50, 40};
   vk::Context& c = ctx();
-  auto mosaic = kernels::DeviceFloorMosaic::create(c, grid);
-  ASSERT_TRUE(mosaic.ok());
   ColourClass red;
-  EXPECT_FALSE(kernels::SegmentationKernels::create(c, *mosaic, {}, grid).ok());
+  auto plain = kernels::DeviceFloorMosaic::create(c, grid);
+  ASSERT_TRUE(plain.ok());
+  const auto unclassified = kernels::SegmentationKernels::create(c, *plain, grid);
+  ASSERT_FALSE(unclassified.ok());
+  EXPECT_NE(unclassified.message().find("no colour classes"), std::string::npos);
+  const std::vector<ColourClass> too_many(kMaxColourClasses + 1, red);
+  EXPECT_FALSE(kernels::DeviceFloorMosaic::create(c, grid, too_many).ok());
+  auto mosaic = kernels::DeviceFloorMosaic::create(c, grid, std::span(&red, 1));
+  ASSERT_TRUE(mosaic.ok());
   kernels::SegmentationOptions zero;
   zero.open_x = 0;
-  EXPECT_FALSE(
-      kernels::SegmentationKernels::create(c, *mosaic, std::span(&red, 1), grid, zero).ok());
+  EXPECT_FALSE(kernels::SegmentationKernels::create(c, *mosaic, grid, zero).ok());
   GridSpec bad = grid;
   bad.resolution = -1;
-  EXPECT_FALSE(kernels::SegmentationKernels::create(c, *mosaic, std::span(&red, 1), bad).ok());
-  auto k = kernels::SegmentationKernels::create(c, *mosaic, std::span(&red, 1), grid);
+  EXPECT_FALSE(kernels::SegmentationKernels::create(c, *mosaic, bad).ok());
+  auto k = kernels::SegmentationKernels::create(c, *mosaic, grid);
   ASSERT_TRUE(k.ok()) << k.message();
   auto rec = vk::FrameRecorder::create(c);
   ASSERT_TRUE(rec.ok() && rec->begin().ok());

@@ -18,9 +18,11 @@
 #include <cstring>
 #include <optional>
 
+#include "core/colour_classes.h"
 #include "kernels/device_floor_mosaic.h"
 #include "kernels/warp_ground.h"
 #include "prng.h"
+#include "reference/camera_path.h"
 #include "reference/warp_ground.h"
 #include "vulkan_fixture.h"
 #include "warp_cases.h"
@@ -173,6 +175,77 @@ TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
                  : std::string("default"));
         expect_conforms(compare(c, run_kernel(ctx(), c, 5, config), ref, 5), what);
       }
+    }
+  }
+}
+
+// With colour classes, the warp writes each written cell's class into the mosaic's class layer:
+// exactly the reference segmentation's value (without the robot) of the colour the kernel wrote,
+// since the class is a function of the colour alone. Cells never written keep the class layer's
+// poison, and cells written by the first frame only keep its class through the second (whose
+// four-cell groups mix written and kept cells at the edge of its view).
+TEST_F(WarpConformance, ClassLayerHoldsEachWrittenColoursClass) {
+  constexpr std::uint32_t kPoisonClasses = 0xEEEEEEEEu;
+  const std::pair<std::uint32_t, std::uint32_t> sizes[] = {{37, 29}, {100, 37}, {333, 250}};
+  for (std::uint64_t seed : test::test_seeds({21, 22, 23})) {
+    std::printf("class layer seed %llu\n", static_cast<unsigned long long>(seed));
+    test::Prng rng(seed);
+    for (const auto& [w, h] : sizes) {
+      const test::WarpCase c = draw_case(rng, w, h);
+      // Classes around the colours of random pixels, so that many cells fall in one.
+      std::vector<ColourClass> classes(1 +
+                                       rng.below(static_cast<std::uint32_t>(kMaxColourClasses)));
+      for (ColourClass& k : classes) {
+        const std::uint8_t* px = c.image.at(rng.below(c.image.width), rng.below(c.image.height));
+        const Yuv yuv = rgb_to_yuv(px[0], px[1], px[2]);
+        const int centre[3] = {yuv.y, yuv.u, yuv.v};
+        const int half = 4 + static_cast<int>(rng.below(30));
+        for (int ch = 0; ch < 3; ++ch) {
+          k.lo[ch] = static_cast<std::uint8_t>(std::max(0, centre[ch] - half));
+          k.hi[ch] = static_cast<std::uint8_t>(std::min(255, centre[ch] + half));
+        }
+      }
+      vk::Context& vc = ctx();
+      auto mosaic = kernels::DeviceFloorMosaic::create(vc, c.grid, classes);
+      ASSERT_TRUE(mosaic.ok()) << mosaic.message();
+      auto kernel = kernels::WarpGroundKernel::create(vc, c.camera, *mosaic);
+      ASSERT_TRUE(kernel.ok()) << kernel.message();
+      auto rec = vk::FrameRecorder::create(vc);
+      ASSERT_TRUE(rec.ok() && rec->begin().ok());
+      ASSERT_TRUE(rec->fill(mosaic->rgba(), kPoisonRgba).ok());
+      ASSERT_TRUE(rec->fill(mosaic->last_seen(), kPoisonStamp).ok());
+      ASSERT_TRUE(rec->fill(mosaic->class_layer(), kPoisonClasses).ok());
+      ASSERT_TRUE(mosaic->record_class_table(*rec).ok());
+      ASSERT_TRUE(kernel->record(*rec, c.image, c.T_world_cam, 5).ok());
+      Pose moved = c.T_world_cam;
+      moved.translation() += Eigen::Vector3d(0.37 * c.grid.width_m(), 0.21 * c.grid.height_m(), 0);
+      const bool second = kernel->record(*rec, c.image, moved, 6).ok();
+      ASSERT_TRUE(mosaic->record_download(*rec).ok());
+      ASSERT_TRUE(mosaic->record_download_classes(*rec).ok());
+      ASSERT_TRUE(rec->submit_and_wait().ok());
+      const FloorMosaic m = mosaic->read();
+      const auto layer = mosaic->read_classes();
+      const auto expected =
+          reference::segment_floor(m.rgba, m.last_seen, c.grid.width, c.grid, classes);
+      std::size_t written = 0, in_class = 0, by_first = 0;
+      for (std::size_t cell = 0; cell < layer.size(); ++cell) {
+        if (m.last_seen[cell] == kPoisonStamp) {
+          ASSERT_EQ(layer[cell], kPoisonClasses & 0xFFu) << "never-written cell " << cell;
+          continue;
+        }
+        ++written;
+        in_class += expected[cell] >= reference::kSegmentClass0;
+        by_first += m.last_seen[cell] == 5;
+        ASSERT_EQ(layer[cell], expected[cell])
+            << "cell " << cell << " colour 0x" << std::hex << m.rgba[cell];
+      }
+      std::printf(
+          "  %ux%u, %zu classes: %zu cells written (%zu by the first frame only%s), %zu in a "
+          "class\n",
+          w, h, classes.size(), written, by_first, second ? "" : "; second frame refused",
+          in_class);
+      EXPECT_GT(written, c.grid.cell_count() * 3 / 10);
+      EXPECT_GT(in_class, 0u);
     }
   }
 }

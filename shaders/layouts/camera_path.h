@@ -13,16 +13,16 @@ STEPMAP_LAYOUT_NAMESPACE_BEGIN
 // one bit each in a byte of its class table.
 #define STEPMAP_MAX_COLOUR_CLASSES 8
 
-// segment_floor.comp's class table, 256 words: bit k of word v is set when class k's Y range
+// warp_ground.comp's class table, 256 words: bit k of word v is set when class k's Y range
 // holds v, bit 8 + k when its U range does, bit 16 + k when its V range does. A colour's classes
 // are the AND of three lookups, the first is its lowest set bit.
 #define STEPMAP_CLASS_TABLE_WORDS 256
 
-// Push constants of segment_floor.comp: mosaic colours to the segment layer and the packed
-// obstacle and seen layers.
+// Push constants of segment_floor.comp: the mosaic's class layer to the segment layer and the
+// packed obstacle and seen layers.
 struct SegmentFloorPush {
   vec4 grid;   // x0, y0 [m], resolution [m], unused
-  uvec4 size;  // grid width, grid height [cells], mosaic row pitch [cells], unused
+  uvec4 size;  // grid width, grid height [cells], unused x2
   uvec4 body;  // robot boxes in the Boxes buffer (their floor cells are never obstacles), mask
                // words per row, unused x2
 };
