@@ -45,23 +45,37 @@ bool under_robot(vec2 xy) {
   return false;
 }
 
+// Bit 0 of each byte of `v` set where that byte (a class value, at most 9: 4 bits) has any of
+// the bits `bits` set.
+uint bytes_with(uint v, uint bits) {
+  const uint t = v & (bits * 0x01010101u);
+  return (t | (t >> 1u) | (t >> 2u) | (t >> 3u)) & 0x01010101u;
+}
+
+// Bits 0, 8, 16 and 24 of `v` as bits 0 .. 3 (one multiply: the four land on bits 28 .. 31, the
+// cross terms below them or past bit 31).
+uint gather_byte_bits(uint v) { return (v * 0x10204080u) >> 28u; }
+
 // Four cells x .. x + 3 of row y, their class values the bytes of `classes`: their segment
 // values as bytes, and their bits (from `bit`) in the word's obstacle and seen layers. Cells past
 // the grid's width are unseen, whatever the class layer holds there.
 uint segment_quad(uint classes, uint x, uint y, uint bit, inout uint obstacle_bits,
                   inout uint seen_here) {
-  uint values = 0u;
-  for (uint c = 0u; c < 4u; ++c) {
-    uint value = x + c < p.size.x ? (classes >> (8u * c)) & 0xFFu : STEPMAP_SEGMENT_UNSEEN;
-    if (value >= STEPMAP_SEGMENT_CLASS0 && p.body.x > 0u) {
+  const uint cells = min(4u, p.size.x - min(p.size.x, x));
+  uint values = cells >= 4u ? classes : classes & ((1u << (8u * cells)) - 1u);
+  if (p.body.x > 0u) {  // the same for every invocation: a branch, not a mask
+    for (uint c = 0u; c < 4u; ++c) {
+      if (((values >> (8u * c)) & 0xFFu) < STEPMAP_SEGMENT_CLASS0) continue;
       const vec2 xy = vec2(p.grid.x + (float(x + c) + 0.5) * p.grid.z,
                            p.grid.y + (float(y) + 0.5) * p.grid.z);
-      if (under_robot(xy)) value = STEPMAP_SEGMENT_FLOOR;
+      if (under_robot(xy)) {
+        values = (values & ~(0xFFu << (8u * c))) | (STEPMAP_SEGMENT_FLOOR << (8u * c));
+      }
     }
-    if (value >= STEPMAP_SEGMENT_CLASS0) obstacle_bits |= 1u << (bit + c);
-    if (value != STEPMAP_SEGMENT_UNSEEN) seen_here |= 1u << (bit + c);
-    values |= value << (8u * c);
   }
+  // Class values are 0 (unseen), 1 (floor) and 2 + k: an obstacle has a bit above bit 0 set.
+  obstacle_bits |= gather_byte_bits(bytes_with(values, 0x0Eu)) << bit;
+  seen_here |= gather_byte_bits(bytes_with(values, 0x0Fu)) << bit;
   return values;
 }
 

@@ -50,22 +50,28 @@ layout(std430, set = 0, binding = 5) buffer ClassLayer { uint class_words[]; };
 
 layout(push_constant) uniform Push { WarpGroundPush p; };
 
-// YUV as BT.601 in OpenCV's 8-bit fixed point, exactly core/colour_classes.h's rgb_to_yuv.
-uvec3 yuv(uint c) {
-  const int r = int(c & 0xFFu), g = int((c >> 8) & 0xFFu), b = int((c >> 16) & 0xFFu);
-  const int y = (4899 * r + 9617 * g + 1868 * b + (1 << 13)) >> 14;
-  const int u = ((b - y) * 8061 + (128 << 14) + (1 << 13)) >> 14;
-  const int v = ((r - y) * 14369 + (128 << 14) + (1 << 13)) >> 14;
-  return uvec3(clamp(ivec3(y, u, v), 0, 255));
-}
+// YUV as BT.601 in OpenCV's 8-bit fixed point, exactly core/colour_classes.h's rgb_to_yuv, of
+// four colours at once: vector arithmetic, no branch (a branch a cell is what costs on llvmpipe).
+ivec4 clamp_byte(ivec4 v) { return clamp(v, ivec4(0), ivec4(255)); }
 
-// The class value of a colour: three table lookups, the AND of which holds the classes that
-// contain it, the first being its lowest bit.
-uint class_value(uint rgba) {
-  const uvec3 c = yuv(rgba);
-  const uint held = texelFetch(class_table, int(c.x)).r & (texelFetch(class_table, int(c.y)).r >> 8u) &
-                    (texelFetch(class_table, int(c.z)).r >> 16u) & 0xFFu;
-  return held == 0u ? STEPMAP_SEGMENT_FLOOR : STEPMAP_SEGMENT_CLASS0 + uint(findLSB(held));
+// The class values of four colours: three table lookups each, the AND of which holds the
+// classes that contain the colour, the first being its lowest bit; floor when none does.
+uvec4 class_values(uvec4 rgba) {
+  const ivec4 r = ivec4(rgba & 0xFFu), g = ivec4((rgba >> 8u) & 0xFFu);
+  const ivec4 b = ivec4((rgba >> 16u) & 0xFFu);
+  const ivec4 y = (4899 * r + 9617 * g + 1868 * b + (1 << 13)) >> 14;
+  const ivec4 u = clamp_byte(((b - y) * 8061 + (128 << 14) + (1 << 13)) >> 14);
+  const ivec4 v = clamp_byte(((r - y) * 14369 + (128 << 14) + (1 << 13)) >> 14);
+  const ivec4 yc = clamp_byte(y);
+  const uvec4 ty = uvec4(texelFetch(class_table, yc.x).r, texelFetch(class_table, yc.y).r,
+                         texelFetch(class_table, yc.z).r, texelFetch(class_table, yc.w).r);
+  const uvec4 tu = uvec4(texelFetch(class_table, u.x).r, texelFetch(class_table, u.y).r,
+                         texelFetch(class_table, u.z).r, texelFetch(class_table, u.w).r);
+  const uvec4 tv = uvec4(texelFetch(class_table, v.x).r, texelFetch(class_table, v.y).r,
+                         texelFetch(class_table, v.z).r, texelFetch(class_table, v.w).r);
+  const uvec4 held = ty & (tu >> 8u) & (tv >> 16u) & 0xFFu;
+  return mix(uvec4(STEPMAP_SEGMENT_CLASS0) + uvec4(findLSB(held)), uvec4(STEPMAP_SEGMENT_FLOOR),
+             equal(held, uvec4(0u)));
 }
 
 uint fetch_word(uint index) { return texelFetch(image_words, int(index)).r; }
@@ -207,13 +213,13 @@ void main() {
   mosaic_rgba[quad] = mix(old_rgba, sampled, write);
   last_seen[quad] = stamp;
   if (CLASSIFY) {
+    // The four class bytes, and those of the mosaic where this frame does not write.
     const uint class_index = j * (((grid_w + 31u) / 32u) * 8u) + i0 / 4u;
-    const uint old_classes = all(write) ? 0u : class_words[class_index];
-    uint classes = 0u;
-    for (uint l = 0u; l < 4u; ++l) {
-      const uint value = write[l] ? class_value(sampled[l]) : (old_classes >> (8u * l)) & 0xFFu;
-      classes |= value << (8u * l);
-    }
-    class_words[class_index] = classes;
+    const uvec4 value = class_values(sampled);
+    const uint written = value.x | (value.y << 8u) | (value.z << 16u) | (value.w << 24u);
+    const uvec4 keep4 = mix(uvec4(0xFFu), uvec4(0u), write);
+    const uint keep = keep4.x | (keep4.y << 8u) | (keep4.z << 16u) | (keep4.w << 24u);
+    const uint old_classes = keep == 0u ? 0u : class_words[class_index];
+    class_words[class_index] = (written & ~keep) | (old_classes & keep);
   }
 }
