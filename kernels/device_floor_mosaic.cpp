@@ -5,17 +5,19 @@
 
 namespace stepmap::kernels {
 
-std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> make_class_table(
-    std::span<const ColourClass> classes) {
-  std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> table{};
+ClassTables make_class_tables(std::span<const ColourClass> classes) {
+  ClassTables t;
+  t.y.assign(STEPMAP_CLASS_Y_TABLE_BYTES, 0);
+  t.uv.assign(STEPMAP_CLASS_UV_TABLE_BYTES, 0);
   for (std::size_t i = 0; i < classes.size() && i < kMaxColourClasses; ++i) {
-    for (std::size_t channel = 0; channel < 3; ++channel) {
-      for (unsigned v = classes[i].lo[channel]; v <= classes[i].hi[channel]; ++v) {
-        table[v] |= 1u << (8 * channel + i);
-      }
+    const ColourClass& c = classes[i];
+    const auto bit = static_cast<std::uint8_t>(1u << i);
+    for (unsigned y = c.lo[0]; y <= c.hi[0]; ++y) t.y[y] |= bit;
+    for (unsigned u = c.lo[1]; u <= c.hi[1]; ++u) {
+      for (unsigned v = c.lo[2]; v <= c.hi[2]; ++v) t.uv[256 * u + v] |= bit;
     }
   }
-  return table;
+  return t;
 }
 
 Result<DeviceFloorMosaic> DeviceFloorMosaic::create(const vk::Context& ctx, const GridSpec& grid,
@@ -46,16 +48,21 @@ Result<DeviceFloorMosaic> DeviceFloorMosaic::create(const vk::Context& ctx, cons
   auto layer = vk::StorageBuffer::create(ctx, class_bytes, vk::HostAccess::Read, texel);
   if (!layer) return layer.error();
   m.class_layer_ = std::move(*layer);
-  auto table =
-      vk::StorageBuffer::create(ctx, STEPMAP_CLASS_TABLE_WORDS * 4, vk::HostAccess::Write, texel);
-  if (!table) return table.error();
-  m.class_table_ = std::move(*table);
-  m.class_table_words_ = make_class_table(classes);
+  auto y_table =
+      vk::StorageBuffer::create(ctx, STEPMAP_CLASS_Y_TABLE_BYTES, vk::HostAccess::Write, texel);
+  if (!y_table) return y_table.error();
+  m.class_y_table_ = std::move(*y_table);
+  auto uv_table =
+      vk::StorageBuffer::create(ctx, STEPMAP_CLASS_UV_TABLE_BYTES, vk::HostAccess::Write, texel);
+  if (!uv_table) return uv_table.error();
+  m.class_uv_table_ = std::move(*uv_table);
+  m.class_tables_ = make_class_tables(classes);
   return m;
 }
 
 Status DeviceFloorMosaic::record_class_table(vk::FrameRecorder& frame) {
-  return frame.upload(class_table_, std::as_bytes(std::span(class_table_words_)));
+  STEPMAP_TRY(frame.upload(class_y_table_, std::as_bytes(std::span(class_tables_.y))));
+  return frame.upload(class_uv_table_, std::as_bytes(std::span(class_tables_.uv)));
 }
 
 Status DeviceFloorMosaic::record_clear(vk::FrameRecorder& frame) {

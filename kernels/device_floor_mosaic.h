@@ -28,9 +28,11 @@ inline std::uint32_t class_layer_row_words(std::uint32_t width) {
   return (width + 31u) / 32u * 8u;
 }
 
-// The class table of shaders/layouts/camera_path.h for up to kMaxColourClasses classes.
-std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> make_class_table(
-    std::span<const ColourClass> classes);
+// The class tables of shaders/layouts/camera_path.h for up to kMaxColourClasses classes.
+struct ClassTables {
+  std::vector<std::uint8_t> y, uv;  // STEPMAP_CLASS_Y_TABLE_BYTES, STEPMAP_CLASS_UV_TABLE_BYTES
+};
+ClassTables make_class_tables(std::span<const ColourClass> classes);
 
 class DeviceFloorMosaic {
  public:
@@ -45,16 +47,17 @@ class DeviceFloorMosaic {
 
   // The colour classes, and what the warp keeps for them: the class layer (values as
   // STEPMAP_SEGMENT_*: unseen, floor, or 2 + the first class that holds the colour) and the
-  // class table it looks colours up in (uploaded by record_clear or record_class_table).
+  // class tables it looks colours up in (uploaded by record_clear or record_class_table).
   bool classified() const { return !classes_.empty(); }
   std::span<const ColourClass> classes() const { return classes_; }
   vk::StorageBuffer& class_layer() { return class_layer_; }
-  vk::StorageBuffer& class_table() { return class_table_; }
+  vk::StorageBuffer& class_y_table() { return class_y_table_; }
+  vk::StorageBuffer& class_uv_table() { return class_uv_table_; }
 
   // Records: every cell to "never seen" (colour 0, last_seen = kNeverSeen, class unseen), and
-  // the class table's upload. A new mosaic's layers hold anything until it is cleared.
+  // the class tables' upload. A new mosaic's layers hold anything until it is cleared.
   Status record_clear(vk::FrameRecorder& frame);
-  // Records the class table's upload alone (for a mosaic whose layers are written otherwise).
+  // Records the class tables' upload alone (for a mosaic whose layers are written otherwise).
   Status record_class_table(vk::FrameRecorder& frame);
   // Records: both layers back to the host; read them with `read` after submit_and_wait.
   Status record_download(vk::FrameRecorder& frame);
@@ -69,8 +72,8 @@ class DeviceFloorMosaic {
   vk::StorageBuffer rgba_;
   vk::StorageBuffer last_seen_;
   std::vector<ColourClass> classes_;
-  vk::StorageBuffer class_layer_, class_table_;
-  std::array<std::uint32_t, STEPMAP_CLASS_TABLE_WORDS> class_table_words_{};
+  vk::StorageBuffer class_layer_, class_y_table_, class_uv_table_;
+  ClassTables class_tables_;
 };
 
 }  // namespace stepmap::kernels

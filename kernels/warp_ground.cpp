@@ -76,7 +76,8 @@ vk::PipelineDesc warp_ground_pipeline_desc(const WarpGroundConfig& config, bool 
   desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
   desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
                    vk::BindingKind::StorageBuffer,      vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer};
+                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
+                   vk::BindingKind::UniformTexelBuffer};
   desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
   desc.specialization = {config.workgroup_x, config.workgroup_y, rational_distortion ? 1u : 0u,
                          classify ? 1u : 0u};
@@ -126,17 +127,22 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
   if (!occluders) return occluders.error();
   k.occluders_ = std::move(*occluders);
 
-  auto table_view = vk::BufferView::create(ctx, mosaic.class_table().handle(), VK_FORMAT_R32_UINT,
-                                           STEPMAP_CLASS_TABLE_WORDS * 4);
-  if (!table_view) return table_view.error();
-  k.class_table_view_ = std::move(*table_view);
+  auto y_view = vk::BufferView::create(ctx, mosaic.class_y_table().handle(), VK_FORMAT_R8_UINT,
+                                       STEPMAP_CLASS_Y_TABLE_BYTES);
+  if (!y_view) return y_view.error();
+  k.class_y_view_ = std::move(*y_view);
+  auto uv_view = vk::BufferView::create(ctx, mosaic.class_uv_table().handle(), VK_FORMAT_R8_UINT,
+                                        STEPMAP_CLASS_UV_TABLE_BYTES);
+  if (!uv_view) return uv_view.error();
+  k.class_uv_view_ = std::move(*uv_view);
 
   const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.image_words_.handle()},
                                            {mosaic.rgba().handle(), VK_NULL_HANDLE},
                                            {mosaic.last_seen().handle(), VK_NULL_HANDLE},
                                            {k.occluders_.handle(), VK_NULL_HANDLE},
-                                           {VK_NULL_HANDLE, k.class_table_view_.handle()},
-                                           {mosaic.class_layer().handle(), VK_NULL_HANDLE}};
+                                           {VK_NULL_HANDLE, k.class_y_view_.handle()},
+                                           {mosaic.class_layer().handle(), VK_NULL_HANDLE},
+                                           {VK_NULL_HANDLE, k.class_uv_view_.handle()}};
   auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();
   k.set_ = *set;

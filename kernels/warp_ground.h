@@ -41,8 +41,8 @@ layouts::WarpGroundPush make_warp_ground_push(const CameraModel& camera, const P
                                               std::uint32_t frame_index);
 
 // The warp pipeline: its SPIR-V, bindings (image texels, colour layer, last-seen layer,
-// occluders, class table, class layer), push constants and specialization constants (workgroup
-// shape, rational distortion or not, whether it writes the class layer).
+// occluders, class Y table, class layer, class UV table), push constants and specialization
+// constants (workgroup shape, rational distortion or not, whether it writes the class layer).
 vk::PipelineDesc warp_ground_pipeline_desc(const WarpGroundConfig& config, bool rational_distortion,
                                            bool classify = false);
 
@@ -72,11 +72,11 @@ class WarpGroundKernel {
   std::uint32_t pitch_ = 0;
   WarpGroundConfig config_{};
   vk::ComputePipeline pipeline_;
-  vk::StorageBuffer image_;          // the raw RGB8 bytes as uploaded
-  vk::BufferView image_words_;       // the same bytes as R32_UINT texels, how the shader reads them
-  vk::StorageBuffer occluders_;      // header (camera, count; grid) + the robot's boxes
-  bool occluders_cleared_ = false;   // the buffer holds a count of 0
-  vk::BufferView class_table_view_;  // the mosaic's class table as R32_UINT texels
+  vk::StorageBuffer image_;         // the raw RGB8 bytes as uploaded
+  vk::BufferView image_words_;      // the same bytes as R32_UINT texels, how the shader reads them
+  vk::StorageBuffer occluders_;     // header (camera, count; grid) + the robot's boxes
+  bool occluders_cleared_ = false;  // the buffer holds a count of 0
+  vk::BufferView class_y_view_, class_uv_view_;  // the mosaic's class tables as R8_UINT texels
   VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 

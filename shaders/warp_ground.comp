@@ -42,11 +42,12 @@ layout(std430, set = 0, binding = 3) readonly buffer Occluders {
   BodyBoxGpu occ_boxes[];
 };
 
-// The class table (shaders/layouts/camera_path.h) and the class layer: a byte a cell, 4 cells a
+// The class tables (shaders/layouts/camera_path.h) and the class layer: a byte a cell, 4 cells a
 // word, 32 cells (8 words) for each 32 cells of a row, so that each 32 cells of a row are two
 // 16-byte texels for the segmentation.
-layout(set = 0, binding = 4) uniform usamplerBuffer class_table;
+layout(set = 0, binding = 4) uniform usamplerBuffer class_y_table;
 layout(std430, set = 0, binding = 5) buffer ClassLayer { uint class_words[]; };
+layout(set = 0, binding = 6) uniform usamplerBuffer class_uv_table;
 
 layout(push_constant) uniform Push { WarpGroundPush p; };
 
@@ -54,8 +55,9 @@ layout(push_constant) uniform Push { WarpGroundPush p; };
 // four colours at once: vector arithmetic, no branch (a branch a cell is what costs on llvmpipe).
 ivec4 clamp_byte(ivec4 v) { return clamp(v, ivec4(0), ivec4(255)); }
 
-// The class values of four colours: three table lookups each, the AND of which holds the
-// classes that contain the colour, the first being its lowest bit; floor when none does.
+// The class values of four colours: two table lookups each (Y, then U and V together), the AND
+// of which holds the classes that contain the colour, the first being its lowest bit; floor when
+// none does.
 uvec4 class_values(uvec4 rgba) {
   const ivec4 r = ivec4(rgba & 0xFFu), g = ivec4((rgba >> 8u) & 0xFFu);
   const ivec4 b = ivec4((rgba >> 16u) & 0xFFu);
@@ -63,13 +65,12 @@ uvec4 class_values(uvec4 rgba) {
   const ivec4 u = clamp_byte(((b - y) * 8061 + (128 << 14) + (1 << 13)) >> 14);
   const ivec4 v = clamp_byte(((r - y) * 14369 + (128 << 14) + (1 << 13)) >> 14);
   const ivec4 yc = clamp_byte(y);
-  const uvec4 ty = uvec4(texelFetch(class_table, yc.x).r, texelFetch(class_table, yc.y).r,
-                         texelFetch(class_table, yc.z).r, texelFetch(class_table, yc.w).r);
-  const uvec4 tu = uvec4(texelFetch(class_table, u.x).r, texelFetch(class_table, u.y).r,
-                         texelFetch(class_table, u.z).r, texelFetch(class_table, u.w).r);
-  const uvec4 tv = uvec4(texelFetch(class_table, v.x).r, texelFetch(class_table, v.y).r,
-                         texelFetch(class_table, v.z).r, texelFetch(class_table, v.w).r);
-  const uvec4 held = ty & (tu >> 8u) & (tv >> 16u) & 0xFFu;
+  const ivec4 uv = 256 * u + v;
+  const uvec4 ty = uvec4(texelFetch(class_y_table, yc.x).r, texelFetch(class_y_table, yc.y).r,
+                         texelFetch(class_y_table, yc.z).r, texelFetch(class_y_table, yc.w).r);
+  const uvec4 tuv = uvec4(texelFetch(class_uv_table, uv.x).r, texelFetch(class_uv_table, uv.y).r,
+                          texelFetch(class_uv_table, uv.z).r, texelFetch(class_uv_table, uv.w).r);
+  const uvec4 held = ty & tuv & 0xFFu;
   return mix(uvec4(STEPMAP_SEGMENT_CLASS0) + uvec4(findLSB(held)), uvec4(STEPMAP_SEGMENT_FLOOR),
              equal(held, uvec4(0u)));
 }

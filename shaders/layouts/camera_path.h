@@ -13,10 +13,12 @@ STEPMAP_LAYOUT_NAMESPACE_BEGIN
 // one bit each in a byte of its class table.
 #define STEPMAP_MAX_COLOUR_CLASSES 8
 
-// warp_ground.comp's class table, 256 words: bit k of word v is set when class k's Y range
-// holds v, bit 8 + k when its U range does, bit 16 + k when its V range does. A colour's classes
-// are the AND of three lookups, the first is its lowest set bit.
-#define STEPMAP_CLASS_TABLE_WORDS 256
+// warp_ground.comp's class tables, a byte an entry: in the Y table, bit k of byte y is set when
+// class k's Y range holds y; in the UV table, bit k of byte 256 u + v when its U range holds u
+// and its V range v. A colour's classes are the AND of two lookups, the first is its lowest set
+// bit. (Two lookups, not one a channel: on llvmpipe each is a gather a cell.)
+#define STEPMAP_CLASS_Y_TABLE_BYTES 256
+#define STEPMAP_CLASS_UV_TABLE_BYTES 65536
 
 // Push constants of segment_floor.comp: the mosaic's class layer to the segment layer and the
 // packed obstacle and seen layers.
