@@ -31,17 +31,15 @@ Result<DeviceFloorMosaic> DeviceFloorMosaic::create(const vk::Context& ctx, cons
   m.grid_ = grid;
   const VkDeviceSize bytes =
       VkDeviceSize{mosaic_row_pitch(grid.width)} * grid.height * sizeof(std::uint32_t);
-  // Texel buffers too: the segmentation may read these layers through texel-buffer views (a
-  // SIMD gather on llvmpipe, where a storage-buffer load is a loop over the lanes).
-  const VkBufferUsageFlags texel = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
-  auto rgba = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read, texel);
+  auto rgba = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
   if (!rgba) return rgba.error();
   m.rgba_ = std::move(*rgba);
-  auto seen = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read, texel);
+  auto seen = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
   if (!seen) return seen.error();
   m.last_seen_ = std::move(*seen);
-  // The class layer and table exist without classes too (the warp binds them whatever), at
-  // their smallest then.
+  // The class layer and tables exist without classes too (the warp binds them whatever), the
+  // layer at its smallest then. The segmentation and the warp read them as texel buffers.
+  const VkBufferUsageFlags texel = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
   m.classes_.assign(classes.begin(), classes.end());
   const VkDeviceSize class_bytes =
       m.classified() ? VkDeviceSize{class_layer_row_words(grid.width)} * grid.height * 4 : 16;
