@@ -74,8 +74,9 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
                       " texel-buffer elements; the device allows " +
                       std::to_string(ctx.snapshot().max_texel_buffer_elements));
   }
-  // A byte a cell, 32 bytes for each mask word of a row (shaders/segment_floor.comp).
-  auto segment = make(VkDeviceSize{k.words_per_row_} * 32 * k.grid_.height, vk::HostAccess::Read);
+  // A byte a cell, laid out as the class layer (shaders/segment_floor.comp).
+  auto segment = make(VkDeviceSize{class_layer_row_words(k.grid_.width)} * 4 * k.grid_.height,
+                      vk::HostAccess::Read);
   const VkDeviceSize mask_bytes = VkDeviceSize{k.words_per_row_} * k.grid_.height * 4;
   auto a = make(mask_bytes, vk::HostAccess::Read);
   auto b = make(mask_bytes, vk::HostAccess::None);
@@ -225,28 +226,11 @@ std::vector<std::uint32_t> SegmentationKernels::mask_words() {
   return mask_a_.read_words(std::size_t{words_per_row_} * grid_.height);
 }
 std::vector<std::uint32_t> SegmentationKernels::segment() {
-  const std::span<const std::byte> bytes = segment_.host_bytes();
-  const std::size_t row_bytes = std::size_t{words_per_row_} * 32;
-  std::vector<std::uint32_t> v(grid_.cell_count());
-  if (bytes.size() < row_bytes * grid_.height) return v;
-  for (std::uint32_t j = 0; j < grid_.height; ++j) {
-    for (std::uint32_t i = 0; i < grid_.width; ++i) {
-      v[grid_.index(i, j)] = std::to_integer<std::uint32_t>(bytes[j * row_bytes + i]);
-    }
-  }
-  return v;
+  return bytes_per_cell(segment_.host_bytes(), std::size_t{class_layer_row_words(grid_.width)} * 4,
+                        grid_);
 }
 std::vector<std::uint32_t> SegmentationKernels::occupancy_values() {
-  const std::span<const std::byte> bytes = occupancy_.host_bytes();
-  std::vector<std::uint32_t> v(occupancy_grid_.cell_count());
-  if (bytes.size() < std::size_t{occupancy_pitch_} * occupancy_grid_.height) return v;
-  for (std::uint32_t j = 0; j < occupancy_grid_.height; ++j) {
-    for (std::uint32_t i = 0; i < occupancy_grid_.width; ++i) {
-      v[occupancy_grid_.index(i, j)] =
-          std::to_integer<std::uint32_t>(bytes[std::size_t{j} * occupancy_pitch_ + i]);
-    }
-  }
-  return v;
+  return bytes_per_cell(occupancy_.host_bytes(), occupancy_pitch_, occupancy_grid_);
 }
 
 OccupancyGrid SegmentationKernels::occupancy() {

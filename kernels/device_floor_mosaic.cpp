@@ -5,6 +5,18 @@
 
 namespace stepmap::kernels {
 
+std::vector<std::uint32_t> bytes_per_cell(std::span<const std::byte> bytes, std::size_t row_bytes,
+                                          const GridSpec& grid) {
+  std::vector<std::uint32_t> v(grid.cell_count(), 0);
+  if (bytes.size() < row_bytes * grid.height) return v;
+  for (std::uint32_t j = 0; j < grid.height; ++j) {
+    for (std::uint32_t i = 0; i < grid.width; ++i) {
+      v[grid.index(i, j)] = std::to_integer<std::uint32_t>(bytes[j * row_bytes + i]);
+    }
+  }
+  return v;
+}
+
 ClassTables make_class_tables(std::span<const ColourClass> classes) {
   ClassTables t;
   t.y.assign(STEPMAP_CLASS_Y_TABLE_BYTES, 0);
@@ -40,7 +52,7 @@ Result<DeviceFloorMosaic> DeviceFloorMosaic::create(const vk::Context& ctx, cons
   // The class layer and tables exist without classes too (the warp binds them whatever), the
   // layer at its smallest then. The segmentation and the warp read them as texel buffers.
   const VkBufferUsageFlags texel = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
-  m.classes_.assign(classes.begin(), classes.end());
+  m.classified_ = !classes.empty();
   const VkDeviceSize class_bytes =
       m.classified() ? VkDeviceSize{class_layer_row_words(grid.width)} * grid.height * 4 : 16;
   auto layer = vk::StorageBuffer::create(ctx, class_bytes, vk::HostAccess::Read, texel);
@@ -93,16 +105,9 @@ Status DeviceFloorMosaic::record_download_classes(vk::FrameRecorder& frame) {
 }
 
 std::vector<std::uint32_t> DeviceFloorMosaic::read_classes() {
-  std::vector<std::uint32_t> v(grid_.cell_count(), STEPMAP_SEGMENT_UNSEEN);
-  const std::span<const std::byte> bytes = class_layer_.host_bytes();
-  const std::size_t row_bytes = std::size_t{class_layer_row_words(grid_.width)} * 4;
-  if (!classified() || bytes.size() < row_bytes * grid_.height) return v;
-  for (std::uint32_t j = 0; j < grid_.height; ++j) {
-    for (std::uint32_t i = 0; i < grid_.width; ++i) {
-      v[grid_.index(i, j)] = std::to_integer<std::uint32_t>(bytes[j * row_bytes + i]);
-    }
-  }
-  return v;
+  if (!classified()) return std::vector<std::uint32_t>(grid_.cell_count(), STEPMAP_SEGMENT_UNSEEN);
+  return bytes_per_cell(class_layer_.host_bytes(),
+                        std::size_t{class_layer_row_words(grid_.width)} * 4, grid_);
 }
 
 }  // namespace stepmap::kernels

@@ -22,11 +22,15 @@ inline std::uint32_t mosaic_row_pitch(std::uint32_t width) {
   return (width + 3u) & ~3u;
 }
 
-// The class layer's row in 32-bit words: a byte a cell, rows padded to a multiple of 32 cells,
-// so 32 cells of a row are two 16-byte texels.
+// The class layer's row in 32-bit words (shaders/layouts/camera_path.h).
 inline std::uint32_t class_layer_row_words(std::uint32_t width) {
-  return (width + 31u) / 32u * 8u;
+  return STEPMAP_CLASS_LAYER_ROW_WORDS(width);
 }
+
+// A layer of a byte a cell, `row_bytes` a row, as a value a cell in `grid`'s order; all zero if
+// `bytes` is shorter than the layer.
+std::vector<std::uint32_t> bytes_per_cell(std::span<const std::byte> bytes, std::size_t row_bytes,
+                                          const GridSpec& grid);
 
 // The class tables of shaders/layouts/camera_path.h for up to kMaxColourClasses classes.
 struct ClassTables {
@@ -48,8 +52,7 @@ class DeviceFloorMosaic {
   // The colour classes, and what the warp keeps for them: the class layer (values as
   // STEPMAP_SEGMENT_*: unseen, floor, or 2 + the first class that holds the colour) and the
   // class tables it looks colours up in (uploaded by record_clear or record_class_table).
-  bool classified() const { return !classes_.empty(); }
-  std::span<const ColourClass> classes() const { return classes_; }
+  bool classified() const { return classified_; }
   vk::StorageBuffer& class_layer() { return class_layer_; }
   vk::StorageBuffer& class_y_table() { return class_y_table_; }
   vk::StorageBuffer& class_uv_table() { return class_uv_table_; }
@@ -71,7 +74,7 @@ class DeviceFloorMosaic {
   GridSpec grid_{};
   vk::StorageBuffer rgba_;
   vk::StorageBuffer last_seen_;
-  std::vector<ColourClass> classes_;
+  bool classified_ = false;
   vk::StorageBuffer class_layer_, class_y_table_, class_uv_table_;
   ClassTables class_tables_;
 };

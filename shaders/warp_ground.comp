@@ -215,7 +215,7 @@ void main() {
   last_seen[quad] = stamp;
   if (CLASSIFY) {
     // The four class bytes, and those of the mosaic where this frame does not write.
-    const uint class_index = j * (((grid_w + 31u) / 32u) * 8u) + i0 / 4u;
+    const uint class_index = j * STEPMAP_CLASS_LAYER_ROW_WORDS(grid_w) + i0 / 4u;
     const uvec4 value = class_values(sampled);
     const uint written = value.x | (value.y << 8u) | (value.z << 16u) | (value.w << 24u);
     const uvec4 keep4 = mix(uvec4(0xFFu), uvec4(0u), write);

@@ -20,6 +20,10 @@ STEPMAP_LAYOUT_NAMESPACE_BEGIN
 #define STEPMAP_CLASS_Y_TABLE_BYTES 256
 #define STEPMAP_CLASS_UV_TABLE_BYTES 65536
 
+// The mosaic's class layer (and the segment layer, laid out alike): a byte a cell, rows padded to
+// a multiple of 32 cells, so 32 cells of a row are two 16-byte texels. Its row in 32-bit words:
+#define STEPMAP_CLASS_LAYER_ROW_WORDS(width) ((((width) + 31u) / 32u) * 8u)
+
 // Push constants of segment_floor.comp: the mosaic's class layer to the segment layer and the
 // packed obstacle and seen layers.
 struct SegmentFloorPush {
