@@ -192,12 +192,22 @@ TEST_F(WarpConformance, ClassLayerHoldsEachWrittenColoursClass) {
     test::Prng rng(seed);
     for (const auto& [w, h] : sizes) {
       const test::WarpCase c = draw_case(rng, w, h);
-      // Classes around the colours of random pixels, so that many cells fall in one.
+      Pose moved = c.T_world_cam;
+      moved.translation() += Eigen::Vector3d(0.37 * c.grid.width_m(), 0.21 * c.grid.height_m(), 0);
+      // Classes around the colours of random cells of the reference's mosaic after both frames,
+      // so that cells surely fall in them (a random image pixel may lie outside both views).
+      FloorMosaic ref = run_reference(c, 5);
+      (void)reference::warp_ground(c.image, c.camera, moved, 6, ref);
+      std::vector<std::size_t> ref_written;
+      for (std::size_t cell = 0; cell < ref.last_seen.size(); ++cell)
+        if (ref.last_seen[cell] != kPoisonStamp) ref_written.push_back(cell);
+      ASSERT_FALSE(ref_written.empty());
       std::vector<ColourClass> classes(1 +
                                        rng.below(static_cast<std::uint32_t>(kMaxColourClasses)));
       for (ColourClass& k : classes) {
-        const std::uint8_t* px = c.image.at(rng.below(c.image.width), rng.below(c.image.height));
-        const Yuv yuv = rgb_to_yuv(px[0], px[1], px[2]);
+        const std::uint32_t rgba =
+            ref.rgba[ref_written[rng.below(static_cast<std::uint32_t>(ref_written.size()))]];
+        const Yuv yuv = rgb_to_yuv(channel_of(rgba, 0), channel_of(rgba, 1), channel_of(rgba, 2));
         const int centre[3] = {yuv.y, yuv.u, yuv.v};
         const int half = 4 + static_cast<int>(rng.below(30));
         for (int ch = 0; ch < 3; ++ch) {
@@ -217,8 +227,6 @@ TEST_F(WarpConformance, ClassLayerHoldsEachWrittenColoursClass) {
       ASSERT_TRUE(rec->fill(mosaic->class_layer(), kPoisonClasses).ok());
       ASSERT_TRUE(mosaic->record_class_table(*rec).ok());
       ASSERT_TRUE(kernel->record(*rec, c.image, c.T_world_cam, 5).ok());
-      Pose moved = c.T_world_cam;
-      moved.translation() += Eigen::Vector3d(0.37 * c.grid.width_m(), 0.21 * c.grid.height_m(), 0);
       const bool second = kernel->record(*rec, c.image, moved, 6).ok();
       ASSERT_TRUE(mosaic->record_download(*rec).ok());
       ASSERT_TRUE(mosaic->record_download_classes(*rec).ok());
