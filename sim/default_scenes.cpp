@@ -58,6 +58,29 @@ goal:
 robot: {start: [-1.5, 0.0, 0], waypoints: [[0.4, 0.0]]}
 )";
 
+// The mounting calibration (paper 000, section VI; `stepmap calibrate mounting`): while the robot
+// walks, a person slides the marker-equipped mat about in front of it, near and far, left and
+// right, turning it. Seen at one range only, as the lab-dynamic crossing patch is, its outline
+// tells a small pan or tilt of the camera poorly from a sideways or forward shift (3 mm off on
+// some seeds); seen from 0.6 to 2 m ahead at several bearings, it tells them apart. The red
+// patch is a second colour class beside it.
+constexpr const char* kLabCalibration = R"(name: lab-calibration
+area: [4.0, 4.0]
+floor: {colour: [196, 196, 186], tile: 0.5, tile_colour: [176, 176, 168]}
+light: {direction: [0.3, 0.2, -1.0], ambient: 0.35}
+objects:
+  - {name: red_patch, type: patch, size: [0.60, 0.40], pose: [-0.55, 0.85, 20], colour: [200, 40, 40]}
+  - name: calibration_mat
+    type: patch
+    size: [0.50, 0.50]
+    pose: [0.5, -0.6, 0]
+    colour: [220, 120, 30]
+    path: [[0, 0.5, -0.6, 0], [3, -0.1, 0.5, 40], [6, 0.6, -0.3, 80], [8, 0.9, 0.4, 120]]
+    body: obstacle
+goal: {pose: [1.6, 0.0, 0]}
+robot: {start: [-1.5, 0.0, 0], waypoints: [[0.4, 0.0]]}
+)";
+
 // A staircase and a table in front of the robot.
 constexpr const char* kStairs = R"(name: stairs
 area: [4.0, 4.0]
@@ -89,8 +112,11 @@ struct Embedded {
   const char* name;
   const char* yaml;
 };
-constexpr Embedded kScenes[] = {
-    {"lab", kLab}, {"lab-dynamic", kLabDynamic}, {"stairs", kStairs}, {"overhead", kOverhead}};
+constexpr Embedded kScenes[] = {{"lab", kLab},
+                                {"lab-dynamic", kLabDynamic},
+                                {"lab-calibration", kLabCalibration},
+                                {"stairs", kStairs},
+                                {"overhead", kOverhead}};
 
 }  // namespace
 

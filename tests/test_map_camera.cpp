@@ -515,67 +515,76 @@ TEST(MapCamera, ClockOffsetWithBoxesInViewLeavesOutWhatTheHeightMapRaises) {
 }
 
 // Paper 000 refined the camera's mounting on its marker body with a marker-equipped obstacle
-// whose position the mocap gave. `lab-dynamic` has one: the orange patch (0.5 x 0.5 m, 3 mm
-// thick) crossing the room on the mocap body `obstacle`. The recording's T_body_sensor is the
-// simulator's; the test moves it by 11 mm and 0.8 degrees, and `calibrate mounting` must bring it
-// back within 2 mm and 0.2 degrees of the simulator's.
+// whose position the mocap gave. `lab-calibration` has one: the orange mat (0.5 x 0.5 m, 3 mm
+// thick) on the mocap body `obstacle`, slid about 0.6 to 2 m in front of the walking robot. The
+// recording's T_body_sensor is the simulator's; the test moves it by 11 mm and 0.8 degrees, and
+// `calibrate mounting` must bring it back within 2 mm and 0.2 degrees of the simulator's. Seeds 2
+// and 3 are the two on which the lab-dynamic crossing patch, seen at one range, left 3.04 and
+// 2.15 mm (docs/ARCHITECTURE.md).
 TEST(MapCamera, MountingRefinedFromATrackedObstacle) {
   const fs::path dir = fs::temp_directory_path() / "stepmap_mounting";
   fs::remove_all(dir);
-  fs::create_directories(dir / "samples");
-  const fs::path rec = dir / "rec";
-  auto [status, output] =
-      run_stepmap("sim --scene lab-dynamic --frames 120 --seed 8 --out " + rec.string());
-  ASSERT_EQ(status, 0) << output;
-  std::vector<std::string> samples;
-  write_samples(rec, dir / "samples", samples, "lab-dynamic");
-  std::string learn = "segment learn --margin 8 --out " + (dir / "classes.yaml").string();
-  for (const auto& s : samples) learn += " --sample " + s;
-  std::tie(status, output) = run_stepmap(learn);
-  ASSERT_EQ(status, 0) << output;
-  ASSERT_NE(output.find("crossing_patch"), std::string::npos) << output;
+  std::string base;
+  for (const unsigned seed : {2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    fs::remove_all(dir);
+    fs::create_directories(dir / "samples");
+    const fs::path rec = dir / "rec";
+    auto [status, output] = run_stepmap("sim --scene lab-calibration --frames 120 --seed " +
+                                        std::to_string(seed) + " --out " + rec.string());
+    ASSERT_EQ(status, 0) << output;
+    std::vector<std::string> samples;
+    write_samples(rec, dir / "samples", samples, "lab-calibration");
+    std::string learn = "segment learn --margin 8 --out " + (dir / "classes.yaml").string();
+    for (const auto& s : samples) learn += " --sample " + s;
+    std::tie(status, output) = run_stepmap(learn);
+    ASSERT_EQ(status, 0) << output;
+    ASSERT_NE(output.find("calibration_mat"), std::string::npos) << output;
 
-  auto bodies = read_bodies((rec / "bodies.yaml").string());
-  ASSERT_TRUE(bodies.ok()) << bodies.message();
-  const auto head = std::find_if(bodies->begin(), bodies->end(),
-                                 [](const MocapBody& b) { return b.name == "head_camera_body"; });
-  ASSERT_NE(head, bodies->end());
-  ASSERT_TRUE(head->T_body_sensor.has_value());
-  const Pose truth = *head->T_body_sensor;
-  head->T_body_sensor =
-      truth * make_pose(Eigen::Vector3d(0.008, -0.005, 0.006),
-                        Eigen::Quaterniond(Eigen::AngleAxisd(
-                            0.8 * std::numbers::pi / 180, Eigen::Vector3d(1, 2, -1).normalized())));
-  ASSERT_TRUE(write_bodies((rec / "bodies.yaml").string(), *bodies).ok());
-
-  std::ifstream clocks_file(rec / "truth" / "clocks.json");
-  const auto clocks = nlohmann::json::parse(clocks_file);
-  char offset[32];
-  std::snprintf(offset, sizeof offset, "%.6f",
-                clocks["sensors"]["head_camera"]["sensor_to_mocap_offset_s"].get<double>());
-  const std::string base = "calibrate mounting --recording " + rec.string() + " --classes " +
-                           (dir / "classes.yaml").string() + " --offset " + offset + " --out " +
-                           (dir / "refined.yaml").string();
-  std::tie(status, output) = run_stepmap(
-      base + " --obstacle obstacle --size 0.5,0.5 --height 0.003 --class crossing_patch");
-  ASSERT_EQ(status, 0) << output;
-  std::printf("%s", output.c_str());
-  auto refined = read_bodies((dir / "refined.yaml").string());
-  ASSERT_TRUE(refined.ok()) << refined.message();
-  const auto fitted = std::find_if(refined->begin(), refined->end(),
+    auto bodies = read_bodies((rec / "bodies.yaml").string());
+    ASSERT_TRUE(bodies.ok()) << bodies.message();
+    const auto head = std::find_if(bodies->begin(), bodies->end(),
                                    [](const MocapBody& b) { return b.name == "head_camera_body"; });
-  ASSERT_NE(fitted, refined->end());
-  const Pose error = truth.inverse() * *fitted->T_body_sensor;
-  const double moved_mm = 1e3 * error.translation().norm();
-  const double turned_deg = Eigen::AngleAxisd(error.linear()).angle() * 180 / std::numbers::pi;
-  std::printf("refined mounting: %.2f mm and %.3f deg from the simulator's\n", moved_mm,
-              turned_deg);
-  EXPECT_LT(moved_mm, 2.0);
-  EXPECT_LT(turned_deg, 0.2);
+    ASSERT_NE(head, bodies->end());
+    ASSERT_TRUE(head->T_body_sensor.has_value());
+    const Pose truth = *head->T_body_sensor;
+    head->T_body_sensor =
+        truth *
+        make_pose(Eigen::Vector3d(0.008, -0.005, 0.006),
+                  Eigen::Quaterniond(Eigen::AngleAxisd(0.8 * std::numbers::pi / 180,
+                                                       Eigen::Vector3d(1, 2, -1).normalized())));
+    ASSERT_TRUE(write_bodies((rec / "bodies.yaml").string(), *bodies).ok());
+
+    std::ifstream clocks_file(rec / "truth" / "clocks.json");
+    const auto clocks = nlohmann::json::parse(clocks_file);
+    char offset[32];
+    std::snprintf(offset, sizeof offset, "%.6f",
+                  clocks["sensors"]["head_camera"]["sensor_to_mocap_offset_s"].get<double>());
+    base = "calibrate mounting --recording " + rec.string() + " --classes " +
+           (dir / "classes.yaml").string() + " --offset " + offset + " --out " +
+           (dir / "refined.yaml").string();
+    std::tie(status, output) = run_stepmap(
+        base + " --obstacle obstacle --size 0.5,0.5 --height 0.003 --class calibration_mat");
+    ASSERT_EQ(status, 0) << output;
+    std::printf("seed %u: %s", seed, output.c_str());
+    auto refined = read_bodies((dir / "refined.yaml").string());
+    ASSERT_TRUE(refined.ok()) << refined.message();
+    const auto fitted = std::find_if(refined->begin(), refined->end(), [](const MocapBody& b) {
+      return b.name == "head_camera_body";
+    });
+    ASSERT_NE(fitted, refined->end());
+    const Pose error = truth.inverse() * *fitted->T_body_sensor;
+    const double moved_mm = 1e3 * error.translation().norm();
+    const double turned_deg = Eigen::AngleAxisd(error.linear()).angle() * 180 / std::numbers::pi;
+    std::printf("seed %u: refined mounting %.2f mm and %.3f deg from the simulator's\n", seed,
+                moved_mm, turned_deg);
+    EXPECT_LT(moved_mm, 2.0);
+    EXPECT_LT(turned_deg, 0.2);
+  }
 
   // Bad input: a body the recording lacks, a class the file lacks, a size that is not L,W.
-  std::tie(status, output) =
-      run_stepmap(base + " --obstacle nobody --size 0.5,0.5 --class crossing_patch");
+  auto [status, output] =
+      run_stepmap(base + " --obstacle nobody --size 0.5,0.5 --class calibration_mat");
   EXPECT_EQ(status, 2);
   EXPECT_NE(output.find("no body 'nobody'"), std::string::npos) << output;
   std::tie(status, output) =
@@ -583,7 +592,7 @@ TEST(MapCamera, MountingRefinedFromATrackedObstacle) {
   EXPECT_EQ(status, 2);
   EXPECT_NE(output.find("no class 'mauve'"), std::string::npos) << output;
   std::tie(status, output) =
-      run_stepmap(base + " --obstacle obstacle --size 0.5 --class crossing_patch");
+      run_stepmap(base + " --obstacle obstacle --size 0.5 --class calibration_mat");
   EXPECT_EQ(status, 2);
   EXPECT_NE(output.find("LENGTH,WIDTH"), std::string::npos) << output;
   if (!HasFailure()) fs::remove_all(dir);
