@@ -188,7 +188,9 @@ int main(int argc, char** argv) {
   stepmap::sim::SimulationOptions sim;
   auto* sim_cmd = app.add_subcommand(
       "sim", "Simulate a walking robot's sensors and mocap; write a recording with truth");
-  sim_cmd->add_option("--scene", sim.scene, "lab, lab-dynamic, lab-calibration, stairs, overhead, or a scene YAML")
+  sim_cmd
+      ->add_option("--scene", sim.scene,
+                   "lab, lab-dynamic, lab-calibration, stairs, overhead, or a scene YAML")
       ->capture_default_str();
   sim_cmd->add_option("--robot", sim.robot,
                       "hrp2, nao or a robot YAML (default: nao for overhead, else hrp2)");

@@ -2,8 +2,8 @@
 // Synthetic worlds: a floor plane with objects built from primitives (boxes, cylinders, stairs,
 // tables, chairs, flat coloured floor patches), each with a colour, optionally moving along a
 // keyframed path, optionally carrying a mocap body. Scenes come from YAML files (schema in
-// docs/SCENES.md) or from the embedded defaults (`lab`, `lab-dynamic`, `lab-calibration`, `stairs`, `overhead`).
-// The scene is plain data; sim/tracer.h turns it into Embree geometry at a given time.
+// docs/SCENES.md) or from the embedded defaults (`lab`, `lab-dynamic`, `lab-calibration`, `stairs`,
+// `overhead`). The scene is plain data; sim/tracer.h turns it into Embree geometry at a given time.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
