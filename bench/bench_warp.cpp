@@ -177,17 +177,23 @@ void register_warp_benchmarks() {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
   }
-  // Configuration sweep for tuning (STEPMAP_BENCH_TUNE=1): warp_config/<wx>x<wy>/<grid>.
+  // Configuration sweep for tuning (STEPMAP_BENCH_TUNE=1): warp_config/<wx>x<wy>/<layout>/<grid>.
   if (const char* tune = std::getenv("STEPMAP_BENCH_TUNE"); tune && *tune == '1') {
-    const kernels::WarpGroundConfig configs[] = {{64, 1}, {32, 2}, {16, 4},  {8, 8},
-                                                 {4, 16}, {8, 4},  {16, 16}, {8, 32}};
+    const std::pair<std::uint32_t, std::uint32_t> shapes[] = {{64, 1}, {32, 2}, {16, 4},  {8, 8},
+                                                              {4, 16}, {8, 4},  {16, 16}, {8, 32}};
     for (std::uint32_t cells : {400u, 1000u}) {
-      for (const auto& c : configs) {
-        const std::string name = "warp_config/" + std::to_string(c.workgroup_x) + "x" +
-                                 std::to_string(c.workgroup_y) + "/" + std::to_string(cells);
-        benchmark::RegisterBenchmark(name.c_str(), warp_vulkan, cells, std::optional(c))
-            ->Unit(benchmark::kMillisecond)
-            ->UseRealTime();
+      for (const auto& [wx, wy] : shapes) {
+        for (const auto layout :
+             {kernels::WarpImageLayout::kRgb8, kernels::WarpImageLayout::kRgbx8}) {
+          const kernels::WarpGroundConfig c{wx, wy, layout};
+          const std::string name =
+              "warp_config/" + std::to_string(wx) + "x" + std::to_string(wy) +
+              (layout == kernels::WarpImageLayout::kRgb8 ? "/rgb8/" : "/rgbx8/") +
+              std::to_string(cells);
+          benchmark::RegisterBenchmark(name.c_str(), warp_vulkan, cells, std::optional(c))
+              ->Unit(benchmark::kMillisecond)
+              ->UseRealTime();
+        }
       }
     }
   }

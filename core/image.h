@@ -1,8 +1,11 @@
 #pragma once
 // Plain images: contiguous bytes, row 0 at the top, RGB order in memory (OpenCV's BGR is converted
 // at the file boundary in image_io).
+#include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <vector>
 
@@ -38,6 +41,31 @@ struct ImageRGB8View {
   ImageRGB8View(const ImageRGB8& image)  // NOLINT(google-explicit-constructor)
       : width(image.width), height(image.height), pixels(image.pixels) {}
 };
+
+// RGB8 pixels to four bytes each, R, G, B and 0 (a 32-bit word with R in the low byte, as a
+// device reads it): `rgbx` holds rgb.size() / 3 pixels. On little-endian hosts four pixels at a
+// time, from three words.
+inline void expand_rgb8_to_rgbx8(std::span<const std::uint8_t> rgb, std::span<std::byte> rgbx) {
+  const std::size_t n = std::min(rgb.size() / 3, rgbx.size() / 4);
+  const std::uint8_t* src = rgb.data();
+  std::byte* dst = rgbx.data();
+  std::size_t i = 0;
+  if constexpr (std::endian::native == std::endian::little) {
+    for (; i + 4 <= n; i += 4) {
+      std::uint32_t in[3];
+      std::memcpy(in, src + 3 * i, sizeof in);
+      const std::uint32_t out[4] = {in[0] & 0xFFFFFFu, (in[0] >> 24) | ((in[1] & 0xFFFFu) << 8),
+                                    (in[1] >> 16) | ((in[2] & 0xFFu) << 16), in[2] >> 8};
+      std::memcpy(dst + 4 * i, out, sizeof out);
+    }
+  }
+  for (; i < n; ++i) {
+    dst[4 * i] = std::byte{src[3 * i]};
+    dst[4 * i + 1] = std::byte{src[3 * i + 1]};
+    dst[4 * i + 2] = std::byte{src[3 * i + 2]};
+    dst[4 * i + 3] = std::byte{0};
+  }
+}
 
 // Packs and unpacks the mosaic's per-cell colour: R in the low byte, then G, B, A (A = 255 seen).
 constexpr std::uint32_t pack_rgba(std::uint32_t r, std::uint32_t g, std::uint32_t b,

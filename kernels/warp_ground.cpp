@@ -15,13 +15,23 @@ namespace stepmap::kernels {
 WarpGroundConfig choose_warp_ground_config(const vk::DeviceSnapshot& device) {
   // 64 invocations = a 32 x 8 cell tile, for 2D locality of the image reads; on llvmpipe a
   // workgroup runs on one thread, 8 lanes at a time (docs/PERFORMANCE.md has the sweep).
-  WarpGroundConfig c{8, 8};
+  WarpGroundConfig c{8, 8, std::nullopt};
   c.workgroup_x = std::min(c.workgroup_x, device.max_workgroup_size[0]);
   c.workgroup_y = std::min(c.workgroup_y, device.max_workgroup_size[1]);
   while (c.workgroup_x * c.workgroup_y > device.max_workgroup_invocations && c.workgroup_y > 1) {
     c.workgroup_y /= 2;
   }
   return c;
+}
+
+WarpImageLayout choose_warp_image_layout(std::uint32_t image_w, std::uint32_t image_h,
+                                         const GridSpec& grid) {
+  // Measured on lavapipe with a 640 x 480 image (docs/PERFORMANCE.md, camera_path): on a
+  // 1000 x 1000 grid the aligned pixel words made the warp 14 % faster (5.89 -> 5.04 ms) and the
+  // whole path 8 %; on 400 x 400 (160 k cells for 307 k pixels) the warp gained 4 % and the
+  // path nothing, the host's expansion eating it, and the image takes a third more bytes up.
+  return grid.cell_count() > std::uint64_t{image_w} * image_h ? WarpImageLayout::kRgbx8
+                                                              : WarpImageLayout::kRgb8;
 }
 
 Status validate(const WarpGroundConfig& c, const vk::DeviceSnapshot& d) {
@@ -79,8 +89,9 @@ vk::PipelineDesc warp_ground_pipeline_desc(const WarpGroundConfig& config, bool 
                    vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
                    vk::BindingKind::UniformTexelBuffer};
   desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
-  desc.specialization = {config.workgroup_x, config.workgroup_y, rational_distortion ? 1u : 0u,
-                         classify ? 1u : 0u};
+  desc.specialization = {
+      config.workgroup_x, config.workgroup_y, rational_distortion ? 1u : 0u, classify ? 1u : 0u,
+      static_cast<std::uint32_t>(config.image_layout.value_or(WarpImageLayout::kRgb8))};
   desc.max_descriptor_sets = 1;
   return desc;
 }
@@ -95,10 +106,15 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
   k.pitch_ = mosaic.pitch();
   k.config_ = config.value_or(choose_warp_ground_config(ctx.snapshot()));
   STEPMAP_TRY(validate(k.config_, ctx.snapshot()));
+  if (!k.config_.image_layout) {
+    k.config_.image_layout = choose_warp_image_layout(camera.width, camera.height, k.grid_);
+  }
 
-  // RGB8 bytes rounded up to whole words, plus two words so the shader's three-word read at the
-  // last pixel stays inside the buffer.
-  const std::size_t words = (std::size_t{camera.width} * camera.height * 3 + 3) / 4 + 2;
+  // RGB8: the bytes rounded up to whole words, plus two words so the shader's three-word read at
+  // the last pixel stays inside the buffer. RGBX8: a word a pixel.
+  const std::size_t pixels = std::size_t{camera.width} * camera.height;
+  const std::size_t words =
+      *k.config_.image_layout == WarpImageLayout::kRgbx8 ? pixels : (pixels * 3 + 3) / 4 + 2;
   if (words > ctx.snapshot().max_texel_buffer_elements) {
     return make_error("a " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
                       " image needs " + std::to_string(words) +
@@ -186,7 +202,13 @@ Status WarpGroundKernel::record(vk::FrameRecorder& frame, const ImageRGB8View& i
   }
   const layouts::WarpGroundPush push =
       make_warp_ground_push(camera_, T_world_cam, grid_, pitch_, frame_index);
-  STEPMAP_TRY(frame.upload(image_, std::as_bytes(image.pixels)));
+  if (*config_.image_layout == WarpImageLayout::kRgbx8) {
+    STEPMAP_TRY(frame.upload_with(
+        image_, image.pixels.size() / 3 * 4,
+        [&](std::span<std::byte> host) { expand_rgb8_to_rgbx8(image.pixels, host); }));
+  } else {
+    STEPMAP_TRY(frame.upload(image_, std::as_bytes(image.pixels)));
+  }
   constexpr std::uint32_t kCells = layouts::kWarpGroundCellsPerInvocation;
   const std::uint32_t columns = (grid_.width + kCells - 1) / kCells;
   const std::uint32_t groups_x = (columns + config_.workgroup_x - 1) / config_.workgroup_x;

@@ -74,21 +74,28 @@ void FrameRecorder::barrier_to(Stage next) {
 }
 
 Status FrameRecorder::upload(StorageBuffer& dst, std::span<const std::byte> bytes) {
+  return upload_with(dst, bytes.size(), [&](std::span<std::byte> host) {
+    if (!bytes.empty()) std::memcpy(host.data(), bytes.data(), bytes.size());
+  });
+}
+
+Status FrameRecorder::upload_with(StorageBuffer& dst, std::size_t size,
+                                  const std::function<void(std::span<std::byte>)>& write) {
   if (!recording_) return make_error("FrameRecorder::upload outside begin()/submit_and_wait()");
-  if (bytes.size() > dst.size()) {
-    return make_error("upload of " + std::to_string(bytes.size()) + " bytes into a buffer of " +
+  if (size > dst.size()) {
+    return make_error("upload of " + std::to_string(size) + " bytes into a buffer of " +
                       std::to_string(dst.size()));
   }
   std::span<std::byte> host = dst.host_bytes();
-  if (host.size() < bytes.size()) return make_error("upload: buffer has no host access");
-  std::memcpy(host.data(), bytes.data(), bytes.size());
-  stats_.bytes_host_to_device += bytes.size();
-  if (dst.staged() && !bytes.empty()) {
+  if (host.size() < size) return make_error("upload: buffer has no host access");
+  write(host.first(size));
+  stats_.bytes_host_to_device += size;
+  if (dst.staged() && size > 0) {
     barrier_to(Stage::Transfer);
-    VkBufferCopy region{0, 0, bytes.size()};
+    VkBufferCopy region{0, 0, size};
     vkCmdCopyBuffer(cmd_, dst.staging_handle(), dst.handle(), 1, &region);
     last_stage_ = Stage::Transfer;
-    stats_.bytes_through_staging += bytes.size();
+    stats_.bytes_through_staging += size;
     ++stats_.transfer_copies;
   }
   return ok_status();

@@ -7,6 +7,7 @@
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -43,6 +44,10 @@ class FrameRecorder {
   // Puts `bytes` at the start of `dst`: a memcpy into mapped device memory, or into its staging
   // buffer plus a recorded transfer copy.
   Status upload(StorageBuffer& dst, std::span<const std::byte> bytes);
+  // The same for `size` bytes that `write` puts into the host span it is given (mapped device
+  // memory or the staging buffer): for uploads that convert as they copy.
+  Status upload_with(StorageBuffer& dst, std::size_t size,
+                     const std::function<void(std::span<std::byte>)>& write);
   // Records a dispatch; refuses group counts beyond the device's limits (lavapipe would run them
   // silently, a real GPU may not).
   Status dispatch(const ComputePipeline& pipeline, VkDescriptorSet set,

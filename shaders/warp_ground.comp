@@ -27,10 +27,14 @@ layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
 layout(constant_id = 2) const bool RATIONAL_DISTORTION = true;
 // Whether the class layer is written (the mosaic has colour classes).
 layout(constant_id = 3) const bool CLASSIFY = false;
+// The image's layout (kernels/warp_ground.h, WarpImageLayout): false, RGB8 as the camera gives it;
+// true, RGBX8, a word a pixel.
+layout(constant_id = 4) const bool RGBX_IMAGE = false;
 
-// The raw RGB8 image, 3 bytes per pixel, read as 32-bit texels of a uniform texel buffer (plus two
-// padding words so the three-word read at the last pixel stays in bounds). A texel fetch is a SIMD gather
-// on llvmpipe, where a storage-buffer load is a scalar loop over the lanes.
+// The image read as 32-bit texels of a uniform texel buffer: RGB8, 3 bytes per pixel (plus two
+// padding words so the three-word read at the last pixel stays in bounds), or RGBX8, a word per
+// pixel. A texel fetch is a SIMD gather on llvmpipe, where a storage-buffer load is a scalar loop
+// over the lanes.
 layout(set = 0, binding = 0) uniform usamplerBuffer image_words;
 layout(std430, set = 0, binding = 1) buffer Mosaic { uvec4 mosaic_rgba[]; };
 layout(std430, set = 0, binding = 2) buffer LastSeen { uvec4 last_seen[]; };
@@ -112,8 +116,18 @@ uint sample_packed(float u, float v, uint img_w, uint img_h) {
   const float fx = u - float(x0);
   const float fy = v - float(y0);
   vec3 p00, p10, p01, p11;
-  pixel_pair(3u * (y0 * img_w + x0), clamp_right, p00, p10);
-  pixel_pair(3u * (y1 * img_w + x0), clamp_right, p01, p11);
+  if (RGBX_IMAGE) {
+    // Two aligned words a row; the right neighbour is clamped by its index.
+    const uint right = clamp_right ? 0u : 1u;
+    const uint top = y0 * img_w + x0, bottom = y1 * img_w + x0;
+    p00 = unpack_rgb(fetch_word(top));
+    p10 = unpack_rgb(fetch_word(top + right));
+    p01 = unpack_rgb(fetch_word(bottom));
+    p11 = unpack_rgb(fetch_word(bottom + right));
+  } else {
+    pixel_pair(3u * (y0 * img_w + x0), clamp_right, p00, p10);
+    pixel_pair(3u * (y1 * img_w + x0), clamp_right, p01, p11);
+  }
   const vec3 top = mix(p00, p10, fx);
   const vec3 bottom = mix(p01, p11, fx);
   const uvec3 rgb = uvec3(clamp(mix(top, bottom, fy) + 0.5, 0.0, 255.0));

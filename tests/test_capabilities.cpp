@@ -150,8 +150,25 @@ TEST(WarpConfig, FitsDeviceLimits) {
   EXPECT_LE(c.workgroup_x, 8u);
   EXPECT_LE(c.workgroup_x * c.workgroup_y, 32u);
   EXPECT_TRUE(kernels::validate(c, d).ok());
-  EXPECT_FALSE(kernels::validate(kernels::WarpGroundConfig{64, 64}, d).ok());
-  EXPECT_FALSE(kernels::validate(kernels::WarpGroundConfig{8, 0}, d).ok());
+  EXPECT_FALSE(kernels::validate(kernels::WarpGroundConfig{64, 64, std::nullopt}, d).ok());
+  EXPECT_FALSE(kernels::validate(kernels::WarpGroundConfig{8, 0, std::nullopt}, d).ok());
+  EXPECT_FALSE(c.image_layout.has_value()) << "the layout is the camera's and the grid's";
+}
+
+// The image goes up as RGBX8 only where the grid has more cells than the image has pixels.
+TEST(WarpConfig, ImageLayoutFollowsCellsPerPixel) {
+  using kernels::WarpImageLayout;
+  const auto grid = [](std::uint32_t w, std::uint32_t h) {
+    return GridSpec{0, 0, 0.01, w, h};
+  };
+  EXPECT_EQ(kernels::choose_warp_image_layout(640, 480, grid(400, 400)), WarpImageLayout::kRgb8);
+  EXPECT_EQ(kernels::choose_warp_image_layout(640, 480, grid(640, 480)), WarpImageLayout::kRgb8);
+  EXPECT_EQ(kernels::choose_warp_image_layout(640, 480, grid(641, 480)), WarpImageLayout::kRgbx8);
+  EXPECT_EQ(kernels::choose_warp_image_layout(640, 480, grid(1000, 1000)), WarpImageLayout::kRgbx8);
+  EXPECT_EQ(kernels::choose_warp_image_layout(1280, 720, grid(1000, 1000)),
+            WarpImageLayout::kRgbx8);
+  EXPECT_EQ(kernels::choose_warp_image_layout(1920, 1080, grid(1000, 1000)),
+            WarpImageLayout::kRgb8);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "core/floor_mosaic.h"
 #include "core/frame_checks.h"
 #include "core/grid_spec.h"
+#include "core/image.h"
 #include "core/occupancy_grid.h"
 #include "core/point_cloud.h"
 #include "core/pose.h"
@@ -162,6 +163,25 @@ TEST(FrameChecks, NameWhatIsWrong) {
   s = check_floor_camera_frame(cam, image, below, grid);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("above the floor"), std::string::npos);
+}
+
+// The word-wise expansion (four pixels from three words) and its byte-wise tail give R, G, B, 0
+// for every pixel, whatever the count's remainder by four, and never write past the pixels.
+TEST(Image, RgbExpandsToRgbxAtEveryLength) {
+  for (std::size_t n : {0u, 1u, 3u, 4u, 5u, 7u, 8u, 13u, 640u}) {
+    std::vector<std::uint8_t> rgb(3 * n);
+    for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<std::uint8_t>(37 * i + 11);
+    std::vector<std::byte> rgbx(4 * n + 4, std::byte{0xAB});
+    expand_rgb8_to_rgbx8(rgb, std::span(rgbx).first(4 * n));
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t c = 0; c < 3; ++c) {
+        ASSERT_EQ(std::to_integer<std::uint8_t>(rgbx[4 * i + c]), rgb[3 * i + c])
+            << n << " pixels, pixel " << i << " channel " << c;
+      }
+      ASSERT_EQ(std::to_integer<std::uint8_t>(rgbx[4 * i + 3]), 0u);
+    }
+    for (std::size_t b = 4 * n; b < rgbx.size(); ++b) ASSERT_EQ(rgbx[b], std::byte{0xAB});
+  }
 }
 
 TEST(FloorMosaic, DisplayImagePutsHighestYOnTop) {

@@ -52,8 +52,8 @@ TEST_F(Runtime, DeviceSnapshotIsFilled) {
 }
 
 TEST_F(Runtime, RefusesGroupCountsBeyondTheLimitAndWrongPushSizes) {
-  auto pipeline =
-      vk::ComputePipeline::create(ctx(), kernels::warp_ground_pipeline_desc({8, 8}, false));
+  auto pipeline = vk::ComputePipeline::create(
+      ctx(), kernels::warp_ground_pipeline_desc({8, 8, std::nullopt}, false));
   ASSERT_TRUE(pipeline.ok()) << pipeline.message();
   auto rec = vk::FrameRecorder::create(ctx());
   ASSERT_TRUE(rec.ok());

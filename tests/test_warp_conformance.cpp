@@ -157,8 +157,10 @@ TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
   const std::pair<std::uint32_t, std::uint32_t> sizes[] = {
       {7, 5}, {64, 64}, {100, 37}, {333, 250}, {400, 400}};
   const std::optional<kernels::WarpGroundConfig> configs[] = {
-      std::nullopt, kernels::WarpGroundConfig{16, 4}, kernels::WarpGroundConfig{3, 5},
-      kernels::WarpGroundConfig{32, 1}};
+      std::nullopt, kernels::WarpGroundConfig{16, 4, kernels::WarpImageLayout::kRgb8},
+      kernels::WarpGroundConfig{3, 5, kernels::WarpImageLayout::kRgbx8},
+      kernels::WarpGroundConfig{32, 1, kernels::WarpImageLayout::kRgb8},
+      kernels::WarpGroundConfig{8, 8, kernels::WarpImageLayout::kRgbx8}};
   for (std::uint64_t seed : test::test_seeds({11, 12, 13})) {
     std::printf("warp conformance seed %llu (replay: STEPMAP_TEST_SEED=%llu)\n",
                 static_cast<unsigned long long>(seed), static_cast<unsigned long long>(seed));
@@ -171,7 +173,9 @@ TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
             "seed " + std::to_string(seed) + ", grid " + std::to_string(w) + "x" +
             std::to_string(h) + ", camera " + to_string(c.camera) + ", config " +
             (config
-                 ? std::to_string(config->workgroup_x) + "x" + std::to_string(config->workgroup_y)
+                 ? std::to_string(config->workgroup_x) + "x" + std::to_string(config->workgroup_y) +
+                       (config->image_layout == kernels::WarpImageLayout::kRgbx8 ? " rgbx8"
+                                                                                 : " rgb8")
                  : std::string("default"));
         expect_conforms(compare(c, run_kernel(ctx(), c, 5, config), ref, 5), what);
       }
