@@ -59,11 +59,12 @@ inline void expand_rgb8_to_rgbx8(std::span<const std::uint8_t> rgb, std::span<st
       std::memcpy(dst + 4 * i, out, sizeof out);
     }
   }
-  for (; i < n; ++i) {
-    dst[4 * i] = std::byte{src[3 * i]};
-    dst[4 * i + 1] = std::byte{src[3 * i + 1]};
-    dst[4 * i + 2] = std::byte{src[3 * i + 2]};
-    dst[4 * i + 3] = std::byte{0};
+  const std::uint8_t* in = src + 3 * i;
+  for (std::byte* out = dst + 4 * i; out != dst + 4 * n; out += 4, in += 3) {
+    out[0] = std::byte{in[0]};
+    out[1] = std::byte{in[1]};
+    out[2] = std::byte{in[2]};
+    out[3] = std::byte{0};
   }
 }
 
