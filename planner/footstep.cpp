@@ -57,9 +57,13 @@ Result<Stance> parse_stance(std::string_view text, double stance_width) {
 }
 
 FootPose apply_step(const FootPose& support, Foot support_side, const StepDelta& step) {
+  return apply_step(support, support_side, step, std::cos(support.theta), std::sin(support.theta));
+}
+
+FootPose apply_step(const FootPose& support, Foot support_side, const StepDelta& step, double c,
+                    double s) {
   const double dy = support_side == Foot::Left ? step.dy : -step.dy;
   const double dt = support_side == Foot::Left ? step.dtheta : -step.dtheta;
-  const double c = std::cos(support.theta), s = std::sin(support.theta);
   return {support.x + c * step.dx - s * dy, support.y + s * step.dx + c * dy,
           wrap_angle(support.theta + dt)};
 }

@@ -60,5 +60,9 @@ Result<Stance> parse_stance(std::string_view text, double stance_width);
 
 // Where the swing foot lands when `step` is taken from `support` standing on `support_side`.
 FootPose apply_step(const FootPose& support, Foot support_side, const StepDelta& step);
+// The same with the support's cos and sin of theta given (the search applies every library step
+// to one support foot).
+FootPose apply_step(const FootPose& support, Foot support_side, const StepDelta& step,
+                    double cos_theta, double sin_theta);
 
 }  // namespace stepmap::planner

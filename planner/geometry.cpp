@@ -16,13 +16,18 @@ std::array<Vec2, 4> foot_corners(const FootPose& f, double length, double width)
 }
 
 std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
+  std::vector<Vec2> scratch(2 * p.size());
+  const std::span<const Vec2> h = convex_hull(std::span(p), std::span(scratch));
+  return {h.begin(), h.end()};
+}
+
+std::span<const Vec2> convex_hull(std::span<Vec2> p, std::span<Vec2> h) {
   std::sort(p.begin(), p.end(),
             [](const Vec2& a, const Vec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   if (p.size() < 3) return p;
   auto cross = [](const Vec2& o, const Vec2& a, const Vec2& b) {
     return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
   };
-  std::vector<Vec2> h(2 * p.size());
   std::size_t k = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
@@ -32,8 +37,7 @@ std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
     while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
     h[k++] = p[i - 1];
   }
-  h.resize(k - 1);
-  return h;
+  return h.first(k - 1);
 }
 
 namespace {

@@ -23,6 +23,9 @@ std::array<Vec2, 4> foot_corners(const FootPose& foot, double length, double wid
 
 // Convex hull (counter-clockwise, no repeated points) of a point set.
 std::vector<Vec2> convex_hull(std::vector<Vec2> points);
+// The same without allocating: sorts `points` in place and writes the hull into `scratch` (at
+// least twice as many elements as points), returning the hull's part of it.
+std::span<const Vec2> convex_hull(std::span<Vec2> points, std::span<Vec2> scratch);
 
 // Whether two convex polygons overlap with positive area (strict) or touch at all (!strict).
 bool polygons_overlap(std::span<const Vec2> a, std::span<const Vec2> b, bool strict = true);

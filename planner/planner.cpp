@@ -434,12 +434,31 @@ bool FootstepPlanner::can_close(const Stance& s, Footstep& closing, double& cost
 
 bool FootstepPlanner::transition(const Stance& from, const StepDelta& step, Stance& to,
                                  double& cost) const {
+  const SupportFrame frame = support_frame(from);
+  return transition(from, frame, landing(from, frame, step), to, cost);
+}
+
+FootstepPlanner::SupportFrame FootstepPlanner::support_frame(const Stance& from) const {
   const Foot support = from.support;
-  const Foot swing = other(support);
   const FootPose& stand = from.foot(support);
-  const FootPose landed = snap(apply_step(stand, support, step));
+  SupportFrame f;
+  f.c = std::cos(stand.theta);
+  f.s = std::sin(stand.theta);
+  f.stand_sole = sole_of(stand, robot_);
+  f.lift_sole = sole_of(from.foot(other(support)), robot_);
+  return f;
+}
+
+FootPose FootstepPlanner::landing(const Stance& from, const SupportFrame& frame,
+                                  const StepDelta& step) const {
+  return snap(apply_step(from.foot(from.support), from.support, step, frame.c, frame.s));
+}
+
+bool FootstepPlanner::transition(const Stance& from, const SupportFrame& frame,
+                                 const FootPose& landed, Stance& to, double& cost) const {
+  const Foot swing = other(from.support);
   Footstep fs{swing, landed, 0};
-  if (!step_valid(from, fs, &cost)) return false;
+  if (!step_valid(from, frame, fs, &cost)) return false;
   to = from;
   to.support = swing;
   to.foot(swing) = landed;
@@ -448,16 +467,20 @@ bool FootstepPlanner::transition(const Stance& from, const StepDelta& step, Stan
 }
 
 bool FootstepPlanner::step_valid(const Stance& from, const Footstep& to, double* cost) const {
+  return step_valid(from, support_frame(from), to, cost);
+}
+
+bool FootstepPlanner::step_valid(const Stance& from, const SupportFrame& frame, const Footstep& to,
+                                 double* cost) const {
   const Foot support = from.support;
   if (to.foot != other(support)) return false;
   const FootPose& stand = from.foot(support);
-  const FootPose& lift = from.foot(to.foot);
   const double z_stand = from.z(support), z_lift = from.z(to.foot);
+  const double c = frame.c, s = frame.s;
   // Within the kinematic envelope of the step library (a closing step is not a library step):
   // the landing pose in the support foot's frame, mirrored for right support, inside the
   // library's bounding box grown by the lattice rounding.
   {
-    const double c = std::cos(stand.theta), s = std::sin(stand.theta);
     const double dx = c * (to.pose.x - stand.x) + s * (to.pose.y - stand.y);
     double dy = -s * (to.pose.x - stand.x) + c * (to.pose.y - stand.y);
     double dt = wrap_angle(to.pose.theta - stand.theta);
@@ -474,25 +497,26 @@ bool FootstepPlanner::step_valid(const Stance& from, const Footstep& to, double*
   }
   // The landing sole must not overlap the support sole.
   const std::array<Vec2, 4> land = sole_of(to.pose, robot_);
-  if (polygons_overlap(land, sole_of(stand, robot_))) return false;
+  if (polygons_overlap(land, frame.stand_sole)) return false;
   const Foothold fh = foothold(to.pose);
   if (!fh.ok) return false;
   if (fh.z - z_stand > robot_.max_step_up + 1e-9 || z_stand - fh.z > robot_.max_step_down + 1e-9)
     return false;
   // The swing, from where the foot stands to where it lands, passes only over what is lower than
   // the clearance above the higher of the two.
-  const std::array<Vec2, 4> from_sole = sole_of(lift, robot_);
-  std::vector<Vec2> sweep(from_sole.begin(), from_sole.end());
-  sweep.insert(sweep.end(), land.begin(), land.end());
+  std::array<Vec2, 8> sweep;
+  std::array<Vec2, 16> hull_scratch;
+  std::copy(frame.lift_sole.begin(), frame.lift_sole.end(), sweep.begin());
+  std::copy(land.begin(), land.end(), sweep.begin() + 4);
   const double swing_top = std::max(z_lift, fh.z) + robot_.step_over_height;
-  if (terrain_.exceeds(convex_hull(sweep), swing_top + 1e-9)) return false;
+  if (terrain_.exceeds(convex_hull(std::span(sweep), std::span(hull_scratch)), swing_top + 1e-9))
+    return false;
   // The legs do not straddle anything the feet could not pass over.
   const Vec2 legs[2] = {{stand.x, stand.y}, {to.pose.x, to.pose.y}};
   if (terrain_.exceeds(legs, std::max(z_stand, fh.z) + robot_.step_over_height + 1e-9))
     return false;
   if (cost) {
     // The step's turn and width are measured against the support foot, as the library is.
-    const double c = std::cos(stand.theta), s = std::sin(stand.theta);
     const double lx = -s * (to.pose.x - stand.x) + c * (to.pose.y - stand.y);  // lateral offset
     const double width = std::abs(lx);
     *cost = options_.step_cost +
@@ -743,12 +767,13 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     const Stance here = n.stance;
     const double g = n.g;
     const Foot swing = other(here.support);
+    const SupportFrame frame = support_frame(here);
     for (const StepDelta& step : robot_.steps) {
+      const FootPose landed = landing(here, frame, step);
       // A landing whose state is already as cheap as this step could make it (every step costs at
       // least step_cost), or already expanded under weighted A* (no re-expansions), is skipped
       // before its foothold and swing are checked: most successors on a lattice are such.
       if (!options_.stance_states) {
-        const FootPose landed = snap(apply_step(here.foot(here.support), here.support, step));
         const std::uint32_t known =
             slot_of(StanceKey{lattice_key(landed) | (std::uint64_t(swing) << 63), 0});
         if (known != kEmpty &&
@@ -758,7 +783,7 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
       }
       Stance next;
       double cost = 0;
-      if (!transition(here, step, next, cost)) continue;
+      if (!transition(here, frame, landed, next, cost)) continue;
       add(next, g + cost, id);
     }
   }

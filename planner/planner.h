@@ -164,6 +164,20 @@ class FootstepPlanner {
   Foothold foothold(const FootPose& p) const;
   std::uint64_t lattice_key(const FootPose& f) const;  // the lattice cell and heading bin of a foot
   bool transition(const Stance& from, const StepDelta& step, Stance& to, double& cost) const;
+  // What every step from one stance shares (the search tries the whole library from each): the
+  // support foot's heading as cos and sin, and both soles.
+  struct SupportFrame {
+    double c = 1, s = 0;
+    std::array<Vec2, 4> stand_sole{}, lift_sole{};
+  };
+  SupportFrame support_frame(const Stance& from) const;
+  // A library step's landing from `from`, snapped to the lattice.
+  FootPose landing(const Stance& from, const SupportFrame& frame, const StepDelta& step) const;
+  // The stance after stepping onto `landed` (a landing above) and its cost, if the step is valid.
+  bool transition(const Stance& from, const SupportFrame& frame, const FootPose& landed, Stance& to,
+                  double& cost) const;
+  bool step_valid(const Stance& from, const SupportFrame& frame, const Footstep& to,
+                  double* cost) const;
   // The goal test of the search: the last-placed foot is within tolerance of its goal foot and the
   // other foot can step exactly onto its own goal pose (the closing step, returned with its cost).
   bool can_close(const Stance& s, Footstep& closing, double& cost) const;
