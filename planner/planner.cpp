@@ -458,11 +458,12 @@ bool FootstepPlanner::transition(const Stance& from, const SupportFrame& frame,
                                  const FootPose& landed, Stance& to, double& cost) const {
   const Foot swing = other(from.support);
   Footstep fs{swing, landed, 0};
-  if (!step_valid(from, frame, fs, &cost)) return false;
+  double z = 0;
+  if (!step_valid(from, frame, fs, &cost, &z)) return false;
   to = from;
   to.support = swing;
   to.foot(swing) = landed;
-  to.z(swing) = foothold(landed).z;
+  to.z(swing) = z;
   return true;
 }
 
@@ -471,7 +472,7 @@ bool FootstepPlanner::step_valid(const Stance& from, const Footstep& to, double*
 }
 
 bool FootstepPlanner::step_valid(const Stance& from, const SupportFrame& frame, const Footstep& to,
-                                 double* cost) const {
+                                 double* cost, double* landed_z) const {
   const Foot support = from.support;
   if (to.foot != other(support)) return false;
   const FootPose& stand = from.foot(support);
@@ -523,6 +524,7 @@ bool FootstepPlanner::step_valid(const Stance& from, const SupportFrame& frame, 
             options_.turn_cost * std::abs(wrap_angle(to.pose.theta - stand.theta)) +
             options_.side_cost * std::abs(width - robot_.stance_width);
   }
+  if (landed_z) *landed_z = fh.z;
   return true;
 }
 

@@ -176,8 +176,9 @@ class FootstepPlanner {
   // The stance after stepping onto `landed` (a landing above) and its cost, if the step is valid.
   bool transition(const Stance& from, const SupportFrame& frame, const FootPose& landed, Stance& to,
                   double& cost) const;
-  bool step_valid(const Stance& from, const SupportFrame& frame, const Footstep& to,
-                  double* cost) const;
+  // step_valid with the frame of `from`; also gives the landing's height (its foothold's z).
+  bool step_valid(const Stance& from, const SupportFrame& frame, const Footstep& to, double* cost,
+                  double* landed_z = nullptr) const;
   // The goal test of the search: the last-placed foot is within tolerance of its goal foot and the
   // other foot can step exactly onto its own goal pose (the closing step, returned with its cost).
   bool can_close(const Stance& s, Footstep& closing, double& cost) const;
