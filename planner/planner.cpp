@@ -409,10 +409,11 @@ Result<Stance> FootstepPlanner::lattice_stance(const Stance& in) const {
 
 std::vector<std::pair<Stance, double>> FootstepPlanner::successors(const Stance& s) const {
   std::vector<std::pair<Stance, double>> out;
+  const SupportFrame frame = support_frame(s);
   for (const StepDelta& step : robot_.steps) {
     Stance next;
     double cost = 0;
-    if (transition(s, step, next, cost)) out.push_back({next, cost});
+    if (transition(s, frame, landing(s, frame, step), next, cost)) out.push_back({next, cost});
   }
   return out;
 }
@@ -430,12 +431,6 @@ bool FootstepPlanner::can_close(const Stance& s, Footstep& closing, double& cost
   }
   closing = {other(last), goal_.foot(other(last)), goal_.z(other(last))};
   return step_valid(s, closing, &cost);
-}
-
-bool FootstepPlanner::transition(const Stance& from, const StepDelta& step, Stance& to,
-                                 double& cost) const {
-  const SupportFrame frame = support_frame(from);
-  return transition(from, frame, landing(from, frame, step), to, cost);
 }
 
 FootstepPlanner::SupportFrame FootstepPlanner::support_frame(const Stance& from) const {
@@ -1111,10 +1106,11 @@ Result<Footstep> FootstepPlanner::joystick_step(const Stance& current_in, double
   const Foot support = current.support;
   double best_score = kInf;
   Footstep best{};
+  const SupportFrame frame = support_frame(current);
   for (const StepDelta& step : robot_.steps) {
     Stance next;
     double cost = 0;
-    if (!transition(current, step, next, cost)) continue;
+    if (!transition(current, frame, landing(current, frame, step), next, cost)) continue;
     const double nx = (next.left.x + next.right.x) / 2 - mx,
                  ny = (next.left.y + next.right.y) / 2 - my;
     const double fx = c * nx + s * ny, fy = -s * nx + c * ny;

@@ -163,7 +163,6 @@ class FootstepPlanner {
   std::string stand(Stance& s) const;
   Foothold foothold(const FootPose& p) const;
   std::uint64_t lattice_key(const FootPose& f) const;  // the lattice cell and heading bin of a foot
-  bool transition(const Stance& from, const StepDelta& step, Stance& to, double& cost) const;
   // What every step from one stance shares (the search tries the whole library from each): the
   // support foot's heading as cos and sin, and both soles.
   struct SupportFrame {

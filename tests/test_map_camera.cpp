@@ -523,7 +523,6 @@ TEST(MapCamera, ClockOffsetWithBoxesInViewLeavesOutWhatTheHeightMapRaises) {
 // 2.15 mm (docs/ARCHITECTURE.md).
 TEST(MapCamera, MountingRefinedFromATrackedObstacle) {
   const fs::path dir = fs::temp_directory_path() / "stepmap_mounting";
-  fs::remove_all(dir);
   std::string base;
   for (const unsigned seed : {2u, 3u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
