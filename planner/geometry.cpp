@@ -7,7 +7,11 @@
 namespace stepmap::planner {
 
 std::array<Vec2, 4> foot_corners(const FootPose& f, double length, double width) {
-  const double c = std::cos(f.theta), s = std::sin(f.theta);
+  return foot_corners(f, length, width, std::cos(f.theta), std::sin(f.theta));
+}
+
+std::array<Vec2, 4> foot_corners(const FootPose& f, double length, double width, double c,
+                                 double s) {
   const double hl = length / 2, hw = width / 2;
   auto at = [&](double a, double b) {
     return Vec2{f.x + c * a - s * b, f.y + s * a + c * b};

@@ -20,6 +20,9 @@ struct Vec2 {
 
 // Corners of a foot's sole rectangle, counter-clockwise.
 std::array<Vec2, 4> foot_corners(const FootPose& foot, double length, double width);
+// The same with the heading's cosine and sine given (the planner keeps them per heading bin).
+std::array<Vec2, 4> foot_corners(const FootPose& foot, double length, double width, double c,
+                                 double s);
 
 // Convex hull (counter-clockwise, no repeated points) of a point set.
 std::vector<Vec2> convex_hull(std::vector<Vec2> points);

@@ -108,6 +108,55 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   }
   // Snapping to the heading lattice can add up to half a bin to a step's turn.
   p.max_turn_ += M_PI / p.options_.heading_bins;
+  p.set_lattice_frame({});
+  p.sole_radius_ = 0.5 * std::hypot(p.robot_.foot_length, p.robot_.foot_width);
+  // Every swing and legs test has a limit of at least the lowest floor plus the step-over height.
+  p.terrain_.set_clearance_threshold(p.robot_.step_over_height);
+  // The library's steps on the lattice, from each heading bin of either support foot, in the
+  // lattice frame (a step's relation to its support does not depend on the frame).
+  {
+    const std::uint32_t bins = p.options_.heading_bins;
+    const double bin = 2 * M_PI / bins;
+    p.lattice_steps_.clear();
+    for (const Foot support : {Foot::Left, Foot::Right}) {
+      for (std::uint32_t b = 0; b < bins; ++b) {
+        const double theta = wrap_angle((b <= bins / 2 ? double(b) : double(b) - bins) * bin);
+        const double c = std::cos(theta), s = std::sin(theta);
+        const FootPose stand{0, 0, theta};
+        const auto stand_sole = sole_of(stand, p.robot_);
+        for (const StepDelta& step : p.robot_.steps) {
+          const FootPose exact = apply_step(stand, support, step, c, s);
+          LatticeStep ls;
+          ls.di = static_cast<std::int32_t>(std::llround(exact.x / q));
+          ls.dj = static_cast<std::int32_t>(std::llround(exact.y / q));
+          const long t = std::lround(exact.theta / bin);
+          ls.bin = static_cast<std::uint32_t>(((t % long(bins)) + long(bins)) % long(bins));
+          const std::uint32_t lb = ls.bin;
+          const double land_theta =
+              wrap_angle((lb <= bins / 2 ? double(lb) : double(lb) - bins) * bin);
+          const FootPose land{ls.di * q, ls.dj * q, land_theta};
+          // step_valid's envelope and overlap tests, and its cost, on these two poses.
+          const double dx = c * land.x + s * land.y;
+          double dy = -s * land.x + c * land.y;
+          double dt = wrap_angle(land.theta - theta);
+          const double lateral = dy;
+          if (support == Foot::Right) {
+            dy = -dy;
+            dt = -dt;
+          }
+          const bool in_envelope = dx >= p.envelope_lo_.dx - q && dx <= p.envelope_hi_.dx + q &&
+                                   dy >= p.envelope_lo_.dy - q && dy <= p.envelope_hi_.dy + q &&
+                                   dt >= p.envelope_lo_.dtheta - bin &&
+                                   dt <= p.envelope_hi_.dtheta + bin;
+          ls.ok = in_envelope && !polygons_overlap(sole_of(land, p.robot_), stand_sole);
+          ls.cost = p.options_.step_cost +
+                    p.options_.turn_cost * std::abs(wrap_angle(land.theta - theta)) +
+                    p.options_.side_cost * std::abs(std::abs(lateral) - p.robot_.stance_width);
+          p.lattice_steps_.push_back(ls);
+        }
+      }
+    }
+  }
   if (p.options_.free_space_heuristic) {
     // Over the map's extent from any goal on it: its diagonal.
     const GridSpec& g = p.terrain_.primary_grid();
@@ -130,9 +179,46 @@ FootPose FootstepPlanner::snap(const FootPose& f) const {
   const FootPose l = to_lattice_frame(f);
   const double u = std::round(l.x / q) * q;
   const double v = (std::round(l.y / q - lattice_row_offset_) + lattice_row_offset_) * q;
+  const long bins = options_.heading_bins;
+  const long t = ((std::lround(l.theta / bin) % bins) + bins) % bins;
+  return {lattice_frame_.x + lattice_cos_ * u - lattice_sin_ * v,
+          lattice_frame_.y + lattice_sin_ * u + lattice_cos_ * v, bin_theta_[std::size_t(t)]};
+}
+
+FootPose FootstepPlanner::lattice_pose(std::uint64_t key) const {
+  const double q = options_.lattice_xy;
+  const double u = static_cast<double>(static_cast<long>(key & 0xFFFFFFull) - (1l << 23)) * q;
+  const double v = (static_cast<double>(static_cast<long>((key >> 24) & 0xFFFFFFull) - (1l << 23)) +
+                    lattice_row_offset_) *
+                   q;
   return {lattice_frame_.x + lattice_cos_ * u - lattice_sin_ * v,
           lattice_frame_.y + lattice_sin_ * u + lattice_cos_ * v,
-          wrap_angle(lattice_frame_.theta + std::round(l.theta / bin) * bin)};
+          bin_theta_[std::size_t((key >> 48) & 0x7FFF)]};
+}
+
+bool FootstepPlanner::on_lattice(const FootPose& f) const {
+  const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
+  const FootPose l = to_lattice_frame(f);
+  const double fi = l.x / q, fj = l.y / q - lattice_row_offset_, fb = l.theta / bin;
+  return std::abs(fi - std::round(fi)) <= 1e-6 && std::abs(fj - std::round(fj)) <= 1e-6 &&
+         std::abs(fb - std::round(fb)) <= 1e-6;
+}
+
+void FootstepPlanner::set_lattice_frame(const FootPose& frame) {
+  lattice_frame_ = frame;
+  lattice_cos_ = std::cos(frame.theta);  // snap() and h() run for every new state
+  lattice_sin_ = std::sin(frame.theta);
+  const std::uint32_t bins = options_.heading_bins;
+  const double bin = 2 * M_PI / bins;
+  bin_theta_.resize(bins);
+  bin_cos_.resize(bins);
+  bin_sin_.resize(bins);
+  for (std::uint32_t b = 0; b < bins; ++b) {
+    const double t = b <= bins / 2 ? double(b) : double(b) - bins;
+    bin_theta_[b] = wrap_angle(frame.theta + t * bin);
+    bin_cos_[b] = std::cos(bin_theta_[b]);
+    bin_sin_[b] = std::sin(bin_theta_[b]);
+  }
 }
 
 Stance FootstepPlanner::snap(const Stance& s) const {
@@ -166,7 +252,10 @@ void FootstepPlanner::forget_footholds() const {
 }
 
 Foothold FootstepPlanner::foothold(const FootPose& f) const {
-  const std::uint64_t key = lattice_key(f);
+  return foothold(f, lattice_key(f));
+}
+
+Foothold FootstepPlanner::foothold(const FootPose& f, std::uint64_t key) const {
   // Doubling rehashes the whole cache (ms at 10^6 entries): in the search's last 5 ms before its
   // deadline it waits until the table is 7/8 full.
   if (2 * (foothold_count_ + 1) > foothold_slots_.size() &&
@@ -216,12 +305,9 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
              goal_in.left.theta};
   }
   const FootPose old_frame = lattice_frame_;
-  const double old_cos = lattice_cos_, old_sin = lattice_sin_;
-  lattice_frame_ = frame;
+  set_lattice_frame(frame);
   if (free_space_)
     lattice_row_offset_ = 0.5 * FreeSpaceCost::row_shift(robot_.stance_width, options_.lattice_xy);
-  lattice_cos_ = std::cos(frame.theta);  // snap() and h() run for every new state
-  lattice_sin_ = std::sin(frame.theta);
   Stance goal = snap(goal_in);
   if (free_space_ && nominal) {
     const double v = FreeSpaceCost::goal_sole_y(robot_.stance_width, options_.lattice_xy);
@@ -229,9 +315,7 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
     goal.right = {frame.x + lattice_sin_ * v, frame.y - lattice_cos_ * v, frame.theta};
   }
   auto restore = [&] {
-    lattice_frame_ = old_frame;
-    lattice_cos_ = old_cos;
-    lattice_sin_ = old_sin;
+    set_lattice_frame(old_frame);
   };
   for (Foot f : {Foot::Left, Foot::Right}) {
     const Foothold fh = terrain_.foothold(goal.foot(f), robot_);
@@ -330,6 +414,25 @@ double FootstepPlanner::steps_to_pose_lower_bound(double distance, double turn,
 }
 
 double FootstepPlanner::h(const Stance& s) const {
+  const FootPose& foot = s.foot(s.support);
+  if (on_lattice(foot)) return h_lattice(s, lattice_key(foot));
+  // Off the lattice (a start or seed the goal's new frame left off it): the reach that allows for
+  // rounding anywhere, and no table.
+  return h_core(s, std::cos(foot.theta), std::sin(foot.theta), step_reach(), -1.0);
+}
+
+double FootstepPlanner::h_lattice(const Stance& s, std::uint64_t key) const {
+  const std::size_t b = (key >> 48) & 0x7FFF;
+  if (!free_space_goal_) return h_core(s, bin_cos_[b], bin_sin_[b], step_reach(), -1.0);
+  // A state on the goal-frame lattice gets the lattice's exact reach and the free-space table.
+  const long i = static_cast<long>(key & 0xFFFFFFull) - (1l << 23);
+  const long j = static_cast<long>((key >> 24) & 0xFFFFFFull) - (1l << 23);
+  const double table = free_space_->at(s.support, i, j, static_cast<long>(b));
+  return h_core(s, bin_cos_[b], bin_sin_[b], lattice_reach_, table);
+}
+
+double FootstepPlanner::h_core(const Stance& s, double c, double sn, const StepReach& reach,
+                               double table) const {
   const Foot last = s.support;
   const FootPose& foot = s.foot(last);
   const double field = field_.lower_bound(foot.x, foot.y);
@@ -340,38 +443,21 @@ double FootstepPlanner::h(const Stance& s) const {
   // (a segment no wall crosses: the legs' test), its bound changes by at most 1.06 L plus four
   // cells (the octile path along the segment's cells over the grid factor, and a cell at each
   // end). Counted over that, it stays consistent too, so weighted A* keeps its bound without
-  // re-expansions.
+  // re-expansions. The larger of those and the free-space table where it applies (`table`, < 0
+  // where not).
   const double straight = std::min(std::hypot(foot.x - goal_.left.x, foot.y - goal_.left.y),
                                    std::hypot(foot.x - goal_.right.x, foot.y - goal_.right.y));
   const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
   const double cell = terrain_.primary_grid().resolution;
-  auto by_field = [&](const StepReach& r) {
-    return options_.step_cost * std::max(0.0, field - options_.goal_tolerance_xy) /
-           (1.06 * r.one + 4 * cell);
-  };
-  double mx = 0, my = 0;
-  virtual_midpoint(last, foot, robot_.stance_width, mx, my);
+  const double by_field = options_.step_cost * std::max(0.0, field - options_.goal_tolerance_xy) /
+                          (1.06 * reach.one + 4 * cell);
+  // The virtual midpoint (virtual_midpoint(), with the heading's cosine and sine given).
+  const double k = (last == Foot::Left ? 0.5 : -0.5) * robot_.stance_width;
+  const double mx = foot.x + k * sn, my = foot.y - k * c;
   const double mid = std::min(std::hypot(mx - goal_mid_[0].x, my - goal_mid_[0].y),
                               std::hypot(mx - goal_mid_[1].x, my - goal_mid_[1].y));
-  const StepCosts costs = step_costs();
-  const double w = robot_.stance_width;
-  if (!free_space_goal_)
-    return std::max(steps_lower_bound(straight, mid, turn, costs, step_reach(), w),
-                    by_field(step_reach()));
-  // A state on the goal-frame lattice (the start and seeds may lie off it) gets the lattice's
-  // exact reach and the free-space table.
-  const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
-  const FootPose l = to_lattice_frame(foot);
-  const double fi = l.x / q, fj = l.y / q - lattice_row_offset_, fb = l.theta / bin;
-  const double ri = std::round(fi), rj = std::round(fj), rb = std::round(fb);
-  if (std::abs(fi - ri) > 1e-6 || std::abs(fj - rj) > 1e-6 || std::abs(fb - rb) > 1e-6)
-    return std::max(steps_lower_bound(straight, mid, turn, costs, step_reach(), w),
-                    by_field(step_reach()));
-  const long bins = options_.heading_bins;
-  const long b = ((static_cast<long>(rb) % bins) + bins) % bins;
-  const double table = free_space_->at(last, static_cast<long>(ri), static_cast<long>(rj), b);
-  return std::max({steps_lower_bound(straight, mid, turn, costs, lattice_reach_, w),
-                   by_field(lattice_reach_), table});
+  return std::max({steps_lower_bound(straight, mid, turn, step_costs(), reach, robot_.stance_width),
+                   by_field, table});
 }
 
 bool FootstepPlanner::at_goal(const Stance& s) const {
@@ -409,12 +495,13 @@ Result<Stance> FootstepPlanner::lattice_stance(const Stance& in) const {
 
 std::vector<std::pair<Stance, double>> FootstepPlanner::successors(const Stance& s) const {
   std::vector<std::pair<Stance, double>> out;
-  const SupportFrame frame = support_frame(s);
-  for (const StepDelta& step : robot_.steps) {
-    Stance next;
-    double cost = 0;
-    if (transition(s, frame, landing(s, frame, step), next, cost)) out.push_back({next, cost});
-  }
+  const FootPose& support = s.foot(s.support);
+  const std::uint64_t key = lattice_key(support);
+  expand(
+      s, on_lattice(support) ? &key : nullptr, [](std::uint64_t) { return false; },
+      [&](const Stance& next, double cost, std::uint64_t) {
+        out.push_back({next, cost});
+      });
   return out;
 }
 
@@ -471,7 +558,6 @@ bool FootstepPlanner::step_valid(const Stance& from, const SupportFrame& frame, 
   const Foot support = from.support;
   if (to.foot != other(support)) return false;
   const FootPose& stand = from.foot(support);
-  const double z_stand = from.z(support), z_lift = from.z(to.foot);
   const double c = frame.c, s = frame.s;
   // Within the kinematic envelope of the step library (a closing step is not a library step):
   // the landing pose in the support foot's frame, mirrored for right support, inside the
@@ -495,22 +581,7 @@ bool FootstepPlanner::step_valid(const Stance& from, const SupportFrame& frame, 
   const std::array<Vec2, 4> land = sole_of(to.pose, robot_);
   if (polygons_overlap(land, frame.stand_sole)) return false;
   const Foothold fh = foothold(to.pose);
-  if (!fh.ok) return false;
-  if (fh.z - z_stand > robot_.max_step_up + 1e-9 || z_stand - fh.z > robot_.max_step_down + 1e-9)
-    return false;
-  // The swing, from where the foot stands to where it lands, passes only over what is lower than
-  // the clearance above the higher of the two.
-  std::array<Vec2, 8> sweep;
-  std::array<Vec2, 16> hull_scratch;
-  std::copy(frame.lift_sole.begin(), frame.lift_sole.end(), sweep.begin());
-  std::copy(land.begin(), land.end(), sweep.begin() + 4);
-  const double swing_top = std::max(z_lift, fh.z) + robot_.step_over_height;
-  if (terrain_.exceeds(convex_hull(std::span(sweep), std::span(hull_scratch)), swing_top + 1e-9))
-    return false;
-  // The legs do not straddle anything the feet could not pass over.
-  const Vec2 legs[2] = {{stand.x, stand.y}, {to.pose.x, to.pose.y}};
-  if (terrain_.exceeds(legs, std::max(z_stand, fh.z) + robot_.step_over_height + 1e-9))
-    return false;
+  if (!landing_clear(from, frame, to.pose, land, fh)) return false;
   if (cost) {
     // The step's turn and width are measured against the support foot, as the library is.
     const double lx = -s * (to.pose.x - stand.x) + c * (to.pose.y - stand.y);  // lateral offset
@@ -523,11 +594,97 @@ bool FootstepPlanner::step_valid(const Stance& from, const SupportFrame& frame, 
   return true;
 }
 
+bool FootstepPlanner::landing_clear(const Stance& from, const SupportFrame& frame,
+                                    const FootPose& landed, const std::array<Vec2, 4>& land,
+                                    const Foothold& fh) const {
+  const Foot support = from.support;
+  const FootPose& stand = from.foot(support);
+  const double z_stand = from.z(support), z_lift = from.z(other(support));
+  if (!fh.ok) return false;
+  if (fh.z - z_stand > robot_.max_step_up + 1e-9 || z_stand - fh.z > robot_.max_step_down + 1e-9)
+    return false;
+  // The swing, from where the foot stands to where it lands, passes only over what is lower than
+  // the clearance above the higher of the two.
+  const double swing_top = std::max(z_lift, fh.z) + robot_.step_over_height;
+  // Both soles, and so their hull, lie within the disk about the midway point of their centres
+  // that reaches a sole's half diagonal past each: where the terrain's clearance layer shows open
+  // floor over that disk, the exact test is not needed (most of the floor).
+  const FootPose& lift = from.foot(other(support));
+  const double sdx = landed.x - lift.x, sdy = landed.y - lift.y;
+  if (!terrain_.clear_within(0.5 * (lift.x + landed.x), 0.5 * (lift.y + landed.y),
+                             0.5 * std::sqrt(sdx * sdx + sdy * sdy) + sole_radius_,
+                             swing_top + 1e-9)) {
+    std::array<Vec2, 8> sweep;
+    std::array<Vec2, 16> hull_scratch;
+    std::copy(frame.lift_sole.begin(), frame.lift_sole.end(), sweep.begin());
+    std::copy(land.begin(), land.end(), sweep.begin() + 4);
+    if (terrain_.exceeds(convex_hull(std::span(sweep), std::span(hull_scratch)), swing_top + 1e-9))
+      return false;
+  }
+  // The legs do not straddle anything the feet could not pass over.
+  const double legs_top = std::max(z_stand, fh.z) + robot_.step_over_height + 1e-9;
+  const double ldx = landed.x - stand.x, ldy = landed.y - stand.y;
+  if (!terrain_.clear_within(0.5 * (stand.x + landed.x), 0.5 * (stand.y + landed.y),
+                             0.5 * std::sqrt(ldx * ldx + ldy * ldy), legs_top)) {
+    const Vec2 legs[2] = {{stand.x, stand.y}, {landed.x, landed.y}};
+    if (terrain_.exceeds(legs, legs_top)) return false;
+  }
+  return true;
+}
+
+template <class Skip, class Visit>
+void FootstepPlanner::expand(const Stance& from, const std::uint64_t* support_key, Skip&& skip,
+                             Visit&& visit) const {
+  const Foot swing = other(from.support);
+  const SupportFrame frame = support_frame(from);
+  auto land_on = [&](const FootPose& landed, double z) {
+    Stance next = from;
+    next.support = swing;
+    next.foot(swing) = landed;
+    next.z(swing) = z;
+    return next;
+  };
+  if (!support_key) {
+    for (const StepDelta& step : robot_.steps) {
+      const FootPose landed = landing(from, frame, step);
+      const std::uint64_t key = lattice_key(landed);
+      if (skip(key)) continue;
+      Stance next;
+      double cost = 0;
+      if (transition(from, frame, landed, next, cost)) visit(next, cost, key);
+    }
+    return;
+  }
+  // On the lattice: each step's landing key in integers, its envelope, overlap and cost looked up.
+  const std::uint64_t k = *support_key;
+  const std::uint64_t i = k & 0xFFFFFFull, j = (k >> 24) & 0xFFFFFFull;
+  const std::size_t b = (k >> 48) & 0x7FFF;
+  const std::size_t n = robot_.steps.size();
+  const LatticeStep* steps =
+      &lattice_steps_[(std::size_t(from.support) * options_.heading_bins + b) * n];
+  for (std::size_t s = 0; s < n; ++s) {
+    const LatticeStep& st = steps[s];
+    if (!st.ok) continue;
+    const std::uint64_t key = ((i + std::uint64_t(std::int64_t(st.di))) & 0xFFFFFFull) |
+                              (((j + std::uint64_t(std::int64_t(st.dj))) & 0xFFFFFFull) << 24) |
+                              (std::uint64_t(st.bin) << 48);
+    if (skip(key)) continue;
+    const FootPose landed = lattice_pose(key);
+    const std::array<Vec2, 4> land = foot_corners(landed, robot_.foot_length, robot_.foot_width,
+                                                  bin_cos_[st.bin], bin_sin_[st.bin]);
+    const Foothold fh = foothold(landed, key);
+    if (!landing_clear(from, frame, landed, land, fh)) continue;
+    visit(land_on(landed, fh.z), st.cost, key);
+  }
+}
+
 struct FootstepPlanner::StanceGoal {
   const FootstepPlanner& p;
   // h, and the term w added to g to order OPEN: here epsilon h.
-  void estimate(const Stance& s, double epsilon, double& h, double& w) const {
-    h = p.h(s);
+  // `key`: the last-placed foot's lattice key when the state lies on the lattice, else null.
+  void estimate(const Stance& s, const std::uint64_t* key, double epsilon, double& h,
+                double& w) const {
+    h = key ? p.h_lattice(s, *key) : p.h(s);
     w = epsilon * h;
   }
   bool close(const Stance& s, std::vector<Footstep>* steps, double& cost) const {
@@ -568,7 +725,7 @@ struct FootstepPlanner::RejoinGoal {
   // known cost: weighting that too would draw a weighted search to the targets nearest the goal,
   // however long the way round to them. w <= epsilon h still holds (take the target that gives
   // h), which is all the weighted bound needs.
-  void estimate(const Stance& s, double epsilon, double& h, double& w) const {
+  void estimate(const Stance& s, const std::uint64_t*, double epsilon, double& h, double& w) const {
     const FootPose& f = s.foot(s.support);
     const double tol_xy = p.options_.goal_tolerance_xy, tol_theta = p.options_.goal_tolerance_theta;
     h = w = kInf;
@@ -625,6 +782,7 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     double w;  // what orders OPEN: f = g + w, with w <= epsilon h
     std::uint32_t parent;
     bool closed;
+    bool on_lattice;  // the last-placed foot lies on the lattice (all but a start or seed off it)
   };
   PlanResult out;
   out.start = start;
@@ -671,8 +829,13 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
   const double stop_at = options_.deadline_s - std::min(0.0015, 0.05 * options_.deadline_s);
   // Adds or improves a state; returns its node, or -1 when it is dead (unreachable goal, or it
   // cannot beat the incumbent).
-  auto add = [&](const Stance& s, double g, std::uint32_t parent) -> std::int64_t {
-    const StanceKey k = key_of(s);
+  // `lattice`: the last-placed foot's lattice key, when the caller knows it lies on the lattice.
+  auto add = [&](const Stance& s, double g, std::uint32_t parent,
+                 const std::uint64_t* lattice) -> std::int64_t {
+    const StanceKey k =
+        lattice ? StanceKey{*lattice | (std::uint64_t(s.support) << 63),
+                            options_.stance_states ? foot_bits(s.foot(other(s.support))) : 0}
+                : key_of(s);
     const std::uint32_t found = slot_of(k);
     if (found != kEmpty) {
       Node& n = nodes[found];
@@ -688,10 +851,10 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
       return found;
     }
     double hv = 0, wv = 0;
-    goal.estimate(s, epsilon, hv, wv);
+    goal.estimate(s, lattice, epsilon, hv, wv);
     if (!std::isfinite(hv)) return -1;
     if (g + hv >= incumbent_cost) return -1;  // cannot beat the plan we already have
-    nodes.push_back({s, k, g, hv, wv, parent, false});
+    nodes.push_back({s, k, g, hv, wv, parent, false, lattice != nullptr});
     const std::uint32_t id = static_cast<std::uint32_t>(nodes.size() - 1);
     // Growing the index rehashes every state (a few ms at 10^5 states): within 5 ms of the
     // deadline it is put off (the table may fill to 7/8) and the search ends instead, so that the
@@ -708,12 +871,18 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     return id;
   };
 
-  std::int64_t chain = add(start, 0.0, kNoParent);
+  // A start or seed lies on the lattice unless the goal's new frame moved the lattice off it.
+  auto add_given = [&](const Stance& s, double g, std::uint32_t parent) {
+    const FootPose& f = s.foot(s.support);
+    const std::uint64_t key = lattice_key(f);
+    return add(s, g, parent, on_lattice(f) ? &key : nullptr);
+  };
+  std::int64_t chain = add_given(start, 0.0, kNoParent);
   // Seeds are the stances along the still-valid part of the previous plan, each the child of the
   // one before, so a search that continues from the last seed yields a whole plan.
   for (const auto& [s, g] : seeds) {
     if (chain < 0) break;
-    chain = add(s, g, static_cast<std::uint32_t>(chain));
+    chain = add_given(s, g, static_cast<std::uint32_t>(chain));
   }
 
   std::uint32_t best = 0;  // the node closest to the goal, for a partial plan
@@ -763,26 +932,20 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     }
     const Stance here = n.stance;
     const double g = n.g;
-    const Foot swing = other(here.support);
-    const SupportFrame frame = support_frame(here);
-    for (const StepDelta& step : robot_.steps) {
-      const FootPose landed = landing(here, frame, step);
-      // A landing whose state is already as cheap as this step could make it (every step costs at
-      // least step_cost), or already expanded under weighted A* (no re-expansions), is skipped
-      // before its foothold and swing are checked: most successors on a lattice are such.
-      if (!options_.stance_states) {
-        const std::uint32_t known =
-            slot_of(StanceKey{lattice_key(landed) | (std::uint64_t(swing) << 63), 0});
-        if (known != kEmpty &&
-            ((nodes[known].closed && epsilon > 1.0) || nodes[known].g <= g + options_.step_cost)) {
-          continue;
-        }
-      }
-      Stance next;
-      double cost = 0;
-      if (!transition(here, frame, landed, next, cost)) continue;
-      add(next, g + cost, id);
-    }
+    const std::uint64_t swing_bit = std::uint64_t(other(here.support)) << 63;
+    const std::uint64_t here_key = n.key.a & ~(1ull << 63);
+    // A landing whose state is already as cheap as this step could make it (every step costs at
+    // least step_cost), or already expanded under weighted A* (no re-expansions), is skipped
+    // before its foothold and swing are checked: most successors on a lattice are such.
+    auto skip = [&](std::uint64_t key) {
+      if (options_.stance_states) return false;
+      const std::uint32_t known = slot_of(StanceKey{key | swing_bit, 0});
+      return known != kEmpty &&
+             ((nodes[known].closed && epsilon > 1.0) || nodes[known].g <= g + options_.step_cost);
+    };
+    expand(
+        here, n.on_lattice ? &here_key : nullptr, skip,
+        [&](const Stance& next, double cost, std::uint64_t key) { add(next, g + cost, id, &key); });
   }
   out.states = nodes.size();
   defer_growth_ = false;
@@ -882,10 +1045,14 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
     return out;
   }
   // Where along the previous plan the robot stands: the stance after step k.
-  // The robot lands a little off the plan and then snaps to the lattice: a neighbouring node is
-  // still the planned one.
-  const double same_xy = std::max(0.02, 1.5 * options_.lattice_xy);
-  const double same_theta = std::max(0.09, 0.75 * 2 * M_PI / options_.heading_bins);
+  // The robot lands a little off the plan (a centimetre, a degree or two) and then snaps to the
+  // lattice, which a moved goal may have moved (with the free-space table it lies in the goal's
+  // frame): the planned pose snapped to the old lattice and the real one to the new may then lie
+  // a cell diagonal and a heading bin apart, and it is still the planned node. Matching decides
+  // only where reuse starts; every reused step is checked again from the real stance.
+  const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
+  const double same_xy = std::max(0.02, q * M_SQRT2 + 0.01);
+  const double same_theta = std::max(0.09, bin + 0.03);
   auto same = [&](const FootPose& a, const FootPose& b) {
     return std::hypot(a.x - b.x, a.y - b.y) < same_xy &&
            std::abs(wrap_angle(a.theta - b.theta)) < same_theta;

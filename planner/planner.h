@@ -149,6 +149,10 @@ class FootstepPlanner {
   // distance, and the turn) and the free-space table where it applies (a state on the lattice,
   // the goal a nominal stance).
   double h(const Stance& s) const;
+  // h of a state on the lattice, its last-placed foot's lattice key given: the same value, without
+  // the trigonometry and the rounding (the key holds the cell and the heading bin).
+  double h_lattice(const Stance& s, std::uint64_t key) const;
+  double h_core(const Stance& s, double c, double sn, const StepReach& reach, double table) const;
   // The lattice frame's coordinates of a pose: (x, y) along and across its heading, theta from it.
   FootPose to_lattice_frame(const FootPose& p) const;
   StepCosts step_costs() const;
@@ -163,6 +167,12 @@ class FootstepPlanner {
   std::string stand(Stance& s) const;
   Foothold foothold(const FootPose& p) const;
   std::uint64_t lattice_key(const FootPose& f) const;  // the lattice cell and heading bin of a foot
+  // The pose of a lattice key's cell and heading bin (what snap() gives for poses of that key).
+  FootPose lattice_pose(std::uint64_t key) const;
+  // Whether a pose lies on the lattice (snap() leaves it where it is).
+  bool on_lattice(const FootPose& f) const;
+  void set_lattice_frame(const FootPose& frame);
+  Foothold foothold(const FootPose& p, std::uint64_t key) const;
   // What every step from one stance shares (the search tries the whole library from each): the
   // support foot's heading as cos and sin, and both soles.
   struct SupportFrame {
@@ -175,6 +185,17 @@ class FootstepPlanner {
   // The stance after stepping onto `landed` (a landing above) and its cost, if the step is valid.
   bool transition(const Stance& from, const SupportFrame& frame, const FootPose& landed, Stance& to,
                   double& cost) const;
+  // Every valid step from `from`, in library order: skip(landing key) is asked first (true: not
+  // wanted, before any check), then visit(next stance, cost, landing key). `support_key`: the
+  // lattice key of from's support foot when it lies on the lattice (then the steps come from
+  // lattice_steps_, in integers), else null.
+  template <class Skip, class Visit>
+  void expand(const Stance& from, const std::uint64_t* support_key, Skip&& skip,
+              Visit&& visit) const;
+  // What a step checks of the map once the landing is known: its foothold (by lattice key), the
+  // step's rise or drop, the swing and the legs. Gives the landing's height.
+  bool landing_clear(const Stance& from, const SupportFrame& frame, const FootPose& landed,
+                     const std::array<Vec2, 4>& land, const Foothold& fh) const;
   // step_valid with the frame of `from`; also gives the landing's height (its foothold's z).
   bool step_valid(const Stance& from, const SupportFrame& frame, const Footstep& to, double* cost,
                   double* landed_z = nullptr) const;
@@ -213,6 +234,22 @@ class FootstepPlanner {
   // midpoint and heading (set_goal).
   FootPose lattice_frame_{};
   double lattice_cos_ = 1, lattice_sin_ = 0;
+  // Each heading bin's world heading, and its cosine and sine, for the current lattice frame:
+  // poses on the lattice take their heading from here, so a bin's trigonometry is done once.
+  std::vector<double> bin_theta_, bin_cos_, bin_sin_;
+  // A library step from a support foot on the lattice at heading bin b (of the lattice frame)
+  // lands at fixed offsets, whatever the cell: di, dj cells and heading bin `bin` (the lattice's
+  // rounding of the exact landing). Whether it lies within the library's envelope and clear of
+  // the support sole, and its cost, depend on the two poses' relation alone, so they are decided
+  // here once. [(support * heading_bins + b) * steps + k]
+  struct LatticeStep {
+    std::int32_t di = 0, dj = 0;
+    std::uint32_t bin = 0;
+    bool ok = false;
+    double cost = 0;
+  };
+  std::vector<LatticeStep> lattice_steps_;
+  double sole_radius_ = 0;         // half the sole's diagonal [m]
   double lattice_row_offset_ = 0;  // rows at y = (j + offset) q in the frame: 0 or 1/2
   double reach_ = 0;               // the farthest a step lands from the support foot [m]
   double reach2_ = 0;              // the farthest the same foot lands after two steps [m]

@@ -173,6 +173,123 @@ void Terrain::refresh(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std:
     }
   }
   rebuild_pyramid();  // a few ms on large maps; a map change is rarer than a plan
+  if (!std::isnan(clearance_above_)) update_clearance(i0, j0, i1, j1);
+}
+
+namespace {
+
+// The exact 1D squared distance transform (lower envelope of parabolas, after Felzenszwalb and
+// Huttenlocher): out[q] = min_p (q - p)^2 + f[p], over n samples; v, z are scratch of n and n + 1.
+void squared_distance_1d(const float* f, std::size_t n, float* out, std::vector<long>& v,
+                         std::vector<double>& z) {
+  constexpr double kBig = 1e30;
+  v.resize(n);
+  z.resize(n + 1);
+  long k = -1;
+  for (long q = 0; q < long(n); ++q) {
+    if (!(f[q] < kBig)) continue;  // no source here
+    double s = -kBig;
+    while (k >= 0) {
+      const long p = v[std::size_t(k)];
+      s = ((f[q] + double(q) * q) - (f[p] + double(p) * p)) / (2.0 * double(q - p));
+      if (s > z[std::size_t(k)]) break;
+      --k;
+    }
+    ++k;
+    v[std::size_t(k)] = q;
+    z[std::size_t(k)] = k == 0 ? -kBig : s;
+    z[std::size_t(k) + 1] = kBig;
+  }
+  if (k < 0) {
+    std::fill(out, out + n, static_cast<float>(kBig));
+    return;
+  }
+  long m = 0;
+  for (long q = 0; q < long(n); ++q) {
+    while (z[std::size_t(m) + 1] < double(q)) ++m;
+    const long p = v[std::size_t(m)];
+    out[q] = static_cast<float>(double(q - p) * double(q - p) + f[p]);
+  }
+}
+
+}  // namespace
+
+void Terrain::set_clearance_threshold(double above_floor) {
+  clearance_above_ = above_floor;
+  const GridSpec& g = primary_grid();
+  clearance_.assign(g.cell_count(), 0.0f);
+  lowest_ = std::numeric_limits<double>::quiet_NaN();  // forces the whole grid
+  update_clearance(0, 0, g.width - 1, g.height - 1);
+}
+
+void Terrain::update_clearance(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
+                               std::uint32_t j1) {
+  const GridSpec& g = primary_grid();
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const float h : obstacle_) {
+    if (std::isfinite(h)) lowest = std::min(lowest, double(h));
+  }
+  if (!std::isfinite(lowest)) lowest = 0;  // nothing passable: every cell counts as high
+  if (lowest != lowest_) {                 // the threshold moved: all of it (NaN: the first build)
+    i0 = j0 = 0;
+    i1 = g.width - 1;
+    j1 = g.height - 1;
+  }
+  lowest_ = lowest;
+  clearance_limit_ = lowest + clearance_above_;
+  const long cap = static_cast<long>(std::ceil(kClearanceCap / g.resolution)) + 1;
+  // Cells within the cap of the box change; the sources that can reach them lie within the cap
+  // of those.
+  auto clip = [](long v, long hi) {
+    return std::clamp<long>(v, 0, hi);
+  };
+  const long ri0 = clip(long(i0) - cap, long(g.width) - 1),
+             ri1 = clip(long(i1) + cap, long(g.width) - 1);
+  const long rj0 = clip(long(j0) - cap, long(g.height) - 1),
+             rj1 = clip(long(j1) + cap, long(g.height) - 1);
+  const long wi0 = clip(ri0 - cap, long(g.width) - 1), wi1 = clip(ri1 + cap, long(g.width) - 1);
+  const long wj0 = clip(rj0 - cap, long(g.height) - 1), wj1 = clip(rj1 + cap, long(g.height) - 1);
+  const std::size_t w = std::size_t(wi1 - wi0 + 1), h = std::size_t(wj1 - wj0 + 1);
+  std::vector<float> d(w * h), col(h), out(std::max(w, h));
+  std::vector<long> v;
+  std::vector<double> z;
+  for (std::size_t y = 0; y < h; ++y) {
+    for (std::size_t x = 0; x < w; ++x) {
+      const double hv =
+          obstacle_[g.index(std::uint32_t(wi0 + long(x)), std::uint32_t(wj0 + long(y)))];
+      d[y * w + x] = hv > clearance_limit_ ? 0.0f : 1e30f;
+    }
+  }
+  for (std::size_t x = 0; x < w; ++x) {  // columns
+    for (std::size_t y = 0; y < h; ++y) col[y] = d[y * w + x];
+    squared_distance_1d(col.data(), h, out.data(), v, z);
+    for (std::size_t y = 0; y < h; ++y) d[y * w + x] = out[y];
+  }
+  for (std::size_t y = 0; y < h; ++y) {  // rows
+    squared_distance_1d(&d[y * w], w, out.data(), v, z);
+    std::copy(out.begin(), out.begin() + long(w), d.begin() + long(y * w));
+  }
+  const float capped = static_cast<float>(kClearanceCap);
+  for (long j = rj0; j <= rj1; ++j) {
+    for (long i = ri0; i <= ri1; ++i) {
+      const float sq = d[std::size_t(j - wj0) * w + std::size_t(i - wi0)];
+      clearance_[g.index(std::uint32_t(i), std::uint32_t(j))] =
+          std::min(capped, static_cast<float>(std::sqrt(double(sq)) * g.resolution));
+    }
+  }
+}
+
+bool Terrain::clear_within(double x, double y, double radius, double limit) const {
+  if (clearance_.empty() || limit < clearance_limit_) return false;
+  const GridSpec& g = primary_grid();
+  if (x - radius < g.x0 || y - radius < g.y0 || x + radius > g.x0 + g.width_m() ||
+      y + radius > g.y0 + g.height_m())
+    return false;
+  std::uint32_t i = 0, j = 0;
+  if (!cell_of(g, x, y, i, j)) return false;
+  // The point is within half a cell diagonal of its cell's centre, and a high cell's square within
+  // half a diagonal of its own; the layer's distances are centre to centre.
+  return clearance_[g.index(i, j)] > radius + g.resolution * M_SQRT2;
 }
 
 bool Terrain::compute_standable(std::uint32_t i, std::uint32_t j) const {

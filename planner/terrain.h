@@ -57,6 +57,17 @@ class Terrain {
   // into blocks that are both too high and touched by the region.
   bool exceeds(std::span<const Vec2> region, double limit) const;
 
+  // The clearance layer: per primary-grid cell, how far its centre is from the nearest cell centre
+  // with H above the map's lowest H plus `above_floor` (capped at kClearanceCap). A planner sets
+  // it to its robot's step-over height: every swing and legs test it makes has a limit at least
+  // that high (the feet stand on cells no lower than the lowest), so where the layer shows open
+  // floor around a region, the region cannot exceed the limit and the exact test is not needed.
+  static constexpr double kClearanceCap = 0.6;  // [m]
+  void set_clearance_threshold(double above_floor);
+  // True only when nothing within `radius` of (x, y) has H above `limit` and the disk lies inside
+  // the maps: then exceeds() is false for any region inside the disk. False says nothing.
+  bool clear_within(double x, double y, double radius, double limit) const;
+
   // Per-cell facts on the primary grid (other maps sampled at the cell centre), precomputed.
   bool standable_cell(std::uint32_t i, std::uint32_t j) const {
     return standable_[primary_grid().index(i, j)] != 0;
@@ -80,8 +91,15 @@ class Terrain {
   void rebuild_pyramid();
   bool exceeds_block(const ConvexShape& region, double limit, std::size_t level, std::uint32_t bi,
                      std::uint32_t bj) const;
-  std::vector<std::uint8_t> standable_;  // per primary-grid cell
-  std::vector<float> obstacle_;          // H per primary-grid cell (+inf: unpassable)
+  // Recomputes the clearance layer in a cell box (grown by the cap); the whole grid when the
+  // lowest H moved.
+  void update_clearance(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1);
+  double clearance_above_ = std::numeric_limits<double>::quiet_NaN();  // NaN: no layer
+  double clearance_limit_ = std::numeric_limits<double>::infinity();   // lowest H + above
+  double lowest_ = 0;                                                  // the lowest finite H
+  std::vector<float> clearance_;                                       // [m] per cell
+  std::vector<std::uint8_t> standable_;                                // per primary-grid cell
+  std::vector<float> obstacle_;  // H per primary-grid cell (+inf: unpassable)
   // Level k holds the max of H over blocks of 2^k x 2^k cells; level 0 is obstacle_ itself.
   struct Level {
     std::uint32_t width = 0, height = 0;

@@ -718,6 +718,136 @@ TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
   }
 }
 
+// The clearance layer (Terrain::clear_within) lets the planner skip its exact swing and legs
+// tests: it must never call a disk clear that touches a cell above the limit or leaves the map,
+// after local edits as after a build (and when an edit lowers the floor, which moves its
+// threshold). And it must fire in open floor, or it saves nothing.
+TEST(Terrain, ClearanceLayerNeverHidesAnObstacle) {
+  for (const std::uint64_t seed : test::test_seeds({5})) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    test::Prng rng(seed);
+    HeightMap hm = HeightMap::filled(GridSpec{0, 0, 0.02, 100, 75}, 0.0f);
+    auto add_box = [&](float height) {
+      const double x = rng.uniform(0, 1.9), y = rng.uniform(0, 1.4);
+      test::raise(hm, x, y, x + rng.uniform(0.02, 0.3), y + rng.uniform(0.02, 0.3), height);
+    };
+    for (int k = 0; k < 8; ++k) add_box(static_cast<float>(rng.uniform(0.02, 0.3)));
+    hm.at(70, 20) = NAN;  // unknown: never passable
+    auto made = planner::Terrain::create(std::nullopt, hm);
+    ASSERT_TRUE(made.ok());
+    planner::Terrain terrain = std::move(made.value());
+    const double above = 0.1;
+    terrain.set_clearance_threshold(above);
+    auto cell_height = [&](std::uint32_t i, std::uint32_t j) {
+      const float v = terrain.heights()->at(i, j);
+      return std::isfinite(v) ? double(v) : INFINITY;
+    };
+    auto check = [&](const char* when) {
+      const GridSpec& g = terrain.heights()->grid;
+      double lowest = INFINITY;
+      for (float v : terrain.heights()->height)
+        if (std::isfinite(v)) lowest = std::min(lowest, double(v));
+      int clear = 0;
+      for (int n = 0; n < 4000; ++n) {
+        const double x = rng.uniform(-0.1, 2.1), y = rng.uniform(-0.1, 1.6);
+        const double r = rng.uniform(0.01, 0.5);
+        const double limit = lowest + above + rng.uniform(0.0, 0.3);
+        if (!terrain.clear_within(x, y, r, limit)) continue;
+        ++clear;
+        ASSERT_TRUE(x - r >= g.x0 && y - r >= g.y0 && x + r <= g.x0 + g.width_m() &&
+                    y + r <= g.y0 + g.height_m())
+            << when << ": a disk leaving the map called clear";
+        const auto lo_i = std::uint32_t(std::max(0.0, (x - r - g.x0) / g.resolution - 1));
+        const auto lo_j = std::uint32_t(std::max(0.0, (y - r - g.y0) / g.resolution - 1));
+        for (std::uint32_t j = lo_j; j < g.height && g.y0 + j * g.resolution <= y + r; ++j) {
+          for (std::uint32_t i = lo_i; i < g.width && g.x0 + i * g.resolution <= x + r; ++i) {
+            // The disk's distance to the cell's square.
+            const double cx = std::clamp(x, g.x0 + i * g.resolution, g.x0 + (i + 1) * g.resolution);
+            const double cy = std::clamp(y, g.y0 + j * g.resolution, g.y0 + (j + 1) * g.resolution);
+            if (std::hypot(x - cx, y - cy) > r) continue;
+            ASSERT_LE(cell_height(i, j), limit)
+                << when << ": disk at " << x << ", " << y << " radius " << r << " limit " << limit
+                << " called clear over cell " << i << ", " << j;
+          }
+        }
+      }
+      EXPECT_GT(clear, 400) << when << ": the layer should find open floor";
+    };
+    check("after the build");
+    // Local edits: a box raised, one cleared, and a pit that lowers the floor (the threshold
+    // moves).
+    for (int round = 0; round < 3; ++round) {
+      const double x = rng.uniform(0.2, 1.6), y = rng.uniform(0.2, 1.1);
+      const float value = round == 0 ? 0.25f : round == 1 ? 0.0f : -0.05f;
+      test::raise(*terrain.mutable_heights(), x, y, x + 0.2, y + 0.15, value);
+      const GridSpec& g = terrain.heights()->grid;
+      terrain.refresh(std::uint32_t(x / g.resolution), std::uint32_t(y / g.resolution),
+                      std::uint32_t((x + 0.2) / g.resolution) + 1,
+                      std::uint32_t((y + 0.15) / g.resolution) + 1);
+      check(round == 0   ? "after raising a box"
+            : round == 1 ? "after clearing a box"
+                         : "after a pit");
+    }
+  }
+}
+
+// The search takes its steps from a table of lattice offsets (FootstepPlanner::lattice_steps_):
+// every step it takes must be one that step_valid (the general test, from the poses) accepts at
+// the same cost, and every library step that step_valid accepts from a lattice stance must be
+// among them (landings exactly between two lattice cells aside: the table rounds those one way).
+TEST(Planner, LatticeStepsAgreeWithStepValid) {
+  OccupancyGrid occ = test::free_room(2.0, 1.6, 0.02);
+  test::mark(occ, 0.8, 0.5, 1.0, 0.9, kOccOccupied);
+  test::mark(occ, 1.4, 0.0, 1.45, 0.6, kOccOccupied);
+  test::Prng rng(13);
+  for (const RobotModel& robot : {nao(), hrp2()}) {
+    planner::PlannerOptions o;
+    o.lattice_xy = 0.02;
+    o.heading_bins = 24;
+    FootstepPlanner p = make_planner(robot, occ, o);
+    const double w = robot.stance_width, q = o.lattice_xy, bin = 2 * M_PI / o.heading_bins;
+    ASSERT_TRUE(p.set_goal(planner::stance_at(1.7, 1.2, 0.0, Foot::Left, w)).ok());
+    int taken = 0, accepted = 0;
+    for (int k = 0; k < 400; ++k) {
+      const Stance s =
+          planner::stance_at(rng.uniform(0.2, 1.8), rng.uniform(0.2, 1.4), rng.uniform(-M_PI, M_PI),
+                             k % 2 ? Foot::Left : Foot::Right, w);
+      auto on = p.lattice_stance(s);
+      if (!on.ok()) continue;
+      const Foot swing = planner::other(on->support);
+      const auto succ = p.successors(*on);
+      for (const auto& [next, c] : succ) {
+        double c2 = -1;
+        ASSERT_TRUE(p.step_valid(*on, {swing, next.foot(swing), next.z(swing)}, &c2))
+            << robot.name << ": a step the search takes that step_valid refuses";
+        EXPECT_NEAR(c, c2, 1e-9) << robot.name;
+        ++taken;
+      }
+      for (const StepDelta& step : robot.steps) {
+        const planner::FootPose exact =
+            planner::apply_step(on->foot(on->support), on->support, step);
+        const double fx = exact.x / q, fy = exact.y / q, ft = exact.theta / bin;
+        auto near_half = [](double v) {
+          return std::abs(v - std::floor(v) - 0.5) < 1e-6;
+        };
+        if (near_half(fx) || near_half(fy) || near_half(ft)) continue;
+        const planner::FootPose snapped{std::round(fx) * q, std::round(fy) * q,
+                                        planner::wrap_angle(std::round(ft) * bin)};
+        if (!p.step_valid(*on, {swing, snapped, 0.0})) continue;
+        ++accepted;
+        const bool found = std::any_of(succ.begin(), succ.end(), [&](const auto& e) {
+          const planner::FootPose& f = e.first.foot(swing);
+          return std::abs(f.x - snapped.x) < 1e-9 && std::abs(f.y - snapped.y) < 1e-9 &&
+                 std::abs(planner::wrap_angle(f.theta - snapped.theta)) < 1e-9;
+        });
+        EXPECT_TRUE(found) << robot.name << ": step_valid accepts a library step the search drops";
+      }
+    }
+    EXPECT_GT(taken, 1500) << robot.name;
+    EXPECT_GT(accepted, 1500) << robot.name;
+  }
+}
+
 TEST(Planner, RealMapQuery) {
   const std::filesystem::path pgm =
       std::filesystem::path(STEPMAP_SHARED_DATA) / "maps/willow-garage/willow-full.pgm";
