@@ -11,6 +11,10 @@ double wrap_angle(double a) {
   // Most angles are in range already, and std::remainder is a tenth of the search's time when
   // called for all of them; for |a| <= pi it returns a itself, so the shortcut changes nothing.
   if (a >= -M_PI && a <= M_PI) return a;
+  // One turn off, as a difference of two angles in range is: subtracting the turn is exact there
+  // (Sterbenz), so this is std::remainder's result, bit for bit.
+  if (a > M_PI && a < 3 * M_PI) return a - 2.0 * M_PI;
+  if (a < -M_PI && a > -3 * M_PI) return a + 2.0 * M_PI;
   return std::remainder(a, 2.0 * M_PI);
 }
 

@@ -276,14 +276,24 @@ std::shared_ptr<const FreeSpaceCost> FreeSpaceCost::shared(const RobotModel& rob
   return table;
 }
 
+double mid_goal_tolerance(const StepCosts& costs, double stance_width) {
+  // Within the goal tolerance the sole's virtual midpoint is within the tolerance plus the chord
+  // the tolerated turn swings it through.
+  return costs.goal_tolerance_xy + stance_width * std::sin(0.5 * costs.goal_tolerance_theta);
+}
+
 double steps_lower_bound(double sole_distance, double mid_distance, double turn,
                          const StepCosts& costs, const StepReach& reach, double stance_width) {
+  return steps_lower_bound_within(sole_distance, mid_distance, turn, costs, reach,
+                                  mid_goal_tolerance(costs, stance_width));
+}
+
+double steps_lower_bound_within(double sole_distance, double mid_distance, double turn,
+                                const StepCosts& costs, const StepReach& reach,
+                                double mid_tolerance) {
   // Each count is a 1-Lipschitz function of what a step changes by at most its reach, over that
-  // reach: so each, and their max, is consistent. Within the goal tolerance the sole's virtual
-  // midpoint is within the tolerance plus the chord the tolerated turn swings it through.
+  // reach: so each, and their max, is consistent.
   const double by_sole = std::max(0.0, sole_distance - costs.goal_tolerance_xy) / reach.one;
-  const double mid_tolerance =
-      costs.goal_tolerance_xy + stance_width * std::sin(0.5 * costs.goal_tolerance_theta);
   const double by_mid = reach.mid > 0 ? std::max(0.0, mid_distance - mid_tolerance) / reach.mid : 0;
   const double by_heading =
       reach.turn > 0 ? std::max(0.0, turn - costs.goal_tolerance_theta) / reach.turn : 0.0;

@@ -66,6 +66,12 @@ inline void virtual_midpoint(Foot side, const FootPose& sole, double stance_widt
 // table's bound on what lies beyond it.
 double steps_lower_bound(double sole_distance, double mid_distance, double turn,
                          const StepCosts& costs, const StepReach& reach, double stance_width);
+// The virtual midpoint's reach of the goal test (mid_goal_tolerance), and steps_lower_bound
+// with it given: the search computes it once, not per state.
+double mid_goal_tolerance(const StepCosts& costs, double stance_width);
+double steps_lower_bound_within(double sole_distance, double mid_distance, double turn,
+                                const StepCosts& costs, const StepReach& reach,
+                                double mid_tolerance);
 
 class FreeSpaceCost {
  public:

@@ -110,6 +110,7 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   p.max_turn_ += M_PI / p.options_.heading_bins;
   p.set_lattice_frame({});
   p.sole_radius_ = 0.5 * std::hypot(p.robot_.foot_length, p.robot_.foot_width);
+  p.mid_tolerance_ = mid_goal_tolerance(p.step_costs(), p.robot_.stance_width);
   // Every swing and legs test has a limit of at least the lowest floor plus the step-over height.
   p.terrain_.set_clearance_threshold(p.robot_.step_over_height);
   // The library's steps on the lattice, from each heading bin of either support foot, in the
@@ -445,8 +446,12 @@ double FootstepPlanner::h_core(const Stance& s, double c, double sn, const StepR
   // end). Counted over that, it stays consistent too, so weighted A* keeps its bound without
   // re-expansions. The larger of those and the free-space table where it applies (`table`, < 0
   // where not).
-  const double straight = std::min(std::hypot(foot.x - goal_.left.x, foot.y - goal_.left.y),
-                                   std::hypot(foot.x - goal_.right.x, foot.y - goal_.right.y));
+  auto dist2 = [](double dx, double dy) {
+    return dx * dx + dy * dy;
+  };
+  const double straight =
+      std::sqrt(std::min(dist2(foot.x - goal_.left.x, foot.y - goal_.left.y),
+                         dist2(foot.x - goal_.right.x, foot.y - goal_.right.y)));
   const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
   const double cell = terrain_.primary_grid().resolution;
   const double by_field = options_.step_cost * std::max(0.0, field - options_.goal_tolerance_xy) /
@@ -454,10 +459,11 @@ double FootstepPlanner::h_core(const Stance& s, double c, double sn, const StepR
   // The virtual midpoint (virtual_midpoint(), with the heading's cosine and sine given).
   const double k = (last == Foot::Left ? 0.5 : -0.5) * robot_.stance_width;
   const double mx = foot.x + k * sn, my = foot.y - k * c;
-  const double mid = std::min(std::hypot(mx - goal_mid_[0].x, my - goal_mid_[0].y),
-                              std::hypot(mx - goal_mid_[1].x, my - goal_mid_[1].y));
-  return std::max({steps_lower_bound(straight, mid, turn, step_costs(), reach, robot_.stance_width),
-                   by_field, table});
+  const double mid = std::sqrt(std::min(dist2(mx - goal_mid_[0].x, my - goal_mid_[0].y),
+                                        dist2(mx - goal_mid_[1].x, my - goal_mid_[1].y)));
+  return std::max(
+      {steps_lower_bound_within(straight, mid, turn, step_costs(), reach, mid_tolerance_), by_field,
+       table});
 }
 
 bool FootstepPlanner::at_goal(const Stance& s) const {
@@ -790,18 +796,26 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
   // State -> node: open addressing over node ids. Unlike a node-based hash map it is freed in one
   // step, so the time spent after the deadline stays small however many states were made.
   constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::uint32_t> slots(1u << 12, kEmpty);
-  auto slot_of = [&](const StanceKey& k) -> std::uint32_t& {
-    std::size_t mask = slots.size() - 1;
+  // Each slot holds its state's key, g and closed flag beside the node id, so that probing it
+  // (every successor is looked up before it is checked) touches the slot alone, not the node.
+  struct Slot {
+    StanceKey key;
+    double g = 0;
+    std::uint32_t id = std::numeric_limits<std::uint32_t>::max();  // kEmpty
+    bool closed = false;
+  };
+  std::vector<Slot> slots(1u << 12);
+  auto slot_of = [&](const StanceKey& k) -> Slot& {
+    const std::size_t mask = slots.size() - 1;
     std::size_t s = StanceKeyHash{}(k)&mask;
-    while (slots[s] != kEmpty && !(nodes[slots[s]].key == k)) s = (s + 1) & mask;
+    while (slots[s].id != kEmpty && !(slots[s].key == k)) s = (s + 1) & mask;
     return slots[s];
   };
   auto grow = [&] {
-    std::vector<std::uint32_t> old(slots.size() * 2, kEmpty);
+    std::vector<Slot> old(slots.size() * 2);
     old.swap(slots);
-    for (std::uint32_t id : old) {
-      if (id != kEmpty) slot_of(nodes[id].key) = id;
+    for (const Slot& e : old) {
+      if (e.id != kEmpty) slot_of(e.key) = e;
     }
   };
   // OPEN ordered by f, ties to the larger g: on the plateaus of equal f that a lattice has
@@ -836,17 +850,18 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
         lattice ? StanceKey{*lattice | (std::uint64_t(s.support) << 63),
                             options_.stance_states ? foot_bits(s.foot(other(s.support))) : 0}
                 : key_of(s);
-    const std::uint32_t found = slot_of(k);
-    if (found != kEmpty) {
-      Node& n = nodes[found];
-      if (g >= n.g) return found;
+    Slot& slot = slot_of(k);
+    if (slot.id != kEmpty) {
+      const std::uint32_t found = slot.id;
+      if (g >= slot.g) return found;
       // Weighted A* keeps its bound without re-expansions, the heuristic being consistent (h()).
       // With them, the loop's lab replan after an obstacle took 30.8 k expansions against 11.3 k.
-      if (n.closed && epsilon > 1.0) return found;
-      n.g = g;
+      if (slot.closed && epsilon > 1.0) return found;
+      Node& n = nodes[found];
+      n.g = slot.g = g;
       n.parent = parent;
       n.stance = s;  // reached more cheaply, possibly from another stance
-      n.closed = false;
+      n.closed = slot.closed = false;
       open.push({g + n.w, g, found});
       return found;
     }
@@ -866,7 +881,7 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
         out_of_time = true;
       }
     }
-    slot_of(k) = id;
+    slot_of(k) = {k, g, id, false};  // the slot found above, unless the index grew
     open.push({g + wv, g, id});
     return id;
   };
@@ -923,6 +938,7 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     Node& n = nodes[id];
     if (n.closed || f > n.g + n.w + 1e-12) continue;  // stale entry
     n.closed = true;
+    slot_of(n.key).closed = true;
     ++out.expansions;
     ++expansions_this_call_;
     if (n.h < nodes[best].h || (n.h == nodes[best].h && n.g < nodes[best].g)) best = id;
@@ -939,9 +955,9 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     // before its foothold and swing are checked: most successors on a lattice are such.
     auto skip = [&](std::uint64_t key) {
       if (options_.stance_states) return false;
-      const std::uint32_t known = slot_of(StanceKey{key | swing_bit, 0});
-      return known != kEmpty &&
-             ((nodes[known].closed && epsilon > 1.0) || nodes[known].g <= g + options_.step_cost);
+      const Slot& known = slot_of(StanceKey{key | swing_bit, 0});
+      return known.id != kEmpty &&
+             ((known.closed && epsilon > 1.0) || known.g <= g + options_.step_cost);
     };
     expand(
         here, n.on_lattice ? &here_key : nullptr, skip,

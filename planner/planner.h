@@ -250,6 +250,7 @@ class FootstepPlanner {
   };
   std::vector<LatticeStep> lattice_steps_;
   double sole_radius_ = 0;         // half the sole's diagonal [m]
+  double mid_tolerance_ = 0;       // mid_goal_tolerance() of the options [m]
   double lattice_row_offset_ = 0;  // rows at y = (j + offset) q in the frame: 0 or 1/2
   double reach_ = 0;               // the farthest a step lands from the support foot [m]
   double reach2_ = 0;              // the farthest the same foot lands after two steps [m]

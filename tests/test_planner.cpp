@@ -226,6 +226,20 @@ TEST(Robot, EveryLibraryStepIsTakeableOnAnEmptyFloor) {
   }
 }
 
+// wrap_angle takes shortcuts (the search calls it for every state); it must return what
+// std::remainder(a, 2 pi) does, bit for bit, in range, one turn off, and farther.
+TEST(Geometry, WrapAngleIsTheRemainder) {
+  test::Prng rng(3);
+  for (int k = 0; k < 20000; ++k) {
+    const double a = k < 10000 ? rng.uniform(-3 * M_PI, 3 * M_PI) : rng.uniform(-40.0, 40.0);
+    ASSERT_EQ(planner::wrap_angle(a), std::remainder(a, 2 * M_PI)) << a;
+  }
+  for (const double a : {M_PI, -M_PI, 3 * M_PI, -3 * M_PI, std::nextafter(M_PI, 4.0),
+                         std::nextafter(-M_PI, -4.0), std::nextafter(3 * M_PI, 0.0)}) {
+    EXPECT_EQ(std::abs(planner::wrap_angle(a)), std::abs(std::remainder(a, 2 * M_PI))) << a;
+  }
+}
+
 TEST(Geometry, CoverageAgreesWithDenseSampling) {
   test::Prng rng(7);
   const GridSpec g{0, 0, 0.02, 60, 60};
