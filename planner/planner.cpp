@@ -36,10 +36,6 @@ std::array<Vec2, 4> sole_of(const FootPose& f, const RobotModel& r) {
   return foot_corners(f, r.foot_length, r.foot_width);
 }
 
-struct StanceKey {
-  std::uint64_t a = 0, b = 0;
-  bool operator==(const StanceKey& o) const { return a == o.a && b == o.b; }
-};
 struct StanceKeyHash {
   // The splitmix64 finaliser over both words: the open-addressing tables below index by the low
   // bits, and a plain multiply leaves those depending on the low bits of x alone (every state in
@@ -252,23 +248,38 @@ void FootstepPlanner::forget_footholds() const {
   }
 }
 
+void FootstepPlanner::grow_footholds() const {
+  std::vector<FootholdSlot> old(std::max<std::size_t>(1u << 12, 2 * foothold_slots_.size()));
+  old.swap(foothold_slots_);
+  const std::size_t mask = foothold_slots_.size() - 1;
+  for (const FootholdSlot& e : old) {
+    if (e.generation != foothold_generation_) continue;
+    std::size_t i = StanceKeyHash::mix(e.key) & mask;
+    while (foothold_slots_[i].generation == foothold_generation_) i = (i + 1) & mask;
+    foothold_slots_[i] = e;
+  }
+}
+
+bool growth_fits(double now, double stop_at, double last_growth_s) {
+  return now + 2.5 * last_growth_s + 2e-4 <= stop_at;
+}
+
 Foothold FootstepPlanner::foothold(const FootPose& f) const {
   return foothold(f, lattice_key(f));
 }
 
 Foothold FootstepPlanner::foothold(const FootPose& f, std::uint64_t key) const {
-  // Doubling rehashes the whole cache (ms at 10^6 entries): in the search's last 5 ms before its
-  // deadline it waits until the table is 7/8 full.
-  if (2 * (foothold_count_ + 1) > foothold_slots_.size() &&
-      (!defer_growth_ || 8 * (foothold_count_ + 1) > 7 * foothold_slots_.size())) {
-    std::vector<FootholdSlot> old(std::max<std::size_t>(1u << 12, 2 * foothold_slots_.size()));
-    old.swap(foothold_slots_);
-    const std::size_t mask = foothold_slots_.size() - 1;
-    for (const FootholdSlot& e : old) {
-      if (e.generation != foothold_generation_) continue;
-      std::size_t i = StanceKeyHash::mix(e.key) & mask;
-      while (foothold_slots_[i].generation == foothold_generation_) i = (i + 1) & mask;
-      foothold_slots_[i] = e;
+  // Doubling rehashes the whole cache (20 ms at 10^6 entries). During a search it happens only
+  // where growth_fits() places it before the search's stop; otherwise the cache may fill to 7/8,
+  // and beyond that a foothold is computed and not kept.
+  if (2 * (foothold_count_ + 1) > foothold_slots_.size()) {
+    const double now = std::isinf(growth_stop_at_) ? 0.0 : clock_();
+    if (!std::isinf(growth_stop_at_) && !growth_fits(now, growth_stop_at_, foothold_growth_s_)) {
+      if (8 * (foothold_count_ + 1) > 7 * foothold_slots_.size())
+        return terrain_.foothold(f, robot_);
+    } else {
+      grow_footholds();
+      if (!std::isinf(growth_stop_at_)) foothold_growth_s_ = clock_() - now;
     }
   }
   const std::size_t mask = foothold_slots_.size() - 1;
@@ -780,53 +791,80 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
                                    const std::vector<std::pair<Stance, double>>& seeds,
                                    double incumbent_cost, double epsilon, double t0,
                                    std::size_t expansion_cap) const {
-  struct Node {
-    Stance stance;
-    StanceKey key;
-    double g;
-    double h;  // admissible
-    double w;  // what orders OPEN: f = g + w, with w <= epsilon h
-    std::uint32_t parent;
-    bool closed;
-    bool on_lattice;  // the last-placed foot lies on the lattice (all but a start or seed off it)
-  };
   PlanResult out;
   out.start = start;
-  std::vector<Node> nodes;
-  // State -> node: open addressing over node ids. Unlike a node-based hash map it is freed in one
-  // step, so the time spent after the deadline stays small however many states were made.
-  constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
-  // Each slot holds its state's key, g and closed flag beside the node id, so that probing it
-  // (every successor is looked up before it is checked) touches the slot alone, not the node.
-  struct Slot {
-    StanceKey key;
-    double g = 0;
-    std::uint32_t id = std::numeric_limits<std::uint32_t>::max();  // kEmpty
-    bool closed = false;
-  };
-  std::vector<Slot> slots(1u << 12);
-  auto slot_of = [&](const StanceKey& k) -> Slot& {
-    const std::size_t mask = slots.size() - 1;
+  std::vector<SearchNode>& nodes = tables_.nodes;
+  std::vector<SearchSlot>& slots = tables_.slots;
+  std::vector<OpenEntry>& open = tables_.open;
+  nodes.clear();
+  open.clear();
+  // Every search starts on a small index (the first 4096 slots: a small search stays in cache
+  // however large an earlier one made the buffer) under a new generation, and each doubling moves
+  // the live slots into the spare buffer under the next one.
+  std::size_t index_size = 1u << 12;
+  if (slots.size() < index_size) slots.resize(index_size);
+  if (++tables_.generation == 0) {  // the stamps wrapped (2^32 uses): forget them all
+    std::fill(slots.begin(), slots.end(), SearchSlot{});
+    std::fill(tables_.spare.begin(), tables_.spare.end(), SearchSlot{});
+    tables_.generation = 1;
+  }
+  std::uint32_t generation = tables_.generation;
+  auto slot_of = [&](const StanceKey& k) -> SearchSlot& {
+    const std::size_t mask = index_size - 1;
     std::size_t s = StanceKeyHash{}(k)&mask;
-    while (slots[s].id != kEmpty && !(slots[s].key == k)) s = (s + 1) & mask;
+    while (slots[s].generation == generation && !(slots[s].key == k)) s = (s + 1) & mask;
     return slots[s];
   };
-  auto grow = [&] {
-    std::vector<Slot> old(slots.size() * 2);
-    old.swap(slots);
-    for (const Slot& e : old) {
-      if (e.id != kEmpty) slot_of(e.key) = e;
-    }
+  // The search stops a little before the deadline, to build the result (well under a
+  // millisecond: its tables are kept, not freed) and to leave the deadline's 1 ms of slack.
+  const double stop_at = options_.deadline_s - std::min(0.0015, 0.05 * options_.deadline_s);
+  // Growing a table (copying it, faulting in twice its pages) takes milliseconds at 10^5-10^6
+  // states; a growth that growth_fits() does not place before stop_at ends the search instead.
+  growth_stop_at_ = t0 + stop_at;  // for the foothold cache
+  struct GrowthWindowEnd {
+    double& stop_at;
+    ~GrowthWindowEnd() { stop_at = std::numeric_limits<double>::infinity(); }
+  } growth_window_end{growth_stop_at_};
+  bool out_of_time = false;  // a needed growth would have run past stop_at
+  auto grow_timed = [&](double& last_growth_s, auto&& grow) {
+    const double now = clock_();
+    if (!growth_fits(now - t0, stop_at, last_growth_s)) return false;
+    grow();
+    last_growth_s = clock_() - now;
+    return true;
   };
-  // OPEN ordered by f, ties to the larger g: on the plateaus of equal f that a lattice has
-  // everywhere, the deeper state is the one nearer the goal (breadth-first ties cost 10x).
-  struct Entry {
-    double f, g;
-    std::uint64_t id;
-    bool operator>(const Entry& o) const { return f > o.f || (f == o.f && g < o.g); }
+  auto grow_index = [&] {
+    std::vector<SearchSlot>& spare = tables_.spare;
+    const std::uint32_t from = generation;
+    const bool wrapped = ++tables_.generation == 0;
+    if (wrapped) {
+      std::fill(spare.begin(), spare.end(), SearchSlot{});
+      tables_.generation = 1;
+    }
+    generation = tables_.generation;
+    const std::size_t old_size = index_size;
+    index_size *= 2;
+    if (spare.size() < index_size) spare.resize(index_size);
+    spare.swap(slots);
+    for (std::size_t i = 0; i < old_size; ++i) {
+      if (spare[i].generation != from) continue;
+      SearchSlot e = spare[i];
+      e.generation = generation;
+      slot_of(e.key) = e;
+    }
+    if (wrapped) std::fill(spare.begin(), spare.end(), SearchSlot{});
+  };
+  auto push_open = [&](const OpenEntry& e) {
+    if (open.size() == open.capacity() && !grow_timed(tables_.open_growth_s, [&] {
+          open.reserve(std::max<std::size_t>(1u << 12, 2 * open.capacity()));
+        })) {
+      out_of_time = true;
+      return;
+    }
+    open.push_back(e);
+    std::push_heap(open.begin(), open.end(), std::greater<OpenEntry>{});
   };
   constexpr std::uint64_t kGoalEntry = 1ull << 40;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
 
   auto foot_bits = [&](const FootPose& f) {
     return lattice_key(f);
@@ -836,11 +874,6 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
                      options_.stance_states ? foot_bits(s.foot(other(s.support))) : 0};
   };
   constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
-  bool out_of_time = false;  // a needed growth of the index would overrun the deadline
-  // The search stops a little before the deadline: building the result and freeing its tables
-  // (megabytes at 10^5 states, given back to the system page by page) takes about a millisecond,
-  // and the deadline is to hold within one.
-  const double stop_at = options_.deadline_s - std::min(0.0015, 0.05 * options_.deadline_s);
   // Adds or improves a state; returns its node, or -1 when it is dead (unreachable goal, or it
   // cannot beat the incumbent).
   // `lattice`: the last-placed foot's lattice key, when the caller knows it lies on the lattice.
@@ -850,39 +883,41 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
         lattice ? StanceKey{*lattice | (std::uint64_t(s.support) << 63),
                             options_.stance_states ? foot_bits(s.foot(other(s.support))) : 0}
                 : key_of(s);
-    Slot& slot = slot_of(k);
-    if (slot.id != kEmpty) {
+    SearchSlot& slot = slot_of(k);
+    if (slot.generation == generation) {
       const std::uint32_t found = slot.id;
       if (g >= slot.g) return found;
       // Weighted A* keeps its bound without re-expansions, the heuristic being consistent (h()).
       // With them, the loop's lab replan after an obstacle took 30.8 k expansions against 11.3 k.
       if (slot.closed && epsilon > 1.0) return found;
-      Node& n = nodes[found];
+      SearchNode& n = nodes[found];
       n.g = slot.g = g;
       n.parent = parent;
       n.stance = s;  // reached more cheaply, possibly from another stance
       n.closed = slot.closed = false;
-      open.push({g + n.w, g, found});
+      push_open({g + n.w, g, found});
       return found;
     }
     double hv = 0, wv = 0;
     goal.estimate(s, lattice, epsilon, hv, wv);
     if (!std::isfinite(hv)) return -1;
     if (g + hv >= incumbent_cost) return -1;  // cannot beat the plan we already have
+    if (nodes.size() == nodes.capacity() && !grow_timed(tables_.nodes_growth_s, [&] {
+          nodes.reserve(std::max<std::size_t>(1u << 12, 2 * nodes.capacity()));
+        })) {
+      out_of_time = true;
+      return -1;
+    }
     nodes.push_back({s, k, g, hv, wv, parent, false, lattice != nullptr});
     const std::uint32_t id = static_cast<std::uint32_t>(nodes.size() - 1);
-    // Growing the index rehashes every state (a few ms at 10^5 states): within 5 ms of the
-    // deadline it is put off (the table may fill to 7/8) and the search ends instead, so that the
-    // deadline holds within 1 ms.
-    if (2 * nodes.size() > slots.size()) {
-      if (8 * nodes.size() > 7 * slots.size() || clock_() - t0 < options_.deadline_s - 0.005) {
-        grow();
-      } else {
-        out_of_time = true;
-      }
+    // The index doubles at half full; when that does not fit before the stop it may fill to 7/8,
+    // and then the search ends.
+    if (2 * nodes.size() > index_size && !grow_timed(tables_.slots_growth_s, grow_index) &&
+        8 * nodes.size() > 7 * index_size) {
+      out_of_time = true;
     }
-    slot_of(k) = {k, g, id, false};  // the slot found above, unless the index grew
-    open.push({g + wv, g, id});
+    slot_of(k) = {k, g, id, generation, false};  // the slot found above, unless the index grew
+    push_open({g + wv, g, id});
     return id;
   };
 
@@ -904,7 +939,6 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
   std::int64_t goal_node = -1;
   while (!open.empty()) {
     const double elapsed = clock_() - t0;
-    defer_growth_ = elapsed > stop_at - 0.005;  // the foothold cache too, as the index above
     if (out_of_time || elapsed > stop_at) {
       out.deadline_hit = true;
       break;
@@ -923,8 +957,9 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
       out.reason = "memory bound reached (" + std::to_string(options_.max_states) + " states)";
       break;
     }
-    const Entry top = open.top();
-    open.pop();
+    std::pop_heap(open.begin(), open.end(), std::greater<OpenEntry>{});
+    const OpenEntry top = open.back();
+    open.pop_back();
     const double f = top.f;
     const std::uint64_t entry = top.id;
     if (entry & kGoalEntry) {
@@ -935,7 +970,7 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
       break;
     }
     const std::uint32_t id = static_cast<std::uint32_t>(entry);
-    Node& n = nodes[id];
+    SearchNode& n = nodes[id];
     if (n.closed || f > n.g + n.w + 1e-12) continue;  // stale entry
     n.closed = true;
     slot_of(n.key).closed = true;
@@ -944,7 +979,7 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     if (n.h < nodes[best].h || (n.h == nodes[best].h && n.g < nodes[best].g)) best = id;
     double closing_cost = 0;
     if (goal.close(n.stance, nullptr, closing_cost) && n.g + closing_cost < incumbent_cost) {
-      open.push({n.g + closing_cost, n.g + closing_cost, kGoalEntry | id});
+      push_open({n.g + closing_cost, n.g + closing_cost, kGoalEntry | id});
     }
     const Stance here = n.stance;
     const double g = n.g;
@@ -955,8 +990,8 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     // before its foothold and swing are checked: most successors on a lattice are such.
     auto skip = [&](std::uint64_t key) {
       if (options_.stance_states) return false;
-      const Slot& known = slot_of(StanceKey{key | swing_bit, 0});
-      return known.id != kEmpty &&
+      const SearchSlot& known = slot_of(StanceKey{key | swing_bit, 0});
+      return known.generation == generation &&
              ((known.closed && epsilon > 1.0) || known.g <= g + options_.step_cost);
     };
     expand(
@@ -964,7 +999,6 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
         [&](const Stance& next, double cost, std::uint64_t key) { add(next, g + cost, id, &key); });
   }
   out.states = nodes.size();
-  defer_growth_ = false;
 
   auto extract = [&](std::uint32_t id) {
     std::vector<std::uint32_t> path;

@@ -84,6 +84,18 @@ struct PlanResult {
   std::size_t reused_steps = 0;  // steps of the previous plan still valid and kept or seeded
 };
 
+// Whether a table of the search that last doubled in `last_growth_s` may double again now and
+// be done before `stop_at` (clock seconds). A doubling copies twice what the last one did and
+// faults in twice the pages, so it is predicted at 2.5 times the last plus 0.2 ms.
+bool growth_fits(double now, double stop_at, double last_growth_s);
+
+// A search state's identity: the last-placed foot's lattice key and support bit (a), and the
+// other foot's key when whole stances are states (b).
+struct StanceKey {
+  std::uint64_t a = 0, b = 0;
+  bool operator==(const StanceKey& o) const { return a == o.a && b == o.b; }
+};
+
 class FootstepPlanner {
  public:
   static Result<FootstepPlanner> create(RobotModel robot, Terrain terrain,
@@ -272,9 +284,53 @@ class FootstepPlanner {
   mutable std::vector<FootholdSlot> foothold_slots_;
   mutable std::size_t foothold_count_ = 0;
   mutable std::uint32_t foothold_generation_ = 1;
-  mutable bool defer_growth_ =
-      false;  // near a deadline: grow the foothold cache only when 7/8 full
+  // While a search runs, the clock time by which any growth of its tables must be done (the
+  // search's stop time); +inf outside a search.
+  mutable double growth_stop_at_ = std::numeric_limits<double>::infinity();
+  mutable double foothold_growth_s_ = 0;  // how long the foothold cache's last doubling took
   void forget_footholds() const;
+  void grow_footholds() const;  // doubles the cache, keeping the current generation's entries
+
+  // The search's tables, kept from one search to the next: a search neither frees megabytes
+  // after its deadline nor allocates them again on the next call (a doubling of the state index
+  // at 10^6 states takes 10-20 ms, and freeing 100 MB a few). An index slot is live only while
+  // its generation is the current one: a new search, and each doubling of the index, takes the
+  // next generation.
+  struct SearchNode {
+    Stance stance;
+    StanceKey key;
+    double g;
+    double h;  // admissible
+    double w;  // what orders OPEN: f = g + w, with w <= epsilon h
+    std::uint32_t parent;
+    bool closed;
+    bool on_lattice;  // the last-placed foot lies on the lattice (all but a start or seed off it)
+  };
+  // Each slot holds its state's key, g and closed flag beside the node id, so that probing it
+  // (every successor is looked up before it is checked) touches the slot alone, not the node.
+  struct SearchSlot {
+    StanceKey key;
+    double g = 0;
+    std::uint32_t id = 0;
+    std::uint32_t generation = 0;  // 0: never used
+    bool closed = false;
+  };
+  // OPEN ordered by f, ties to the larger g: on the plateaus of equal f that a lattice has
+  // everywhere, the deeper state is the one nearer the goal (breadth-first ties cost 10x).
+  struct OpenEntry {
+    double f, g;
+    std::uint64_t id;
+    bool operator>(const OpenEntry& o) const { return f > o.f || (f == o.f && g < o.g); }
+  };
+  struct SearchTables {
+    std::vector<SearchNode> nodes;
+    std::vector<SearchSlot> slots, spare;  // the index, and what it is rehashed into
+    std::vector<OpenEntry> open;           // a min-heap under OpenEntry::operator>
+    std::uint32_t generation = 0;
+    // How long each table's last doubling took, for growth_fits().
+    double nodes_growth_s = 0, slots_growth_s = 0, open_growth_s = 0;
+  };
+  mutable SearchTables tables_;
 };
 
 }  // namespace stepmap::planner

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <queue>
 #include <set>
@@ -368,6 +369,54 @@ TEST(Planner, DeadlineWithInjectedClockReturnsBestPartialPlan) {
   EXPECT_LE(r.time_s, 0.05 + 0.001) << "deadline met within 1 ms";
   EXPECT_LE(now - t0, 0.05 + 0.001);
   EXPECT_EQ(independent_check(r, p->robot(), {&occ, nullptr, false}), "");
+}
+
+// A growth of the search's tables is allowed only where its predicted time (2.5x the last one,
+// plus 0.2 ms) ends before the search's stop.
+TEST(Planner, GrowthIsPutOffWhereItWouldRunPastTheStop) {
+  EXPECT_TRUE(planner::growth_fits(0.0, 1.0, 0.0));
+  EXPECT_TRUE(planner::growth_fits(0.9, 1.0, 0.01));    // done at 0.9252
+  EXPECT_FALSE(planner::growth_fits(0.98, 1.0, 0.01));  // would end at 1.0052
+  EXPECT_FALSE(planner::growth_fits(0.9999, 1.0, 0.0));
+  EXPECT_TRUE(planner::growth_fits(5.0, std::numeric_limits<double>::infinity(), 1.0));
+}
+
+// The search keeps its tables from one call to the next (a new generation each time, and at each
+// doubling of the index): what an earlier, larger search left in them changes nothing.
+TEST(Planner, TablesKeptFromAnEarlierSearchChangeNothing) {
+  OccupancyGrid occ = test::free_room(6.0, 3.0, 0.02);
+  test::mark(occ, 2.5, 0.0, 2.6, 2.6, kOccOccupied);
+  planner::PlannerOptions o;
+  o.max_expansions = 30000;  // the detour: the index doubles several times
+  FootstepPlanner warm = make_planner(hrp2(), occ, o);
+  FootstepPlanner fresh = make_planner(hrp2(), occ, o);
+  ASSERT_TRUE(warm.set_goal(planner::stance_at(5.5, 0.5, 0, Foot::Left, 0.19)).ok());
+  ASSERT_TRUE(fresh.set_goal(planner::stance_at(5.5, 0.5, 0, Foot::Left, 0.19)).ok());
+  const Stance far = planner::stance_at(0.5, 0.5, 0, Foot::Left, 0.19);
+  const Stance near = planner::stance_at(4.0, 1.5, 1.0, Foot::Right, 0.19);
+  const PlanResult big = warm.plan(far);
+  ASSERT_GT(big.states, 20000u) << "the first search must outgrow the index's first 4096 slots";
+  auto same = [](const PlanResult& a, const PlanResult& b) {
+    EXPECT_EQ(a.status, b.status);
+    EXPECT_EQ(a.expansions, b.expansions);
+    EXPECT_EQ(a.states, b.states);
+    EXPECT_EQ(a.cost, b.cost);
+    ASSERT_EQ(a.steps.size(), b.steps.size());
+    for (std::size_t k = 0; k < a.steps.size(); ++k) {
+      EXPECT_EQ(a.steps[k].foot, b.steps[k].foot) << k;
+      EXPECT_EQ(a.steps[k].pose.x, b.steps[k].pose.x) << k;
+      EXPECT_EQ(a.steps[k].pose.y, b.steps[k].pose.y) << k;
+      EXPECT_EQ(a.steps[k].pose.theta, b.steps[k].pose.theta) << k;
+    }
+  };
+  {
+    SCOPED_TRACE("a small search after the large one");
+    same(warm.plan(near), fresh.plan(near));
+  }
+  {
+    SCOPED_TRACE("the large search again, on tables it grew itself");
+    same(warm.plan(far), big);
+  }
 }
 
 TEST(Planner, ExpansionBudgetEndsTheSearchLikeADeadline) {
