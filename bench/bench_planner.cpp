@@ -256,10 +256,14 @@ void free_space_table_bench(benchmark::State& state, double lattice_xy, std::uin
   state.counters["cells"] = static_cast<double>(cells);
 }
 
-// The heuristic's upkeep when the goal moves 0.5 m (set_goal between the query's goal and one
-// 0.5 m back along x, in the loop's options): beyond 0.3 m the field's distances are propagated
-// again from the new goal; its wall layer, which is the map's, stays. A move within 0.3 m keeps the
-// field (its bounds are lowered by the move), at no cost.
+// A plan at epsilon 1.5 with its bound, the heuristic's upkeep included, after the goal moves
+// 0.5 m (set_goal between the query's goal and one 0.5 m back along x, then a plan from the
+// query's start, in the loop's options): what the goal "a plan at epsilon <= 1.5 including
+// heuristic upkeep" measures. Beyond 0.3 m the field's distances are seeded again from the new
+// goal and settled as far as the plan from the start needs (1.5 times the start's distance plus
+// 1 m); its wall layer, the map's, stays. A move within 0.3 m keeps the field (its bounds are
+// lowered by the move). Counters: heuristic_ms (the upkeep: seeding and settling) and plan_ms
+// (the rest).
 void goal_upkeep_bench(benchmark::State& state, std::string map) {
   const Query q = make_query(map);
   auto p = make_planner(state, q, mode_options("loop"));
@@ -268,16 +272,25 @@ void goal_upkeep_bench(benchmark::State& state, std::string map) {
   moved.left.x -= 0.5;
   moved.right.x -= 0.5;
   bool back = false;
-  double upkeep = 0;
+  double upkeep = 0, planning = 0;
+  planner::PlanResult last;
   for (auto _ : state) {
     if (!p->set_goal(back ? q.goal : moved).ok()) {
       state.SkipWithError("the moved goal is not standable");
       return;
     }
+    const double set_goal_s = p->heuristic_upkeep_s();
+    last = p->plan(q.start);
     upkeep += p->heuristic_upkeep_s();
+    planning += last.time_s - (p->heuristic_upkeep_s() - set_goal_s);
     back = !back;
   }
-  state.counters["heuristic_ms"] = 1e3 * upkeep / static_cast<double>(state.iterations());
+  const double n = static_cast<double>(state.iterations());
+  state.counters["heuristic_ms"] = 1e3 * upkeep / n;
+  state.counters["plan_ms"] = 1e3 * planning / n;
+  state.counters["found"] = last.status == planner::PlanStatus::Found;
+  state.counters["bound"] = last.bound;
+  state.counters["expansions"] = static_cast<double>(last.expansions);
 }
 
 }  // namespace

@@ -85,19 +85,24 @@ void DistanceField::compute_walls(const Terrain& terrain, std::uint32_t i0, std:
   }
 }
 
-void DistanceField::propagate(std::vector<std::pair<double, std::uint32_t>>& seeds) {
+void DistanceField::push(double d, std::uint32_t c) {
+  const std::size_t b = static_cast<std::size_t>(d / grid_.resolution);
+  if (b >= buckets_.size()) buckets_.resize(b + 1);
+  buckets_[b].push_back({d, c});
+  // A repair may reach a cell below the frontier: the Dijkstra goes back there.
+  next_bucket_ = std::min(next_bucket_, b);
+}
+
+double DistanceField::frontier() const {
+  return next_bucket_ >= buckets_.size() ? kInf
+                                         : static_cast<double>(next_bucket_) * grid_.resolution;
+}
+
+void DistanceField::settle(double radius) {
   // Dijkstra over buckets one cell wide: no move is shorter than a cell, so the cells of one
   // bucket cannot shorten one another's paths and are final when it is reached (a binary heap
   // took three times as long on the lab's 160 k cells).
   const double r = grid_.resolution;
-  std::vector<std::vector<std::pair<double, std::uint32_t>>> buckets;
-  auto push = [&](double d, std::uint32_t c) {
-    const std::size_t b = static_cast<std::size_t>(d / r);
-    if (b >= buckets.size()) buckets.resize(b + 1);
-    buckets[b].push_back({d, c});
-  };
-  for (const auto& [d, c] : seeds) push(d, c);
-  seeds.clear();
   // Away from the grid's edge (two cells: the knight moves) the neighbours need no checks.
   long delta[kMoves];
   double length[kMoves];
@@ -114,21 +119,46 @@ void DistanceField::propagate(std::vector<std::pair<double, std::uint32_t>>& see
       push(nd, n);
     }
   };
-  for (std::size_t b = 0; b < buckets.size(); ++b) {
-    // `buckets` may grow while this bucket is read: index it, and move the bucket out first.
-    std::vector<std::pair<double, std::uint32_t>> cells = std::move(buckets[b]);
-    for (const auto& [d, c] : cells) {
-      if (d > dist_[c]) continue;
-      ++cells_updated_;
-      const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
-      if (ci >= 2 && cj >= 2 && ci + 2 < grid_.width && cj + 2 < grid_.height) {
-        for (int k = 0; k < kMoves; ++k)
-          relax(d, c, static_cast<std::uint32_t>(long(c) + delta[k]), k);
-      } else {
-        for_each_neighbour(grid_, c, [&](std::uint32_t n, int k) { relax(d, c, n, k); });
+  while (next_bucket_ < buckets_.size() && static_cast<double>(next_bucket_) * r < radius) {
+    const std::size_t b = next_bucket_;
+    // A move of exactly one cell from a distance of exactly b cells may round back into bucket
+    // b: it is read until it stays empty. `buckets_` may grow meanwhile: index it, and move the
+    // bucket out first.
+    while (!buckets_[b].empty()) {
+      std::vector<std::pair<double, std::uint32_t>> cells = std::move(buckets_[b]);
+      buckets_[b].clear();
+      for (const auto& [d, c] : cells) {
+        if (d != dist_[c]) continue;  // superseded, or reset by a repair
+        ++cells_updated_;
+        const std::uint32_t ci = c % grid_.width, cj = c / grid_.width;
+        if (ci >= 2 && cj >= 2 && ci + 2 < grid_.width && cj + 2 < grid_.height) {
+          for (int k = 0; k < kMoves; ++k)
+            relax(d, c, static_cast<std::uint32_t>(long(c) + delta[k]), k);
+        } else {
+          for_each_neighbour(grid_, c, [&](std::uint32_t n, int k) { relax(d, c, n, k); });
+        }
       }
     }
+    next_bucket_ = b + 1;
   }
+  if (next_bucket_ >= buckets_.size()) {  // complete: an empty queue reads as frontier +inf
+    buckets_.clear();
+    next_bucket_ = 0;
+  }
+}
+
+void DistanceField::settle_around(double x, double y) {
+  const std::uint32_t c = cell_at(x, y);
+  if (c == kNone) return;  // off the map: lower_bound() is +inf there whatever is settled
+  const double r = grid_.resolution;
+  // Bucket by bucket until c is final or nothing is left (then c is unreachable).
+  while (!buckets_.empty() && !(dist_[c] < frontier()))
+    settle(static_cast<double>(next_bucket_ + 1) * r);
+  if (std::isfinite(dist_[c])) settle(1.5 * dist_[c] + 1.0);
+}
+
+double DistanceField::value(std::uint32_t c) const {
+  return std::min(dist_[c], frontier());
 }
 
 void DistanceField::build(const Terrain& terrain, const RobotModel& robot,
@@ -149,15 +179,16 @@ void DistanceField::rebuild_distances() {
   sources_.clear();
   goal_slack_ = 0;
   cells_updated_ = 0;
-  std::vector<std::pair<double, std::uint32_t>> heap;
+  buckets_.clear();
+  next_bucket_ = 0;
   for (const Vec2& g : goals_) {
     const std::uint32_t c = cell_at(g.x, g.y);
     if (c == kNone || wall_[c]) continue;
     dist_[c] = 0;
     sources_.push_back(c);
-    heap.push_back({0.0, c});
+    push(0.0, c);
   }
-  propagate(heap);
+  // Nothing is settled yet: settle() and settle_around() run the Dijkstra where it is needed.
 }
 
 void DistanceField::move_goal(const std::vector<Vec2>& goals) {
@@ -181,12 +212,13 @@ void DistanceField::move_goal(const std::vector<Vec2>& goals) {
 void DistanceField::update_cells(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0,
                                  std::uint32_t i1, std::uint32_t j1) {
   cells_updated_ = 0;
+  // The repair settles the field as far as it was settled before, no farther.
+  const double settled = frontier();
   std::vector<std::uint32_t> flipped;
   compute_walls(terrain, i0, j0, i1, j1, &flipped);
   // Cells that became walls invalidate every cell whose shortest path ran through them (their
   // subtree in the parent forest); cells that opened up may shorten paths around them.
   std::vector<std::uint32_t> stack, reset;
-  std::vector<std::pair<double, std::uint32_t>> heap;
   std::vector<std::uint32_t> opened;
   for (std::uint32_t c : flipped) (wall_[c] ? stack : opened).push_back(c);
   while (!stack.empty()) {
@@ -205,10 +237,11 @@ void DistanceField::update_cells(const Terrain& terrain, std::uint32_t i0, std::
     if (!wall_[s] && dist_[s] != 0) {
       dist_[s] = 0;
       parent_[s] = kNone;
-      heap.push_back({0.0, s});
+      push(0.0, s);
     }
   }
-  // Every reset or opened cell takes the best of its settled neighbours, then propagates.
+  // Every reset or opened cell takes the best of its neighbours' distances (settled or
+  // tentative: each is the length of a path that avoids every wall), then propagates.
   const double r = grid_.resolution;
   auto seed = [&](std::uint32_t c) {
     if (wall_[c]) return;
@@ -220,17 +253,17 @@ void DistanceField::update_cells(const Terrain& terrain, std::uint32_t i0, std::
         parent_[c] = n;
       }
     });
-    if (std::isfinite(dist_[c])) heap.push_back({dist_[c], c});
+    if (std::isfinite(dist_[c])) push(dist_[c], c);
   };
   for (std::uint32_t c : reset) seed(c);
   for (std::uint32_t c : opened) seed(c);
-  propagate(heap);
+  settle(settled);
 }
 
 double DistanceField::lower_bound(double x, double y) const {
   const std::uint32_t c = cell_at(x, y);
   if (c == kNone) return kInf;
-  const double d = dist_[c];
+  const double d = value(c);
   if (!std::isfinite(d)) return kInf;
   // From a point anywhere in this cell to a goal point anywhere in its cell: the cell-centre
   // distance less two cell diagonals (one at each end), and less the goal's move since the build.
@@ -240,12 +273,15 @@ double DistanceField::lower_bound(double x, double y) const {
 
 double DistanceField::separation_lower_bound(double x, double y, double tx, double ty) const {
   const std::uint32_t a = cell_at(x, y), b = cell_at(tx, ty);
-  if (a == kNone || b == kNone || !std::isfinite(dist_[b])) return 0.0;
-  if (!std::isfinite(dist_[a])) return kInf;
+  if (a == kNone || b == kNone) return 0.0;
+  const double da = value(a), db = value(b);
+  if (!std::isfinite(db)) return 0.0;
+  if (!std::isfinite(da)) return kInf;
   // The graph distance between the two cells is at least the difference of their distances to
   // the goal cells; it bounds the floor distance as lower_bound() does (grid factor, a cell
-  // diagonal at each end). The goal's moves since the build shift both alike.
-  return std::max(0.0, (dist_[a] - dist_[b]) / kGridFactor - 2.0 * grid_.resolution * M_SQRT2);
+  // diagonal at each end). The goal's moves since the build shift both alike. Beyond the
+  // frontier the values are capped, min(d, F), which only shrinks a difference of d.
+  return std::max(0.0, (da - db) / kGridFactor - 2.0 * grid_.resolution * M_SQRT2);
 }
 
 bool DistanceField::reachable(double x, double y) const {

@@ -14,6 +14,15 @@
 // neighbours, and new openings propagate their shorter distances), and `move_goal` keeps the
 // field valid for a moved goal by the triangle inequality, d(x, g') >= d(x, g) - |g - g'|,
 // rebuilding only when the accumulated move exceeds `rebuild_after_m`.
+//
+// Settled lazily: a build or a goal move only seeds the Dijkstra, and `settle` /
+// `settle_around` run it out to a radius (the planner: as far as a plan from its start may
+// look). Its buckets are kept, so a later call goes on from where the last stopped. Below the
+// frontier F (every cell nearer the goal than F is final) a cell's value is its distance, and
+// beyond it F, a lower bound on the distance of any cell not yet reached: the field a search
+// sees is min(d, F), which is admissible and, a minimum of two 1-Lipschitz functions, as
+// consistent as d. The upkeep then grows with how far the robot is from the goal, not with the
+// map's size.
 #include <cstdint>
 #include <vector>
 
@@ -31,6 +40,15 @@ class DistanceField {
   void update_cells(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
                     std::uint32_t j1);
   void move_goal(const std::vector<Vec2>& goals);
+  // Runs the Dijkstra on until every cell nearer a goal than `radius` [m] is final (+inf: to the
+  // end).
+  void settle(double radius);
+  // Settles (x, y) itself, then the field out to 1.5 times its distance plus 1 m: where a search
+  // from there goes, detours behind it included. Unreachable: to the end (which proves it); off
+  // the map: nothing (the bound is +inf there).
+  void settle_around(double x, double y);
+  // Every cell nearer a goal than this is final [m]; +inf once the field is complete.
+  double frontier() const;
 
   // A lower bound on the floor distance a sole centre at (x, y) must still cover to reach a goal
   // sole centre [m]; +inf when no path exists.
@@ -42,7 +60,8 @@ class DistanceField {
   // when (x, y) has no path to the goal while (tx, ty) has.
   double separation_lower_bound(double x, double y, double tx, double ty) const;
 
-  std::uint64_t cells_updated() const { return cells_updated_; }  // work of the last upkeep
+  // Cells settled since the last build, goal move or map update (the upkeep's work).
+  std::uint64_t cells_updated() const { return cells_updated_; }
   double goal_slack_m() const { return goal_slack_; }
 
  private:
@@ -50,9 +69,11 @@ class DistanceField {
   // wall flag changed.
   void compute_walls(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
                      std::uint32_t j1, std::vector<std::uint32_t>* flipped);
-  void propagate(std::vector<std::pair<double, std::uint32_t>>& heap);
+  // Queues a tentative distance (cell c reached at d) for the Dijkstra.
+  void push(double d, std::uint32_t c);
   void rebuild_distances();
   std::uint32_t cell_at(double x, double y) const;
+  double value(std::uint32_t c) const;  // min(d, frontier): what lower_bound() builds on
 
   GridSpec grid_{};
   double wall_radius_ = 0;  // R/2 [m]
@@ -61,6 +82,10 @@ class DistanceField {
   std::vector<double> dist_;
   std::vector<std::uint32_t> parent_;
   std::vector<std::uint32_t> sources_;
+  // The Dijkstra's queue: bucket b holds cells reached at a distance in [b r, (b + 1) r), r the
+  // cell size; buckets below next_bucket_ are done.
+  std::vector<std::vector<std::pair<double, std::uint32_t>>> buckets_;
+  std::size_t next_bucket_ = 0;
   std::vector<Vec2> goals_;
   double goal_slack_ = 0;
   double rebuild_after_m_ = 0.3;

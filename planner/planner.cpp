@@ -425,6 +425,14 @@ double FootstepPlanner::steps_to_pose_lower_bound(double distance, double turn,
   return options_.step_cost * n;
 }
 
+void FootstepPlanner::settle_heuristic(const Stance& s) {
+  if (!has_goal_) return;  // no field yet
+  const double t0 = clock_();
+  field_.settle_around(s.left.x, s.left.y);
+  field_.settle_around(s.right.x, s.right.y);
+  upkeep_s_ += clock_() - t0;
+}
+
 double FootstepPlanner::h(const Stance& s) const {
   const FootPose& foot = s.foot(s.support);
   if (on_lattice(foot)) return h_lattice(s, lattice_key(foot));
@@ -1051,6 +1059,7 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
     out.reason = "start: " + why;
     return out;
   }
+  settle_heuristic(start);
   if (!std::isfinite(h(start))) {
     out.reason = "goal unreachable: no walkable connection between start and goal in the map";
     out.time_s = clock_() - t0;
@@ -1094,6 +1103,7 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
     out.reason = "current stance: " + why;
     return out;
   }
+  settle_heuristic(current);
   // Where along the previous plan the robot stands: the stance after step k.
   // The robot lands a little off the plan (a centimetre, a degree or two) and then snaps to the
   // lattice, which a moved goal may have moved (with the free-space table it lies in the goal's

@@ -133,8 +133,12 @@ class FootstepPlanner {
     return can_close(s, closing, cost);
   }
   // The search's heuristic at a stance: a proven lower bound on the cost still to pay, and
-  // consistent over the graph above.
-  double heuristic_at(const Stance& s) const { return h(s); }
+  // consistent over the graph above. For oracles, on the distance field settled everywhere (a
+  // search sees it capped at its frontier, min(d, F): distance_field.h).
+  double heuristic_at(const Stance& s) {
+    field_.settle(std::numeric_limits<double>::infinity());
+    return h(s);
+  }
 
   // Joystick: the safe step from `current` closest to moving the stance midpoint by (forward,
   // left) metres and `turn` radians; when the way ahead is blocked, a side step toward the freer
@@ -146,9 +150,9 @@ class FootstepPlanner {
   const PlannerOptions& options() const { return options_; }
   PlannerOptions& mutable_options() { return options_; }
   const DistanceField& heuristic() const { return field_; }
-  double heuristic_upkeep_s() const {
-    return upkeep_s_;
-  }  // time of the last heuristic build/update
+  // The heuristic's upkeep since the goal or the map last changed [s]: the field's build, move
+  // or repair, and the settling that plans and replans since then did (distance_field.h).
+  double heuristic_upkeep_s() const { return upkeep_s_; }
 
  private:
   struct StanceGoal;  // the search's goal: the goal stance, reached by a closing step
@@ -161,6 +165,9 @@ class FootstepPlanner {
   // distance, and the turn) and the free-space table where it applies (a state on the lattice,
   // the goal a nominal stance).
   double h(const Stance& s) const;
+  // Settles the distance field as far as a search from `s` looks (DistanceField::settle_around,
+  // from both soles); its time is upkeep.
+  void settle_heuristic(const Stance& s);
   // h of a state on the lattice, its last-placed foot's lattice key given: the same value, without
   // the trigonometry and the rounding (the key holds the cell and the heading bin).
   double h_lattice(const Stance& s, std::uint64_t key) const;

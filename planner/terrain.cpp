@@ -73,8 +73,16 @@ bool Terrain::inside_all(std::span<const Vec2> region) const {
 }
 
 Foothold Terrain::foothold(const FootPose& foot, const RobotModel& robot) const {
+  // On an occupancy grid alone (no heights, no flat obstacles) a cell is free exactly where its H
+  // is 0 and unpassable elsewhere, so where the clearance layer shows nothing above the floor
+  // within the sole's half-diagonal, every cell under the sole is free: the exact coverage below
+  // would say the same. Most footholds a search tries lie in open floor.
+  if (!heights_ && !flat_obstacles_ &&
+      clear_within(foot.x, foot.y, 0.5 * std::hypot(robot.foot_length, robot.foot_width),
+                   std::numeric_limits<double>::max()))
+    return {true, 0.0, nullptr};
   const auto corners = foot_corners(foot, robot.foot_length, robot.foot_width);
-  const std::vector<Vec2> sole(corners.begin(), corners.end());
+  const std::span<const Vec2> sole(corners);
   if (!inside_all(sole)) return {false, 0, "the foot leaves the map"};
   if (occupancy_) {
     const bool free = for_each_covered_cell(

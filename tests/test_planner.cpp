@@ -756,6 +756,7 @@ TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
   const RobotModel r = hrp2();
   planner::DistanceField incremental;
   incremental.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}});
+  incremental.settle(std::numeric_limits<double>::infinity());
   for (int round = 0; round < 6; ++round) {
     const double x = rng.uniform(0.3, 2.5), y = rng.uniform(0.2, 1.8);
     const auto box =
@@ -765,6 +766,7 @@ TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
     incremental.update_cells(terrain, box.i0, box.j0, box.i1, box.j1);
     planner::DistanceField fresh;
     fresh.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}});
+    fresh.settle(std::numeric_limits<double>::infinity());
     for (double qy = 0.01; qy < 2.0; qy += 0.02) {
       for (double qx = 0.01; qx < 3.0; qx += 0.02) {
         const double a = incremental.lower_bound(qx, qy), b = fresh.lower_bound(qx, qy);
@@ -778,6 +780,106 @@ TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
     }
     EXPECT_LT(incremental.cells_updated(), occ.grid.cell_count())
         << "repair touched fewer cells than a rebuild";
+  }
+}
+
+// Settled only out to a radius, the field a search sees must be the whole field capped at its
+// frontier, min(d, F) (distance_field.h: admissible and consistent), and a repair must keep it so
+// without settling farther. Checked through lower_bound(), which is monotone in the distance:
+// bound(min(d, F)) = min(bound(d), bound(F)).
+TEST(DistanceField, SettledLazilyItIsTheWholeFieldCappedAtItsFrontier) {
+  for (const std::uint64_t seed : test::test_seeds({7, 8})) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    test::Prng rng(seed);
+    OccupancyGrid occ = test::free_room(6.0, 3.0, 0.02);
+    test::mark(occ, 4.0, 0.0, 4.1, 2.0, kOccOccupied);
+    auto t = planner::Terrain::create(occ, std::nullopt);
+    ASSERT_TRUE(t.ok());
+    planner::Terrain terrain = std::move(t.value());
+    const RobotModel r = hrp2();
+    const std::vector<planner::Vec2> goals = {{5.0, 1.0}, {5.0, 1.2}};
+    constexpr double kAll = std::numeric_limits<double>::infinity();
+    auto check = [&](const planner::DistanceField& lazy, const planner::DistanceField& whole,
+                     const char* when) {
+      SCOPED_TRACE(when);
+      double cap = 0;  // bound(F): the largest finite value of the capped field
+      for (double qy = 0.01; qy < 3.0; qy += 0.02) {
+        for (double qx = 0.01; qx < 6.0; qx += 0.02) {
+          const double a = lazy.lower_bound(qx, qy);
+          if (std::isfinite(a)) cap = std::max(cap, a);
+        }
+      }
+      for (double qy = 0.01; qy < 3.0; qy += 0.02) {
+        for (double qx = 0.01; qx < 6.0; qx += 0.02) {
+          const double a = lazy.lower_bound(qx, qy), b = whole.lower_bound(qx, qy);
+          const double expected = std::isinf(lazy.frontier()) ? b : std::min(b, cap);
+          if (std::isinf(a) || std::isinf(expected)) {
+            ASSERT_EQ(a, expected) << "at " << qx << ", " << qy;
+          } else {
+            // The same shortest paths, their lengths summed in another order.
+            ASSERT_NEAR(a, expected, 1e-9) << "at " << qx << ", " << qy;
+          }
+        }
+      }
+    };
+    planner::DistanceField whole, lazy;
+    whole.build(terrain, r, goals);
+    whole.settle(kAll);
+    lazy.build(terrain, r, goals);
+    EXPECT_EQ(lazy.frontier(), 0.0) << "a build settles nothing";
+    const double sx = rng.uniform(4.3, 4.7), sy = rng.uniform(0.3, 2.7);
+    lazy.settle_around(sx, sy);
+    EXPECT_EQ(lazy.lower_bound(sx, sy), whole.lower_bound(sx, sy)) << "the start is settled";
+    const double frontier = lazy.frontier();
+    ASSERT_TRUE(std::isfinite(frontier)) << "1.5 d + 1 m from near the goal: not the whole room";
+    EXPECT_GE(frontier, 1.0);
+    EXPECT_LT(lazy.cells_updated(), whole.cells_updated()) << "it settled less than the whole";
+    check(lazy, whole, "after settle_around");
+    for (int round = 0; round < 5; ++round) {
+      const double x = rng.uniform(0.3, 5.5), y = rng.uniform(0.2, 2.8);
+      const auto box =
+          test::mark(*terrain.mutable_occupancy(), x, y, x + rng.uniform(0.05, 0.6),
+                     y + rng.uniform(0.05, 0.4), round % 3 == 2 ? kOccFree : kOccOccupied);
+      if (box.i0 > box.i1) continue;
+      whole.update_cells(terrain, box.i0, box.j0, box.i1, box.j1);
+      lazy.update_cells(terrain, box.i0, box.j0, box.i1, box.j1);
+      EXPECT_EQ(lazy.frontier(), frontier) << "a repair settles as far as before, no farther";
+      check(lazy, whole, ("after edit " + std::to_string(round)).c_str());
+    }
+    lazy.settle(kAll);
+    EXPECT_EQ(lazy.frontier(), kAll);
+    check(lazy, whole, "settled to the end");
+  }
+}
+
+// On an occupancy grid alone, a foothold in open floor is decided by the clearance layer, not by
+// the sole's exact coverage: it must give what the coverage gives, next to obstacles and unknown
+// cells and at the map's edge (the same terrain without the layer takes the exact path).
+TEST(Terrain, FootholdFromTheClearanceLayerEqualsTheExactCoverage) {
+  for (const std::uint64_t seed : test::test_seeds({9})) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    test::Prng rng(seed);
+    OccupancyGrid occ = test::free_room(3.0, 2.0, 0.01);
+    for (int k = 0; k < 10; ++k) {
+      const double x = rng.uniform(0, 2.8), y = rng.uniform(0, 1.8);
+      test::mark(occ, x, y, x + rng.uniform(0.01, 0.3), y + rng.uniform(0.01, 0.3),
+                 k % 3 == 0 ? kOccUnknown : kOccOccupied);
+    }
+    auto with_layer = planner::Terrain::create(occ, std::nullopt);
+    auto exact = planner::Terrain::create(occ, std::nullopt);
+    ASSERT_TRUE(with_layer.ok() && exact.ok());
+    const RobotModel r = hrp2();
+    with_layer->set_clearance_threshold(r.step_over_height);
+    int ok = 0;
+    for (int n = 0; n < 20000; ++n) {
+      const planner::FootPose f{rng.uniform(-0.1, 3.1), rng.uniform(-0.1, 2.1),
+                                rng.uniform(-M_PI, M_PI)};
+      const planner::Foothold a = with_layer->foothold(f, r), b = exact->foothold(f, r);
+      ASSERT_EQ(a.ok, b.ok) << f.x << ", " << f.y << ", " << f.theta;
+      ASSERT_EQ(a.z, b.z);
+      ok += a.ok;
+    }
+    EXPECT_GT(ok, 5000) << "most poses stand in open floor";
   }
 }
 
