@@ -811,12 +811,7 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
   // the live slots into the spare buffer under the next one.
   std::size_t index_size = 1u << 12;
   if (slots.size() < index_size) slots.resize(index_size);
-  if (++tables_.generation == 0) {  // the stamps wrapped (2^32 uses): forget them all
-    std::fill(slots.begin(), slots.end(), SearchSlot{});
-    std::fill(tables_.spare.begin(), tables_.spare.end(), SearchSlot{});
-    tables_.generation = 1;
-  }
-  std::uint32_t generation = tables_.generation;
+  std::uint64_t generation = ++tables_.generation;
   auto slot_of = [&](const StanceKey& k) -> SearchSlot& {
     const std::size_t mask = index_size - 1;
     std::size_t s = StanceKeyHash{}(k)&mask;
@@ -843,13 +838,8 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
   };
   auto grow_index = [&] {
     std::vector<SearchSlot>& spare = tables_.spare;
-    const std::uint32_t from = generation;
-    const bool wrapped = ++tables_.generation == 0;
-    if (wrapped) {
-      std::fill(spare.begin(), spare.end(), SearchSlot{});
-      tables_.generation = 1;
-    }
-    generation = tables_.generation;
+    const std::uint64_t from = generation;
+    generation = ++tables_.generation;
     const std::size_t old_size = index_size;
     index_size *= 2;
     if (spare.size() < index_size) spare.resize(index_size);
@@ -860,7 +850,6 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
       e.generation = generation;
       slot_of(e.key) = e;
     }
-    if (wrapped) std::fill(spare.begin(), spare.end(), SearchSlot{});
   };
   auto push_open = [&](const OpenEntry& e) {
     if (open.size() == open.capacity() && !grow_timed(tables_.open_growth_s, [&] {
@@ -924,7 +913,7 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
         8 * nodes.size() > 7 * index_size) {
       out_of_time = true;
     }
-    slot_of(k) = {k, g, id, generation, false};  // the slot found above, unless the index grew
+    slot_of(k) = {k, g, generation, id, false};  // the slot found above, unless the index grew
     push_open({g + wv, g, id});
     return id;
   };

@@ -302,7 +302,8 @@ class FootstepPlanner {
   // after its deadline nor allocates them again on the next call (a doubling of the state index
   // at 10^6 states takes 10-20 ms, and freeing 100 MB a few). An index slot is live only while
   // its generation is the current one: a new search, and each doubling of the index, takes the
-  // next generation.
+  // next generation. 64 bits, so the stamps never wrap (a search a microsecond would take
+  // 580 000 years), at no cost in size.
   struct SearchNode {
     Stance stance;
     StanceKey key;
@@ -318,10 +319,11 @@ class FootstepPlanner {
   struct SearchSlot {
     StanceKey key;
     double g = 0;
+    std::uint64_t generation = 0;  // 0: never used
     std::uint32_t id = 0;
-    std::uint32_t generation = 0;  // 0: never used
     bool closed = false;
   };
+  static_assert(sizeof(SearchSlot) == 40, "a slot as small as with 32-bit stamps");
   // OPEN ordered by f, ties to the larger g: on the plateaus of equal f that a lattice has
   // everywhere, the deeper state is the one nearer the goal (breadth-first ties cost 10x).
   struct OpenEntry {
@@ -333,7 +335,7 @@ class FootstepPlanner {
     std::vector<SearchNode> nodes;
     std::vector<SearchSlot> slots, spare;  // the index, and what it is rehashed into
     std::vector<OpenEntry> open;           // a min-heap under OpenEntry::operator>
-    std::uint32_t generation = 0;
+    std::uint64_t generation = 0;
     // How long each table's last doubling took, for growth_fits().
     double nodes_growth_s = 0, slots_growth_s = 0, open_growth_s = 0;
   };

@@ -746,6 +746,18 @@ TEST(Planner, JoystickSidestepsAnObstacleAhead) {
   EXPECT_GT(lateral, 0.02) << "a side step";
 }
 
+// A map edit for the field's repair: a random box, corner in [0.3, x_max] x [0.2, y_max] and
+// size up to w_max x h_max, marked occupied, or free every third round; the changed cells.
+struct EditRange {
+  double x_max, y_max, w_max, h_max;
+};
+test::CellBox edit_random_box(OccupancyGrid& occ, test::Prng& rng, int round,
+                              const EditRange& range) {
+  const double x = rng.uniform(0.3, range.x_max), y = rng.uniform(0.2, range.y_max);
+  const double w = rng.uniform(0.05, range.w_max), h = rng.uniform(0.05, range.h_max);
+  return test::mark(occ, x, y, x + w, y + h, round % 3 == 2 ? kOccFree : kOccOccupied);
+}
+
 TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
   test::Prng rng(test::test_seeds({3}).front());
   OccupancyGrid occ = test::free_room(3.0, 2.0, 0.02);
@@ -758,10 +770,8 @@ TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
   incremental.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}});
   incremental.settle(std::numeric_limits<double>::infinity());
   for (int round = 0; round < 6; ++round) {
-    const double x = rng.uniform(0.3, 2.5), y = rng.uniform(0.2, 1.8);
     const auto box =
-        test::mark(*terrain.mutable_occupancy(), x, y, x + rng.uniform(0.05, 0.5),
-                   y + rng.uniform(0.05, 0.3), round % 3 == 2 ? kOccFree : kOccOccupied);
+        edit_random_box(*terrain.mutable_occupancy(), rng, round, {2.5, 1.8, 0.5, 0.3});
     if (box.i0 > box.i1) continue;
     incremental.update_cells(terrain, box.i0, box.j0, box.i1, box.j1);
     planner::DistanceField fresh;
@@ -836,10 +846,8 @@ TEST(DistanceField, SettledLazilyItIsTheWholeFieldCappedAtItsFrontier) {
     EXPECT_LT(lazy.cells_updated(), whole.cells_updated()) << "it settled less than the whole";
     check(lazy, whole, "after settle_around");
     for (int round = 0; round < 5; ++round) {
-      const double x = rng.uniform(0.3, 5.5), y = rng.uniform(0.2, 2.8);
       const auto box =
-          test::mark(*terrain.mutable_occupancy(), x, y, x + rng.uniform(0.05, 0.6),
-                     y + rng.uniform(0.05, 0.4), round % 3 == 2 ? kOccFree : kOccOccupied);
+          edit_random_box(*terrain.mutable_occupancy(), rng, round, {5.5, 2.8, 0.6, 0.4});
       if (box.i0 > box.i1) continue;
       whole.update_cells(terrain, box.i0, box.j0, box.i1, box.j1);
       lazy.update_cells(terrain, box.i0, box.j0, box.i1, box.j1);
