@@ -88,6 +88,9 @@ int main(int argc, char** argv) {
   plan_cmd->add_flag("--free-space-heuristic", plan.free_space_heuristic,
                      "Add the free-space cost table to the heuristic (exact on an empty floor: the "
                      "bound holds; built in ~2 s at the default lattice)");
+  plan_cmd->add_flag("--heading-heuristic", plan.heading_heuristic,
+                     "Add the heading field to the heuristic (counts the turns that walls force; "
+                     "a proven bound; seeded per goal, tens of ms on a 4 m room)");
   plan_cmd->add_flag("--flat-obstacles", plan.flat_obstacles,
                      "Occupied cells without heights are flat (may be stepped over, never on)");
   plan_cmd->add_option("--out", plan.out, "plan.json")->capture_default_str();

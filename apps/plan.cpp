@@ -58,6 +58,7 @@ int run_plan(const PlanOptions& o) {
   options.epsilon = o.epsilon;
   options.anytime = o.anytime;
   options.free_space_heuristic = o.free_space_heuristic;
+  options.heading_heuristic = o.heading_heuristic;
   options.deadline_s = (o.deadline_ms > 0 ? o.deadline_ms : robot->step_cycle_s * 1000) / 1000.0;
   auto p = planner::FootstepPlanner::create(*robot, std::move(terrain.value()), options);
   if (!p) {

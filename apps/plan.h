@@ -9,6 +9,7 @@ struct PlanOptions {
   double epsilon = 1.0;
   bool anytime = false;
   bool free_space_heuristic = false;
+  bool heading_heuristic = false;
   bool flat_obstacles = false;
 };
 

@@ -118,6 +118,21 @@ planner::PlannerOptions mode_options(const std::string& mode) {
     o.deadline_s = mode == "loop" ? 0.8 : 2.0;
     o.repair_expansions = 0;  // as the closed loop sets it
   }
+  // With the heading field (planner/heading_field.h, 8 cm blocks) added: at epsilon 3 on the
+  // default lattice, and in the loop's options.
+  if (mode == "heading-eps3") {
+    o.epsilon = 3.0;
+    o.heading_heuristic = true;
+  }
+  if (mode == "heading-loop" || mode == "heading-loop-eps1") {
+    o.free_space_heuristic = true;
+    o.heading_heuristic = true;
+    o.epsilon = mode == "heading-loop" ? 1.5 : 1.0;
+    o.lattice_xy = 0.02;
+    o.heading_bins = 24;
+    o.deadline_s = mode == "heading-loop" ? 0.8 : 2.0;
+    o.repair_expansions = 0;
+  }
   if (mode == "anytime") {
     o.epsilon = 3.0;
     o.anytime = true;
@@ -311,8 +326,8 @@ void register_planner_benchmarks() {
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();
   for (const char* map : {"lab", "real", "cluttered", "stairs"}) {
-    for (const char* mode :
-         {"eps3", "eps1.5", "anytime", "table-eps1", "table-eps1.5", "loop", "loop-eps1"}) {
+    for (const char* mode : {"eps3", "eps1.5", "anytime", "table-eps1", "table-eps1.5", "loop",
+                             "loop-eps1", "heading-eps3", "heading-loop", "heading-loop-eps1"}) {
       benchmark::RegisterBenchmark((std::string("planner/plan/") + map + "/" + mode).c_str(),
                                    plan_bench, map, mode)
           ->Unit(benchmark::kMillisecond)

@@ -284,6 +284,10 @@ double DistanceField::separation_lower_bound(double x, double y, double tx, doub
   return std::max(0.0, (da - db) / kGridFactor - 2.0 * grid_.resolution * M_SQRT2);
 }
 
+double DistanceField::max_value_difference(double length) const {
+  return kGridFactor * (length + 2.0 * grid_.resolution * M_SQRT2);
+}
+
 bool DistanceField::reachable(double x, double y) const {
   return std::isfinite(lower_bound(x, y));
 }

@@ -60,6 +60,13 @@ class DistanceField {
   // when (x, y) has no path to the goal while (tx, ty) has.
   double separation_lower_bound(double x, double y, double tx, double ty) const;
 
+  // A cell's value, min(d, frontier) (+inf: no path), which the bounds above build on.
+  double cell_value(std::uint32_t i, std::uint32_t j) const { return value(grid_.index(i, j)); }
+  // The most two cells' values can differ when a segment of `length` [m] that crosses no wall
+  // joins a point of one to a point of the other (what separation_lower_bound() inverts): a
+  // step's legs are such a segment, so values further apart than this prove no step joins them.
+  double max_value_difference(double length) const;
+
   // Cells settled since the last build, goal move or map update (the upkeep's work).
   std::uint64_t cells_updated() const { return cells_updated_; }
   double goal_slack_m() const { return goal_slack_; }

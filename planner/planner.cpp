@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <queue>
+#include <tuple>
 
 namespace stepmap::planner {
 
@@ -62,6 +63,9 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
         "planner options: lattice > 0, >= 4 heading bins, epsilon >= 1, positive tolerances and "
         "step cost, non-negative turn and side costs");
   }
+  if (options.heading_heuristic && !(options.heading_cell > 0 && options.heading_max_states > 0))
+    return make_error(
+        "planner options: the heading field needs a block size > 0 and a state budget");
   if (options.free_space_heuristic && options.step_cost < 0.01)
     return make_error(
         "planner options: the free-space table needs a step cost of at least 0.01 (it counts in "
@@ -153,6 +157,16 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
         }
       }
     }
+  }
+  if (p.options_.heading_heuristic) {
+    const GridSpec& g = p.terrain_.primary_grid();
+    const double bins = p.options_.heading_bins;
+    p.heading_k_ = static_cast<std::uint32_t>(
+        std::max(1l, std::lround(p.options_.heading_cell / g.resolution)));
+    auto states = [&](std::uint32_t k) {
+      return double((g.width + k - 1) / k) * double((g.height + k - 1) / k) * bins;
+    };
+    while (states(p.heading_k_) > double(p.options_.heading_max_states)) ++p.heading_k_;
   }
   if (p.options_.free_space_heuristic) {
     // Over the map's extent from any goal on it: its diagonal.
@@ -348,6 +362,7 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
     field_.move_goal(points);
   }
   upkeep_s_ = clock_() - t0;
+  heading_stale_ = true;  // seeded at the next plan, for this goal and lattice frame
   goal_ = goal;
   free_space_goal_ = free_space_ && nominal;
   virtual_midpoint(Foot::Left, goal_.left, robot_.stance_width, goal_mid_[0].x, goal_mid_[0].y);
@@ -362,6 +377,7 @@ void FootstepPlanner::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::u
                                       std::uint32_t j1) {
   terrain_.refresh(i0, j0, i1, j1);
   forget_footholds();  // cheap to refill; exactness over cleverness
+  heading_stale_ = true;
   if (!has_goal_) return;
   const double t0 = clock_();
   field_.update_cells(terrain_, i0, j0, i1, j1);
@@ -430,7 +446,142 @@ void FootstepPlanner::settle_heuristic(const Stance& s) {
   const double t0 = clock_();
   field_.settle_around(s.left.x, s.left.y);
   field_.settle_around(s.right.x, s.right.y);
+  if (options_.heading_heuristic) {
+    reseed_heading();
+    const FootPose& foot = s.foot(s.support);
+    heading_.settle_around(heading_state(s.support, foot, (lattice_key(foot) >> 48) & 0x7FFF));
+  }
   upkeep_s_ += clock_() - t0;
+}
+
+void FootstepPlanner::settle_heuristic_fully() {
+  if (!has_goal_) return;
+  field_.settle(kInf);
+  if (options_.heading_heuristic) {
+    reseed_heading();
+    heading_.settle(kInf);
+  }
+}
+
+std::uint32_t FootstepPlanner::heading_state(Foot placed_last, const FootPose& foot,
+                                             std::size_t bin) const {
+  const GridSpec& g = terrain_.primary_grid();
+  const double fi = std::floor((foot.x - g.x0) / g.resolution);
+  const double fj = std::floor((foot.y - g.y0) / g.resolution);
+  if (!(fi >= 0 && fj >= 0 && fi < g.width && fj < g.height) || heading_.empty())
+    return std::numeric_limits<std::uint32_t>::max();
+  return heading_.state(
+      static_cast<std::uint32_t>(fi) / heading_k_, static_cast<std::uint32_t>(fj) / heading_k_,
+      std::uint32_t(placed_last) * options_.heading_bins + static_cast<std::uint32_t>(bin));
+}
+
+double FootstepPlanner::heading_value(Foot placed_last, const FootPose& foot,
+                                      std::size_t bin) const {
+  const std::uint32_t st = heading_state(placed_last, foot, bin);
+  return st == std::numeric_limits<std::uint32_t>::max() ? -1.0 : heading_.value(st);
+}
+
+void FootstepPlanner::reseed_heading() {
+  if (!heading_stale_ || !has_goal_) return;
+  const GridSpec& g = terrain_.primary_grid();
+  const std::uint32_t k = heading_k_, bins = options_.heading_bins;
+  const std::uint32_t bx = (g.width + k - 1) / k, by = (g.height + k - 1) / k;
+  const double block = k * g.resolution, q = options_.lattice_xy;
+  // A sole centre stands on a standable cell: per block, the range of the distance field's values
+  // over those cells (settled everywhere first, so that the ranges separate what walls separate),
+  // for the moves' wall test. None of finite value: the block is closed (no state there reaches
+  // the goal).
+  field_.settle(kInf);
+  std::vector<double> lo(std::size_t(bx) * by, kInf), hi(std::size_t(bx) * by, -kInf);
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      if (!terrain_.standable_cell(i, j)) continue;
+      const double d = field_.cell_value(i, j);
+      if (!std::isfinite(d)) continue;
+      const std::size_t b = std::size_t(j / k) * bx + i / k;
+      lo[b] = std::min(lo[b], d);
+      hi[b] = std::max(hi[b], d);
+    }
+  }
+  // The field's headings are (foot placed last, bin): support * bins + b. Keeping the foot makes
+  // the relaxed robot alternate its feet as the real one does; without it, it walked sideways
+  // through every gap at a stance width a step, never turning (0.37 of the cluttered map's cost
+  // from the start, against 0.61 with it, in 8 cm blocks). Each lattice step from bin b moves the sole centre by
+  // its exact lattice offset (the rounding is in di, dj), turned into the map's axes: from
+  // anywhere in a block [0, block)^2 it lands in the blocks that the shifted square touches (a
+  // hair wider, so rounding cannot leave one out).
+  std::vector<std::vector<HeadingMove>> moves(2 * bins);
+  const std::size_t n = robot_.steps.size();
+  double min_cost = kInf;
+  for (const Foot support : {Foot::Left, Foot::Right}) {
+    for (std::uint32_t b = 0; b < bins; ++b) {
+      std::vector<HeadingMove>& out = moves[std::size_t(support) * bins + b];
+      const std::uint32_t landing_base = std::uint32_t(other(support)) * bins;
+      const LatticeStep* steps = &lattice_steps_[(std::size_t(support) * bins + b) * n];
+      for (std::size_t s = 0; s < n; ++s) {
+        const LatticeStep& st = steps[s];
+        if (!st.ok) continue;
+        min_cost = std::min(min_cost, st.cost);
+        const double u = st.di * q, v = st.dj * q;
+        const double ox = lattice_cos_ * u - lattice_sin_ * v,
+                     oy = lattice_sin_ * u + lattice_cos_ * v;
+        const double max_gap = field_.max_value_difference(std::hypot(ox, oy) + 1e-9);
+        const long i0 = std::lround(std::floor((ox - 1e-9) / block));
+        const long i1 = std::lround(std::floor((ox + block + 1e-9) / block));
+        const long j0 = std::lround(std::floor((oy - 1e-9) / block));
+        const long j1 = std::lround(std::floor((oy + block + 1e-9) / block));
+        for (long dj = j0; dj <= j1; ++dj) {
+          for (long di = i0; di <= i1; ++di) {
+            out.push_back(
+                {std::int32_t(di), std::int32_t(dj), landing_base + st.bin, st.cost, max_gap});
+          }
+        }
+      }
+    }
+  }
+  for (std::vector<HeadingMove>& out : moves) {
+    std::sort(out.begin(), out.end(), [](const HeadingMove& a, const HeadingMove& c) {
+      return std::tie(a.di, a.dj, a.to_bin, a.cost) < std::tie(c.di, c.dj, c.to_bin, c.cost);
+    });
+    // One move per (block offset, landing bin): the cheapest cost and the widest gap of any
+    // step that makes it (a superset of each, so still a relaxation).
+    std::vector<HeadingMove> merged;
+    for (const HeadingMove& m : out) {
+      if (!merged.empty() && merged.back().di == m.di && merged.back().dj == m.dj &&
+          merged.back().to_bin == m.to_bin) {
+        merged.back().max_gap = std::max(merged.back().max_gap, m.max_gap);
+      } else {
+        merged.push_back(m);  // sorted: the cheapest comes first
+      }
+    }
+    out = std::move(merged);
+  }
+  if (!std::isfinite(min_cost)) min_cost = options_.step_cost;
+  heading_.reset(bx, by, 2 * bins, std::move(lo), std::move(hi), moves, min_cost);
+  // The goal states: a last-placed foot within the goal tolerance of either goal foot (the goal
+  // test's first half), at cost 0.
+  const double tol = options_.goal_tolerance_xy + 1e-9;
+  for (const Foot f : {Foot::Left, Foot::Right}) {
+    const FootPose& gf = goal_.foot(f);
+    for (std::uint32_t b = 0; b < bins; ++b) {
+      if (std::abs(wrap_angle(bin_theta_[b] - gf.theta)) > options_.goal_tolerance_theta + 1e-9)
+        continue;
+      const long ci0 = std::lround(std::floor((gf.x - tol - g.x0) / block));
+      const long ci1 = std::lround(std::floor((gf.x + tol - g.x0) / block));
+      const long cj0 = std::lround(std::floor((gf.y - tol - g.y0) / block));
+      const long cj1 = std::lround(std::floor((gf.y + tol - g.y0) / block));
+      for (long cj = std::max(0l, cj0); cj <= std::min(long(by) - 1, cj1); ++cj) {
+        for (long ci = std::max(0l, ci0); ci <= std::min(long(bx) - 1, ci1); ++ci) {
+          // The block's nearest point to the goal foot.
+          const double lx = g.x0 + ci * block, ly = g.y0 + cj * block;
+          const double nx = std::clamp(gf.x, lx, lx + block), ny = std::clamp(gf.y, ly, ly + block);
+          if (std::hypot(nx - gf.x, ny - gf.y) <= tol)
+            heading_.seed(std::uint32_t(ci), std::uint32_t(cj), std::uint32_t(f) * bins + b);
+        }
+      }
+    }
+  }
+  heading_stale_ = false;
 }
 
 double FootstepPlanner::h(const Stance& s) const {
@@ -443,12 +594,13 @@ double FootstepPlanner::h(const Stance& s) const {
 
 double FootstepPlanner::h_lattice(const Stance& s, std::uint64_t key) const {
   const std::size_t b = (key >> 48) & 0x7FFF;
-  if (!free_space_goal_) return h_core(s, bin_cos_[b], bin_sin_[b], step_reach(), -1.0);
+  const double heading = heading_in_use() ? heading_value(s.support, s.foot(s.support), b) : -1.0;
+  if (!free_space_goal_) return h_core(s, bin_cos_[b], bin_sin_[b], step_reach(), heading);
   // A state on the goal-frame lattice gets the lattice's exact reach and the free-space table.
   const long i = static_cast<long>(key & 0xFFFFFFull) - (1l << 23);
   const long j = static_cast<long>((key >> 24) & 0xFFFFFFull) - (1l << 23);
   const double table = free_space_->at(s.support, i, j, static_cast<long>(b));
-  return h_core(s, bin_cos_[b], bin_sin_[b], lattice_reach_, table);
+  return h_core(s, bin_cos_[b], bin_sin_[b], lattice_reach_, std::max(table, heading));
 }
 
 double FootstepPlanner::h_core(const Stance& s, double c, double sn, const StepReach& reach,

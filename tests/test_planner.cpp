@@ -502,11 +502,14 @@ TEST(Planner, HeuristicIsConsistent) {
   OccupancyGrid occ = test::free_room(1.6, 1.2, 0.02);
   test::mark(occ, 0.7, 0.3, 0.9, 0.8, kOccOccupied);
   test::Prng rng(11);
-  for (const bool table : {false, true}) {
+  for (const auto& [table, heading] : {std::pair{false, false}, std::pair{true, false},
+                                       std::pair{false, true}, std::pair{true, true}}) {
     planner::PlannerOptions o;
     o.lattice_xy = 0.02;
     o.heading_bins = 16;
     o.free_space_heuristic = table;
+    o.heading_heuristic = heading;
+    o.heading_cell = 0.06;
     o.free_space_max_cells = 16 * 51 * 51;  // half a metre each way of the goal
     FootstepPlanner p = make_planner(nao(), occ, o);
     const double w = p.robot().stance_width;
@@ -520,12 +523,102 @@ TEST(Planner, HeuristicIsConsistent) {
       if (!on.ok()) continue;
       const double hs = p.heuristic_at(*on);
       for (const auto& [next, c] : p.successors(*on)) {
-        EXPECT_LE(hs, c + p.heuristic_at(next) + 1e-9) << (table ? "with" : "without") << " table";
+        EXPECT_LE(hs, c + p.heuristic_at(next) + 1e-9)
+            << (table ? "with" : "without") << " table, " << (heading ? "with" : "without")
+            << " heading field";
         ++checked;
       }
     }
     EXPECT_GT(checked, 3000);
   }
+}
+
+// The heading field is a lower bound on the cost to go, walls included: against the exhaustive
+// search over whole stances from random starts in a room that a wall splits (the field's wall
+// test is what keeps the relaxed robot from stepping through it: without it the bound is the
+// same as in the open room), and again after a second wall is put in through terrain_changed
+// (the field is seeded again). Epsilon = 1 with it stays optimal.
+TEST(HeadingField, LowerBoundAgainstExhaustiveSearchAcrossWalls) {
+  planner::PlannerOptions o;
+  o.stance_states = true;  // the oracle searches whole stances
+  o.lattice_xy = 0.02;
+  o.heading_bins = 16;
+  o.goal_tolerance_xy = 0.04;
+  o.goal_tolerance_theta = 0.4;
+  o.heading_heuristic = true;
+  o.heading_cell = 0.04;
+  OccupancyGrid open_room = test::free_room(0.9, 0.8, 0.02);
+  OccupancyGrid occ = open_room;
+  test::mark(occ, 0.38, 0.0, 0.44, 0.5, kOccOccupied);  // from below: go round its top
+  FootstepPlanner p = make_planner(nao(), occ, o);
+  FootstepPlanner open_p = make_planner(nao(), open_room, o);
+  const double w = p.robot().stance_width;
+  const Stance goal = planner::stance_at(0.72, 0.25, 0.0, Foot::Left, w);
+  ASSERT_TRUE(p.set_goal(goal).ok());
+  ASSERT_TRUE(open_p.set_goal(goal).ok());
+  test::Prng rng(5);
+  double walled_sum = 0, open_sum = 0;
+  int checked = 0;
+  while (checked < 3) {
+    const Stance start = planner::stance_at(rng.uniform(0.1, 0.3), rng.uniform(0.1, 0.7),
+                                            rng.uniform(-M_PI, M_PI), Foot::Left, w);
+    auto on = p.lattice_stance(start);
+    if (!on.ok()) continue;
+    ++checked;
+    const double bound = p.heading_lower_bound(*on);
+    const double oracle = dijkstra_cost(p, start);
+    ASSERT_TRUE(std::isfinite(oracle));
+    EXPECT_GT(bound, 0.0);
+    EXPECT_LE(bound, oracle + 1e-9) << "start " << checked;
+    walled_sum += bound;
+    open_sum += open_p.heading_lower_bound(*open_p.lattice_stance(start));
+    const PlanResult r = p.plan(start);
+    ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+    EXPECT_NEAR(r.cost, oracle, 1e-9) << "epsilon 1 with the heading field is optimal";
+    EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, false}), "");
+  }
+  EXPECT_GT(walled_sum, open_sum + 1.0) << "the wall must count";
+
+  // The wall grows after the planner was made (a narrower gap above it): the field follows the
+  // map.
+  const Stance start = planner::stance_at(0.16, 0.3, 0.0, Foot::Left, w);
+  const double before = p.heading_lower_bound(*p.lattice_stance(start));
+  const test::CellBox box = test::mark(occ, 0.38, 0.5, 0.44, 0.56, kOccOccupied);
+  *p.mutable_terrain().mutable_occupancy() = occ;
+  p.terrain_changed(box.i0, box.j0, box.i1, box.j1);
+  const double after = p.heading_lower_bound(*p.lattice_stance(start));
+  const double oracle = dijkstra_cost(p, start);
+  EXPECT_GT(after, before);
+  EXPECT_LE(after, oracle + 1e-9);
+  const PlanResult r = p.plan(start);
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  EXPECT_NEAR(r.cost, oracle, 1e-9);
+}
+
+// Where walls make the robot turn back and forth (a zig-zag through gaps at alternating ends),
+// the turns are the cost that the distance field and the table do not see: weighted A* with the
+// heading field finds the plan with a fraction of the expansions, and the plan is valid.
+TEST(HeadingField, ZigZagThroughGapsTakesFarFewerExpansions) {
+  OccupancyGrid occ = test::free_room(2.4, 2.0, 0.02);
+  test::mark(occ, 1.2, 0.0, 1.3, 1.2, kOccOccupied);
+  planner::PlannerOptions o;
+  o.lattice_xy = 0.02;
+  o.heading_bins = 24;
+  o.epsilon = 2.0;
+  std::size_t expansions[2] = {0, 0};
+  for (const bool heading : {false, true}) {
+    o.heading_heuristic = heading;
+    FootstepPlanner p = make_planner(hrp2(), occ, o);
+    const double w = p.robot().stance_width;
+    ASSERT_TRUE(p.set_goal(planner::stance_at(2.0, 0.4, 0.0, Foot::Left, w)).ok());
+    const PlanResult r = p.plan(planner::stance_at(0.4, 0.4, 0.0, Foot::Left, w));
+    ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+    EXPECT_EQ(r.bound, 2.0);
+    EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, false}), "");
+    expansions[heading] = r.expansions;
+  }
+  EXPECT_LT(3 * expansions[1], expansions[0])
+      << "with " << expansions[1] << ", without " << expansions[0];
 }
 
 // The turning case that the closed loop met: the goal 0.8 m away, behind the robot's left
