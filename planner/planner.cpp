@@ -506,10 +506,10 @@ void FootstepPlanner::reseed_heading() {
   // The field's headings are (foot placed last, bin): support * bins + b. Keeping the foot makes
   // the relaxed robot alternate its feet as the real one does; without it, it walked sideways
   // through every gap at a stance width a step, never turning (0.37 of the cluttered map's cost
-  // from the start, against 0.61 with it, in 8 cm blocks). Each lattice step from bin b moves the sole centre by
-  // its exact lattice offset (the rounding is in di, dj), turned into the map's axes: from
-  // anywhere in a block [0, block)^2 it lands in the blocks that the shifted square touches (a
-  // hair wider, so rounding cannot leave one out).
+  // from the start, against 0.61 with it, in 8 cm blocks). Each lattice step from bin b moves the
+  // sole centre by its exact lattice offset (the rounding is in di, dj), turned into the map's
+  // axes: from anywhere in a block [0, block)^2 it lands in the blocks that the shifted square
+  // touches (a hair wider, so rounding cannot leave one out).
   std::vector<std::vector<HeadingMove>> moves(2 * bins);
   const std::size_t n = robot_.steps.size();
   double min_cost = kInf;
@@ -988,6 +988,16 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     last_growth_s = clock_() - now;
     return true;
   };
+  auto grow_nodes = [&] {
+    nodes.reserve(std::max<std::size_t>(1u << 12, 2 * nodes.capacity()));
+  };
+  auto grow_open = [&] {
+    open.reserve(std::max<std::size_t>(1u << 12, 2 * open.capacity()));
+  };
+  if (tables_.nodes_wanted && grow_timed(tables_.nodes_growth_s, grow_nodes))
+    tables_.nodes_wanted = false;
+  if (tables_.open_wanted && grow_timed(tables_.open_growth_s, grow_open))
+    tables_.open_wanted = false;
   auto grow_index = [&] {
     std::vector<SearchSlot>& spare = tables_.spare;
     const std::uint64_t from = generation;
@@ -1004,10 +1014,8 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     }
   };
   auto push_open = [&](const OpenEntry& e) {
-    if (open.size() == open.capacity() && !grow_timed(tables_.open_growth_s, [&] {
-          open.reserve(std::max<std::size_t>(1u << 12, 2 * open.capacity()));
-        })) {
-      out_of_time = true;
+    if (open.size() == open.capacity() && !grow_timed(tables_.open_growth_s, grow_open)) {
+      tables_.open_wanted = out_of_time = true;
       return;
     }
     open.push_back(e);
@@ -1051,10 +1059,8 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     goal.estimate(s, lattice, epsilon, hv, wv);
     if (!std::isfinite(hv)) return -1;
     if (g + hv >= incumbent_cost) return -1;  // cannot beat the plan we already have
-    if (nodes.size() == nodes.capacity() && !grow_timed(tables_.nodes_growth_s, [&] {
-          nodes.reserve(std::max<std::size_t>(1u << 12, 2 * nodes.capacity()));
-        })) {
-      out_of_time = true;
+    if (nodes.size() == nodes.capacity() && !grow_timed(tables_.nodes_growth_s, grow_nodes)) {
+      tables_.nodes_wanted = out_of_time = true;
       return -1;
     }
     nodes.push_back({s, k, g, hv, wv, parent, false, lattice != nullptr});

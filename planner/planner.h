@@ -370,6 +370,11 @@ class FootstepPlanner {
     std::uint64_t generation = 0;
     // How long each table's last doubling took, for growth_fits().
     double nodes_growth_s = 0, slots_growth_s = 0, open_growth_s = 0;
+    // A doubling of the nodes or of OPEN that a search put off (it would have run past its stop)
+    // is made at the start of the next search, with that search's whole budget ahead: the
+    // capacities are kept, so otherwise every later search would fill the same table at the same
+    // point and end there early too.
+    bool nodes_wanted = false, open_wanted = false;
   };
   mutable SearchTables tables_;
 };

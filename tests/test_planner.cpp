@@ -381,6 +381,32 @@ TEST(Planner, GrowthIsPutOffWhereItWouldRunPastTheStop) {
   EXPECT_TRUE(planner::growth_fits(5.0, std::numeric_limits<double>::infinity(), 1.0));
 }
 
+// A doubling put off near a search's stop is made at the start of the next search. The search's
+// nodes are kept with their capacity, so otherwise every later search would fill them at the same
+// point and end there early too. An injected clock (1 us a look) and a 0.5 ms deadline: the first
+// search fills its first 4096 nodes just before its stop and may not double them.
+TEST(Planner, GrowthPutOffIsMadeAtTheNextSearch) {
+  OccupancyGrid occ = test::free_room(6.0, 3.0, 0.02);
+  test::mark(occ, 2.5, 0.0, 2.6, 2.6, kOccOccupied);
+  double now = 0;
+  planner::Clock clock = [&] {
+    return now += 1e-6;
+  };
+  planner::PlannerOptions o;
+  o.deadline_s = 0.0005;
+  auto t = planner::Terrain::create(occ, std::nullopt);
+  auto p = FootstepPlanner::create(hrp2(), std::move(t.value()), o, clock);
+  ASSERT_TRUE(p->set_goal(planner::stance_at(5.5, 0.5, 0, Foot::Left, 0.19)).ok());
+  const Stance start = planner::stance_at(0.5, 0.5, 0, Foot::Left, 0.19);
+  const PlanResult first = p->plan(start);
+  EXPECT_TRUE(first.deadline_hit);
+  ASSERT_EQ(first.states, 4096u) << "the case this test is built on: a full table, growth refused";
+  const PlanResult second = p->plan(start);
+  EXPECT_TRUE(second.deadline_hit);
+  EXPECT_GT(second.states, 4096u) << "the nodes doubled at the start of the second search";
+  EXPECT_LE(second.time_s, o.deadline_s + 0.001);
+}
+
 // The search keeps its tables from one call to the next (a new generation each time, and at each
 // doubling of the index): what an earlier, larger search left in them changes nothing.
 TEST(Planner, TablesKeptFromAnEarlierSearchChangeNothing) {
