@@ -45,7 +45,7 @@ int run_plan(const PlanOptions& o) {
   auto start = planner::parse_stance(o.start, robot->stance_width);
   auto goal = planner::parse_stance(o.goal, robot->stance_width);
   if (!start || !goal) {
-    spdlog::error("{}", !start ? start.message() : goal.message());
+    spdlog::error("{}", !start ? "--start: " + start.message() : "--goal: " + goal.message());
     return 2;
   }
   auto terrain =
