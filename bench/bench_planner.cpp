@@ -118,7 +118,7 @@ planner::PlannerOptions mode_options(const std::string& mode) {
     o.deadline_s = mode == "loop" ? 0.8 : 2.0;
     o.repair_expansions = 0;  // as the closed loop sets it
   }
-  // With the heading field (planner/heading_field.h, 8 cm blocks) added: at epsilon 3 on the
+  // With the heading field (planner/heading_field.h, 4 cm blocks) added: at epsilon 3 on the
   // default lattice, and in the loop's options.
   if (mode == "heading-eps3") {
     o.epsilon = 3.0;

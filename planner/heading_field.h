@@ -1,6 +1,7 @@
 #pragma once
 // A heading-aware lower bound on a plan's cost to the goal: a backward Dijkstra over a coarse
-// relaxation of the planner's lattice, whose states are (block of map cells, heading bin).
+// relaxation of the planner's lattice, whose states are (block of m x m lattice cells, foot placed
+// last, heading bin).
 //
 // Why: the distance field knows the walls but not the heading, and the free-space table knows the
 // heading but not the walls. Where walls force the robot to turn (a zig-zag through gaps, a
@@ -9,17 +10,17 @@
 // its 2 s. Here the turns are counted exactly and the positions relaxed.
 //
 // The relaxation (the planner builds the moves, planner.cpp): a state stands for every lattice
-// foot pose whose sole centre lies in the block, at the bin's heading. A move is a library step
-// from either support foot (the support side is forgotten), with its lattice cost, landing at the
-// step's exact lattice offset from anywhere in the block: so on each of the (up to four) blocks
-// that offset can reach. A state is open when one cell of its block is standable (a sole centre
-// must stand on one). Walls: positions alone would let a move jump a thin wall that a real
-// step's legs may not straddle, so each block keeps the range of the distance field's values over
-// its standable cells, and a move is taken only where the two blocks' ranges come within the
-// move's max_gap (a real step between them would otherwise prove the field wrong). Swings and
-// step heights are forgotten. The goal states are those
-// within the goal tolerance of either goal foot, at cost 0. Every step of the real search is then
-// a move here at its own cost, so the distances are a lower bound on the cost to go (admissible)
+// pose of that foot in the block, at the bin's heading. A move is a library step from that foot,
+// with its lattice cost, landing the other foot at the step's exact lattice offset from any point
+// of the block: so on each of the (up to four; one when m = 1) blocks that offset can reach. A
+// block is open when one of its lattice points lies on a standable cell (a sole centre must).
+// Walls: positions alone would let a move jump a thin wall that a real step's legs may not
+// straddle, so each block keeps the range of the distance field's values at those points, and a
+// move is taken only where the two blocks' ranges come within the move's max_gap (a real step
+// between them would otherwise prove the field wrong). Swings and step heights are forgotten.
+// The goal states are those within the goal tolerance of their goal foot, at cost 0. Every step
+// of the real search between lattice states is then a move here at its own cost, so the
+// distances are a lower bound on the cost to go (admissible)
 // and, being shortest paths over a superset of the search's edges, consistent with them.
 //
 // Settled lazily like the distance field: seeding is cheap and `settle` runs the Dijkstra out to

@@ -158,16 +158,6 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
       }
     }
   }
-  if (p.options_.heading_heuristic) {
-    const GridSpec& g = p.terrain_.primary_grid();
-    const double bins = p.options_.heading_bins;
-    p.heading_k_ = static_cast<std::uint32_t>(
-        std::max(1l, std::lround(p.options_.heading_cell / g.resolution)));
-    auto states = [&](std::uint32_t k) {
-      return double((g.width + k - 1) / k) * double((g.height + k - 1) / k) * bins;
-    };
-    while (states(p.heading_k_) > double(p.options_.heading_max_states)) ++p.heading_k_;
-  }
   if (p.options_.free_space_heuristic) {
     // Over the map's extent from any goal on it: its diagonal.
     const GridSpec& g = p.terrain_.primary_grid();
@@ -448,8 +438,7 @@ void FootstepPlanner::settle_heuristic(const Stance& s) {
   field_.settle_around(s.right.x, s.right.y);
   if (options_.heading_heuristic) {
     reseed_heading();
-    const FootPose& foot = s.foot(s.support);
-    heading_.settle_around(heading_state(s.support, foot, (lattice_key(foot) >> 48) & 0x7FFF));
+    heading_.settle_around(heading_state(s.support, lattice_key(s.foot(s.support))));
   }
   upkeep_s_ += clock_() - t0;
 }
@@ -463,53 +452,106 @@ void FootstepPlanner::settle_heuristic_fully() {
   }
 }
 
-std::uint32_t FootstepPlanner::heading_state(Foot placed_last, const FootPose& foot,
-                                             std::size_t bin) const {
-  const GridSpec& g = terrain_.primary_grid();
-  const double fi = std::floor((foot.x - g.x0) / g.resolution);
-  const double fj = std::floor((foot.y - g.y0) / g.resolution);
-  if (!(fi >= 0 && fj >= 0 && fi < g.width && fj < g.height) || heading_.empty())
+namespace {
+long floor_div(long a, long m) {
+  return a >= 0 ? a / m : -((-a + m - 1) / m);
+}
+}  // namespace
+
+std::uint32_t FootstepPlanner::heading_state(Foot placed_last, std::uint64_t key) const {
+  const long i = static_cast<long>(key & 0xFFFFFFull) - (1l << 23) - heading_i0_;
+  const long j = static_cast<long>((key >> 24) & 0xFFFFFFull) - (1l << 23) - heading_j0_;
+  const long m = heading_m_;
+  if (heading_.empty() || i < 0 || j < 0 || i >= long(heading_.blocks_x()) * m ||
+      j >= long(heading_.blocks_y()) * m)
     return std::numeric_limits<std::uint32_t>::max();
-  return heading_.state(
-      static_cast<std::uint32_t>(fi) / heading_k_, static_cast<std::uint32_t>(fj) / heading_k_,
-      std::uint32_t(placed_last) * options_.heading_bins + static_cast<std::uint32_t>(bin));
+  return heading_.state(static_cast<std::uint32_t>(i / m), static_cast<std::uint32_t>(j / m),
+                        std::uint32_t(placed_last) * options_.heading_bins +
+                            static_cast<std::uint32_t>((key >> 48) & 0x7FFF));
 }
 
-double FootstepPlanner::heading_value(Foot placed_last, const FootPose& foot,
-                                      std::size_t bin) const {
-  const std::uint32_t st = heading_state(placed_last, foot, bin);
+double FootstepPlanner::heading_value(Foot placed_last, std::uint64_t key) const {
+  const std::uint32_t st = heading_state(placed_last, key);
   return st == std::numeric_limits<std::uint32_t>::max() ? -1.0 : heading_.value(st);
 }
 
 void FootstepPlanner::reseed_heading() {
   if (!heading_stale_ || !has_goal_) return;
   const GridSpec& g = terrain_.primary_grid();
-  const std::uint32_t k = heading_k_, bins = options_.heading_bins;
-  const std::uint32_t bx = (g.width + k - 1) / k, by = (g.height + k - 1) / k;
-  const double block = k * g.resolution, q = options_.lattice_xy;
-  // A sole centre stands on a standable cell: per block, the range of the distance field's values
-  // over those cells (settled everywhere first, so that the ranges separate what walls separate),
-  // for the moves' wall test. None of finite value: the block is closed (no state there reaches
-  // the goal).
+  const std::uint32_t bins = options_.heading_bins;
+  const double q = options_.lattice_xy;
+  // The blocks are squares of m x m lattice cells in the lattice's own frame (the map's, or with
+  // the table the goal's), over the map's bounding box there: a state's block is then its lattice
+  // indices divided by m, and a step's offset is a whole number of cells.
+  double u_lo = kInf, u_hi = -kInf, v_lo = kInf, v_hi = -kInf;
+  for (const double x : {g.x0, g.x0 + g.width * g.resolution}) {
+    for (const double y : {g.y0, g.y0 + g.height * g.resolution}) {
+      const FootPose l = to_lattice_frame({x, y, 0});
+      u_lo = std::min(u_lo, l.x);
+      u_hi = std::max(u_hi, l.x);
+      v_lo = std::min(v_lo, l.y);
+      v_hi = std::max(v_hi, l.y);
+    }
+  }
+  heading_i0_ = std::lround(std::floor(u_lo / q)) - 1;
+  heading_j0_ = std::lround(std::floor(v_lo / q - lattice_row_offset_)) - 1;
+  const long ni = std::lround(std::ceil(u_hi / q)) + 1 - heading_i0_ + 1;
+  const long nj = std::lround(std::ceil(v_hi / q - lattice_row_offset_)) + 1 - heading_j0_ + 1;
+  long m = std::max(1l, std::lround(options_.heading_cell / q));
+  auto blocks = [&](long mm) {
+    return double((ni + mm - 1) / mm) * double((nj + mm - 1) / mm);
+  };
+  while (blocks(m) * 2 * bins > double(options_.heading_max_states)) ++m;
+  heading_m_ = static_cast<std::uint32_t>(m);
+  const std::uint32_t bx = static_cast<std::uint32_t>((ni + m - 1) / m);
+  const std::uint32_t by = static_cast<std::uint32_t>((nj + m - 1) / m);
+  // A state's sole centre stands on a standable cell: per block, the range of the distance
+  // field's values over such cells that reach into it (settled everywhere first, so that the
+  // ranges separate what walls separate), for the moves' wall test. A cell counts for every block
+  // its square's bounding box in the lattice frame touches: a superset of the lattice points in it,
+  // which only widens a range, and costs a pass over the map's cells rather than over its lattice
+  // points (the real map's 58 m x 53 m at 1 cm are 31 M of them). None of finite value: the block
+  // is closed (no state there reaches the goal).
   field_.settle(kInf);
   std::vector<double> lo(std::size_t(bx) * by, kInf), hi(std::size_t(bx) * by, -kInf);
-  for (std::uint32_t j = 0; j < g.height; ++j) {
-    for (std::uint32_t i = 0; i < g.width; ++i) {
-      if (!terrain_.standable_cell(i, j)) continue;
-      const double d = field_.cell_value(i, j);
+  // The cell's corners relative to its lower-left one, in lattice cells along u and v.
+  const double r = g.resolution / q;
+  const double du[4] = {0, lattice_cos_ * r, lattice_sin_ * r, (lattice_cos_ + lattice_sin_) * r};
+  const double dv[4] = {0, -lattice_sin_ * r, lattice_cos_ * r, (lattice_cos_ - lattice_sin_) * r};
+  const double du_lo = *std::min_element(du, du + 4), du_hi = *std::max_element(du, du + 4);
+  const double dv_lo = *std::min_element(dv, dv + 4), dv_hi = *std::max_element(dv, dv + 4);
+  for (std::uint32_t cj = 0; cj < g.height; ++cj) {
+    for (std::uint32_t ci = 0; ci < g.width; ++ci) {
+      if (!terrain_.standable_cell(ci, cj)) continue;
+      const double d = field_.cell_value(ci, cj);
       if (!std::isfinite(d)) continue;
-      const std::size_t b = std::size_t(j / k) * bx + i / k;
-      lo[b] = std::min(lo[b], d);
-      hi[b] = std::max(hi[b], d);
+      const FootPose corner =
+          to_lattice_frame({g.x0 + ci * g.resolution, g.y0 + cj * g.resolution, 0});
+      const double u = corner.x / q, v = corner.y / q - lattice_row_offset_;
+      // The lattice points inside that box (its edges included, a hair wider).
+      const long i_lo = std::lround(std::ceil(u + du_lo - 1e-9)) - heading_i0_;
+      const long i_hi = std::lround(std::floor(u + du_hi + 1e-9)) - heading_i0_;
+      const long j_lo = std::lround(std::ceil(v + dv_lo - 1e-9)) - heading_j0_;
+      const long j_hi = std::lround(std::floor(v + dv_hi + 1e-9)) - heading_j0_;
+      if (i_hi < i_lo || j_hi < j_lo) continue;
+      for (long bj = std::max(0l, floor_div(j_lo, m));
+           bj <= std::min(long(by) - 1, floor_div(j_hi, m)); ++bj) {
+        for (long bi = std::max(0l, floor_div(i_lo, m));
+             bi <= std::min(long(bx) - 1, floor_div(i_hi, m)); ++bi) {
+          const std::size_t b = std::size_t(bj) * bx + std::size_t(bi);
+          lo[b] = std::min(lo[b], d);
+          hi[b] = std::max(hi[b], d);
+        }
+      }
     }
   }
   // The field's headings are (foot placed last, bin): support * bins + b. Keeping the foot makes
   // the relaxed robot alternate its feet as the real one does; without it, it walked sideways
   // through every gap at a stance width a step, never turning (0.37 of the cluttered map's cost
   // from the start, against 0.61 with it, in 8 cm blocks). Each lattice step from bin b moves the
-  // sole centre by its exact lattice offset (the rounding is in di, dj), turned into the map's
-  // axes: from anywhere in a block [0, block)^2 it lands in the blocks that the shifted square
-  // touches (a hair wider, so rounding cannot leave one out).
+  // sole centre by its exact offset of (di, dj) cells: from the m x m points of a block it lands
+  // in one or two blocks along each axis (one when m = 1: then the relaxation keeps the
+  // positions exactly).
   std::vector<std::vector<HeadingMove>> moves(2 * bins);
   const std::size_t n = robot_.steps.size();
   double min_cost = kInf;
@@ -522,16 +564,10 @@ void FootstepPlanner::reseed_heading() {
         const LatticeStep& st = steps[s];
         if (!st.ok) continue;
         min_cost = std::min(min_cost, st.cost);
-        const double u = st.di * q, v = st.dj * q;
-        const double ox = lattice_cos_ * u - lattice_sin_ * v,
-                     oy = lattice_sin_ * u + lattice_cos_ * v;
-        const double max_gap = field_.max_value_difference(std::hypot(ox, oy) + 1e-9);
-        const long i0 = std::lround(std::floor((ox - 1e-9) / block));
-        const long i1 = std::lround(std::floor((ox + block + 1e-9) / block));
-        const long j0 = std::lround(std::floor((oy - 1e-9) / block));
-        const long j1 = std::lround(std::floor((oy + block + 1e-9) / block));
-        for (long dj = j0; dj <= j1; ++dj) {
-          for (long di = i0; di <= i1; ++di) {
+        const double max_gap =
+            field_.max_value_difference(q * std::hypot(double(st.di), double(st.dj)) + 1e-9);
+        for (long dj = floor_div(st.dj, m); dj <= floor_div(st.dj + m - 1, m); ++dj) {
+          for (long di = floor_div(st.di, m); di <= floor_div(st.di + m - 1, m); ++di) {
             out.push_back(
                 {std::int32_t(di), std::int32_t(dj), landing_base + st.bin, st.cost, max_gap});
           }
@@ -546,37 +582,38 @@ void FootstepPlanner::reseed_heading() {
     // One move per (block offset, landing bin): the cheapest cost and the widest gap of any
     // step that makes it (a superset of each, so still a relaxation).
     std::vector<HeadingMove> merged;
-    for (const HeadingMove& m : out) {
-      if (!merged.empty() && merged.back().di == m.di && merged.back().dj == m.dj &&
-          merged.back().to_bin == m.to_bin) {
-        merged.back().max_gap = std::max(merged.back().max_gap, m.max_gap);
+    for (const HeadingMove& mv : out) {
+      if (!merged.empty() && merged.back().di == mv.di && merged.back().dj == mv.dj &&
+          merged.back().to_bin == mv.to_bin) {
+        merged.back().max_gap = std::max(merged.back().max_gap, mv.max_gap);
       } else {
-        merged.push_back(m);  // sorted: the cheapest comes first
+        merged.push_back(mv);  // sorted: the cheapest comes first
       }
     }
     out = std::move(merged);
   }
   if (!std::isfinite(min_cost)) min_cost = options_.step_cost;
   heading_.reset(bx, by, 2 * bins, std::move(lo), std::move(hi), moves, min_cost);
-  // The goal states: a last-placed foot within the goal tolerance of either goal foot (the goal
-  // test's first half), at cost 0.
+  // The goal states: a lattice foot within the goal tolerance of its goal foot (the goal test's
+  // first half), at cost 0.
   const double tol = options_.goal_tolerance_xy + 1e-9;
   for (const Foot f : {Foot::Left, Foot::Right}) {
     const FootPose& gf = goal_.foot(f);
+    const FootPose l = to_lattice_frame(gf);
+    const long i_lo = std::lround(std::floor((l.x - tol) / q)) - 1;
+    const long i_hi = std::lround(std::ceil((l.x + tol) / q)) + 1;
+    const long j_lo = std::lround(std::floor((l.y - tol) / q - lattice_row_offset_)) - 1;
+    const long j_hi = std::lround(std::ceil((l.y + tol) / q - lattice_row_offset_)) + 1;
     for (std::uint32_t b = 0; b < bins; ++b) {
       if (std::abs(wrap_angle(bin_theta_[b] - gf.theta)) > options_.goal_tolerance_theta + 1e-9)
         continue;
-      const long ci0 = std::lround(std::floor((gf.x - tol - g.x0) / block));
-      const long ci1 = std::lround(std::floor((gf.x + tol - g.x0) / block));
-      const long cj0 = std::lround(std::floor((gf.y - tol - g.y0) / block));
-      const long cj1 = std::lround(std::floor((gf.y + tol - g.y0) / block));
-      for (long cj = std::max(0l, cj0); cj <= std::min(long(by) - 1, cj1); ++cj) {
-        for (long ci = std::max(0l, ci0); ci <= std::min(long(bx) - 1, ci1); ++ci) {
-          // The block's nearest point to the goal foot.
-          const double lx = g.x0 + ci * block, ly = g.y0 + cj * block;
-          const double nx = std::clamp(gf.x, lx, lx + block), ny = std::clamp(gf.y, ly, ly + block);
-          if (std::hypot(nx - gf.x, ny - gf.y) <= tol)
-            heading_.seed(std::uint32_t(ci), std::uint32_t(cj), std::uint32_t(f) * bins + b);
+      for (long j = j_lo; j <= j_hi; ++j) {
+        for (long i = i_lo; i <= i_hi; ++i) {
+          const double u = double(i) * q, v = (double(j) + lattice_row_offset_) * q;
+          if (std::hypot(u - l.x, v - l.y) > tol) continue;
+          const long bi = i - heading_i0_, bj = j - heading_j0_;
+          if (bi < 0 || bj < 0 || bi >= ni || bj >= nj) continue;
+          heading_.seed(std::uint32_t(bi / m), std::uint32_t(bj / m), std::uint32_t(f) * bins + b);
         }
       }
     }
@@ -594,7 +631,7 @@ double FootstepPlanner::h(const Stance& s) const {
 
 double FootstepPlanner::h_lattice(const Stance& s, std::uint64_t key) const {
   const std::size_t b = (key >> 48) & 0x7FFF;
-  const double heading = heading_in_use() ? heading_value(s.support, s.foot(s.support), b) : -1.0;
+  const double heading = heading_in_use() ? heading_value(s.support, key) : -1.0;
   if (!free_space_goal_) return h_core(s, bin_cos_[b], bin_sin_[b], step_reach(), heading);
   // A state on the goal-frame lattice gets the lattice's exact reach and the free-space table.
   const long i = static_cast<long>(key & 0xFFFFFFull) - (1l << 23);

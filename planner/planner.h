@@ -62,14 +62,15 @@ struct PlannerOptions {
   bool free_space_heuristic = false;
   std::size_t free_space_max_cells = 8'000'000;
   // Adds the heading field (planner/heading_field.h) to the heuristic: the cost to the goal over a
-  // relaxation of the lattice into blocks of `heading_cell` metres (a whole number of map cells)
-  // and the lattice's heading bins, which counts the turns that walls force and that neither the
-  // distance field nor the table sees. A proven lower bound, so the bounds stay proven. Seeded
-  // again after every goal or map change and settled lazily, as far as the plan looks: that is
-  // upkeep. Where blocks x bins would exceed `heading_max_states`, the blocks grow until they fit.
+  // relaxation of the lattice into square blocks of about `heading_cell` metres (a whole number
+  // of lattice cells, at least one) and the lattice's heading bins, which counts the turns that
+  // walls force and that neither the distance field nor the table sees. A proven lower bound, so
+  // the bounds stay proven. Seeded again after every goal or map change and settled lazily, as far
+  // as the plan looks: that is upkeep. Where blocks x 2 x bins would exceed `heading_max_states`,
+  // the blocks grow until they fit.
   bool heading_heuristic = false;
-  double heading_cell = 0.08;  // [m]
-  std::size_t heading_max_states = 4'000'000;
+  double heading_cell = 0.04;                  // [m]
+  std::size_t heading_max_states = 1'000'000;  // 8 MB of distances
 };
 
 // Seconds on a monotonic clock; tests inject their own.
@@ -162,14 +163,14 @@ class FootstepPlanner {
   const DistanceField& heuristic() const { return field_; }
   // The heading field's block side [m], and the states it has settled since the goal or the map
   // last changed (0 when the option is off or no plan has run since).
-  double heading_block_m() const { return heading_k_ * terrain_.primary_grid().resolution; }
+  double heading_block_m() const { return heading_m_ * options_.lattice_xy; }
   std::uint64_t heading_states_settled() const { return heading_.states_settled(); }
   // The heading field's term alone at a stance on the lattice, settled everywhere (for oracles);
   // -1 where it is not in use (option off, no goal, off the map).
   double heading_lower_bound(const Stance& s) {
     settle_heuristic_fully();
     const FootPose& f = s.foot(s.support);
-    return heading_in_use() ? heading_value(s.support, f, (lattice_key(f) >> 48) & 0x7FFF) : -1.0;
+    return heading_in_use() && on_lattice(f) ? heading_value(s.support, lattice_key(f)) : -1.0;
   }
   // The heuristic's upkeep since the goal or the map last changed [s]: the field's build, move
   // or repair, and the settling that plans and replans since then did (distance_field.h).
@@ -193,10 +194,9 @@ class FootstepPlanner {
   // The heading field seeded for the current goal, map and lattice frame (when stale).
   void reseed_heading();
   bool heading_in_use() const { return options_.heading_heuristic && has_goal_ && !heading_stale_; }
-  // The heading field's bound for a last-placed foot at a lattice heading bin; < 0 off the map.
-  double heading_value(Foot placed_last, const FootPose& foot, std::size_t bin) const;
-  std::uint32_t heading_state(Foot placed_last, const FootPose& foot,
-                              std::size_t bin) const;  // max(): off the map
+  // The heading field's bound for a last-placed foot of the given lattice key; < 0 off the map.
+  double heading_value(Foot placed_last, std::uint64_t key) const;
+  std::uint32_t heading_state(Foot placed_last, std::uint64_t key) const;  // max(): off the map
   // h of a state on the lattice, its last-placed foot's lattice key given: the same value, without
   // the trigonometry and the rounding (the key holds the cell and the heading bin).
   double h_lattice(const Stance& s, std::uint64_t key) const;
@@ -277,8 +277,10 @@ class FootstepPlanner {
   DistanceField field_;
   std::shared_ptr<const FreeSpaceCost> free_space_;  // null: no table
   HeadingField heading_;
-  bool heading_stale_ = true;     // the goal or the map changed since it was seeded
-  std::uint32_t heading_k_ = 1;   // primary-grid cells along a heading-field block
+  bool heading_stale_ = true;  // the goal or the map changed since it was seeded
+  // The heading field's blocks: m x m lattice cells, from lattice indices (i0, j0) on.
+  std::uint32_t heading_m_ = 1;
+  long heading_i0_ = 0, heading_j0_ = 0;
   StepReach lattice_reach_;       // with the table: the goal-frame lattice's exact reach
   bool free_space_goal_ = false;  // the goal is the nominal stance the table was built for
   // The lattice's origin and axes: the map's, or with the free-space table the goal stance's

@@ -528,14 +528,16 @@ TEST(Planner, HeuristicIsConsistent) {
   OccupancyGrid occ = test::free_room(1.6, 1.2, 0.02);
   test::mark(occ, 0.7, 0.3, 0.9, 0.8, kOccOccupied);
   test::Prng rng(11);
-  for (const auto& [table, heading] : {std::pair{false, false}, std::pair{true, false},
-                                       std::pair{false, true}, std::pair{true, true}}) {
+  // The heading field in blocks of 3 x 3 lattice cells, and of one (positions kept exactly).
+  for (const auto& [table, heading, cell] :
+       {std::tuple{false, false, 0.0}, std::tuple{true, false, 0.0}, std::tuple{false, true, 0.06},
+        std::tuple{true, true, 0.06}, std::tuple{true, true, 0.02}}) {
     planner::PlannerOptions o;
     o.lattice_xy = 0.02;
     o.heading_bins = 16;
     o.free_space_heuristic = table;
     o.heading_heuristic = heading;
-    o.heading_cell = 0.06;
+    if (heading) o.heading_cell = cell;
     o.free_space_max_cells = 16 * 51 * 51;  // half a metre each way of the goal
     FootstepPlanner p = make_planner(nao(), occ, o);
     const double w = p.robot().stance_width;
@@ -551,7 +553,7 @@ TEST(Planner, HeuristicIsConsistent) {
       for (const auto& [next, c] : p.successors(*on)) {
         EXPECT_LE(hs, c + p.heuristic_at(next) + 1e-9)
             << (table ? "with" : "without") << " table, " << (heading ? "with" : "without")
-            << " heading field";
+            << " heading field (" << cell << " m blocks)";
         ++checked;
       }
     }
