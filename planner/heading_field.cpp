@@ -11,13 +11,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
 void HeadingField::reset(std::uint32_t blocks_x, std::uint32_t blocks_y, std::uint32_t bins,
-                         std::vector<double> lo, std::vector<double> hi,
+                         std::vector<Range> ranges,
                          const std::vector<std::vector<HeadingMove>>& moves, double min_cost) {
   blocks_x_ = blocks_x;
   blocks_y_ = blocks_y;
   bins_ = bins;
-  range_.resize(lo.size());
-  for (std::size_t b = 0; b < lo.size(); ++b) range_[b] = {lo[b], hi[b]};
+  range_ = std::move(ranges);
   width_ = min_cost;
   reverse_.assign(bins, {});
   margin_ = 0;
@@ -34,7 +33,6 @@ void HeadingField::reset(std::uint32_t blocks_x, std::uint32_t blocks_y, std::ui
   for (auto& b : buckets_) b.clear();
   next_bucket_ = 0;
   queued_ = 0;
-  settled_ = 0;
 }
 
 void HeadingField::push(double d, std::uint32_t state) {
@@ -70,7 +68,6 @@ bool HeadingField::settle_next_bucket() {
   for (std::size_t k = 0; k < buckets_[cur].size(); ++k) {
     const auto [d, s] = buckets_[cur][k];
     if (d != dist_[s]) continue;
-    ++settled_;
     const std::uint32_t bin = s % bins_, block = s / bins_;
     const long bx = block % blocks_x_, by = block / blocks_x_;
     const Range here = range_[block];

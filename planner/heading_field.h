@@ -27,6 +27,7 @@
 // a cost. Below the frontier F every state's distance is final; beyond it F bounds every state
 // not yet reached, so value() = min(H, F) is admissible and as consistent as H.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace stepmap::planner {
@@ -43,13 +44,18 @@ struct HeadingMove {
 
 class HeadingField {
  public:
-  // A field over blocks_x x blocks_y blocks and `bins` headings. lo, hi [bx + by blocks_x]: the
-  // least and largest distance-field value over the block's standable cells of finite value; a
-  // block with none (lo > hi) is closed. moves[b]: the relaxed steps from bin b (each costs at
-  // least `min_cost` > 0, which is the Dijkstra's bucket width). No goal yet: every value is +inf.
+  // The least and largest distance-field value over a block's standable cells of finite value;
+  // a block with none (lo > hi, as made) is closed.
+  struct Range {
+    double lo = std::numeric_limits<double>::infinity();
+    double hi = -std::numeric_limits<double>::infinity();
+  };
+  // A field over blocks_x x blocks_y blocks and `bins` headings. ranges[bx + by blocks_x]: each
+  // block's Range. moves[b]: the relaxed steps from bin b (each costs at least `min_cost` > 0,
+  // which is the Dijkstra's bucket width). No goal yet: every value is +inf.
   void reset(std::uint32_t blocks_x, std::uint32_t blocks_y, std::uint32_t bins,
-             std::vector<double> lo, std::vector<double> hi,
-             const std::vector<std::vector<HeadingMove>>& moves, double min_cost);
+             std::vector<Range> ranges, const std::vector<std::vector<HeadingMove>>& moves,
+             double min_cost);
   // A goal state: distance 0 (ignored where its block is not open).
   void seed(std::uint32_t bx, std::uint32_t by, std::uint32_t bin);
   // Runs the Dijkstra on until every state nearer the goal than `limit` is final (+inf: to the
@@ -73,8 +79,6 @@ class HeadingField {
   std::uint32_t blocks_y() const { return blocks_y_; }
   std::uint32_t bins() const { return bins_; }
   bool empty() const { return dist_.empty(); }
-  // States settled since the last reset (the upkeep's work).
-  std::uint64_t states_settled() const { return settled_; }
 
  private:
   void push(double d, std::uint32_t state);
@@ -91,16 +95,12 @@ class HeadingField {
   };
   std::vector<std::vector<ReverseMove>> reverse_;
   long margin_ = 0;
-  struct Range {
-    double lo, hi;
-  };
-  std::vector<Range> range_;  // per block: lo > hi is closed
+  std::vector<Range> range_;  // per block
   std::vector<double> dist_;
   double width_ = 1;  // bucket width [cost]
   std::vector<std::vector<std::pair<double, std::uint32_t>>> buckets_;
   std::size_t next_bucket_ = 0;
   std::size_t queued_ = 0;  // entries in the buckets at or after next_bucket_
-  std::uint64_t settled_ = 0;
 };
 
 }  // namespace stepmap::planner

@@ -33,6 +33,18 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// A lattice key's cell indices (lattice_key(): 24 bits each, offset to be non-negative).
+long key_i(std::uint64_t key) {
+  return static_cast<long>(key & 0xFFFFFFull) - (1l << 23);
+}
+long key_j(std::uint64_t key) {
+  return static_cast<long>((key >> 24) & 0xFFFFFFull) - (1l << 23);
+}
+
+long floor_div(long a, long m) {
+  return a >= 0 ? a / m : -((-a + m - 1) / m);
+}
+
 std::array<Vec2, 4> sole_of(const FootPose& f, const RobotModel& r) {
   return foot_corners(f, r.foot_length, r.foot_width);
 }
@@ -188,10 +200,8 @@ FootPose FootstepPlanner::snap(const FootPose& f) const {
 
 FootPose FootstepPlanner::lattice_pose(std::uint64_t key) const {
   const double q = options_.lattice_xy;
-  const double u = static_cast<double>(static_cast<long>(key & 0xFFFFFFull) - (1l << 23)) * q;
-  const double v = (static_cast<double>(static_cast<long>((key >> 24) & 0xFFFFFFull) - (1l << 23)) +
-                    lattice_row_offset_) *
-                   q;
+  const double u = static_cast<double>(key_i(key)) * q;
+  const double v = (static_cast<double>(key_j(key)) + lattice_row_offset_) * q;
   return {lattice_frame_.x + lattice_cos_ * u - lattice_sin_ * v,
           lattice_frame_.y + lattice_sin_ * u + lattice_cos_ * v,
           bin_theta_[std::size_t((key >> 48) & 0x7FFF)]};
@@ -452,15 +462,8 @@ void FootstepPlanner::settle_heuristic_fully() {
   }
 }
 
-namespace {
-long floor_div(long a, long m) {
-  return a >= 0 ? a / m : -((-a + m - 1) / m);
-}
-}  // namespace
-
 std::uint32_t FootstepPlanner::heading_state(Foot placed_last, std::uint64_t key) const {
-  const long i = static_cast<long>(key & 0xFFFFFFull) - (1l << 23) - heading_i0_;
-  const long j = static_cast<long>((key >> 24) & 0xFFFFFFull) - (1l << 23) - heading_j0_;
+  const long i = key_i(key) - heading_i0_, j = key_j(key) - heading_j0_;
   const long m = heading_m_;
   if (heading_.empty() || i < 0 || j < 0 || i >= long(heading_.blocks_x()) * m ||
       j >= long(heading_.blocks_y()) * m)
@@ -475,36 +478,10 @@ double FootstepPlanner::heading_value(Foot placed_last, std::uint64_t key) const
   return st == std::numeric_limits<std::uint32_t>::max() ? -1.0 : heading_.value(st);
 }
 
-void FootstepPlanner::reseed_heading() {
-  if (!heading_stale_ || !has_goal_) return;
+std::vector<HeadingField::Range> FootstepPlanner::heading_block_ranges(long m, std::uint32_t bx,
+                                                                       std::uint32_t by) {
   const GridSpec& g = terrain_.primary_grid();
-  const std::uint32_t bins = options_.heading_bins;
   const double q = options_.lattice_xy;
-  // The blocks are squares of m x m lattice cells in the lattice's own frame (the map's, or with
-  // the table the goal's), over the map's bounding box there: a state's block is then its lattice
-  // indices divided by m, and a step's offset is a whole number of cells.
-  double u_lo = kInf, u_hi = -kInf, v_lo = kInf, v_hi = -kInf;
-  for (const double x : {g.x0, g.x0 + g.width * g.resolution}) {
-    for (const double y : {g.y0, g.y0 + g.height * g.resolution}) {
-      const FootPose l = to_lattice_frame({x, y, 0});
-      u_lo = std::min(u_lo, l.x);
-      u_hi = std::max(u_hi, l.x);
-      v_lo = std::min(v_lo, l.y);
-      v_hi = std::max(v_hi, l.y);
-    }
-  }
-  heading_i0_ = std::lround(std::floor(u_lo / q)) - 1;
-  heading_j0_ = std::lround(std::floor(v_lo / q - lattice_row_offset_)) - 1;
-  const long ni = std::lround(std::ceil(u_hi / q)) + 1 - heading_i0_ + 1;
-  const long nj = std::lround(std::ceil(v_hi / q - lattice_row_offset_)) + 1 - heading_j0_ + 1;
-  long m = std::max(1l, std::lround(options_.heading_cell / q));
-  auto blocks = [&](long mm) {
-    return double((ni + mm - 1) / mm) * double((nj + mm - 1) / mm);
-  };
-  while (blocks(m) * 2 * bins > double(options_.heading_max_states)) ++m;
-  heading_m_ = static_cast<std::uint32_t>(m);
-  const std::uint32_t bx = static_cast<std::uint32_t>((ni + m - 1) / m);
-  const std::uint32_t by = static_cast<std::uint32_t>((nj + m - 1) / m);
   // A state's sole centre stands on a standable cell: per block, the range of the distance
   // field's values over such cells that reach into it (settled everywhere first, so that the
   // ranges separate what walls separate), for the moves' wall test. A cell counts for every block
@@ -513,11 +490,13 @@ void FootstepPlanner::reseed_heading() {
   // points (the real map's 58 m x 53 m at 1 cm are 31 M of them). None of finite value: the block
   // is closed (no state there reaches the goal).
   field_.settle(kInf);
-  std::vector<double> lo(std::size_t(bx) * by, kInf), hi(std::size_t(bx) * by, -kInf);
+  std::vector<HeadingField::Range> ranges(std::size_t(bx) * by);
   // The cell's corners relative to its lower-left one, in lattice cells along u and v.
-  const double r = g.resolution / q;
-  const double du[4] = {0, lattice_cos_ * r, lattice_sin_ * r, (lattice_cos_ + lattice_sin_) * r};
-  const double dv[4] = {0, -lattice_sin_ * r, lattice_cos_ * r, (lattice_cos_ - lattice_sin_) * r};
+  const double side = g.resolution / q;
+  const double du[4] = {0, lattice_cos_ * side, lattice_sin_ * side,
+                        (lattice_cos_ + lattice_sin_) * side};
+  const double dv[4] = {0, -lattice_sin_ * side, lattice_cos_ * side,
+                        (lattice_cos_ - lattice_sin_) * side};
   const double du_lo = *std::min_element(du, du + 4), du_hi = *std::max_element(du, du + 4);
   const double dv_lo = *std::min_element(dv, dv + 4), dv_hi = *std::max_element(dv, dv + 4);
   for (std::uint32_t cj = 0; cj < g.height; ++cj) {
@@ -538,13 +517,20 @@ void FootstepPlanner::reseed_heading() {
            bj <= std::min(long(by) - 1, floor_div(j_hi, m)); ++bj) {
         for (long bi = std::max(0l, floor_div(i_lo, m));
              bi <= std::min(long(bx) - 1, floor_div(i_hi, m)); ++bi) {
-          const std::size_t b = std::size_t(bj) * bx + std::size_t(bi);
-          lo[b] = std::min(lo[b], d);
-          hi[b] = std::max(hi[b], d);
+          HeadingField::Range& r = ranges[std::size_t(bj) * bx + std::size_t(bi)];
+          r.lo = std::min(r.lo, d);
+          r.hi = std::max(r.hi, d);
         }
       }
     }
   }
+  return ranges;
+}
+
+std::vector<std::vector<HeadingMove>> FootstepPlanner::heading_moves(long m,
+                                                                     double& min_cost) const {
+  const std::uint32_t bins = options_.heading_bins;
+  const double q = options_.lattice_xy;
   // The field's headings are (foot placed last, bin): support * bins + b. Keeping the foot makes
   // the relaxed robot alternate its feet as the real one does; without it, it walked sideways
   // through every gap at a stance width a step, never turning (0.37 of the cluttered map's cost
@@ -554,7 +540,7 @@ void FootstepPlanner::reseed_heading() {
   // positions exactly).
   std::vector<std::vector<HeadingMove>> moves(2 * bins);
   const std::size_t n = robot_.steps.size();
-  double min_cost = kInf;
+  min_cost = kInf;
   for (const Foot support : {Foot::Left, Foot::Right}) {
     for (std::uint32_t b = 0; b < bins; ++b) {
       std::vector<HeadingMove>& out = moves[std::size_t(support) * bins + b];
@@ -593,7 +579,42 @@ void FootstepPlanner::reseed_heading() {
     out = std::move(merged);
   }
   if (!std::isfinite(min_cost)) min_cost = options_.step_cost;
-  heading_.reset(bx, by, 2 * bins, std::move(lo), std::move(hi), moves, min_cost);
+  return moves;
+}
+
+void FootstepPlanner::reseed_heading() {
+  if (!heading_stale_ || !has_goal_) return;
+  const GridSpec& g = terrain_.primary_grid();
+  const std::uint32_t bins = options_.heading_bins;
+  const double q = options_.lattice_xy;
+  // The blocks are squares of m x m lattice cells in the lattice's own frame (the map's, or with
+  // the table the goal's), over the map's bounding box there: a state's block is then its lattice
+  // indices divided by m, and a step's offset is a whole number of cells.
+  double u_lo = kInf, u_hi = -kInf, v_lo = kInf, v_hi = -kInf;
+  for (const double x : {g.x0, g.x0 + g.width * g.resolution}) {
+    for (const double y : {g.y0, g.y0 + g.height * g.resolution}) {
+      const FootPose l = to_lattice_frame({x, y, 0});
+      u_lo = std::min(u_lo, l.x);
+      u_hi = std::max(u_hi, l.x);
+      v_lo = std::min(v_lo, l.y);
+      v_hi = std::max(v_hi, l.y);
+    }
+  }
+  heading_i0_ = std::lround(std::floor(u_lo / q)) - 1;
+  heading_j0_ = std::lround(std::floor(v_lo / q - lattice_row_offset_)) - 1;
+  const long ni = std::lround(std::ceil(u_hi / q)) + 1 - heading_i0_ + 1;
+  const long nj = std::lround(std::ceil(v_hi / q - lattice_row_offset_)) + 1 - heading_j0_ + 1;
+  long m = std::max(1l, std::lround(options_.heading_cell / q));
+  auto blocks = [&](long mm) {
+    return double((ni + mm - 1) / mm) * double((nj + mm - 1) / mm);
+  };
+  while (blocks(m) * 2 * bins > double(options_.heading_max_states)) ++m;
+  heading_m_ = static_cast<std::uint32_t>(m);
+  const std::uint32_t bx = static_cast<std::uint32_t>((ni + m - 1) / m);
+  const std::uint32_t by = static_cast<std::uint32_t>((nj + m - 1) / m);
+  double min_cost = 0;
+  const std::vector<std::vector<HeadingMove>> moves = heading_moves(m, min_cost);
+  heading_.reset(bx, by, 2 * bins, heading_block_ranges(m, bx, by), moves, min_cost);
   // The goal states: a lattice foot within the goal tolerance of its goal foot (the goal test's
   // first half), at cost 0.
   const double tol = options_.goal_tolerance_xy + 1e-9;
@@ -634,9 +655,7 @@ double FootstepPlanner::h_lattice(const Stance& s, std::uint64_t key) const {
   const double heading = heading_in_use() ? heading_value(s.support, key) : -1.0;
   if (!free_space_goal_) return h_core(s, bin_cos_[b], bin_sin_[b], step_reach(), heading);
   // A state on the goal-frame lattice gets the lattice's exact reach and the free-space table.
-  const long i = static_cast<long>(key & 0xFFFFFFull) - (1l << 23);
-  const long j = static_cast<long>((key >> 24) & 0xFFFFFFull) - (1l << 23);
-  const double table = free_space_->at(s.support, i, j, static_cast<long>(b));
+  const double table = free_space_->at(s.support, key_i(key), key_j(key), static_cast<long>(b));
   return h_core(s, bin_cos_[b], bin_sin_[b], lattice_reach_, std::max(table, heading));
 }
 

@@ -161,10 +161,6 @@ class FootstepPlanner {
   const PlannerOptions& options() const { return options_; }
   PlannerOptions& mutable_options() { return options_; }
   const DistanceField& heuristic() const { return field_; }
-  // The heading field's block side [m], and the states it has settled since the goal or the map
-  // last changed (0 when the option is off or no plan has run since).
-  double heading_block_m() const { return heading_m_ * options_.lattice_xy; }
-  std::uint64_t heading_states_settled() const { return heading_.states_settled(); }
   // The heading field's term alone at a stance on the lattice, settled everywhere (for oracles);
   // -1 where it is not in use (option off, no goal, off the map).
   double heading_lower_bound(const Stance& s) {
@@ -193,6 +189,11 @@ class FootstepPlanner {
   void settle_heuristic_fully();
   // The heading field seeded for the current goal, map and lattice frame (when stale).
   void reseed_heading();
+  // For reseed_heading, over blocks of m x m lattice cells (bx x by of them): each block's range
+  // of distance-field values (the field settled everywhere first), and the relaxed moves from
+  // each (foot placed last, bin) with the cheapest move's cost.
+  std::vector<HeadingField::Range> heading_block_ranges(long m, std::uint32_t bx, std::uint32_t by);
+  std::vector<std::vector<HeadingMove>> heading_moves(long m, double& min_cost) const;
   bool heading_in_use() const { return options_.heading_heuristic && has_goal_ && !heading_stale_; }
   // The heading field's bound for a last-placed foot of the given lattice key; < 0 off the map.
   double heading_value(Foot placed_last, std::uint64_t key) const;

@@ -176,6 +176,18 @@ double dijkstra_cost(const FootstepPlanner& p, const Stance& start_in) {
   return INFINITY;
 }
 
+// Options the exhaustive oracle can match on small rooms: whole stances as states (the oracle
+// searches them: compare like with like), a coarse lattice and loose goal tolerances.
+planner::PlannerOptions oracle_options() {
+  planner::PlannerOptions o;
+  o.stance_states = true;
+  o.lattice_xy = 0.02;
+  o.heading_bins = 16;
+  o.goal_tolerance_xy = 0.04;
+  o.goal_tolerance_theta = 0.4;
+  return o;
+}
+
 RobotModel nao() {
   return robot_preset("nao").value();
 }
@@ -272,12 +284,7 @@ TEST(Geometry, CoverageAgreesWithDenseSampling) {
 // Optimality: on small maps built to force a detour, A* with epsilon = 1 finds the cost of an
 // exhaustive uniform-cost search over the same lattice.
 TEST(Planner, OptimalAgainstExhaustiveDijkstra) {
-  planner::PlannerOptions o;
-  o.stance_states = true;  // the oracle searches whole stances: compare like with like
-  o.lattice_xy = 0.02;
-  o.heading_bins = 16;
-  o.goal_tolerance_xy = 0.04;
-  o.goal_tolerance_theta = 0.4;
+  planner::PlannerOptions o = oracle_options();
   struct Case {
     double wall_y0, wall_y1;
     double gx, gy;
@@ -469,12 +476,7 @@ TEST(Planner, ExpansionBudgetEndsTheSearchLikeADeadline) {
 // closing step: never above the cost of a plan (against the exhaustive search), and within a
 // step or two of it; across the table's edge too.
 TEST(Planner, FreeSpaceTableIsExactOnAnEmptyFloorAndAdmissible) {
-  planner::PlannerOptions o;
-  o.stance_states = true;  // the oracle searches whole stances
-  o.lattice_xy = 0.02;
-  o.heading_bins = 16;
-  o.goal_tolerance_xy = 0.04;
-  o.goal_tolerance_theta = 0.4;
+  planner::PlannerOptions o = oracle_options();
   o.free_space_heuristic = true;
   const OccupancyGrid occ = test::free_room(1.0, 0.9, 0.02);
   FootstepPlanner p = make_planner(nao(), occ, o);
@@ -564,15 +566,10 @@ TEST(Planner, HeuristicIsConsistent) {
 // The heading field is a lower bound on the cost to go, walls included: against the exhaustive
 // search over whole stances from random starts in a room that a wall splits (the field's wall
 // test is what keeps the relaxed robot from stepping through it: without it the bound is the
-// same as in the open room), and again after a second wall is put in through terrain_changed
-// (the field is seeded again). Epsilon = 1 with it stays optimal.
+// same as in the open room), and again after the wall grows through terrain_changed (the field
+// is seeded again). Epsilon = 1 with it stays optimal.
 TEST(HeadingField, LowerBoundAgainstExhaustiveSearchAcrossWalls) {
-  planner::PlannerOptions o;
-  o.stance_states = true;  // the oracle searches whole stances
-  o.lattice_xy = 0.02;
-  o.heading_bins = 16;
-  o.goal_tolerance_xy = 0.04;
-  o.goal_tolerance_theta = 0.4;
+  planner::PlannerOptions o = oracle_options();
   o.heading_heuristic = true;
   o.heading_cell = 0.04;
   OccupancyGrid open_room = test::free_room(0.9, 0.8, 0.02);
