@@ -34,11 +34,12 @@ void for_each_neighbour(const GridSpec& g, std::uint32_t c, Visit&& visit) {
 }  // namespace
 
 std::uint32_t DistanceField::cell_at(double x, double y) const {
-  const double fi = std::floor((x - grid_.x0) / grid_.resolution);
-  const double fj = std::floor((y - grid_.y0) / grid_.resolution);
-  if (fi < 0 || fj < 0 || fi >= grid_.width || fj >= grid_.height) return kNone;
-  return static_cast<std::uint32_t>(
-      grid_.index(static_cast<std::uint32_t>(fi), static_cast<std::uint32_t>(fj)));
+  // Off the map is off the field, also where a coarse cell reaches past the map's edge.
+  const double fi = std::floor((x - fine_.x0) / fine_.resolution);
+  const double fj = std::floor((y - fine_.y0) / fine_.resolution);
+  if (fi < 0 || fj < 0 || fi >= fine_.width || fj >= fine_.height) return kNone;
+  return static_cast<std::uint32_t>(grid_.index(static_cast<std::uint32_t>(fi) / factor_,
+                                                static_cast<std::uint32_t>(fj) / factor_));
 }
 
 void DistanceField::compute_walls(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0,
@@ -46,23 +47,25 @@ void DistanceField::compute_walls(const Terrain& terrain, std::uint32_t i0, std:
                                   std::vector<std::uint32_t>* flipped) {
   // Standability in the changed box grown by R/2, walls in the box grown by R/2 again (a wall
   // depends on standable cells within R/2).
-  const long reach = static_cast<long>(std::ceil(wall_radius_ / grid_.resolution));
+  const long reach = static_cast<long>(std::ceil(wall_radius_ / fine_.resolution));
   auto clamp_i = [&](long v) {
-    return static_cast<std::uint32_t>(std::clamp<long>(v, 0, grid_.width - 1));
+    return static_cast<std::uint32_t>(std::clamp<long>(v, 0, fine_.width - 1));
   };
   auto clamp_j = [&](long v) {
-    return static_cast<std::uint32_t>(std::clamp<long>(v, 0, grid_.height - 1));
+    return static_cast<std::uint32_t>(std::clamp<long>(v, 0, fine_.height - 1));
   };
   for (std::uint32_t j = clamp_j(long(j0) - reach); j <= clamp_j(long(j1) + reach); ++j) {
     for (std::uint32_t i = clamp_i(long(i0) - reach); i <= clamp_i(long(i1) + reach); ++i) {
-      standable_[grid_.index(i, j)] = terrain.standable_cell(i, j) ? 1 : 0;
+      standable_[fine_.index(i, j)] = terrain.standable_cell(i, j) ? 1 : 0;
     }
   }
-  const double r2 = (wall_radius_ + 0.5 * grid_.resolution * M_SQRT2) / grid_.resolution;
-  for (std::uint32_t j = clamp_j(long(j0) - 2 * reach); j <= clamp_j(long(j1) + 2 * reach); ++j) {
-    for (std::uint32_t i = clamp_i(long(i0) - 2 * reach); i <= clamp_i(long(i1) + 2 * reach); ++i) {
-      const std::size_t c = grid_.index(i, j);
-      const std::uint8_t wall = [&]() -> std::uint8_t {
+  const double r2 = (wall_radius_ + 0.5 * fine_.resolution * M_SQRT2) / fine_.resolution;
+  const std::uint32_t wi0 = clamp_i(long(i0) - 2 * reach), wi1 = clamp_i(long(i1) + 2 * reach);
+  const std::uint32_t wj0 = clamp_j(long(j0) - 2 * reach), wj1 = clamp_j(long(j1) + 2 * reach);
+  for (std::uint32_t j = wj0; j <= wj1; ++j) {
+    for (std::uint32_t i = wi0; i <= wi1; ++i) {
+      const std::size_t c = fine_.index(i, j);
+      fine_wall_[c] = [&]() -> std::uint8_t {
         if (standable_[c]) return 0;
         if (!std::isfinite(terrain.obstacle_height_cell(i, j))) return 1;
         // Passable in principle: a wall only if no standable cell lies within R/2 (plus the cell
@@ -70,13 +73,30 @@ void DistanceField::compute_walls(const Terrain& terrain, std::uint32_t i0, std:
         for (long dj = -reach - 1; dj <= reach + 1; ++dj) {
           for (long di = -reach - 1; di <= reach + 1; ++di) {
             const long ni = long(i) + di, nj = long(j) + dj;
-            if (ni < 0 || nj < 0 || ni >= long(grid_.width) || nj >= long(grid_.height)) continue;
+            if (ni < 0 || nj < 0 || ni >= long(fine_.width) || nj >= long(fine_.height)) continue;
             if (std::hypot(double(di), double(dj)) > r2) continue;
-            if (standable_[grid_.index(std::uint32_t(ni), std::uint32_t(nj))]) return 0;
+            if (standable_[fine_.index(std::uint32_t(ni), std::uint32_t(nj))]) return 0;
           }
         }
         return 1;
       }();
+    }
+  }
+  // The field cells over the recomputed box: a wall only where all of their primary-grid cells
+  // (those on the map) are.
+  for (std::uint32_t cj = wj0 / factor_; cj <= wj1 / factor_; ++cj) {
+    for (std::uint32_t ci = wi0 / factor_; ci <= wi1 / factor_; ++ci) {
+      std::uint8_t wall = 1;
+      for (std::uint32_t j = cj * factor_; wall && j < std::min(fine_.height, (cj + 1) * factor_);
+           ++j) {
+        for (std::uint32_t i = ci * factor_; i < std::min(fine_.width, (ci + 1) * factor_); ++i) {
+          if (!fine_wall_[fine_.index(i, j)]) {
+            wall = 0;
+            break;
+          }
+        }
+      }
+      const std::size_t c = grid_.index(ci, cj);
       if (wall != wall_[c]) {
         wall_[c] = wall;
         if (flipped) flipped->push_back(static_cast<std::uint32_t>(c));
@@ -162,13 +182,16 @@ double DistanceField::value(std::uint32_t c) const {
 }
 
 void DistanceField::build(const Terrain& terrain, const RobotModel& robot,
-                          const std::vector<Vec2>& goals) {
-  grid_ = terrain.primary_grid();
+                          const std::vector<Vec2>& goals, std::uint32_t factor) {
+  fine_ = terrain.primary_grid();
+  factor_ = std::max(1u, factor);
+  grid_ = {fine_.x0, fine_.y0, fine_.resolution * factor_, (fine_.width + factor_ - 1) / factor_,
+           (fine_.height + factor_ - 1) / factor_};
   wall_radius_ = 0.5 * max_step_reach(robot);
-  const std::size_t n = grid_.cell_count();
-  standable_.assign(n, 0);
-  wall_.assign(n, 1);
-  compute_walls(terrain, 0, 0, grid_.width - 1, grid_.height - 1, nullptr);
+  standable_.assign(fine_.cell_count(), 0);
+  fine_wall_.assign(fine_.cell_count(), 1);
+  wall_.assign(grid_.cell_count(), 1);
+  compute_walls(terrain, 0, 0, fine_.width - 1, fine_.height - 1, nullptr);
   goals_ = goals;
   rebuild_distances();
 }

@@ -1,6 +1,13 @@
 #pragma once
 // The planner's heuristic: geodesic distance over the floor from the goal's two sole centres,
-// on the terrain's primary grid (16-connected: axis, diagonal and knight moves).
+// on square cells of f x f primary-grid cells (16-connected: axis, diagonal and knight moves).
+//
+// The cells: f = 1 is the primary grid itself. A coarser field (the planner's default is about
+// 2 cm: f = 2 on a 1 cm map) has f^2 times fewer cells to settle after every goal move, and its
+// bounds are looser by the cell's size (a few cm on a path of metres). A coarse cell is a wall
+// only where every primary-grid cell in it is one, so a path through the fine cells passes
+// through coarse cells that are not walls, and the argument below holds with the coarse cell's
+// size wherever it speaks of a cell.
 //
 // Admissible by construction. A plan's consecutive sole centres are at most R = max_step_reach
 // apart, and the legs may not straddle an unpassable cell (planner validity), so every point on
@@ -35,7 +42,9 @@ namespace stepmap::planner {
 class DistanceField {
  public:
   DistanceField() = default;
-  void build(const Terrain& terrain, const RobotModel& robot, const std::vector<Vec2>& goals);
+  // `factor`: the field's cell is factor x factor primary-grid cells (at least 1).
+  void build(const Terrain& terrain, const RobotModel& robot, const std::vector<Vec2>& goals,
+             std::uint32_t factor = 1);
   // After the terrain changed in cells [i0, i1] x [j0, j1] of the primary grid.
   void update_cells(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
                     std::uint32_t j1);
@@ -60,8 +69,13 @@ class DistanceField {
   // when (x, y) has no path to the goal while (tx, ty) has.
   double separation_lower_bound(double x, double y, double tx, double ty) const;
 
-  // A cell's value, min(d, frontier) (+inf: no path), which the bounds above build on.
-  double cell_value(std::uint32_t i, std::uint32_t j) const { return value(grid_.index(i, j)); }
+  // The value, min(d, frontier) (+inf: no path), of the field cell holding the primary-grid cell
+  // (i, j): what the bounds above build on.
+  double cell_value(std::uint32_t i, std::uint32_t j) const {
+    return value(static_cast<std::uint32_t>(grid_.index(i / factor_, j / factor_)));
+  }
+  // The field's cell size [m] (the primary grid's resolution times the factor).
+  double resolution() const { return grid_.resolution; }
   // The most two cells' values can differ when a segment of `length` [m] that crosses no wall
   // joins a point of one to a point of the other (what separation_lower_bound() inverts): a
   // step's legs are such a segment, so values further apart than this prove no step joins them.
@@ -72,8 +86,8 @@ class DistanceField {
   double goal_slack_m() const { return goal_slack_; }
 
  private:
-  // Recomputes standability and walls around a changed box; `flipped` collects the cells whose
-  // wall flag changed.
+  // Recomputes standability and walls around a changed box of primary-grid cells, then the
+  // walls of the field cells over it; `flipped` collects the field cells whose wall flag changed.
   void compute_walls(const Terrain& terrain, std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
                      std::uint32_t j1, std::vector<std::uint32_t>* flipped);
   // Queues a tentative distance (cell c reached at d) for the Dijkstra.
@@ -82,10 +96,14 @@ class DistanceField {
   std::uint32_t cell_at(double x, double y) const;
   double value(std::uint32_t c) const;  // min(d, frontier): what lower_bound() builds on
 
-  GridSpec grid_{};
-  double wall_radius_ = 0;  // R/2 [m]
-  std::vector<std::uint8_t> standable_;
-  std::vector<std::uint8_t> wall_;
+  GridSpec fine_{};  // the terrain's primary grid
+  GridSpec grid_{};  // the field's cells: fine_ coarsened by factor_ (the last row and column
+                     // may reach past the map; points there are off the field)
+  std::uint32_t factor_ = 1;
+  double wall_radius_ = 0;               // R/2 [m]
+  std::vector<std::uint8_t> standable_;  // per primary-grid cell
+  std::vector<std::uint8_t> fine_wall_;  // per primary-grid cell
+  std::vector<std::uint8_t> wall_;       // per field cell: all of its primary-grid cells walls
   std::vector<double> dist_;
   std::vector<std::uint32_t> parent_;
   std::vector<std::uint32_t> sources_;

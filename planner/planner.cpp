@@ -75,6 +75,9 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
         "planner options: lattice > 0, >= 4 heading bins, epsilon >= 1, positive tolerances and "
         "step cost, non-negative turn and side costs");
   }
+  if (!(options.field_cell >= 0) || !std::isfinite(options.field_cell))
+    return make_error(
+        "planner options: the distance field's cell must be a size >= 0 [m] (0: the lattice's)");
   if (options.heading_heuristic && !(options.heading_cell > 0 && options.heading_max_states > 0))
     return make_error(
         "planner options: the heading field needs a block size > 0 and a state budget");
@@ -357,7 +360,10 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   const double t0 = clock_();
   const std::vector<Vec2> points = {{goal.left.x, goal.left.y}, {goal.right.x, goal.right.y}};
   if (!has_goal_) {
-    field_.build(terrain_, robot_, points);
+    const double cell = options_.field_cell > 0 ? options_.field_cell : options_.lattice_xy;
+    field_.build(terrain_, robot_, points,
+                 static_cast<std::uint32_t>(
+                     std::max(1l, std::lround(cell / terrain_.primary_grid().resolution))));
   } else {
     field_.move_goal(points);
   }
@@ -680,7 +686,7 @@ double FootstepPlanner::h_core(const Stance& s, double c, double sn, const StepR
       std::sqrt(std::min(dist2(foot.x - goal_.left.x, foot.y - goal_.left.y),
                          dist2(foot.x - goal_.right.x, foot.y - goal_.right.y)));
   const double turn = std::abs(wrap_angle(foot.theta - goal_.foot(last).theta));
-  const double cell = terrain_.primary_grid().resolution;
+  const double cell = field_.resolution();
   const double by_field = options_.step_cost * std::max(0.0, field - options_.goal_tolerance_xy) /
                           (1.06 * reach.one + 4 * cell);
   // The virtual midpoint (virtual_midpoint(), with the heading's cosine and sine given).
@@ -1086,6 +1092,15 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     return StanceKey{foot_bits(s.foot(s.support)) | (std::uint64_t(s.support) << 63),
                      options_.stance_states ? foot_bits(s.foot(other(s.support))) : 0};
   };
+  // The proven bound (after ARA*, Likhachev et al. 2003): every optimal plan has a state that is
+  // either on OPEN with its optimal g, or closed with a worse g when a step reached it at its
+  // optimal g (weighted A* drops that improvement: ARA*'s INCONS), or was not kept because it
+  // could not beat the incumbent. So the least of g + h over OPEN, of those dropped improvements
+  // (`dropped_min`) and the incumbent's cost is a lower bound on the optimal cost, and a plan
+  // found is within its cost over that of optimal: often well inside epsilon. A successor skipped
+  // unchecked because its state is closed (below) counts with g + step_cost, less than or equal to
+  // what the step would have given.
+  double dropped_min = incumbent_cost;
   constexpr std::uint32_t kNoParent = std::numeric_limits<std::uint32_t>::max();
   // Adds or improves a state; returns its node, or -1 when it is dead (unreachable goal, or it
   // cannot beat the incumbent).
@@ -1102,7 +1117,11 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
       if (g >= slot.g) return found;
       // Weighted A* keeps its bound without re-expansions, the heuristic being consistent (h()).
       // With them, the loop's lab replan after an obstacle took 30.8 k expansions against 11.3 k.
-      if (slot.closed && epsilon > 1.0) return found;
+      // The improvement is dropped, but it still counts toward the proven bound (below).
+      if (slot.closed && epsilon > 1.0) {
+        dropped_min = std::min(dropped_min, g + nodes[found].h);
+        return found;
+      }
       SearchNode& n = nodes[found];
       n.g = slot.g = g;
       n.parent = parent;
@@ -1202,8 +1221,13 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     auto skip = [&](std::uint64_t key) {
       if (options_.stance_states) return false;
       const SearchSlot& known = slot_of(StanceKey{key | swing_bit, 0});
-      return known.generation == generation &&
-             ((known.closed && epsilon > 1.0) || known.g <= g + options_.step_cost);
+      if (known.generation != generation) return false;
+      if (known.g <= g + options_.step_cost) return true;
+      if (known.closed && epsilon > 1.0) {
+        dropped_min = std::min(dropped_min, g + options_.step_cost + nodes[known.id].h);
+        return true;
+      }
+      return false;
     };
     expand(
         here, n.on_lattice ? &here_key : nullptr, skip,
@@ -1232,6 +1256,20 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     out.cost += closing_cost;
     out.status = PlanStatus::Found;
     out.bound = goal.bound(epsilon);
+    if (std::isfinite(out.bound) && out.bound > 1.0) {
+      // The popped plan itself is the cheapest entry OPEN had, so the lower bound is at most
+      // its cost and the bound at least 1.
+      double lower = std::min(dropped_min, nodes[id].g + closing_cost);
+      for (const OpenEntry& e : open) {
+        if (e.id & kGoalEntry) {
+          lower = std::min(lower, e.g);
+          continue;
+        }
+        const SearchNode& n = nodes[e.id];
+        if (!n.closed && e.g == n.g) lower = std::min(lower, n.g + n.h);
+      }
+      if (lower > 0) out.bound = std::min(out.bound, std::max(1.0, out.cost / lower));
+    }
   } else if (out.deadline_hit || !out.reason.empty()) {
     extract(best);
     out.status = PlanStatus::Partial;

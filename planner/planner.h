@@ -36,7 +36,13 @@ struct PlannerOptions {
   // partial plan. Unlike a wall-clock deadline it gives the same plans on any machine and under
   // any load (sanitizers, a busy CI), which is what reproducible closed-loop tests need.
   std::size_t max_expansions = 0;
-  std::size_t max_states = 4'000'000;   // memory bound (~100 bytes a state)
+  std::size_t max_states = 4'000'000;  // memory bound (~100 bytes a state)
+  // The distance field's cell (distance_field.h): the whole number of the map's cells nearest to
+  // this, at least one; 0: the lattice's spacing, which is as fine as a plan places a foot. Its
+  // upkeep after a goal move falls with the square of the cell, and its bounds loosen by the
+  // cell's size. A wall thinner than two of its cells may be stepped over by the field's knight
+  // moves: it still bounds the cost from below, but no longer proves a goal behind it unreachable.
+  double field_cell = 0;                // [m]
   double goal_tolerance_xy = 0.05;      // the last sole centre before the closing step, [m]
   double goal_tolerance_theta = 0.175;  // each foot, [rad] (10 degrees)
   double step_cost = 1.0;               // every step

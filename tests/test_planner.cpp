@@ -282,7 +282,8 @@ TEST(Geometry, CoverageAgreesWithDenseSampling) {
 }
 
 // Optimality: on small maps built to force a detour, A* with epsilon = 1 finds the cost of an
-// exhaustive uniform-cost search over the same lattice.
+// exhaustive uniform-cost search over the same lattice. On a 2 cm map and on a 1 cm one, where
+// the distance field's cells are 2 x 2 of the map's (the lattice's spacing).
 TEST(Planner, OptimalAgainstExhaustiveDijkstra) {
   planner::PlannerOptions o = oracle_options();
   struct Case {
@@ -290,26 +291,62 @@ TEST(Planner, OptimalAgainstExhaustiveDijkstra) {
     double gx, gy;
   };
   // A wall from below, a wall from above, and no wall with a turn at the goal.
-  for (const Case& c :
-       {Case{0.0, 0.45, 0.75, 0.3}, Case{0.3, 0.8, 0.7, 0.25}, Case{0.0, 0.0, 0.55, 0.5}}) {
-    OccupancyGrid occ = test::free_room(0.9, 0.8, 0.02);
-    if (c.wall_y1 > 0)
-      test::mark(occ, 0.38, c.wall_y0, 0.44, c.wall_y1, kOccOccupied);  // a wall to go around
-    FootstepPlanner p = make_planner(nao(), occ, o);
-    ASSERT_TRUE(p.set_goal(planner::stance_at(c.gx, c.gy, 0, Foot::Left, 0.1)).ok());
-    const Stance start = planner::stance_at(0.12, 0.3, 0, Foot::Left, 0.1);
-    const PlanResult r = p.plan(start);
-    ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
-    const double oracle = dijkstra_cost(p, start);
-    EXPECT_NEAR(r.cost, oracle, 1e-9) << "planner " << r.cost << " vs exhaustive " << oracle;
-    EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, false}), "");
-    // Weighted A* respects its bound.
-    p.mutable_options().epsilon = 2.0;
-    const PlanResult w = p.plan(start);
-    ASSERT_EQ(w.status, PlanStatus::Found);
-    EXPECT_LE(w.cost, 2.0 * oracle + 1e-9);
-    EXPECT_LE(w.expansions, r.expansions);
+  for (const double res : {0.02, 0.01}) {
+    for (const Case& c :
+         {Case{0.0, 0.45, 0.75, 0.3}, Case{0.3, 0.8, 0.7, 0.25}, Case{0.0, 0.0, 0.55, 0.5}}) {
+      SCOPED_TRACE("map cell " + std::to_string(res) + ", goal " + std::to_string(c.gx));
+      OccupancyGrid occ = test::free_room(0.9, 0.8, res);
+      if (c.wall_y1 > 0)
+        test::mark(occ, 0.38, c.wall_y0, 0.44, c.wall_y1, kOccOccupied);  // a wall to go around
+      FootstepPlanner p = make_planner(nao(), occ, o);
+      ASSERT_TRUE(p.set_goal(planner::stance_at(c.gx, c.gy, 0, Foot::Left, 0.1)).ok());
+      const Stance start = planner::stance_at(0.12, 0.3, 0, Foot::Left, 0.1);
+      const PlanResult r = p.plan(start);
+      ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+      const double oracle = dijkstra_cost(p, start);
+      EXPECT_NEAR(r.cost, oracle, 1e-9) << "planner " << r.cost << " vs exhaustive " << oracle;
+      EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, false}), "");
+      // Weighted A* respects its bound.
+      p.mutable_options().epsilon = 2.0;
+      const PlanResult w = p.plan(start);
+      ASSERT_EQ(w.status, PlanStatus::Found);
+      EXPECT_LE(w.cost, 2.0 * oracle + 1e-9);
+      EXPECT_LE(w.cost, w.bound * oracle + 1e-9) << "the proven bound";
+      EXPECT_LE(w.expansions, r.expansions);
+    }
   }
+}
+
+// The bound a weighted search reports is the tighter of epsilon and what it proves (the cost over
+// the least g + h left on OPEN, among the improvements it dropped, or the incumbent: planner.cpp,
+// after ARA*). Against the exhaustive search, from random starts round a wall, it must hold, and
+// it must be inside epsilon somewhere, or it proves nothing epsilon did not.
+TEST(Planner, ProvenBoundHoldsAgainstTheExhaustiveSearch) {
+  OccupancyGrid occ = test::free_room(0.9, 0.8, 0.02);
+  test::mark(occ, 0.38, 0.0, 0.44, 0.45, kOccOccupied);
+  planner::PlannerOptions o = oracle_options();
+  test::Prng rng(test::test_seeds({21}).front());
+  int found = 0, tighter = 0;
+  for (const double epsilon : {1.5, 2.0, 3.0}) {
+    o.epsilon = epsilon;
+    FootstepPlanner p = make_planner(nao(), occ, o);
+    ASSERT_TRUE(p.set_goal(planner::stance_at(0.75, 0.3, 0, Foot::Left, 0.1)).ok());
+    for (int k = 0; k < 4; ++k) {
+      const Stance start = planner::stance_at(rng.uniform(0.1, 0.3), rng.uniform(0.15, 0.65),
+                                              rng.uniform(-1.0, 1.0), Foot::Left, 0.1);
+      const PlanResult r = p.plan(start);
+      if (r.status != PlanStatus::Found) continue;  // a start on or too near the wall
+      ++found;
+      const double oracle = dijkstra_cost(p, start);
+      SCOPED_TRACE("epsilon " + std::to_string(epsilon) + ", start " + std::to_string(k));
+      EXPECT_GE(r.bound, 1.0);
+      EXPECT_LE(r.bound, epsilon);
+      EXPECT_LE(r.cost, r.bound * oracle + 1e-9) << "cost " << r.cost << ", optimal " << oracle;
+      tighter += r.bound < epsilon - 1e-9;
+    }
+  }
+  EXPECT_GE(found, 8);
+  EXPECT_GE(tighter, found / 2) << "the proven bound is inside epsilon in most searches";
 }
 
 TEST(Planner, StepsOverFlatObstaclesButNeverOntoThem) {
@@ -638,7 +675,8 @@ TEST(HeadingField, ZigZagThroughGapsTakesFarFewerExpansions) {
     ASSERT_TRUE(p.set_goal(planner::stance_at(2.0, 0.4, 0.0, Foot::Left, w)).ok());
     const PlanResult r = p.plan(planner::stance_at(0.4, 0.4, 0.0, Foot::Left, w));
     ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
-    EXPECT_EQ(r.bound, 2.0);
+    EXPECT_GE(r.bound, 1.0);
+    EXPECT_LE(r.bound, 2.0);
     EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, false}), "");
     expansions[heading] = r.expansions;
   }
@@ -876,38 +914,111 @@ test::CellBox edit_random_box(OccupancyGrid& occ, test::Prng& rng, int round,
   return test::mark(occ, x, y, x + w, y + h, round % 3 == 2 ? kOccFree : kOccOccupied);
 }
 
+// Also with field cells of 2 x 2 map cells, whose walls a repair must recompute from the map
+// cells under them.
 TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
-  test::Prng rng(test::test_seeds({3}).front());
-  OccupancyGrid occ = test::free_room(3.0, 2.0, 0.02);
-  test::mark(occ, 1.0, 0.0, 1.1, 1.4, kOccOccupied);
-  auto t = planner::Terrain::create(occ, std::nullopt);
-  ASSERT_TRUE(t.ok());
-  planner::Terrain terrain = std::move(t.value());
-  const RobotModel r = hrp2();
-  planner::DistanceField incremental;
-  incremental.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}});
-  incremental.settle(std::numeric_limits<double>::infinity());
-  for (int round = 0; round < 6; ++round) {
-    const auto box =
-        edit_random_box(*terrain.mutable_occupancy(), rng, round, {2.5, 1.8, 0.5, 0.3});
-    if (box.i0 > box.i1) continue;
-    incremental.update_cells(terrain, box.i0, box.j0, box.i1, box.j1);
-    planner::DistanceField fresh;
-    fresh.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}});
-    fresh.settle(std::numeric_limits<double>::infinity());
-    for (double qy = 0.01; qy < 2.0; qy += 0.02) {
-      for (double qx = 0.01; qx < 3.0; qx += 0.02) {
-        const double a = incremental.lower_bound(qx, qy), b = fresh.lower_bound(qx, qy);
-        if (std::isinf(a) || std::isinf(b)) {
-          ASSERT_EQ(std::isinf(a), std::isinf(b))
-              << "at " << qx << ", " << qy << " round " << round;
-        } else {
-          ASSERT_NEAR(a, b, 1e-9) << "at " << qx << ", " << qy << " round " << round;
+  for (const std::uint32_t factor : {1u, 2u}) {
+    SCOPED_TRACE("field cells of " + std::to_string(factor) + " map cells");
+    test::Prng rng(test::test_seeds({3}).front());
+    OccupancyGrid occ = test::free_room(3.0, 2.0, 0.02);
+    test::mark(occ, 1.0, 0.0, 1.1, 1.4, kOccOccupied);
+    auto t = planner::Terrain::create(occ, std::nullopt);
+    ASSERT_TRUE(t.ok());
+    planner::Terrain terrain = std::move(t.value());
+    const RobotModel r = hrp2();
+    planner::DistanceField incremental;
+    incremental.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}}, factor);
+    incremental.settle(std::numeric_limits<double>::infinity());
+    for (int round = 0; round < 6; ++round) {
+      const auto box =
+          edit_random_box(*terrain.mutable_occupancy(), rng, round, {2.5, 1.8, 0.5, 0.3});
+      if (box.i0 > box.i1) continue;
+      incremental.update_cells(terrain, box.i0, box.j0, box.i1, box.j1);
+      planner::DistanceField fresh;
+      fresh.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}}, factor);
+      fresh.settle(std::numeric_limits<double>::infinity());
+      for (double qy = 0.01; qy < 2.0; qy += 0.02) {
+        for (double qx = 0.01; qx < 3.0; qx += 0.02) {
+          const double a = incremental.lower_bound(qx, qy), b = fresh.lower_bound(qx, qy);
+          if (std::isinf(a) || std::isinf(b)) {
+            ASSERT_EQ(std::isinf(a), std::isinf(b))
+                << "at " << qx << ", " << qy << " round " << round;
+          } else {
+            ASSERT_NEAR(a, b, 1e-9) << "at " << qx << ", " << qy << " round " << round;
+          }
         }
       }
+      EXPECT_LT(incremental.cells_updated(), occ.grid.cell_count() / (factor * factor))
+          << "repair touched fewer cells than a rebuild";
     }
-    EXPECT_LT(incremental.cells_updated(), occ.grid.cell_count())
-        << "repair touched fewer cells than a rebuild";
+  }
+}
+
+// Against the true geodesic distance round a wall (from the wall's end corner, in closed form):
+// at any field cell size the field's bound stays below it, and it loses no more than the cells'
+// size allows (the grid metric's factor and a few cells). The wall is four field cells thick at
+// the coarsest, so no knight move of the field steps over it.
+TEST(DistanceField, BoundsTheGeodesicAtEveryCellSize) {
+  OccupancyGrid occ = test::free_room(3.0, 2.0, 0.01);
+  test::mark(occ, 1.4, 0.0, 1.6, 1.4, kOccOccupied);  // 20 cm thick, from the bottom edge
+  auto t = planner::Terrain::create(occ, std::nullopt);
+  ASSERT_TRUE(t.ok());
+  const RobotModel r = hrp2();
+  const planner::Vec2 goal{2.4, 0.5};
+  // The field's walls are the occupied cells (no height: unpassable), so a point that does not
+  // see the goal past the wall reaches it over the wall's top corners, (1.4, 1.4) and (1.6, 1.4):
+  // over the right one alone when it sees that one.
+  auto sees = [](double ax, double ay, double bx, double by) {
+    for (int k = 0; k <= 2000; ++k) {
+      const double u = k / 2000.0, x = ax + u * (bx - ax), y = ay + u * (by - ay);
+      if (x > 1.4 + 1e-9 && x < 1.6 - 1e-9 && y < 1.4 - 1e-9) return false;
+    }
+    return true;
+  };
+  auto geodesic = [&](double x, double y) {
+    if (sees(x, y, goal.x, goal.y)) return std::hypot(x - goal.x, y - goal.y);
+    const double from_right = std::hypot(1.6 - goal.x, 1.4 - goal.y);
+    if (sees(x, y, 1.6, 1.4)) return std::hypot(x - 1.6, y - 1.4) + from_right;
+    return std::hypot(x - 1.4, y - 1.4) + 0.2 + from_right;
+  };
+  for (const std::uint32_t factor : {1u, 2u, 5u}) {
+    SCOPED_TRACE("field cells of " + std::to_string(factor) + " cm");
+    planner::DistanceField field;
+    field.build(*t, r, {goal}, factor);
+    field.settle(std::numeric_limits<double>::infinity());
+    const double cell = 0.01 * factor;
+    EXPECT_DOUBLE_EQ(field.resolution(), cell);
+    for (double y = 0.05; y < 1.95; y += 0.1) {
+      for (double x = 0.05; x < 2.95; x += 0.1) {
+        if (x > 1.35 && x < 1.65 && y < 1.45) continue;  // on or beside the wall
+        const double truth = geodesic(x, y), bound = field.lower_bound(x, y);
+        ASSERT_TRUE(std::isfinite(bound)) << x << ", " << y;
+        EXPECT_LE(bound, truth + 1e-9) << x << ", " << y;
+        // 16-connected: within 2.75 % of the length, less two cell diagonals at the ends (the
+        // bound's slack) and two more for where the path meets the corners.
+        EXPECT_GE(bound, truth / 1.0275 - 4 * cell * M_SQRT2 - 1e-9) << x << ", " << y;
+      }
+    }
+  }
+  // A wall across the room with a slit one map cell wide: a field cell over the slit is no wall,
+  // so the far side stays reachable at every cell size, and no dearer than a way through the slit.
+  OccupancyGrid slit = test::free_room(3.0, 2.0, 0.01);
+  test::mark(slit, 1.4, 0.0, 1.6, 0.99, kOccOccupied);  // cell centres up to 0.985 m
+  test::mark(slit, 1.4, 1.0, 1.6, 2.0, kOccOccupied);  // from 1.005 m: the slit is the row at 0.995
+  auto ts = planner::Terrain::create(slit, std::nullopt);
+  ASSERT_TRUE(ts.ok());
+  for (const std::uint32_t factor : {1u, 2u, 5u}) {
+    SCOPED_TRACE("slit, field cells of " + std::to_string(factor) + " cm");
+    planner::DistanceField field;
+    field.build(*ts, r, {goal}, factor);
+    field.settle(std::numeric_limits<double>::infinity());
+    for (const auto& [x, y] : {std::pair{0.3, 0.3}, std::pair{0.5, 1.7}, std::pair{1.2, 1.0}}) {
+      const double through =
+          std::hypot(x - 1.4, y - 1.0) + 0.2 + std::hypot(1.6 - goal.x, 1.0 - goal.y);
+      const double bound = field.lower_bound(x, y);
+      ASSERT_TRUE(std::isfinite(bound)) << x << ", " << y;
+      EXPECT_LE(bound, through + 0.02) << x << ", " << y;
+    }
   }
 }
 
@@ -950,10 +1061,12 @@ TEST(DistanceField, SettledLazilyItIsTheWholeFieldCappedAtItsFrontier) {
         }
       }
     };
+    // Field cells of 2 x 2 map cells on odd seeds (the defaults: one of each).
+    const std::uint32_t factor = seed % 2 ? 2 : 1;
     planner::DistanceField whole, lazy;
-    whole.build(terrain, r, goals);
+    whole.build(terrain, r, goals, factor);
     whole.settle(kAll);
-    lazy.build(terrain, r, goals);
+    lazy.build(terrain, r, goals, factor);
     EXPECT_EQ(lazy.frontier(), 0.0) << "a build settles nothing";
     const double sx = rng.uniform(4.3, 4.7), sy = rng.uniform(0.3, 2.7);
     lazy.settle_around(sx, sy);
