@@ -748,7 +748,8 @@ bool FootstepPlanner::can_close(const Stance& s, Footstep& closing, double& cost
   const Foot last = s.support;
   const FootPose& a = s.foot(last);
   const FootPose& b = goal_.foot(last);
-  if (std::hypot(a.x - b.x, a.y - b.y) > options_.goal_tolerance_xy + 1e-9) return false;
+  const double tol = options_.goal_tolerance_xy + 1e-9;  // every expansion asks: no hypot()
+  if ((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) > tol * tol) return false;
   if (std::abs(wrap_angle(a.theta - b.theta)) > options_.goal_tolerance_theta + 1e-9) return false;
   if (at_goal(s)) {
     closing = {};
@@ -847,7 +848,9 @@ bool FootstepPlanner::landing_clear(const Stance& from, const SupportFrame& fram
   const double swing_top = std::max(z_lift, fh.z) + robot_.step_over_height;
   // Both soles, and so their hull, lie within the disk about the midway point of their centres
   // that reaches a sole's half diagonal past each: where the terrain's clearance layer shows open
-  // floor over that disk, the exact test is not needed (most of the floor).
+  // floor over that disk, the exact test is not needed (most of the floor). (A cover by smaller
+  // disks along the segment, tried on 2026-12-21, was no faster: where this disk is not clear,
+  // the exact test mostly fails too.)
   const FootPose& lift = from.foot(other(support));
   const double sdx = landed.x - lift.x, sdy = landed.y - lift.y;
   if (!terrain_.clear_within(0.5 * (lift.x + landed.x), 0.5 * (lift.y + landed.y),
@@ -1326,8 +1329,12 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
       best.bound = std::min(best.bound, eps);
     }
     if (r.deadline_hit) best.deadline_hit = true;
-    if (!options_.anytime || eps <= 1.0 || r.deadline_hit || r.status == PlanStatus::Partial) break;
-    eps = std::max(1.0, eps - options_.epsilon_step);
+    if (!options_.anytime || eps <= 1.0 || r.deadline_hit || r.status == PlanStatus::Partial ||
+        best.bound <= 1.0)
+      break;
+    // The next round is worth running only below the bound already proven, which may be well
+    // inside this round's epsilon.
+    eps = std::max(1.0, std::min(eps, best.bound) - options_.epsilon_step);
   }
   best.expansions = expansions;
   best.time_s = clock_() - t0;

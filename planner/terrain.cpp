@@ -77,10 +77,25 @@ Foothold Terrain::foothold(const FootPose& foot, const RobotModel& robot) const 
   // is 0 and unpassable elsewhere, so where the clearance layer shows nothing above the floor
   // within the sole's half-diagonal, every cell under the sole is free: the exact coverage below
   // would say the same. Most footholds a search tries lie in open floor.
-  if (!heights_ && !flat_obstacles_ &&
-      clear_within(foot.x, foot.y, 0.5 * std::hypot(robot.foot_length, robot.foot_width),
-                   std::numeric_limits<double>::max()))
-    return {true, 0.0, nullptr};
+  if (!heights_ && !flat_obstacles_ && !clearance_.empty()) {
+    constexpr double kAny = std::numeric_limits<double>::max();
+    const double l = robot.foot_length, w = robot.foot_width;
+    if (clear_within(foot.x, foot.y, 0.5 * std::sqrt(l * l + w * w), kAny))
+      return {true, 0.0, nullptr};
+    // A cell centre the layer shows strictly inside the sole's inscribed disk is a cell the sole
+    // covers with positive area, and here every high cell is one it may not stand on.
+    if (high_within(foot.x, foot.y, 0.5 * w))
+      return {false, 0, "the foot is on an occupied or unknown cell"};
+    // Nearer an obstacle: the sole is three squat rectangles along its length, each inside a
+    // smaller disk (for HRP-2's 24 x 14 cm, 8.1 cm against the whole sole's 13.9 cm).
+    const double third = robot.foot_length / 3;
+    const double radius = 0.5 * std::sqrt(third * third + w * w);
+    const double ux = std::cos(foot.theta) * third, uy = std::sin(foot.theta) * third;
+    if (clear_within(foot.x - ux, foot.y - uy, radius, kAny) &&
+        clear_within(foot.x, foot.y, radius, kAny) &&
+        clear_within(foot.x + ux, foot.y + uy, radius, kAny))
+      return {true, 0.0, nullptr};
+  }
   const auto corners = foot_corners(foot, robot.foot_length, robot.foot_width);
   const std::span<const Vec2> sole(corners);
   if (!inside_all(sole)) return {false, 0, "the foot leaves the map"};
@@ -298,6 +313,16 @@ bool Terrain::clear_within(double x, double y, double radius, double limit) cons
   // The point is within half a cell diagonal of its cell's centre, and a high cell's square within
   // half a diagonal of its own; the layer's distances are centre to centre.
   return clearance_[g.index(i, j)] > radius + g.resolution * M_SQRT2;
+}
+
+bool Terrain::high_within(double x, double y, double radius) const {
+  if (clearance_.empty()) return false;
+  const GridSpec& g = primary_grid();
+  std::uint32_t i = 0, j = 0;
+  if (!cell_of(g, x, y, i, j)) return false;
+  // The point is within half a cell diagonal of its cell's centre, and the layer's distance is
+  // from that centre to the nearest high cell's (a float: a hair of margin).
+  return double(clearance_[g.index(i, j)]) + 0.5 * g.resolution * M_SQRT2 + 1e-6 < radius;
 }
 
 bool Terrain::compute_standable(std::uint32_t i, std::uint32_t j) const {

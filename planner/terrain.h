@@ -67,6 +67,9 @@ class Terrain {
   // True only when nothing within `radius` of (x, y) has H above `limit` and the disk lies inside
   // the maps: then exceeds() is false for any region inside the disk. False says nothing.
   bool clear_within(double x, double y, double radius, double limit) const;
+  // True only when the centre of a cell with H above the layer's threshold lies strictly within
+  // `radius` of (x, y). False says nothing.
+  bool high_within(double x, double y, double radius) const;
 
   // Per-cell facts on the primary grid (other maps sampled at the cell centre), precomputed.
   bool standable_cell(std::uint32_t i, std::uint32_t j) const {

@@ -317,6 +317,40 @@ TEST(Planner, OptimalAgainstExhaustiveDijkstra) {
   }
 }
 
+// Anytime: from epsilon 3 down to 1 while time remains, each round pruned by the plan before and
+// started below the bound already proven. Run out, it ends optimal (against the exhaustive
+// search); stopped after its first round, it keeps that round's plan with the bound proven.
+TEST(Planner, AnytimeEndsOptimalAndKeepsItsPlanWhenStopped) {
+  OccupancyGrid occ = test::free_room(0.9, 0.8, 0.02);
+  test::mark(occ, 0.38, 0.0, 0.44, 0.45, kOccOccupied);
+  planner::PlannerOptions o = oracle_options();
+  o.epsilon = 3.0;
+  FootstepPlanner single = make_planner(nao(), occ, o);
+  o.anytime = true;
+  FootstepPlanner anytime = make_planner(nao(), occ, o);
+  const Stance goal = planner::stance_at(0.75, 0.3, 0, Foot::Left, 0.1);
+  ASSERT_TRUE(single.set_goal(goal).ok());
+  ASSERT_TRUE(anytime.set_goal(goal).ok());
+  const Stance start = planner::stance_at(0.12, 0.3, 0, Foot::Left, 0.1);
+  const double oracle = dijkstra_cost(anytime, start);
+  const PlanResult first = single.plan(start);
+  ASSERT_EQ(first.status, PlanStatus::Found) << first.reason;
+  const PlanResult r = anytime.plan(start);
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  EXPECT_EQ(r.bound, 1.0);
+  EXPECT_NEAR(r.cost, oracle, 1e-9);
+  EXPECT_GT(r.expansions, first.expansions) << "it went on after the first round";
+  EXPECT_EQ(independent_check(r, anytime.robot(), {&occ, nullptr, false}), "");
+  // Stopped by an expansion budget just past the first round: that round's plan and bound.
+  anytime.mutable_options().max_expansions = first.expansions + 1;
+  const PlanResult stopped = anytime.plan(start);
+  ASSERT_EQ(stopped.status, PlanStatus::Found) << stopped.reason;
+  EXPECT_TRUE(stopped.deadline_hit);
+  EXPECT_NEAR(stopped.cost, first.cost, 1e-9);
+  EXPECT_EQ(stopped.bound, first.bound);
+  EXPECT_LE(stopped.cost, stopped.bound * oracle + 1e-9);
+}
+
 // The bound a weighted search reports is the tighter of epsilon and what it proves (the cost over
 // the least g + h left on OPEN, among the improvements it dropped, or the incumbent: planner.cpp,
 // after ARA*). Against the exhaustive search, from random starts round a wall, it must hold, and
