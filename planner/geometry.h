@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -55,10 +56,11 @@ class ConvexShape {
 };
 
 // Calls visit(i, j) for every cell of `grid` a convex polygon overlaps with positive area (two
-// vertices: a segment, every cell it touches), row by row. Per row, the cells lying wholly
-// inside the polygon are taken without a test and only the row's ends get the exact
-// separating-axis test, so a 1 cm grid under a swing costs a few tests per row, not one per cell.
-// Returns false as soon as visit returns false.
+// vertices: a segment, every cell it touches), row by row. A cell spans its row's whole height,
+// so it meets the polygon's part in that row exactly where their x-ranges overlap: the row's
+// cells come from the polygon's x-extent within the row (two line spans and the vertices there),
+// with no per-cell test. A segment's row ends get the separating-axis test (ConvexShape), with
+// the same 1e-12 tolerance as the polygons' ranges. Returns false as soon as visit returns false.
 template <class Visit>
 bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, Visit&& visit) {
   if (polygon.empty()) return true;
@@ -74,35 +76,37 @@ bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, 
   const long j1 =
       std::min<long>(long(grid.height) - 1, static_cast<long>(std::floor((yhi - grid.y0) / r)));
   const bool strict = polygon.size() >= 3;
-  const ConvexShape shape(polygon);
+  constexpr double kEps = 1e-12;  // as ConvexShape: touching within this is not overlapping
+  std::optional<ConvexShape> segment;
+  if (!strict) segment.emplace(polygon);
   for (long j = j0; j <= j1; ++j) {
     const double y0 = grid.y0 + j * r, y1 = y0 + r;
-    // The polygon's x-extent within the row, and the x-interval it covers over the row's full
-    // height.
-    double ext_lo = xhi, ext_hi = xlo, full_lo = -INFINITY, full_hi = INFINITY;
+    if (strict && (yhi <= y0 + kEps || ylo >= y1 - kEps)) continue;  // the row is only touched
+    // The polygon's x-extent within the row.
+    double ext_lo = xhi, ext_hi = xlo;
     double a = 0, b = 0;
     const bool at_bottom = line_span(polygon, y0, a, b);
-    if (at_bottom)
-      ext_lo = std::min(ext_lo, a), ext_hi = std::max(ext_hi, b), full_lo = a, full_hi = b;
+    if (at_bottom) ext_lo = std::min(ext_lo, a), ext_hi = std::max(ext_hi, b);
     const bool at_top = line_span(polygon, y1, a, b);
     if (at_top) {
       ext_lo = std::min(ext_lo, a);
       ext_hi = std::max(ext_hi, b);
-      full_lo = std::max(full_lo, a);
-      full_hi = std::min(full_hi, b);
     }
     for (const Vec2& v : polygon) {
       if (v.y >= y0 && v.y <= y1) ext_lo = std::min(ext_lo, v.x), ext_hi = std::max(ext_hi, v.x);
     }
-    if (!(at_bottom && at_top)) full_lo = INFINITY, full_hi = -INFINITY;
     if (ext_lo > ext_hi) continue;
     const long i0 = std::max<long>(0, static_cast<long>(std::floor((ext_lo - grid.x0) / r)));
     const long i1 =
         std::min<long>(long(grid.width) - 1, static_cast<long>(std::floor((ext_hi - grid.x0) / r)));
     for (long i = i0; i <= i1; ++i) {
       const double x0 = grid.x0 + i * r;
-      bool covered = strict && x0 > full_lo && x0 + r < full_hi;  // wholly inside: no test needed
-      if (!covered) covered = shape.overlaps_box(x0, y0, x0 + r, y1);
+      bool covered = false;
+      if (strict) {
+        covered = x0 < ext_hi - kEps && x0 + r > ext_lo + kEps;
+      } else {
+        covered = segment->overlaps_box(x0, y0, x0 + r, y1);
+      }
       if (covered && !visit(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)))
         return false;
     }

@@ -302,11 +302,21 @@ Foothold FootstepPlanner::foothold(const FootPose& f, std::uint64_t key) const {
   const std::size_t mask = foothold_slots_.size() - 1;
   std::size_t i = StanceKeyHash::mix(key) & mask;
   while (foothold_slots_[i].generation == foothold_generation_) {
-    if (foothold_slots_[i].key == key) return foothold_slots_[i].foothold;
+    const FootholdSlot& e = foothold_slots_[i];
+    if (e.key == key)
+      return {(e.flags & 1) != 0, double(e.z), foothold_reasons_[e.reason], (e.flags & 2) != 0};
     i = (i + 1) & mask;
   }
   const Foothold fh = terrain_.foothold(f, robot_);
-  foothold_slots_[i] = {key, foothold_generation_, fh};
+  std::size_t reason = 0;
+  while (reason < foothold_reasons_.size() && foothold_reasons_[reason] != fh.reason) ++reason;
+  if (reason == foothold_reasons_.size()) {
+    if (reason > 255) return fh;  // never: Terrain has a handful of reasons
+    foothold_reasons_.push_back(fh.reason);
+  }
+  foothold_slots_[i] = {key, static_cast<float>(fh.z), foothold_generation_,
+                        static_cast<std::uint8_t>((fh.ok ? 1 : 0) | (fh.uneven ? 2 : 0)),
+                        static_cast<std::uint8_t>(reason)};
   ++foothold_count_;
   return fh;
 }

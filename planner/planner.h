@@ -324,14 +324,24 @@ class FootstepPlanner {
   // addressing over a flat array (a node-based map spent a fifth of the search in lookups); an
   // entry belongs to the table only while its generation is the current one, so forgetting
   // everything after a map change is one increment.
+  // A slot is 16 bytes, a third of a whole Foothold beside its key: a plan after a goal move
+  // starts with the cache empty and probes it for every landing it tries, and a lab plan's tens of
+  // thousands of entries then stay in the L2 cache rather than missing to memory (the probe's load
+  // was 15 % of such a plan). The height is a float (the maps' own type), the reason an index
+  // into foothold_reasons_ (0: none), and the generation 16 bits, wrapping to a clear of the
+  // table once in 65 535 goal or map changes.
   struct FootholdSlot {
     std::uint64_t key = 0;
-    std::uint32_t generation = 0;  // 0: never used
-    Foothold foothold;
+    float z = 0;
+    std::uint16_t generation = 0;  // 0: never used
+    std::uint8_t flags = 0;        // bit 0: ok, bit 1: uneven
+    std::uint8_t reason = 0;
   };
+  static_assert(sizeof(FootholdSlot) == 16, "four slots to a cache line");
   mutable std::vector<FootholdSlot> foothold_slots_;
+  mutable std::vector<const char*> foothold_reasons_{nullptr};  // the reasons Terrain gives
   mutable std::size_t foothold_count_ = 0;
-  mutable std::uint32_t foothold_generation_ = 1;
+  mutable std::uint16_t foothold_generation_ = 1;
   // While a search runs, the clock time by which any growth of its tables must be done (the
   // search's stop time); +inf outside a search.
   mutable double growth_stop_at_ = std::numeric_limits<double>::infinity();

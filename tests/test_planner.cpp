@@ -253,6 +253,53 @@ TEST(Geometry, WrapAngleIsTheRemainder) {
   }
 }
 
+// The coverage takes a row's cells from the polygon's x-extent in the row; the separating-axis
+// test (ConvexShape) is the oracle, cell by cell over the polygon's bounding box: soles at random
+// poses, and on a lattice aligned with the grid, where their edges lie on cell boundaries and
+// corners on cell corners (touching is not covering), and swing hulls of eight vertices.
+TEST(Geometry, CoverageEqualsTheSeparatingAxisTest) {
+  test::Prng rng(17);
+  const GridSpec g{0, 0, 0.01, 120, 120};
+  auto check = [&](std::span<const planner::Vec2> poly) {
+    std::set<std::pair<std::uint32_t, std::uint32_t>> covered;
+    planner::for_each_covered_cell(g, poly, [&](std::uint32_t i, std::uint32_t j) {
+      covered.insert({i, j});
+      return true;
+    });
+    const planner::ConvexShape shape(poly);
+    int expected = 0;
+    for (std::uint32_t j = 0; j < g.height; ++j) {
+      for (std::uint32_t i = 0; i < g.width; ++i) {
+        const double x0 = i * g.resolution, y0 = j * g.resolution;
+        const bool overlap = shape.overlaps_box(x0, y0, x0 + g.resolution, y0 + g.resolution);
+        expected += overlap;
+        ASSERT_EQ(covered.count({i, j}) == 1, overlap) << "cell " << i << ", " << j;
+      }
+    }
+    ASSERT_EQ(static_cast<int>(covered.size()), expected);
+  };
+  for (int n = 0; n < 300; ++n) {
+    planner::FootPose f{rng.uniform(0.3, 0.9), rng.uniform(0.3, 0.9), rng.uniform(-M_PI, M_PI)};
+    if (n % 3 == 0) {  // on a 2 cm lattice at a multiple of 90 degrees: edges on cell boundaries
+      f = {0.02 * std::round(f.x / 0.02), 0.02 * std::round(f.y / 0.02),
+           M_PI_2 * std::round(f.theta / M_PI_2)};
+    }
+    const auto sole = planner::foot_corners(f, 0.24, 0.14);
+    SCOPED_TRACE("sole at " + std::to_string(f.x) + ", " + std::to_string(f.y) + ", " +
+                 std::to_string(f.theta));
+    check(sole);
+    // A swing: this sole and another up to 30 cm away, their convex hull.
+    const planner::FootPose to{f.x + rng.uniform(-0.3, 0.3), f.y + rng.uniform(-0.3, 0.3),
+                               f.theta + rng.uniform(-0.5, 0.5)};
+    const auto other = planner::foot_corners(to, 0.24, 0.14);
+    std::array<planner::Vec2, 8> points;
+    std::array<planner::Vec2, 16> scratch;
+    std::copy(sole.begin(), sole.end(), points.begin());
+    std::copy(other.begin(), other.end(), points.begin() + 4);
+    check(planner::convex_hull(std::span(points), std::span(scratch)));
+  }
+}
+
 TEST(Geometry, CoverageAgreesWithDenseSampling) {
   test::Prng rng(7);
   const GridSpec g{0, 0, 0.02, 60, 60};
