@@ -370,7 +370,12 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   const double t0 = clock_();
   const std::vector<Vec2> points = {{goal.left.x, goal.left.y}, {goal.right.x, goal.right.y}};
   if (!has_goal_) {
-    const double cell = options_.field_cell > 0 ? options_.field_cell : options_.lattice_xy;
+    // By default the lattice's spacing; with the heading field the map's own cells, since its wall
+    // test reads the field's value range per block and coarse cells widen those (on the cluttered
+    // benchmark map, 2 cm cells under 4 cm blocks took 3x the expansions).
+    const double cell = options_.field_cell > 0      ? options_.field_cell
+                        : options_.heading_heuristic ? terrain_.primary_grid().resolution
+                                                     : options_.lattice_xy;
     field_.build(terrain_, robot_, points,
                  static_cast<std::uint32_t>(
                      std::max(1l, std::lround(cell / terrain_.primary_grid().resolution))));
@@ -1342,9 +1347,11 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
     if (!options_.anytime || eps <= 1.0 || r.deadline_hit || r.status == PlanStatus::Partial ||
         best.bound <= 1.0)
       break;
-    // The next round is worth running only below the bound already proven, which may be well
-    // inside this round's epsilon.
-    eps = std::max(1.0, std::min(eps, best.bound) - options_.epsilon_step);
+    // The next round runs at no more than the bound already proven, which may be well inside
+    // this round's epsilon (a round above it could prove nothing new). Stepping on down from there
+    // rather than jumping to 1 keeps a round that can end inside the deadline: on the real map,
+    // epsilon 3 proved 1.16 and a jump to 1 spent the rest of the 0.8 s without a plan.
+    eps = std::max(1.0, std::min(eps - options_.epsilon_step, best.bound));
   }
   best.expansions = expansions;
   best.time_s = clock_() - t0;

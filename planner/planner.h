@@ -38,7 +38,8 @@ struct PlannerOptions {
   std::size_t max_expansions = 0;
   std::size_t max_states = 4'000'000;  // memory bound (~100 bytes a state)
   // The distance field's cell (distance_field.h): the whole number of the map's cells nearest to
-  // this, at least one; 0: the lattice's spacing, which is as fine as a plan places a foot. Its
+  // this, at least one; 0: the lattice's spacing, which is as fine as a plan places a foot (the
+  // map's cell with the heading field, whose wall test coarse cells weaken). Its
   // upkeep after a goal move falls with the square of the cell, and its bounds loosen by the
   // cell's size. A wall thinner than two of its cells may be stepped over by the field's knight
   // moves: it still bounds the cost from below, but no longer proves a goal behind it unreachable.
