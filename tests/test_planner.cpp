@@ -995,17 +995,20 @@ test::CellBox edit_random_box(OccupancyGrid& occ, test::Prng& rng, int round,
   return test::mark(occ, x, y, x + w, y + h, round % 3 == 2 ? kOccFree : kOccOccupied);
 }
 
+// A room of free 2 cm cells with one occupied wall box {x0, y0, x1, y1}, as planner terrain.
+planner::Terrain walled_room(double w, double h, const std::array<double, 4>& wall) {
+  OccupancyGrid occ = test::free_room(w, h, 0.02);
+  test::mark(occ, wall[0], wall[1], wall[2], wall[3], kOccOccupied);
+  return std::move(planner::Terrain::create(occ, std::nullopt).value());
+}
+
 // Also with field cells of 2 x 2 map cells, whose walls a repair must recompute from the map
 // cells under them.
 TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
   for (const std::uint32_t factor : {1u, 2u}) {
     SCOPED_TRACE("field cells of " + std::to_string(factor) + " map cells");
     test::Prng rng(test::test_seeds({3}).front());
-    OccupancyGrid occ = test::free_room(3.0, 2.0, 0.02);
-    test::mark(occ, 1.0, 0.0, 1.1, 1.4, kOccOccupied);
-    auto t = planner::Terrain::create(occ, std::nullopt);
-    ASSERT_TRUE(t.ok());
-    planner::Terrain terrain = std::move(t.value());
+    planner::Terrain terrain = walled_room(3.0, 2.0, {1.0, 0.0, 1.1, 1.4});
     const RobotModel r = hrp2();
     planner::DistanceField incremental;
     incremental.build(terrain, r, {{2.5, 1.0}, {2.5, 1.2}}, factor);
@@ -1029,7 +1032,8 @@ TEST(DistanceField, IncrementalUpdateEqualsRebuild) {
           }
         }
       }
-      EXPECT_LT(incremental.cells_updated(), occ.grid.cell_count() / (factor * factor))
+      EXPECT_LT(incremental.cells_updated(),
+                terrain.primary_grid().cell_count() / (factor * factor))
           << "repair touched fewer cells than a rebuild";
     }
   }
@@ -1111,11 +1115,7 @@ TEST(DistanceField, SettledLazilyItIsTheWholeFieldCappedAtItsFrontier) {
   for (const std::uint64_t seed : test::test_seeds({7, 8})) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     test::Prng rng(seed);
-    OccupancyGrid occ = test::free_room(6.0, 3.0, 0.02);
-    test::mark(occ, 4.0, 0.0, 4.1, 2.0, kOccOccupied);
-    auto t = planner::Terrain::create(occ, std::nullopt);
-    ASSERT_TRUE(t.ok());
-    planner::Terrain terrain = std::move(t.value());
+    planner::Terrain terrain = walled_room(6.0, 3.0, {4.0, 0.0, 4.1, 2.0});
     const RobotModel r = hrp2();
     const std::vector<planner::Vec2> goals = {{5.0, 1.0}, {5.0, 1.2}};
     constexpr double kAll = std::numeric_limits<double>::infinity();
