@@ -294,10 +294,13 @@ double DistanceField::lower_bound(double x, double y) const {
   return std::max(0.0, d / kGridFactor - slack);
 }
 
-double DistanceField::separation_lower_bound(double x, double y, double tx, double ty) const {
-  const std::uint32_t a = cell_at(x, y), b = cell_at(tx, ty);
-  if (a == kNone || b == kNone) return 0.0;
-  const double da = value(a), db = value(b);
+double DistanceField::value_at(double x, double y) const {
+  const std::uint32_t c = cell_at(x, y);
+  return c == kNone ? std::numeric_limits<double>::quiet_NaN() : value(c);
+}
+
+double DistanceField::separation_from_values(double da, double db) const {
+  if (std::isnan(da) || std::isnan(db)) return 0.0;  // off the map: nothing known
   if (!std::isfinite(db)) return 0.0;
   if (!std::isfinite(da)) return kInf;
   // The graph distance between the two cells is at least the difference of their distances to

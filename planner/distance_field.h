@@ -67,7 +67,13 @@ class DistanceField {
   // triangle inequality of the field's own metric: d(p, t) >= d(p, goal) - d(t, goal). It sees
   // walls where the straight line does not: around an obstacle between the two it grows. +inf
   // when (x, y) has no path to the goal while (tx, ty) has.
-  double separation_lower_bound(double x, double y, double tx, double ty) const;
+  double separation_lower_bound(double x, double y, double tx, double ty) const {
+    return separation_from_values(value_at(x, y), value_at(tx, ty));
+  }
+  // The same from the two points' values (value_at), for a caller that bounds one point's
+  // separation from many fixed others (a repair's targets) and looks each value up once.
+  double value_at(double x, double y) const;  // min(d, F); +inf: no path; NaN: off the map
+  double separation_from_values(double da, double db) const;
 
   // The value, min(d, frontier) (+inf: no path), of the field cell holding the primary-grid cell
   // (i, j): what the bounds above build on.

@@ -974,6 +974,7 @@ struct FootstepPlanner::RejoinGoal {
     std::size_t next;     // the tail's step that leaves this stance
     std::size_t checked;  // the tail's steps from `next` on that are re-checked (1 or 2)
     double rest_cost;     // of the tail after those
+    double field_value;   // the distance field's value at the target (DistanceField::value_at)
   };
   const FootstepPlanner& p;
   std::vector<Footstep> tail;  // the previous plan from the first target's step on
@@ -985,10 +986,13 @@ struct FootstepPlanner::RejoinGoal {
   void estimate(const Stance& s, const std::uint64_t*, double epsilon, double& h, double& w) const {
     const FootPose& f = s.foot(s.support);
     const double tol_xy = p.options_.goal_tolerance_xy, tol_theta = p.options_.goal_tolerance_theta;
+    // The state's field value once, each target's kept: this was a third of a repair's time.
+    const double here = p.field_.value_at(f.x, f.y);
     h = w = kInf;
     for (const Target& t : targets) {
-      const double apart = std::max(std::hypot(f.x - t.pose.x, f.y - t.pose.y),
-                                    p.field_.separation_lower_bound(f.x, f.y, t.pose.x, t.pose.y));
+      const double dx = f.x - t.pose.x, dy = f.y - t.pose.y;
+      const double apart = std::max(std::sqrt(dx * dx + dy * dy),
+                                    p.field_.separation_from_values(here, t.field_value));
       const double d = std::max(0.0, apart - tol_xy);
       const double turn = std::max(0.0, std::abs(wrap_angle(f.theta - t.pose.theta)) - tol_theta);
       const double steps = p.steps_to_pose_lower_bound(d, turn, s.support == t.foot) +
@@ -1522,8 +1526,9 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
   for (std::size_t m = first; m + 1 < n && goal.targets.size() < kTargets; ++m) {
     if (!tail_valid[m] || !stands[m]) continue;
     const std::size_t checked = std::min<std::size_t>(2, n - (m + 1));
-    goal.targets.push_back(
-        {steps[m].foot, steps[m].pose, m + 1 - first, checked, rest_from[m + 1 + checked]});
+    goal.targets.push_back({steps[m].foot, steps[m].pose, m + 1 - first, checked,
+                            rest_from[m + 1 + checked],
+                            field_.value_at(steps[m].pose.x, steps[m].pose.y)});
   }
   // A detour is a few steps: options_.repair_expansions at most, or it is no repair (what a
   // failed repair spent is added to the full search's count). It is greedy, epsilon 3 at least:
