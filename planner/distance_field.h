@@ -63,16 +63,13 @@ class DistanceField {
   // sole centre [m]; +inf when no path exists.
   double lower_bound(double x, double y) const;
   bool reachable(double x, double y) const;
-  // A lower bound on the floor distance between two sole centres, (x, y) and (tx, ty), by the
-  // triangle inequality of the field's own metric: d(p, t) >= d(p, goal) - d(t, goal). It sees
-  // walls where the straight line does not: around an obstacle between the two it grows. +inf
-  // when (x, y) has no path to the goal while (tx, ty) has.
-  double separation_lower_bound(double x, double y, double tx, double ty) const {
-    return separation_from_values(value_at(x, y), value_at(tx, ty));
-  }
-  // The same from the two points' values (value_at), for a caller that bounds one point's
-  // separation from many fixed others (a repair's targets) and looks each value up once.
-  double value_at(double x, double y) const;  // min(d, F); +inf: no path; NaN: off the map
+  // A point's value, min(d, F); +inf: no path; NaN: off the map.
+  double value_at(double x, double y) const;
+  // A lower bound on the floor distance between two sole centres from their values (value_at),
+  // by the triangle inequality of the field's own metric: d(p, t) >= d(p, goal) - d(t, goal). It
+  // sees walls where the straight line does not: around an obstacle between the two it grows.
+  // +inf when p has no path to the goal while t has; 0 when either is off the map. A repair
+  // bounds each state's separation from its fixed targets, so it looks each value up once.
   double separation_from_values(double da, double db) const;
 
   // The value, min(d, frontier) (+inf: no path), of the field cell holding the primary-grid cell
@@ -83,7 +80,7 @@ class DistanceField {
   // The field's cell size [m] (the primary grid's resolution times the factor).
   double resolution() const { return grid_.resolution; }
   // The most two cells' values can differ when a segment of `length` [m] that crosses no wall
-  // joins a point of one to a point of the other (what separation_lower_bound() inverts): a
+  // joins a point of one to a point of the other (what separation_from_values() inverts): a
   // step's legs are such a segment, so values further apart than this prove no step joins them.
   double max_value_difference(double length) const;
 
