@@ -10,13 +10,33 @@ target_link_libraries(stepmap_test_support PUBLIC stepmap_runtime GTest::gtest)
 set(STEPMAP_TEST_TMPDIR "${CMAKE_BINARY_DIR}/tmp")
 file(MAKE_DIRECTORY "${STEPMAP_TEST_TMPDIR}")
 
+# A sanitizer build runs about six times slower, and its simulator threads share the cores with
+# the other ctest job's, so its time limit is three times the plain build's.
+set(STEPMAP_TEST_TIMEOUT 600)
+if(STEPMAP_SANITIZE)
+  set(STEPMAP_TEST_TIMEOUT 1800)
+endif()
+
+# stepmap_test(NAME SOURCES... [LONG gtest-pattern]): the cases LONG matches (a gtest filter,
+# patterns separated by ':') get the ctest label `long`. They are the walks over whole simulated
+# recordings, 10 s or more each in a plain build; the sanitizer pass leaves them out (ctest -LE
+# long, scripts/test.sh) because under ASan they take most of an hour on two cores, while the
+# short cases run the same code on a few frames.
 function(stepmap_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "LONG" "")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE stepmap_test_support stepmap_kernels stepmap_reference
                         stepmap_sim GTest::gtest_main opencv_calib3d)
   # One process per test case: a crash or validation error is pinned to its test.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 600 ENVIRONMENT "TMPDIR=${STEPMAP_TEST_TMPDIR}")
+  set(properties TIMEOUT ${STEPMAP_TEST_TIMEOUT} ENVIRONMENT "TMPDIR=${STEPMAP_TEST_TMPDIR}")
+  if(arg_LONG)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${arg_LONG}"
+                         PROPERTIES ${properties})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${arg_LONG}"
+                         PROPERTIES ${properties} LABELS long)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
+  endif()
 endfunction()
 
 stepmap_test(test_core test_core.cpp)
@@ -40,11 +60,11 @@ stepmap_test(test_clock_offset test_clock_offset.cpp)
 target_link_libraries(test_clock_offset PRIVATE stepmap_localize)
 stepmap_test(test_mounting test_mounting.cpp)
 target_link_libraries(test_mounting PRIVATE stepmap_localize)
-stepmap_test(test_calib test_calib.cpp)
+stepmap_test(test_calib test_calib.cpp LONG "Calibration.HandEye*")
 target_link_libraries(test_calib PRIVATE stepmap_calib stepmap_localize)
 target_compile_definitions(test_calib PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
 stepmap_test(test_recording test_recording.cpp)
-stepmap_test(test_cli_sensor_setup test_cli_sensor_setup.cpp)
+stepmap_test(test_cli_sensor_setup test_cli_sensor_setup.cpp LONG "SensorSetupCli.Extrinsics*")
 target_compile_definitions(test_cli_sensor_setup PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>"
                            STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
 add_dependencies(test_cli_sensor_setup stepmap)
@@ -60,21 +80,22 @@ add_dependencies(test_sim_recording stepmap)
 stepmap_test(test_kinematics test_kinematics.cpp)
 stepmap_test(test_depth_conformance test_depth_conformance.cpp)
 stepmap_test(test_camera_conformance test_camera_conformance.cpp)
-stepmap_test(test_map_depth test_map_depth.cpp)
+stepmap_test(test_map_depth test_map_depth.cpp LONG "MapDepth.Simulated*:MapDepth.BoxTops*")
 target_compile_definitions(test_map_depth PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_map_depth PRIVATE nlohmann_json::nlohmann_json stepmap_planner)
 add_dependencies(test_map_depth stepmap)
 stepmap_test(test_terrain_features test_terrain_features.cpp)
 target_link_libraries(test_terrain_features PRIVATE stepmap_planner)
-stepmap_test(test_map_camera test_map_camera.cpp)
+stepmap_test(test_map_camera test_map_camera.cpp
+             LONG "MapCamera.Simulated*:MapCamera.Moved*:MapCamera.ClockOffset*:MapCamera.MountingRefined*")
 target_compile_definitions(test_map_camera PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_map_camera PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_map_camera stepmap)
-stepmap_test(test_overhead test_overhead.cpp)
+stepmap_test(test_overhead test_overhead.cpp LONG "OverheadEval.*:RunOverhead.*")
 target_compile_definitions(test_overhead PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_overhead PRIVATE stepmap_localize nlohmann_json::nlohmann_json)
 add_dependencies(test_overhead stepmap)
-stepmap_test(test_loop test_loop.cpp)
+stepmap_test(test_loop test_loop.cpp LONG "DemoBackends.*")
 target_compile_definitions(test_loop PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_loop PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_loop stepmap)

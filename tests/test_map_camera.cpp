@@ -523,7 +523,6 @@ TEST(MapCamera, ClockOffsetWithBoxesInViewLeavesOutWhatTheHeightMapRaises) {
 // 2.15 mm (docs/ARCHITECTURE.md).
 TEST(MapCamera, MountingRefinedFromATrackedObstacle) {
   const fs::path dir = fs::temp_directory_path() / "stepmap_mounting";
-  std::string base;
   for (const unsigned seed : {2u, 3u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     fs::remove_all(dir);
@@ -559,9 +558,9 @@ TEST(MapCamera, MountingRefinedFromATrackedObstacle) {
     char offset[32];
     std::snprintf(offset, sizeof offset, "%.6f",
                   clocks["sensors"]["head_camera"]["sensor_to_mocap_offset_s"].get<double>());
-    base = "calibrate mounting --recording " + rec.string() + " --classes " +
-           (dir / "classes.yaml").string() + " --offset " + offset + " --out " +
-           (dir / "refined.yaml").string();
+    const std::string base = "calibrate mounting --recording " + rec.string() + " --classes " +
+                             (dir / "classes.yaml").string() + " --offset " + offset + " --out " +
+                             (dir / "refined.yaml").string();
     std::tie(status, output) = run_stepmap(
         base + " --obstacle obstacle --size 0.5,0.5 --height 0.003 --class calibration_mat");
     ASSERT_EQ(status, 0) << output;
@@ -581,19 +580,49 @@ TEST(MapCamera, MountingRefinedFromATrackedObstacle) {
     EXPECT_LT(turned_deg, 0.2);
   }
 
-  // Bad input: a body the recording lacks, a class the file lacks, a size that is not L,W.
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+// `calibrate mounting` checks its arguments before reading a frame: a body the recording lacks, a
+// class the file lacks, a size that is not L,W and a classes file that is not there each stop it
+// with the name of what was wrong, and write nothing. (A short test of its own, so that the
+// sanitizer pass, which leaves out the long refinement above, runs these checks too.)
+TEST(MapCamera, MountingRefusesBadArguments) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_mounting_bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path rec = dir / "rec";
   auto [status, output] =
-      run_stepmap(base + " --obstacle nobody --size 0.5,0.5 --class calibration_mat");
+      run_stepmap("sim --scene lab-calibration --frames 4 --seed 1 --out " + rec.string());
+  ASSERT_EQ(status, 0) << output;
+  {
+    std::ofstream classes(dir / "classes.yaml");
+    classes << "classes:\n  - {name: calibration_mat, y: [60, 200], u: [40, 120], v: [150, 255]}\n";
+  }
+  const fs::path refined = dir / "refined.yaml";
+  const std::string base =
+      "calibrate mounting --recording " + rec.string() + " --offset 0 --out " + refined.string();
+  const std::string classes = " --classes " + (dir / "classes.yaml").string();
+  std::tie(status, output) =
+      run_stepmap(base + classes + " --obstacle nobody --size 0.5,0.5 --class calibration_mat");
   EXPECT_EQ(status, 2);
   EXPECT_NE(output.find("no body 'nobody'"), std::string::npos) << output;
   std::tie(status, output) =
-      run_stepmap(base + " --obstacle obstacle --size 0.5,0.5 --class mauve");
+      run_stepmap(base + classes + " --obstacle obstacle --size 0.5,0.5 --class mauve");
   EXPECT_EQ(status, 2);
   EXPECT_NE(output.find("no class 'mauve'"), std::string::npos) << output;
+  for (const char* size : {"0.5", "0.5,-1", "a,b", "0.5x0.5"}) {
+    std::tie(status, output) = run_stepmap(base + classes + " --obstacle obstacle --size " + size +
+                                           " --class calibration_mat");
+    EXPECT_EQ(status, 2) << size;
+    EXPECT_NE(output.find("LENGTH,WIDTH"), std::string::npos) << size << ": " << output;
+  }
   std::tie(status, output) =
-      run_stepmap(base + " --obstacle obstacle --size 0.5 --class calibration_mat");
+      run_stepmap(base + " --classes " + (dir / "none.yaml").string() +
+                  " --obstacle obstacle --size 0.5,0.5 --class calibration_mat");
   EXPECT_EQ(status, 2);
-  EXPECT_NE(output.find("LENGTH,WIDTH"), std::string::npos) << output;
+  EXPECT_NE(output.find("none.yaml"), std::string::npos) << output;
+  EXPECT_FALSE(fs::exists(refined));
   if (!HasFailure()) fs::remove_all(dir);
 }
 
