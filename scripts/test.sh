@@ -4,7 +4,8 @@
 # Vulkan device they skip visibly, unless STEPMAP_REQUIRE_VULKAN=1 (CI), which makes that a failure.
 #   STEPMAP_SANITIZE=1   build into build-asan with AddressSanitizer + UndefinedBehaviorSanitizer,
 #                        and run every test but those labelled `long` (tests/CMakeLists.txt)
-#   STEPMAP_SANITIZE_LONG=1   with STEPMAP_SANITIZE=1, run the long ones too (most of an hour)
+#   STEPMAP_SANITIZE_LONG=1   with STEPMAP_SANITIZE=1, run the long ones too (12 more minutes on
+#                        two cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh

@@ -19,9 +19,10 @@ endif()
 
 # stepmap_test(NAME SOURCES... [LONG gtest-pattern]): the cases LONG matches (a gtest filter,
 # patterns separated by ':') get the ctest label `long`. They are the walks over whole simulated
-# recordings, 10 s or more each in a plain build; the sanitizer pass leaves them out (ctest -LE
-# long, scripts/test.sh) because under ASan they take most of an hour on two cores, while the
-# short cases run the same code on a few frames.
+# recordings that take a minute or more each under ASan on two cores (15-50 s in a plain build,
+# 60-350 s under ASan on 2026-12-24; 700 s in all at -j2, and one passed 600 s on a slower CI
+# machine). The sanitizer pass leaves them out (ctest -LE long, scripts/test.sh); the short cases
+# run the same code under the sanitizers on a few frames.
 function(stepmap_test name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "LONG" "")
   add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
@@ -60,11 +61,11 @@ stepmap_test(test_clock_offset test_clock_offset.cpp)
 target_link_libraries(test_clock_offset PRIVATE stepmap_localize)
 stepmap_test(test_mounting test_mounting.cpp)
 target_link_libraries(test_mounting PRIVATE stepmap_localize)
-stepmap_test(test_calib test_calib.cpp LONG "Calibration.HandEye*")
+stepmap_test(test_calib test_calib.cpp)
 target_link_libraries(test_calib PRIVATE stepmap_calib stepmap_localize)
 target_compile_definitions(test_calib PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
 stepmap_test(test_recording test_recording.cpp)
-stepmap_test(test_cli_sensor_setup test_cli_sensor_setup.cpp LONG "SensorSetupCli.Extrinsics*")
+stepmap_test(test_cli_sensor_setup test_cli_sensor_setup.cpp)
 target_compile_definitions(test_cli_sensor_setup PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>"
                            STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
 add_dependencies(test_cli_sensor_setup stepmap)
@@ -80,7 +81,7 @@ add_dependencies(test_sim_recording stepmap)
 stepmap_test(test_kinematics test_kinematics.cpp)
 stepmap_test(test_depth_conformance test_depth_conformance.cpp)
 stepmap_test(test_camera_conformance test_camera_conformance.cpp)
-stepmap_test(test_map_depth test_map_depth.cpp LONG "MapDepth.Simulated*:MapDepth.BoxTops*")
+stepmap_test(test_map_depth test_map_depth.cpp LONG "MapDepth.Simulated*")
 target_compile_definitions(test_map_depth PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_map_depth PRIVATE nlohmann_json::nlohmann_json stepmap_planner)
 add_dependencies(test_map_depth stepmap)
@@ -91,7 +92,7 @@ stepmap_test(test_map_camera test_map_camera.cpp
 target_compile_definitions(test_map_camera PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_map_camera PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_map_camera stepmap)
-stepmap_test(test_overhead test_overhead.cpp LONG "OverheadEval.*:RunOverhead.*")
+stepmap_test(test_overhead test_overhead.cpp LONG "RunOverhead.*")
 target_compile_definitions(test_overhead PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_overhead PRIVATE stepmap_localize nlohmann_json::nlohmann_json)
 add_dependencies(test_overhead stepmap)
