@@ -956,21 +956,23 @@ struct FootstepPlanner::StanceGoal {
   double bound(double epsilon) const { return epsilon; }
 };
 
-// The goal of a repair: the last-placed foot within the goal tolerance of a stance on the
-// previous plan's valid tail (a target), from where that plan's next steps are still valid; the
-// rest of the tail closes the plan. Hitting a target's lattice pose exactly would take a search
-// of its own (a plateau of near misses, as at the goal); within the tolerance, the next two steps
-// of the tail are checked and costed from where the detour really ends (each is inside the
-// library's envelope, as a closing step is), and from there on the stances are the old ones.
-// The heuristic, the fewest steps into the nearest target's tolerance (over the larger of the
-// straight and the field's distance, so that it leads around the blockage rather than flooding
-// the floor in front of it) plus the tail's cost from there, is admissible for this goal; its plans
-// cost at least as much as the best plan to the goal stance, so the bound of a repaired plan is
-// measured by replan() against h(current).
+// The goal of a repair: a stance from which the robot can step onto the previous plan's valid
+// tail, that is take the tail's next footstep exactly as planned (a target), and the one after
+// it, each checked and costed from where the detour really ends (each inside the library's
+// envelope, as a closing step is); from there on the stances are the old ones and the rest of
+// the tail closes the plan. The detour ends wherever its last foot lets the other reach the
+// target footstep, an envelope's worth of poses. (Asking instead for the last foot within the goal
+// tolerance of the tail's own pose of that foot, a disk of 5 cm and 10 degrees, left the search on
+// a plateau of near misses: on the lab's obstacle replan 290 of the repair's 411 expansions.)
+// The heuristic, the fewest steps that put the other foot onto the nearest target footstep (over
+// the larger of the straight and the field's distance, so that it leads around the blockage
+// rather than flooding the floor in front of it) plus the tail's cost after it, is admissible for
+// this goal; its plans cost at least as much as the best plan to the goal stance, so the bound
+// of a repaired plan is measured by replan() against h(current).
 struct FootstepPlanner::RejoinGoal {
   struct Target {
-    Foot foot;
-    FootPose pose;
+    Foot foot;            // of the foot placed last before the target footstep
+    FootPose pose;        // the target footstep: the tail's step `next`, of the other foot
     std::size_t next;     // the tail's step that leaves this stance
     std::size_t checked;  // the tail's steps from `next` on that are re-checked (1 or 2)
     double rest_cost;     // of the tail after those
@@ -979,13 +981,15 @@ struct FootstepPlanner::RejoinGoal {
   const FootstepPlanner& p;
   std::vector<Footstep> tail;  // the previous plan from the first target's step on
   std::vector<Target> targets;
-  // Only the estimated part (the steps into a target) is weighted by epsilon, not the tail's
+  // The farthest a landing inside the library's envelope (step_valid) lies from the support foot:
+  // a target footstep farther than this from the last-placed foot cannot be stepped onto.
+  double envelope_radius = 0;
+  // Only the estimated part (the steps onto a target) is weighted by epsilon, not the tail's
   // known cost: weighting that too would draw a weighted search to the targets nearest the goal,
   // however long the way round to them. w <= epsilon h still holds (take the target that gives
   // h), which is all the weighted bound needs.
   void estimate(const Stance& s, const std::uint64_t*, double epsilon, double& h, double& w) const {
     const FootPose& f = s.foot(s.support);
-    const double tol_xy = p.options_.goal_tolerance_xy, tol_theta = p.options_.goal_tolerance_theta;
     // The state's field value once, each target's kept: this was a third of a repair's time.
     const double here = p.field_.value_at(f.x, f.y);
     h = w = kInf;
@@ -993,10 +997,10 @@ struct FootstepPlanner::RejoinGoal {
       const double dx = f.x - t.pose.x, dy = f.y - t.pose.y;
       const double apart = std::max(std::sqrt(dx * dx + dy * dy),
                                     p.field_.separation_from_values(here, t.field_value));
-      const double d = std::max(0.0, apart - tol_xy);
-      const double turn = std::max(0.0, std::abs(wrap_angle(f.theta - t.pose.theta)) - tol_theta);
-      const double steps = p.steps_to_pose_lower_bound(d, turn, s.support == t.foot) +
-                           static_cast<double>(t.checked) * p.options_.step_cost;
+      const double turn = std::abs(wrap_angle(f.theta - t.pose.theta));
+      // The step onto the target is the first of the checked ones: it is in the lower bound.
+      const double steps = p.steps_to_pose_lower_bound(apart, turn, s.support != t.foot) +
+                           static_cast<double>(t.checked - 1) * p.options_.step_cost;
       h = std::min(h, steps + t.rest_cost);
       w = std::min(w, epsilon * steps + t.rest_cost);
     }
@@ -1004,11 +1008,10 @@ struct FootstepPlanner::RejoinGoal {
   bool close(const Stance& s, std::vector<Footstep>* steps, double& cost) const {
     const FootPose& f = s.foot(s.support);
     const Target* chosen = nullptr;
+    const double reach2 = envelope_radius * envelope_radius;
     for (const Target& t : targets) {
-      if (t.foot != s.support ||
-          std::hypot(f.x - t.pose.x, f.y - t.pose.y) > p.options_.goal_tolerance_xy + 1e-9 ||
-          std::abs(wrap_angle(f.theta - t.pose.theta)) > p.options_.goal_tolerance_theta + 1e-9)
-        continue;
+      const double dx = f.x - t.pose.x, dy = f.y - t.pose.y;
+      if (t.foot != s.support || dx * dx + dy * dy > reach2) continue;
       Stance at = s;
       double c = t.rest_cost;
       bool ok = true;
@@ -1526,9 +1529,16 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
   for (std::size_t m = first; m + 1 < n && goal.targets.size() < kTargets; ++m) {
     if (!tail_valid[m] || !stands[m]) continue;
     const std::size_t checked = std::min<std::size_t>(2, n - (m + 1));
-    goal.targets.push_back({steps[m].foot, steps[m].pose, m + 1 - first, checked,
-                            rest_from[m + 1 + checked],
-                            field_.value_at(steps[m].pose.x, steps[m].pose.y)});
+    const FootPose& onto = steps[m + 1].pose;
+    goal.targets.push_back({steps[m].foot, onto, m + 1 - first, checked, rest_from[m + 1 + checked],
+                            field_.value_at(onto.x, onto.y)});
+  }
+  {
+    const double q = options_.lattice_xy;
+    goal.envelope_radius =
+        std::hypot(std::max(std::abs(envelope_lo_.dx), std::abs(envelope_hi_.dx)) + q,
+                   std::max(std::abs(envelope_lo_.dy), std::abs(envelope_hi_.dy)) + q) +
+        1e-9;
   }
   // A detour is a few steps: options_.repair_expansions at most, or it is no repair (what a
   // failed repair spent is added to the full search's count). It is greedy, epsilon 3 at least:

@@ -935,6 +935,44 @@ TEST(Planner, BlockedPlanIsRepairedAroundTheObstacle) {
       "");
 }
 
+// The lab room of the benchmarks (4 m x 4 m at 1 cm, two boxes), HRP-2 at epsilon 3 across it;
+// after two steps a 0.3 m box lands on the plan's middle step, next to the room's wall. The
+// detour may end anywhere its last foot lets the other step onto the old plan's tail: the
+// repaired plan is valid, keeps the tail, is within the reuse bound and the weighted bound of a
+// fresh plan, and spends at most a fifth of the fresh plan's expansions (the 5x, in the
+// search's own deterministic currency). Ending the detour only within the goal tolerance of the
+// tail's own stance spent 411 expansions against the fresh plan's 1 542.
+TEST(Planner, RepairStepsOntoTheTailFromWhereTheDetourEnds) {
+  OccupancyGrid lab = test::free_room(4.0, 4.0, 0.01);
+  test::mark(lab, 1.3, 1.0, 1.7, 1.6, kOccOccupied);
+  test::mark(lab, 2.3, 2.4, 2.8, 2.9, kOccOccupied);
+  FootstepPlanner p = make_planner(hrp2(), lab, corridor_options());
+  ASSERT_TRUE(p.set_goal(planner::stance_at(3.5, 3.5, M_PI / 4, Foot::Left, 0.19)).ok());
+  const PlanResult first = p.plan(planner::stance_at(0.5, 0.5, M_PI / 4, Foot::Left, 0.19));
+  ASSERT_EQ(first.status, PlanStatus::Found) << first.reason;
+  ASSERT_GE(first.steps.size(), 16u);
+  const Stance after = after_steps(first, 2);
+  block_around(p, first.steps[first.steps.size() / 2].pose);
+
+  const PlanResult around = p.replan(after, first);
+  ASSERT_EQ(around.status, PlanStatus::Found) << around.reason;
+  EXPECT_TRUE(around.reused);
+  EXPECT_EQ(independent_check(around, p.robot(), {p.mutable_terrain().occupancy(), nullptr, false}),
+            "");
+  EXPECT_LE(around.bound, corridor_options().reuse_epsilon);
+  ASSERT_GE(around.reused_steps, 6u);
+  const auto& a = around.steps.back();
+  const auto& b = first.steps.back();
+  EXPECT_EQ(a.foot, b.foot);
+  EXPECT_NEAR(a.pose.x, b.pose.x, 1e-9);
+  EXPECT_NEAR(a.pose.y, b.pose.y, 1e-9);
+  const PlanResult fresh = p.plan(after);
+  ASSERT_EQ(fresh.status, PlanStatus::Found);
+  EXPECT_LE(around.cost, corridor_options().epsilon * fresh.cost + 1e-9);
+  EXPECT_LE(5 * around.expansions, fresh.expansions)
+      << around.expansions << " repair expansions against " << fresh.expansions;
+}
+
 // A new frame of the map handed over whole: the planner takes the cells that changed and plans
 // as one made on that map does; a map of another kind or grid is refused, the terrain untouched.
 TEST(Planner, UpdateMapsEqualsAPlannerOnTheNewMap) {
