@@ -1518,9 +1518,11 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
     }
   }
   // A short tail is not worth it: stepping back onto a stance a few steps from the goal is a
-  // search as hard as reaching the goal itself (the lab sweep's blockages near the goal spent
-  // the repair's whole budget, or saved nothing).
-  constexpr std::size_t kMinTail = 7;
+  // search as hard as reaching the goal itself. Measured on the lab sweeps (docs/PERFORMANCE.md,
+  // 2026-12-24): with the detour ending wherever the tail's next footstep is in reach, tails of
+  // five steps pay (on the loop's lattice 11 of 15 repaired against 6 at seven, 57 k expansions
+  // against 159 k), while tails of three or four repaired one more placement and cost more.
+  constexpr std::size_t kMinTail = 5;
   if (first == n || n - first < kMinTail) return none;
   RejoinGoal goal{
       *this, {refreshed.begin() + static_cast<std::ptrdiff_t>(first), refreshed.end()}, {}};
