@@ -29,6 +29,13 @@ planner::PlannerOptions closed_loop_planner_options(const RobotModel& robot, dou
   if (gcd_tenths > 0 && 3600 % gcd_tenths == 0 && 3600 / gcd_tenths >= 12)
     options.heading_bins = static_cast<std::uint32_t>(3600 / gcd_tenths);
   options.lattice_xy = max_step_reach(robot) > 0.2 ? 0.02 : 0.01;
+  // The distance field on cells of two lattice spacings: a goal move of more than 0.3 m seeds it
+  // again, and its settling then falls with the square of the cell (the lab's upkeep 0.97 ms ->
+  // 0.28 ms), while the free-space table carries the heuristic in the open, so the plans stayed
+  // the same (the lab, real and stairs benchmarks in expansions; every demo seed step for step).
+  // A wall thinner than two such cells no longer proves a goal behind it unreachable
+  // (distance_field.h): the search then proves it by running out of stances.
+  options.field_cell = 2 * options.lattice_xy;
   options.reuse_epsilon = std::max(options.reuse_epsilon, epsilon + 0.5);
   // The detour repair is off. With the free-space table a proven bound it now wins on this
   // lattice (lab, 15 obstacle placements: 8 repaired, 1.27x fewer expansions than the full

@@ -109,7 +109,8 @@ planner::PlannerOptions mode_options(const std::string& mode) {
     o.epsilon = mode == "table-eps1" ? 1.0 : 1.5;
   }
   // What `stepmap demo` plans with: the table, epsilon 1.5, a 2 cm lattice and 15 degree headings
-  // (HRP-2's turns are 15 and 30 degrees), the step cycle's deadline.
+  // (HRP-2's turns are 15 and 30 degrees), the distance field on 4 cm cells, the step cycle's
+  // deadline.
   if (mode == "loop" || mode == "loop-eps1") {
     o.free_space_heuristic = true;
     o.epsilon = mode == "loop" ? 1.5 : 1.0;
@@ -117,6 +118,7 @@ planner::PlannerOptions mode_options(const std::string& mode) {
     o.heading_bins = 24;
     o.deadline_s = mode == "loop" ? 0.8 : 2.0;
     o.repair_expansions = 0;  // as the closed loop sets it
+    o.field_cell = 0.04;      // two lattice spacings, as the closed loop sets it
   }
   // With the heading field (planner/heading_field.h, 4 cm blocks) added: at epsilon 3 on the
   // default lattice, and in the loop's options.
@@ -132,6 +134,7 @@ planner::PlannerOptions mode_options(const std::string& mode) {
     o.heading_bins = 24;
     o.deadline_s = mode == "heading-loop" ? 0.8 : 2.0;
     o.repair_expansions = 0;
+    o.field_cell = 0.04;
   }
   if (mode == "anytime") {
     o.epsilon = 3.0;
