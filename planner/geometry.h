@@ -55,15 +55,16 @@ class ConvexShape {
   double xmin_ = 0, xmax_ = 0, ymin_ = 0, ymax_ = 0;
 };
 
-// Calls visit(i, j) for every cell of `grid` a convex polygon overlaps with positive area (two
-// vertices: a segment, every cell it touches), row by row. A cell spans its row's whole height,
-// so it meets the polygon's part in that row exactly where their x-ranges overlap: the row's
-// cells come from the polygon's x-extent within the row (two line spans and the vertices there),
-// with no per-cell test. A segment's row ends get the separating-axis test (ConvexShape), with
-// the same 1e-12 tolerance as the polygons' ranges. Returns false as soon as visit returns false.
-template <class Visit>
-bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, Visit&& visit) {
-  if (polygon.empty()) return true;
+// Calls visit(j, i0, i1) for every row j of `grid` that a convex polygon (three vertices or more)
+// overlaps with positive area, with the row's covered cells i0 .. i1: a cell spans its row's
+// whole height, so it meets the polygon's part in that row exactly where their x-ranges overlap,
+// and the row's cells come from the polygon's x-extent within the row (the line spans at the
+// row's two edges and the vertices between), with no per-cell test and a 1e-12 tolerance (as
+// ConvexShape: touching is not overlapping). A row's top edge is the next row's bottom edge, so
+// each line span is computed once. Returns false as soon as visit returns false.
+template <class VisitRow>
+bool for_each_covered_row(const GridSpec& grid, std::span<const Vec2> polygon, VisitRow&& visit) {
+  if (polygon.size() < 3) return true;
   double ylo = polygon[0].y, yhi = ylo, xlo = polygon[0].x, xhi = xlo;
   for (const Vec2& v : polygon) {
     ylo = std::min(ylo, v.y);
@@ -75,23 +76,81 @@ bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, 
   const long j0 = std::max<long>(0, static_cast<long>(std::floor((ylo - grid.y0) / r)));
   const long j1 =
       std::min<long>(long(grid.height) - 1, static_cast<long>(std::floor((yhi - grid.y0) / r)));
-  const bool strict = polygon.size() >= 3;
-  constexpr double kEps = 1e-12;  // as ConvexShape: touching within this is not overlapping
-  std::optional<ConvexShape> segment;
-  if (!strict) segment.emplace(polygon);
+  constexpr double kEps = 1e-12;
+  double below_lo = 0, below_hi = 0;  // the span at the current row's bottom edge
+  bool below = false;
+  bool below_known = false;
   for (long j = j0; j <= j1; ++j) {
-    const double y0 = grid.y0 + j * r, y1 = y0 + r;
-    if (strict && (yhi <= y0 + kEps || ylo >= y1 - kEps)) continue;  // the row is only touched
+    // Each row boundary's y from its own index, so that the row above meets the same line.
+    const double y0 = grid.y0 + double(j) * r, y1 = grid.y0 + double(j + 1) * r;
+    double top_lo = 0, top_hi = 0;
+    const bool top = line_span(polygon, y1, top_lo, top_hi);
+    if (!below_known) below = line_span(polygon, y0, below_lo, below_hi);
+    const bool at_bottom = below;
+    const double bottom_lo = below_lo, bottom_hi = below_hi;
+    below = top, below_lo = top_lo, below_hi = top_hi, below_known = true;
+    if (yhi <= y0 + kEps || ylo >= y1 - kEps) continue;  // the row is only touched
     // The polygon's x-extent within the row.
     double ext_lo = xhi, ext_hi = xlo;
-    double a = 0, b = 0;
-    const bool at_bottom = line_span(polygon, y0, a, b);
-    if (at_bottom) ext_lo = std::min(ext_lo, a), ext_hi = std::max(ext_hi, b);
-    const bool at_top = line_span(polygon, y1, a, b);
-    if (at_top) {
-      ext_lo = std::min(ext_lo, a);
-      ext_hi = std::max(ext_hi, b);
+    if (at_bottom) ext_lo = std::min(ext_lo, bottom_lo), ext_hi = std::max(ext_hi, bottom_hi);
+    if (top) ext_lo = std::min(ext_lo, top_lo), ext_hi = std::max(ext_hi, top_hi);
+    for (const Vec2& v : polygon) {
+      if (v.y >= y0 && v.y <= y1) ext_lo = std::min(ext_lo, v.x), ext_hi = std::max(ext_hi, v.x);
     }
+    if (ext_lo > ext_hi) continue;
+    long i0 = std::max<long>(0, static_cast<long>(std::floor((ext_lo - grid.x0) / r)));
+    long i1 =
+        std::min<long>(long(grid.width) - 1, static_cast<long>(std::floor((ext_hi - grid.x0) / r)));
+    // Overlap with positive area: a cell that the extent only touches at an end is not covered.
+    auto covered = [&](long i) {
+      const double x0 = grid.x0 + i * r;
+      return x0 < ext_hi - kEps && x0 + r > ext_lo + kEps;
+    };
+    while (i0 <= i1 && !covered(i0)) ++i0;
+    while (i1 >= i0 && !covered(i1)) --i1;
+    if (i0 > i1) continue;
+    if (!visit(static_cast<std::uint32_t>(j), static_cast<std::uint32_t>(i0),
+               static_cast<std::uint32_t>(i1)))
+      return false;
+  }
+  return true;
+}
+
+// Calls visit(i, j) for every cell of `grid` a convex polygon overlaps with positive area (two
+// vertices: a segment, every cell it touches), row by row: the rows of for_each_covered_row. A
+// segment's cells get the separating-axis test (ConvexShape), with the same 1e-12 tolerance.
+// Returns false as soon as visit returns false.
+template <class Visit>
+bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, Visit&& visit) {
+  if (polygon.empty()) return true;
+  if (polygon.size() >= 3) {
+    return for_each_covered_row(grid, polygon,
+                                [&](std::uint32_t j, std::uint32_t i0, std::uint32_t i1) {
+                                  for (std::uint32_t i = i0; i <= i1; ++i) {
+                                    if (!visit(i, j)) return false;
+                                  }
+                                  return true;
+                                });
+  }
+  double ylo = polygon[0].y, yhi = ylo, xlo = polygon[0].x, xhi = xlo;
+  for (const Vec2& v : polygon) {
+    ylo = std::min(ylo, v.y);
+    yhi = std::max(yhi, v.y);
+    xlo = std::min(xlo, v.x);
+    xhi = std::max(xhi, v.x);
+  }
+  const double r = grid.resolution;
+  const long j0 = std::max<long>(0, static_cast<long>(std::floor((ylo - grid.y0) / r)));
+  const long j1 =
+      std::min<long>(long(grid.height) - 1, static_cast<long>(std::floor((yhi - grid.y0) / r)));
+  const ConvexShape segment(polygon);
+  for (long j = j0; j <= j1; ++j) {
+    const double y0 = grid.y0 + j * r, y1 = y0 + r;
+    // The segment's x-extent within the row.
+    double ext_lo = xhi, ext_hi = xlo;
+    double a = 0, b = 0;
+    if (line_span(polygon, y0, a, b)) ext_lo = std::min(ext_lo, a), ext_hi = std::max(ext_hi, b);
+    if (line_span(polygon, y1, a, b)) ext_lo = std::min(ext_lo, a), ext_hi = std::max(ext_hi, b);
     for (const Vec2& v : polygon) {
       if (v.y >= y0 && v.y <= y1) ext_lo = std::min(ext_lo, v.x), ext_hi = std::max(ext_hi, v.x);
     }
@@ -101,13 +160,8 @@ bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, 
         std::min<long>(long(grid.width) - 1, static_cast<long>(std::floor((ext_hi - grid.x0) / r)));
     for (long i = i0; i <= i1; ++i) {
       const double x0 = grid.x0 + i * r;
-      bool covered = false;
-      if (strict) {
-        covered = x0 < ext_hi - kEps && x0 + r > ext_lo + kEps;
-      } else {
-        covered = segment->overlaps_box(x0, y0, x0 + r, y1);
-      }
-      if (covered && !visit(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)))
+      if (segment.overlaps_box(x0, y0, x0 + r, y1) &&
+          !visit(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)))
         return false;
     }
   }

@@ -58,6 +58,11 @@ Result<Terrain> Terrain::create(std::optional<OccupancyGrid> occupancy,
   t.flat_obstacles_ = flat_obstacles;
   const GridSpec& g = t.primary_grid();
   t.standable_.assign(g.cell_count(), 0);
+  if (t.occupancy_) {
+    const GridSpec& og = t.occupancy_->grid;
+    t.blocked_row_words_ = (std::size_t(og.width) + 63) / 64;
+    t.blocked_bits_.assign(t.blocked_row_words_ * og.height, 0);  // set by refresh() below
+  }
   t.obstacle_.assign(g.cell_count(), std::numeric_limits<float>::infinity());
   t.refresh(0, 0, g.width - 1, g.height - 1);
   return t;
@@ -82,15 +87,22 @@ Foothold Terrain::foothold(const FootPose& foot, const RobotModel& robot) const 
     const double l = robot.foot_length, w = robot.foot_width;
     if (clear_within(foot.x, foot.y, 0.5 * std::sqrt(l * l + w * w), kAny))
       return {true, 0.0, nullptr};
-    // A cell centre the layer shows strictly inside the sole's inscribed disk is a cell the sole
-    // covers with positive area, and here every high cell is one it may not stand on.
-    if (high_within(foot.x, foot.y, 0.5 * w))
+    // A cell centre the layer shows strictly inside a disk inside the sole is a cell the sole
+    // covers with positive area, and here every high cell is one it may not stand on. The disks:
+    // the sole's inscribed one, and the two of the same radius at its ends, which together cover
+    // the sole's length but for its corners (a foothold refused near an obstacle mostly has one
+    // inside them, and is refused without the exact coverage).
+    const double c = std::cos(foot.theta), s = std::sin(foot.theta);
+    const double end = 0.5 * std::max(0.0, l - w);
+    if (high_within(foot.x, foot.y, 0.5 * w) ||
+        high_within(foot.x - c * end, foot.y - s * end, 0.5 * w) ||
+        high_within(foot.x + c * end, foot.y + s * end, 0.5 * w))
       return {false, 0, "the foot is on an occupied or unknown cell"};
     // Nearer an obstacle: the sole is three squat rectangles along its length, each inside a
     // smaller disk (for HRP-2's 24 x 14 cm, 8.1 cm against the whole sole's 13.9 cm).
     const double third = robot.foot_length / 3;
     const double radius = 0.5 * std::sqrt(third * third + w * w);
-    const double ux = std::cos(foot.theta) * third, uy = std::sin(foot.theta) * third;
+    const double ux = c * third, uy = s * third;
     if (clear_within(foot.x - ux, foot.y - uy, radius, kAny) &&
         clear_within(foot.x, foot.y, radius, kAny) &&
         clear_within(foot.x + ux, foot.y + uy, radius, kAny))
@@ -100,9 +112,10 @@ Foothold Terrain::foothold(const FootPose& foot, const RobotModel& robot) const 
   const std::span<const Vec2> sole(corners);
   if (!inside_all(sole)) return {false, 0, "the foot leaves the map"};
   if (occupancy_) {
-    const bool free = for_each_covered_cell(
-        occupancy_->grid, sole,
-        [&](std::uint32_t i, std::uint32_t j) { return occupancy_free(occupancy_->at(i, j)); });
+    const bool free = for_each_covered_row(
+        occupancy_->grid, sole, [&](std::uint32_t j, std::uint32_t i0, std::uint32_t i1) {
+          return !any_blocked(j, i0, i1);
+        });
     if (!free) return {false, 0, "the foot is on an occupied or unknown cell"};
   }
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -195,6 +208,7 @@ void Terrain::refresh(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std:
       obstacle_[g.index(i, j)] = static_cast<float>(compute_obstacle_height(i, j));
     }
   }
+  if (occupancy_) update_blocked_bits(i0, j0, i1, j1);  // the occupancy grid is the primary one
   rebuild_pyramid();  // a few ms on large maps; a map change is rarer than a plan
   if (!std::isnan(clearance_above_)) update_clearance(i0, j0, i1, j1);
 }
@@ -323,6 +337,33 @@ bool Terrain::high_within(double x, double y, double radius) const {
   // The point is within half a cell diagonal of its cell's centre, and the layer's distance is
   // from that centre to the nearest high cell's (a float: a hair of margin).
   return double(clearance_[g.index(i, j)]) + 0.5 * g.resolution * M_SQRT2 + 1e-6 < radius;
+}
+
+void Terrain::update_blocked_bits(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
+                                  std::uint32_t j1) {
+  for (std::uint32_t j = j0; j <= j1; ++j) {
+    std::uint64_t* row = &blocked_bits_[std::size_t(j) * blocked_row_words_];
+    for (std::uint32_t i = i0; i <= i1; ++i) {
+      const std::uint64_t bit = 1ull << (i & 63);
+      if (occupancy_free(occupancy_->at(i, j))) {
+        row[i >> 6] &= ~bit;
+      } else {
+        row[i >> 6] |= bit;
+      }
+    }
+  }
+}
+
+bool Terrain::any_blocked(std::uint32_t j, std::uint32_t i0, std::uint32_t i1) const {
+  const std::uint64_t* row = &blocked_bits_[std::size_t(j) * blocked_row_words_];
+  const std::uint32_t w0 = i0 >> 6, w1 = i1 >> 6;
+  const std::uint64_t first = ~0ull << (i0 & 63), last = ~0ull >> (63 - (i1 & 63));
+  if (w0 == w1) return (row[w0] & first & last) != 0;
+  if (row[w0] & first) return true;
+  for (std::uint32_t w = w0 + 1; w < w1; ++w) {
+    if (row[w]) return true;
+  }
+  return (row[w1] & last) != 0;
 }
 
 bool Terrain::compute_standable(std::uint32_t i, std::uint32_t j) const {

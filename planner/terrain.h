@@ -102,6 +102,15 @@ class Terrain {
   double lowest_ = 0;                                                  // the lowest finite H
   std::vector<float> clearance_;                                       // [m] per cell
   std::vector<std::uint8_t> standable_;                                // per primary-grid cell
+  // Per occupancy-grid cell one bit, set where it is not free (occupied or unknown), rows padded
+  // to whole 64-bit words: the exact foothold test reads each row of cells a sole covers as one
+  // or two words instead of cell by cell (near obstacles, a lab plan's footholds tried a
+  // thousand such tests after each goal move).
+  std::vector<std::uint64_t> blocked_bits_;
+  std::size_t blocked_row_words_ = 0;
+  void update_blocked_bits(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1);
+  // Whether any of the cells i0 .. i1 of occupancy-grid row j is not free.
+  bool any_blocked(std::uint32_t j, std::uint32_t i0, std::uint32_t i1) const;
   std::vector<float> obstacle_;  // H per primary-grid cell (+inf: unpassable)
   // Level k holds the max of H over blocks of 2^k x 2^k cells; level 0 is obstacle_ itself.
   struct Level {

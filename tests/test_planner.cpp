@@ -1212,7 +1212,9 @@ TEST(DistanceField, SettledLazilyItIsTheWholeFieldCappedAtItsFrontier) {
 
 // On an occupancy grid alone, a foothold in open floor is decided by the clearance layer, not by
 // the sole's exact coverage: it must give what the coverage gives, next to obstacles and unknown
-// cells and at the map's edge (the same terrain without the layer takes the exact path).
+// cells and at the map's edge (the same terrain without the layer takes the exact path). Both
+// must give what the sole's covered cells, read one by one from the map, give (the exact path
+// reads a row's cells as words of a bit layer; the map is 300 cells wide, so rows cross words).
 TEST(Terrain, FootholdFromTheClearanceLayerEqualsTheExactCoverage) {
   for (const std::uint64_t seed : test::test_seeds({9})) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -1235,6 +1237,17 @@ TEST(Terrain, FootholdFromTheClearanceLayerEqualsTheExactCoverage) {
       const planner::Foothold a = with_layer->foothold(f, r), b = exact->foothold(f, r);
       ASSERT_EQ(a.ok, b.ok) << f.x << ", " << f.y << ", " << f.theta;
       ASSERT_EQ(a.z, b.z);
+      const auto sole = planner::foot_corners(f, r.foot_length, r.foot_width);
+      bool cells_free = std::all_of(sole.begin(), sole.end(), [&](const planner::Vec2& v) {
+        return v.x >= 0 && v.y >= 0 && v.x <= occ.grid.width_m() && v.y <= occ.grid.height_m();
+      });
+      if (cells_free) {
+        planner::for_each_covered_cell(occ.grid, sole, [&](std::uint32_t i, std::uint32_t j) {
+          cells_free = cells_free && occ.at(i, j) == kOccFree;
+          return true;
+        });
+      }
+      ASSERT_EQ(b.ok, cells_free) << f.x << ", " << f.y << ", " << f.theta;
       ok += a.ok;
     }
     EXPECT_GT(ok, 5000) << "most poses stand in open floor";
