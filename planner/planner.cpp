@@ -889,9 +889,9 @@ bool FootstepPlanner::landing_clear(const Stance& from, const SupportFrame& fram
   return true;
 }
 
-template <class Skip, class Visit>
+template <class Skip, class Visit, class Prefetch>
 void FootstepPlanner::expand(const Stance& from, const std::uint64_t* support_key, Skip&& skip,
-                             Visit&& visit) const {
+                             Visit&& visit, Prefetch&& prefetch) const {
   const Foot swing = other(from.support);
   const SupportFrame frame = support_frame(from);
   auto land_on = [&](const FootPose& landed, double z) {
@@ -919,12 +919,23 @@ void FootstepPlanner::expand(const Stance& from, const std::uint64_t* support_ke
   const std::size_t n = robot_.steps.size();
   const LatticeStep* steps =
       &lattice_steps_[(std::size_t(from.support) * options_.heading_bins + b) * n];
+  auto landing_key = [&](const LatticeStep& st) {
+    return ((i + std::uint64_t(std::int64_t(st.di))) & 0xFFFFFFull) |
+           (((j + std::uint64_t(std::int64_t(st.dj))) & 0xFFFFFFull) << 24) |
+           (std::uint64_t(st.bin) << 48);
+  };
+  const std::size_t foothold_mask = foothold_slots_.size() - 1;
+  for (std::size_t s = 0; s < n; ++s) {
+    if (!steps[s].ok) continue;
+    const std::uint64_t key = landing_key(steps[s]);
+    prefetch(key);
+    if (!foothold_slots_.empty())
+      __builtin_prefetch(&foothold_slots_[StanceKeyHash::mix(key) & foothold_mask]);
+  }
   for (std::size_t s = 0; s < n; ++s) {
     const LatticeStep& st = steps[s];
     if (!st.ok) continue;
-    const std::uint64_t key = ((i + std::uint64_t(std::int64_t(st.di))) & 0xFFFFFFull) |
-                              (((j + std::uint64_t(std::int64_t(st.dj))) & 0xFFFFFFull) << 24) |
-                              (std::uint64_t(st.bin) << 48);
+    const std::uint64_t key = landing_key(st);
     if (skip(key)) continue;
     const FootPose landed = lattice_pose(key);
     const std::array<Vec2, 4> land = foot_corners(landed, robot_.foot_length, robot_.foot_width,
@@ -1254,9 +1265,14 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
       }
       return false;
     };
+    auto prefetch = [&](std::uint64_t key) {
+      if (options_.stance_states) return;
+      __builtin_prefetch(&slots[StanceKeyHash{}(StanceKey{key | swing_bit, 0}) & (index_size - 1)]);
+    };
     expand(
         here, n.on_lattice ? &here_key : nullptr, skip,
-        [&](const Stance& next, double cost, std::uint64_t key) { add(next, g + cost, id, &key); });
+        [&](const Stance& next, double cost, std::uint64_t key) { add(next, g + cost, id, &key); },
+        prefetch);
   }
   out.states = nodes.size();
 

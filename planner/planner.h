@@ -244,10 +244,17 @@ class FootstepPlanner {
   // Every valid step from `from`, in library order: skip(landing key) is asked first (true: not
   // wanted, before any check), then visit(next stance, cost, landing key). `support_key`: the
   // lattice key of from's support foot when it lies on the lattice (then the steps come from
-  // lattice_steps_, in integers), else null.
+  // lattice_steps_, in integers), else null. On the lattice, prefetch(landing key) is called for
+  // every step before the first is checked, and the landings' foothold slots are prefetched: a
+  // search's tables outgrow the caches, and its probes would otherwise wait on memory one by one.
+  template <class Skip, class Visit, class Prefetch>
+  void expand(const Stance& from, const std::uint64_t* support_key, Skip&& skip, Visit&& visit,
+              Prefetch&& prefetch) const;
   template <class Skip, class Visit>
   void expand(const Stance& from, const std::uint64_t* support_key, Skip&& skip,
-              Visit&& visit) const;
+              Visit&& visit) const {
+    expand(from, support_key, skip, visit, [](std::uint64_t) {});
+  }
   // What a step checks of the map once the landing is known: its foothold (by lattice key), the
   // step's rise or drop, the swing and the legs. Gives the landing's height.
   bool landing_clear(const Stance& from, const SupportFrame& frame, const FootPose& landed,
