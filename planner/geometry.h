@@ -55,6 +55,27 @@ class ConvexShape {
   double xmin_ = 0, xmax_ = 0, ymin_ = 0, ymax_ = 0;
 };
 
+// A non-empty polygon's bounding box and the grid rows it spans (clamped to the grid; j0 > j1
+// when it misses every row), for the coverage walks below.
+struct PolygonRows {
+  double xlo = 0, xhi = 0, ylo = 0, yhi = 0;
+  long j0 = 0, j1 = -1;
+};
+inline PolygonRows polygon_rows(const GridSpec& grid, std::span<const Vec2> polygon) {
+  PolygonRows b{polygon[0].x, polygon[0].x, polygon[0].y, polygon[0].y};
+  for (const Vec2& v : polygon) {
+    b.ylo = std::min(b.ylo, v.y);
+    b.yhi = std::max(b.yhi, v.y);
+    b.xlo = std::min(b.xlo, v.x);
+    b.xhi = std::max(b.xhi, v.x);
+  }
+  const double r = grid.resolution;
+  b.j0 = std::max<long>(0, static_cast<long>(std::floor((b.ylo - grid.y0) / r)));
+  b.j1 =
+      std::min<long>(long(grid.height) - 1, static_cast<long>(std::floor((b.yhi - grid.y0) / r)));
+  return b;
+}
+
 // Calls visit(j, i0, i1) for every row j of `grid` that a convex polygon (three vertices or more)
 // overlaps with positive area, with the row's covered cells i0 .. i1: a cell spans its row's
 // whole height, so it meets the polygon's part in that row exactly where their x-ranges overlap,
@@ -65,17 +86,10 @@ class ConvexShape {
 template <class VisitRow>
 bool for_each_covered_row(const GridSpec& grid, std::span<const Vec2> polygon, VisitRow&& visit) {
   if (polygon.size() < 3) return true;
-  double ylo = polygon[0].y, yhi = ylo, xlo = polygon[0].x, xhi = xlo;
-  for (const Vec2& v : polygon) {
-    ylo = std::min(ylo, v.y);
-    yhi = std::max(yhi, v.y);
-    xlo = std::min(xlo, v.x);
-    xhi = std::max(xhi, v.x);
-  }
+  const PolygonRows rows = polygon_rows(grid, polygon);
+  const double xlo = rows.xlo, xhi = rows.xhi, ylo = rows.ylo, yhi = rows.yhi;
   const double r = grid.resolution;
-  const long j0 = std::max<long>(0, static_cast<long>(std::floor((ylo - grid.y0) / r)));
-  const long j1 =
-      std::min<long>(long(grid.height) - 1, static_cast<long>(std::floor((yhi - grid.y0) / r)));
+  const long j0 = rows.j0, j1 = rows.j1;
   constexpr double kEps = 1e-12;
   double below_lo = 0, below_hi = 0;  // the span at the current row's bottom edge
   bool below = false;
@@ -132,17 +146,10 @@ bool for_each_covered_cell(const GridSpec& grid, std::span<const Vec2> polygon, 
                                   return true;
                                 });
   }
-  double ylo = polygon[0].y, yhi = ylo, xlo = polygon[0].x, xhi = xlo;
-  for (const Vec2& v : polygon) {
-    ylo = std::min(ylo, v.y);
-    yhi = std::max(yhi, v.y);
-    xlo = std::min(xlo, v.x);
-    xhi = std::max(xhi, v.x);
-  }
+  const PolygonRows rows = polygon_rows(grid, polygon);
+  const double xlo = rows.xlo, xhi = rows.xhi;
   const double r = grid.resolution;
-  const long j0 = std::max<long>(0, static_cast<long>(std::floor((ylo - grid.y0) / r)));
-  const long j1 =
-      std::min<long>(long(grid.height) - 1, static_cast<long>(std::floor((yhi - grid.y0) / r)));
+  const long j0 = rows.j0, j1 = rows.j1;
   const ConvexShape segment(polygon);
   for (long j = j0; j <= j1; ++j) {
     const double y0 = grid.y0 + j * r, y1 = y0 + r;
