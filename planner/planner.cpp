@@ -975,11 +975,13 @@ struct FootstepPlanner::StanceGoal {
 // target footstep, an envelope's worth of poses. (Asking instead for the last foot within the goal
 // tolerance of the tail's own pose of that foot, a disk of 5 cm and 10 degrees, left the search on
 // a plateau of near misses: on the lab's obstacle replan 290 of the repair's 411 expansions.)
-// The heuristic, the fewest steps that put the other foot onto the nearest target footstep (over
-// the larger of the straight and the field's distance, so that it leads around the blockage
-// rather than flooding the floor in front of it) plus the tail's cost after it, is admissible for
-// this goal; its plans cost at least as much as the best plan to the goal stance, so the bound
-// of a repaired plan is measured by replan() against h(current).
+// The heuristic is the fewest steps that put the other foot onto the nearest target footstep
+// (over the larger of the straight and the field's distance, so that it leads around the blockage
+// rather than flooding the floor in front of it) plus the tail's cost after it. It bounds detours
+// of library steps; the step onto the target may reach into the envelope's corners, past the
+// library's reach or turn, where it can count a step too many. No bound rests on it: a repaired
+// plan costs at least as much as the best plan to the goal stance, and replan() measures its
+// bound against h(current).
 struct FootstepPlanner::RejoinGoal {
   struct Target {
     Foot foot;            // of the foot placed last before the target footstep
