@@ -32,7 +32,7 @@ planner::PlannerOptions closed_loop_planner_options(const RobotModel& robot, dou
   // The distance field on cells of two lattice spacings: a goal move of more than 0.3 m seeds it
   // again, and its settling then falls with the square of the cell (the lab's upkeep 0.97 ms ->
   // 0.28 ms), while the free-space table carries the heuristic in the open, so the plans stayed
-  // the same (the lab, real and stairs benchmarks in expansions; demo seeds 1-3 with depth and ToF
+  // the same (the lab, real and stairs benchmarks in expansions; demo seeds 1-5 with depth and ToF
   // and NAO's 1-2 step for step).
   // A wall thinner than two such cells no longer proves a goal behind it unreachable
   // (distance_field.h): the search then proves it by running out of stances.
