@@ -6,8 +6,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "core/grid_spec.h"
@@ -91,23 +91,27 @@ bool for_each_covered_row(const GridSpec& grid, std::span<const Vec2> polygon, V
   const double r = grid.resolution;
   const long j0 = rows.j0, j1 = rows.j1;
   constexpr double kEps = 1e-12;
-  double below_lo = 0, below_hi = 0;  // the span at the current row's bottom edge
-  bool below = false;
-  bool below_known = false;
+  struct Span {
+    bool hit = false;
+    double lo = 0, hi = 0;
+  };
+  auto span_at = [&](double y) {
+    Span out;
+    out.hit = line_span(polygon, y, out.lo, out.hi);
+    return out;
+  };
+  // Each row boundary's y from its own index, so that the row above meets the same line: a row
+  // hands the span at its top edge to the next as that row's bottom.
+  Span bottom_edge = span_at(grid.y0 + double(j0) * r);
   for (long j = j0; j <= j1; ++j) {
-    // Each row boundary's y from its own index, so that the row above meets the same line.
     const double y0 = grid.y0 + double(j) * r, y1 = grid.y0 + double(j + 1) * r;
-    double top_lo = 0, top_hi = 0;
-    const bool top = line_span(polygon, y1, top_lo, top_hi);
-    if (!below_known) below = line_span(polygon, y0, below_lo, below_hi);
-    const bool at_bottom = below;
-    const double bottom_lo = below_lo, bottom_hi = below_hi;
-    below = top, below_lo = top_lo, below_hi = top_hi, below_known = true;
+    const Span top = span_at(y1);
+    const Span bottom = std::exchange(bottom_edge, top);
     if (yhi <= y0 + kEps || ylo >= y1 - kEps) continue;  // the row is only touched
     // The polygon's x-extent within the row.
     double ext_lo = xhi, ext_hi = xlo;
-    if (at_bottom) ext_lo = std::min(ext_lo, bottom_lo), ext_hi = std::max(ext_hi, bottom_hi);
-    if (top) ext_lo = std::min(ext_lo, top_lo), ext_hi = std::max(ext_hi, top_hi);
+    if (bottom.hit) ext_lo = std::min(ext_lo, bottom.lo), ext_hi = std::max(ext_hi, bottom.hi);
+    if (top.hit) ext_lo = std::min(ext_lo, top.lo), ext_hi = std::max(ext_hi, top.hi);
     for (const Vec2& v : polygon) {
       if (v.y >= y0 && v.y <= y1) ext_lo = std::min(ext_lo, v.x), ext_hi = std::max(ext_hi, v.x);
     }
