@@ -10,27 +10,13 @@
 #include "core/occupancy_grid.h"
 #include "core/robot_model.h"
 #include "planner/planner.h"
+#include "tests/planner_maps.h"
 
 namespace stepmap::bench {
 
 namespace {
 
 using planner::Foot;
-
-OccupancyGrid room(double w, double h, double res) {
-  GridSpec g{0, 0, res, static_cast<std::uint32_t>(std::lround(w / res)),
-             static_cast<std::uint32_t>(std::lround(h / res))};
-  return OccupancyGrid::filled(g, kOccFree);
-}
-
-void block(OccupancyGrid& m, double x0, double y0, double x1, double y1) {
-  for (std::uint32_t j = 0; j < m.grid.height; ++j) {
-    for (std::uint32_t i = 0; i < m.grid.width; ++i) {
-      const double x = m.grid.cell_centre_x(i), y = m.grid.cell_centre_y(j);
-      if (x >= x0 && x <= x1 && y >= y0 && y <= y1) m.at(i, j) = kOccOccupied;
-    }
-  }
-}
 
 struct Query {
   std::optional<OccupancyGrid> occupancy;
@@ -43,16 +29,14 @@ Query make_query(const std::string& map) {
   Query q;
   const double w = 0.19;
   if (map == "lab") {  // the paper's 4 m x 4 m room, across it, with two boxes
-    q.occupancy = room(4.0, 4.0, 0.01);
-    block(*q.occupancy, 1.3, 1.0, 1.7, 1.6);
-    block(*q.occupancy, 2.3, 2.4, 2.8, 2.9);
+    q.occupancy = test::lab_room();
     q.start = planner::stance_at(0.5, 0.5, M_PI / 4, Foot::Left, w);
     q.goal = planner::stance_at(3.5, 3.5, M_PI / 4, Foot::Left, w);
   } else if (map == "cluttered") {  // narrow passages between walls
-    q.occupancy = room(4.0, 3.0, 0.01);
-    block(*q.occupancy, 1.0, 0.0, 1.1, 2.2);
-    block(*q.occupancy, 2.0, 0.8, 2.1, 3.0);
-    block(*q.occupancy, 3.0, 0.0, 3.1, 2.2);
+    q.occupancy = test::free_room(4.0, 3.0, 0.01);
+    test::mark(*q.occupancy, 1.0, 0.0, 1.1, 2.2, kOccOccupied);
+    test::mark(*q.occupancy, 2.0, 0.8, 2.1, 3.0, kOccOccupied);
+    test::mark(*q.occupancy, 3.0, 0.0, 3.1, 2.2, kOccOccupied);
     q.start = planner::stance_at(0.4, 0.5, 0, Foot::Left, w);
     q.goal = planner::stance_at(3.6, 0.5, 0, Foot::Left, w);
   } else if (map == "stairs") {  // three 8 cm steps up, 40 cm deep
@@ -187,7 +171,7 @@ void replan_bench(benchmark::State& state, std::string which, bool reuse) {
   if (which == "obstacle") {
     const auto& s = first.steps[first.steps.size() / 2].pose;
     OccupancyGrid* m = p->mutable_terrain().mutable_occupancy();
-    block(*m, s.x - 0.15, s.y - 0.15, s.x + 0.15, s.y + 0.15);
+    test::mark(*m, s.x - 0.15, s.y - 0.15, s.x + 0.15, s.y + 0.15, kOccOccupied);
     p->terrain_changed(0, 0, m->grid.width - 1, m->grid.height - 1);
   } else if (which == "goal") {
     (void)p->set_goal(planner::stance_at(3.4, 3.3, M_PI / 3, Foot::Left, 0.19));
@@ -234,7 +218,7 @@ void replan_sweep_bench(benchmark::State& state, std::string mode, bool reuse) {
       c.after = planner::stance_after(c.first.start, std::span(c.first.steps).first(2));
       const auto& s = c.first.steps[static_cast<std::size_t>(frac * c.first.steps.size())].pose;
       OccupancyGrid* m = c.planner->mutable_terrain().mutable_occupancy();
-      block(*m, s.x - half, s.y - half, s.x + half, s.y + half);
+      test::mark(*m, s.x - half, s.y - half, s.x + half, s.y + half, kOccOccupied);
       c.planner->terrain_changed(0, 0, m->grid.width - 1, m->grid.height - 1);
       cases.push_back(std::move(c));
     }

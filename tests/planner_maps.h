@@ -34,6 +34,15 @@ inline CellBox mark(OccupancyGrid& m, double x0, double y0, double x1, double y1
   return box;
 }
 
+// The paper's lab room of the planner benchmarks: 4 m x 4 m at 1 cm, with two boxes on the
+// diagonal from (0.5, 0.5) to (3.5, 3.5).
+inline OccupancyGrid lab_room() {
+  OccupancyGrid lab = free_room(4.0, 4.0, 0.01);
+  mark(lab, 1.3, 1.0, 1.7, 1.6, kOccOccupied);
+  mark(lab, 2.3, 2.4, 2.8, 2.9, kOccOccupied);
+  return lab;
+}
+
 inline void raise(HeightMap& m, double x0, double y0, double x1, double y1, float height) {
   const GridSpec& g = m.grid;
   for (std::uint32_t j = 0; j < g.height; ++j) {

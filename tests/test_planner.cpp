@@ -943,10 +943,7 @@ TEST(Planner, BlockedPlanIsRepairedAroundTheObstacle) {
 // search's own deterministic currency). Ending the detour only within the goal tolerance of the
 // tail's own stance spent 411 expansions against the fresh plan's 1 542.
 TEST(Planner, RepairStepsOntoTheTailFromWhereTheDetourEnds) {
-  OccupancyGrid lab = test::free_room(4.0, 4.0, 0.01);
-  test::mark(lab, 1.3, 1.0, 1.7, 1.6, kOccOccupied);
-  test::mark(lab, 2.3, 2.4, 2.8, 2.9, kOccOccupied);
-  FootstepPlanner p = make_planner(hrp2(), lab, corridor_options());
+  FootstepPlanner p = make_planner(hrp2(), test::lab_room(), corridor_options());
   ASSERT_TRUE(p.set_goal(planner::stance_at(3.5, 3.5, M_PI / 4, Foot::Left, 0.19)).ok());
   const PlanResult first = p.plan(planner::stance_at(0.5, 0.5, M_PI / 4, Foot::Left, 0.19));
   ASSERT_EQ(first.status, PlanStatus::Found) << first.reason;
