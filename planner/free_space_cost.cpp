@@ -170,6 +170,41 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
       }
     }
   }
+  // The pair closing (FootstepPlanner::can_close): from a left sole that the right goal sole
+  // (0, -gy, 0) lies within a library step's reach and bounding box of, the right foot steps
+  // exactly onto it and the left foot closes (free, as above): seeded at that first step's cost,
+  // rounded down, over a hair more than the planner tests (which also tests the midpoint's reach
+  // and the soles' overlap: a superset keeps the table a lower bound).
+  {
+    StepDelta lo = robot.steps.front(), hi = robot.steps.front();
+    for (const StepDelta& d : robot.steps) {
+      lo = {std::min(lo.dx, d.dx), std::min(lo.dy, d.dy), std::min(lo.dtheta, d.dtheta)};
+      hi = {std::max(hi.dx, d.dx), std::max(hi.dy, d.dy), std::max(hi.dtheta, d.dtheta)};
+    }
+    const double slack = 1e-6;
+    const long r = static_cast<long>(std::ceil(reach.one / q)) + 1;
+    const long mid_row = std::lround(-gy / q - 0.5 * m);
+    for (long b = 0; b < bins; ++b) {
+      const double theta = std::remainder(b * bin, 2 * std::numbers::pi);
+      if (std::abs(theta) > reach.turn + slack) continue;
+      const double c = std::cos(theta), sn = std::sin(theta);
+      for (long j = mid_row - r; j <= mid_row + r; ++j) {
+        for (long i = -r; i <= r; ++i) {
+          if (!inside(i, j)) continue;
+          const double wx = -i * q, wy = -gy - (j + 0.5 * m) * q;  // to the goal sole
+          if (std::hypot(wx, wy) > reach.one + slack) continue;
+          const double dx = c * wx + sn * wy, dy = -sn * wx + c * wy, dt = -theta;
+          if (dx < lo.dx - q - slack || dx > hi.dx + q + slack || dy < lo.dy - q - slack ||
+              dy > hi.dy + q + slack || dt < lo.dtheta - bin - slack ||
+              dt > hi.dtheta + bin + slack)
+            continue;
+          const double cost = costs.step_cost + costs.turn_cost * std::abs(theta) +
+                              costs.side_cost * std::abs(std::abs(dy) - robot.stance_width);
+          offer(index(b, i, j), static_cast<std::uint32_t>(std::floor(cost * kUnits - 1e-6)));
+        }
+      }
+    }
+  }
   // A path that leaves the table: from its first state outside, at least the steps that the
   // straight distance to the nearer goal sole and the heading still to turn take (the planner's
   // own bound outside the table), so that the table stays a lower bound near its edge.

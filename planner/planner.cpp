@@ -124,6 +124,7 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   // Snapping to the heading lattice can add up to half a bin to a step's turn.
   p.max_turn_ += M_PI / p.options_.heading_bins;
   p.set_lattice_frame({});
+  p.closing_reach_ = p.step_reach();
   p.sole_radius_ = 0.5 * std::hypot(p.robot_.foot_length, p.robot_.foot_width);
   p.mid_tolerance_ = mid_goal_tolerance(p.step_costs(), p.robot_.stance_width);
   // Every swing and legs test has a limit of at least the lowest floor plus the step-over height.
@@ -178,6 +179,9 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
     const GridSpec& g = p.terrain_.primary_grid();
     const double diagonal = std::hypot(g.width * g.resolution, g.height * g.resolution);
     p.lattice_reach_ = FreeSpaceCost::lattice_reach(p.robot_, q, p.options_.heading_bins);
+    p.closing_reach_ = {std::min(p.reach_, p.lattice_reach_.one),
+                        std::min(p.max_turn_, p.lattice_reach_.turn),
+                        std::min(p.mid_reach_, p.lattice_reach_.mid)};
     p.free_space_ = FreeSpaceCost::shared(p.robot_, p.step_costs(), q, p.options_.heading_bins,
                                           diagonal + p.reach_, p.options_.free_space_max_cells);
   }
@@ -660,6 +664,30 @@ void FootstepPlanner::reseed_heading() {
       }
     }
   }
+  // And the states a pair closes from (can_close): a lattice foot within closing_reach_ of the
+  // other foot's goal pose, at a step's least cost (the pair's first step; its second closes).
+  for (const Foot f : {Foot::Left, Foot::Right}) {
+    const FootPose& gf = goal_.foot(other(f));
+    const FootPose l = to_lattice_frame(gf);
+    const double reach = closing_reach_.one + 1e-9;
+    const long i_lo = std::lround(std::floor((l.x - reach) / q)) - 1;
+    const long i_hi = std::lround(std::ceil((l.x + reach) / q)) + 1;
+    const long j_lo = std::lround(std::floor((l.y - reach) / q - lattice_row_offset_)) - 1;
+    const long j_hi = std::lround(std::ceil((l.y + reach) / q - lattice_row_offset_)) + 1;
+    for (std::uint32_t b = 0; b < bins; ++b) {
+      if (std::abs(wrap_angle(bin_theta_[b] - gf.theta)) > closing_reach_.turn + 1e-9) continue;
+      for (long j = j_lo; j <= j_hi; ++j) {
+        for (long i = i_lo; i <= i_hi; ++i) {
+          const double u = double(i) * q, v = (double(j) + lattice_row_offset_) * q;
+          if (std::hypot(u - l.x, v - l.y) > reach) continue;
+          const long bi = i - heading_i0_, bj = j - heading_j0_;
+          if (bi < 0 || bj < 0 || bi >= ni || bj >= nj) continue;
+          heading_.seed(std::uint32_t(bi / m), std::uint32_t(bj / m), std::uint32_t(f) * bins + b,
+                        options_.step_cost);
+        }
+      }
+    }
+  }
   heading_stale_ = false;
 }
 
@@ -714,15 +742,16 @@ double FootstepPlanner::h_core(const Stance& s, double c, double sn, const StepR
        table});
 }
 
+bool FootstepPlanner::within_goal_tolerance(const Stance& s, Foot f) const {
+  const FootPose& a = s.foot(f);
+  const FootPose& b = goal_.foot(f);
+  const double tol = options_.goal_tolerance_xy + 1e-9;  // every expansion asks: no hypot()
+  return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) <= tol * tol &&
+         std::abs(wrap_angle(a.theta - b.theta)) <= options_.goal_tolerance_theta + 1e-9;
+}
+
 bool FootstepPlanner::at_goal(const Stance& s) const {
-  for (Foot f : {Foot::Left, Foot::Right}) {
-    const FootPose& a = s.foot(f);
-    const FootPose& b = goal_.foot(f);
-    if (std::hypot(a.x - b.x, a.y - b.y) > options_.goal_tolerance_xy + 1e-9) return false;
-    if (std::abs(wrap_angle(a.theta - b.theta)) > options_.goal_tolerance_theta + 1e-9)
-      return false;
-  }
-  return true;
+  return within_goal_tolerance(s, Foot::Left) && within_goal_tolerance(s, Foot::Right);
 }
 
 std::string FootstepPlanner::stand(Stance& s) const {
@@ -759,20 +788,44 @@ std::vector<std::pair<Stance, double>> FootstepPlanner::successors(const Stance&
   return out;
 }
 
-bool FootstepPlanner::can_close(const Stance& s, Footstep& closing, double& cost) const {
+bool FootstepPlanner::can_close(const Stance& s, Footstep* closing, int& count,
+                                double& cost) const {
   const Foot last = s.support;
-  const FootPose& a = s.foot(last);
-  const FootPose& b = goal_.foot(last);
-  const double tol = options_.goal_tolerance_xy + 1e-9;  // every expansion asks: no hypot()
-  if ((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) > tol * tol) return false;
-  if (std::abs(wrap_angle(a.theta - b.theta)) > options_.goal_tolerance_theta + 1e-9) return false;
-  if (at_goal(s)) {
-    closing = {};
-    cost = 0;
+  const FootPose& swing_goal = goal_.foot(other(last));
+  count = 0;
+  closing[0] = {other(last), swing_goal, goal_.z(other(last))};
+  if (within_goal_tolerance(s, last)) {
+    if (within_goal_tolerance(s, other(last))) {
+      cost = 0;
+      return true;
+    }
+    // One step: the other foot onto its goal pose. (A pair would begin with the same step and
+    // only add one.)
+    if (!step_valid(s, closing[0], &cost)) return false;
+    count = 1;
     return true;
   }
-  closing = {other(last), goal_.foot(other(last)), goal_.z(other(last))};
-  return step_valid(s, closing, &cost);
+  // A pair: the other foot exactly onto its goal pose, then the last-placed foot onto its own. The
+  // first must be no longer, turn no more and move the virtual midpoint no more than the reach the
+  // heuristic counts a step by (closing_reach_), so that h stays below the pair's cost.
+  const FootPose& stand = s.foot(last);
+  const double dx = swing_goal.x - stand.x, dy = swing_goal.y - stand.y;
+  const StepReach& r = closing_reach_;
+  if (dx * dx + dy * dy > r.one * r.one) return false;
+  if (std::abs(wrap_angle(swing_goal.theta - stand.theta)) > r.turn) return false;
+  double mx = 0, my = 0;
+  virtual_midpoint(last, stand, robot_.stance_width, mx, my);
+  const Vec2& goal_mid = goal_mid_[last == Foot::Left ? 1 : 0];
+  if (std::hypot(mx - goal_mid.x, my - goal_mid.y) > r.mid) return false;
+  double first = 0, second = 0;
+  if (!step_valid(s, closing[0], &first)) return false;
+  Stance between = s;
+  take_step(between, closing[0]);
+  closing[1] = {last, goal_.foot(last), goal_.z(last)};
+  if (!step_valid(between, closing[1], &second)) return false;
+  count = 2;
+  cost = first + second;
+  return true;
 }
 
 FootstepPlanner::SupportFrame FootstepPlanner::support_frame(const Stance& from) const {
@@ -956,12 +1009,10 @@ struct FootstepPlanner::StanceGoal {
     w = epsilon * h;
   }
   bool close(const Stance& s, std::vector<Footstep>* steps, double& cost) const {
-    Footstep closing;
-    if (!p.can_close(s, closing, cost)) return false;
-    if (steps) {
-      steps->clear();
-      if (!p.at_goal(s)) steps->push_back(closing);
-    }
+    Footstep closing[2];
+    int count = 0;
+    if (!p.can_close(s, closing, count, cost)) return false;
+    if (steps) steps->assign(closing, closing + count);
     return true;
   }
   double bound(double epsilon) const { return epsilon; }

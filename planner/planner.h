@@ -147,8 +147,8 @@ class FootstepPlanner {
   // filled in), its valid successors with their costs, and the goal test with its closing step.
   Result<Stance> lattice_stance(const Stance& s) const;
   std::vector<std::pair<Stance, double>> successors(const Stance& s) const;
-  bool goal_test(const Stance& s, Footstep& closing, double& cost) const {
-    return can_close(s, closing, cost);
+  bool goal_test(const Stance& s, Footstep* closing, int& count, double& cost) const {
+    return can_close(s, closing, count, cost);
   }
   // The search's heuristic at a stance: a proven lower bound on the cost still to pay, and
   // consistent over the graph above. For oracles, on the distance field settled everywhere (a
@@ -262,9 +262,14 @@ class FootstepPlanner {
   // step_valid with the frame of `from`; also gives the landing's height (its foothold's z).
   bool step_valid(const Stance& from, const SupportFrame& frame, const Footstep& to, double* cost,
                   double* landed_z = nullptr) const;
-  // The goal test of the search: the last-placed foot is within tolerance of its goal foot and the
-  // other foot can step exactly onto its own goal pose (the closing step, returned with its cost).
-  bool can_close(const Stance& s, Footstep& closing, double& cost) const;
+  // The goal test of the search, with the steps that close the plan (`count` of them into
+  // closing[0..1]) and their cost: none at the goal; one where the last-placed foot is within
+  // tolerance of its goal foot and the other foot can step exactly onto its own goal pose; else
+  // two where the other foot can step exactly onto its goal pose within closing_reach_ and the
+  // last-placed foot then exactly onto its own (without the pair, a search whose lattice step
+  // seldom lands within the tolerance wanders about the goal for thousands of expansions).
+  bool can_close(const Stance& s, Footstep* closing, int& count, double& cost) const;
+  bool within_goal_tolerance(const Stance& s, Foot f) const;
   // Weighted A* from `start` (and the seeds, each the child of the one before) to `goal`, which
   // gives the heuristic, the goal test with the steps that close the plan, and the bound.
   // expansion_cap > 0 ends the search after that many expansions, as a partial plan.
@@ -296,7 +301,8 @@ class FootstepPlanner {
   // The heading field's blocks: m x m lattice cells, from lattice indices (i0, j0) on.
   std::uint32_t heading_m_ = 1;
   long heading_i0_ = 0, heading_j0_ = 0;
-  StepReach lattice_reach_;       // with the table: the goal-frame lattice's exact reach
+  StepReach lattice_reach_;  // with the table: the goal-frame lattice's exact reach
+  StepReach closing_reach_;  // the least of the reaches h counts by: a pair closing's first step
   bool free_space_goal_ = false;  // the goal is the nominal stance the table was built for
   // The lattice's origin and axes: the map's, or with the free-space table the goal stance's
   // midpoint and heading (set_goal).

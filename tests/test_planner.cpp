@@ -160,9 +160,11 @@ double dijkstra_cost(const FootstepPlanner& p, const Stance& start_in) {
     if (id == std::size_t(-1)) return g;
     const Stance s = states[id];
     if (g > best[key(s)]) continue;
-    planner::Footstep closing;
+    planner::Footstep closing[2];
+    int closing_count = 0;
     double closing_cost = 0;
-    if (p.goal_test(s, closing, closing_cost)) open.push({g + closing_cost, std::size_t(-1)});
+    if (p.goal_test(s, closing, closing_count, closing_cost))
+      open.push({g + closing_cost, std::size_t(-1)});
     for (const auto& [next, c] : p.successors(s)) {
       const Key k = key(next);
       auto it = best.find(k);
@@ -678,6 +680,65 @@ TEST(Planner, HeuristicIsConsistent) {
       }
     }
     EXPECT_GT(checked, 3000);
+    // Near the goal, where the goal test closes: h is no more than the closing steps' cost (the
+    // goal entry's f), one step or a pair.
+    int pairs = 0, singles = 0;
+    for (int k = 0; k < 1500; ++k) {
+      const Stance s =
+          planner::stance_at(1.3 + rng.uniform(-0.12, 0.12), 0.6 + rng.uniform(-0.12, 0.12),
+                             0.3 + rng.uniform(-0.5, 0.5), k % 2 ? Foot::Left : Foot::Right, w);
+      auto on = p.lattice_stance(s);
+      if (!on.ok()) continue;
+      planner::Footstep closing[2];
+      int count = 0;
+      double closing_cost = 0;
+      if (!p.goal_test(*on, closing, count, closing_cost)) continue;
+      EXPECT_LE(p.heuristic_at(*on), closing_cost + 1e-9)
+          << count << " closing steps, " << (table ? "with" : "without") << " table, "
+          << (heading ? "with" : "without") << " heading field";
+      (count == 2 ? pairs : singles) += 1;
+    }
+    EXPECT_GT(pairs, 40);    // measured: 79 to 126 of each kind, over the five set-ups
+    EXPECT_GT(singles, 30);  // measured: 60 to 86
+  }
+}
+
+// Where the other foot's goal pose is a step away but the last-placed foot is off its own, the
+// goal test closes with two exact steps; the plan is optimal against the exhaustive search (whose
+// goal test is the planner's), two steps long, every step valid by the independent check.
+TEST(Planner, ClosesWithAPairOfExactStepsWhereOneCannot) {
+  planner::PlannerOptions o = oracle_options();
+  const OccupancyGrid occ = test::free_room(0.9, 0.8, 0.02);
+  for (const bool table : {false, true}) {
+    o.free_space_heuristic = table;
+    FootstepPlanner p = make_planner(nao(), occ, o);
+    const double w = p.robot().stance_width;
+    const Stance goal = planner::stance_at(0.6, 0.4, 0.0, Foot::Left, w);
+    ASSERT_TRUE(p.set_goal(goal).ok());
+    // Both feet 6 cm behind the goal: the left, placed last, is out of the tolerance (4 cm), and
+    // the right's goal pose is a long step ahead of it.
+    const Stance start = planner::stance_at(0.54, 0.4, 0.0, Foot::Left, w);
+    auto on = p.lattice_stance(start);
+    ASSERT_TRUE(on.ok());
+    planner::Footstep closing[2];
+    int count = 0;
+    double closing_cost = 0;
+    ASSERT_TRUE(p.goal_test(*on, closing, count, closing_cost));
+    EXPECT_EQ(count, 2);
+    const PlanResult r = p.plan(start);
+    ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+    EXPECT_NEAR(r.cost, dijkstra_cost(p, start), 1e-9);
+    EXPECT_LE(r.cost, closing_cost + 1e-9);
+    EXPECT_EQ(independent_check(r, p.robot(), {&occ, nullptr, false}), "");
+    // Two steps, as the pair offers (two library steps into the tolerance tie with it here), and
+    // both feet within the tolerance of the goal as the planner holds it (snapped to its lattice).
+    ASSERT_EQ(r.steps.size(), 2u);
+    const Stance end = planner::stance_after(r.start, r.steps);
+    for (const Foot f : {Foot::Left, Foot::Right}) {
+      EXPECT_LE(std::hypot(end.foot(f).x - p.goal().foot(f).x, end.foot(f).y - p.goal().foot(f).y),
+                o.goal_tolerance_xy + 1e-9);
+    }
+    EXPECT_NEAR(std::hypot(p.goal().left.x - goal.left.x, p.goal().left.y - goal.left.y), 0, 0.02);
   }
 }
 
