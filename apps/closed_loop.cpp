@@ -38,12 +38,12 @@ planner::PlannerOptions closed_loop_planner_options(const RobotModel& robot, dou
   // (distance_field.h): the search then proves it by running out of stances.
   options.field_cell = 2 * options.lattice_xy;
   options.reuse_epsilon = std::max(options.reuse_epsilon, epsilon + 0.5);
-  // The detour repair is off. It wins on this lattice (lab, 15 obstacle placements: 11 repaired,
-  // 3.5x fewer expansions than the full search), but the loop never overran its deadline without
-  // it, and its plans hug the old plan: over seeds 1-5 (2026-12-24) the depth runs reached the
-  // goal in the same number of steps give or take one, and the ToF runs were boxed in on two
-  // seeds either way, other seeds with it (its detours led the robot along a box into pockets
-  // that the noisy height map then closed).
+  // The detour repair is off (as by default). It wins on this lattice (lab, 15 obstacle placements:
+  // 11 repaired, 3.5x fewer expansions than the full search), but the loop never overran its
+  // deadline without it, and its plans hug the old plan: over seeds 1-5 (2026-12-24) the depth runs
+  // reached the goal in the same number of steps give or take one, and the ToF runs were boxed in
+  // on two seeds either way, other seeds with it (its detours led the robot along a box into
+  // pockets that the noisy height map then closed).
   options.repair_expansions = 0;
   return options;
 }

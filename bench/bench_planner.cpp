@@ -191,7 +191,8 @@ void replan_bench(benchmark::State& state, std::string which, bool reuse) {
 
 // An obstacle put onto the lab plan at 15 places (squares of 0.2, 0.3 and 0.5 m, centred on the
 // step at 30 % to 70 % of the plan), after the robot's first two steps: every replan of the
-// sweep per iteration, with reuse (mode eps3: the detour repair first) or from scratch. One
+// sweep per iteration, with reuse (modes eps3-repair and loop-repair: the detour repair first)
+// or from scratch. One
 // placement is a single draw of a search that is sensitive to where the obstacle lands; the
 // sweep is the figure to judge the repair by. Counters: repaired (of 15) and expansions (total).
 void replan_sweep_bench(benchmark::State& state, std::string mode, bool reuse) {
@@ -204,9 +205,11 @@ void replan_sweep_bench(benchmark::State& state, std::string mode, bool reuse) {
   for (double half : {0.1, 0.15, 0.25}) {
     for (double frac : {0.3, 0.4, 0.5, 0.6, 0.7}) {
       const Query q = make_query("lab");
-      planner::PlannerOptions o = mode_options(mode == "loop-repair" ? "loop" : mode);
-      o.reuse_epsilon = mode == "eps3" ? 3.0 : o.epsilon + 0.5;
-      if (mode == "loop-repair") o.repair_expansions = 2000;  // the loop's options, repair on
+      const bool repair = mode == "loop-repair" || mode == "eps3-repair";
+      planner::PlannerOptions o =
+          mode_options(mode == "loop-repair" ? "loop" : (mode == "eps3-repair" ? "eps3" : mode));
+      o.reuse_epsilon = mode.rfind("eps3", 0) == 0 ? 3.0 : o.epsilon + 0.5;
+      if (repair) o.repair_expansions = 2000;  // the detour repair on (it is off by default)
       Case c;
       c.planner = make_planner(state, q, o);
       if (!c.planner) return;
@@ -331,7 +334,7 @@ void register_planner_benchmarks() {
           ->UseRealTime();
     }
   }
-  for (const char* mode : {"eps3", "loop", "loop-repair"}) {
+  for (const char* mode : {"eps3", "eps3-repair", "loop", "loop-repair"}) {
     for (bool reuse : {true, false}) {
       benchmark::RegisterBenchmark((std::string("planner/replan/obstacle-sweep-") + mode + "/" +
                                     (reuse ? "reuse" : "scratch"))

@@ -984,6 +984,9 @@ void FootstepPlanner::expand(const Stance& from, const std::uint64_t* support_ke
 
 struct FootstepPlanner::StanceGoal {
   const FootstepPlanner& p;
+  // Whether the search may end once its plan is proven within epsilon (stop_once_proven): not in
+  // an anytime round after the first, whose point is a better plan rather than a quick one.
+  bool may_stop_early = true;
   // h, and the term w added to g to order OPEN: here epsilon h.
   // `key`: the last-placed foot's lattice key when the state lies on the lattice, else null.
   void estimate(const Stance& s, const std::uint64_t* key, double epsilon, double& h,
@@ -1026,6 +1029,7 @@ struct FootstepPlanner::RejoinGoal {
     double field_value;   // the distance field's value at the target (DistanceField::value_at)
   };
   const FootstepPlanner& p;
+  bool may_stop_early = true;  // at its first plan (search())
   std::vector<Footstep> tail;  // the previous plan from the first target's step on
   std::vector<Target> targets;
   // The farthest a landing inside the library's envelope (step_valid) lies from the support foot:
@@ -1239,7 +1243,44 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
 
   std::uint32_t best = 0;  // the node closest to the goal, for a partial plan
   std::int64_t goal_node = -1;
+  // The lower bound on the optimal cost above, over what OPEN holds now (one scan).
+  auto lower_bound_now = [&](double lower) {
+    for (const OpenEntry& e : open) {
+      if (e.id & kGoalEntry) {
+        lower = std::min(lower, e.g);
+        continue;
+      }
+      const SearchNode& n = nodes[e.id];
+      if (!n.closed && e.g == n.g) lower = std::min(lower, n.g + n.h);
+    }
+    return lower;
+  };
+  // Weighted A* pops a plan only once no state has a smaller g + epsilon h, and near a goal that
+  // h undercounts (the last turn and the closing steps) that is most of its expansions. The
+  // cheapest plan queued so far is within epsilon of optimal as soon as its cost is within
+  // epsilon of the lower bound, which is checked when a cheaper plan is queued and then at
+  // intervals of a quarter of OPEN's size (the scan's cost, a few per cent of the expansions').
+  // A goal that proves no bound (a repair's: its caller checks the plan against the bound from
+  // the start) takes the first plan queued.
+  const bool proves_bound = std::isfinite(goal.bound(epsilon));
+  const bool stop_within_bound =
+      options_.stop_once_proven && goal.may_stop_early && (!proves_bound || epsilon > 1.0);
+  std::int64_t queued_plan = -1;  // the cheapest plan queued: its node, and its cost
+  double queued_plan_cost = kInf;
+  std::size_t next_bound_check = 0;
   while (!open.empty()) {
+    if (queued_plan >= 0 && !proves_bound) {
+      goal_node = queued_plan;
+      break;
+    }
+    if (queued_plan >= 0 && out.expansions >= next_bound_check) {
+      const double lower = lower_bound_now(std::min(dropped_min, queued_plan_cost));
+      if (queued_plan_cost <= epsilon * lower) {
+        goal_node = queued_plan;
+        break;
+      }
+      next_bound_check = out.expansions + std::max<std::size_t>(64, open.size() / 4);
+    }
     const double elapsed = clock_() - t0;
     if (out_of_time || elapsed > stop_at) {
       out.deadline_hit = true;
@@ -1282,6 +1323,11 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     double closing_cost = 0;
     if (goal.close(n.stance, nullptr, closing_cost) && n.g + closing_cost < incumbent_cost) {
       push_open({n.g + closing_cost, n.g + closing_cost, kGoalEntry | id});
+      if (stop_within_bound && n.g + closing_cost < queued_plan_cost) {
+        queued_plan = id;
+        queued_plan_cost = n.g + closing_cost;
+        next_bound_check = out.expansions;  // at the next turn of the loop
+      }
     }
     const Stance here = n.stance;
     const double g = n.g;
@@ -1336,15 +1382,7 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     if (std::isfinite(out.bound) && out.bound > 1.0) {
       // The popped plan itself is the cheapest entry OPEN had, so the lower bound is at most
       // its cost and the bound at least 1.
-      double lower = std::min(dropped_min, nodes[id].g + closing_cost);
-      for (const OpenEntry& e : open) {
-        if (e.id & kGoalEntry) {
-          lower = std::min(lower, e.g);
-          continue;
-        }
-        const SearchNode& n = nodes[e.id];
-        if (!n.closed && e.g == n.g) lower = std::min(lower, n.g + n.h);
-      }
+      const double lower = lower_bound_now(std::min(dropped_min, nodes[id].g + closing_cost));
       if (lower > 0) out.bound = std::min(out.bound, std::max(1.0, out.cost / lower));
     }
   } else if (out.deadline_hit || !out.reason.empty()) {
@@ -1390,7 +1428,8 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
   double incumbent = kInf;
   std::size_t expansions = 0;
   for (;;) {
-    PlanResult r = search(StanceGoal{*this}, start, {}, incumbent, eps, t0);
+    PlanResult r =
+        search(StanceGoal{*this, !std::isfinite(incumbent)}, start, {}, incumbent, eps, t0);
     expansions += r.expansions;
     if (r.status == PlanStatus::Found) {
       incumbent = r.cost;
@@ -1577,7 +1616,7 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
   constexpr std::size_t kMinTail = 5;
   if (first == n || n - first < kMinTail) return none;
   RejoinGoal goal{
-      *this, {refreshed.begin() + static_cast<std::ptrdiff_t>(first), refreshed.end()}, {}};
+      *this, true, {refreshed.begin() + static_cast<std::ptrdiff_t>(first), refreshed.end()}, {}};
   std::vector<double> rest_from(n + 1, 0);  // the cost of steps i .. n - 1
   for (std::size_t i = n; i-- > first;) rest_from[i] = rest_from[i + 1] + cost[i];
   for (std::size_t m = first; m + 1 < n && goal.targets.size() < kTargets; ++m) {

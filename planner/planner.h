@@ -50,10 +50,16 @@ struct PlannerOptions {
   double turn_cost = 0.2;               // per radian of the step's turn
   double side_cost = 1.0;               // per metre off the nominal stance width
   double reuse_epsilon = 1.5;  // a still-valid previous plan is kept when within this of optimal
+  // Weighted A* (epsilon > 1) ends as soon as its cheapest plan found is proven within epsilon of
+  // optimal (its cost over the lower bound of the reported bound), instead of once no state has a
+  // smaller g + epsilon h; a repair ends at its first plan. false: the classic termination.
+  bool stop_once_proven = true;
   // When an obstacle blocks the previous plan: the expansions a repair may spend stepping around
   // it back onto the plan's still-valid tail before the full search runs (0: no repair). The
-  // repair's heuristic is the distance-field one (docs/PERFORMANCE.md has what it saves).
-  std::size_t repair_expansions = 2000;
+  // repair's heuristic is the distance-field one. Off by default: since weighted A* stops once
+  // its plan is proven within epsilon, the seeded search is as fast as a plan from scratch and
+  // the repair slower (docs/PERFORMANCE.md, "the early stop").
+  std::size_t repair_expansions = 0;
   // Search states: false = the foot placed last (each node keeps the concrete stance it was
   // reached with, so every swing is still checked from where the swing foot really stood); true =
   // the whole stance (last foot and other foot), exact but with about the library size more
