@@ -172,9 +172,10 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
   }
   // The pair closing (FootstepPlanner::can_close): from a left sole that the right goal sole
   // (0, -gy, 0) lies within a library step's reach and bounding box of, the right foot steps
-  // exactly onto it and the left foot closes (free, as above): seeded at that first step's cost,
-  // rounded down, over a hair more than the planner tests (which also tests the midpoint's reach
-  // and the soles' overlap: a superset keeps the table a lower bound).
+  // exactly onto it and the left foot then onto its own goal pose, a step of at least step_cost:
+  // seeded at that least cost of the pair (the goal entry's f is g plus the pair's cost), rounded
+  // down, over a hair more than the planner tests (which also tests the midpoint's reach and the
+  // soles' overlap: a superset keeps the table a lower bound).
   {
     StepDelta lo = robot.steps.front(), hi = robot.steps.front();
     for (const StepDelta& d : robot.steps) {
@@ -198,7 +199,7 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
               dy > hi.dy + q + slack || dt < lo.dtheta - bin - slack ||
               dt > hi.dtheta + bin + slack)
             continue;
-          const double cost = costs.step_cost + costs.turn_cost * std::abs(theta) +
+          const double cost = 2 * costs.step_cost + costs.turn_cost * std::abs(theta) +
                               costs.side_cost * std::abs(std::abs(dy) - robot.stance_width);
           offer(index(b, i, j), static_cast<std::uint32_t>(std::floor(cost * kUnits - 1e-6)));
         }

@@ -43,14 +43,14 @@ void HeadingField::push(double d, std::uint32_t state) {
   ++queued_;
 }
 
-void HeadingField::seed(std::uint32_t bx, std::uint32_t by, std::uint32_t bin, double cost) {
+void HeadingField::seed(std::uint32_t bx, std::uint32_t by, std::uint32_t bin) {
   if (bx >= blocks_x_ || by >= blocks_y_ || bin >= bins_) return;
   const Range& r = range_[std::size_t(by) * blocks_x_ + bx];
   if (r.lo > r.hi) return;
   const std::uint32_t s = state(bx, by, bin);
-  if (dist_[s] <= cost) return;
-  dist_[s] = cost;
-  push(cost, s);
+  if (dist_[s] == 0) return;
+  dist_[s] = 0;
+  push(0, s);
 }
 
 double HeadingField::frontier() const {

@@ -18,8 +18,7 @@
 // straddle, so each block keeps the range of the distance field's values at those points, and a
 // move is taken only where the two blocks' ranges come within the move's max_gap (a real step
 // between them would otherwise prove the field wrong). Swings and step heights are forgotten.
-// The goal states are those within the goal tolerance of their goal foot, at cost 0, and those a
-// pair of closing steps starts from, at a step's least cost. Every step
+// The goal states are those within the goal tolerance of their goal foot, at cost 0. Every step
 // of the real search between lattice states is then a move here at its own cost, so the
 // distances are a lower bound on the cost to go (admissible)
 // and, being shortest paths over a superset of the search's edges, consistent with them.
@@ -57,8 +56,8 @@ class HeadingField {
   void reset(std::uint32_t blocks_x, std::uint32_t blocks_y, std::uint32_t bins,
              std::vector<Range> ranges, const std::vector<std::vector<HeadingMove>>& moves,
              double min_cost);
-  // A goal state at distance `cost` (ignored where its block is not open). Seed before settling.
-  void seed(std::uint32_t bx, std::uint32_t by, std::uint32_t bin, double cost = 0);
+  // A goal state: distance 0 (ignored where its block is not open).
+  void seed(std::uint32_t bx, std::uint32_t by, std::uint32_t bin);
   // Runs the Dijkstra on until every state nearer the goal than `limit` is final (+inf: to the
   // end).
   void settle(double limit);

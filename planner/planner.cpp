@@ -640,36 +640,29 @@ void FootstepPlanner::reseed_heading() {
   double min_cost = 0;
   const std::vector<std::vector<HeadingMove>> moves = heading_moves(m, min_cost);
   heading_.reset(bx, by, 2 * bins, heading_block_ranges(m, bx, by), moves, min_cost);
-  // Seeds every state of foot f whose lattice pose lies within `radius` and `turn` of `centre`.
-  auto seed_about = [&](Foot f, const FootPose& centre, double radius, double turn, double cost) {
-    const FootPose l = to_lattice_frame(centre);
-    const long i_lo = std::lround(std::floor((l.x - radius) / q)) - 1;
-    const long i_hi = std::lround(std::ceil((l.x + radius) / q)) + 1;
-    const long j_lo = std::lround(std::floor((l.y - radius) / q - lattice_row_offset_)) - 1;
-    const long j_hi = std::lround(std::ceil((l.y + radius) / q - lattice_row_offset_)) + 1;
+  // The goal states: a lattice foot within the goal tolerance of its goal foot (the goal test's
+  // first half), at cost 0.
+  const double tol = options_.goal_tolerance_xy + 1e-9;
+  for (const Foot f : {Foot::Left, Foot::Right}) {
+    const FootPose& gf = goal_.foot(f);
+    const FootPose l = to_lattice_frame(gf);
+    const long i_lo = std::lround(std::floor((l.x - tol) / q)) - 1;
+    const long i_hi = std::lround(std::ceil((l.x + tol) / q)) + 1;
+    const long j_lo = std::lround(std::floor((l.y - tol) / q - lattice_row_offset_)) - 1;
+    const long j_hi = std::lround(std::ceil((l.y + tol) / q - lattice_row_offset_)) + 1;
     for (std::uint32_t b = 0; b < bins; ++b) {
-      if (std::abs(wrap_angle(bin_theta_[b] - centre.theta)) > turn) continue;
+      if (std::abs(wrap_angle(bin_theta_[b] - gf.theta)) > options_.goal_tolerance_theta + 1e-9)
+        continue;
       for (long j = j_lo; j <= j_hi; ++j) {
         for (long i = i_lo; i <= i_hi; ++i) {
           const double u = double(i) * q, v = (double(j) + lattice_row_offset_) * q;
-          if (std::hypot(u - l.x, v - l.y) > radius) continue;
+          if (std::hypot(u - l.x, v - l.y) > tol) continue;
           const long bi = i - heading_i0_, bj = j - heading_j0_;
           if (bi < 0 || bj < 0 || bi >= ni || bj >= nj) continue;
-          heading_.seed(std::uint32_t(bi / m), std::uint32_t(bj / m), std::uint32_t(f) * bins + b,
-                        cost);
+          heading_.seed(std::uint32_t(bi / m), std::uint32_t(bj / m), std::uint32_t(f) * bins + b);
         }
       }
     }
-  };
-  for (const Foot f : {Foot::Left, Foot::Right}) {
-    // The goal states: a lattice foot within the goal tolerance of its goal foot (the goal test's
-    // first half), at cost 0.
-    seed_about(f, goal_.foot(f), options_.goal_tolerance_xy + 1e-9,
-               options_.goal_tolerance_theta + 1e-9, 0.0);
-    // And the states a pair closes from (can_close): a lattice foot within closing_reach_ of the
-    // other foot's goal pose, at a step's least cost (the pair's first step; its second closes).
-    seed_about(f, goal_.foot(other(f)), closing_reach_.one + 1e-9, closing_reach_.turn + 1e-9,
-               options_.step_cost);
   }
   heading_stale_ = false;
 }
@@ -788,6 +781,10 @@ bool FootstepPlanner::can_close(const Stance& s, Footstep* closing, int& count,
     count = 1;
     return true;
   }
+  // Not with the heading field, which has no states for it. (Seeding the field with them at two
+  // steps kept it admissible, but it guided the cluttered map's zig-zag worse: 79 k expansions
+  // against 41 k, and the lab's ε = 3 plan 3.1 k against 2.0 k.)
+  if (options_.heading_heuristic) return false;
   // A pair: the other foot exactly onto its goal pose, then the last-placed foot onto its own. The
   // first must be no longer, turn no more and move the virtual midpoint no more than the reach the
   // heuristic counts a step by (closing_reach_), so that h stays below the pair's cost.

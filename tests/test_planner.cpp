@@ -714,7 +714,7 @@ TEST(Planner, HeuristicIsConsistent) {
     }
     EXPECT_GT(checked, 3000);
     // Near the goal, where the goal test closes: h is no more than the closing steps' cost (the
-    // goal entry's f), one step or a pair.
+    // goal entry's f), one step or a pair (not with the heading field).
     int pairs = 0, singles = 0;
     for (int k = 0; k < 1500; ++k) {
       const Stance s =
@@ -731,8 +731,14 @@ TEST(Planner, HeuristicIsConsistent) {
           << (heading ? "with" : "without") << " heading field";
       (count == 2 ? pairs : singles) += 1;
     }
-    EXPECT_GT(pairs, 40);    // measured: 79 to 126 of each kind, over the five set-ups
-    EXPECT_GT(singles, 30);  // measured: 60 to 86
+    // Measured: 79 to 126 pairs without the heading field, which turns the pair off; 60 to 86
+    // single steps.
+    if (heading) {
+      EXPECT_EQ(pairs, 0);
+    } else {
+      EXPECT_GT(pairs, 40);
+    }
+    EXPECT_GT(singles, 30);
   }
 }
 
