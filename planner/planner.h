@@ -272,8 +272,9 @@ class FootstepPlanner {
   // closing[0..1]) and their cost: none at the goal; one where the last-placed foot is within
   // tolerance of its goal foot and the other foot can step exactly onto its own goal pose; else
   // two where the other foot can step exactly onto its goal pose within closing_reach_ and the
-  // last-placed foot then exactly onto its own (without the pair, a search whose lattice step
-  // seldom lands within the tolerance wanders about the goal for thousands of expansions).
+  // last-placed foot then exactly onto its own, unless the heading field is on (without the pair,
+  // a search whose lattice step seldom lands within the tolerance wanders about the goal for
+  // thousands of expansions).
   bool can_close(const Stance& s, Footstep* closing, int& count, double& cost) const;
   bool within_goal_tolerance(const Stance& s, Foot f) const;
   // Weighted A* from `start` (and the seeds, each the child of the one before) to `goal`, which
