@@ -192,9 +192,9 @@ void replan_bench(benchmark::State& state, std::string which, bool reuse) {
 // An obstacle put onto the lab plan at 15 places (squares of 0.2, 0.3 and 0.5 m, centred on the
 // step at 30 % to 70 % of the plan), after the robot's first two steps: every replan of the
 // sweep per iteration, with reuse (modes eps3-repair and loop-repair: the detour repair first)
-// or from scratch. One
-// placement is a single draw of a search that is sensitive to where the obstacle lands; the
-// sweep is the figure to judge the repair by. Counters: repaired (of 15) and expansions (total).
+// or from scratch. One placement is a single draw of a search that is sensitive to where the
+// obstacle lands; the sweep is the figure to judge the repair by. Counters: repaired (of 15) and
+// expansions (total).
 void replan_sweep_bench(benchmark::State& state, std::string mode, bool reuse) {
   struct Case {
     std::optional<planner::FootstepPlanner> planner;
@@ -205,11 +205,11 @@ void replan_sweep_bench(benchmark::State& state, std::string mode, bool reuse) {
   for (double half : {0.1, 0.15, 0.25}) {
     for (double frac : {0.3, 0.4, 0.5, 0.6, 0.7}) {
       const Query q = make_query("lab");
-      const bool repair = mode == "loop-repair" || mode == "eps3-repair";
-      planner::PlannerOptions o =
-          mode_options(mode == "loop-repair" ? "loop" : (mode == "eps3-repair" ? "eps3" : mode));
-      o.reuse_epsilon = mode.rfind("eps3", 0) == 0 ? 3.0 : o.epsilon + 0.5;
-      if (repair) o.repair_expansions = 2000;  // the detour repair on (it is off by default)
+      // "<options>" or "<options>-repair", the detour repair on (it is off by default).
+      const std::string options = mode.substr(0, mode.find("-repair"));
+      planner::PlannerOptions o = mode_options(options);
+      o.reuse_epsilon = options == "eps3" ? 3.0 : o.epsilon + 0.5;
+      if (options != mode) o.repair_expansions = 2000;
       Case c;
       c.planner = make_planner(state, q, o);
       if (!c.planner) return;

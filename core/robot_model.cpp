@@ -171,4 +171,17 @@ double max_step_reach(const RobotModel& robot) {
   return reach;
 }
 
+StepBox step_library_box(const RobotModel& robot) {
+  StepBox box;
+  if (robot.steps.empty()) return box;
+  box.lo = box.hi = robot.steps.front();
+  for (const StepDelta& d : robot.steps) {
+    box.lo = {std::min(box.lo.dx, d.dx), std::min(box.lo.dy, d.dy),
+              std::min(box.lo.dtheta, d.dtheta)};
+    box.hi = {std::max(box.hi.dx, d.dx), std::max(box.hi.dy, d.dy),
+              std::max(box.hi.dtheta, d.dtheta)};
+  }
+  return box;
+}
+
 }  // namespace stepmap

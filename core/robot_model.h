@@ -45,4 +45,16 @@ Result<RobotModel> load_robot(const std::string& name_or_path);
 // The farthest the swing foot lands from the support foot's centre over the library [m].
 double max_step_reach(const RobotModel& robot);
 
+// The step library's bounding box, component by component (left support).
+struct StepBox {
+  StepDelta lo, hi;
+  // Whether a landing (dx, dy, dtheta) lies in the box grown by `xy` in position and `theta` in
+  // turn on every side.
+  bool contains(double dx, double dy, double dtheta, double xy, double theta) const {
+    return dx >= lo.dx - xy && dx <= hi.dx + xy && dy >= lo.dy - xy && dy <= hi.dy + xy &&
+           dtheta >= lo.dtheta - theta && dtheta <= hi.dtheta + theta;
+  }
+};
+StepBox step_library_box(const RobotModel& robot);
+
 }  // namespace stepmap

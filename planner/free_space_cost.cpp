@@ -177,11 +177,7 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
   // down, over a hair more than the planner tests (which also tests the midpoint's reach and the
   // soles' overlap: a superset keeps the table a lower bound).
   {
-    StepDelta lo = robot.steps.front(), hi = robot.steps.front();
-    for (const StepDelta& d : robot.steps) {
-      lo = {std::min(lo.dx, d.dx), std::min(lo.dy, d.dy), std::min(lo.dtheta, d.dtheta)};
-      hi = {std::max(hi.dx, d.dx), std::max(hi.dy, d.dy), std::max(hi.dtheta, d.dtheta)};
-    }
+    const StepBox box = step_library_box(robot);
     const double slack = 1e-6;
     const long r = static_cast<long>(std::ceil(reach.one / q)) + 1;
     const long mid_row = std::lround(-gy / q - 0.5 * m);
@@ -195,10 +191,7 @@ FreeSpaceCost FreeSpaceCost::build(const RobotModel& robot, const StepCosts& cos
           const double wx = -i * q, wy = -gy - (j + 0.5 * m) * q;  // to the goal sole
           if (std::hypot(wx, wy) > reach.one + slack) continue;
           const double dx = c * wx + sn * wy, dy = -sn * wx + c * wy, dt = -theta;
-          if (dx < lo.dx - q - slack || dx > hi.dx + q + slack || dy < lo.dy - q - slack ||
-              dy > hi.dy + q + slack || dt < lo.dtheta - bin - slack ||
-              dt > hi.dtheta + bin + slack)
-            continue;
+          if (!box.contains(dx, dy, dt, q + slack, bin + slack)) continue;
           const double cost = 2 * costs.step_cost + costs.turn_cost * std::abs(theta) +
                               costs.side_cost * std::abs(std::abs(dy) - robot.stance_width);
           offer(index(b, i, j), static_cast<std::uint32_t>(std::floor(cost * kUnits - 1e-6)));

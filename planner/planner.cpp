@@ -114,13 +114,7 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   }
   p.mid_reach_ += q * M_SQRT1_2 + 0.5 * p.robot_.stance_width * half_bin;
   for (const StepDelta& s : p.robot_.steps) p.max_turn_ = std::max(p.max_turn_, std::abs(s.dtheta));
-  p.envelope_lo_ = p.envelope_hi_ = p.robot_.steps.front();
-  for (const StepDelta& s : p.robot_.steps) {
-    p.envelope_lo_ = {std::min(p.envelope_lo_.dx, s.dx), std::min(p.envelope_lo_.dy, s.dy),
-                      std::min(p.envelope_lo_.dtheta, s.dtheta)};
-    p.envelope_hi_ = {std::max(p.envelope_hi_.dx, s.dx), std::max(p.envelope_hi_.dy, s.dy),
-                      std::max(p.envelope_hi_.dtheta, s.dtheta)};
-  }
+  p.envelope_ = step_library_box(p.robot_);
   // Snapping to the heading lattice can add up to half a bin to a step's turn.
   p.max_turn_ += M_PI / p.options_.heading_bins;
   p.set_lattice_frame({});
@@ -161,11 +155,8 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
             dy = -dy;
             dt = -dt;
           }
-          const bool in_envelope = dx >= p.envelope_lo_.dx - q && dx <= p.envelope_hi_.dx + q &&
-                                   dy >= p.envelope_lo_.dy - q && dy <= p.envelope_hi_.dy + q &&
-                                   dt >= p.envelope_lo_.dtheta - bin &&
-                                   dt <= p.envelope_hi_.dtheta + bin;
-          ls.ok = in_envelope && !polygons_overlap(sole_of(land, p.robot_), stand_sole);
+          ls.ok = p.envelope_.contains(dx, dy, dt, q, bin) &&
+                  !polygons_overlap(sole_of(land, p.robot_), stand_sole);
           ls.cost = p.options_.step_cost +
                     p.options_.turn_cost * std::abs(wrap_angle(land.theta - theta)) +
                     p.options_.side_cost * std::abs(std::abs(lateral) - p.robot_.stance_width);
@@ -795,7 +786,7 @@ bool FootstepPlanner::can_close(const Stance& s, Footstep* closing, int& count,
   if (std::abs(wrap_angle(swing_goal.theta - stand.theta)) > r.turn) return false;
   double mx = 0, my = 0;
   virtual_midpoint(last, stand, robot_.stance_width, mx, my);
-  const Vec2& goal_mid = goal_mid_[last == Foot::Left ? 1 : 0];
+  const Vec2& goal_mid = goal_mid_[static_cast<int>(other(last))];
   if (std::hypot(mx - goal_mid.x, my - goal_mid.y) > r.mid) return false;
   double first = 0, second = 0;
   if (!step_valid(s, closing[0], &first)) return false;
@@ -859,11 +850,7 @@ bool FootstepPlanner::step_valid(const Stance& from, const SupportFrame& frame, 
       dt = -dt;
     }
     const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
-    if (dx < envelope_lo_.dx - q || dx > envelope_hi_.dx + q || dy < envelope_lo_.dy - q ||
-        dy > envelope_hi_.dy + q || dt < envelope_lo_.dtheta - bin ||
-        dt > envelope_hi_.dtheta + bin) {
-      return false;
-    }
+    if (!envelope_.contains(dx, dy, dt, q, bin)) return false;
   }
   // The landing sole must not overlap the support sole.
   const std::array<Vec2, 4> land = sole_of(to.pose, robot_);
@@ -1026,8 +1013,8 @@ struct FootstepPlanner::RejoinGoal {
     double field_value;   // the distance field's value at the target (DistanceField::value_at)
   };
   const FootstepPlanner& p;
-  bool may_stop_early = true;  // at its first plan (search())
-  std::vector<Footstep> tail;  // the previous plan from the first target's step on
+  static constexpr bool may_stop_early = true;  // at its first plan (search())
+  std::vector<Footstep> tail;                   // the previous plan from the first target's step on
   std::vector<Target> targets;
   // The farthest a landing inside the library's envelope (step_valid) lies from the support foot:
   // a target footstep farther than this from the last-placed foot cannot be stepped onto.
@@ -1613,7 +1600,7 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
   constexpr std::size_t kMinTail = 5;
   if (first == n || n - first < kMinTail) return none;
   RejoinGoal goal{
-      *this, true, {refreshed.begin() + static_cast<std::ptrdiff_t>(first), refreshed.end()}, {}};
+      *this, {refreshed.begin() + static_cast<std::ptrdiff_t>(first), refreshed.end()}, {}};
   std::vector<double> rest_from(n + 1, 0);  // the cost of steps i .. n - 1
   for (std::size_t i = n; i-- > first;) rest_from[i] = rest_from[i + 1] + cost[i];
   for (std::size_t m = first; m + 1 < n && goal.targets.size() < kTargets; ++m) {
@@ -1626,8 +1613,8 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
   {
     const double q = options_.lattice_xy;
     goal.envelope_radius =
-        std::hypot(std::max(std::abs(envelope_lo_.dx), std::abs(envelope_hi_.dx)) + q,
-                   std::max(std::abs(envelope_lo_.dy), std::abs(envelope_hi_.dy)) + q) +
+        std::hypot(std::max(std::abs(envelope_.lo.dx), std::abs(envelope_.hi.dx)) + q,
+                   std::max(std::abs(envelope_.lo.dy), std::abs(envelope_.hi.dy)) + q) +
         1e-9;
   }
   // A detour is a few steps: options_.repair_expansions at most, or it is no repair (what a

@@ -338,7 +338,7 @@ class FootstepPlanner {
   double max_turn_ = 0;            // the largest turn of one step, lattice rounding included [rad]
   double mid_reach_ = 0;  // the most a step moves the virtual midpoint (free_space_cost.h) [m]
   Vec2 goal_mid_[2];      // the goal soles' virtual midpoints, left and right
-  StepDelta envelope_lo_, envelope_hi_;  // the step library's bounding box
+  StepBox envelope_;      // the step library's bounding box
   double upkeep_s_ = 0;
   mutable std::size_t expansions_this_call_ = 0;  // against max_expansions
   // Foothold results per lattice foot pose: most successors are generated many times. Open
