@@ -45,6 +45,7 @@ endif()
 
 include(cmake/Shaders.cmake)
 
+add_subdirectory(base)
 add_subdirectory(core)
 add_subdirectory(runtime)
 add_subdirectory(shaders)
@@ -54,6 +55,7 @@ add_subdirectory(sim)
 add_subdirectory(planner)
 add_subdirectory(localize)
 add_subdirectory(calib)
+add_subdirectory(mapping)
 add_subdirectory(apps)
 
 if(STEPMAP_BUILD_TESTS)

@@ -20,7 +20,6 @@
 #include <unistd.h>
 
 #include "apps/closed_loop.h"
-#include "apps/loop_maps.h"
 #include "calib/tof_offsets.h"
 #include "core/colour_classes.h"
 #include "core/floor_mosaic.h"
@@ -31,6 +30,7 @@
 #include "core/robot_body.h"
 #include "core/robot_model.h"
 #include "localize/rigid_body.h"
+#include "mapping/map_builder.h"
 #include "planner/planner.h"
 #include "reference/warp_ground.h"
 #include "sim/mocap_sim.h"
@@ -367,12 +367,16 @@ int run_demo(const DemoOptions& o) {
   }
 
   // The maps: both paths on the device in one submit per frame, or their scalar references.
-  LoopMapSettings map_settings;
+  mapping::MapSettings map_settings;
   map_settings.grid = *grid;
-  map_settings.camera = camera_model;
-  map_settings.depth_camera = depth_model;
   map_settings.classes = *classes;
-  map_settings.depth_far = kDepthFar;
+  map_settings.cameras = {mapping::CameraSensor{camera_model}};
+  mapping::RangeSensor range_sensor;
+  range_sensor.camera = depth_model;
+  range_sensor.far = kDepthFar;
+  // Points on surfaces steeper than 70 degrees are dropped: their heights only bound their
+  // cells' tops from below.
+  range_sensor.filters.steep_cos = static_cast<float>(std::cos(70.0 * std::numbers::pi / 180.0));
   if (tof) {
     // Paper 000's offset calibration, done at set-up as in the lab: frames of a flat wall at a
     // known distance, averaged against the plane (`stepmap calibrate tof`).
@@ -381,18 +385,19 @@ int run_demo(const DemoOptions& o) {
       spdlog::error("demo: ToF offset mask: {}", mask.message());
       return 1;
     }
-    map_settings.radial = true;
-    map_settings.depth_offsets = std::move(*mask);
-    map_settings.flying_jump = 0.03f;
+    range_sensor.radial = true;
+    range_sensor.offsets = std::move(*mask);
+    range_sensor.filters.flying_jump = 0.03f;
   }
+  map_settings.ranges = {std::move(range_sensor)};
   map_settings.device = o.device;
   map_settings.validate = o.validate;
-  auto maps = create_loop_maps(o.backend, map_settings);
+  auto maps = mapping::create_map_builder(o.backend, map_settings);
   if (!maps) {
     spdlog::error("demo: {}", maps.message());
     return 3;
   }
-  LoopMaps& loop_maps = **maps;
+  mapping::MapBuilder& map_builder = **maps;
 
   // The walk the robot executes, one planned step at a time.
   sim::ScriptedWalk walk =
@@ -427,6 +432,7 @@ int run_demo(const DemoOptions& o) {
   std::optional<LastView> last_view;  // the last frame's sensor poses, for the scoring only
   std::vector<MapScore> scores;
   const auto wall0 = Clock::now();
+  bool mosaic_fresh = false;  // the builder's mosaic is this step's
   for (std::uint32_t k = 0; k <= o.steps; ++k) {
     const auto step0 = Clock::now();
     nlohmann::json entry{{"k", k}, {"t", now}};
@@ -539,20 +545,23 @@ int run_demo(const DemoOptions& o) {
     // and the mosaic for the pictures (every step for the video, else every fifth).
     t0 = Clock::now();
     const bool picture_frame = o.video || k % 5 == 0;
-    LoopFrame frame;
-    frame.image = &image;
-    frame.T_world_camera = *T_world_head * T_head_camera;
-    frame.depth = &depth;
-    frame.T_world_depth = *T_world_head * T_head_depth;
-    frame.body = body;
+    const mapping::CameraInput camera_input{0, image, *T_world_head * T_head_camera};
+    const mapping::RangeInput range_input{0, depth.metres, *T_world_head * T_head_depth};
+    mapping::MapFrame frame;
     frame.index = k;
-    frame.want_mosaic = picture_frame;
-    if (Status updated = loop_maps.update(frame); !updated) {
+    frame.body = body;
+    frame.images = {&camera_input, 1};
+    frame.ranges = {&range_input, 1};
+    mapping::MapRequest want;
+    want.occupancy = want.heights = true;
+    want.mosaic = picture_frame;
+    if (Status updated = map_builder.update(frame, want); !updated) {
       spdlog::error("demo: step {}: {}", k, updated.message());
       return 1;
     }
-    camera_map = loop_maps.occupancy();
-    depth_map = loop_maps.heights();
+    mosaic_fresh = picture_frame;
+    camera_map = map_builder.outputs().occupancy;
+    depth_map = map_builder.outputs().heights;
     if (k < o.keep_frames) {
       char name[48];
       std::snprintf(name, sizeof name, "occupancy_%03u.yaml", k);
@@ -660,7 +669,11 @@ int run_demo(const DemoOptions& o) {
     // A picture of the floor as the robot knows it, for the video and the keyframes.
     const bool keyframe = k % 5 == 0 || at_goal;
     if (picture_frame || keyframe) {
-      auto floor_now = loop_maps.mosaic();
+      mapping::MapRequest mosaic_only;
+      mosaic_only.mosaic = true;
+      const Status fetched = mosaic_fresh ? ok_status() : map_builder.fetch(mosaic_only);
+      mosaic_fresh = mosaic_fresh || fetched.ok();
+      const FloorMosaic* floor_now = fetched ? &map_builder.outputs().mosaic : nullptr;
       if (floor_now) {
         const planner::Stance goal_stance = footstep_planner->goal();
         const Picture pic =
@@ -806,7 +819,7 @@ int run_demo(const DemoOptions& o) {
       {"scene", scene.name},
       {"robot", robot->name},
       {"seed", o.seed},
-      {"device", loop_maps.label()},
+      {"device", map_builder.label()},
       {"reached", reached},
       {"stop_reason", reached ? "" : stop_reason},
       {"steps", totals.steps},
@@ -833,8 +846,8 @@ int run_demo(const DemoOptions& o) {
         {"localize", 1000 * totals.t.localize / steps_done},
         {"device", 1000 * totals.t.device / steps_done},
         {"plan", 1000 * totals.t.plan / steps_done}}},
-      {"bytes_up_per_step", loop_maps.bytes_up() / steps_done},
-      {"bytes_down_per_step", loop_maps.bytes_down() / steps_done},
+      {"bytes_up_per_step", map_builder.traffic().bytes_up / steps_done},
+      {"bytes_down_per_step", map_builder.traffic().bytes_down / steps_done},
       {"wall_s", wall_s},
       {"log", log}};
   std::ofstream(fs::path(o.out) / "footsteps.json") << report.dump(2) << "\n";
@@ -846,7 +859,7 @@ int run_demo(const DemoOptions& o) {
         1000 * (totals.t.localize + totals.t.device + totals.t.plan) / steps_done;
     md << "# stepmap demo: " << scene.name << ", " << robot->name << ", seed " << o.seed << "\n\n"
        << (reached ? "Reached the goal" : "Stopped: " + stop_reason) << " after " << totals.steps
-       << " steps (" << wall_s << " s on " << loop_maps.label() << ").\n\n"
+       << " steps (" << wall_s << " s on " << map_builder.label() << ").\n\n"
        << "| figure | value |\n|---|---|\n"
        << "| replans (at every stance change) | " << totals.replans << " |\n"
        << "| replans reusing the previous plan | " << totals.reused << " |\n"
@@ -869,13 +882,13 @@ int run_demo(const DemoOptions& o) {
        << 100 * camera_coverage << " % or more mapped) |\n"
        << "| render (simulator) per step | " << 1000 * totals.t.render / steps_done << " ms |\n"
        << "| mocap fit and chain per step | " << 1000 * totals.t.localize / steps_done << " ms |\n"
-       << "| camera + depth paths with readback (" << loop_maps.label() << ") | "
+       << "| camera + depth paths with readback (" << map_builder.label() << ") | "
        << 1000 * totals.t.device / steps_done << " ms |\n"
        << "| planning per step | " << 1000 * totals.t.plan / steps_done << " ms |\n"
        << "| frames per second of the loop (localize, maps, plan; rendering left out) | "
        << 1000 / std::max(loop_ms, 1e-3) << " |\n"
-       << "| bytes up / down per step | " << loop_maps.bytes_up() / steps_done << " / "
-       << loop_maps.bytes_down() / steps_done << " |\n\n"
+       << "| bytes up / down per step | " << map_builder.traffic().bytes_up / steps_done << " / "
+       << map_builder.traffic().bytes_down / steps_done << " |\n\n"
        << "Keyframes (the floor as the robot knows it: mosaic, camera obstacles red, depth "
           "obstacles blue, plan yellow, steps taken white, goal magenta):\n\n";
     std::vector<std::string> keyframes;
@@ -895,8 +908,8 @@ int run_demo(const DemoOptions& o) {
         reached ? "reached the goal" : ("stopped: " + stop_reason).c_str(), totals.steps,
         totals.replans, totals.reused, totals.overruns, 1000 * totals.min_clearance,
         totals.collisions, 1000 * height_rmse, obstacle_iou, wall_s, o.out.c_str());
-  if (o.validate && loop_maps.validation_errors() > 0) {
-    spdlog::error("demo: {} validation errors", loop_maps.validation_errors());
+  if (o.validate && map_builder.validation_errors() > 0) {
+    spdlog::error("demo: {} validation errors", map_builder.validation_errors());
     return 1;
   }
   return reached && totals.collisions == 0 ? 0 : 2;

@@ -177,8 +177,8 @@ int run_warp_demo(const WarpDemoOptions& options) {
           gpu_ms += stats->gpu_ms;
           bytes_up += stats->bytes_host_to_device;
         }
-      } else if (recorder->recording()) {
-        (void)recorder->submit_and_wait();  // close the frame; nothing of the bad one was recorded
+      } else {
+        recorder->discard();  // none of the refused frame runs
       }
     } else {
       status = reference::warp_ground(last_image, camera, T_world_cam, f, mosaic);

@@ -20,12 +20,8 @@
 #include "core/height_map.h"
 #include "core/image_io.h"
 #include "core/occupancy_grid.h"
-#include "kernels/camera_path.h"
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/warp_ground.h"
 #include "localize/clock_offset.h"
-#include "runtime/context.h"
-#include "runtime/frame.h"
+#include "mapping/map_builder.h"
 
 namespace stepmap::apps {
 
@@ -289,36 +285,20 @@ int run_map_camera(const MapCameraOptions& o) {
                  sensor->sensor.body, o.body_margin);
   }
 
-  vk::ContextOptions context_options;
-  context_options.device_selector = o.device;
-  auto ctx = vk::Context::create(context_options);
-  if (!ctx) {
-    spdlog::error("{}", ctx.message());
+  mapping::MapSettings map_settings;
+  map_settings.grid = *grid;
+  map_settings.occupancy_grid = occupancy_grid;
+  map_settings.classes = *classes;
+  map_settings.cameras = {
+      mapping::CameraSensor{sensor->calibration.camera, static_cast<float>(o.body_margin)}};
+  map_settings.open_x = map_settings.open_y = o.open;
+  map_settings.device = o.device;
+  auto maps = mapping::create_map_builder("vulkan", map_settings);
+  if (!maps) {
+    spdlog::error("map camera: {}", maps.message());
     return 1;
   }
-  const CameraModel& camera = sensor->calibration.camera;
-  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, *grid, *classes);
-  if (!mosaic) {
-    spdlog::error("map camera: {}", mosaic.message());
-    return 1;
-  }
-  auto warp = kernels::WarpGroundKernel::create(*ctx, camera, *mosaic);
-  kernels::SegmentationOptions seg_options;
-  seg_options.open_x = seg_options.open_y = o.open;
-  seg_options.body_margin = static_cast<float>(o.body_margin);
-  auto segmentation =
-      kernels::SegmentationKernels::create(*ctx, *mosaic, occupancy_grid, seg_options);
-  auto rec = vk::FrameRecorder::create(*ctx);
-  if (!warp || !segmentation || !rec) {
-    spdlog::error("map camera: {}", !warp           ? warp.message()
-                                    : !segmentation ? segmentation.message()
-                                                    : rec.message());
-    return 1;
-  }
-  if (!rec->begin() || !mosaic->record_clear(*rec) || !rec->submit_and_wait()) {
-    spdlog::error("map camera: the mosaic could not be cleared");
-    return 1;
-  }
+  mapping::MapBuilder& map_builder = **maps;
   std::size_t merged = 0, skipped = 0;
   std::uint64_t bytes_up = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -335,55 +315,43 @@ int run_map_camera(const MapCameraOptions& o) {
       ++skipped;
       continue;
     }
-    Status s = rec->begin();
-    // The robot's boxes hide the floor behind them: those cells keep what the mosaic held.
-    if (s) {
-      s = warp->record(*rec, *image, *frame.T_world_sensor, frame.index, *frame.body,
-                       static_cast<float>(o.body_margin));
-    }
-    // The robot is handled by the warp (what it hides keeps its older colour), so no floor cell
-    // takes the robot's colours; the segmentation's footprint mask stays off here: it would also
-    // clear a real obstacle the robot happens to stand beside or on.
-    if (s) s = segmentation->record(*rec);
-    if (!s) {
+    const mapping::CameraInput input{0, *image, *frame.T_world_sensor};
+    mapping::MapFrame map_frame;
+    map_frame.index = frame.index;
+    map_frame.body = *frame.body;
+    map_frame.images = {&input, 1};
+    if (Status s = map_builder.update(map_frame); !s) {
       spdlog::warn("frame {}: {}; skipped", frame.index, s.message());
       ++skipped;
-      (void)rec->submit_and_wait();
       continue;
     }
-    auto stats = rec->submit_and_wait();
-    if (!stats) {
-      spdlog::error("frame {}: {}", frame.index, stats.message());
-      return 1;
-    }
-    bytes_up = stats->bytes_host_to_device;
+    bytes_up = map_builder.last_frame().bytes_host_to_device;
     ++merged;
   }
   if (merged == 0) {
     spdlog::error("map camera: no frame could be mapped ({} skipped)", skipped);
     return 1;
   }
-  Status s = rec->begin();
-  if (s) s = mosaic->record_download(*rec);
-  if (s) s = segmentation->record_download(*rec, true);
-  if (!s || !rec->submit_and_wait()) {
-    spdlog::error("map camera: the maps could not be read back");
+  mapping::MapRequest want;
+  want.occupancy = want.obstacles = want.segments = want.mosaic = true;
+  if (Status s = map_builder.fetch(want); !s) {
+    spdlog::error("map camera: the maps could not be read back: {}", s.message());
     return 1;
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const FloorMosaic floor = mosaic->read();
-  const std::vector<std::uint32_t> mask = segmentation->mask();
-  const std::vector<std::uint32_t> segment = segmentation->segment();
+  const mapping::MapOutputs& maps_out = map_builder.outputs();
+  const FloorMosaic& floor = maps_out.mosaic;
+  const std::vector<std::uint32_t> mask = mapping::obstacle_cells(maps_out.obstacle_words, *grid);
+  const std::vector<std::uint32_t>& segment = maps_out.segments;
   std::uint32_t count = 0;
-  const auto runs = label_packed_runs(segmentation->mask_words(), grid->width, grid->height, count);
+  const auto runs = label_packed_runs(maps_out.obstacle_words, grid->width, grid->height, count);
   const std::vector<Blob> blobs = blob_moments(runs, count, *grid, segment);
   const fs::path out(o.out);
   Status written = write_png((out / "mosaic.png").string(), mosaic_to_image(floor));
   if (written) written = write_grid_mask((out / "obstacles.png").string(), *grid, mask);
   if (written) written = write_segments((out / "segments.png").string(), *grid, segment, *classes);
-  if (written)
-    written = write_occupancy_map((out / "occupancy.yaml").string(), segmentation->occupancy());
+  if (written) written = write_occupancy_map((out / "occupancy.yaml").string(), maps_out.occupancy);
   if (written) {
     std::ofstream json(out / "blobs.json");
     json << blobs_json(blobs, *classes).dump(2) << "\n";
@@ -401,7 +369,7 @@ int run_map_camera(const MapCameraOptions& o) {
   std::printf(
       "%zu frames mapped, %zu skipped, %.1f ms per frame on %s; %llu bytes up per frame; %zu of "
       "%zu cells seen, %u blobs\nwrote %s\n",
-      merged, skipped, 1000.0 * seconds / static_cast<double>(merged), ctx->device_label().c_str(),
+      merged, skipped, 1000.0 * seconds / static_cast<double>(merged), map_builder.label().c_str(),
       static_cast<unsigned long long>(bytes_up), floor.seen_cells(), floor.grid.cell_count(), count,
       o.out.c_str());
   return 0;

@@ -19,12 +19,9 @@
 #include "core/recording.h"
 #include "core/robot_body.h"
 #include "core/robot_model.h"
-#include "kernels/depth_points.h"
-#include "kernels/height_map.h"
 #include "localize/pose_history.h"
 #include "localize/rigid_body.h"
-#include "runtime/context.h"
-#include "runtime/frame.h"
+#include "mapping/map_builder.h"
 
 namespace stepmap::apps {
 
@@ -125,13 +122,6 @@ int run_map_depth(const MapDepthOptions& o) {
     return 2;
   }
 
-  vk::ContextOptions context_options;
-  context_options.device_selector = o.device;
-  auto ctx = vk::Context::create(context_options);
-  if (!ctx) {
-    spdlog::error("{}", ctx.message());
-    return 1;
-  }
   // The ToF's offset mask, when its calibration has one: applied to every frame, and the ranges
   // kept to the interval it holds for.
   std::vector<float> offsets;
@@ -154,29 +144,6 @@ int run_map_depth(const MapDepthOptions& o) {
     spdlog::info("offset mask {} applied; ranges kept to {:.2f}..{:.2f} m", mask_path.string(),
                  near, far);
   }
-  const auto rays = depth_ray_table(calibration->camera, tof ? DepthKind::kRadial : DepthKind::kZ);
-  auto points = kernels::DepthPointsKernel::create(*ctx, rays, calibration->camera.width);
-  if (!points) {
-    spdlog::error("{}", points.message());
-    return 1;
-  }
-  auto scatter = kernels::ScatterMaxKernel::create(*ctx, *grid, points->points(), points->pixels());
-  auto map = kernels::DeviceHeightMap::create(*ctx, *grid);
-  if (!scatter || !map) {
-    spdlog::error("map depth: {}", !scatter ? scatter.message() : map.message());
-    return 1;
-  }
-  auto merge = kernels::MergeHeightsKernel::create(*ctx, *scatter, *map);
-  auto median = kernels::MedianHeightsKernel::create(*ctx, *map);
-  auto rec = vk::FrameRecorder::create(*ctx);
-  if (!merge || !median || !rec) {
-    spdlog::error("map depth: kernels could not be created");
-    return 1;
-  }
-  if (!rec->begin() || !map->record_clear(*rec) || !rec->submit_and_wait()) {
-    spdlog::error("map depth: the map could not be cleared");
-    return 1;
-  }
   // The flying-pixel filter is the ToF's; Z-depth cameras leave holes at edges instead.
   PointFilters filters;
   filters.body_margin = static_cast<float>(o.body_margin);
@@ -189,6 +156,30 @@ int run_map_depth(const MapDepthOptions& o) {
   filters.steep_cos = o.max_slope_deg >= 90
                           ? 0.0f
                           : static_cast<float>(std::cos(o.max_slope_deg * std::numbers::pi / 180));
+  mapping::MapSettings map_settings;
+  map_settings.grid = *grid;
+  mapping::RangeSensor range;
+  range.camera = calibration->camera;
+  range.radial = tof;
+  range.offsets = std::move(offsets);
+  range.near = near;
+  range.far = far;
+  range.filters = filters;
+  map_settings.ranges = {std::move(range)};
+  map_settings.cumulative = o.cumulative;
+  if (o.median < 0 || o.median > 2) {
+    spdlog::error("map depth: --median must be 0, 1 or 2");
+    return 2;
+  }
+  map_settings.median_radius = static_cast<std::uint32_t>(o.median);
+  map_settings.median_min_known = o.median == 1 ? 5u : (o.median == 2 ? 13u : 0u);
+  map_settings.device = o.device;
+  auto maps = mapping::create_map_builder("vulkan", map_settings);
+  if (!maps) {
+    spdlog::error("map depth: {}", maps.message());
+    return 1;
+  }
+  mapping::MapBuilder& map_builder = **maps;
   // The output folder first, so an unwritable one fails before any work.
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
@@ -228,51 +219,37 @@ int run_map_depth(const MapDepthOptions& o) {
       ++skipped;
       continue;
     }
-    const Pose& T_world_sensor = *frame.T_world_sensor;
-    Status s = rec->begin();
-    if (s) {
-      // The scatter-max fused into the point kernel's dispatch.
-      s = points->record(*rec, depth->metres, offsets, T_world_sensor, near, far, filters,
-                         *frame.body, &*scatter);
-    }
-    if (s) s = merge->record(*rec, frame.index, o.cumulative);
-    if (s && ply) s = rec->download(points->points());
-    if (!s) {
+    const mapping::RangeInput input{0, depth->metres, *frame.T_world_sensor};
+    mapping::MapFrame map_frame;
+    map_frame.index = frame.index;
+    map_frame.body = *frame.body;
+    map_frame.ranges = {&input, 1};
+    mapping::MapRequest want;
+    want.points = ply.has_value();
+    if (Status s = map_builder.update(map_frame, want); !s) {
       spdlog::warn("frame {}: {}; skipped", frame.index, s.message());
       ++skipped;
-      (void)rec->submit_and_wait();  // closes the frame's command buffer; nothing was recorded
       continue;
     }
-    auto stats = rec->submit_and_wait();
-    if (!stats) {
-      spdlog::error("frame {}: {}", frame.index, stats.message());
-      return 1;
-    }
-    bytes_up = stats->bytes_host_to_device;
+    bytes_up = map_builder.last_frame().bytes_host_to_device;
     ++merged;
     if (ply) {
-      const auto bytes = points->points().host_bytes();
-      const std::span<const std::array<float, 4>> world(
-          reinterpret_cast<const std::array<float, 4>*>(bytes.data()), points->pixels());
-      if (auto written = ply->append(world); !written) {
+      if (auto written = ply->append(map_builder.outputs().points[0]); !written) {
         spdlog::error("{}", written.message());
         return 1;
       }
     }
   }
   // The median (or the raw map) comes back once, at the end: the map stays on the device.
-  Status s = rec->begin();
-  if (s && o.median > 0)
-    s = median->record(*rec, static_cast<std::uint32_t>(o.median), o.median == 1 ? 5u : 13u);
-  if (s) s = o.median > 0 ? median->record_download(*rec) : map->record_download(*rec);
-  if (s) s = map->record_download(*rec);
-  if (!s || !rec->submit_and_wait()) {
-    spdlog::error("map depth: the map could not be read back");
+  mapping::MapRequest want;
+  want.heights = true;
+  if (Status s = map_builder.fetch(want); !s) {
+    spdlog::error("map depth: the map could not be read back: {}", s.message());
     return 1;
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const HeightMap heights = o.median > 0 ? median->read_filtered() : map->read_heights();
+  const HeightMap& heights = map_builder.outputs().heights;
   std::size_t known = 0;
   for (float h : heights.height) known += std::isfinite(h) ? 1 : 0;
   if (ply) {
@@ -292,7 +269,7 @@ int run_map_depth(const MapDepthOptions& o) {
       "%zu frames merged, %zu skipped, %.1f ms per frame on %s; %llu bytes up per frame; %zu of "
       "%zu cells known\n"
       "wrote %s%s\n",
-      merged, skipped, merged ? 1000.0 * seconds / merged : 0.0, ctx->device_label().c_str(),
+      merged, skipped, merged ? 1000.0 * seconds / merged : 0.0, map_builder.label().c_str(),
       static_cast<unsigned long long>(bytes_up), known, heights.height.size(), yaml.c_str(),
       ply ? (" and " + std::to_string(ply->count()) + " points as PLY").c_str() : "");
   return merged > 0 ? 0 : 1;

@@ -3,11 +3,11 @@
 #include <span>
 #include <string>
 
+#include "base/result.h"
 #include "core/calibration_file.h"
 #include "core/depth_image.h"
 #include "core/grid_spec.h"
 #include "core/occupancy_grid.h"
-#include "core/result.h"
 #include "core/robot_body.h"
 #include "core/robot_model.h"
 #include "localize/overhead.h"

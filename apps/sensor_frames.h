@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/calibration_file.h"
 #include "core/recording.h"
-#include "core/result.h"
 #include "core/robot_body.h"
 #include "core/robot_model.h"
 #include "localize/pose_history.h"

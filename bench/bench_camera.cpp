@@ -21,9 +21,7 @@
 #include "bench/warp_scene.h"
 #include "core/blobs.h"
 #include "core/colour_classes.h"
-#include "kernels/camera_path.h"
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/warp_ground.h"
+#include "mapping/map_builder.h"
 #include "reference/camera_path.h"
 #include "reference/warp_ground.h"
 #include "runtime/frame.h"
@@ -100,59 +98,59 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
   }
   const WarpScene& s = cached_warp_scene(cells);
   if (!check_warp_scene(state, s)) return;
-  const auto classes = patch_classes();
-  auto mosaic = kernels::DeviceFloorMosaic::create(*ctx, s.grid, classes);
-  auto rec = vk::FrameRecorder::create(*ctx);
-  if (!mosaic || !rec) {
-    state.SkipWithError("device buffers could not be created");
+  mapping::MapSettings settings;
+  settings.grid = s.grid;
+  settings.classes = patch_classes();
+  settings.cameras = {mapping::CameraSensor{s.camera}};
+  settings.open_x = settings.open_y = kOpen;
+  auto maps = mapping::create_vulkan_map_builder(*ctx, settings);
+  if (!maps) {
+    state.SkipWithError(maps.message().c_str());
     return;
   }
-  auto warp = kernels::WarpGroundKernel::create(*ctx, s.camera, *mosaic);
-  kernels::SegmentationOptions options;
-  options.open_x = options.open_y = kOpen;
-  auto seg = kernels::SegmentationKernels::create(*ctx, *mosaic, s.grid, options);
-  if (!warp || !seg) {
-    state.SkipWithError((!warp ? warp.message() : seg.message()).c_str());
-    return;
-  }
+  mapping::MapBuilder& builder = **maps;
+  // The packed obstacle mask comes back each frame (with the occupancy grid, which the
+  // segmentation downloads with it), for the blobs.
+  mapping::MapRequest want;
+  want.obstacles = true;
+  const mapping::CameraInput input{0, s.image, s.T_world_cam};
+  mapping::MapFrame frame;
+  frame.images = {&input, 1};
   // Verify (and pay the JIT): the mask against the reference's (the warp's colours may differ
   // by one level, which moves a few boundary cells).
-  bool ok = rec->begin().ok() && mosaic->record_clear(*rec).ok() &&
-            warp->record(*rec, s.image, s.T_world_cam, 1).ok() && seg->record(*rec).ok() &&
-            seg->record_download(*rec).ok() && rec->submit_and_wait().ok();
+  frame.index = 1;
+  const bool ok = builder.update(frame, want).ok();
   FloorMosaic ref_mosaic = FloorMosaic::blank(s.grid);
-  const ReferenceOutput ref = reference_frame(s, classes, ref_mosaic, 1);
-  const double agree = ok ? mask_agreement(seg->mask(), ref.mask) : 0.0;
+  const ReferenceOutput ref = reference_frame(s, settings.classes, ref_mosaic, 1);
+  const double agree =
+      ok ? mask_agreement(mapping::obstacle_cells(builder.outputs().obstacle_words, s.grid),
+                          ref.mask)
+         : 0.0;
   if (agree < 0.999) {
     state.SkipWithError(
         ("kernel mask disagrees with the reference: " + std::to_string(agree)).c_str());
     return;
   }
-  std::uint32_t frame = 2, blobs = 0;
+  std::uint32_t blobs = 0;
+  frame.index = 2;
   double gpu_ms = 0;
   std::uint64_t up = 0, down = 0;
   std::map<std::string, double> stage_ms;
   for (auto _ : state) {
-    Status st = rec->begin();
-    if (st) st = warp->record(*rec, s.image, s.T_world_cam, frame++);
-    if (st) st = seg->record(*rec);
-    if (st) st = seg->record_download(*rec);
-    if (!st) {
+    if (Status st = builder.update(frame, want); !st) {
       state.SkipWithError(st.message().c_str());
       break;
     }
-    auto stats = rec->submit_and_wait();
-    if (!stats) {
-      state.SkipWithError(stats.message().c_str());
-      break;
-    }
+    ++frame.index;
     // Labelled from the packed mask as the device holds it: runs, not cells.
-    const auto runs = label_packed_runs(seg->mask_words(), s.grid.width, s.grid.height, blobs);
+    const auto runs =
+        label_packed_runs(builder.outputs().obstacle_words, s.grid.width, s.grid.height, blobs);
     benchmark::DoNotOptimize(blob_moments(runs, blobs, s.grid).data());
-    gpu_ms += stats->gpu_ms;
-    for (const auto& d : stats->dispatches) stage_ms[d.label] += d.gpu_ms;
-    up = stats->bytes_host_to_device;
-    down = stats->bytes_device_to_host;
+    const vk::FrameStats& stats = builder.last_frame();
+    gpu_ms += stats.gpu_ms;
+    for (const auto& d : stats.dispatches) stage_ms[d.label] += d.gpu_ms;
+    up = stats.bytes_host_to_device;
+    down = stats.bytes_device_to_host;
   }
   state.counters["blobs"] = blobs;
   state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);

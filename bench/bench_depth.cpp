@@ -17,6 +17,7 @@
 #include "core/robot_model.h"
 #include "kernels/depth_points.h"
 #include "kernels/height_map.h"
+#include "mapping/map_builder.h"
 #include "reference/depth_points.h"
 #include "reference/height_map_ops.h"
 #include "runtime/frame.h"
@@ -210,30 +211,55 @@ PointFilters path_filters(const std::string& sensor) {
   return filters;
 }
 
+// The builder of a depth_path benchmark: the sensor's frame into its grid, as `stepmap map depth`
+// sets it up (no median per frame: the map comes back once, at the end).
+mapping::MapSettings path_settings(const std::string& sensor, const DepthFrame& f,
+                                   const GridSpec& grid) {
+  mapping::MapSettings settings;
+  settings.grid = grid;
+  mapping::RangeSensor range;
+  range.camera = f.camera;
+  range.radial = sensor == "sr2";
+  range.near = 0.3f;
+  range.far = 7.5f;
+  range.filters = path_filters(sensor);
+  settings.ranges = {range};
+  settings.median_radius = 0;
+  settings.median_min_known = 0;
+  return settings;
+}
+
+// Skips the benchmark unless 95 % of the frame's points land on its grid.
+bool check_on_grid(benchmark::State& state, const std::string& sensor, const DepthFrame& f,
+                   const GridSpec& grid, std::vector<reference::Point4>& points) {
+  reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, points,
+                          path_filters(sensor), f.camera.width);
+  if (share_on_grid(points, grid) >= 0.95) return true;
+  state.SkipWithError(
+      ("only " + std::to_string(share_on_grid(points, grid)) + " of the points land on the grid")
+          .c_str());
+  return false;
+}
+
 void path_reference(benchmark::State& state, std::string sensor, std::string grid_name) {
   const DepthFrame& f = depth_frame(sensor);
   const GridSpec grid = path_grid(f, grid_name);
-  const PointFilters filters = path_filters(sensor);
   std::vector<reference::Point4> points;
-  reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, points, filters,
-                          f.camera.width);
-  if (share_on_grid(points, grid) < 0.95) {
-    state.SkipWithError(
-        ("only " + std::to_string(share_on_grid(points, grid)) + " of the points land on the grid")
-            .c_str());
+  if (!check_on_grid(state, sensor, f, grid, points)) return;
+  auto maps = mapping::create_map_builder("reference", path_settings(sensor, f, grid));
+  if (!maps) {
+    state.SkipWithError(maps.message().c_str());
     return;
   }
-  reference::HeightLayers map{std::vector<float>(grid.cell_count(), std::nanf("")),
-                              std::vector<std::uint32_t>(grid.cell_count(), 0),
-                              std::vector<std::uint32_t>(grid.cell_count(), 0xFFFFFFFFu)};
-  std::vector<std::uint32_t> heights, counts;
-  std::uint32_t frame = 0;
+  const mapping::RangeInput input{0, f.depth, f.T_world_cam};
+  mapping::MapFrame frame;
+  frame.ranges = {&input, 1};
   for (auto _ : state) {
-    reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, points, filters,
-                            f.camera.width);
-    reference::scatter_max_heights(points, grid, heights, counts);
-    reference::merge_heights(heights, counts, frame++, false, map);
-    benchmark::DoNotOptimize(map.height.data());
+    if (Status st = (*maps)->update(frame); !st) {
+      state.SkipWithError(st.message().c_str());
+      break;
+    }
+    ++frame.index;
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * f.depth.size()));
   state.SetLabel("cpu, 1 thread");
@@ -248,84 +274,64 @@ void path_vulkan(benchmark::State& state, std::string sensor, std::string grid_n
   }
   const DepthFrame& f = depth_frame(sensor);
   const GridSpec grid = path_grid(f, grid_name);
-  const PointFilters filters = path_filters(sensor);
   std::vector<reference::Point4> expected;
-  reference::depth_points(f.depth, f.rays, {}, f.T_world_cam, 0.3f, 7.5f, expected, filters,
-                          f.camera.width);
-  if (share_on_grid(expected, grid) < 0.95) {
-    state.SkipWithError(("only " + std::to_string(share_on_grid(expected, grid)) +
-                         " of the points land on the grid")
-                            .c_str());
+  if (!check_on_grid(state, sensor, f, grid, expected)) return;
+  auto maps = mapping::create_vulkan_map_builder(*ctx, path_settings(sensor, f, grid));
+  if (!maps) {
+    state.SkipWithError(maps.message().c_str());
     return;
   }
-  auto points = kernels::DepthPointsKernel::create(*ctx, f.rays, f.camera.width);
-  if (!points) {
-    state.SkipWithError(points.message().c_str());
-    return;
-  }
-  auto scatter = kernels::ScatterMaxKernel::create(*ctx, grid, points->points(), points->pixels());
-  auto map = kernels::DeviceHeightMap::create(*ctx, grid);
-  if (!scatter || !map) {
-    state.SkipWithError("device buffers could not be created");
-    return;
-  }
-  auto merge = kernels::MergeHeightsKernel::create(*ctx, *scatter, *map);
-  auto rec = vk::FrameRecorder::create(*ctx);
-  if (!merge || !rec) {
-    state.SkipWithError("kernels could not be created");
-    return;
-  }
-  // Verify once (and pay the JIT): the frame's height grid bit-exact against the reference's
-  // scatter of the kernel's own points, and the valid points the same as the reference's but for
-  // the pixels at the steep threshold (under 0.5 %).
-  bool ok =
-      rec->begin().ok() && map->record_clear(*rec).ok() &&
-      points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, filters, {}, &*scatter).ok() &&
-      merge->record(*rec, 0, false).ok() && rec->download(points->points()).ok() &&
-      scatter->record_download(*rec).ok() && rec->submit_and_wait().ok();
+  mapping::MapBuilder& builder = **maps;
+  const mapping::RangeInput input{0, f.depth, f.T_world_cam};
+  mapping::MapFrame frame;
+  frame.ranges = {&input, 1};
+  // Verify once (and pay the JIT): the map after one frame bit-exact against the reference's
+  // scatter and merge of the kernel's own points, and the valid points the same as the
+  // reference's but for the pixels at the steep threshold (under 0.5 %).
+  mapping::MapRequest want;
+  want.points = want.heights = true;
+  bool ok = builder.update(frame, want).ok();
   if (ok) {
-    std::vector<reference::Point4> kernel_points(points->pixels());
-    std::memcpy(kernel_points.data(), points->points().host_bytes().data(),
-                kernel_points.size() * 16);
+    const auto& kernel_points = builder.outputs().points[0];
     std::size_t differ = 0;
     for (std::size_t i = 0; i < expected.size(); ++i)
       differ += (kernel_points[i][3] != 0) != (expected[i][3] != 0);
     std::vector<std::uint32_t> heights, counts;
     reference::scatter_max_heights(kernel_points, grid, heights, counts);
-    const std::vector<std::uint32_t> kernel_heights = scatter->heights();
+    reference::HeightLayers map{std::vector<float>(grid.cell_count(), std::nanf("")),
+                                std::vector<std::uint32_t>(grid.cell_count(), 0),
+                                std::vector<std::uint32_t>(grid.cell_count(), kNeverSeen)};
+    reference::merge_heights(heights, counts, 0, false, map);
+    const std::vector<float>& kernel_heights = builder.outputs().heights.height;
     ok = differ * 200 <= expected.size() &&
-         std::equal(heights.begin(), heights.end(), kernel_heights.begin());
+         std::memcmp(map.height.data(), kernel_heights.data(), map.height.size() * 4) == 0;
   }
   if (!ok) {
     state.SkipWithError("kernel output disagrees with the reference");
     return;
   }
   double gpu_ms = 0;
-  std::uint32_t frame = 1;
+  frame.index = 1;
   std::uint64_t bytes_up = 0, bytes_down = 0;
   for (auto _ : state) {
-    Status st = rec->begin();
-    if (st)
-      st = points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, filters, {}, &*scatter);
-    if (st) st = merge->record(*rec, frame++, false);
-    if (!st) {
+    if (Status st = builder.update(frame); !st) {
       state.SkipWithError(st.message().c_str());
       break;
     }
-    auto stats = rec->submit_and_wait();
-    if (!stats) {
-      state.SkipWithError(stats.message().c_str());
-      break;
-    }
-    gpu_ms += stats->gpu_ms;
-    bytes_up = stats->bytes_host_to_device;
-    bytes_down = stats->bytes_device_to_host;
+    ++frame.index;
+    const vk::FrameStats& stats = builder.last_frame();
+    gpu_ms += stats.gpu_ms;
+    bytes_up = stats.bytes_host_to_device;
+    bytes_down = stats.bytes_device_to_host;
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * f.depth.size()));
   state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
   state.counters["bytes_up"] = static_cast<double>(bytes_up);
   state.counters["bytes_down"] = static_cast<double>(bytes_down);
-  state.SetLabel(ctx->device_label() + ", " + std::string(vk::to_string(scatter->path())));
+  // The atomic path the builder's scatter takes (ScatterRequest::Auto).
+  const auto path = vk::choose_scatter_path(ctx->snapshot(), vk::ScatterRequest::Auto);
+  state.SetLabel(ctx->device_label() + ", " +
+                 std::string(path ? vk::to_string(*path) : std::string_view("?")));
 }
 
 }  // namespace

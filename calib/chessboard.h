@@ -7,10 +7,10 @@
 #include <string_view>
 #include <vector>
 
+#include "base/result.h"
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/pose.h"
-#include "core/result.h"
 
 namespace stepmap::calib {
 

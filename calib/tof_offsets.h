@@ -6,9 +6,9 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "base/result.h"
 #include "core/camera.h"
 #include "core/depth_image.h"
-#include "core/result.h"
 
 namespace stepmap::calib {
 

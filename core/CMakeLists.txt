@@ -20,5 +20,5 @@ add_library(stepmap_core
   robot_body.cpp
   recording.cpp
   robot_model.cpp)
-target_link_libraries(stepmap_core PUBLIC stepmap_options Eigen3::Eigen
+target_link_libraries(stepmap_core PUBLIC stepmap_base Eigen3::Eigen
                       PRIVATE opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp)

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/camera.h"
 #include "core/pose.h"
-#include "core/result.h"
 
 namespace stepmap {
 

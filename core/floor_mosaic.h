@@ -10,8 +10,6 @@
 
 namespace stepmap {
 
-inline constexpr std::uint32_t kNeverSeen = std::numeric_limits<std::uint32_t>::max();
-
 struct FloorMosaic {
   GridSpec grid{};
   std::vector<std::uint32_t> rgba;       // pack_rgba per cell, 0 where never seen

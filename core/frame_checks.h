@@ -4,11 +4,11 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "base/result.h"
 #include "core/camera.h"
 #include "core/grid_spec.h"
 #include "core/image.h"
 #include "core/pose.h"
-#include "core/result.h"
 
 namespace stepmap {
 

@@ -5,13 +5,18 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "core/result.h"
+#include "base/result.h"
 
 namespace stepmap {
+
+// The stamp of a cell no frame has seen, in every last-seen layer (the mosaic's, the height
+// map's): frame indices count up from 0, so it is never a frame's.
+inline constexpr std::uint32_t kNeverSeen = std::numeric_limits<std::uint32_t>::max();
 
 struct GridSpec {
   double x0 = 0.0;           // world x of cell (0, 0)'s lower-left corner [m]

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/grid_spec.h"
-#include "core/result.h"
 
 namespace stepmap {
 

@@ -2,8 +2,8 @@
 // Image files: PNG (and anything else OpenCV's imgcodecs reads) to and from RGB8 in memory.
 #include <string>
 
+#include "base/result.h"
 #include "core/image.h"
-#include "core/result.h"
 
 namespace stepmap {
 

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/pose.h"
-#include "core/result.h"
 
 namespace stepmap {
 

@@ -25,6 +25,14 @@ Result<T> field(const YAML::Node& root, const char* key, const std::string& path
 
 }  // namespace
 
+OccupancyGrid occupancy_from_values(const GridSpec& grid,
+                                    const std::vector<std::uint32_t>& values) {
+  OccupancyGrid g = OccupancyGrid::filled(grid, kOccUnknown);
+  for (std::size_t i = 0; i < values.size() && i < g.cells.size(); ++i)
+    g.cells[i] = values[i] == 100 ? kOccOccupied : (values[i] == 0 ? kOccFree : kOccUnknown);
+  return g;
+}
+
 Result<OccupancyGrid> read_occupancy_map(const std::string& yaml_path) {
   YAML::Node root;
   try {

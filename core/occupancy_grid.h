@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/grid_spec.h"
-#include "core/result.h"
 
 namespace stepmap {
 
@@ -25,6 +25,10 @@ struct OccupancyGrid {
   std::int8_t at(std::uint32_t i, std::uint32_t j) const { return cells[grid.index(i, j)]; }
   std::int8_t& at(std::uint32_t i, std::uint32_t j) { return cells[grid.index(i, j)]; }
 };
+
+// The grid of the camera path's occupancy values (100 occupied, 0 free, anything else unknown;
+// the kernels and the reference write 255 for unknown), a value a cell of `grid`.
+OccupancyGrid occupancy_from_values(const GridSpec& grid, const std::vector<std::uint32_t>& values);
 
 // Reads a map_server map: the YAML (`image`, `resolution`, `origin: [x, y, yaw]`, `negate`,
 // `occupied_thresh`, `free_thresh`, optional `mode: trinary`) and the image it names, relative to

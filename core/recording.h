@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/mocap.h"
 #include "core/mocap_body.h"
 #include "core/pose.h"
-#include "core/result.h"
 
 namespace stepmap {
 

@@ -10,10 +10,10 @@
 
 #include <Eigen/Core>
 
+#include "base/result.h"
 #include "core/kinematics.h"
 #include "core/pose.h"
 #include "core/recording.h"
-#include "core/result.h"
 #include "core/robot_model.h"
 
 namespace stepmap {

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/kinematics.h"
-#include "core/result.h"
 
 namespace stepmap {
 

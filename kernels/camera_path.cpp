@@ -177,6 +177,7 @@ Status SegmentationKernels::record(vk::FrameRecorder& frame, std::span<const Bod
     // Fixed for the kernels' life: uploaded with the first frame.
     STEPMAP_TRY(frame.upload(cover_, std::as_bytes(std::span(cover_words_))));
     tables_uploaded_ = true;
+    frame.on_discard([this] { tables_uploaded_ = false; });
   }
   if (!body.empty()) {
     const auto packed = pack_body_boxes(body, options_.body_margin);
@@ -234,12 +235,7 @@ std::vector<std::uint32_t> SegmentationKernels::occupancy_values() {
 }
 
 OccupancyGrid SegmentationKernels::occupancy() {
-  const std::vector<std::uint32_t> v = occupancy_values();
-  OccupancyGrid g = OccupancyGrid::filled(occupancy_grid_, kOccUnknown);
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    g.cells[i] = v[i] == 100 ? kOccOccupied : (v[i] == 0 ? kOccFree : kOccUnknown);
-  }
-  return g;
+  return occupancy_from_values(occupancy_grid_, occupancy_values());
 }
 
 }  // namespace stepmap::kernels

@@ -9,10 +9,10 @@
 #include <span>
 #include <vector>
 
+#include "base/result.h"
 #include "core/colour_classes.h"
 #include "core/grid_spec.h"
 #include "core/occupancy_grid.h"
-#include "core/result.h"
 #include "core/robot_body.h"
 #include "kernels/device_floor_mosaic.h"
 #include "runtime/buffer.h"

@@ -224,6 +224,7 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
   if (!rays_uploaded_) {
     STEPMAP_TRY(frame.upload(rays_, std::as_bytes(std::span(ray_table_))));
     rays_uploaded_ = true;
+    frame.on_discard([this] { rays_uploaded_ = false; });
   }
   STEPMAP_TRY(frame.upload(depth_, std::as_bytes(depth)));
   if (!offsets.empty()) STEPMAP_TRY(frame.upload(offsets_, std::as_bytes(offsets)));

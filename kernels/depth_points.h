@@ -8,10 +8,10 @@
 #include <span>
 #include <vector>
 
+#include "base/result.h"
 #include "core/depth_rays.h"
 #include "core/grid_spec.h"
 #include "core/pose.h"
-#include "core/result.h"
 #include "core/robot_body.h"
 #include "runtime/buffer.h"
 #include "runtime/capabilities.h"

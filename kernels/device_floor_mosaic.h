@@ -7,9 +7,9 @@
 #include <span>
 #include <vector>
 
+#include "base/result.h"
 #include "core/colour_classes.h"
 #include "core/floor_mosaic.h"
-#include "core/result.h"
 #include "runtime/buffer.h"
 #include "runtime/frame.h"
 #include "shaders/layouts/camera_path.h"

@@ -40,7 +40,7 @@ Result<DeviceHeightMap> DeviceHeightMap::create(const vk::Context& ctx, const Gr
 Status DeviceHeightMap::record_clear(vk::FrameRecorder& frame) {
   STEPMAP_TRY(frame.fill(heights_, kQuietNaNBits));
   STEPMAP_TRY(frame.fill(counts_, 0u));
-  return frame.fill(last_seen_, kHeightNeverSeen);
+  return frame.fill(last_seen_, kNeverSeen);
 }
 
 Status DeviceHeightMap::record_download(vk::FrameRecorder& frame) {
@@ -94,7 +94,7 @@ Result<MergeHeightsKernel> MergeHeightsKernel::create(const vk::Context& ctx,
 
 Status MergeHeightsKernel::record(vk::FrameRecorder& frame, std::uint32_t frame_index,
                                   bool cumulative_max) {
-  if (frame_index == kHeightNeverSeen)
+  if (frame_index == kNeverSeen)
     return make_error("merge heights: frame index 0xFFFFFFFF is reserved");
   const layouts::MergeHeightsPush push{
       {cells_, frame_index, cumulative_max ? 1u : 0u, native_float_ ? 1u : 0u}};

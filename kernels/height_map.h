@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "base/result.h"
 #include "core/grid_spec.h"
 #include "core/height_map.h"
-#include "core/result.h"
 #include "kernels/depth_points.h"
 #include "runtime/buffer.h"
 #include "runtime/frame.h"
@@ -16,8 +16,6 @@
 #include "shaders/layouts/height_map.h"
 
 namespace stepmap::kernels {
-
-inline constexpr std::uint32_t kHeightNeverSeen = 0xFFFFFFFFu;
 
 class DeviceHeightMap {
  public:

@@ -187,6 +187,7 @@ Status WarpGroundKernel::record(vk::FrameRecorder& frame, const ImageRGB8View& i
   if (occluders.empty() && !occluders_cleared_) {
     STEPMAP_TRY(frame.fill(occluders_, 0u));
     occluders_cleared_ = true;
+    frame.on_discard([this] { occluders_cleared_ = false; });
   } else if (!occluders.empty()) {
     const Eigen::Vector3d c = T_world_cam.translation();
     std::vector<layouts::vec4> words = {

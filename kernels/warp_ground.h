@@ -5,11 +5,11 @@
 #include <optional>
 #include <span>
 
+#include "base/result.h"
 #include "core/camera.h"
 #include "core/grid_spec.h"
 #include "core/image.h"
 #include "core/pose.h"
-#include "core/result.h"
 #include "core/robot_body.h"
 #include "kernels/device_floor_mosaic.h"
 #include "runtime/buffer.h"

@@ -20,10 +20,10 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/pose.h"
-#include "core/result.h"
 #include "core/robot_body.h"
 
 namespace stepmap::localize {

@@ -20,11 +20,11 @@
 
 #include <Eigen/Core>
 
+#include "base/result.h"
 #include "core/camera.h"
 #include "core/colour_classes.h"
 #include "core/image.h"
 #include "core/pose.h"
-#include "core/result.h"
 
 namespace stepmap::localize {
 

@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/camera.h"
 #include "core/colour_classes.h"
 #include "core/image.h"
 #include "core/kinematics.h"
 #include "core/pose.h"
-#include "core/result.h"
 
 namespace stepmap::localize {
 

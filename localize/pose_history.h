@@ -10,8 +10,8 @@
 #include <span>
 #include <vector>
 
+#include "base/result.h"
 #include "core/pose.h"
-#include "core/result.h"
 
 namespace stepmap::localize {
 

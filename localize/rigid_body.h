@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/mocap.h"
 #include "core/mocap_body.h"
 #include "core/pose.h"
-#include "core/result.h"
 
 namespace stepmap::localize {
 

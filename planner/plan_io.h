@@ -3,8 +3,8 @@
 // status) and a PNG drawing of the plan on the map.
 #include <string>
 
+#include "base/result.h"
 #include "core/image.h"
-#include "core/result.h"
 #include "core/robot_model.h"
 #include "planner/planner.h"
 #include "planner/terrain.h"

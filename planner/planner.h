@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "core/result.h"
+#include "base/result.h"
 #include "core/robot_model.h"
 #include "planner/distance_field.h"
 #include "planner/footstep.h"

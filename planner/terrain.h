@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "base/result.h"
 #include "core/height_map.h"
 #include "core/occupancy_grid.h"
-#include "core/result.h"
 #include "core/robot_model.h"
 #include "planner/footstep.h"
 #include "planner/geometry.h"

@@ -5,11 +5,11 @@
 #include <cstdint>
 #include <span>
 
+#include "base/result.h"
 #include "core/camera.h"
 #include "core/floor_mosaic.h"
 #include "core/image.h"
 #include "core/pose.h"
-#include "core/result.h"
 #include "core/robot_body.h"
 
 namespace stepmap::reference {

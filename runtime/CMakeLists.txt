@@ -5,7 +5,7 @@ add_library(stepmap_runtime
   context.cpp
   frame.cpp
   pipeline.cpp)
-target_link_libraries(stepmap_runtime PUBLIC stepmap_options Vulkan::Vulkan)
+target_link_libraries(stepmap_runtime PUBLIC stepmap_base Vulkan::Vulkan)
 # Vulkan structs are initialised as `VkFooInfo info{VK_STRUCTURE_TYPE_FOO_INFO};`: the language
 # zero-initialises the remaining members, which is exactly what Vulkan wants, so this warning
 # would flag the idiom on every struct.

@@ -11,7 +11,7 @@
 #include <span>
 #include <vector>
 
-#include "core/result.h"
+#include "base/result.h"
 #include "runtime/capabilities.h"
 #include "runtime/handle.h"
 

@@ -56,7 +56,20 @@ Status FrameRecorder::begin() {
   recording_ = true;
   last_stage_ = Stage::None;
   stats_ = FrameStats{};
+  undo_.clear();
   return ok_status();
+}
+
+void FrameRecorder::discard() {
+  if (!recording_) return;
+  recording_ = false;
+  (void)vkResetCommandBuffer(cmd_, 0);
+  for (auto it = undo_.rbegin(); it != undo_.rend(); ++it) (*it)();
+  undo_.clear();
+}
+
+void FrameRecorder::on_discard(std::function<void()> undo) {
+  if (recording_) undo_.push_back(std::move(undo));
 }
 
 void FrameRecorder::barrier_to(Stage next) {
@@ -166,6 +179,7 @@ Status FrameRecorder::download(StorageBuffer& src) {
 Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
   if (!recording_) return make_error("FrameRecorder::submit_and_wait without begin()");
   recording_ = false;
+  undo_.clear();
   if (last_stage_ != Stage::None) {
     // Makes device writes (shader or transfer) visible to host reads of mapped memory.
     VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};

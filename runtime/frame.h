@@ -3,7 +3,8 @@
 // the barriers between them, submits it once and waits. GPU time per dispatch comes from
 // timestamp queries when the queue has them. One frame is in flight at a time: host writes into
 // mapped memory happen when `upload` is called, which is safe because the previous submit has
-// been waited for.
+// been waited for. A frame can also be discarded unsubmitted: none of its recorded work runs, so
+// whatever a stage refused mid-frame leaves every device buffer as it was.
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
@@ -12,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "core/result.h"
+#include "base/result.h"
 #include "runtime/handle.h"
 
 namespace stepmap::vk {
@@ -58,6 +59,14 @@ class FrameRecorder {
   // Makes the whole of `src` readable through src.host_bytes() once submit_and_wait returns.
   Status download(StorageBuffer& src);
   Result<FrameStats> submit_and_wait(std::uint64_t timeout_ns = 10'000'000'000ull);
+  // Ends the frame without submitting it: nothing recorded since begin() runs, and the undo
+  // actions registered with on_discard run instead. Host writes already made into mapped
+  // memory by upload stay (they are inputs, read only by the discarded work). Safe to call when
+  // no frame is being recorded.
+  void discard();
+  // Registers what to undo on the host when this frame is discarded (say, a kernel's "uploaded"
+  // flag for a copy that will now never run); forgotten when the frame is submitted.
+  void on_discard(std::function<void()> undo);
 
   bool recording() const { return recording_; }
 
@@ -80,6 +89,7 @@ class FrameRecorder {
 
   bool recording_ = false;
   Stage last_stage_ = Stage::None;
+  std::vector<std::function<void()>> undo_;
   FrameStats stats_{};
 };
 

@@ -7,10 +7,10 @@
 #include <array>
 #include <cstdint>
 
+#include "base/result.h"
 #include "core/image.h"
 #include "core/kinematics.h"
 #include "core/pose.h"
-#include "core/result.h"
 #include "core/robot_model.h"
 #include "sim/scene.h"
 #include "sim/sensors.h"

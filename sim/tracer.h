@@ -9,7 +9,7 @@
 #include <memory>
 #include <span>
 
-#include "core/result.h"
+#include "base/result.h"
 #include "core/robot_body.h"
 #include "sim/parallel.h"
 #include "sim/scene.h"

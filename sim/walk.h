@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "base/result.h"
 #include "core/pose.h"
-#include "core/result.h"
 #include "core/robot_model.h"
 #include "sim/scene.h"
 

@@ -100,3 +100,9 @@ stepmap_test(test_loop test_loop.cpp LONG "DemoBackends.*")
 target_compile_definitions(test_loop PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_loop PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_loop stepmap)
+stepmap_test(test_mapping test_mapping.cpp)
+target_link_libraries(test_mapping PRIVATE stepmap_mapping)
+
+# The layering of scripts/layers.txt holds on the tree, and its check catches planted violations.
+find_program(STEPMAP_PYTHON3 python3 REQUIRED)
+add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/tests/layering_test.sh)

@@ -485,10 +485,9 @@ TEST_P(DepthScatterPath, MergeAndMedianMatchTheReferenceExactly) {
     ASSERT_TRUE(merge.ok()) << merge.message();
     ASSERT_TRUE(median.ok()) << median.message();
     const bool cumulative = rng.uniform() < 0.5;
-    reference::HeightLayers expected{
-        std::vector<float>(grid.cell_count(), kNaN),
-        std::vector<std::uint32_t>(grid.cell_count(), 0),
-        std::vector<std::uint32_t>(grid.cell_count(), kernels::kHeightNeverSeen)};
+    reference::HeightLayers expected{std::vector<float>(grid.cell_count(), kNaN),
+                                     std::vector<std::uint32_t>(grid.cell_count(), 0),
+                                     std::vector<std::uint32_t>(grid.cell_count(), kNeverSeen)};
     auto rec = vk::FrameRecorder::create(c);
     ASSERT_TRUE(rec.ok() && rec->begin().ok());
     ASSERT_TRUE(map->record_clear(*rec).ok());

@@ -94,6 +94,39 @@ TEST_F(Runtime, BufferOfZeroBytesIsAnError) {
   EXPECT_NE(b.message().find("size"), std::string::npos);
 }
 
+// A discarded frame runs none of its work, on mapped and on staged memory alike, and its undo
+// actions run in place of it; a frame after it records and submits as usual.
+TEST_F(Runtime, DiscardedFrameRunsNothing) {
+  for (vk::Context* c : {&ctx(), &staged_ctx()}) {
+    auto buffer = vk::StorageBuffer::create(*c, 64, vk::HostAccess::ReadWrite);
+    auto rec = vk::FrameRecorder::create(*c);
+    ASSERT_TRUE(buffer && rec);
+    ASSERT_TRUE(rec->begin());
+    ASSERT_TRUE(rec->fill(*buffer, 7u));
+    ASSERT_TRUE(rec->download(*buffer));
+    ASSERT_TRUE(rec->submit_and_wait());
+    ASSERT_EQ(buffer->read_words(16), std::vector<std::uint32_t>(16, 7u));
+
+    ASSERT_TRUE(rec->begin());
+    ASSERT_TRUE(rec->fill(*buffer, 9u));
+    int undone = 0;
+    rec->on_discard([&] { ++undone; });
+    rec->discard();
+    EXPECT_FALSE(rec->recording());
+    EXPECT_EQ(undone, 1);
+    EXPECT_FALSE(rec->submit_and_wait()) << "a discarded frame cannot be submitted";
+    rec->discard();  // nothing being recorded: no effect
+    EXPECT_EQ(undone, 1);
+
+    ASSERT_TRUE(rec->begin());
+    rec->on_discard([&] { ++undone; });
+    ASSERT_TRUE(rec->download(*buffer));
+    ASSERT_TRUE(rec->submit_and_wait());
+    EXPECT_EQ(buffer->read_words(16), std::vector<std::uint32_t>(16, 7u)) << "the fill ran";
+    EXPECT_EQ(undone, 1) << "a submitted frame's undo ran";
+  }
+}
+
 // No Vulkan driver at all: the program says which package to install and exits non-zero.
 TEST(NoDevice, StepmapNamesThePackageAndExitsNonZero) {
   const std::string cmd = std::string(

@@ -1,0 +1,118 @@
+#include "mapping/camera_path.h"
+
+#include "reference/camera_path.h"
+#include "reference/warp_ground.h"
+
+namespace stepmap::mapping {
+
+namespace {
+
+// A mask of one word a cell as core/blobs.h packs it: bit b of word w of row y is cell
+// (32 w + b, y), (width + 31) / 32 words a row.
+std::vector<std::uint32_t> pack_mask(const std::vector<std::uint32_t>& mask, const GridSpec& g) {
+  const std::uint32_t words_per_row = (g.width + 31) / 32;
+  std::vector<std::uint32_t> words(std::size_t{words_per_row} * g.height, 0u);
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      if (mask[g.index(i, j)] != 0)
+        words[std::size_t{j} * words_per_row + i / 32] |= 1u << (i % 32);
+    }
+  }
+  return words;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<VulkanCameraPath>> VulkanCameraPath::create(const vk::Context& ctx,
+                                                                   const MapSettings& s) {
+  std::unique_ptr<VulkanCameraPath> p(new VulkanCameraPath());
+  auto mosaic = kernels::DeviceFloorMosaic::create(ctx, s.grid, s.classes);
+  if (!mosaic) return mosaic.error();
+  p->mosaic_.emplace(std::move(*mosaic));
+  p->warps_.reserve(s.cameras.size());
+  for (const CameraSensor& camera : s.cameras) {
+    auto warp = kernels::WarpGroundKernel::create(ctx, camera.camera, *p->mosaic_);
+    if (!warp) return warp.error();
+    p->warps_.push_back(std::move(*warp));
+    p->margins_.push_back(camera.body_margin);
+  }
+  kernels::SegmentationOptions options;
+  options.open_x = s.open_x;
+  options.open_y = s.open_y;
+  auto segmentation =
+      kernels::SegmentationKernels::create(ctx, *p->mosaic_, s.occupancy_grid, options);
+  if (!segmentation) return segmentation.error();
+  p->segmentation_.emplace(std::move(*segmentation));
+  return p;
+}
+
+Status VulkanCameraPath::record_clear(vk::FrameRecorder& rec) {
+  return mosaic_->record_clear(rec);
+}
+
+Status VulkanCameraPath::record(vk::FrameRecorder& rec, const MapFrame& frame) {
+  if (frame.images.empty()) return ok_status();
+  for (const CameraInput& in : frame.images) {
+    STEPMAP_TRY(warps_[in.sensor].record(rec, in.image, in.T_world_sensor, frame.index, frame.body,
+                                         margins_[in.sensor]));
+  }
+  // The robot is handled by the warp (what it hides keeps its older colour), so no floor cell
+  // takes the robot's colours; the segmentation's footprint mask stays off: it would also clear a
+  // real obstacle the robot stands beside or on.
+  return segmentation_->record(rec);
+}
+
+Status VulkanCameraPath::record_download(vk::FrameRecorder& rec, const MapRequest& want) {
+  if (want.occupancy || want.obstacles || want.segments)
+    STEPMAP_TRY(segmentation_->record_download(rec, want.segments));
+  if (want.mosaic) STEPMAP_TRY(mosaic_->record_download(rec));
+  return ok_status();
+}
+
+void VulkanCameraPath::read(const MapRequest& want, MapOutputs& out) {
+  if (want.occupancy) out.occupancy = segmentation_->occupancy();
+  if (want.obstacles) out.obstacle_words = segmentation_->mask_words();
+  if (want.segments) out.segments = segmentation_->segment();
+  if (want.mosaic) out.mosaic = mosaic_->read();
+}
+
+ReferenceCameraPath::ReferenceCameraPath(const MapSettings& s)
+    : settings_(s),
+      mosaic_(FloorMosaic::blank(s.grid)),
+      segment_(s.grid.cell_count(), reference::kSegmentUnseen),
+      mask_(s.grid.cell_count(), 0u),
+      values_(s.occupancy_grid.cell_count(), 255u) {}
+
+Status ReferenceCameraPath::apply(const MapFrame& frame) {
+  if (frame.images.empty()) return ok_status();
+  const GridSpec& g = settings_.grid;
+  // The reference warp refuses a bad image without touching the mosaic it is given; with more
+  // than one image a copy takes them, so a refusal of the second leaves the first unapplied too.
+  FloorMosaic staged;
+  FloorMosaic* target = &mosaic_;
+  if (frame.images.size() > 1) {
+    staged = mosaic_;
+    target = &staged;
+  }
+  for (const CameraInput& in : frame.images) {
+    const CameraSensor& sensor = settings_.cameras[in.sensor];
+    STEPMAP_TRY(reference::warp_ground(in.image, sensor.camera, in.T_world_sensor, frame.index,
+                                       *target, frame.body, sensor.body_margin));
+  }
+  if (target == &staged) mosaic_ = std::move(staged);
+  segment_ =
+      reference::segment_floor(mosaic_.rgba, mosaic_.last_seen, g.width, g, settings_.classes);
+  mask_ =
+      reference::open_obstacles(segment_, g.width, g.height, settings_.open_x, settings_.open_y);
+  values_ = reference::occupancy_from_mask(mask_, segment_, g, settings_.occupancy_grid);
+  return ok_status();
+}
+
+void ReferenceCameraPath::read(const MapRequest& want, MapOutputs& out) const {
+  if (want.occupancy) out.occupancy = occupancy_from_values(settings_.occupancy_grid, values_);
+  if (want.obstacles) out.obstacle_words = pack_mask(mask_, settings_.grid);
+  if (want.segments) out.segments = segment_;
+  if (want.mosaic) out.mosaic = mosaic_;
+}
+
+}  // namespace stepmap::mapping

@@ -1,0 +1,257 @@
+// The map builder (mapping/map_builder.h): both backends keep a frame whole or leave every map
+// bit-identical, and they agree with each other on a synthetic scene whose truth is known: a
+// camera and a Z-depth sensor above a grey floor with a red square and a 10 cm platform.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mapping/map_builder.h"
+#include "vulkan_fixture.h"
+
+namespace stepmap {
+namespace {
+
+constexpr double kPlatform = 0.10;  // the platform's top [m]
+
+CameraModel test_camera() {
+  CameraModel c;
+  c.width = 160;
+  c.height = 120;
+  c.fx = c.fy = 120;
+  c.cx = 79.5;
+  c.cy = 59.5;
+  return c;
+}
+
+bool in_square(double x, double y) {  // the red square on the floor
+  return x > 0.55 && x < 0.75 && y > -0.15 && y < 0.05;
+}
+bool on_platform(double x, double y) {
+  return x > 0.85 && x < 1.05 && y > 0.05 && y < 0.25;
+}
+
+// The floor (z = 0, or the platform's top) where pixel (u, v) of `camera` at `T` looks, as the
+// ray's parameter along the unit-z ray (the Z-depth), or NaN where it does not reach the floor.
+double floor_depth(const CameraModel& c, const Pose& T, double u, double v, Eigen::Vector3d& hit) {
+  const Eigen::Vector3d d = T.linear() * Eigen::Vector3d((u - c.cx) / c.fx, (v - c.cy) / c.fy, 1);
+  const Eigen::Vector3d eye = T.translation();
+  if (d.z() >= -1e-6) return std::numeric_limits<double>::quiet_NaN();
+  double t = -eye.z() / d.z();
+  hit = eye + t * d;
+  if (on_platform(hit.x(), hit.y())) {
+    t = (kPlatform - eye.z()) / d.z();
+    hit = eye + t * d;
+  }
+  return t;
+}
+
+struct Scene {
+  CameraModel camera = test_camera();
+  Pose T_world_camera;
+  ImageRGB8 image;
+  std::vector<float> depth;
+};
+
+Scene make_scene() {
+  Scene s;
+  s.T_world_camera = *look_at(Eigen::Vector3d(0.1, 0.0, 1.0), Eigen::Vector3d(0.8, 0.05, 0.0));
+  s.image = ImageRGB8(s.camera.width, s.camera.height);
+  s.depth.assign(std::size_t{s.camera.width} * s.camera.height, 0.0f);
+  for (std::uint32_t v = 0; v < s.camera.height; ++v) {
+    for (std::uint32_t u = 0; u < s.camera.width; ++u) {
+      Eigen::Vector3d hit;
+      const double z = floor_depth(s.camera, s.T_world_camera, u, v, hit);
+      std::uint8_t* px = s.image.at(u, v);
+      const bool red = std::isfinite(z) && in_square(hit.x(), hit.y());
+      px[0] = red ? 200 : 128;
+      px[1] = red ? 30 : 128;
+      px[2] = red ? 30 : 128;
+      s.depth[std::size_t{v} * s.camera.width + u] = std::isfinite(z) ? static_cast<float>(z) : 0;
+    }
+  }
+  return s;
+}
+
+mapping::MapSettings test_settings() {
+  mapping::MapSettings m;
+  m.grid = *grid_from_extent(0.2, -0.6, 1.2, 1.2, 0.02);
+  ColourClass red;
+  red.name = "red";
+  red.lo = {60, 90, 190};
+  red.hi = {110, 140, 255};
+  m.classes = {red};
+  m.cameras = {mapping::CameraSensor{test_camera()}};
+  mapping::RangeSensor range;
+  range.camera = test_camera();
+  range.filters.steep_cos = std::cos(70.0 * M_PI / 180.0);
+  m.ranges = {range};
+  return m;
+}
+
+const mapping::MapRequest kAll{true, true, true, true, true, false};
+
+// Every map's bytes, in one comparable value.
+std::vector<std::uint8_t> snapshot(const mapping::MapOutputs& o) {
+  std::vector<std::uint8_t> bytes;
+  auto add = [&](const void* p, std::size_t n) {
+    const auto* b = static_cast<const std::uint8_t*>(p);
+    bytes.insert(bytes.end(), b, b + n);
+  };
+  add(o.occupancy.cells.data(), o.occupancy.cells.size());
+  add(o.obstacle_words.data(), o.obstacle_words.size() * 4);
+  add(o.segments.data(), o.segments.size() * 4);
+  add(o.heights.height.data(), o.heights.height.size() * 4);
+  add(o.mosaic.rgba.data(), o.mosaic.rgba.size() * 4);
+  add(o.mosaic.last_seen.data(), o.mosaic.last_seen.size() * 4);
+  return bytes;
+}
+
+class Mapping : public test::VulkanTest {
+ protected:
+  std::unique_ptr<mapping::MapBuilder> make(const std::string& backend) {
+    auto b = backend == "vulkan" ? mapping::create_vulkan_map_builder(ctx(), test_settings())
+                                 : mapping::create_map_builder(backend, test_settings());
+    EXPECT_TRUE(b) << b.message();
+    return b ? std::move(*b) : nullptr;
+  }
+
+  // A good frame, then one whose image is fine but whose range frame has a NaN pose: the camera
+  // path's kernels are recorded before the depth path refuses, and none of them may run.
+  void frame_is_whole_or_nothing(const std::string& backend) {
+    const Scene s = make_scene();
+    auto maps = make(backend);
+    ASSERT_TRUE(maps);
+    const mapping::CameraInput image{0, s.image, s.T_world_camera};
+    const mapping::RangeInput range{0, s.depth, s.T_world_camera};
+    mapping::MapFrame frame;
+    frame.index = 1;
+    frame.images = {&image, 1};
+    frame.ranges = {&range, 1};
+    ASSERT_TRUE(maps->update(frame, kAll));
+    const auto before = snapshot(maps->outputs());
+
+    Scene moved = make_scene();
+    moved.T_world_camera.translation().x() += 0.2;
+    const mapping::CameraInput image2{0, moved.image, moved.T_world_camera};
+    Pose bad = s.T_world_camera;
+    bad.translation().y() = std::numeric_limits<double>::quiet_NaN();
+    const mapping::RangeInput range2{0, s.depth, bad};
+    frame.index = 2;
+    frame.images = {&image2, 1};
+    frame.ranges = {&range2, 1};
+    const Status refused = maps->update(frame, kAll);
+    EXPECT_FALSE(refused);
+    ASSERT_TRUE(maps->fetch(kAll));
+    EXPECT_TRUE(snapshot(maps->outputs()) == before)
+        << backend << ": a refused frame changed a map";
+
+    // Shapes are refused by name before any kernel.
+    const std::vector<float> short_depth(10, 1.0f);
+    const mapping::RangeInput range3{0, short_depth, s.T_world_camera};
+    frame.ranges = {&range3, 1};
+    const Status wrong = maps->update(frame, kAll);
+    ASSERT_FALSE(wrong);
+    EXPECT_NE(wrong.message().find("range sensor 0"), std::string::npos) << wrong.message();
+    const mapping::RangeInput range4{3, s.depth, s.T_world_camera};
+    frame.ranges = {&range4, 1};
+    EXPECT_FALSE(maps->update(frame, kAll));
+    ASSERT_TRUE(maps->fetch(kAll));
+    EXPECT_TRUE(snapshot(maps->outputs()) == before);
+  }
+};
+
+TEST_F(Mapping, VulkanFrameIsWholeOrNothing) {
+  frame_is_whole_or_nothing("vulkan");
+}
+
+TEST_F(Mapping, ReferenceFrameIsWholeOrNothing) {
+  frame_is_whole_or_nothing("reference");
+}
+
+// Both backends against the scene's truth and each other: the square is an obstacle, the floor
+// free, the platform 10 cm high, the floor 0.
+TEST_F(Mapping, BackendsAgreeWithTheTruth) {
+  const Scene s = make_scene();
+  auto gpu = make("vulkan");
+  auto cpu = make("reference");
+  ASSERT_TRUE(gpu && cpu);
+  const mapping::CameraInput image{0, s.image, s.T_world_camera};
+  const mapping::RangeInput range{0, s.depth, s.T_world_camera};
+  mapping::MapFrame frame;
+  frame.images = {&image, 1};
+  frame.ranges = {&range, 1};
+  ASSERT_TRUE(gpu->update(frame, kAll));
+  ASSERT_TRUE(cpu->update(frame, kAll));
+  const mapping::MapOutputs& a = gpu->outputs();
+  const mapping::MapOutputs& b = cpu->outputs();
+  const GridSpec& g = test_settings().grid;
+  const auto mask_a = mapping::obstacle_cells(a.obstacle_words, g);
+  const auto mask_b = mapping::obstacle_cells(b.obstacle_words, g);
+  std::size_t cells = 0, mask_same = 0, occupancy_same = 0, truth_cells = 0, square_cells = 0,
+              truth_same = 0, heights_both = 0, heights_close = 0;
+  std::size_t platform = 0, platform_right = 0;
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      const std::size_t c = g.index(i, j);
+      if (a.mosaic.last_seen[c] == kNeverSeen) continue;
+      ++cells;
+      mask_same += mask_a[c] == mask_b[c];
+      occupancy_same += a.occupancy.cells[c] == b.occupancy.cells[c];
+      const double x = g.cell_centre_x(i), y = g.cell_centre_y(j);
+      // The truth away from the square's edges, where a cell is all square or all floor.
+      const double e = g.resolution;
+      const bool inside = in_square(x - e, y - e) && in_square(x + e, y + e);
+      const bool outside = !in_square(x - e, y - e) && !in_square(x + e, y + e) &&
+                           !in_square(x - e, y + e) && !in_square(x + e, y - e);
+      if (!on_platform(x, y) && (inside || outside)) {
+        ++truth_cells;
+        square_cells += inside;
+        truth_same += (mask_a[c] != 0) == inside;
+      }
+      const float ha = a.heights.height[c], hb = b.heights.height[c];
+      if (std::isfinite(ha) && std::isfinite(hb)) {
+        ++heights_both;
+        heights_close += std::abs(ha - hb) < 1e-3f;
+        const bool inner = on_platform(x - 0.03, y - 0.03) && on_platform(x + 0.03, y + 0.03);
+        if (inner) {
+          ++platform;
+          platform_right += std::abs(ha - kPlatform) < 5e-3;
+        }
+      }
+    }
+  }
+  ASSERT_GT(cells, 1000u);
+  EXPECT_GE(mask_same, cells * 999 / 1000);
+  EXPECT_GT(truth_cells, cells * 9 / 10);
+  EXPECT_GT(square_cells, 40u);
+  EXPECT_GE(truth_same, truth_cells * 995 / 1000);
+  EXPECT_GE(heights_close, heights_both * 99 / 100);
+  EXPECT_GT(platform, 20u);
+  EXPECT_EQ(platform_right, platform);
+  EXPECT_GE(occupancy_same, cells * 999 / 1000);
+}
+
+TEST(MappingSettings, AreCheckedByName) {
+  mapping::MapSettings s = test_settings();
+  s.classes.clear();
+  auto b = mapping::create_map_builder("reference", s);
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.message().find("colour classes"), std::string::npos) << b.message();
+  s = test_settings();
+  s.ranges[0].far = s.ranges[0].near;
+  b = mapping::create_map_builder("reference", s);
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.message().find("range sensor 0"), std::string::npos) << b.message();
+  s = test_settings();
+  s.median_radius = 3;
+  EXPECT_FALSE(mapping::create_map_builder("reference", s));
+  EXPECT_FALSE(mapping::create_map_builder("cuda", test_settings()));
+}
+
+}  // namespace
+}  // namespace stepmap
