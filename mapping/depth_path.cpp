@@ -106,16 +106,15 @@ Status ReferenceDepthPath::check(const MapFrame& frame) const {
   return ok_status();
 }
 
-void ReferenceDepthPath::apply(const MapFrame& frame, const MapRequest&) {
-  std::vector<std::uint32_t> frame_heights, frame_counts;
+void ReferenceDepthPath::apply(const MapFrame& frame) {
   for (const RangeInput& in : frame.ranges) {
     const RangeSensor& range = settings_.ranges[in.sensor];
     auto& points = points_[in.sensor];
     reference::depth_points(in.metres, rays_[in.sensor], range.offsets, in.T_world_sensor,
                             range.near, range.far, points, range.filters, range.camera.width,
                             frame.body);
-    reference::scatter_max_heights(points, settings_.grid, frame_heights, frame_counts);
-    reference::merge_heights(frame_heights, frame_counts, frame.index, settings_.cumulative,
+    reference::scatter_max_heights(points, settings_.grid, frame_heights_, frame_counts_);
+    reference::merge_heights(frame_heights_, frame_counts_, frame.index, settings_.cumulative,
                              layers_);
   }
 }

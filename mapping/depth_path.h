@@ -54,7 +54,7 @@ class ReferenceDepthPath {
   // Refuses what the kernels refuse (a bad pose), before anything changes.
   Status check(const MapFrame& frame) const;
   // Merges every range frame; cannot fail once check() passed.
-  void apply(const MapFrame& frame, const MapRequest& want);
+  void apply(const MapFrame& frame);
   void read(const MapRequest& want, const MapFrame* frame, MapOutputs& out) const;
 
  private:
@@ -62,6 +62,8 @@ class ReferenceDepthPath {
   std::vector<std::vector<std::array<float, 4>>> rays_;    // per sensor
   std::vector<std::vector<std::array<float, 4>>> points_;  // per sensor, its last frame's
   reference::HeightLayers layers_;
+  // The per-frame grid, kept between frames so that a frame allocates nothing.
+  std::vector<std::uint32_t> frame_heights_, frame_counts_;
 };
 
 }  // namespace stepmap::mapping

@@ -22,7 +22,7 @@ class ReferenceMapBuilder final : public MapBuilder {
     if (depth_) STEPMAP_TRY(depth_->check(frame));
     // The camera path refuses a bad image with the mosaic untouched; nothing after it fails.
     if (camera_) STEPMAP_TRY(camera_->apply(frame));
-    if (depth_) depth_->apply(frame, want);
+    if (depth_) depth_->apply(frame);
     read(want, &frame);
     return ok_status();
   }
