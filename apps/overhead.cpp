@@ -23,6 +23,7 @@
 #include "core/robot_model.h"
 #include "localize/overhead.h"
 #include "reference/depth_points.h"
+#include "reference/scatter_max_heights.h"
 #include "sim/calibration_target.h"
 #include "sim/overhead_trials.h"
 #include "sim/scene.h"

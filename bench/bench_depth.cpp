@@ -16,10 +16,14 @@
 #include "core/depth_rays.h"
 #include "core/robot_model.h"
 #include "kernels/depth_points.h"
-#include "kernels/height_map.h"
+#include "kernels/device_height_map.h"
+#include "kernels/median_heights.h"
+#include "kernels/merge_heights.h"
 #include "mapping/map_builder.h"
 #include "reference/depth_points.h"
-#include "reference/height_map_ops.h"
+#include "reference/median_heights.h"
+#include "reference/merge_heights.h"
+#include "reference/scatter_max_heights.h"
 #include "runtime/frame.h"
 #include "sim/sensors.h"
 #include "sim/walk.h"
@@ -329,9 +333,9 @@ void path_vulkan(benchmark::State& state, std::string sensor, std::string grid_n
   state.counters["bytes_up"] = static_cast<double>(bytes_up);
   state.counters["bytes_down"] = static_cast<double>(bytes_down);
   // The atomic path the builder's scatter takes (ScatterRequest::Auto).
-  const auto path = vk::choose_scatter_path(ctx->snapshot(), vk::ScatterRequest::Auto);
+  const auto path = kernels::choose_scatter_path(ctx->snapshot(), kernels::ScatterRequest::Auto);
   state.SetLabel(ctx->device_label() + ", " +
-                 std::string(path ? vk::to_string(*path) : std::string_view("?")));
+                 std::string(path ? kernels::to_string(*path) : std::string_view("?")));
 }
 
 }  // namespace

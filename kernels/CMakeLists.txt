@@ -1,9 +1,15 @@
-# Host wrappers of the compute shaders. Never includes reference/.
+# Host wrappers of the compute shaders, one file per shader (kernels/X.* wraps shaders/X.comp),
+# with the device-resident maps they share. Never includes reference/.
 add_library(stepmap_kernels
+  body_boxes.cpp
   camera_path.cpp
   depth_points.cpp
   device_floor_mosaic.cpp
-  height_map.cpp
+  device_height_map.cpp
+  device_layer.cpp
+  median_heights.cpp
+  merge_heights.cpp
+  scatter_max_heights.cpp
   warp_ground.cpp)
 target_link_libraries(stepmap_kernels PUBLIC stepmap_core stepmap_runtime PRIVATE shader_warp_ground shader_depth_points
                       shader_depth_points_native_float

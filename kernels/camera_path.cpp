@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "kernels/depth_points.h"  // pack_body_boxes: the robot's boxes as both kernels read them
+#include "kernels/body_boxes.h"
 #include "runtime/context.h"
 #include "shaders/layouts/camera_path.h"
 #include "shaders/morph_mask.spv.h"

@@ -2,8 +2,9 @@
 // Host wrappers of the camera path's kernels after the warp (shaders/segment_floor.comp,
 // shaders/morph_mask.comp, shaders/occupancy_from_mask.comp): the device mosaic's class layer
 // (written by the warp) to the segment layer, the opening of the obstacle mask, and the occupancy
-// grid at its own resolution. Same meaning as reference/camera_path.h. All record into the caller's
-// frame, after the warp, so a frame's camera path is one submit.
+// grid at its own resolution. Same meaning as reference/segment_floor.h, morph_mask.h and
+// occupancy_from_mask.h. All record into the caller's frame, after the warp, so a frame's camera
+// path is one submit.
 #include <array>
 #include <cstdint>
 #include <span>

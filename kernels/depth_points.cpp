@@ -6,15 +6,8 @@
 #include "runtime/context.h"
 #include "shaders/depth_points.spv.h"
 #include "shaders/depth_points_native_float.spv.h"
-#include "shaders/scatter_max_heights.spv.h"
-#include "shaders/scatter_max_heights_native_float.spv.h"
 
 namespace stepmap::kernels {
-
-namespace {
-constexpr std::uint32_t kOrderedNoPoint = 0;                  // below every encoded height
-constexpr std::uint32_t kNegativeInfinityBits = 0xFF800000u;  // the native path's empty cell
-}  // namespace
 
 layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
                                                 std::uint32_t pixels, bool offsets,
@@ -40,7 +33,7 @@ std::uint32_t pixels_per_invocation(std::uint32_t image_width) {
   return 1;
 }
 
-std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push, vk::ScatterPath path) {
+std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push, ScatterPath path) {
   std::uint32_t v = 0;
   if (push.size.y != 0) v |= kStageOffsets;
   if (push.limits.z > 0) v |= kStageFlying;
@@ -48,7 +41,7 @@ std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push, vk::Sca
   if (push.size.w != 0) v |= kStageBody;
   if (push.grid_size.z != 0) {
     v |= kStageScatter;
-    if (path == vk::ScatterPath::NativeFloat) v |= kStageNativeFloat;
+    if (path == ScatterPath::NativeFloat) v |= kStageNativeFloat;
   }
   return v;
 }
@@ -57,32 +50,6 @@ void set_scatter_grid(layouts::DepthPointsPush& push, const GridSpec& grid) {
   const layouts::ScatterMaxPush s = make_scatter_max_push(grid, 0);
   push.grid = s.grid;
   push.grid_size = {grid.width, grid.height, 1u, 0u};
-}
-
-layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points) {
-  layouts::ScatterMaxPush push{};
-  push.grid = {static_cast<float>(grid.x0), static_cast<float>(grid.y0),
-               static_cast<float>(1.0 / grid.resolution), 0.0f};
-  push.size = {grid.width, grid.height, points, 0u};
-  return push;
-}
-
-std::vector<layouts::BodyBoxGpu> pack_body_boxes(std::span<const BodyBox> body, float margin) {
-  std::vector<layouts::BodyBoxGpu> out;
-  for (const BodyBox& b : body) {
-    const Eigen::Matrix4d m = b.T_world_box.inverse().matrix();
-    const auto row = [&](int r) {
-      return layouts::vec4{static_cast<float>(m(r, 0)), static_cast<float>(m(r, 1)),
-                           static_cast<float>(m(r, 2)), static_cast<float>(m(r, 3))};
-    };
-    out.push_back(
-        {row(0),
-         row(1),
-         row(2),
-         {static_cast<float>(b.size.x() / 2) + margin, static_cast<float>(b.size.y() / 2) + margin,
-          static_cast<float>(b.size.z() / 2) + margin, 0.0f}});
-  }
-  return out;
 }
 
 Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
@@ -142,8 +109,8 @@ Result<DepthPointsKernel> DepthPointsKernel::create(const vk::Context& ctx,
 
 Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsPush& push,
                                                      const ScatterMaxKernel* scatter_into) {
-  const std::uint32_t v = depth_points_variant(
-      push, scatter_into ? scatter_into->path() : vk::ScatterPath::OrderedUint);
+  const std::uint32_t v =
+      depth_points_variant(push, scatter_into ? scatter_into->path() : ScatterPath::OrderedUint);
   if (sets_[v] != VK_NULL_HANDLE) return v;
   // Bindings 5 and 6 are the fused scatter's frame grid; the points buffer stands in for them in
   // the variants that compile the scatter out (a statically used binding must hold a buffer).
@@ -255,106 +222,6 @@ Status DepthPointsKernel::record(vk::FrameRecorder& frame, std::span<const float
   const std::uint32_t per_group = kDepthWorkgroup * pixels_per_invocation(width_);
   return frame.dispatch(pipelines_[*v], sets_[*v], std::as_bytes(std::span(&push, 1)),
                         (pixels_ + per_group - 1) / per_group, 1);
-}
-
-Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const GridSpec& grid,
-                                                  vk::StorageBuffer& points,
-                                                  std::uint32_t max_points,
-                                                  vk::ScatterRequest request) {
-  STEPMAP_TRY(validate(grid));
-  auto path = vk::choose_scatter_path(ctx.snapshot(), request);
-  if (!path) return path.error();
-  if (max_points == 0) return make_error("scatter-max: a kernel for no points");
-  if (points.size() < VkDeviceSize{max_points} * 16) {
-    return make_error("scatter-max: the points buffer holds fewer than " +
-                      std::to_string(max_points) + " points");
-  }
-  if ((points.usage() & VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT) == 0) {
-    return make_error(
-        "scatter-max: the points buffer was not made with "
-        "VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT");
-  }
-  if (max_points > ctx.snapshot().max_texel_buffer_elements) {
-    return make_error("scatter-max: " + std::to_string(max_points) +
-                      " points; the device's texel buffers hold " +
-                      std::to_string(ctx.snapshot().max_texel_buffer_elements));
-  }
-  ScatterMaxKernel k;
-  k.grid_ = grid;
-  k.path_ = *path;
-  k.max_points_ = max_points;
-  vk::PipelineDesc desc;
-  const bool native = k.path_ == vk::ScatterPath::NativeFloat;
-  desc.name = native ? "scatter_max_heights_native_float" : "scatter_max_heights";
-  desc.spirv = native ? std::span<const std::uint32_t>(scatter_max_heights_native_float_spv)
-                      : std::span<const std::uint32_t>(scatter_max_heights_spv);
-  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer};
-  desc.push_constant_bytes = sizeof(layouts::ScatterMaxPush);
-  desc.specialization = {kDepthWorkgroup, kScatterRun};
-  desc.max_descriptor_sets = 1;
-  auto pipeline = vk::ComputePipeline::create(ctx, desc);
-  if (!pipeline) return pipeline.error();
-  k.pipeline_ = std::move(*pipeline);
-  const VkDeviceSize bytes = layer_bytes(grid);
-  auto heights = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
-  auto counts = vk::StorageBuffer::create(ctx, bytes, vk::HostAccess::Read);
-  if (!heights) return heights.error();
-  if (!counts) return counts.error();
-  k.heights_ = std::move(*heights);
-  k.counts_ = std::move(*counts);
-  auto view = vk::BufferView::create(ctx, points.handle(), VK_FORMAT_R32G32B32A32_SFLOAT,
-                                     VkDeviceSize{max_points} * 16);
-  if (!view) return view.error();
-  k.points_view_ = std::move(*view);
-  const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.points_view_.handle()},
-                                           {k.heights_.handle(), VK_NULL_HANDLE},
-                                           {k.counts_.handle(), VK_NULL_HANDLE}};
-  auto set = k.pipeline_.bind(resources);
-  if (!set) return set.error();
-  k.set_ = *set;
-  return k;
-}
-
-Status ScatterMaxKernel::record(vk::FrameRecorder& frame, std::uint32_t count) {
-  if (count > max_points_) {
-    return make_error("scatter-max: " + std::to_string(count) +
-                      " points, the kernel was made for " + std::to_string(max_points_));
-  }
-  STEPMAP_TRY(record_clear(frame));
-  const layouts::ScatterMaxPush push = make_scatter_max_push(grid_, count);
-  return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)),
-                        std::max(1u, (count + kPointsPerScatterGroup - 1) / kPointsPerScatterGroup),
-                        1);
-}
-
-Status ScatterMaxKernel::record_clear(vk::FrameRecorder& frame) {
-  STEPMAP_TRY(frame.fill(
-      heights_, path_ == vk::ScatterPath::NativeFloat ? kNegativeInfinityBits : kOrderedNoPoint));
-  return frame.fill(counts_, 0u);
-}
-
-Status ScatterMaxKernel::record_download(vk::FrameRecorder& frame) {
-  STEPMAP_TRY(frame.download(heights_));
-  return frame.download(counts_);
-}
-
-std::vector<std::uint32_t> ScatterMaxKernel::heights() {
-  std::vector<std::uint32_t> words = heights_.read_words(grid_.cell_count());
-  if (path_ == vk::ScatterPath::NativeFloat) {
-    const std::span<const std::uint32_t> n = counts();
-    for (std::size_t i = 0; i < words.size(); ++i) {
-      float h = 0.0f;
-      std::memcpy(&h, &words[i], sizeof h);
-      words[i] = n[i] == 0 ? kOrderedNoPoint : ordered_height(h);
-    }
-  }
-  return words;
-}
-
-std::span<const std::uint32_t> ScatterMaxKernel::counts() {
-  const auto bytes = counts_.host_bytes();
-  return {reinterpret_cast<const std::uint32_t*>(bytes.data()), grid_.cell_count()};
 }
 
 }  // namespace stepmap::kernels

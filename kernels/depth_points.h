@@ -1,8 +1,8 @@
 #pragma once
-// Host wrappers of shaders/depth_points.comp and shaders/scatter_max_heights.comp, the first
-// stages of the depth path: a range image to world points, then points to a per-frame height grid
-// (ordered-uint heights and counts, device-resident). Same meaning as reference/depth_points.h.
-// Both record into the caller's FrameRecorder, so a frame's stages go in one submit.
+// Host wrapper of shaders/depth_points.comp, the first stage of the depth path: a range image to
+// world points, with the scatter-max into a per-frame height grid fused into the same dispatch
+// when asked (kernels/scatter_max_heights.h). Same meaning as reference/depth_points.h. Records
+// into the caller's FrameRecorder, so a frame's stages go in one submit.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -13,6 +13,9 @@
 #include "core/grid_spec.h"
 #include "core/pose.h"
 #include "core/robot_body.h"
+#include "kernels/body_boxes.h"
+#include "kernels/device_layer.h"
+#include "kernels/scatter_max_heights.h"
 #include "runtime/buffer.h"
 #include "runtime/capabilities.h"
 #include "runtime/frame.h"
@@ -21,31 +24,10 @@
 
 namespace stepmap::kernels {
 
-// One invocation per pixel or point, 64 per workgroup (8 llvmpipe lanes x 8; any GPU's warp
-// or wave divides it).
-inline constexpr std::uint32_t kDepthWorkgroup = 64;
-inline constexpr std::uint32_t kMaxBodyBoxes = 32;
-// A grid layer on the device (the frame grid's and the global map's): one 32-bit word a cell,
-// padded to a multiple of 4 cells so that the merge moves 4 cells per 16-byte access.
-inline constexpr std::uint32_t kCellsPerMergeInvocation = 4;
-inline VkDeviceSize layer_bytes(const GridSpec& grid) {
-  const VkDeviceSize cells = grid.cell_count();
-  return (cells + kCellsPerMergeInvocation - 1) / kCellsPerMergeInvocation *
-         kCellsPerMergeInvocation * 4;
-}
-// Scatter-max: consecutive points per invocation, combined per cell before the atomics.
-inline constexpr std::uint32_t kScatterRun = 4;
-inline constexpr std::uint32_t kPointsPerScatterGroup = kDepthWorkgroup * kScatterRun;
-
-// The boxes as the shader reads them (world-to-box rows, half extents plus the margin).
-std::vector<layouts::BodyBoxGpu> pack_body_boxes(std::span<const BodyBox> body, float margin);
-
 layouts::DepthPointsPush make_depth_points_push(const Pose& T_world_cam, float near, float far,
                                                 std::uint32_t pixels, bool offsets,
                                                 const PointFilters& filters = {},
                                                 std::uint32_t width = 0);
-layouts::ScatterMaxPush make_scatter_max_push(const GridSpec& grid, std::uint32_t points);
-
 // The pipeline variant of depth_points.comp a frame needs: one bit per stage that its push
 // constants switch on (offset mask, flying pixels, steep surfaces, body boxes, the fused
 // scatter-max and its atomic path), the rest compiled out. Each is made the first time a frame
@@ -65,7 +47,7 @@ inline constexpr std::uint32_t kDepthPointsVariants = 64;
 // frame).
 std::uint32_t pixels_per_invocation(std::uint32_t image_width);
 std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push,
-                                   vk::ScatterPath path = vk::ScatterPath::OrderedUint);
+                                   ScatterPath path = ScatterPath::OrderedUint);
 // Sets the fused scatter's grid in the push constants.
 void set_scatter_grid(layouts::DepthPointsPush& push, const GridSpec& grid);
 
@@ -112,44 +94,6 @@ class DepthPointsKernel {
   VkBuffer fused_heights_ = VK_NULL_HANDLE, fused_counts_ = VK_NULL_HANDLE;  // the fused grid
   vk::StorageBuffer depth_, rays_, offsets_, points_, boxes_;
   vk::BufferView depth_view_, rays_view_, offsets_view_;  // how the shader reads the inputs
-};
-
-class ScatterMaxKernel {
- public:
-  // A per-frame height grid for up to `max_points` points at a time, read from `points` (vec4s,
-  // w = 0 for none), which must have been made with VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT
-  // (DepthPointsKernel's are). `request` picks the atomic path (runtime/capabilities.h); Auto
-  // takes the native float one where the device has it.
-  static Result<ScatterMaxKernel> create(const vk::Context& ctx, const GridSpec& grid,
-                                         vk::StorageBuffer& points, std::uint32_t max_points,
-                                         vk::ScatterRequest request = vk::ScatterRequest::Auto);
-
-  // Records the clear of both layers and the scatter of `count` points.
-  Status record(vk::FrameRecorder& frame, std::uint32_t count);
-  // Records the clear alone (the fused scatter of DepthPointsKernel::record does the rest).
-  Status record_clear(vk::FrameRecorder& frame);
-  // Records the download of both layers (read them after the submit).
-  Status record_download(vk::FrameRecorder& frame);
-
-  // Valid after a download. Heights in the ordered-uint encoding (0 = no point) whichever path
-  // ran: the native path's floats are encoded on the host, so both compare with the reference.
-  std::vector<std::uint32_t> heights();
-  std::span<const std::uint32_t> counts();
-  const GridSpec& grid() const { return grid_; }
-  std::uint32_t max_points() const { return max_points_; }
-  vk::ScatterPath path() const { return path_; }
-  vk::StorageBuffer& heights_buffer() { return heights_; }
-  vk::StorageBuffer& counts_buffer() { return counts_; }
-
- private:
-  ScatterMaxKernel() = default;
-  GridSpec grid_{};
-  vk::ScatterPath path_ = vk::ScatterPath::OrderedUint;
-  std::uint32_t max_points_ = 0;
-  vk::ComputePipeline pipeline_;
-  vk::StorageBuffer heights_, counts_;
-  vk::BufferView points_view_;  // the points as the shader reads them
-  VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 
 }  // namespace stepmap::kernels

@@ -6,7 +6,7 @@
 #include <span>
 
 #include "core/frame_checks.h"
-#include "kernels/depth_points.h"  // pack_body_boxes: the robot boxes as the kernels read them
+#include "kernels/body_boxes.h"
 #include "runtime/context.h"
 #include "shaders/warp_ground.spv.h"
 

@@ -1,6 +1,8 @@
 #include "mapping/camera_path.h"
 
-#include "reference/camera_path.h"
+#include "reference/morph_mask.h"
+#include "reference/occupancy_from_mask.h"
+#include "reference/segment_floor.h"
 #include "reference/warp_ground.h"
 
 namespace stepmap::mapping {

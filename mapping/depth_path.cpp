@@ -5,6 +5,7 @@
 
 #include "core/depth_rays.h"
 #include "reference/depth_points.h"
+#include "reference/scatter_max_heights.h"
 
 namespace stepmap::mapping {
 

@@ -13,9 +13,12 @@
 
 #include "base/result.h"
 #include "kernels/depth_points.h"
-#include "kernels/height_map.h"
+#include "kernels/device_height_map.h"
+#include "kernels/median_heights.h"
+#include "kernels/merge_heights.h"
 #include "mapping/map_builder.h"
-#include "reference/height_map_ops.h"
+#include "reference/median_heights.h"
+#include "reference/merge_heights.h"
 #include "runtime/frame.h"
 
 namespace stepmap::mapping {

@@ -31,6 +31,7 @@
 #include "core/occupancy_grid.h"
 #include "core/pose.h"
 #include "core/robot_body.h"
+#include "kernels/body_boxes.h"
 #include "runtime/frame.h"
 
 namespace stepmap::vk {
@@ -40,7 +41,7 @@ class Context;
 namespace stepmap::mapping {
 
 // The most boxes a frame's robot body may have (the kernels' limit).
-inline constexpr std::size_t kMaxBodyBoxes = 32;
+inline constexpr std::size_t kMaxBodyBoxes = kernels::kMaxBodyBoxes;
 
 // A colour camera that sees the floor.
 struct CameraSensor {

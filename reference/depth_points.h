@@ -1,8 +1,7 @@
 #pragma once
-// Scalar oracles of the depth path's first two kernels, same meaning as shaders/depth_points.comp
-// and shaders/scatter_max_heights.comp: range pixels to world points (validity, offset
-// correction, backprojection through the ray table, T_world_cam), and the scatter-max of points
-// into a height grid in the ordered-uint encoding (core/depth_rays.h).
+// Scalar oracle of shaders/depth_points.comp: range pixels to world points (validity, offset
+// correction, backprojection through the ray table, T_world_cam, the flying-pixel, steep-surface
+// and body filters). The scatter-max of the points is reference/scatter_max_heights.h.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -43,10 +42,5 @@ std::vector<double> surface_normal_z(std::span<const float> depth,
 std::vector<std::uint8_t> flying_pixels(std::span<const float> depth,
                                         std::span<const float> offsets, std::uint32_t width,
                                         float jump);
-
-// Heights (ordered-uint, 0 = no point) and counts per cell; the cell of a point is computed in
-// float exactly as the shader does, so both agree bit for bit on the same points.
-void scatter_max_heights(std::span<const Point4> points, const GridSpec& grid,
-                         std::vector<std::uint32_t>& heights, std::vector<std::uint32_t>& counts);
 
 }  // namespace stepmap::reference

@@ -186,28 +186,6 @@ Result<MemoryChoice> choose_memory_type(std::span<const MemoryType> types,
 
 namespace stepmap::vk {
 
-std::string_view to_string(ScatterPath path) {
-  return path == ScatterPath::NativeFloat ? "native float atomicMax" : "ordered-uint atomicMax";
-}
-
-Result<ScatterPath> choose_scatter_path(const DeviceSnapshot& device, ScatterRequest request) {
-  switch (request) {
-    case ScatterRequest::Portable:
-      return ScatterPath::OrderedUint;
-    case ScatterRequest::Native:
-      if (!device.float32_atomic_min_max) {
-        return make_error(
-            "scatter-max: the native float path needs VK_EXT_shader_atomic_float2 "
-            "(shaderBufferFloat32AtomicMinMax), which " +
-            device.name + " does not have");
-      }
-      return ScatterPath::NativeFloat;
-    case ScatterRequest::Auto:
-      break;
-  }
-  return device.float32_atomic_min_max ? ScatterPath::NativeFloat : ScatterPath::OrderedUint;
-}
-
 std::vector<std::string> optional_device_extensions(const DeviceSnapshot& device) {
   std::vector<std::string> out;
   // The snapshot reports min/max only when both extensions are present (context.cpp).

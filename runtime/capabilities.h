@@ -116,20 +116,6 @@ inline bool needs_staging(const MemoryChoice& device_memory, bool force_staging)
   return force_staging || !device_memory.host_mappable;
 }
 
-// How the height-map scatter-max combines points in a cell (shaders/scatter_max_heights.comp).
-enum class ScatterPath {
-  OrderedUint,  // portable: atomicMax on an order-preserving uint encoding (any Vulkan device)
-  NativeFloat,  // atomicMax on floats (VK_EXT_shader_atomic_float2 shaderBufferFloat32AtomicMinMax)
-};
-std::string_view to_string(ScatterPath path);
-
-enum class ScatterRequest { Auto, Portable, Native };
-
-// Auto takes the native path where the device has it. Both give the same bits; the native one
-// saves the encode and decode. Native on a device without the feature is an error, so a test
-// that forces it skips visibly instead of passing on the other path.
-Result<ScatterPath> choose_scatter_path(const DeviceSnapshot& device, ScatterRequest request);
-
 // The device extensions a context enables on `device` for the features above, in dependency
 // order (VK_EXT_shader_atomic_float2 requires VK_EXT_shader_atomic_float).
 std::vector<std::string> optional_device_extensions(const DeviceSnapshot& device);

@@ -4,7 +4,7 @@
 // filled with that median when at least `min known` neighbours are known (small holes), and
 // stays unknown otherwise. Cells outside the grid do not count. The median of an even count is
 // the lower middle value, so the result is one of the inputs and both implementations agree
-// exactly. Same meaning as reference/height_map_ops.cpp.
+// exactly. Same meaning as reference/median_heights.cpp.
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/height_map.h"
 

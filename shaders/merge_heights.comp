@@ -4,7 +4,7 @@
 // the global height map (float metres, NaN = unknown), with count and last-seen layers. Cells the
 // frame observed take the frame's value, so an obstacle that moved away disappears once its old
 // cells are seen again; with the cumulative option they keep the maximum instead. Unobserved
-// cells are untouched. Same meaning as reference/height_map_ops.cpp.
+// cells are untouched. Same meaning as reference/merge_heights.cpp.
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/height_map.h"
 

@@ -6,7 +6,7 @@
 // size / 2 on each axis as OpenCV anchors it, in one pass: along x by shifts of the word and its
 // neighbours, along y over whole words of the rows around. Cells outside the grid are left out of
 // the window, as OpenCV's default border does (they neither erode nor dilate); bits past the
-// grid's width are written 0. Same meaning as reference/camera_path.cpp's open_obstacles.
+// grid's width are written 0. Same meaning as reference/morph_mask.cpp's open_obstacles.
 //
 // One pass for both axes, not one per axis: on llvmpipe a dispatch and its barrier cost about
 // what the pass's own loads do on a 400 x 400 grid.

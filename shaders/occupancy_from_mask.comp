@@ -5,7 +5,7 @@
 // cell_cover, computed on the host): occupied (100) if any is an obstacle, free (0) if any was
 // seen, else unknown (255, written as -1 in map files). The grid is written a byte a cell, rows
 // padded to a multiple of 4 cells (a quarter of what 4-byte cells would bring back to the host).
-// Same meaning as reference/camera_path.cpp's occupancy_from_mask (its segment layer's seen cells
+// Same meaning as reference/occupancy_from_mask.cpp (its segment layer's seen cells
 // are the Seen layer here).
 //
 // One invocation takes four occupancy cells of a row (one word of the output), and tests a range

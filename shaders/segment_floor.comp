@@ -2,7 +2,7 @@
 // Colour segmentation of the floor mosaic (paper 000, section III-C): the first colour class
 // whose YUV box holds a seen cell's colour makes it an obstacle of that class, otherwise it is
 // floor. Cells under the robot's own feet and legs (its boxes projected on the floor) are floor
-// whatever their colour. Same meaning as reference/camera_path.cpp's segment_floor.
+// whatever their colour. Same meaning as reference/segment_floor.cpp.
 //
 // The colour test itself is done by the warp as it writes each cell (warp_ground.comp's class
 // layer: a byte a cell, unseen, floor or 2 + the first class), because the colour is in registers
@@ -12,7 +12,7 @@
 //
 // It writes the segment layer (a byte a cell) and two layers packed 32 cells a word (bit b of
 // word w in a row is cell 32 w + b, bits past the grid's width 0): the obstacle mask that
-// reference/camera_path.cpp's open_obstacles starts from (obstacle = a colour class), and the
+// reference/morph_mask.cpp's open_obstacles starts from (obstacle = a colour class), and the
 // seen cells (segment value not unseen), which the occupancy reads instead of the segment layer.
 //
 // One invocation takes one mask word: 32 cells of a row (two texels of the class layer), and

@@ -7,7 +7,7 @@
 //
 // When the mosaic has colour classes (CLASSIFY), the warp also writes each written cell's class
 // into the mosaic's class layer, a byte a cell: floor or the first colour class that holds its
-// colour in YUV (reference/camera_path.cpp's segment_floor without the robot's footprint), and
+// colour in YUV (reference/segment_floor.cpp without the robot's footprint), and
 // unseen (0) where nothing was ever written. The colour is in registers here; the segmentation
 // then reads a byte a cell instead of the colour and last-seen words.
 //

@@ -1,7 +1,8 @@
 // The camera path after the warp, kernel against reference: shaders/segment_floor.comp,
-// morph_mask.comp and occupancy_from_mask.comp against reference/camera_path.cpp on random
-// mosaics, colour classes, robot boxes, structuring elements and occupancy grids; the CPU
-// labelling (core/blobs.h) against OpenCV; YUV against OpenCV on every colour.
+// morph_mask.comp and occupancy_from_mask.comp against reference/segment_floor.cpp, morph_mask.cpp
+// and occupancy_from_mask.cpp on random mosaics, colour classes, robot boxes, structuring elements
+// and occupancy grids; the CPU labelling (core/blobs.h) against OpenCV; YUV against OpenCV on every
+// colour.
 //
 // Tolerances: the segment layer, the opened mask and the occupancy grid are exact (integer
 // arithmetic, and the occupancy cover computed once on the host), except segment cells whose
@@ -20,7 +21,9 @@
 #include "kernels/camera_path.h"
 #include "kernels/device_floor_mosaic.h"
 #include "prng.h"
-#include "reference/camera_path.h"
+#include "reference/morph_mask.h"
+#include "reference/occupancy_from_mask.h"
+#include "reference/segment_floor.h"
 #include "vulkan_fixture.h"
 
 namespace stepmap {

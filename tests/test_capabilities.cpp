@@ -2,6 +2,7 @@
 // devices, no GPU needed.
 #include <gtest/gtest.h>
 
+#include "kernels/scatter_max_heights.h"
 #include "kernels/warp_ground.h"
 #include "runtime/capabilities.h"
 
@@ -32,11 +33,15 @@ TEST(ScatterPath, NativeOnlyWhereTheDeviceHasFloatMinMaxAtomics) {
   DeviceSnapshot plain = device(0, "old GPU", DeviceType::DiscreteGpu);
   DeviceSnapshot with = device(1, "new GPU", DeviceType::DiscreteGpu);
   with.float32_atomic_min_max = true;
-  EXPECT_EQ(*choose_scatter_path(plain, ScatterRequest::Auto), ScatterPath::OrderedUint);
-  EXPECT_EQ(*choose_scatter_path(with, ScatterRequest::Auto), ScatterPath::NativeFloat);
-  EXPECT_EQ(*choose_scatter_path(with, ScatterRequest::Portable), ScatterPath::OrderedUint);
-  EXPECT_EQ(*choose_scatter_path(with, ScatterRequest::Native), ScatterPath::NativeFloat);
-  auto refused = choose_scatter_path(plain, ScatterRequest::Native);
+  EXPECT_EQ(*kernels::choose_scatter_path(plain, kernels::ScatterRequest::Auto),
+            kernels::ScatterPath::OrderedUint);
+  EXPECT_EQ(*kernels::choose_scatter_path(with, kernels::ScatterRequest::Auto),
+            kernels::ScatterPath::NativeFloat);
+  EXPECT_EQ(*kernels::choose_scatter_path(with, kernels::ScatterRequest::Portable),
+            kernels::ScatterPath::OrderedUint);
+  EXPECT_EQ(*kernels::choose_scatter_path(with, kernels::ScatterRequest::Native),
+            kernels::ScatterPath::NativeFloat);
+  auto refused = kernels::choose_scatter_path(plain, kernels::ScatterRequest::Native);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.message().find("VK_EXT_shader_atomic_float2"), std::string::npos);
   EXPECT_NE(refused.message().find("old GPU"), std::string::npos);

@@ -11,9 +11,13 @@
 
 #include "core/depth_rays.h"
 #include "kernels/depth_points.h"
-#include "kernels/height_map.h"
+#include "kernels/device_height_map.h"
+#include "kernels/median_heights.h"
+#include "kernels/merge_heights.h"
 #include "reference/depth_points.h"
-#include "reference/height_map_ops.h"
+#include "reference/median_heights.h"
+#include "reference/merge_heights.h"
+#include "reference/scatter_max_heights.h"
 #include "runtime/frame.h"
 #include "tests/prng.h"
 #include "tests/vulkan_fixture.h"
@@ -148,13 +152,13 @@ class DepthConformance : public test::VulkanTest {
  protected:
   // Which scatter-max path the kernels are made with: the portable one unless a parameterized
   // test below forces each in turn (Auto would leave the portable path untested on lavapipe).
-  vk::ScatterRequest request_ = vk::ScatterRequest::Portable;
+  kernels::ScatterRequest request_ = kernels::ScatterRequest::Portable;
 
   void expect_path(const kernels::ScatterMaxKernel& k) const {
-    if (request_ == vk::ScatterRequest::Portable) {
-      EXPECT_EQ(k.path(), vk::ScatterPath::OrderedUint);
-    } else if (request_ == vk::ScatterRequest::Native) {
-      EXPECT_EQ(k.path(), vk::ScatterPath::NativeFloat);
+    if (request_ == kernels::ScatterRequest::Portable) {
+      EXPECT_EQ(k.path(), kernels::ScatterPath::OrderedUint);
+    } else if (request_ == kernels::ScatterRequest::Native) {
+      EXPECT_EQ(k.path(), kernels::ScatterPath::NativeFloat);
     }
   }
   struct Output {
@@ -323,24 +327,25 @@ class DepthConformance : public test::VulkanTest {
 // The scatter-max tests run once per atomic path, forced; the native one is a visible skip on a
 // device without VK_EXT_shader_atomic_float2.
 class DepthScatterPath : public DepthConformance,
-                         public ::testing::WithParamInterface<vk::ScatterRequest> {
+                         public ::testing::WithParamInterface<kernels::ScatterRequest> {
  protected:
   void SetUp() override {
     DepthConformance::SetUp();
     if (IsSkipped()) return;
     request_ = GetParam();
-    auto path = vk::choose_scatter_path(ctx().snapshot(), request_);
+    auto path = kernels::choose_scatter_path(ctx().snapshot(), request_);
     if (!path) GTEST_SKIP() << path.message();
-    std::printf("scatter-max path: %s\n", std::string(vk::to_string(*path)).c_str());
+    std::printf("scatter-max path: %s\n", std::string(kernels::to_string(*path)).c_str());
   }
 };
 
 INSTANTIATE_TEST_SUITE_P(Paths, DepthScatterPath,
-                         ::testing::Values(vk::ScatterRequest::Portable,
-                                           vk::ScatterRequest::Native),
+                         ::testing::Values(kernels::ScatterRequest::Portable,
+                                           kernels::ScatterRequest::Native),
                          [](const auto& param_info) {
-                           return param_info.param == vk::ScatterRequest::Native ? "NativeFloat"
-                                                                                 : "OrderedUint";
+                           return param_info.param == kernels::ScatterRequest::Native
+                                      ? "NativeFloat"
+                                      : "OrderedUint";
                          });
 
 // The point kernel compiles out the stages a frame leaves off (one pipeline variant per set of
@@ -384,7 +389,7 @@ TEST_P(DepthScatterPath, OneKernelThroughFramesOfEveryFilterSet) {
     layouts::DepthPointsPush fused = push;
     kernels::set_scatter_grid(fused, c.grid);
     ASSERT_EQ(
-        kernels::depth_points_variant(fused, vk::ScatterPath::NativeFloat),
+        kernels::depth_points_variant(fused, kernels::ScatterPath::NativeFloat),
         kernels::depth_points_variant(push) | kernels::kStageScatter | kernels::kStageNativeFloat);
     check_case(ctx(), c, &reuse);
   }

@@ -1,0 +1,46 @@
+#include "kernels/median_heights.h"
+
+#include "runtime/context.h"
+#include "shaders/median_heights.spv.h"
+
+namespace stepmap::kernels {
+
+Result<MedianHeightsKernel> MedianHeightsKernel::create(const vk::Context& ctx,
+                                                        DeviceHeightMap& map) {
+  MedianHeightsKernel k;
+  k.grid_ = map.grid();
+  vk::PipelineDesc desc;
+  desc.name = "median_heights";
+  desc.spirv = std::span<const std::uint32_t>(median_heights_spv);
+  desc.bindings = {vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer};
+  desc.push_constant_bytes = sizeof(layouts::MedianHeightsPush);
+  desc.specialization = {8u, 8u};
+  desc.max_descriptor_sets = 1;
+  auto pipeline = vk::ComputePipeline::create(ctx, desc);
+  if (!pipeline) return pipeline.error();
+  k.pipeline_ = std::move(*pipeline);
+  auto filtered =
+      vk::StorageBuffer::create(ctx, VkDeviceSize{k.grid_.cell_count()} * 4, vk::HostAccess::Read);
+  if (!filtered) return filtered.error();
+  k.filtered_ = std::move(*filtered);
+  const vk::BindingResource resources[] = {{map.heights().handle(), VK_NULL_HANDLE},
+                                           {k.filtered_.handle(), VK_NULL_HANDLE}};
+  auto set = k.pipeline_.bind(resources);
+  if (!set) return set.error();
+  k.set_ = *set;
+  return k;
+}
+
+Status MedianHeightsKernel::record(vk::FrameRecorder& frame, std::uint32_t radius,
+                                   std::uint32_t min_known) {
+  if (radius != 1 && radius != 2) return make_error("median heights: radius 1 (3x3) or 2 (5x5)");
+  const layouts::MedianHeightsPush push{{grid_.width, grid_.height, radius, min_known}};
+  return frame.dispatch(pipeline_, set_, std::as_bytes(std::span(&push, 1)), (grid_.width + 7) / 8,
+                        (grid_.height + 7) / 8);
+}
+
+HeightMap MedianHeightsKernel::read_filtered() {
+  return read_float_layer(grid_, filtered_);
+}
+
+}  // namespace stepmap::kernels

@@ -1,0 +1,32 @@
+#pragma once
+// Host wrapper of shaders/merge_heights.comp: a per-frame height grid (kernels/
+// scatter_max_heights.h) into the global height map, observed cells taking the frame's height
+// (or the cumulative maximum), their count and the frame's index. Same meaning as
+// reference/merge_heights.h. Records into the caller's FrameRecorder.
+#include <cstdint>
+
+#include "base/result.h"
+#include "kernels/device_height_map.h"
+#include "kernels/scatter_max_heights.h"
+#include "runtime/frame.h"
+#include "runtime/pipeline.h"
+#include "shaders/layouts/height_map.h"
+
+namespace stepmap::kernels {
+
+class MergeHeightsKernel {
+ public:
+  // Merges `frame_grid` (same GridSpec) into `map`.
+  static Result<MergeHeightsKernel> create(const vk::Context& ctx, ScatterMaxKernel& frame_grid,
+                                           DeviceHeightMap& map);
+  Status record(vk::FrameRecorder& frame, std::uint32_t frame_index, bool cumulative_max);
+
+ private:
+  MergeHeightsKernel() = default;
+  std::uint32_t cells_ = 0;
+  bool native_float_ = false;  // the frame grid holds floats, not the ordered-uint encoding
+  vk::ComputePipeline pipeline_;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+};
+
+}  // namespace stepmap::kernels
