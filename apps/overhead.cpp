@@ -22,8 +22,7 @@
 #include "core/robot_body.h"
 #include "core/robot_model.h"
 #include "localize/overhead.h"
-#include "reference/depth_points.h"
-#include "reference/scatter_max_heights.h"
+#include "mapping/map_builder.h"
 #include "sim/calibration_target.h"
 #include "sim/overhead_trials.h"
 #include "sim/scene.h"
@@ -183,19 +182,33 @@ Result<OccupancyGrid> overhead_obstacle_map(const DepthImage& depth,
     return make_error("the depth camera's calibration has no floor pose (T_world_cam)");
   if (depth.width != calibration.camera.width || depth.height != calibration.camera.height)
     return make_error("the depth image's size differs from its calibration's");
-  const auto rays = depth_ray_table(calibration.camera, DepthKind::kZ);
-  std::vector<reference::Point4> points;
-  PointFilters filters;
-  filters.flying_jump = 0.05f;
-  filters.body_margin = 0.03f;
-  reference::depth_points(depth.metres, rays, {}, *calibration.T_world_cam, 0.3f, 8.0f, points,
-                          filters, depth.width, body);
-  std::vector<std::uint32_t> heights, counts;
-  reference::scatter_max_heights(points, grid, heights, counts);
+  // One frame through the depth path's reference backend: the highest point per cell, no merge
+  // with earlier frames and no median (a builder for this frame alone).
+  mapping::MapSettings settings;
+  settings.grid = grid;
+  mapping::RangeSensor range;
+  range.camera = calibration.camera;
+  range.near = 0.3f;
+  range.far = 8.0f;
+  range.filters.flying_jump = 0.05f;
+  range.filters.body_margin = 0.03f;
+  settings.ranges = {range};
+  settings.median_radius = settings.median_min_known = 0;
+  auto builder = mapping::create_map_builder("reference", settings);
+  if (!builder) return builder.error();
+  const mapping::RangeInput input{0, depth.metres, *calibration.T_world_cam};
+  mapping::MapFrame frame;
+  frame.body = body;
+  frame.ranges = {&input, 1};
+  mapping::MapRequest want;
+  want.heights = true;
+  STEPMAP_TRY((*builder)->update(frame, want));
+  const PointFilters& filters = range.filters;
   OccupancyGrid map = OccupancyGrid::filled(grid, kOccUnknown);
+  const std::vector<float>& heights = (*builder)->outputs().heights.height;
   for (std::size_t c = 0; c < heights.size(); ++c) {
-    if (heights[c] == 0) continue;
-    map.cells[c] = height_from_ordered(heights[c]) > min_height ? kOccOccupied : kOccFree;
+    if (std::isnan(heights[c])) continue;
+    map.cells[c] = heights[c] > min_height ? kOccOccupied : kOccFree;
   }
   // The robot hides the floor under and behind it from the camera. Cells unseen only because
   // the robot's own body stands between them and the camera are floor it stands or will stand
