@@ -1,5 +1,5 @@
 #pragma once
-// What the two closed loops in simulation (`stepmap loop`, `stepmap run overhead`) share: the
+// What the two closed loops in simulation (`stepmap demo`, `stepmap run overhead`) share: the
 // planner's options for replanning at every stance change, a plan's summary for the run log,
 // and the robot taking the next step as well as it can.
 #include <array>

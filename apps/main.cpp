@@ -26,51 +26,53 @@ int main(int argc, char** argv) {
       app.add_subcommand("devices", "List Vulkan devices and what the kernels use of them");
   devices->add_flag("--json", json, "Machine-readable output");
 
-  stepmap::apps::DemoOptions loop;
-  auto* loop_cmd = app.add_subcommand(
+  stepmap::apps::DemoOptions demo;
+  auto* demo_cmd = app.add_subcommand(
       "demo",
       "The main job, paper 000's closed loop: the HRP-2 walks to a moving goal through a room "
       "whose obstacles move, mapping on Vulkan and replanning at every step");
-  loop_cmd->add_option("--scene", loop.scene, "Embedded scene or scene YAML")
+  demo_cmd->add_option("--scene", demo.scene, "Embedded scene or scene YAML")
       ->capture_default_str();
-  loop_cmd->add_option("--robot", loop.robot, "hrp2, nao or a robot YAML")->capture_default_str();
-  loop_cmd->add_option("--seed", loop.seed, "Noise seed")->capture_default_str();
-  loop_cmd->add_option("--steps", loop.steps, "At most this many steps")->capture_default_str();
-  loop_cmd->add_option("--grid", loop.grid, "Map grid x0,y0,width_m,height_m,res")
+  demo_cmd->add_option("--robot", demo.robot, "hrp2, nao or a robot YAML")->capture_default_str();
+  demo_cmd->add_option("--seed", demo.seed, "Noise seed")->capture_default_str();
+  demo_cmd->add_option("--steps", demo.steps, "At most this many steps")->capture_default_str();
+  demo_cmd->add_option("--grid", demo.grid, "Map grid x0,y0,width_m,height_m,res")
       ->capture_default_str();
-  loop_cmd->add_option("--epsilon", loop.epsilon, "Planner heuristic weight")
+  demo_cmd->add_option("--epsilon", demo.epsilon, "Planner heuristic weight")
       ->capture_default_str();
-  loop_cmd->add_option("--device", loop.device,
+  demo_cmd->add_option("--device", demo.device,
                        "Vulkan device: index or name substring (or STEPMAP_DEVICE)");
-  loop_cmd
-      ->add_option("--backend", loop.backend,
+  demo_cmd
+      ->add_option("--backend", demo.backend,
                    "vulkan (both paths on the device) or reference (their scalar oracles)")
       ->capture_default_str();
-  loop_cmd
-      ->add_option("--range-sensor", loop.range_sensor,
+  demo_cmd
+      ->add_option("--range-sensor", demo.range_sensor,
                    "depth (Kinect-like Z-depth) or tof (SwissRanger-like, offset mask "
                    "calibrated on a wall at set-up)")
       ->capture_default_str();
-  loop_cmd->add_flag("--validate", loop.validate, "Run with the Vulkan validation layer");
-  loop_cmd->add_option("--expansions", loop.expansions,
+  demo_cmd->add_flag("--validate", demo.validate, "Run with the Vulkan validation layer");
+  demo_cmd->add_option("--expansions", demo.expansions,
                        "Plan with this many expansions per replan instead of the step cycle's "
                        "deadline (reproducible runs)");
-  loop_cmd->add_flag("!--no-video", loop.video, "Keyframes only, no MP4");
-  loop_cmd->add_option("--keep-frames", loop.keep_frames,
+  demo_cmd->add_flag("!--no-video", demo.video, "Keyframes only, no MP4");
+  demo_cmd->add_option("--keep-frames", demo.keep_frames,
                        "Write the maps of the first N frames to OUT/frames/ (to compare backends)");
-  loop_cmd->add_option("--out", loop.out, "Output folder")->capture_default_str();
+  demo_cmd->add_option("--out", demo.out, "Output folder")->capture_default_str();
 
-  stepmap::apps::WarpDemoOptions demo;
-  auto* demo_cmd = app.add_subcommand(
+  stepmap::apps::WarpDemoOptions warp_demo;
+  auto* warp_cmd = app.add_subcommand(
       "warp-demo", "Warp a walking camera's frames onto the lab floor and write the mosaic");
-  demo_cmd->add_option("--out", demo.out_dir, "Output folder")->capture_default_str();
-  demo_cmd->add_option("--backend", demo.backend, "vulkan or reference")->capture_default_str();
-  demo_cmd->add_option("--device", demo.device,
-                       "Vulkan device: index or name substring (or STEPMAP_DEVICE)");
-  demo_cmd->add_option("--grid", demo.grid, "Floor grid x0,y0,width_m,height_m,res")
+  warp_cmd->add_option("--out", warp_demo.out_dir, "Output folder")->capture_default_str();
+  warp_cmd->add_option("--backend", warp_demo.backend, "vulkan or reference")
       ->capture_default_str();
-  demo_cmd->add_option("--frames", demo.frames, "Frames along the walk")->capture_default_str();
-  demo_cmd->add_flag("--validate", demo.validate, "Run with the Vulkan validation layer");
+  warp_cmd->add_option("--device", warp_demo.device,
+                       "Vulkan device: index or name substring (or STEPMAP_DEVICE)");
+  warp_cmd->add_option("--grid", warp_demo.grid, "Floor grid x0,y0,width_m,height_m,res")
+      ->capture_default_str();
+  warp_cmd->add_option("--frames", warp_demo.frames, "Frames along the walk")
+      ->capture_default_str();
+  warp_cmd->add_flag("--validate", warp_demo.validate, "Run with the Vulkan validation layer");
 
   stepmap::apps::PlanOptions plan;
   auto* plan_cmd =
@@ -403,7 +405,7 @@ int main(int argc, char** argv) {
   if (convert_cmd->parsed()) return stepmap::apps::run_mocap_convert(mocap_in, mocap_out);
   if (plan_cmd->parsed()) return stepmap::apps::run_plan(plan);
   if (devices->parsed()) return stepmap::apps::run_devices(json);
-  if (demo_cmd->parsed()) return stepmap::apps::run_warp_demo(demo);
-  if (loop_cmd->parsed()) return stepmap::apps::run_demo(loop);
+  if (warp_cmd->parsed()) return stepmap::apps::run_warp_demo(warp_demo);
+  if (demo_cmd->parsed()) return stepmap::apps::run_demo(demo);
   return 1;
 }
