@@ -29,21 +29,16 @@ planner::PlannerOptions closed_loop_planner_options(const RobotModel& robot, dou
   if (gcd_tenths > 0 && 3600 % gcd_tenths == 0 && 3600 / gcd_tenths >= 12)
     options.heading_bins = static_cast<std::uint32_t>(3600 / gcd_tenths);
   options.lattice_xy = max_step_reach(robot) > 0.2 ? 0.02 : 0.01;
-  // The distance field on cells of two lattice spacings: a goal move of more than 0.3 m seeds it
-  // again, and its settling then falls with the square of the cell (the lab's upkeep 0.97 ms ->
-  // 0.28 ms), while the free-space table carries the heuristic in the open, so the plans stayed
-  // the same (the lab, real and stairs benchmarks in expansions; demo seeds 1-5 with depth and ToF
-  // and NAO's 1-2 step for step).
+  // The distance field on cells of two lattice spacings: after a goal move its settling falls
+  // with the square of the cell, while the free-space table carries the heuristic in the open.
   // A wall thinner than two such cells no longer proves a goal behind it unreachable
-  // (distance_field.h): the search then proves it by running out of stances.
+  // (distance_field.h): the search then proves it by running out of stances. The figures behind
+  // this are in docs/PERFORMANCE.md.
   options.field_cell = 2 * options.lattice_xy;
   options.reuse_epsilon = std::max(options.reuse_epsilon, epsilon + 0.5);
-  // The detour repair is off (as by default). It wins on this lattice (lab, 15 obstacle placements:
-  // 11 repaired, 3.5x fewer expansions than the full search), but the loop never overran its
-  // deadline without it, and its plans hug the old plan: over seeds 1-5 (2026-12-24) the depth runs
-  // reached the goal in the same number of steps give or take one, and the ToF runs were boxed in
-  // on two seeds either way, other seeds with it (its detours led the robot along a box into
-  // pockets that the noisy height map then closed).
+  // The detour repair is off (as by default): the loop meets its deadline without it, and its
+  // plans hug the old plan, which led the robot along boxes into pockets that the noisy height
+  // map then closed (docs/PERFORMANCE.md has the runs).
   options.repair_expansions = 0;
   return options;
 }

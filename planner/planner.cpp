@@ -883,9 +883,8 @@ bool FootstepPlanner::landing_clear(const Stance& from, const SupportFrame& fram
   const double swing_top = std::max(z_lift, fh.z) + robot_.step_over_height;
   // Both soles, and so their hull, lie within the disk about the midway point of their centres
   // that reaches a sole's half diagonal past each: where the terrain's clearance layer shows open
-  // floor over that disk, the exact test is not needed (most of the floor). (A cover by smaller
-  // disks along the segment, tried on 2026-12-21, was no faster: where this disk is not clear,
-  // the exact test mostly fails too.)
+  // floor over that disk, the exact test is not needed (most of the floor). Where this disk is
+  // not clear the exact test mostly fails too, so smaller disks would not pay.
   const FootPose& lift = from.foot(other(support));
   const double sdx = landed.x - lift.x, sdy = landed.y - lift.y;
   if (!terrain_.clear_within(0.5 * (lift.x + landed.x), 0.5 * (lift.y + landed.y),
@@ -1175,9 +1174,9 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
     if (slot.generation == generation) {
       const std::uint32_t found = slot.id;
       if (g >= slot.g) return found;
-      // Weighted A* keeps its bound without re-expansions, the heuristic being consistent (h()).
-      // With them, the loop's lab replan after an obstacle took 30.8 k expansions against 11.3 k.
-      // The improvement is dropped, but it still counts toward the proven bound (below).
+      // Weighted A* keeps its bound without re-expansions, the heuristic being consistent (h()),
+      // and re-expanding closed states costs far more than it gains (docs/PERFORMANCE.md). The
+      // improvement is dropped, but it still counts toward the proven bound (below).
       if (slot.closed && epsilon > 1.0) {
         dropped_min = std::min(dropped_min, g + nodes[found].h);
         return found;
@@ -1593,10 +1592,8 @@ PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& prev
     }
   }
   // A short tail is not worth it: stepping back onto a stance a few steps from the goal is a
-  // search as hard as reaching the goal itself. Measured on the lab sweeps (docs/PERFORMANCE.md,
-  // 2026-12-24): with the detour ending wherever the tail's next footstep is in reach, tails of
-  // five steps pay (on the loop's lattice 11 of 15 repaired against 6 at seven, 57 k expansions
-  // against 159 k), while tails of three or four repaired one more placement and cost more.
+  // search as hard as reaching the goal itself. Five steps is where a tail pays on the lab
+  // sweeps (docs/PERFORMANCE.md has the tails of three to seven).
   constexpr std::size_t kMinTail = 5;
   if (first == n || n - first < kMinTail) return none;
   RejoinGoal goal{
