@@ -106,37 +106,52 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   if (!class_view) return class_view.error();
   k.class_layer_view_ = std::move(*class_view);
 
-  using vk::BindingKind;
-  auto pipeline = [&](const char* name, std::span<const std::uint32_t> spirv,
-                      std::vector<BindingKind> bindings, std::uint32_t push, std::uint32_t sets) {
+  // Each of the three: storage buffers but for the texel bindings named, the workgroup shape at
+  // its constants' ids (shaders/layouts/camera_path.h).
+  struct Ids {
+    std::uint32_t bindings, group_x, group_y, constants;
+  };
+  auto pipeline = [&](const char* name, std::span<const std::uint32_t> spirv, Ids ids,
+                      std::initializer_list<std::uint32_t> texel_bindings, std::uint32_t push,
+                      std::uint32_t sets) {
     vk::PipelineDesc desc;
     desc.name = name;
     desc.spirv = spirv;
-    desc.bindings = std::move(bindings);
+    desc.bindings.assign(ids.bindings, vk::BindingKind::StorageBuffer);
+    for (const std::uint32_t t : texel_bindings) desc.bindings[t] = vk::BindingKind::UniformTexelBuffer;
     desc.push_constant_bytes = push;
-    desc.specialization = {kGroupX, kGroupY};
+    desc.specialization.assign(ids.constants, 0u);
+    desc.specialization[ids.group_x] = kGroupX;
+    desc.specialization[ids.group_y] = kGroupY;
     desc.max_descriptor_sets = sets;
     return vk::ComputePipeline::create(ctx, desc);
   };
-  const BindingKind storage = BindingKind::StorageBuffer, texel = BindingKind::UniformTexelBuffer;
   auto sp =
-      pipeline("segment_floor", segment_floor_spv, {texel, storage, storage, storage, storage},
-               sizeof(layouts::SegmentFloorPush), 1);
-  auto mp = pipeline("morph_mask", morph_mask_spv, {storage, storage, storage, storage},
-                     sizeof(layouts::MorphMaskPush), 2);
+      pipeline("segment_floor", segment_floor_spv,
+               {STEPMAP_SEGMENT_FLOOR_BINDINGS, STEPMAP_SEGMENT_FLOOR_CONST_GROUP_X,
+                STEPMAP_SEGMENT_FLOOR_CONST_GROUP_Y, STEPMAP_SEGMENT_FLOOR_CONSTANTS},
+               {STEPMAP_SEGMENT_FLOOR_BINDING_CLASS_LAYER}, sizeof(layouts::SegmentFloorPush), 1);
+  auto mp = pipeline("morph_mask", morph_mask_spv,
+                     {STEPMAP_MORPH_MASK_BINDINGS, STEPMAP_MORPH_MASK_CONST_GROUP_X,
+                      STEPMAP_MORPH_MASK_CONST_GROUP_Y, STEPMAP_MORPH_MASK_CONSTANTS},
+                     {}, sizeof(layouts::MorphMaskPush), 2);
   auto op = pipeline("occupancy_from_mask", occupancy_from_mask_spv,
-                     {storage, storage, storage, storage}, sizeof(layouts::OccupancyPush), 1);
+                     {STEPMAP_OCCUPANCY_BINDINGS, STEPMAP_OCCUPANCY_CONST_GROUP_X,
+                      STEPMAP_OCCUPANCY_CONST_GROUP_Y, STEPMAP_OCCUPANCY_CONSTANTS},
+                     {}, sizeof(layouts::OccupancyPush), 1);
   if (!sp) return sp.error();
   if (!mp) return mp.error();
   if (!op) return op.error();
   k.segment_pipeline_ = std::move(*sp);
   k.morph_pipeline_ = std::move(*mp);
   k.occupancy_pipeline_ = std::move(*op);
-  const vk::BindingResource seg_res[] = {{VK_NULL_HANDLE, k.class_layer_view_.handle()},
-                                         {k.boxes_.handle(), VK_NULL_HANDLE},
-                                         {k.segment_.handle(), VK_NULL_HANDLE},
-                                         {k.mask_a_.handle(), VK_NULL_HANDLE},
-                                         {k.seen_bits_.handle(), VK_NULL_HANDLE}};
+  std::array<vk::BindingResource, STEPMAP_SEGMENT_FLOOR_BINDINGS> seg_res{};
+  seg_res[STEPMAP_SEGMENT_FLOOR_BINDING_CLASS_LAYER] = {VK_NULL_HANDLE,
+                                                        k.class_layer_view_.handle()};
+  seg_res[STEPMAP_SEGMENT_FLOOR_BINDING_BOXES] = {k.boxes_.handle(), VK_NULL_HANDLE};
+  seg_res[STEPMAP_SEGMENT_FLOOR_BINDING_SEGMENT] = {k.segment_.handle(), VK_NULL_HANDLE};
+  seg_res[STEPMAP_SEGMENT_FLOOR_BINDING_MASK] = {k.mask_a_.handle(), VK_NULL_HANDLE};
+  seg_res[STEPMAP_SEGMENT_FLOOR_BINDING_SEEN] = {k.seen_bits_.handle(), VK_NULL_HANDLE};
   auto seg_set = k.segment_pipeline_.bind(seg_res);
   if (!seg_set) return seg_set.error();
   k.segment_set_ = *seg_set;
@@ -144,18 +159,20 @@ Result<SegmentationKernels> SegmentationKernels::create(const vk::Context& ctx,
   // the mosaic's).
   VkBuffer chain[3] = {k.mask_a_.handle(), k.mask_b_.handle(), k.mask_a_.handle()};
   for (int p = 0; p < 2; ++p) {
-    const vk::BindingResource res[] = {{chain[p], VK_NULL_HANDLE},
-                                       {chain[p + 1], VK_NULL_HANDLE},
-                                       {k.seen_bits_.handle(), VK_NULL_HANDLE},
-                                       {k.occupancy_.handle(), VK_NULL_HANDLE}};
+    std::array<vk::BindingResource, STEPMAP_MORPH_MASK_BINDINGS> res{};
+    res[STEPMAP_MORPH_MASK_BINDING_SOURCE] = {chain[p], VK_NULL_HANDLE};
+    res[STEPMAP_MORPH_MASK_BINDING_DESTINATION] = {chain[p + 1], VK_NULL_HANDLE};
+    res[STEPMAP_MORPH_MASK_BINDING_SEEN] = {k.seen_bits_.handle(), VK_NULL_HANDLE};
+    res[STEPMAP_MORPH_MASK_BINDING_OCCUPANCY] = {k.occupancy_.handle(), VK_NULL_HANDLE};
     auto set = k.morph_pipeline_.bind(res);
     if (!set) return set.error();
     k.morph_sets_[p] = *set;
   }
-  const vk::BindingResource occ_res[] = {{k.mask_a_.handle(), VK_NULL_HANDLE},
-                                         {k.seen_bits_.handle(), VK_NULL_HANDLE},
-                                         {k.cover_.handle(), VK_NULL_HANDLE},
-                                         {k.occupancy_.handle(), VK_NULL_HANDLE}};
+  std::array<vk::BindingResource, STEPMAP_OCCUPANCY_BINDINGS> occ_res{};
+  occ_res[STEPMAP_OCCUPANCY_BINDING_MASK] = {k.mask_a_.handle(), VK_NULL_HANDLE};
+  occ_res[STEPMAP_OCCUPANCY_BINDING_SEEN] = {k.seen_bits_.handle(), VK_NULL_HANDLE};
+  occ_res[STEPMAP_OCCUPANCY_BINDING_COVER] = {k.cover_.handle(), VK_NULL_HANDLE};
+  occ_res[STEPMAP_OCCUPANCY_BINDING_OCCUPANCY] = {k.occupancy_.handle(), VK_NULL_HANDLE};
   auto occ_set = k.occupancy_pipeline_.bind(occ_res);
   if (!occ_set) return occ_set.error();
   k.occupancy_set_ = *occ_set;

@@ -124,28 +124,32 @@ Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsP
   desc.name = native ? "depth_points_native_float" : "depth_points";
   desc.spirv = native ? std::span<const std::uint32_t>(depth_points_native_float_spv)
                       : std::span<const std::uint32_t>(depth_points_spv);
-  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::UniformTexelBuffer,
-                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer,      vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer};
+  desc.bindings.assign(STEPMAP_DEPTH_POINTS_BINDINGS, vk::BindingKind::StorageBuffer);
+  for (const std::uint32_t texel :
+       {STEPMAP_DEPTH_POINTS_BINDING_DEPTH, STEPMAP_DEPTH_POINTS_BINDING_RAYS,
+        STEPMAP_DEPTH_POINTS_BINDING_OFFSETS})
+    desc.bindings[texel] = vk::BindingKind::UniformTexelBuffer;
   desc.push_constant_bytes = sizeof(layouts::DepthPointsPush);
-  desc.specialization = {kDepthWorkgroup,
-                         (v & kStageOffsets) ? 1u : 0u,
-                         (v & kStageFlying) ? 1u : 0u,
-                         (v & kStageSteep) ? 1u : 0u,
-                         (v & kStageBody) ? 1u : 0u,
-                         pixels_per_invocation(width_),
-                         (v & kStageScatter) ? 1u : 0u};
+  auto& c = desc.specialization;
+  c.assign(STEPMAP_DEPTH_POINTS_CONSTANTS, 0u);
+  c[STEPMAP_DEPTH_POINTS_CONST_WORKGROUP] = kDepthWorkgroup;
+  c[STEPMAP_DEPTH_POINTS_CONST_OFFSETS] = (v & kStageOffsets) ? 1u : 0u;
+  c[STEPMAP_DEPTH_POINTS_CONST_FLYING] = (v & kStageFlying) ? 1u : 0u;
+  c[STEPMAP_DEPTH_POINTS_CONST_STEEP] = (v & kStageSteep) ? 1u : 0u;
+  c[STEPMAP_DEPTH_POINTS_CONST_BODY] = (v & kStageBody) ? 1u : 0u;
+  c[STEPMAP_DEPTH_POINTS_CONST_ROW] = pixels_per_invocation(width_);
+  c[STEPMAP_DEPTH_POINTS_CONST_SCATTER] = (v & kStageScatter) ? 1u : 0u;
   desc.max_descriptor_sets = 1;
   auto pipeline = vk::ComputePipeline::create(*ctx_, desc);
   if (!pipeline) return pipeline.error();
-  const vk::BindingResource resources[] = {{VK_NULL_HANDLE, depth_view_.handle()},
-                                           {VK_NULL_HANDLE, rays_view_.handle()},
-                                           {VK_NULL_HANDLE, offsets_view_.handle()},
-                                           {points_.handle(), VK_NULL_HANDLE},
-                                           {boxes_.handle(), VK_NULL_HANDLE},
-                                           {heights, VK_NULL_HANDLE},
-                                           {counts, VK_NULL_HANDLE}};
+  std::array<vk::BindingResource, STEPMAP_DEPTH_POINTS_BINDINGS> resources{};
+  resources[STEPMAP_DEPTH_POINTS_BINDING_DEPTH] = {VK_NULL_HANDLE, depth_view_.handle()};
+  resources[STEPMAP_DEPTH_POINTS_BINDING_RAYS] = {VK_NULL_HANDLE, rays_view_.handle()};
+  resources[STEPMAP_DEPTH_POINTS_BINDING_OFFSETS] = {VK_NULL_HANDLE, offsets_view_.handle()};
+  resources[STEPMAP_DEPTH_POINTS_BINDING_POINTS] = {points_.handle(), VK_NULL_HANDLE};
+  resources[STEPMAP_DEPTH_POINTS_BINDING_BOXES] = {boxes_.handle(), VK_NULL_HANDLE};
+  resources[STEPMAP_DEPTH_POINTS_BINDING_HEIGHTS] = {heights, VK_NULL_HANDLE};
+  resources[STEPMAP_DEPTH_POINTS_BINDING_COUNTS] = {counts, VK_NULL_HANDLE};
   auto set = pipeline->bind(resources);
   if (!set) return set.error();
   pipelines_[v] = std::move(*pipeline);

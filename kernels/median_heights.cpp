@@ -12,9 +12,11 @@ Result<MedianHeightsKernel> MedianHeightsKernel::create(const vk::Context& ctx,
   vk::PipelineDesc desc;
   desc.name = "median_heights";
   desc.spirv = std::span<const std::uint32_t>(median_heights_spv);
-  desc.bindings = {vk::BindingKind::StorageBuffer, vk::BindingKind::StorageBuffer};
+  desc.bindings.assign(STEPMAP_MEDIAN_HEIGHTS_BINDINGS, vk::BindingKind::StorageBuffer);
   desc.push_constant_bytes = sizeof(layouts::MedianHeightsPush);
-  desc.specialization = {8u, 8u};
+  desc.specialization.assign(STEPMAP_MEDIAN_HEIGHTS_CONSTANTS, 0u);
+  desc.specialization[STEPMAP_MEDIAN_HEIGHTS_CONST_GROUP_X] = 8u;
+  desc.specialization[STEPMAP_MEDIAN_HEIGHTS_CONST_GROUP_Y] = 8u;
   desc.max_descriptor_sets = 1;
   auto pipeline = vk::ComputePipeline::create(ctx, desc);
   if (!pipeline) return pipeline.error();
@@ -23,8 +25,9 @@ Result<MedianHeightsKernel> MedianHeightsKernel::create(const vk::Context& ctx,
       vk::StorageBuffer::create(ctx, VkDeviceSize{k.grid_.cell_count()} * 4, vk::HostAccess::Read);
   if (!filtered) return filtered.error();
   k.filtered_ = std::move(*filtered);
-  const vk::BindingResource resources[] = {{map.heights().handle(), VK_NULL_HANDLE},
-                                           {k.filtered_.handle(), VK_NULL_HANDLE}};
+  std::array<vk::BindingResource, STEPMAP_MEDIAN_HEIGHTS_BINDINGS> resources{};
+  resources[STEPMAP_MEDIAN_HEIGHTS_BINDING_SOURCE] = {map.heights().handle(), VK_NULL_HANDLE};
+  resources[STEPMAP_MEDIAN_HEIGHTS_BINDING_TARGET] = {k.filtered_.handle(), VK_NULL_HANDLE};
   auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();
   k.set_ = *set;

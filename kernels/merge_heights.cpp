@@ -20,18 +20,22 @@ Result<MergeHeightsKernel> MergeHeightsKernel::create(const vk::Context& ctx,
   vk::PipelineDesc desc;
   desc.name = "merge_heights";
   desc.spirv = std::span<const std::uint32_t>(merge_heights_spv);
-  desc.bindings = std::vector<vk::BindingKind>(5, vk::BindingKind::StorageBuffer);
+  desc.bindings.assign(STEPMAP_MERGE_HEIGHTS_BINDINGS, vk::BindingKind::StorageBuffer);
   desc.push_constant_bytes = sizeof(layouts::MergeHeightsPush);
-  desc.specialization = {kDepthWorkgroup};
+  desc.specialization.assign(STEPMAP_MERGE_HEIGHTS_CONSTANTS, 0u);
+  desc.specialization[STEPMAP_MERGE_HEIGHTS_CONST_WORKGROUP] = kDepthWorkgroup;
   desc.max_descriptor_sets = 1;
   auto pipeline = vk::ComputePipeline::create(ctx, desc);
   if (!pipeline) return pipeline.error();
   k.pipeline_ = std::move(*pipeline);
-  const vk::BindingResource resources[] = {{frame_grid.heights_buffer().handle(), VK_NULL_HANDLE},
-                                           {frame_grid.counts_buffer().handle(), VK_NULL_HANDLE},
-                                           {map.heights().handle(), VK_NULL_HANDLE},
-                                           {map.counts().handle(), VK_NULL_HANDLE},
-                                           {map.last_seen().handle(), VK_NULL_HANDLE}};
+  std::array<vk::BindingResource, STEPMAP_MERGE_HEIGHTS_BINDINGS> resources{};
+  resources[STEPMAP_MERGE_HEIGHTS_BINDING_FRAME_HEIGHTS] = {frame_grid.heights_buffer().handle(),
+                                                            VK_NULL_HANDLE};
+  resources[STEPMAP_MERGE_HEIGHTS_BINDING_FRAME_COUNTS] = {frame_grid.counts_buffer().handle(),
+                                                           VK_NULL_HANDLE};
+  resources[STEPMAP_MERGE_HEIGHTS_BINDING_HEIGHTS] = {map.heights().handle(), VK_NULL_HANDLE};
+  resources[STEPMAP_MERGE_HEIGHTS_BINDING_COUNTS] = {map.counts().handle(), VK_NULL_HANDLE};
+  resources[STEPMAP_MERGE_HEIGHTS_BINDING_LAST_SEEN] = {map.last_seen().handle(), VK_NULL_HANDLE};
   auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();
   k.set_ = *set;

@@ -75,10 +75,12 @@ Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const 
   desc.name = native ? "scatter_max_heights_native_float" : "scatter_max_heights";
   desc.spirv = native ? std::span<const std::uint32_t>(scatter_max_heights_native_float_spv)
                       : std::span<const std::uint32_t>(scatter_max_heights_spv);
-  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer};
+  desc.bindings.assign(STEPMAP_SCATTER_MAX_BINDINGS, vk::BindingKind::StorageBuffer);
+  desc.bindings[STEPMAP_SCATTER_MAX_BINDING_POINTS] = vk::BindingKind::UniformTexelBuffer;
   desc.push_constant_bytes = sizeof(layouts::ScatterMaxPush);
-  desc.specialization = {kDepthWorkgroup, kScatterRun};
+  desc.specialization.assign(STEPMAP_SCATTER_MAX_CONSTANTS, 0u);
+  desc.specialization[STEPMAP_SCATTER_MAX_CONST_WORKGROUP] = kDepthWorkgroup;
+  desc.specialization[STEPMAP_SCATTER_MAX_CONST_RUN] = kScatterRun;
   desc.max_descriptor_sets = 1;
   auto pipeline = vk::ComputePipeline::create(ctx, desc);
   if (!pipeline) return pipeline.error();
@@ -94,9 +96,10 @@ Result<ScatterMaxKernel> ScatterMaxKernel::create(const vk::Context& ctx, const 
                                      VkDeviceSize{max_points} * 16);
   if (!view) return view.error();
   k.points_view_ = std::move(*view);
-  const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.points_view_.handle()},
-                                           {k.heights_.handle(), VK_NULL_HANDLE},
-                                           {k.counts_.handle(), VK_NULL_HANDLE}};
+  std::array<vk::BindingResource, STEPMAP_SCATTER_MAX_BINDINGS> resources{};
+  resources[STEPMAP_SCATTER_MAX_BINDING_POINTS] = {VK_NULL_HANDLE, k.points_view_.handle()};
+  resources[STEPMAP_SCATTER_MAX_BINDING_HEIGHTS] = {k.heights_.handle(), VK_NULL_HANDLE};
+  resources[STEPMAP_SCATTER_MAX_BINDING_COUNTS] = {k.counts_.handle(), VK_NULL_HANDLE};
   auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();
   k.set_ = *set;

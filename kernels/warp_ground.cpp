@@ -84,14 +84,20 @@ vk::PipelineDesc warp_ground_pipeline_desc(const WarpGroundConfig& config, bool 
   vk::PipelineDesc desc;
   desc.name = "warp_ground";
   desc.spirv = std::span<const std::uint32_t>(warp_ground_spv);
-  desc.bindings = {vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::StorageBuffer,      vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::UniformTexelBuffer, vk::BindingKind::StorageBuffer,
-                   vk::BindingKind::UniformTexelBuffer};
+  desc.bindings.assign(STEPMAP_WARP_GROUND_BINDINGS, vk::BindingKind::StorageBuffer);
+  for (const std::uint32_t texel :
+       {STEPMAP_WARP_GROUND_BINDING_IMAGE, STEPMAP_WARP_GROUND_BINDING_CLASS_Y_TABLE,
+        STEPMAP_WARP_GROUND_BINDING_CLASS_UV_TABLE})
+    desc.bindings[texel] = vk::BindingKind::UniformTexelBuffer;
   desc.push_constant_bytes = sizeof(layouts::WarpGroundPush);
-  desc.specialization = {
-      config.workgroup_x, config.workgroup_y, rational_distortion ? 1u : 0u, classify ? 1u : 0u,
-      static_cast<std::uint32_t>(config.image_layout.value_or(WarpImageLayout::kRgb8))};
+  auto& c = desc.specialization;
+  c.assign(STEPMAP_WARP_GROUND_CONSTANTS, 0u);
+  c[STEPMAP_WARP_GROUND_CONST_GROUP_X] = config.workgroup_x;
+  c[STEPMAP_WARP_GROUND_CONST_GROUP_Y] = config.workgroup_y;
+  c[STEPMAP_WARP_GROUND_CONST_RATIONAL] = rational_distortion ? 1u : 0u;
+  c[STEPMAP_WARP_GROUND_CONST_CLASSIFY] = classify ? 1u : 0u;
+  c[STEPMAP_WARP_GROUND_CONST_RGBX] =
+      static_cast<std::uint32_t>(config.image_layout.value_or(WarpImageLayout::kRgb8));
   desc.max_descriptor_sets = 1;
   return desc;
 }
@@ -152,13 +158,16 @@ Result<WarpGroundKernel> WarpGroundKernel::create(const vk::Context& ctx, const 
   if (!uv_view) return uv_view.error();
   k.class_uv_view_ = std::move(*uv_view);
 
-  const vk::BindingResource resources[] = {{VK_NULL_HANDLE, k.image_words_.handle()},
-                                           {mosaic.rgba().handle(), VK_NULL_HANDLE},
-                                           {mosaic.last_seen().handle(), VK_NULL_HANDLE},
-                                           {k.occluders_.handle(), VK_NULL_HANDLE},
-                                           {VK_NULL_HANDLE, k.class_y_view_.handle()},
-                                           {mosaic.class_layer().handle(), VK_NULL_HANDLE},
-                                           {VK_NULL_HANDLE, k.class_uv_view_.handle()}};
+  std::array<vk::BindingResource, STEPMAP_WARP_GROUND_BINDINGS> resources{};
+  resources[STEPMAP_WARP_GROUND_BINDING_IMAGE] = {VK_NULL_HANDLE, k.image_words_.handle()};
+  resources[STEPMAP_WARP_GROUND_BINDING_MOSAIC] = {mosaic.rgba().handle(), VK_NULL_HANDLE};
+  resources[STEPMAP_WARP_GROUND_BINDING_LAST_SEEN] = {mosaic.last_seen().handle(), VK_NULL_HANDLE};
+  resources[STEPMAP_WARP_GROUND_BINDING_OCCLUDERS] = {k.occluders_.handle(), VK_NULL_HANDLE};
+  resources[STEPMAP_WARP_GROUND_BINDING_CLASS_Y_TABLE] = {VK_NULL_HANDLE, k.class_y_view_.handle()};
+  resources[STEPMAP_WARP_GROUND_BINDING_CLASS_LAYER] = {mosaic.class_layer().handle(),
+                                                        VK_NULL_HANDLE};
+  resources[STEPMAP_WARP_GROUND_BINDING_CLASS_UV_TABLE] = {VK_NULL_HANDLE,
+                                                           k.class_uv_view_.handle()};
   auto set = k.pipeline_.bind(resources);
   if (!set) return set.error();
   k.set_ = *set;

@@ -12,37 +12,37 @@
 #endif
 #include "layouts/depth_points.h"
 
-layout(local_size_x_id = 0, local_size_y = 1, local_size_z = 1) in;
+layout(local_size_x_id = STEPMAP_DEPTH_POINTS_CONST_WORKGROUP, local_size_y = 1, local_size_z = 1) in;
 
 // Which stages this pipeline variant holds (kernels/depth_points.h, depth_points_variant). A
 // stage that is off is compiled out: llvmpipe runs both sides of every branch under a lane mask,
 // so a filter that the push constants switch off would still pay for its texel fetches.
-layout(constant_id = 1) const bool kOffsets = true;
-layout(constant_id = 2) const bool kFlying = true;
-layout(constant_id = 3) const bool kSteep = true;
-layout(constant_id = 4) const bool kBody = true;
+layout(constant_id = STEPMAP_DEPTH_POINTS_CONST_OFFSETS) const bool kOffsets = true;
+layout(constant_id = STEPMAP_DEPTH_POINTS_CONST_FLYING) const bool kFlying = true;
+layout(constant_id = STEPMAP_DEPTH_POINTS_CONST_STEEP) const bool kSteep = true;
+layout(constant_id = STEPMAP_DEPTH_POINTS_CONST_BODY) const bool kBody = true;
 // Pixels per invocation, consecutive along a row (the image width is a multiple of it): each
 // pixel's left and right neighbours are the previous and next pixel's centres, so a row of 8
 // fetches 10 + 16 pixels for its neighbourhoods rather than 40.
-layout(constant_id = 5) const int kRow = 1;
+layout(constant_id = STEPMAP_DEPTH_POINTS_CONST_ROW) const int kRow = 1;
 // The fused scatter-max: each point also goes into the frame's height grid here, its row's runs
 // of one cell combined (scatter_cell.glsl), so the grid needs no second pass over the points.
-layout(constant_id = 6) const bool kScatter = false;
+layout(constant_id = STEPMAP_DEPTH_POINTS_CONST_SCATTER) const bool kScatter = false;
 
 // Inputs are read as uniform texel buffers: a texel fetch is a SIMD gather on llvmpipe, where a
 // storage-buffer load is a scalar loop over the lanes (as the warp kernel found).
-layout(set = 0, binding = 0) uniform samplerBuffer depth;    // R32_SFLOAT
-layout(set = 0, binding = 1) uniform samplerBuffer rays;     // R32G32B32A32_SFLOAT
-layout(set = 0, binding = 2) uniform samplerBuffer offsets;  // R32_SFLOAT
-layout(std430, set = 0, binding = 3) writeonly buffer Points { vec4 points[]; };
-layout(std430, set = 0, binding = 4) readonly buffer Boxes { BodyBoxGpu boxes[]; };
+layout(set = 0, binding = STEPMAP_DEPTH_POINTS_BINDING_DEPTH) uniform samplerBuffer depth;    // R32_SFLOAT
+layout(set = 0, binding = STEPMAP_DEPTH_POINTS_BINDING_RAYS) uniform samplerBuffer rays;     // R32G32B32A32_SFLOAT
+layout(set = 0, binding = STEPMAP_DEPTH_POINTS_BINDING_OFFSETS) uniform samplerBuffer offsets;  // R32_SFLOAT
+layout(std430, set = 0, binding = STEPMAP_DEPTH_POINTS_BINDING_POINTS) writeonly buffer Points { vec4 points[]; };
+layout(std430, set = 0, binding = STEPMAP_DEPTH_POINTS_BINDING_BOXES) readonly buffer Boxes { BodyBoxGpu boxes[]; };
 // The frame grid of the fused scatter (the scatter kernel's layers; any buffer when unused).
 #ifdef STEPMAP_NATIVE_FLOAT_MAX
-layout(std430, set = 0, binding = 5) buffer Heights { float heights[]; };
+layout(std430, set = 0, binding = STEPMAP_DEPTH_POINTS_BINDING_HEIGHTS) buffer Heights { float heights[]; };
 #else
-layout(std430, set = 0, binding = 5) buffer Heights { uint heights[]; };
+layout(std430, set = 0, binding = STEPMAP_DEPTH_POINTS_BINDING_HEIGHTS) buffer Heights { uint heights[]; };
 #endif
-layout(std430, set = 0, binding = 6) buffer Counts { uint counts[]; };
+layout(std430, set = 0, binding = STEPMAP_DEPTH_POINTS_BINDING_COUNTS) buffer Counts { uint counts[]; };
 
 layout(push_constant) uniform Push { DepthPointsPush p; };
 

@@ -8,10 +8,10 @@
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/height_map.h"
 
-layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
+layout(local_size_x_id = STEPMAP_MEDIAN_HEIGHTS_CONST_GROUP_X, local_size_y_id = STEPMAP_MEDIAN_HEIGHTS_CONST_GROUP_Y, local_size_z = 1) in;
 
-layout(std430, set = 0, binding = 0) readonly buffer Source { float source[]; };
-layout(std430, set = 0, binding = 1) writeonly buffer Target { float target[]; };
+layout(std430, set = 0, binding = STEPMAP_MEDIAN_HEIGHTS_BINDING_SOURCE) readonly buffer Source { float source[]; };
+layout(std430, set = 0, binding = STEPMAP_MEDIAN_HEIGHTS_BINDING_TARGET) writeonly buffer Target { float target[]; };
 
 layout(push_constant) uniform Push { MedianHeightsPush p; };
 

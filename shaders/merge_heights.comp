@@ -8,16 +8,16 @@
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/height_map.h"
 
-layout(local_size_x_id = 0, local_size_y = 1, local_size_z = 1) in;
+layout(local_size_x_id = STEPMAP_MERGE_HEIGHTS_CONST_WORKGROUP, local_size_y = 1, local_size_z = 1) in;
 
 // Four cells per invocation, each layer moved as one uvec4 (the layers are padded to a multiple
 // of 4 cells): on llvmpipe a storage-buffer access is a per-lane loop, and a 16-byte access costs
 // what a 4-byte one does. Heights travel as bits, so NaN (unknown) is kept exactly.
-layout(std430, set = 0, binding = 0) readonly buffer FrameHeights { uvec4 frame_heights[]; };
-layout(std430, set = 0, binding = 1) readonly buffer FrameCounts { uvec4 frame_counts[]; };
-layout(std430, set = 0, binding = 2) buffer Heights { uvec4 heights[]; };
-layout(std430, set = 0, binding = 3) buffer Counts { uvec4 counts[]; };
-layout(std430, set = 0, binding = 4) buffer LastSeen { uvec4 last_seen[]; };
+layout(std430, set = 0, binding = STEPMAP_MERGE_HEIGHTS_BINDING_FRAME_HEIGHTS) readonly buffer FrameHeights { uvec4 frame_heights[]; };
+layout(std430, set = 0, binding = STEPMAP_MERGE_HEIGHTS_BINDING_FRAME_COUNTS) readonly buffer FrameCounts { uvec4 frame_counts[]; };
+layout(std430, set = 0, binding = STEPMAP_MERGE_HEIGHTS_BINDING_HEIGHTS) buffer Heights { uvec4 heights[]; };
+layout(std430, set = 0, binding = STEPMAP_MERGE_HEIGHTS_BINDING_COUNTS) buffer Counts { uvec4 counts[]; };
+layout(std430, set = 0, binding = STEPMAP_MERGE_HEIGHTS_BINDING_LAST_SEEN) buffer LastSeen { uvec4 last_seen[]; };
 
 layout(push_constant) uniform Push { MergeHeightsPush p; };
 

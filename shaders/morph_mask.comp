@@ -18,12 +18,12 @@
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/camera_path.h"
 
-layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
+layout(local_size_x_id = STEPMAP_MORPH_MASK_CONST_GROUP_X, local_size_y_id = STEPMAP_MORPH_MASK_CONST_GROUP_Y, local_size_z = 1) in;
 
-layout(std430, set = 0, binding = 0) readonly buffer Source { uint source[]; };
-layout(std430, set = 0, binding = 1) writeonly buffer Destination { uint destination[]; };
-layout(std430, set = 0, binding = 2) readonly buffer Seen { uint seen_bits[]; };
-layout(std430, set = 0, binding = 3) writeonly buffer Occupancy { uvec4 occupancy4[]; };
+layout(std430, set = 0, binding = STEPMAP_MORPH_MASK_BINDING_SOURCE) readonly buffer Source { uint source[]; };
+layout(std430, set = 0, binding = STEPMAP_MORPH_MASK_BINDING_DESTINATION) writeonly buffer Destination { uint destination[]; };
+layout(std430, set = 0, binding = STEPMAP_MORPH_MASK_BINDING_SEEN) readonly buffer Seen { uint seen_bits[]; };
+layout(std430, set = 0, binding = STEPMAP_MORPH_MASK_BINDING_OCCUPANCY) writeonly buffer Occupancy { uvec4 occupancy4[]; };
 
 layout(push_constant) uniform Push { MorphMaskPush p; };
 

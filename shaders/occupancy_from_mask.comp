@@ -14,12 +14,12 @@
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/camera_path.h"
 
-layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
+layout(local_size_x_id = STEPMAP_OCCUPANCY_CONST_GROUP_X, local_size_y_id = STEPMAP_OCCUPANCY_CONST_GROUP_Y, local_size_z = 1) in;
 
-layout(std430, set = 0, binding = 0) readonly buffer Mask { uint mask[]; };
-layout(std430, set = 0, binding = 1) readonly buffer Seen { uint seen_bits[]; };
-layout(std430, set = 0, binding = 2) readonly buffer Cover { ivec2 cover[]; };  // columns, rows
-layout(std430, set = 0, binding = 3) writeonly buffer Occupancy { uint occupancy4[]; };
+layout(std430, set = 0, binding = STEPMAP_OCCUPANCY_BINDING_MASK) readonly buffer Mask { uint mask[]; };
+layout(std430, set = 0, binding = STEPMAP_OCCUPANCY_BINDING_SEEN) readonly buffer Seen { uint seen_bits[]; };
+layout(std430, set = 0, binding = STEPMAP_OCCUPANCY_BINDING_COVER) readonly buffer Cover { ivec2 cover[]; };  // columns, rows
+layout(std430, set = 0, binding = STEPMAP_OCCUPANCY_BINDING_OCCUPANCY) writeonly buffer Occupancy { uint occupancy4[]; };
 
 layout(push_constant) uniform Push { OccupancyPush p; };
 

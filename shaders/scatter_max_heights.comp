@@ -11,18 +11,18 @@
 #endif
 #include "layouts/depth_points.h"
 
-layout(local_size_x_id = 0, local_size_y = 1, local_size_z = 1) in;
+layout(local_size_x_id = STEPMAP_SCATTER_MAX_CONST_WORKGROUP, local_size_y = 1, local_size_z = 1) in;
 
 // The points are read through a uniform texel buffer (R32G32B32A32_SFLOAT): a SIMD gather on
 // llvmpipe, where a storage-buffer load is a per-lane loop (2.2 of the 3 ms this kernel took on
 // a Kinect frame).
-layout(set = 0, binding = 0) uniform samplerBuffer points;
+layout(set = 0, binding = STEPMAP_SCATTER_MAX_BINDING_POINTS) uniform samplerBuffer points;
 #ifdef STEPMAP_NATIVE_FLOAT_MAX
-layout(std430, set = 0, binding = 1) buffer Heights { float heights[]; };
+layout(std430, set = 0, binding = STEPMAP_SCATTER_MAX_BINDING_HEIGHTS) buffer Heights { float heights[]; };
 #else
-layout(std430, set = 0, binding = 1) buffer Heights { uint heights[]; };
+layout(std430, set = 0, binding = STEPMAP_SCATTER_MAX_BINDING_HEIGHTS) buffer Heights { uint heights[]; };
 #endif
-layout(std430, set = 0, binding = 2) buffer Counts { uint counts[]; };
+layout(std430, set = 0, binding = STEPMAP_SCATTER_MAX_BINDING_COUNTS) buffer Counts { uint counts[]; };
 
 layout(push_constant) uniform Push { ScatterMaxPush p; };
 
@@ -30,7 +30,7 @@ layout(push_constant) uniform Push { ScatterMaxPush p; };
 
 // Each invocation takes kRun consecutive points (pixels along an image row, which fall in the
 // same cell two or three at a time at 1 cm) and combines each run of one cell before its atomics.
-layout(constant_id = 1) const uint kRun = 4u;
+layout(constant_id = STEPMAP_SCATTER_MAX_CONST_RUN) const uint kRun = 4u;
 
 void main() {
   const uint first = gl_GlobalInvocationID.x * kRun;

@@ -21,16 +21,16 @@
 #include "layouts/camera_path.h"
 #include "layouts/depth_points.h"
 
-layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
+layout(local_size_x_id = STEPMAP_SEGMENT_FLOOR_CONST_GROUP_X, local_size_y_id = STEPMAP_SEGMENT_FLOOR_CONST_GROUP_Y, local_size_z = 1) in;
 
 // The mosaic's class layer, 16 cells a texel (rows of 32 cells per mask word: two texels).
-layout(set = 0, binding = 0) uniform usamplerBuffer class_layer;
-layout(std430, set = 0, binding = 1) readonly buffer Boxes { BodyBoxGpu boxes[]; };
+layout(set = 0, binding = STEPMAP_SEGMENT_FLOOR_BINDING_CLASS_LAYER) uniform usamplerBuffer class_layer;
+layout(std430, set = 0, binding = STEPMAP_SEGMENT_FLOOR_BINDING_BOXES) readonly buffer Boxes { BodyBoxGpu boxes[]; };
 // The segment layer, laid out as the class layer: a byte a cell, 32 bytes per mask word of a
 // row, bytes past the grid's width unseen (0).
-layout(std430, set = 0, binding = 2) writeonly buffer Segment { uvec4 segment4[]; };
-layout(std430, set = 0, binding = 3) writeonly buffer Mask { uint mask[]; };
-layout(std430, set = 0, binding = 4) writeonly buffer Seen { uint seen_bits[]; };
+layout(std430, set = 0, binding = STEPMAP_SEGMENT_FLOOR_BINDING_SEGMENT) writeonly buffer Segment { uvec4 segment4[]; };
+layout(std430, set = 0, binding = STEPMAP_SEGMENT_FLOOR_BINDING_MASK) writeonly buffer Mask { uint mask[]; };
+layout(std430, set = 0, binding = STEPMAP_SEGMENT_FLOOR_BINDING_SEEN) writeonly buffer Seen { uint seen_bits[]; };
 
 layout(push_constant) uniform Push { SegmentFloorPush p; };
 

@@ -21,26 +21,26 @@
 #include "layouts/depth_points.h"
 #include "layouts/warp_ground.h"
 
-layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z = 1) in;
+layout(local_size_x_id = STEPMAP_WARP_GROUND_CONST_GROUP_X, local_size_y_id = STEPMAP_WARP_GROUND_CONST_GROUP_Y, local_size_z = 1) in;
 // Whether the distortion has a rational denominator (k4, k5, k6 not all zero): without one, the
 // division is skipped. Chosen per camera by the host.
-layout(constant_id = 2) const bool RATIONAL_DISTORTION = true;
+layout(constant_id = STEPMAP_WARP_GROUND_CONST_RATIONAL) const bool RATIONAL_DISTORTION = true;
 // Whether the class layer is written (the mosaic has colour classes).
-layout(constant_id = 3) const bool CLASSIFY = false;
+layout(constant_id = STEPMAP_WARP_GROUND_CONST_CLASSIFY) const bool CLASSIFY = false;
 // The image's layout (kernels/warp_ground.h, WarpImageLayout): false, RGB8 as the camera gives it;
 // true, RGBX8, a word a pixel.
-layout(constant_id = 4) const bool RGBX_IMAGE = false;
+layout(constant_id = STEPMAP_WARP_GROUND_CONST_RGBX) const bool RGBX_IMAGE = false;
 
 // The image read as 32-bit texels of a uniform texel buffer: RGB8, 3 bytes per pixel (plus two
 // padding words so the three-word read at the last pixel stays in bounds), or RGBX8, a word per
 // pixel. A texel fetch is a SIMD gather on llvmpipe, where a storage-buffer load is a scalar loop
 // over the lanes.
-layout(set = 0, binding = 0) uniform usamplerBuffer image_words;
-layout(std430, set = 0, binding = 1) buffer Mosaic { uvec4 mosaic_rgba[]; };
-layout(std430, set = 0, binding = 2) buffer LastSeen { uvec4 last_seen[]; };
+layout(set = 0, binding = STEPMAP_WARP_GROUND_BINDING_IMAGE) uniform usamplerBuffer image_words;
+layout(std430, set = 0, binding = STEPMAP_WARP_GROUND_BINDING_MOSAIC) buffer Mosaic { uvec4 mosaic_rgba[]; };
+layout(std430, set = 0, binding = STEPMAP_WARP_GROUND_BINDING_LAST_SEEN) buffer LastSeen { uvec4 last_seen[]; };
 // The robot's own boxes this frame: a cell whose line of sight from the camera passes through one
 // shows the robot, not the floor, and keeps what the mosaic held.
-layout(std430, set = 0, binding = 3) readonly buffer Occluders {
+layout(std430, set = 0, binding = STEPMAP_WARP_GROUND_BINDING_OCCLUDERS) readonly buffer Occluders {
   vec4 occ_camera;  // camera centre in the world [m], box count
   vec4 occ_grid;    // grid x0, y0, resolution [m], unused
   BodyBoxGpu occ_boxes[];
@@ -49,9 +49,9 @@ layout(std430, set = 0, binding = 3) readonly buffer Occluders {
 // The class tables (shaders/layouts/camera_path.h) and the class layer: a byte a cell, 4 cells a
 // word, 32 cells (8 words) for each 32 cells of a row, so that each 32 cells of a row are two
 // 16-byte texels for the segmentation.
-layout(set = 0, binding = 4) uniform usamplerBuffer class_y_table;
-layout(std430, set = 0, binding = 5) buffer ClassLayer { uint class_words[]; };
-layout(set = 0, binding = 6) uniform usamplerBuffer class_uv_table;
+layout(set = 0, binding = STEPMAP_WARP_GROUND_BINDING_CLASS_Y_TABLE) uniform usamplerBuffer class_y_table;
+layout(std430, set = 0, binding = STEPMAP_WARP_GROUND_BINDING_CLASS_LAYER) buffer ClassLayer { uint class_words[]; };
+layout(set = 0, binding = STEPMAP_WARP_GROUND_BINDING_CLASS_UV_TABLE) uniform usamplerBuffer class_uv_table;
 
 layout(push_constant) uniform Push { WarpGroundPush p; };
 

@@ -2,6 +2,40 @@
 #define STEPMAP_LAYOUTS_CAMERA_PATH_H
 #include "prelude.h"
 
+// segment_floor.comp: its bindings (set 0) and its specialization constants, by id; the host
+// wrapper (kernels/camera_path.*) names them by the same ids.
+#define STEPMAP_SEGMENT_FLOOR_BINDING_CLASS_LAYER 0
+#define STEPMAP_SEGMENT_FLOOR_BINDING_BOXES 1
+#define STEPMAP_SEGMENT_FLOOR_BINDING_SEGMENT 2
+#define STEPMAP_SEGMENT_FLOOR_BINDING_MASK 3
+#define STEPMAP_SEGMENT_FLOOR_BINDING_SEEN 4
+#define STEPMAP_SEGMENT_FLOOR_BINDINGS 5
+#define STEPMAP_SEGMENT_FLOOR_CONST_GROUP_X 0
+#define STEPMAP_SEGMENT_FLOOR_CONST_GROUP_Y 1
+#define STEPMAP_SEGMENT_FLOOR_CONSTANTS 2
+
+// morph_mask.comp: its bindings (set 0) and its specialization constants, by id; the host
+// wrapper (kernels/camera_path.*) names them by the same ids.
+#define STEPMAP_MORPH_MASK_BINDING_SOURCE 0
+#define STEPMAP_MORPH_MASK_BINDING_DESTINATION 1
+#define STEPMAP_MORPH_MASK_BINDING_SEEN 2
+#define STEPMAP_MORPH_MASK_BINDING_OCCUPANCY 3
+#define STEPMAP_MORPH_MASK_BINDINGS 4
+#define STEPMAP_MORPH_MASK_CONST_GROUP_X 0
+#define STEPMAP_MORPH_MASK_CONST_GROUP_Y 1
+#define STEPMAP_MORPH_MASK_CONSTANTS 2
+
+// occupancy_from_mask.comp: its bindings (set 0) and its specialization constants, by id; the host
+// wrapper (kernels/camera_path.*) names them by the same ids.
+#define STEPMAP_OCCUPANCY_BINDING_MASK 0
+#define STEPMAP_OCCUPANCY_BINDING_SEEN 1
+#define STEPMAP_OCCUPANCY_BINDING_COVER 2
+#define STEPMAP_OCCUPANCY_BINDING_OCCUPANCY 3
+#define STEPMAP_OCCUPANCY_BINDINGS 4
+#define STEPMAP_OCCUPANCY_CONST_GROUP_X 0
+#define STEPMAP_OCCUPANCY_CONST_GROUP_Y 1
+#define STEPMAP_OCCUPANCY_CONSTANTS 2
+
 STEPMAP_LAYOUT_NAMESPACE_BEGIN
 
 // The segment layer's values, per mosaic cell.

@@ -2,6 +2,35 @@
 #define STEPMAP_LAYOUTS_DEPTH_POINTS_H
 #include "prelude.h"
 
+// depth_points.comp: its bindings (set 0) and its specialization constants, by id; the host
+// wrapper (kernels/depth_points.*) names them by the same ids.
+#define STEPMAP_DEPTH_POINTS_BINDING_DEPTH 0
+#define STEPMAP_DEPTH_POINTS_BINDING_RAYS 1
+#define STEPMAP_DEPTH_POINTS_BINDING_OFFSETS 2
+#define STEPMAP_DEPTH_POINTS_BINDING_POINTS 3
+#define STEPMAP_DEPTH_POINTS_BINDING_BOXES 4
+#define STEPMAP_DEPTH_POINTS_BINDING_HEIGHTS 5
+#define STEPMAP_DEPTH_POINTS_BINDING_COUNTS 6
+#define STEPMAP_DEPTH_POINTS_BINDINGS 7
+#define STEPMAP_DEPTH_POINTS_CONST_WORKGROUP 0
+#define STEPMAP_DEPTH_POINTS_CONST_OFFSETS 1
+#define STEPMAP_DEPTH_POINTS_CONST_FLYING 2
+#define STEPMAP_DEPTH_POINTS_CONST_STEEP 3
+#define STEPMAP_DEPTH_POINTS_CONST_BODY 4
+#define STEPMAP_DEPTH_POINTS_CONST_ROW 5
+#define STEPMAP_DEPTH_POINTS_CONST_SCATTER 6
+#define STEPMAP_DEPTH_POINTS_CONSTANTS 7
+
+// scatter_max_heights.comp: its bindings (set 0) and its specialization constants, by id; the host
+// wrapper (kernels/scatter_max_heights.*) names them by the same ids.
+#define STEPMAP_SCATTER_MAX_BINDING_POINTS 0
+#define STEPMAP_SCATTER_MAX_BINDING_HEIGHTS 1
+#define STEPMAP_SCATTER_MAX_BINDING_COUNTS 2
+#define STEPMAP_SCATTER_MAX_BINDINGS 3
+#define STEPMAP_SCATTER_MAX_CONST_WORKGROUP 0
+#define STEPMAP_SCATTER_MAX_CONST_RUN 1
+#define STEPMAP_SCATTER_MAX_CONSTANTS 2
+
 STEPMAP_LAYOUT_NAMESPACE_BEGIN
 
 // Push constants of depth_points.comp: validity, offset correction, backprojection through the

@@ -2,6 +2,23 @@
 #define STEPMAP_LAYOUTS_WARP_GROUND_H
 #include "prelude.h"
 
+// warp_ground.comp: its bindings (set 0) and its specialization constants, by id; the host
+// wrapper (kernels/warp_ground.*) names them by the same ids.
+#define STEPMAP_WARP_GROUND_BINDING_IMAGE 0
+#define STEPMAP_WARP_GROUND_BINDING_MOSAIC 1
+#define STEPMAP_WARP_GROUND_BINDING_LAST_SEEN 2
+#define STEPMAP_WARP_GROUND_BINDING_OCCLUDERS 3
+#define STEPMAP_WARP_GROUND_BINDING_CLASS_Y_TABLE 4
+#define STEPMAP_WARP_GROUND_BINDING_CLASS_LAYER 5
+#define STEPMAP_WARP_GROUND_BINDING_CLASS_UV_TABLE 6
+#define STEPMAP_WARP_GROUND_BINDINGS 7
+#define STEPMAP_WARP_GROUND_CONST_GROUP_X 0
+#define STEPMAP_WARP_GROUND_CONST_GROUP_Y 1
+#define STEPMAP_WARP_GROUND_CONST_RATIONAL 2
+#define STEPMAP_WARP_GROUND_CONST_CLASSIFY 3
+#define STEPMAP_WARP_GROUND_CONST_RGBX 4
+#define STEPMAP_WARP_GROUND_CONSTANTS 5
+
 STEPMAP_LAYOUT_NAMESPACE_BEGIN
 
 // Push constants of warp_ground.comp (128 bytes: Vulkan's guaranteed minimum). The shader covers
