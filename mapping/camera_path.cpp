@@ -38,13 +38,18 @@ Result<std::unique_ptr<VulkanCameraPath>> VulkanCameraPath::create(const vk::Con
     p->warps_.push_back(std::move(*warp));
     p->margins_.push_back(camera.body_margin);
   }
-  kernels::SegmentationOptions options;
-  options.open_x = s.open_x;
-  options.open_y = s.open_y;
-  auto segmentation =
-      kernels::SegmentationKernels::create(ctx, *p->mosaic_, s.occupancy_grid, options);
-  if (!segmentation) return segmentation.error();
-  p->segmentation_.emplace(std::move(*segmentation));
+  auto segment = kernels::SegmentFloorKernel::create(ctx, *p->mosaic_);
+  if (!segment) return segment.error();
+  p->segment_.emplace(std::move(*segment));
+  auto occupancy = kernels::OccupancyFromMaskKernel::create(
+      ctx, s.grid, s.occupancy_grid, p->segment_->mask(), p->segment_->seen_bits());
+  if (!occupancy) return occupancy.error();
+  p->occupancy_.emplace(std::move(*occupancy));
+  auto morph =
+      kernels::MorphMaskKernel::create(ctx, s.grid, p->segment_->mask(), p->segment_->seen_bits(),
+                                       p->occupancy_->occupancy_buffer(), s.open_x, s.open_y);
+  if (!morph) return morph.error();
+  p->morph_.emplace(std::move(*morph));
   return p;
 }
 
@@ -61,20 +66,25 @@ Status VulkanCameraPath::record(vk::FrameRecorder& rec, const MapFrame& frame) {
   // The robot is handled by the warp (what it hides keeps its older colour), so no floor cell
   // takes the robot's colours; the segmentation's footprint mask stays off: it would also clear a
   // real obstacle the robot stands beside or on.
-  return segmentation_->record(rec);
+  STEPMAP_TRY(segment_->record(rec));
+  STEPMAP_TRY(morph_->record(rec, occupancy_->written_by_dilation()));
+  return occupancy_->record(rec);
 }
 
 Status VulkanCameraPath::record_download(vk::FrameRecorder& rec, const MapRequest& want) {
-  if (want.occupancy || want.obstacles || want.segments)
-    STEPMAP_TRY(segmentation_->record_download(rec, want.segments));
+  if (want.occupancy || want.obstacles || want.segments) {
+    STEPMAP_TRY(segment_->record_download_mask(rec));
+    if (want.segments) STEPMAP_TRY(segment_->record_download_segment(rec));
+    STEPMAP_TRY(occupancy_->record_download(rec));
+  }
   if (want.mosaic) STEPMAP_TRY(mosaic_->record_download(rec));
   return ok_status();
 }
 
 void VulkanCameraPath::read(const MapRequest& want, MapOutputs& out) {
-  if (want.occupancy) out.occupancy = segmentation_->occupancy();
-  if (want.obstacles) out.obstacle_words = segmentation_->mask_words();
-  if (want.segments) out.segments = segmentation_->segment();
+  if (want.occupancy) out.occupancy = occupancy_->occupancy();
+  if (want.obstacles) out.obstacle_words = segment_->mask_words();
+  if (want.segments) out.segments = segment_->segment();
   if (want.mosaic) out.mosaic = mosaic_->read();
 }
 

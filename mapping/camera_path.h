@@ -11,8 +11,10 @@
 
 #include "base/result.h"
 #include "core/floor_mosaic.h"
-#include "kernels/camera_path.h"
 #include "kernels/device_floor_mosaic.h"
+#include "kernels/morph_mask.h"
+#include "kernels/occupancy_from_mask.h"
+#include "kernels/segment_floor.h"
 #include "kernels/warp_ground.h"
 #include "mapping/map_builder.h"
 #include "runtime/frame.h"
@@ -37,7 +39,9 @@ class VulkanCameraPath {
   std::vector<float> margins_;  // per camera
   std::optional<kernels::DeviceFloorMosaic> mosaic_;
   std::vector<kernels::WarpGroundKernel> warps_;  // per camera
-  std::optional<kernels::SegmentationKernels> segmentation_;
+  std::optional<kernels::SegmentFloorKernel> segment_;
+  std::optional<kernels::OccupancyFromMaskKernel> occupancy_;
+  std::optional<kernels::MorphMaskKernel> morph_;
 };
 
 class ReferenceCameraPath {

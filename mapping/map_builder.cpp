@@ -1,5 +1,7 @@
 #include "mapping/map_builder.h"
 
+#include "kernels/mask_layer.h"
+
 #include <cmath>
 #include <limits>
 #include <string>
@@ -75,14 +77,7 @@ Status MapBuilder::check_shapes(const MapFrame& frame) const {
 
 std::vector<std::uint32_t> obstacle_cells(std::span<const std::uint32_t> words,
                                           const GridSpec& grid) {
-  const std::size_t words_per_row = (grid.width + 31) / 32;
-  std::vector<std::uint32_t> cells(grid.cell_count(), 0u);
-  if (words.size() < words_per_row * grid.height) return cells;
-  for (std::uint32_t j = 0; j < grid.height; ++j) {
-    for (std::uint32_t i = 0; i < grid.width; ++i)
-      cells[grid.index(i, j)] = (words[j * words_per_row + i / 32] >> (i % 32)) & 1u;
-  }
-  return cells;
+  return kernels::unpack_mask(words, grid);
 }
 
 Result<MapSettings> checked_settings(const MapSettings& settings) {

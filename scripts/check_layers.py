@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Checks the project's layering: every `#include "folder/..."` and every CMake link of a
-project library against the table in scripts/layers.txt. Prints each violation as
-`file:line: what` and exits 1 when there is one, 0 when there is none, 2 on a bad table.
+project library against the table in scripts/layers.txt, and that every compute shader is a
+triple (shaders/X.comp, its host wrapper kernels/X.h and .cpp, its oracle reference/X.h and .cpp).
+Prints each violation as `file:line: what` and exits 1 when there is one, 0 when there is none,
+2 on a bad table.
 
     scripts/check_layers.py [ROOT]   (ROOT: the source tree, by default this script's parent's)
 """
@@ -77,6 +79,18 @@ def check(root):
                     if other and not allowed(folders, folder, other):
                         problems.append(f"{cmake.relative_to(root)}:{number}: {folder}/ may not "
                                         f"link {word} ({other}/)")
+    problems += check_triples(root)
+    return problems
+
+
+def check_triples(root):
+    problems = []
+    for shader in sorted((root / "shaders").glob("*.comp")):
+        name = shader.stem
+        for part in (f"kernels/{name}.h", f"kernels/{name}.cpp", f"reference/{name}.h",
+                     f"reference/{name}.cpp"):
+            if not (root / part).is_file():
+                problems.append(f"shaders/{shader.name}:1: no {part} (every shader is a triple)")
     return problems
 
 
@@ -88,7 +102,7 @@ def main():
     if problems:
         print(f"check_layers: {len(problems)} violations of scripts/layers.txt", file=sys.stderr)
         return 1
-    print("check_layers: every include and link follows scripts/layers.txt")
+    print("check_layers: every include and link follows scripts/layers.txt; every shader is a triple")
     return 0
 
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The layering check passes on the tree, and fails on a copy of it with a planted include and a
-# planted link that break scripts/layers.txt.
+# planted link that break scripts/layers.txt, and with a shader that has no wrapper or oracle.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 python3 "$root/scripts/check_layers.py" "$root"
@@ -22,4 +22,11 @@ if out=$(python3 "$copy/scripts/check_layers.py" "$copy" 2>&1); then
   exit 1
 fi
 grep -q 'reference/ may not link stepmap_kernels' <<<"$out" || { echo "$out" >&2; exit 1; }
-echo "layering_test: the check passes the tree and fails both planted violations"
+sed -i '$d' "$copy/reference/CMakeLists.txt"
+echo '#version 450' > "$copy/shaders/new_kernel.comp"
+if out=$(python3 "$copy/scripts/check_layers.py" "$copy" 2>&1); then
+  echo "layering_test: a shader without its wrapper and oracle passed the check" >&2
+  exit 1
+fi
+grep -q 'no kernels/new_kernel.h' <<<"$out" || { echo "$out" >&2; exit 1; }
+echo "layering_test: the check passes the tree and fails the three planted violations"

@@ -18,8 +18,11 @@
 
 #include "core/blobs.h"
 #include "core/colour_classes.h"
-#include "kernels/camera_path.h"
 #include "kernels/device_floor_mosaic.h"
+#include "kernels/mask_layer.h"
+#include "kernels/morph_mask.h"
+#include "kernels/occupancy_from_mask.h"
+#include "kernels/segment_floor.h"
 #include "prng.h"
 #include "reference/morph_mask.h"
 #include "reference/occupancy_from_mask.h"
@@ -343,7 +346,10 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
       box.size = Eigen::Vector3d(rng.uniform(0.05, 0.4), rng.uniform(0.05, 0.3), 0.1);
       body.push_back(box);
     }
-    kernels::SegmentationOptions options;
+    struct {
+      std::uint32_t open_x = 3, open_y = 3;
+      float body_margin = 0.03f;
+    } options;
     // Small elements, and now and then large ones (up to 63: shifts across whole words).
     options.open_x = rng.uniform() < 0.3 ? 20 + rng.below(44) : 1 + rng.below(6);
     options.open_y = rng.uniform() < 0.3 ? 20 + rng.below(44) : 1 + rng.below(6);
@@ -360,8 +366,17 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
     vk::Context& c = ctx();
     auto mosaic = kernels::DeviceFloorMosaic::create(c, grid, classes);
     ASSERT_TRUE(mosaic.ok());
-    auto kernels = kernels::SegmentationKernels::create(c, *mosaic, occ, options);
-    ASSERT_TRUE(kernels.ok()) << kernels.message();
+    // The chain as mapping/camera_path.cpp assembles it: segment, open in place, occupancy.
+    auto segment = kernels::SegmentFloorKernel::create(c, *mosaic, options.body_margin);
+    ASSERT_TRUE(segment.ok()) << segment.message();
+    auto occupancy = kernels::OccupancyFromMaskKernel::create(c, grid, occ, segment->mask(),
+                                                              segment->seen_bits());
+    ASSERT_TRUE(occupancy.ok()) << occupancy.message();
+    auto morph = kernels::MorphMaskKernel::create(c, grid, segment->mask(), segment->seen_bits(),
+                                                  occupancy->occupancy_buffer(), options.open_x,
+                                                  options.open_y);
+    ASSERT_TRUE(morph.ok()) << morph.message();
+    EXPECT_EQ(occupancy->written_by_dilation(), seed % 3 == 0);
     auto rec = vk::FrameRecorder::create(c);
     ASSERT_TRUE(rec.ok() && rec->begin().ok());
     ASSERT_TRUE(rec->upload(mosaic->rgba(), std::as_bytes(std::span(rgba))).ok());
@@ -375,12 +390,16 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
         reference::segment_floor(rgba, seen, pitch, grid, classes, {}, options.body_margin);
     const auto class_layer = pack_class_layer(classes_only, grid);
     ASSERT_TRUE(rec->upload(mosaic->class_layer(), std::as_bytes(std::span(class_layer))).ok());
-    const Status recorded = kernels->record(*rec, body);
+    const Status recorded = segment->record(*rec, body);
     ASSERT_TRUE(recorded.ok()) << recorded.message();
-    ASSERT_TRUE(kernels->record_download(*rec, true).ok());
+    ASSERT_TRUE(morph->record(*rec, occupancy->written_by_dilation()).ok());
+    ASSERT_TRUE(occupancy->record(*rec).ok());
+    ASSERT_TRUE(segment->record_download_mask(*rec).ok());
+    ASSERT_TRUE(segment->record_download_segment(*rec).ok());
+    ASSERT_TRUE(occupancy->record_download(*rec).ok());
     ASSERT_TRUE(rec->submit_and_wait().ok());
 
-    const auto k_segment = kernels->segment();
+    const auto k_segment = segment->segment();
     const auto ref_segment =
         reference::segment_floor(rgba, seen, pitch, grid, classes, body, options.body_margin);
     std::size_t excused = 0, obstacles = 0, under_robot = 0;
@@ -409,12 +428,12 @@ TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
     // The rest on the kernel's own segment layer: exact.
     const auto ref_mask = reference::open_obstacles(k_segment, grid.width, grid.height,
                                                     options.open_x, options.open_y);
-    const auto k_mask = kernels->mask();
+    const auto k_mask = kernels::unpack_mask(segment->mask_words(), grid);
     for (std::size_t cell = 0; cell < ref_mask.size(); ++cell) {
       ASSERT_EQ(k_mask[cell], ref_mask[cell]) << "mask cell " << cell;
     }
     const auto ref_occ = reference::occupancy_from_mask(ref_mask, k_segment, grid, occ);
-    const auto k_occ = kernels->occupancy_values();
+    const auto k_occ = occupancy->occupancy_values();
     std::size_t occupied = 0;
     for (std::size_t cell = 0; cell < ref_occ.size(); ++cell) {
       ASSERT_EQ(k_occ[cell], ref_occ[cell]) << "occupancy cell " << cell;
@@ -432,24 +451,32 @@ TEST_F(CameraConformance, BadInputIsRefused) {
   ColourClass red;
   auto plain = kernels::DeviceFloorMosaic::create(c, grid);
   ASSERT_TRUE(plain.ok());
-  const auto unclassified = kernels::SegmentationKernels::create(c, *plain, grid);
+  const auto unclassified = kernels::SegmentFloorKernel::create(c, *plain);
   ASSERT_FALSE(unclassified.ok());
   EXPECT_NE(unclassified.message().find("no colour classes"), std::string::npos);
   const std::vector<ColourClass> too_many(kMaxColourClasses + 1, red);
   EXPECT_FALSE(kernels::DeviceFloorMosaic::create(c, grid, too_many).ok());
   auto mosaic = kernels::DeviceFloorMosaic::create(c, grid, std::span(&red, 1));
   ASSERT_TRUE(mosaic.ok());
-  kernels::SegmentationOptions zero;
-  zero.open_x = 0;
-  EXPECT_FALSE(kernels::SegmentationKernels::create(c, *mosaic, grid, zero).ok());
+  EXPECT_FALSE(kernels::SegmentFloorKernel::create(c, *mosaic, -1.0f).ok());
+  auto k = kernels::SegmentFloorKernel::create(c, *mosaic);
+  ASSERT_TRUE(k.ok()) << k.message();
+  auto occupancy =
+      kernels::OccupancyFromMaskKernel::create(c, grid, grid, k->mask(), k->seen_bits());
+  ASSERT_TRUE(occupancy.ok()) << occupancy.message();
+  EXPECT_FALSE(kernels::MorphMaskKernel::create(c, grid, k->mask(), k->seen_bits(),
+                                                occupancy->occupancy_buffer(), 0, 3)
+                   .ok());
+  EXPECT_FALSE(kernels::MorphMaskKernel::create(c, grid, k->mask(), k->seen_bits(),
+                                                occupancy->occupancy_buffer(), 3, 64)
+                   .ok());
   GridSpec bad = grid;
   bad.resolution = -1;
-  EXPECT_FALSE(kernels::SegmentationKernels::create(c, *mosaic, bad).ok());
-  auto k = kernels::SegmentationKernels::create(c, *mosaic, grid);
-  ASSERT_TRUE(k.ok()) << k.message();
+  EXPECT_FALSE(
+      kernels::OccupancyFromMaskKernel::create(c, grid, bad, k->mask(), k->seen_bits()).ok());
   auto rec = vk::FrameRecorder::create(c);
   ASSERT_TRUE(rec.ok() && rec->begin().ok());
-  std::vector<BodyBox> body(kernels::SegmentationKernels::kMaxRobotBoxes + 1);
+  std::vector<BodyBox> body(kernels::SegmentFloorKernel::kMaxRobotBoxes + 1);
   EXPECT_FALSE(k->record(*rec, body).ok());
   body.resize(1);
   body[0].T_world_box.translation().x() = std::nan("");
