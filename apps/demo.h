@@ -11,10 +11,10 @@ struct DemoOptions {
   std::uint32_t steps = 60;  // at most this many steps
   std::string grid = "-2,-2,4,4,0.02";
   std::string device;
-  std::string backend = "vulkan";
+  std::string backend = "vulkan";  // or "reference": the scalar oracles on the CPU
   // The range sensor: "tof" (paper 000's SwissRanger-like time-of-flight camera, radial ranges,
   // its offset mask calibrated at set-up on a wall) or "depth" (a Kinect-like Z-depth camera).
-  std::string range_sensor = "depth";  // or "reference": the scalar oracles on the CPU
+  std::string range_sensor = "depth";
   bool validate = false;
   bool video = true;
   double epsilon = 1.5;

@@ -321,6 +321,10 @@ int run_map_camera(const MapCameraOptions& o) {
     map_frame.body = *frame.body;
     map_frame.images = {&input, 1};
     if (Status s = map_builder.update(map_frame); !s) {
+      if (map_builder.device_lost()) {
+        spdlog::error("frame {}: {}", frame.index, s.message());
+        return 1;
+      }
       spdlog::warn("frame {}: {}; skipped", frame.index, s.message());
       ++skipped;
       continue;

@@ -227,6 +227,10 @@ int run_map_depth(const MapDepthOptions& o) {
     mapping::MapRequest want;
     want.points = ply.has_value();
     if (Status s = map_builder.update(map_frame, want); !s) {
+      if (map_builder.device_lost()) {
+        spdlog::error("frame {}: {}", frame.index, s.message());
+        return 1;
+      }
       spdlog::warn("frame {}: {}; skipped", frame.index, s.message());
       ++skipped;
       continue;

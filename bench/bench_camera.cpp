@@ -5,7 +5,7 @@
 // second.
 //  - reference: the scalar oracles, one thread;
 //  - vulkan: warp, segmentation, opening and occupancy in one submit; the mask and the occupancy
-//    grid come back and the labelling runs on the CPU (docs/ARCHITECTURE.md says why);
+//    grid come back and the labelling runs on the CPU (docs/kernels.md says why);
 //  - opencv: the chain a user writes (remap, warpPerspective, cvtColor, inRange per class,
 //    erode/dilate, connectedComponentsWithStats) on all cores.
 // Each variant's obstacle mask is checked against the reference's before timing.

@@ -2,8 +2,8 @@
 // Connected components of an obstacle mask on a grid, with their moments (paper 000, section
 // III-C: each obstacle's blob, its centroid, area, axes and orientation). 8-connectivity; labels
 // 1, 2, ... in raster order of each component's first cell (row 0 first, then by column), so
-// any two implementations agree exactly (DESIGN.md). This runs on the CPU: see
-// docs/ARCHITECTURE.md for why, with the numbers.
+// any two implementations agree exactly (DESIGN.md). This runs on the CPU: docs/kernels.md,
+// "The camera path's mask kernels", says why (the figures are in docs/PERFORMANCE.md).
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -33,7 +33,7 @@ struct Blob {
 
 // Moments of each labelled component on `grid` (cell centres; a rectangle of side L filled at
 // cell centres has variance (L^2 - res^2) / 12 along it). `segment`, when given, names each
-// blob's colour class (values 2 + k as reference/camera_path.h).
+// blob's colour class (values 2 + k, STEPMAP_SEGMENT_CLASS0 + k in shaders/layouts/camera_path.h).
 std::vector<Blob> blob_moments(std::span<const std::uint32_t> labels, std::uint32_t count,
                                const GridSpec& grid, std::span<const std::uint32_t> segment = {});
 

@@ -112,8 +112,9 @@ Result<std::uint32_t> DepthPointsKernel::variant_for(const layouts::DepthPointsP
   const std::uint32_t v =
       depth_points_variant(push, scatter_into ? scatter_into->path() : ScatterPath::OrderedUint);
   if (sets_[v] != VK_NULL_HANDLE) return v;
-  // Bindings 5 and 6 are the fused scatter's frame grid; the points buffer stands in for them in
-  // the variants that compile the scatter out (a statically used binding must hold a buffer).
+  // The HEIGHTS and COUNTS bindings are the fused scatter's frame grid; the points buffer stands
+  // in for them in the variants that compile the scatter out (a statically used binding must hold
+  // a buffer).
   VkBuffer heights = points_.handle(), counts = points_.handle();
   if (v & kStageScatter) {
     heights = fused_heights_;

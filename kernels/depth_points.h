@@ -43,8 +43,8 @@ enum DepthPointsStage : std::uint32_t {
 inline constexpr std::uint32_t kDepthPointsVariants = 64;
 // Pixels each invocation of depth_points.comp takes along a row: 8 where the width allows, else
 // 4, 2 or 1. The neighbours' fetches are shared along the row, and the fused scatter combines
-// the row's points that fall in one cell (0.39 atomics a point at 8, 0.47 at 4 on a Kinect
-// frame).
+// the row's points that fall in one cell, so fewer atomics reach the grid (docs/PERFORMANCE.md,
+// depth_path).
 std::uint32_t pixels_per_invocation(std::uint32_t image_width);
 std::uint32_t depth_points_variant(const layouts::DepthPointsPush& push,
                                    ScatterPath path = ScatterPath::OrderedUint);

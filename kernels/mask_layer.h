@@ -24,7 +24,10 @@ inline std::uint32_t group_count(std::uint32_t n, std::uint32_t per) {
   return std::max(1u, (n + per - 1) / per);
 }
 
-// A packed mask as 0 or 1 a cell of `grid`, row-major.
+// A mask of one word a cell (0 or not) of `grid`, packed.
+std::vector<std::uint32_t> pack_mask(std::span<const std::uint32_t> cells, const GridSpec& grid);
+
+// A packed mask as 0 or 1 a cell of `grid`, row-major; all 0 when `words` is too short.
 std::vector<std::uint32_t> unpack_mask(std::span<const std::uint32_t> words, const GridSpec& grid);
 
 }  // namespace stepmap::kernels

@@ -26,6 +26,8 @@ class OccupancyFromMaskKernel {
   // Whether every occupancy cell is the mosaic cell under it, so that the dilation writes the
   // grid (MorphMaskKernel::record with write_occupancy).
   bool written_by_dilation() const { return written_by_dilation_; }
+  // Records every cell to unknown (a new kernel's grid holds anything until then).
+  Status record_clear(vk::FrameRecorder& frame) { return frame.fill(occupancy_, 0xFFFFFFFFu); }
   // Records the dispatch (none when written_by_dilation); the cell cover goes up with the first.
   Status record(vk::FrameRecorder& frame);
   Status record_download(vk::FrameRecorder& frame) { return frame.download(occupancy_); }

@@ -43,7 +43,7 @@ class ScatterMaxKernel {
  public:
   // A per-frame height grid for up to `max_points` points at a time, read from `points` (vec4s,
   // w = 0 for none), which must have been made with VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT
-  // (DepthPointsKernel's are). `request` picks the atomic path (runtime/capabilities.h); Auto
+  // (DepthPointsKernel's are). `request` picks the atomic path (choose_scatter_path above); Auto
   // takes the native float one where the device has it.
   static Result<ScatterMaxKernel> create(const vk::Context& ctx, const GridSpec& grid,
                                          vk::StorageBuffer& points, std::uint32_t max_points,

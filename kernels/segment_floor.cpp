@@ -108,6 +108,13 @@ Status SegmentFloorKernel::record(vk::FrameRecorder& frame, std::span<const Body
                         group_count(grid_.height, kMaskGroupY));
 }
 
+Status SegmentFloorKernel::record_clear(vk::FrameRecorder& frame) {
+  static_assert(STEPMAP_SEGMENT_UNSEEN == 0u, "a zero fill leaves every cell unseen");
+  STEPMAP_TRY(frame.fill(segment_, 0u));
+  STEPMAP_TRY(frame.fill(mask_, 0u));
+  return frame.fill(seen_bits_, 0u);
+}
+
 Status SegmentFloorKernel::record_download_mask(vk::FrameRecorder& frame) {
   return frame.download(mask_);
 }

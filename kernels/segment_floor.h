@@ -31,6 +31,9 @@ class SegmentFloorKernel {
   // `body`: the robot's boxes this frame (up to kMaxRobotBoxes), refused before anything is
   // recorded when one is invalid.
   Status record(vk::FrameRecorder& frame, std::span<const BodyBox> body = {});
+  // Records: the segment layer unseen, the mask and the seen bits empty (a new kernel's layers
+  // hold anything until then).
+  Status record_clear(vk::FrameRecorder& frame);
   // Records the downloads of the (opened, once morph_mask ran) mask and of the segment layer.
   Status record_download_mask(vk::FrameRecorder& frame);
   Status record_download_segment(vk::FrameRecorder& frame);

@@ -26,10 +26,9 @@ WarpGroundConfig choose_warp_ground_config(const vk::DeviceSnapshot& device) {
 
 WarpImageLayout choose_warp_image_layout(std::uint32_t image_w, std::uint32_t image_h,
                                          const GridSpec& grid) {
-  // Measured on lavapipe with a 640 x 480 image (docs/PERFORMANCE.md, camera_path): on a
-  // 1000 x 1000 grid the aligned pixel words made the warp 12 % faster (5.70 -> 5.02 ms) and the
-  // whole path 8-13 %; on 400 x 400 (160 k cells for 307 k pixels) the warp gained 4 % and the
-  // path nothing, the host's expansion eating it, and the image takes a third more bytes up.
+  // Where many cells sample each pixel the aligned pixel words pay for the host's expansion and
+  // the third more bytes up; where the image has more pixels than the grid has cells they do not
+  // (docs/PERFORMANCE.md, camera_path).
   return grid.cell_count() > std::uint64_t{image_w} * image_h ? WarpImageLayout::kRgbx8
                                                               : WarpImageLayout::kRgb8;
 }

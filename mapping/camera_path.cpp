@@ -1,29 +1,12 @@
 #include "mapping/camera_path.h"
 
+#include "kernels/mask_layer.h"
 #include "reference/morph_mask.h"
 #include "reference/occupancy_from_mask.h"
 #include "reference/segment_floor.h"
 #include "reference/warp_ground.h"
 
 namespace stepmap::mapping {
-
-namespace {
-
-// A mask of one word a cell as core/blobs.h packs it: bit b of word w of row y is cell
-// (32 w + b, y), (width + 31) / 32 words a row.
-std::vector<std::uint32_t> pack_mask(const std::vector<std::uint32_t>& mask, const GridSpec& g) {
-  const std::uint32_t words_per_row = (g.width + 31) / 32;
-  std::vector<std::uint32_t> words(std::size_t{words_per_row} * g.height, 0u);
-  for (std::uint32_t j = 0; j < g.height; ++j) {
-    for (std::uint32_t i = 0; i < g.width; ++i) {
-      if (mask[g.index(i, j)] != 0)
-        words[std::size_t{j} * words_per_row + i / 32] |= 1u << (i % 32);
-    }
-  }
-  return words;
-}
-
-}  // namespace
 
 Result<std::unique_ptr<VulkanCameraPath>> VulkanCameraPath::create(const vk::Context& ctx,
                                                                    const MapSettings& s) {
@@ -54,14 +37,17 @@ Result<std::unique_ptr<VulkanCameraPath>> VulkanCameraPath::create(const vk::Con
 }
 
 Status VulkanCameraPath::record_clear(vk::FrameRecorder& rec) {
-  return mosaic_->record_clear(rec);
+  STEPMAP_TRY(mosaic_->record_clear(rec));
+  STEPMAP_TRY(segment_->record_clear(rec));
+  return occupancy_->record_clear(rec);
 }
 
 Status VulkanCameraPath::record(vk::FrameRecorder& rec, const MapFrame& frame) {
   if (frame.images.empty()) return ok_status();
   for (const CameraInput& in : frame.images) {
-    STEPMAP_TRY(warps_[in.sensor].record(rec, in.image, in.T_world_sensor, frame.index, frame.body,
-                                         margins_[in.sensor]));
+    const Status s = warps_[in.sensor].record(rec, in.image, in.T_world_sensor, frame.index,
+                                              frame.body, margins_[in.sensor]);
+    if (!s) return make_error("camera " + std::to_string(in.sensor) + ": " + s.message());
   }
   // The robot is handled by the warp (what it hides keeps its older colour), so no floor cell
   // takes the robot's colours; the segmentation's footprint mask stays off: it would also clear a
@@ -108,8 +94,9 @@ Status ReferenceCameraPath::apply(const MapFrame& frame) {
   }
   for (const CameraInput& in : frame.images) {
     const CameraSensor& sensor = settings_.cameras[in.sensor];
-    STEPMAP_TRY(reference::warp_ground(in.image, sensor.camera, in.T_world_sensor, frame.index,
-                                       *target, frame.body, sensor.body_margin));
+    const Status s = reference::warp_ground(in.image, sensor.camera, in.T_world_sensor, frame.index,
+                                            *target, frame.body, sensor.body_margin);
+    if (!s) return make_error("camera " + std::to_string(in.sensor) + ": " + s.message());
   }
   if (target == &staged) mosaic_ = std::move(staged);
   segment_ =
@@ -122,7 +109,7 @@ Status ReferenceCameraPath::apply(const MapFrame& frame) {
 
 void ReferenceCameraPath::read(const MapRequest& want, MapOutputs& out) const {
   if (want.occupancy) out.occupancy = occupancy_from_values(settings_.occupancy_grid, values_);
-  if (want.obstacles) out.obstacle_words = pack_mask(mask_, settings_.grid);
+  if (want.obstacles) out.obstacle_words = kernels::pack_mask(mask_, settings_.grid);
   if (want.segments) out.segments = segment_;
   if (want.mosaic) out.mosaic = mosaic_;
 }

@@ -62,8 +62,10 @@ Status VulkanDepthPath::record(vk::FrameRecorder& rec, const MapFrame& frame,
     const RangeSensor& range = settings_.ranges[in.sensor];
     Sensor& sensor = *sensors_[in.sensor];
     // The scatter-max fused into the point kernel's dispatch.
-    STEPMAP_TRY(sensor.points->record(rec, in.metres, range.offsets, in.T_world_sensor, range.near,
-                                      range.far, range.filters, frame.body, &*sensor.scatter));
+    const Status s =
+        sensor.points->record(rec, in.metres, range.offsets, in.T_world_sensor, range.near,
+                              range.far, range.filters, frame.body, &*sensor.scatter);
+    if (!s) return make_error("range sensor " + std::to_string(in.sensor) + ": " + s.message());
     STEPMAP_TRY(sensor.merge->record(rec, frame.index, settings_.cumulative));
     if (want.points) STEPMAP_TRY(rec.download(sensor.points->points()));
   }
@@ -80,7 +82,7 @@ Status VulkanDepthPath::record_download(vk::FrameRecorder& rec, const MapRequest
 void VulkanDepthPath::read(const MapRequest& want, const MapFrame* frame, MapOutputs& out) {
   if (want.heights) out.heights = median_ ? median_->read_filtered() : map_->read_heights();
   if (want.points && frame) {
-    out.points.resize(sensors_.size());
+    out.points.assign(sensors_.size(), {});
     for (const RangeInput& in : frame->ranges) {
       kernels::DepthPointsKernel& points = *sensors_[in.sensor]->points;
       const auto bytes = points.points().host_bytes();
@@ -102,7 +104,8 @@ ReferenceDepthPath::ReferenceDepthPath(const MapSettings& s) : settings_(s) {
 
 Status ReferenceDepthPath::check(const MapFrame& frame) const {
   for (const RangeInput& in : frame.ranges) {
-    STEPMAP_TRY(validate_pose(in.T_world_sensor, "depth points: the sensor's pose"));
+    if (auto ok = validate_pose(in.T_world_sensor, "depth points: the sensor's pose"); !ok)
+      return make_error("range sensor " + std::to_string(in.sensor) + ": " + ok.message());
   }
   return ok_status();
 }
@@ -127,7 +130,7 @@ void ReferenceDepthPath::read(const MapRequest& want, const MapFrame* frame,
                                               : HeightMap{settings_.grid, layers_.height};
   }
   if (want.points && frame) {
-    out.points.resize(points_.size());
+    out.points.assign(points_.size(), {});
     for (const RangeInput& in : frame->ranges) out.points[in.sensor] = points_[in.sensor];
   }
 }

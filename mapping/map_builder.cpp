@@ -37,6 +37,8 @@ MapBuilder::MapBuilder(MapSettings settings) : settings_(std::move(settings)) {
 }
 
 Status MapBuilder::check_shapes(const MapFrame& frame) const {
+  if (frame.index == kNeverSeen)
+    return make_error("map frame: index 0xFFFFFFFF is reserved (the never-seen stamp)");
   std::vector<bool> seen(settings_.cameras.size(), false);
   for (const CameraInput& in : frame.images) {
     if (in.sensor >= settings_.cameras.size())
@@ -94,30 +96,32 @@ Result<MapSettings> checked_settings(const MapSettings& settings) {
     return make_error("map settings: " + std::to_string(s.classes.size()) +
                       " colour classes (at most " + std::to_string(kMaxColourClasses) + ")");
   }
-  if (s.open_x == 0 || s.open_y == 0)
-    return make_error("map settings: the opening's rectangle must be at least 1x1 cells");
+  if (s.open_x == 0 || s.open_y == 0 || s.open_x > 63 || s.open_y > 63)
+    return make_error("map settings: the opening's rectangle must be 1 .. 63 cells a side");
   for (std::size_t i = 0; i < s.cameras.size(); ++i) {
     const CameraSensor& c = s.cameras[i];
-    if (c.camera.width == 0 || c.camera.height == 0)
-      return make_error("map settings: " + camera_name(i) + " has an empty image");
+    if (auto ok = validate(c.camera); !ok)
+      return make_error("map settings: " + camera_name(i) + ": " + ok.message());
     if (!finite_nonnegative(c.body_margin))
       return make_error("map settings: " + camera_name(i) + "'s body margin must be finite, >= 0");
   }
   for (std::size_t i = 0; i < s.ranges.size(); ++i) {
     const RangeSensor& r = s.ranges[i];
     const std::string name = range_name(i);
-    if (r.camera.width == 0 || r.camera.height == 0)
-      return make_error("map settings: " + name + " has an empty image");
+    if (auto ok = validate(r.camera); !ok)
+      return make_error("map settings: " + name + ": " + ok.message());
     if (!(finite_nonnegative(r.near) && std::isfinite(r.far) && r.far > r.near))
       return make_error("map settings: " + name + "'s ranges must satisfy 0 <= near < far");
     if (!r.offsets.empty() && r.offsets.size() != std::size_t{r.camera.width} * r.camera.height)
       return make_error("map settings: " + name + "'s offset mask is not its image's size");
     const PointFilters& f = r.filters;
-    if (!(finite_nonnegative(f.flying_jump) && std::isfinite(f.steep_cos) && f.steep_cos <= 1 &&
-          finite_nonnegative(f.body_margin)))
-      return make_error("map settings: " + name + "'s filters must be finite and >= 0");
+    if (!(finite_nonnegative(f.flying_jump) && finite_nonnegative(f.body_margin)))
+      return make_error("map settings: " + name + "'s flying jump and body margin must be >= 0");
+    if (!(f.steep_cos >= 0 && f.steep_cos < 1))
+      return make_error("map settings: " + name + "'s steep-surface cosine must lie in [0, 1)");
   }
   if (s.median_radius > 2) return make_error("map settings: the median's radius is 0, 1 or 2");
+  if (s.median_radius == 0) s.median_min_known = 0;
   const std::uint32_t side = 2 * s.median_radius + 1;
   if (s.median_min_known > side * side) {
     return make_error("map settings: the median fills a cell from at most " +

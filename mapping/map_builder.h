@@ -69,8 +69,8 @@ struct MapSettings {
   std::uint32_t open_x = 3, open_y = 3;  // the opening of the obstacle mask [cells]
   bool cumulative = false;               // a cell keeps its highest height, else the newest frame's
   // The median filter of the heights that come back: radius 1 (3x3) or 2 (5x5), an unknown cell
-  // filled from at least median_min_known known neighbours; radius 0: the merged map itself. The
-  // merged map on the device stays unfiltered.
+  // filled from at least median_min_known known neighbours; radius 0: the merged map itself
+  // (median_min_known ignored). The merged map on the device stays unfiltered.
   std::uint32_t median_radius = 1, median_min_known = 5;
   std::string device;  // Vulkan device selector (runtime/context.h)
   bool validate = false;
@@ -88,8 +88,10 @@ struct RangeInput {
   Pose T_world_sensor = Pose::Identity();
 };
 
+// A frame's range sensors merge into the height map in the order given: where two see one cell
+// and the map keeps the newest height (not `cumulative`), the later one's stays.
 struct MapFrame {
-  std::uint32_t index = 0;        // stamps the last-seen layers
+  std::uint32_t index = 0;        // stamps the last-seen layers; not kNeverSeen
   std::span<const BodyBox> body;  // the robot's own boxes, as the robot knows them
   std::span<const CameraInput> images;
   std::span<const RangeInput> ranges;
@@ -111,10 +113,11 @@ struct MapOutputs {
   // The opened obstacle mask on `grid`, packed 32 cells a word as label_packed_runs takes it
   // (core/blobs.h); obstacle_cells unpacks it.
   std::vector<std::uint32_t> obstacle_words;
-  std::vector<std::uint32_t> segments;  // reference::kSegment* values a cell
+  std::vector<std::uint32_t> segments;  // STEPMAP_SEGMENT_* (shaders/layouts/camera_path.h) a cell
   HeightMap heights;
   FloorMosaic mosaic;
-  // Per range sensor: x, y, z and 1 per pixel, or all 0 where a pixel gave no point.
+  // Per range sensor: x, y, z and 1 per pixel, or all 0 where a pixel gave no point; empty for a
+  // sensor the last update's frame did not have.
   std::vector<std::vector<std::array<float, 4>>> points;
 };
 
@@ -139,6 +142,9 @@ class MapBuilder {
   // The last submit's timings and bytes (the vulkan backend; empty for the reference).
   virtual const vk::FrameStats& last_frame() const { return no_stats_; }
   virtual std::uint64_t validation_errors() const { return 0; }
+  // The device failed (a submit or a wait): the maps are no longer known, and every update and
+  // fetch fails from now on. A refused frame is not a failure.
+  virtual bool device_lost() const { return false; }
 
  protected:
   explicit MapBuilder(MapSettings settings);
@@ -158,7 +164,8 @@ class MapBuilder {
 // failed: a setting, no Vulkan device, a kernel.
 Result<std::unique_ptr<MapBuilder>> create_map_builder(const std::string& backend,
                                                        const MapSettings& settings);
-// The vulkan backend on a context the caller owns and keeps alive as long as the builder.
+// The vulkan backend on a context the caller owns and keeps alive as long as the builder; the
+// settings' device and validate are the context's, not read here.
 Result<std::unique_ptr<MapBuilder>> create_vulkan_map_builder(const vk::Context& ctx,
                                                               const MapSettings& settings);
 // The vulkan backend on a context of its own.

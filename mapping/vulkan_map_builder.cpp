@@ -43,6 +43,7 @@ class VulkanMapBuilder final : public MapBuilder {
   }
 
   Status update(const MapFrame& frame, const MapRequest& want) override {
+    if (lost_) return lost_error();
     STEPMAP_TRY(check_shapes(frame));
     STEPMAP_TRY(rec_->begin());
     Status s = camera_ ? camera_->record(*rec_, frame) : ok_status();
@@ -52,6 +53,7 @@ class VulkanMapBuilder final : public MapBuilder {
   }
 
   Status fetch(const MapRequest& want) override {
+    if (lost_) return lost_error();
     STEPMAP_TRY(rec_->begin());
     const Status s = record_downloads(want);
     return s ? submit(want, nullptr) : discard(s);
@@ -61,12 +63,17 @@ class VulkanMapBuilder final : public MapBuilder {
   MapTraffic traffic() const override { return traffic_; }
   const vk::FrameStats& last_frame() const override { return last_; }
   std::uint64_t validation_errors() const override { return ctx_->validation_errors(); }
+  bool device_lost() const override { return lost_; }
 
  private:
   Status record_downloads(const MapRequest& want) {
     if (camera_) STEPMAP_TRY(camera_->record_download(*rec_, want));
     if (depth_) STEPMAP_TRY(depth_->record_download(*rec_, want));
     return ok_status();
+  }
+
+  static Status lost_error() {
+    return make_error("the device failed on an earlier frame; the maps are no longer known");
   }
 
   Status discard(const Status& why) {
@@ -76,7 +83,10 @@ class VulkanMapBuilder final : public MapBuilder {
 
   Status submit(const MapRequest& want, const MapFrame* frame) {
     auto stats = rec_->submit_and_wait();
-    if (!stats) return stats.error();
+    if (!stats) {
+      lost_ = true;
+      return make_error("the device failed: " + stats.message());
+    }
     if (frame) {
       traffic_.bytes_up += stats->bytes_host_to_device;
       traffic_.bytes_down += stats->bytes_device_to_host;
@@ -93,6 +103,7 @@ class VulkanMapBuilder final : public MapBuilder {
   std::unique_ptr<VulkanDepthPath> depth_;
   std::optional<vk::FrameRecorder> rec_;
   MapTraffic traffic_;
+  bool lost_ = false;
   vk::FrameStats last_{};
 };
 

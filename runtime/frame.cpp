@@ -48,6 +48,8 @@ Result<FrameRecorder> FrameRecorder::create(const Context& ctx, std::uint32_t ma
 
 Status FrameRecorder::begin() {
   if (recording_) return make_error("FrameRecorder::begin: a frame is already being recorded");
+  if (lost_)
+    return make_error("FrameRecorder::begin: an earlier frame did not finish on the device");
   STEPMAP_VK_TRY(vkResetCommandBuffer(cmd_, 0));
   VkCommandBufferBeginInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -179,7 +181,13 @@ Status FrameRecorder::download(StorageBuffer& src) {
 Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
   if (!recording_) return make_error("FrameRecorder::submit_and_wait without begin()");
   recording_ = false;
-  undo_.clear();
+  // Until the fence signals, the frame may not have run: a failure before then undoes as a
+  // discard would.
+  auto fail = [this](Error e) -> Result<FrameStats> {
+    for (auto it = undo_.rbegin(); it != undo_.rend(); ++it) (*it)();
+    undo_.clear();
+    return e;
+  };
   if (last_stage_ != Stage::None) {
     // Makes device writes (shader or transfer) visible to host reads of mapped memory.
     VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
@@ -189,16 +197,24 @@ Result<FrameStats> FrameRecorder::submit_and_wait(std::uint64_t timeout_ns) {
                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                          VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &b, 0, nullptr, 0, nullptr);
   }
-  STEPMAP_VK_TRY(vkEndCommandBuffer(cmd_));
+  if (const VkResult r = vkEndCommandBuffer(cmd_); r != VK_SUCCESS)
+    return fail(vk_error("vkEndCommandBuffer", r));
   const VkFence fence = fence_.get();
-  STEPMAP_VK_TRY(vkResetFences(device_, 1, &fence));
+  if (const VkResult r = vkResetFences(device_, 1, &fence); r != VK_SUCCESS)
+    return fail(vk_error("vkResetFences", r));
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &cmd_;
-  STEPMAP_VK_TRY(vkQueueSubmit(queue_, 1, &submit, fence));
+  if (const VkResult r = vkQueueSubmit(queue_, 1, &submit, fence); r != VK_SUCCESS)
+    return fail(vk_error("vkQueueSubmit", r));
   const VkResult waited = vkWaitForFences(device_, 1, &fence, VK_TRUE, timeout_ns);
-  if (waited == VK_TIMEOUT) return make_error("GPU frame did not finish within the timeout");
-  if (waited != VK_SUCCESS) return vk_error("vkWaitForFences", waited);
+  if (waited != VK_SUCCESS) {
+    // The frame may still be running: its command buffer cannot be reset, so none is begun again.
+    lost_ = true;
+    return fail(waited == VK_TIMEOUT ? make_error("GPU frame did not finish within the timeout")
+                                     : vk_error("vkWaitForFences", waited));
+  }
+  undo_.clear();
 
   const std::uint32_t n = static_cast<std::uint32_t>(stats_.dispatches.size());
   if (queries_ && n > 0) {

@@ -58,6 +58,8 @@ class FrameRecorder {
   Status fill(StorageBuffer& dst, std::uint32_t value);
   // Makes the whole of `src` readable through src.host_bytes() once submit_and_wait returns.
   Status download(StorageBuffer& src);
+  // A failure before the frame is known to have run undoes as discard() does; after a wait that
+  // failed, begin() refuses (the frame may still be running).
   Result<FrameStats> submit_and_wait(std::uint64_t timeout_ns = 10'000'000'000ull);
   // Ends the frame without submitting it: nothing recorded since begin() runs, and the undo
   // actions registered with on_discard run instead. Host writes already made into mapped
@@ -88,6 +90,7 @@ class FrameRecorder {
   std::uint32_t max_groups_[3] = {0, 0, 0};
 
   bool recording_ = false;
+  bool lost_ = false;  // a submitted frame did not finish: the command buffer may be in use
   Stage last_stage_ = Stage::None;
   std::vector<std::function<void()>> undo_;
   FrameStats stats_{};

@@ -520,7 +520,7 @@ TEST(MapCamera, ClockOffsetWithBoxesInViewLeavesOutWhatTheHeightMapRaises) {
 // recording's T_body_sensor is the simulator's; the test moves it by 11 mm and 0.8 degrees, and
 // `calibrate mounting` must bring it back within 2 mm and 0.2 degrees of the simulator's. Seeds 2
 // and 3 are the two on which the lab-dynamic crossing patch, seen at one range, left 3.04 and
-// 2.15 mm (docs/ARCHITECTURE.md).
+// 2.15 mm (docs/localization.md).
 TEST(MapCamera, MountingRefinedFromATrackedObstacle) {
   const fs::path dir = fs::temp_directory_path() / "stepmap_mounting";
   for (const unsigned seed : {2u, 3u}) {

@@ -236,6 +236,110 @@ TEST_F(Mapping, BackendsAgreeWithTheTruth) {
   EXPECT_GE(occupancy_same, cells * 999 / 1000);
 }
 
+// Before any image the camera's maps say nothing is known, on both backends (the device's
+// layers are cleared when the builder is made, not left as the allocation found them).
+TEST_F(Mapping, MapsBeforeAnyFrameAreUnknown) {
+  for (const std::string backend : {"vulkan", "reference"}) {
+    auto maps = make(backend);
+    ASSERT_TRUE(maps);
+    ASSERT_TRUE(maps->fetch(kAll));
+    const mapping::MapOutputs& o = maps->outputs();
+    EXPECT_EQ(o.occupancy.cells, std::vector<std::int8_t>(o.occupancy.cells.size(), kOccUnknown))
+        << backend;
+    EXPECT_EQ(o.segments, std::vector<std::uint32_t>(o.segments.size(), 0u)) << backend;
+    for (const std::uint32_t w : o.obstacle_words) ASSERT_EQ(w, 0u) << backend;
+    for (const float h : o.heights.height) ASSERT_TRUE(std::isnan(h)) << backend;
+  }
+}
+
+// A first frame refused after the camera path recorded its one-time uploads (on a device that
+// stages them, so the copies really are lost with the frame): the next frame gives the maps a
+// fresh builder gives, so the kernels' "uploaded" flags were undone.
+TEST_F(Mapping, RefusedFirstFrameUndoesOneTimeUploads) {
+  mapping::MapSettings settings = test_settings();
+  settings.occupancy_grid = *grid_from_extent(0.2, -0.6, 1.2, 1.2, 0.05);  // needs the cover
+  auto refused = mapping::create_vulkan_map_builder(staged_ctx(), settings);
+  auto fresh = mapping::create_vulkan_map_builder(staged_ctx(), settings);
+  ASSERT_TRUE(refused && fresh);
+  const Scene s = make_scene();
+  const mapping::CameraInput image{0, s.image, s.T_world_camera};
+  Pose bad = s.T_world_camera;
+  bad.translation().z() = std::numeric_limits<double>::quiet_NaN();
+  const mapping::RangeInput bad_range{0, s.depth, bad};
+  mapping::MapFrame frame;
+  frame.index = 1;
+  frame.images = {&image, 1};
+  frame.ranges = {&bad_range, 1};
+  ASSERT_FALSE((*refused)->update(frame, kAll));
+  const mapping::RangeInput range{0, s.depth, s.T_world_camera};
+  frame.ranges = {&range, 1};
+  ASSERT_TRUE((*refused)->update(frame, kAll));
+  ASSERT_TRUE((*fresh)->update(frame, kAll));
+  EXPECT_TRUE(snapshot((*refused)->outputs()) == snapshot((*fresh)->outputs()));
+  std::size_t occupied = 0;
+  for (const std::int8_t c : (*fresh)->outputs().occupancy.cells) occupied += c == kOccOccupied;
+  EXPECT_GT(occupied, 0u);
+}
+
+// What a frame may not hold, refused by name on both backends, the maps untouched.
+TEST_F(Mapping, FramesThatBreakTheRulesAreRefused) {
+  const Scene s = make_scene();
+  for (const std::string backend : {"vulkan", "reference"}) {
+    auto maps = make(backend);
+    ASSERT_TRUE(maps);
+    ASSERT_TRUE(maps->fetch(kAll));
+    const auto before = snapshot(maps->outputs());
+    const mapping::CameraInput twice[2] = {{0, s.image, s.T_world_camera},
+                                           {0, s.image, s.T_world_camera}};
+    mapping::MapFrame frame;
+    frame.images = {twice, 2};
+    Status r = maps->update(frame, kAll);
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.message().find("two images of camera 0"), std::string::npos) << r.message();
+    const std::vector<BodyBox> body(mapping::kMaxBodyBoxes + 1);
+    frame.images = {twice, 1};
+    frame.body = body;
+    EXPECT_FALSE(maps->update(frame, kAll));
+    frame.body = {};
+    frame.index = kNeverSeen;
+    EXPECT_FALSE(maps->update(frame, kAll));
+    ASSERT_TRUE(maps->fetch(kAll));
+    EXPECT_TRUE(snapshot(maps->outputs()) == before) << backend;
+  }
+}
+
+// Points come back for the sensors of the frame that asked, and only for them.
+TEST_F(Mapping, PointsAreThisFramesOnly) {
+  const Scene s = make_scene();
+  for (const std::string backend : {"vulkan", "reference"}) {
+    auto maps = make(backend);
+    ASSERT_TRUE(maps);
+    const mapping::CameraInput image{0, s.image, s.T_world_camera};
+    const mapping::RangeInput range{0, s.depth, s.T_world_camera};
+    mapping::MapFrame frame;
+    frame.images = {&image, 1};
+    frame.ranges = {&range, 1};
+    mapping::MapRequest want;
+    want.points = true;
+    ASSERT_TRUE(maps->update(frame, want));
+    ASSERT_EQ(maps->outputs().points.size(), 1u);
+    const auto& points = maps->outputs().points[0];
+    ASSERT_EQ(points.size(), s.depth.size());
+    std::size_t valid = 0;
+    for (const auto& p : points) {
+      if (p[3] == 0) continue;
+      ++valid;
+      // The scene's surfaces: the floor and the platform's top.
+      EXPECT_TRUE(std::abs(p[2]) < 1e-3 || std::abs(p[2] - kPlatform) < 1e-3) << p[2];
+    }
+    EXPECT_GT(valid, s.depth.size() / 2) << backend;
+    frame.index = 1;
+    frame.ranges = {};
+    ASSERT_TRUE(maps->update(frame, want));
+    EXPECT_TRUE(maps->outputs().points[0].empty()) << backend;
+  }
+}
+
 TEST(MappingSettings, AreCheckedByName) {
   mapping::MapSettings s = test_settings();
   s.classes.clear();
@@ -250,6 +354,20 @@ TEST(MappingSettings, AreCheckedByName) {
   s = test_settings();
   s.median_radius = 3;
   EXPECT_FALSE(mapping::create_map_builder("reference", s));
+  s = test_settings();
+  s.open_x = 64;
+  EXPECT_FALSE(mapping::create_map_builder("reference", s));
+  s = test_settings();
+  s.ranges[0].filters.steep_cos = 1.0f;
+  EXPECT_FALSE(mapping::create_map_builder("reference", s));
+  s = test_settings();
+  s.cameras[0].camera.fx = 0;
+  b = mapping::create_map_builder("reference", s);
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.message().find("camera 0"), std::string::npos) << b.message();
+  s = test_settings();
+  s.median_radius = 0;  // the default median_min_known is then ignored
+  EXPECT_TRUE(mapping::create_map_builder("reference", s)) << "median 0 with min_known 5";
   EXPECT_FALSE(mapping::create_map_builder("cuda", test_settings()));
 }
 

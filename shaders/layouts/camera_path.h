@@ -3,7 +3,7 @@
 #include "prelude.h"
 
 // segment_floor.comp: its bindings (set 0) and its specialization constants, by id; the host
-// wrapper (kernels/camera_path.*) names them by the same ids.
+// wrapper (kernels/segment_floor.*) names them by the same ids.
 #define STEPMAP_SEGMENT_FLOOR_BINDING_CLASS_LAYER 0
 #define STEPMAP_SEGMENT_FLOOR_BINDING_BOXES 1
 #define STEPMAP_SEGMENT_FLOOR_BINDING_SEGMENT 2
@@ -15,7 +15,7 @@
 #define STEPMAP_SEGMENT_FLOOR_CONSTANTS 2
 
 // morph_mask.comp: its bindings (set 0) and its specialization constants, by id; the host
-// wrapper (kernels/camera_path.*) names them by the same ids.
+// wrapper (kernels/morph_mask.*) names them by the same ids.
 #define STEPMAP_MORPH_MASK_BINDING_SOURCE 0
 #define STEPMAP_MORPH_MASK_BINDING_DESTINATION 1
 #define STEPMAP_MORPH_MASK_BINDING_SEEN 2
@@ -26,7 +26,7 @@
 #define STEPMAP_MORPH_MASK_CONSTANTS 2
 
 // occupancy_from_mask.comp: its bindings (set 0) and its specialization constants, by id; the host
-// wrapper (kernels/camera_path.*) names them by the same ids.
+// wrapper (kernels/occupancy_from_mask.*) names them by the same ids.
 #define STEPMAP_OCCUPANCY_BINDING_MASK 0
 #define STEPMAP_OCCUPANCY_BINDING_SEEN 1
 #define STEPMAP_OCCUPANCY_BINDING_COVER 2

@@ -37,11 +37,6 @@ struct WarpGroundPush {
   uvec4 frame;        // frame index stamped into last_seen, image width, image height [px], unused
 };
 
-// Push constants of warp_ground_quads.comp, the pass that prepares the image for sampling.
-struct WarpGroundQuadsPush {
-  uvec4 image_size;  // width, height [px], unused, unused
-};
-
 STEPMAP_LAYOUT_NAMESPACE_END
 
 #ifdef __cplusplus
@@ -57,7 +52,6 @@ static_assert(offsetof(stepmap::layouts::WarpGroundPush, distortion_a) == 64);
 static_assert(offsetof(stepmap::layouts::WarpGroundPush, distortion_b) == 80);
 static_assert(offsetof(stepmap::layouts::WarpGroundPush, grid_size) == 96);
 static_assert(offsetof(stepmap::layouts::WarpGroundPush, frame) == 112);
-static_assert(sizeof(stepmap::layouts::WarpGroundQuadsPush) == 16);
 #endif
 
 #endif
