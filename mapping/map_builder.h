@@ -97,7 +97,8 @@ struct MapFrame {
   std::span<const RangeInput> ranges;
 };
 
-// What comes back to the host.
+// What comes back to the host. On the vulkan backend occupancy, obstacles and segments share
+// downloads: any of them brings back the packed mask and the occupancy grid.
 struct MapRequest {
   bool occupancy = false;  // the occupancy grid
   bool obstacles = false;  // the opened obstacle mask, packed
