@@ -375,6 +375,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run_overhead_cmd->add_flag("--true-calibration", run_overhead.true_calibration,
                              "Use the simulator's camera instead of calibrating it");
+  run_overhead_cmd->add_option("--expansions", run_overhead.expansions,
+                               "Plan with this many expansions per replan instead of the "
+                               "deadline (reproducible runs)");
   run_overhead_cmd->add_option("--out", run_overhead.out, "Output folder")->capture_default_str();
 
   CLI11_PARSE(app, argc, argv);

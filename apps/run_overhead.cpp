@@ -153,7 +153,11 @@ int run_overhead(const RunOverheadOptions& o) {
   sim::ScriptedWalk walk =
       sim::ScriptedWalk::standing(*robot, sim::walk_parameters_for(*robot), scene.robot_start_x,
                                   scene.robot_start_y, scene.robot_start_yaw);
-  const planner::PlannerOptions planner_options = closed_loop_planner_options(*robot, o.epsilon);
+  planner::PlannerOptions planner_options = closed_loop_planner_options(*robot, o.epsilon);
+  if (o.expansions > 0) {
+    planner_options.max_expansions = o.expansions;
+    planner_options.deadline_s = std::numeric_limits<double>::infinity();
+  }
   std::optional<planner::FootstepPlanner> footstep_planner;
   std::optional<planner::PlanResult> previous;
   std::optional<Eigen::Vector2d> goal_target;  // the target position the goal was made for

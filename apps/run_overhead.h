@@ -1,4 +1,5 @@
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -10,6 +11,9 @@ struct RunOverheadOptions {
   double epsilon = 2.0;           // the planner's heuristic weight
   double margin = 0.03;           // obstacles grown by this for the planner [m]
   bool true_calibration = false;  // skip Zhang + floor pose; use the simulator's camera
+  // > 0: plan with this budget of expansions per replan instead of the wall-clock deadline, so
+  // that a run is the same on any machine.
+  std::size_t expansions = 0;
   std::string out = "stepmap-overhead";
 };
 

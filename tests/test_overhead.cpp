@@ -426,5 +426,33 @@ TEST(RunOverhead, ReachesTheMovedBallAroundTheMovedBox) {
   fs::remove_all(dir);
 }
 
+// With a budget of expansions instead of the wall-clock deadline, two runs of the loop are the
+// same step for step but for the timings: what a change to the closed loop is checked against.
+TEST(RunOverheadBudget, TwoRunsAreTheSame) {
+  std::string logs[2];
+  for (int r = 0; r < 2; ++r) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("stepmap_run_overhead_budget_" + std::to_string(r));
+    fs::remove_all(dir);
+    const auto [code, output] = test::run_stepmap(
+        "run overhead --seed 1 --max-steps 6 --true-calibration --expansions 20000 --out " +
+        dir.string());
+    ASSERT_TRUE(code == 0 || code == 2) << output;  // 2: the ball not reached in 6 steps
+    std::ifstream in(dir / "run.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    ASSERT_EQ(j["steps"].get<int>(), 6);
+    EXPECT_EQ(j["deadline_overruns"].get<int>(), 0);
+    nlohmann::json steps = nlohmann::json::array();
+    for (const auto& e : j["log"]) {
+      nlohmann::json kept = e;
+      if (kept.contains("plan")) kept["plan"].erase("time_ms");
+      steps.push_back(kept);
+    }
+    logs[r] = steps.dump();
+    fs::remove_all(dir);
+  }
+  EXPECT_EQ(logs[0], logs[1]);
+}
+
 }  // namespace
 }  // namespace stepmap
