@@ -9,24 +9,25 @@ trap 'rm -rf "$copy"' EXIT
 for d in scripts base core runtime shaders kernels reference sim planner localize calib mapping loop apps; do
   [ -d "$root/$d" ] && cp -r "$root/$d" "$copy/"
 done
+
+# expect_caught WHAT PATTERN: the check on the copy fails, saying PATTERN.
+expect_caught() {
+  local out
+  if out=$(python3 "$copy/scripts/check_layers.py" "$copy" 2>&1); then
+    echo "layering_test: $1 passed the check" >&2
+    exit 1
+  fi
+  grep -q "$2" <<<"$out" || { echo "$out" >&2; exit 1; }
+}
+
 echo '#include "sim/scene.h"' >> "$copy/planner/footstep.h"
-if out=$(python3 "$copy/scripts/check_layers.py" "$copy" 2>&1); then
-  echo "layering_test: a planner/ include of sim/ passed the check" >&2
-  exit 1
-fi
-grep -q 'planner/footstep.h:.*may not include sim/scene.h' <<<"$out" || { echo "$out" >&2; exit 1; }
+expect_caught "a planner/ include of sim/" 'planner/footstep.h:.*may not include sim/scene.h'
 sed -i '$d' "$copy/planner/footstep.h"
+
 echo 'target_link_libraries(stepmap_reference PUBLIC stepmap_kernels)' >> "$copy/reference/CMakeLists.txt"
-if out=$(python3 "$copy/scripts/check_layers.py" "$copy" 2>&1); then
-  echo "layering_test: reference/ linking kernels/ passed the check" >&2
-  exit 1
-fi
-grep -q 'reference/ may not link stepmap_kernels' <<<"$out" || { echo "$out" >&2; exit 1; }
+expect_caught "reference/ linking kernels/" 'reference/ may not link stepmap_kernels'
 sed -i '$d' "$copy/reference/CMakeLists.txt"
+
 echo '#version 450' > "$copy/shaders/new_kernel.comp"
-if out=$(python3 "$copy/scripts/check_layers.py" "$copy" 2>&1); then
-  echo "layering_test: a shader without its wrapper and oracle passed the check" >&2
-  exit 1
-fi
-grep -q 'no kernels/new_kernel.h' <<<"$out" || { echo "$out" >&2; exit 1; }
+expect_caught "a shader without its wrapper and oracle" 'no kernels/new_kernel.h'
 echo "layering_test: the check passes the tree and fails the three planted violations"
