@@ -56,6 +56,7 @@ add_subdirectory(planner)
 add_subdirectory(localize)
 add_subdirectory(calib)
 add_subdirectory(mapping)
+add_subdirectory(loop)
 add_subdirectory(apps)
 
 if(STEPMAP_BUILD_TESTS)

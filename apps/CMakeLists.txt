@@ -1,9 +1,9 @@
 # The command-line program. Its commands live in a library so that the benchmarks can run the
 # closed loop (demo/step/<backend>) exactly as `stepmap demo` does.
 add_library(stepmap_app STATIC calibrate.cpp demo.cpp demo_warp.cpp devices.cpp
-            map_camera.cpp map_depth.cpp overhead.cpp plan.cpp run_overhead.cpp closed_loop.cpp
+            map_camera.cpp map_depth.cpp overhead.cpp plan.cpp run_overhead.cpp overhead_loop.cpp sim_loop.cpp demo_world.cpp demo_pictures.cpp demo_report.cpp demo_scoring.cpp
             sensor_frames.cpp)
-target_link_libraries(stepmap_app PUBLIC stepmap_mapping stepmap_kernels stepmap_reference stepmap_sim stepmap_planner
+target_link_libraries(stepmap_app PUBLIC stepmap_loop stepmap_mapping stepmap_kernels stepmap_reference stepmap_sim stepmap_planner
                       stepmap_calib stepmap_localize opencv_imgcodecs opencv_imgproc opencv_videoio
                       CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 add_executable(stepmap main.cpp)

@@ -106,3 +106,5 @@ target_link_libraries(test_mapping PRIVATE stepmap_mapping)
 # The layering of scripts/layers.txt holds on the tree, and its check catches planted violations.
 find_program(STEPMAP_PYTHON3 python3 REQUIRED)
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/tests/layering_test.sh)
+stepmap_test(test_closed_loop test_closed_loop.cpp)
+target_link_libraries(test_closed_loop PRIVATE stepmap_loop)

@@ -40,9 +40,9 @@ TEST_P(Demo, ReachesTheMovingGoalOffObstaclesReplanningEveryStep) {
   EXPECT_TRUE(j["reached"].get<bool>());
   const int steps = j["steps"].get<int>(), replans = j["replans"].get<int>();
   EXPECT_GT(steps, 20);  // the goal is 3 m away and moves: no shortcut
-  // A replan at every stance change (and one before the first step); nearly all of them start
-  // from the previous plan (the first one cannot, nor one after the box is put on the path).
-  EXPECT_GE(replans, steps + 1);
+  // A replan at every stance change but the last, at the goal; nearly all of them start from the
+  // previous plan (the first one cannot, nor one after the box is put on the path).
+  EXPECT_GE(replans, steps);
   EXPECT_GE(j["replans_with_reuse"].get<int>(), 0.7 * replans);
   EXPECT_EQ(j["collisions"].get<int>(), 0);
   EXPECT_GT(j["min_clearance_m"].get<double>(), 0.0);

@@ -1,0 +1,86 @@
+#include "apps/demo_pictures.h"
+
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/image_io.h"
+
+namespace stepmap::apps {
+
+Picture draw_floor(const FloorMosaic& mosaic, const OccupancyGrid& occupancy,
+                   const HeightMap& heights, const RobotModel& robot,
+                   const std::vector<planner::Footstep>& plan,
+                   const std::vector<std::array<double, 3>>& taken, const planner::Stance* goal) {
+  const GridSpec& g = mosaic.grid;
+  const ImageRGB8 floor = mosaic_to_image(mosaic);
+  Picture pic;
+  cv::Mat small(static_cast<int>(g.height), static_cast<int>(g.width), CV_8UC3);
+  for (std::uint32_t r = 0; r < g.height; ++r) {
+    for (std::uint32_t c = 0; c < g.width; ++c) {
+      const std::uint8_t* px = floor.at(c, r);
+      const std::uint32_t j = g.height - 1 - r;  // image row 0 = the highest y
+      const std::size_t cell = g.index(c, j);
+      double b = px[2], gr = px[1], rd = px[0];
+      if (occupancy.cells[cell] == kOccOccupied) rd = 0.5 * rd + 127, gr *= 0.5, b *= 0.5;
+      const float h = heights.height[cell];
+      if (std::isfinite(h) && h > 0.05f) b = 0.4 * b + 150, gr *= 0.5, rd *= 0.4;
+      small.at<cv::Vec3b>(static_cast<int>(r), static_cast<int>(c)) =
+          cv::Vec3b(static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(gr),
+                    static_cast<std::uint8_t>(rd));
+    }
+  }
+  cv::resize(small, pic.image, {}, pic.scale, pic.scale, cv::INTER_NEAREST);
+  auto to_px = [&](double x, double y) {
+    return cv::Point(
+        static_cast<int>(std::lround((x - g.x0) / g.resolution * pic.scale)),
+        static_cast<int>(std::lround((g.y0 + g.height_m() - y) / g.resolution * pic.scale)));
+  };
+  auto sole = [&](double x, double y, double yaw, const cv::Scalar& colour, int thickness) {
+    const Eigen::Rotation2Dd R(yaw);
+    std::vector<cv::Point> pts;
+    for (const auto& c : {Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1), Eigen::Vector2d(-1, -1),
+                          Eigen::Vector2d(1, -1)}) {
+      const Eigen::Vector2d p =
+          Eigen::Vector2d(x, y) +
+          R * Eigen::Vector2d(c.x() * robot.foot_length / 2, c.y() * robot.foot_width / 2);
+      pts.push_back(to_px(p.x(), p.y()));
+    }
+    cv::polylines(pic.image, pts, true, colour, thickness);
+  };
+  for (const auto& s : taken) sole(s[0], s[1], s[2], cv::Scalar(255, 255, 255), 1);
+  for (const planner::Footstep& s : plan)
+    sole(s.pose.x, s.pose.y, s.pose.theta, cv::Scalar(40, 220, 240), 1);
+  if (goal) {
+    sole(goal->left.x, goal->left.y, goal->left.theta, cv::Scalar(220, 40, 220), 2);
+    sole(goal->right.x, goal->right.y, goal->right.theta, cv::Scalar(220, 40, 220), 2);
+  }
+  return pic;
+}
+
+void FloorFilm::add(const Picture& picture, std::uint32_t k, bool keyframe) {
+  namespace fs = std::filesystem;
+  if (video_) {
+    if (!writer_.isOpened()) {
+      writer_.open((fs::path(out_) / "demo.mp4").string(),
+                   cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 4.0, picture.image.size());
+      if (!writer_.isOpened()) {
+        spdlog::warn("demo: no MP4 writer here; keyframes only");
+        video_ = false;
+      }
+    }
+    if (writer_.isOpened()) writer_.write(picture.image);
+  }
+  if (keyframe) {
+    char name[32];
+    std::snprintf(name, sizeof name, "step_%03u.png", k);
+    cv::imwrite((fs::path(out_) / name).string(), picture.image);
+  }
+}
+
+}  // namespace stepmap::apps

@@ -1,0 +1,44 @@
+#pragma once
+// The demo's pictures of the floor as the robot knows it, and the video and keyframes made of
+// them.
+#include <array>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+#include "core/floor_mosaic.h"
+#include "core/height_map.h"
+#include "core/occupancy_grid.h"
+#include "core/robot_model.h"
+#include "planner/footstep.h"
+
+namespace stepmap::apps {
+
+struct Picture {
+  cv::Mat image;  // BGR, the floor grid scaled
+  int scale = 3;
+};
+
+// The floor as the robot knows it: the mosaic, obstacles tinted red (camera) and blue (depth
+// heights over 5 cm), the plan's soles yellow, the steps taken white, the goal magenta.
+Picture draw_floor(const FloorMosaic& mosaic, const OccupancyGrid& occupancy,
+                   const HeightMap& heights, const RobotModel& robot,
+                   const std::vector<planner::Footstep>& plan,
+                   const std::vector<std::array<double, 3>>& taken, const planner::Stance* goal);
+
+// An MP4 of pictures at 4 frames a second (opened at the first; without an MP4 writer, a warning
+// and keyframes only) and keyframes as `step_NNN.png`, in the folder `out`.
+class FloorFilm {
+ public:
+  FloorFilm(std::string out, bool video) : out_(std::move(out)), video_(video) {}
+  void add(const Picture& picture, std::uint32_t k, bool keyframe);
+
+ private:
+  std::string out_;
+  bool video_;
+  cv::VideoWriter writer_;
+};
+
+}  // namespace stepmap::apps

@@ -1,0 +1,297 @@
+// The closed loop (loop/) over hand-made perception, goal and stepper, with no simulator and no
+// device: the loop's bookkeeping (replans, refused frames, no plan, margins, errors) and the
+// planner's view of the maps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/grid_spec.h"
+#include "loop/closed_loop.h"
+#include "loop/planner_view.h"
+
+namespace stepmap {
+namespace {
+
+RobotModel nao() {
+  auto robot = load_robot("nao");
+  EXPECT_TRUE(robot.ok()) << robot.message();
+  return *robot;
+}
+
+// A free floor with an optional wall across x = 0.40..0.44 (a gap |y| < gap/2 when gap > 0).
+OccupancyGrid floor_map(bool wall, double gap) {
+  auto grid = grid_from_extent(-0.2, -0.36, 1.2, 0.72, 0.02);
+  EXPECT_TRUE(grid.ok());
+  OccupancyGrid map = OccupancyGrid::filled(*grid, kOccFree);
+  for (std::uint32_t j = 0; wall && j < grid->height; ++j) {
+    const double y = grid->y0 + (j + 0.5) * grid->resolution;
+    if (std::abs(y) < gap / 2) continue;
+    for (std::uint32_t i = 0; i < grid->width; ++i) {
+      const double x = grid->x0 + (i + 0.5) * grid->resolution;
+      if (x >= 0.40 && x <= 0.44) map.cells[grid->index(i, j)] = kOccOccupied;
+    }
+  }
+  return map;
+}
+
+// The robot as the world knows it: where the stepper put its feet.
+struct World {
+  planner::Stance stance;
+  OccupancyGrid map;
+  std::uint32_t refuse_at = ~0u, fail_at = ~0u;
+};
+
+class WorldPerception final : public loop::Perception {
+ public:
+  explicit WorldPerception(World& w) : w_(w) {}
+  Result<loop::Percept> perceive(const loop::Tick& tick) override {
+    if (tick.k == w_.fail_at) return make_error("the sensor failed");
+    loop::Percept p;
+    if (tick.k == w_.refuse_at) {
+      p.refused = "no markers";
+      return p;
+    }
+    p.stance = w_.stance;
+    p.occupancy = &w_.map;
+    return p;
+  }
+
+ private:
+  World& w_;
+};
+
+class FixedGoal final : public loop::GoalPolicy {
+ public:
+  explicit FixedGoal(planner::Stance goal) : goal_(goal) {}
+  Decision update(const loop::Tick&, const loop::Percept&, const OccupancyGrid&,
+                  planner::FootstepPlanner& planner) override {
+    if (set_) return {true, false};
+    set_ = planner.set_goal(goal_).ok();
+    return {set_, set_};
+  }
+  planner::Stance goal_;
+  bool set_ = false;
+};
+
+class ExactStepper final : public loop::Stepper {
+ public:
+  ExactStepper(World& w, double cycle) : w_(w), cycle_(cycle) {}
+  Result<loop::Landing> take(const loop::Tick& tick, const planner::Footstep& next) override {
+    planner::take_step(w_.stance, next);
+    return loop::Landing{next.foot == planner::Foot::Left, next.pose.x, next.pose.y,
+                         next.pose.theta, tick.now + cycle_};
+  }
+
+ private:
+  World& w_;
+  double cycle_;
+};
+
+struct CountingObserver final : public loop::LoopObserver {
+  std::size_t frames = 0, decisions = 0, no_plans = 0, firsts = 0, steps = 0;
+  void before_frame(const loop::Tick&) override { ++frames; }
+  void decided(const loop::Tick&, const loop::Percept&, const planner::FootstepPlanner&,
+               const std::vector<planner::Footstep>&, bool) override {
+    ++decisions;
+  }
+  void no_plan(const loop::Tick&, const loop::Percept&, const std::string&, const OccupancyGrid&,
+               const HeightMap&, bool first) override {
+    ++no_plans;
+    firsts += first ? 1 : 0;
+  }
+  void stepped(const loop::Tick&, const loop::Percept&, const loop::Landing&,
+               const planner::PlanResult&) override {
+    ++steps;
+  }
+};
+
+struct LoopRun {
+  RobotModel robot = nao();
+  World world;
+  loop::LoopSettings settings;
+  planner::Stance goal;
+  CountingObserver observer;
+  Result<loop::RunLog> log = loop::RunLog::open("");
+
+  explicit LoopRun(OccupancyGrid map) {
+    world.map = std::move(map);
+    world.stance = planner::stance_at(0, 0, 0, planner::Foot::Left, robot.stance_width);
+    goal = planner::stance_at(0.8, 0, 0, planner::Foot::Left, robot.stance_width);
+    settings.max_steps = 80;
+    settings.step_cycle_s = robot.step_cycle_s;
+    settings.planner = loop::replanning_options(robot, 2.0, 20000);
+    settings.view.unknown_is_free = false;
+    settings.view.margins = {0.02};
+  }
+  Status go() {
+    WorldPerception perception(world);
+    FixedGoal goal_policy(goal);
+    ExactStepper stepper(world, robot.step_cycle_s);
+    return loop::run_closed_loop(settings, robot, perception, goal_policy, stepper, observer, *log);
+  }
+};
+
+double to_goal(const planner::Stance& s, const planner::Stance& g) {
+  return std::hypot(0.5 * (s.left.x + s.right.x) - 0.5 * (g.left.x + g.right.x),
+                    0.5 * (s.left.y + s.right.y) - 0.5 * (g.left.y + g.right.y));
+}
+
+TEST(ClosedLoop, WalksToTheGoalReplanningAtEveryStanceChange) {
+  LoopRun run(floor_map(false, 0));
+  ASSERT_TRUE(run.go().ok());
+  const loop::LoopTotals& t = run.log->totals;
+  EXPECT_TRUE(t.reached) << t.stop_reason;
+  // Where the stepper left the feet, not what the loop believes: within the planner's goal
+  // tolerance of the goal stance.
+  EXPECT_LT(to_goal(run.world.stance, run.goal), 0.05 + 1e-9);
+  EXPECT_GE(t.steps, 8u);  // 0.8 m in NAO steps of at most 8 cm
+  EXPECT_EQ(t.frames, t.steps + 1);
+  EXPECT_GE(t.replans, t.steps);
+  EXPECT_GE(t.reused, t.replans / 2);
+  EXPECT_EQ(t.refused, 0u);
+  EXPECT_EQ(run.observer.steps, t.steps);
+  EXPECT_EQ(run.log->entries.size(), t.frames);
+  EXPECT_TRUE(run.log->entries.back().value("at_goal", false));
+  // No truth here: no clearance, and no collision counted.
+  EXPECT_FALSE(run.log->entries.front()["step"].contains("clearance_m"));
+  EXPECT_EQ(t.collisions, 0u);
+}
+
+TEST(ClosedLoop, ARefusedFrameStandsACycleAndLooksAgain) {
+  LoopRun run(floor_map(false, 0));
+  run.world.refuse_at = 2;
+  ASSERT_TRUE(run.go().ok());
+  const loop::LoopTotals& t = run.log->totals;
+  EXPECT_TRUE(t.reached);
+  EXPECT_EQ(t.refused, 1u);
+  const nlohmann::json& refused = run.log->entries.at(2);
+  EXPECT_EQ(refused["refused"], "no markers");
+  EXPECT_FALSE(refused.contains("plan"));
+  EXPECT_NEAR(run.log->entries.at(3)["t"].get<double>() - refused["t"].get<double>(),
+              run.robot.step_cycle_s, 1e-9);
+}
+
+TEST(ClosedLoop, APerceptionFailureStopsTheLoopWithItsError) {
+  LoopRun run(floor_map(false, 0));
+  run.world.fail_at = 3;
+  const Status s = run.go();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("the sensor failed"), std::string::npos);
+  EXPECT_EQ(run.log->entries.size(), 3u);
+  EXPECT_EQ(run.log->totals.steps, 3u);
+}
+
+TEST(ClosedLoop, WalledInItStopsAfterTheCyclesWithoutAPlan) {
+  LoopRun run(floor_map(true, 0));
+  ASSERT_TRUE(run.go().ok());
+  const loop::LoopTotals& t = run.log->totals;
+  EXPECT_FALSE(t.reached);
+  EXPECT_EQ(t.steps, 0u);
+  EXPECT_EQ(t.no_plan, run.settings.max_no_plan + 1);
+  EXPECT_NE(t.stop_reason.find("no plan"), std::string::npos);
+  EXPECT_EQ(run.observer.no_plans, t.no_plan);
+  EXPECT_EQ(run.observer.firsts, 1u);
+}
+
+TEST(ClosedLoop, BoxedInByTheMarginItStepsOutOnASmallerOne) {
+  // A 0.4 m gap: closed by a 0.25 m margin, open at 2 cm.
+  LoopRun closed(floor_map(true, 0.4));
+  closed.settings.view.margins = {0.25};
+  ASSERT_TRUE(closed.go().ok());
+  EXPECT_FALSE(closed.log->totals.reached);
+  EXPECT_EQ(closed.log->totals.steps, 0u);
+
+  LoopRun relaxed(floor_map(true, 0.4));
+  relaxed.settings.view.margins = {0.25, 0.02};
+  ASSERT_TRUE(relaxed.go().ok());
+  const loop::LoopTotals& t = relaxed.log->totals;
+  EXPECT_TRUE(t.reached) << t.stop_reason;
+  EXPECT_GE(t.relaxed, 1u);
+  EXPECT_EQ(relaxed.log->entries.front()["margin_m"].get<double>(), 0.02);
+}
+
+TEST(ClosedLoop, TheStepLimitStopsBeforePlanning) {
+  LoopRun run(floor_map(false, 0));
+  run.settings.max_steps = 3;
+  ASSERT_TRUE(run.go().ok());
+  const loop::LoopTotals& t = run.log->totals;
+  EXPECT_FALSE(t.reached);
+  EXPECT_EQ(t.steps, 3u);
+  EXPECT_EQ(t.replans, 3u);
+  EXPECT_NE(t.stop_reason.find("step limit (3)"), std::string::npos);
+  EXPECT_FALSE(run.log->entries.back().contains("plan"));
+}
+
+TEST(ClosedLoop, TheCsvHasOneRowPerStepAndTheJsonIsWrittenWhole) {
+  const auto dir = std::filesystem::temp_directory_path() / "stepmap_closed_loop_log";
+  std::filesystem::create_directories(dir);
+  LoopRun run(floor_map(false, 0));
+  run.log = loop::RunLog::open((dir / "footsteps.csv").string());
+  ASSERT_TRUE(run.log.ok());
+  ASSERT_TRUE(run.go().ok());
+  ASSERT_TRUE(run.log->write_json((dir / "run.json").string(), {{"reached", true}}).ok());
+  std::ifstream csv(dir / "footsteps.csv");
+  std::size_t rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, run.log->totals.steps + 1);  // and the header
+  std::ifstream json(dir / "run.json");
+  const nlohmann::json j = nlohmann::json::parse(json);
+  EXPECT_EQ(j["log"].size(), run.log->entries.size());
+  EXPECT_FALSE(std::filesystem::exists(dir / "run.json.partial"));
+  EXPECT_FALSE(run.log->write_json((dir / "no" / "run.json").string(), {}).ok());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(PlannerView, UnseenTallAndTheRobotsOwnSoles) {
+  const RobotModel robot = nao();
+  const planner::PlannerOptions options = loop::replanning_options(robot, 2.0);
+  auto grid = grid_from_extent(-0.5, -0.5, 1.0, 1.0, 0.02);
+  ASSERT_TRUE(grid.ok());
+  OccupancyGrid occupancy = OccupancyGrid::filled(*grid, kOccUnknown);
+  HeightMap heights = HeightMap::filled(*grid, std::nanf(""));
+  const std::size_t tall = grid->index(40, 40), low = grid->index(10, 40);
+  heights.height[tall] = 0.30f;
+  heights.height[low] = 0.01f;
+  // Something seen where the robot stands (a leg, or an obstacle moved next to it).
+  const std::size_t under_sole = grid->index(25, 27);
+  occupancy.cells[under_sole] = kOccOccupied;
+  heights.height[under_sole] = 0.2f;
+  const planner::Stance s = planner::stance_at(0, 0, 0, planner::Foot::Left, robot.stance_width);
+  const loop::Soles soles{{s.left, s.right}, {0.005, 0.005}};
+  const OccupancyGrid occupancy_before = occupancy;
+
+  loop::PlannerViewSettings settings;
+  settings.tall_m = robot.max_step_up;
+  OccupancyGrid view;
+  HeightMap view_heights;
+  loop::make_planner_view(settings, robot, options, occupancy, &heights, soles, 0.0, view,
+                          view_heights);
+  EXPECT_EQ(occupancy.cells, occupancy_before.cells);  // the maps are never changed
+  EXPECT_EQ(view.cells[grid->index(5, 5)], kOccFree);  // unseen: open floor
+  EXPECT_EQ(view_heights.height[grid->index(5, 5)], 0.0f);
+  EXPECT_EQ(view.cells[tall], kOccOccupied);
+  EXPECT_EQ(view.cells[low], kOccFree);
+  EXPECT_EQ(view.cells[under_sole], kOccFree);
+  EXPECT_FLOAT_EQ(view_heights.height[under_sole], 0.005f);
+
+  // A margin grows the tall cell; unseen kept unknown when the set-up says so.
+  settings.unknown_is_free = false;
+  loop::make_planner_view(settings, robot, options, occupancy, &heights, soles, 0.05, view,
+                          view_heights);
+  EXPECT_EQ(view.cells[grid->index(5, 5)], kOccUnknown);
+  EXPECT_EQ(view.cells[grid->index(42, 40)], kOccOccupied);
+  EXPECT_EQ(view.cells[grid->index(40, 42)], kOccOccupied);
+  EXPECT_EQ(view.cells[under_sole], kOccFree);
+
+  // Without heights: no height layer, and tall is not looked at.
+  loop::make_planner_view(settings, robot, options, occupancy, nullptr, soles, 0.0, view,
+                          view_heights);
+  EXPECT_TRUE(view_heights.height.empty());
+  EXPECT_EQ(view.cells[tall], kOccUnknown);
+}
+
+}  // namespace
+}  // namespace stepmap
