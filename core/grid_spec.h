@@ -31,6 +31,7 @@ struct GridSpec {
   std::size_t index(std::uint32_t i, std::uint32_t j) const { return std::size_t{j} * width + i; }
   double width_m() const { return width * resolution; }
   double height_m() const { return height * resolution; }
+  bool operator==(const GridSpec&) const = default;  // the same cells, exactly
 };
 
 // Largest grid any kernel accepts on a side: keeps cell indices and group counts well inside

@@ -9,11 +9,11 @@
 // the two together saw 0.3 of the optimal cost from the start, and no mode found a plan within
 // its 2 s. Here the turns are counted exactly and the positions relaxed.
 //
-// The relaxation (the planner builds the moves, planner.cpp): a state stands for every lattice
-// pose of that foot in the block, at the bin's heading. A move is a library step from that foot,
-// with its lattice cost, landing the other foot at the step's exact lattice offset from any point
-// of the block: so on each of the (up to four; one when m = 1) blocks that offset can reach. A
-// block is open when one of its lattice points lies on a standable cell (a sole centre must).
+// The relaxation (the planner builds the moves, planner/heuristic.cpp): a state stands for every
+// lattice pose of that foot in the block, at the bin's heading. A move is a library step from that
+// foot, with its lattice cost, landing the other foot at the step's exact lattice offset from any
+// point of the block: so on each of the (up to four; one when m = 1) blocks that offset can reach.
+// A block is open when one of its lattice points lies on a standable cell (a sole centre must).
 // Walls: positions alone would let a move jump a thin wall that a real step's legs may not
 // straddle, so each block keeps the range of the distance field's values at those points, and a
 // move is taken only where the two blocks' ranges come within the move's max_gap (a real step

@@ -10,7 +10,6 @@
 // lands) is always checked for the real stance. With `stance_states` the state is the whole
 // stance instead, which makes the search exact over stances at a large cost in states.
 #include <cstdint>
-#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -18,10 +17,14 @@
 #include "base/result.h"
 #include "core/robot_model.h"
 #include "planner/distance_field.h"
+#include "planner/foothold_cache.h"
 #include "planner/footstep.h"
 #include "planner/free_space_cost.h"
+#include "planner/growth_budget.h"
 #include "planner/heading_field.h"
+#include "planner/stance_key.h"
 #include "planner/terrain.h"
+#include "planner/weighted_astar.h"
 
 namespace stepmap::planner {
 
@@ -87,7 +90,6 @@ struct PlannerOptions {
 };
 
 // Seconds on a monotonic clock; tests inject their own.
-using Clock = std::function<double()>;
 Clock steady_clock_seconds();
 
 enum class PlanStatus { Found, Partial, NoPlan };
@@ -106,18 +108,6 @@ struct PlanResult {
   bool deadline_hit = false;
   bool reused = false;           // the previous plan was kept (replan)
   std::size_t reused_steps = 0;  // steps of the previous plan still valid and kept or seeded
-};
-
-// Whether a table of the search that last doubled in `last_growth_s` may double again now and
-// be done before `stop_at` (clock seconds). A doubling copies twice what the last one did and
-// faults in twice the pages, so it is predicted at 2.5 times the last plus 0.2 ms.
-bool growth_fits(double now, double stop_at, double last_growth_s);
-
-// A search state's identity: the last-placed foot's lattice key and support bit (a), and the
-// other foot's key when whole stances are states (b).
-struct StanceKey {
-  std::uint64_t a = 0, b = 0;
-  bool operator==(const StanceKey& o) const { return a == o.a && b == o.b; }
 };
 
 class FootstepPlanner {
@@ -186,7 +176,8 @@ class FootstepPlanner {
   double heuristic_upkeep_s() const { return upkeep_s_; }
 
  private:
-  struct StanceGoal;  // the search's goal: the goal stance, reached by a closing step
+  struct LatticeGraph;  // the lattice as the search's graph
+  struct StanceGoal;    // the search's goal: the goal stance, reached by a closing step
   struct RejoinGoal;  // or a stance along the still-valid tail of the previous plan
   FootstepPlanner() = default;
   FootPose snap(const FootPose& p) const;
@@ -283,17 +274,17 @@ class FootstepPlanner {
   template <class Goal>
   PlanResult search(const Goal& goal, const Stance& start,
                     const std::vector<std::pair<Stance, double>>& seeds, double incumbent_cost,
-                    double epsilon, double t0, std::size_t expansion_cap = 0) const;
+                    double epsilon, double t0, std::size_t expansion_cap = 0);
   // A plan made of the previous one (kept whole, or repaired), from `current`: kept when it is
   // provably within reuse_epsilon of optimal, else the full search runs with it as the incumbent
   // and it stays only when nothing cheaper exists, with the bound that search proves.
   PlanResult keep_or_improve(PlanResult kept, const Stance& current,
-                             const std::vector<std::pair<Stance, double>>& prefix, double t0) const;
+                             const std::vector<std::pair<Stance, double>>& prefix, double t0);
   // Steps around a blockage of `previous` (its first invalid step is `blocked`; `prefix` the
   // valid stances before it, from `current`) back onto the still-valid rest of it. Found, or
   // NoPlan when there is no such tail or no short way onto it.
   PlanResult rejoin(const Stance& current, const PlanResult& previous, std::size_t blocked,
-                    const std::vector<std::pair<Stance, double>>& prefix, double t0) const;
+                    const std::vector<std::pair<Stance, double>>& prefix, double t0);
 
   RobotModel robot_;
   Terrain terrain_;
@@ -340,83 +331,10 @@ class FootstepPlanner {
   Vec2 goal_mid_[2];      // the goal soles' virtual midpoints, left and right
   StepBox envelope_;      // the step library's bounding box
   double upkeep_s_ = 0;
-  mutable std::size_t expansions_this_call_ = 0;  // against max_expansions
-  // Foothold results per lattice foot pose: most successors are generated many times. Open
-  // addressing over a flat array (a node-based map spent a fifth of the search in lookups); an
-  // entry belongs to the table only while its generation is the current one, so forgetting
-  // everything after a map change is one increment.
-  // A slot is 16 bytes, a third of a whole Foothold beside its key: a plan after a goal move
-  // starts with the cache empty and probes it for every landing it tries, and a lab plan's tens of
-  // thousands of entries then stay in the L2 cache rather than missing to memory (the probe's load
-  // was 15 % of such a plan). The height is a float (the maps' own type), the reason an index
-  // into foothold_reasons_ (0: none), and the generation 16 bits, wrapping to a clear of the
-  // table once in 65 535 goal or map changes.
-  struct FootholdSlot {
-    std::uint64_t key = 0;
-    float z = 0;
-    std::uint16_t generation = 0;  // 0: never used
-    std::uint8_t flags = 0;        // bit 0: ok, bit 1: uneven
-    std::uint8_t reason = 0;
-  };
-  static_assert(sizeof(FootholdSlot) == 16, "four slots to a cache line");
-  mutable std::vector<FootholdSlot> foothold_slots_;
-  mutable std::vector<const char*> foothold_reasons_{nullptr};  // the reasons Terrain gives
-  mutable std::size_t foothold_count_ = 0;
-  mutable std::uint16_t foothold_generation_ = 1;
-  // While a search runs, the clock time by which any growth of its tables must be done (the
-  // search's stop time); +inf outside a search.
-  mutable double growth_stop_at_ = std::numeric_limits<double>::infinity();
-  mutable double foothold_growth_s_ = 0;  // how long the foothold cache's last doubling took
-  void forget_footholds() const;
-  void grow_footholds() const;  // doubles the cache, keeping the current generation's entries
-
-  // The search's tables, kept from one search to the next: a search neither frees megabytes
-  // after its deadline nor allocates them again on the next call (a doubling of the state index
-  // at 10^6 states takes 10-20 ms, and freeing 100 MB a few). An index slot is live only while
-  // its generation is the current one: a new search, and each doubling of the index, takes the
-  // next generation. 64 bits, so the stamps never wrap (a search a microsecond would take
-  // 580 000 years), at no cost in size.
-  struct SearchNode {
-    Stance stance;
-    StanceKey key;
-    double g;
-    double h;  // admissible
-    double w;  // what orders OPEN: f = g + w, with w <= epsilon h
-    std::uint32_t parent;
-    bool closed;
-    bool on_lattice;  // the last-placed foot lies on the lattice (all but a start or seed off it)
-  };
-  // Each slot holds its state's key, g and closed flag beside the node id, so that probing it
-  // (every successor is looked up before it is checked) touches the slot alone, not the node.
-  struct SearchSlot {
-    StanceKey key;
-    double g = 0;
-    std::uint64_t generation = 0;  // 0: never used
-    std::uint32_t id = 0;
-    bool closed = false;
-  };
-  static_assert(sizeof(SearchSlot) == 40, "a slot as small as with 32-bit stamps");
-  // OPEN ordered by f, ties to the larger g: on the plateaus of equal f that a lattice has
-  // everywhere, the deeper state is the one nearer the goal (breadth-first ties cost 10x).
-  struct OpenEntry {
-    double f, g;
-    std::uint64_t id;
-    bool operator>(const OpenEntry& o) const { return f > o.f || (f == o.f && g < o.g); }
-  };
-  struct SearchTables {
-    std::vector<SearchNode> nodes;
-    std::vector<SearchSlot> slots, spare;  // the index, and what it is rehashed into
-    std::vector<OpenEntry> open;           // a min-heap under OpenEntry::operator>
-    std::uint64_t generation = 0;
-    // How long each table's last doubling took, for growth_fits().
-    double nodes_growth_s = 0, slots_growth_s = 0, open_growth_s = 0;
-    // A doubling of the nodes or of OPEN that a search put off (it would have run past its stop)
-    // is made at the start of the next search, with that search's whole budget ahead: the
-    // capacities are kept, so otherwise every later search would fill the same table at the same
-    // point and end there early too.
-    bool nodes_wanted = false, open_wanted = false;
-  };
-  mutable SearchTables tables_;
+  std::size_t expansions_this_call_ = 0;  // against max_expansions
+  // Computed footholds by lattice key; const queries fill it.
+  mutable FootholdCache footholds_;
+  WeightedAStar<Stance, StanceKey, StanceKeyHash> search_;  // its tables, kept between searches
 };
 
 }  // namespace stepmap::planner

@@ -47,7 +47,8 @@ stepmap_test(test_runtime test_runtime.cpp)
 target_compile_definitions(test_runtime PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 add_dependencies(test_runtime stepmap)
 stepmap_test(test_warp_conformance test_warp_conformance.cpp)
-stepmap_test(test_planner test_planner.cpp)
+stepmap_test(test_planner test_planner_lattice.cpp test_planner_heuristic.cpp test_planner_search.cpp
+             test_planner_replan.cpp)
 target_link_libraries(test_planner PRIVATE stepmap_planner)
 # Shared data lives beside the clone (../shared/data); tests that need it skip visibly without it
 # and fail in CI.
@@ -108,3 +109,5 @@ find_program(STEPMAP_PYTHON3 python3 REQUIRED)
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/tests/layering_test.sh)
 stepmap_test(test_closed_loop test_closed_loop.cpp)
 target_link_libraries(test_closed_loop PRIVATE stepmap_loop)
+stepmap_test(test_weighted_astar test_weighted_astar.cpp)
+target_link_libraries(test_weighted_astar PRIVATE stepmap_planner)

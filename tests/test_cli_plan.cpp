@@ -61,7 +61,7 @@ TEST(CliPlan, PlansRoundAWallAndWritesThePlanAndThePicture) {
     const nlohmann::json j = nlohmann::json::parse(f);
     EXPECT_EQ(j["status"], "found");
     EXPECT_EQ(j["robot"], "hrp2");
-    // The search's epsilon, or the tighter bound it proves (planner.cpp, after ARA*).
+    // The search's epsilon, or the tighter bound it proves (planner/weighted_astar.h, after ARA*).
     EXPECT_GE(j["bound"].get<double>(), 1.0);
     EXPECT_LE(j["bound"].get<double>(), 3.0);
     EXPECT_GT(j["cost"].get<double>(), 0.0);
