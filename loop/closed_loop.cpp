@@ -71,133 +71,191 @@ planner::PlannerOptions replanning_options(const RobotModel& robot, double epsil
   return options;
 }
 
+namespace {
+
+// One run of the loop: the planner, the plan being followed, the view and the clock, from one
+// stance change to the next.
+class LoopRun {
+ public:
+  LoopRun(const LoopSettings& settings, const RobotModel& robot, Perception& perception,
+          GoalPolicy& goal, Stepper& stepper, LoopObserver& observer, RunLog& log)
+      : settings_(settings),
+        robot_(robot),
+        perception_(perception),
+        goal_(goal),
+        stepper_(stepper),
+        observer_(observer),
+        log_(log),
+        totals_(log.totals) {}
+
+  // Stance change k; `done` when the run ends with it.
+  Status cycle(std::uint32_t k, bool& done);
+  double now() const { return now_; }
+
+ private:
+  Tick tick(std::uint32_t k, nlohmann::json* entry) const {
+    return {k, now_, previous_ ? &*previous_ : nullptr, entry};
+  }
+  // A cycle the robot stands through: it looks again one step cycle later.
+  void stand(nlohmann::json& entry) {
+    log_.entries.push_back(std::move(entry));
+    now_ += settings_.step_cycle_s;
+  }
+  Status view_at(const Percept& percept, double margin) {
+    const Soles soles{{percept.stance.left, percept.stance.right}, percept.sole_z};
+    return make_planner_view(settings_.view, robot_, settings_.planner, *percept.occupancy,
+                             percept.heights, soles, margin, view_occupancy_, view_heights_);
+  }
+  const HeightMap* view_heights(const Percept& percept) const {
+    return percept.heights ? &view_heights_ : nullptr;
+  }
+  // The plan from the stance: replanned from the plan being followed, or planned; when none is
+  // found, planned again on each smaller margin in turn.
+  Result<planner::PlanResult> plan_from(const Percept& percept, nlohmann::json& entry);
+  Status step(const Tick& tick, const Percept& percept, planner::PlanResult plan,
+              nlohmann::json& entry, Clock::time_point cycle0);
+
+  const LoopSettings& settings_;
+  const RobotModel& robot_;
+  Perception& perception_;
+  GoalPolicy& goal_;
+  Stepper& stepper_;
+  LoopObserver& observer_;
+  RunLog& log_;
+  LoopTotals& totals_;
+  std::optional<planner::FootstepPlanner> planner_;
+  std::optional<planner::PlanResult> previous_;
+  OccupancyGrid view_occupancy_;
+  HeightMap view_heights_;
+  double now_ = 0;
+};
+
+Status LoopRun::cycle(std::uint32_t k, bool& done) {
+  const auto cycle0 = Clock::now();
+  nlohmann::json entry{{"k", k}, {"t", now_}};
+  observer_.before_frame(tick(k, &entry));
+  auto percept = perception_.perceive(tick(k, &entry));
+  if (!percept) return percept.error();
+  if (!percept->refused.empty()) {
+    entry["refused"] = percept->refused;
+    ++totals_.refused;
+    stand(entry);
+    return ok_status();
+  }
+  if (!percept->occupancy) return make_error("perception gave no occupancy grid");
+  ++totals_.frames;
+  const auto decide0 = Clock::now();
+  STEPMAP_TRY(view_at(*percept, settings_.view.margins.front()));
+  STEPMAP_TRY(give_planner_the_view(settings_, robot_, view_occupancy_, view_heights_,
+                                    percept->heights != nullptr, planner_));
+  const GoalPolicy::Decision goal =
+      goal_.update(tick(k, &entry), *percept, view_occupancy_, *planner_);
+  if (goal.drop_plan) previous_.reset();
+  if (!goal.have_goal) {
+    totals_.decide_s += seconds_since(decide0);
+    stand(entry);
+    return ok_status();
+  }
+  bool at_goal = planner_->at_goal(percept->stance);
+  std::optional<planner::PlanResult> plan;
+  if (!at_goal && k < settings_.max_steps) {
+    auto planned = plan_from(*percept, entry);
+    if (!planned) return planned.error();
+    plan = std::move(*planned);
+    // The planner's own goal test, on the lattice, says the robot stands at the goal.
+    at_goal = plan->status == planner::PlanStatus::Found && plan->steps.empty();
+  }
+  totals_.decide_s += seconds_since(decide0);
+  static const std::vector<planner::Footstep> kNoSteps;
+  observer_.decided(tick(k, &entry), *percept, *planner_, plan ? plan->steps : kNoSteps, at_goal);
+  done = true;
+  if (at_goal) {
+    totals_.reached = true;
+    entry["at_goal"] = true;
+    log_.entries.push_back(std::move(entry));
+    return ok_status();
+  }
+  if (!plan) {
+    totals_.stop_reason =
+        "the step limit (" + std::to_string(settings_.max_steps) + ") was reached";
+    log_.entries.push_back(std::move(entry));
+    return ok_status();
+  }
+  if (plan->steps.empty()) {
+    observer_.no_plan(tick(k, &entry), *percept, plan->reason, view_occupancy_, view_heights_,
+                      totals_.no_plan == 0);
+    ++totals_.no_plan;
+    previous_.reset();
+    stand(entry);
+    done = totals_.no_plan > settings_.max_no_plan;
+    if (done) {
+      totals_.stop_reason =
+          "no plan for " + std::to_string(settings_.max_no_plan) + " cycles: " + plan->reason;
+    }
+    return ok_status();
+  }
+  done = false;
+  return step(tick(k, &entry), *percept, std::move(*plan), entry, cycle0);
+}
+
+Result<planner::PlanResult> LoopRun::plan_from(const Percept& percept, nlohmann::json& entry) {
+  const planner::Stance& stance = percept.stance;
+  planner::PlanResult plan =
+      previous_ ? planner_->replan(stance, *previous_) : planner_->plan(stance);
+  // Boxed in by the margins: step out on smaller ones. The first margin is back next cycle.
+  for (std::size_t m = 1; m < settings_.view.margins.size(); ++m) {
+    if (!plan.steps.empty() || plan.status == planner::PlanStatus::Found) break;
+    STEPMAP_TRY(view_at(percept, settings_.view.margins[m]));
+    if (!planner_->update_maps(&view_occupancy_, view_heights(percept))) break;
+    plan = planner_->plan(stance);
+    entry["margin_m"] = settings_.view.margins[m];
+    ++totals_.relaxed;
+  }
+  ++totals_.replans;
+  totals_.reused += plan.reused_steps > 0 ? 1 : 0;
+  totals_.overruns += plan.time_s > settings_.planner.deadline_s + 0.001 ? 1 : 0;
+  totals_.plan_time_s += plan.time_s;
+  totals_.max_plan_time_s = std::max(totals_.max_plan_time_s, plan.time_s);
+  entry["plan"] = RunLog::plan_json(plan);
+  return plan;
+}
+
+Status LoopRun::step(const Tick& tick, const Percept& percept, planner::PlanResult plan,
+                     nlohmann::json& entry, Clock::time_point cycle0) {
+  const planner::Footstep next = plan.steps[0];
+  auto landing = stepper_.take(tick, next);
+  if (!landing) return landing.error();
+  now_ = landing->landed_at;
+  log_.add_step(tick.k, *landing, next);
+  entry["step"] = {{"foot", landing->left ? "left" : "right"},
+                   {"x", landing->x},
+                   {"y", landing->y},
+                   {"theta", landing->yaw}};
+  if (!std::isnan(landing->clearance_m)) entry["step"]["clearance_m"] = landing->clearance_m;
+  log_.entries.push_back(std::move(entry));
+  previous_ = std::move(plan);
+  totals_.stepped_s += seconds_since(cycle0);
+  observer_.stepped(Tick{tick.k, now_, &*previous_, nullptr}, percept, *landing, *previous_);
+  return ok_status();
+}
+
+}  // namespace
+
 Status run_closed_loop(const LoopSettings& settings, const RobotModel& robot,
-                       Perception& perception, GoalPolicy& goal_policy, Stepper& stepper,
+                       Perception& perception, GoalPolicy& goal, Stepper& stepper,
                        LoopObserver& observer, RunLog& log) {
   if (settings.view.margins.empty()) return make_error("the planner's view has no margin");
-  LoopTotals& totals = log.totals;
-  std::optional<planner::FootstepPlanner> footstep_planner;
-  std::optional<planner::PlanResult> previous;
-  OccupancyGrid view_occupancy;
-  HeightMap view_heights;
-  double now = 0;
-  // A cycle the robot stands through: it looks again one step cycle later.
-  auto stand = [&](nlohmann::json& entry) {
-    log.entries.push_back(std::move(entry));
-    now += settings.step_cycle_s;
-  };
-  for (std::uint32_t k = 0; k <= settings.max_steps; ++k) {
-    const auto cycle0 = Clock::now();
-    nlohmann::json entry{{"k", k}, {"t", now}};
-    const Tick tick{k, now, previous ? &*previous : nullptr, &entry};
-    observer.before_frame(tick);
-    auto percept = perception.perceive(tick);
-    if (!percept) {
-      totals.now = now;
-      return percept.error();
-    }
-    if (!percept->refused.empty()) {
-      entry["refused"] = percept->refused;
-      ++totals.refused;
-      stand(entry);
-      continue;
-    }
-    ++totals.frames;
-    const auto decide0 = Clock::now();
-    const Soles soles{{percept->stance.left, percept->stance.right}, percept->sole_z};
-    const bool with_heights = percept->heights != nullptr;
-    auto view_at = [&](double margin) {
-      make_planner_view(settings.view, robot, settings.planner, *percept->occupancy,
-                        percept->heights, soles, margin, view_occupancy, view_heights);
-    };
-    view_at(settings.view.margins.front());
-    if (Status given = give_planner_the_view(settings, robot, view_occupancy, view_heights,
-                                             with_heights, footstep_planner);
-        !given) {
-      totals.now = now;
-      return given;
-    }
-    const GoalPolicy::Decision goal =
-        goal_policy.update(tick, *percept, view_occupancy, *footstep_planner);
-    if (goal.drop_plan) previous.reset();
-    if (!goal.have_goal) {
-      totals.decide_s += seconds_since(decide0);
-      stand(entry);
-      continue;
-    }
-    const planner::Stance& stance = percept->stance;
-    bool at_goal = footstep_planner->at_goal(stance);
-    std::optional<planner::PlanResult> plan;
-    if (!at_goal && k < settings.max_steps) {
-      plan =
-          previous ? footstep_planner->replan(stance, *previous) : footstep_planner->plan(stance);
-      // Boxed in by the margins: step out on smaller ones. The first margin is back next cycle.
-      for (std::size_t m = 1; m < settings.view.margins.size(); ++m) {
-        if (!plan->steps.empty() || plan->status == planner::PlanStatus::Found) break;
-        view_at(settings.view.margins[m]);
-        if (!footstep_planner->update_maps(&view_occupancy, with_heights ? &view_heights : nullptr))
-          break;
-        plan = footstep_planner->plan(stance);
-        entry["margin_m"] = settings.view.margins[m];
-        ++totals.relaxed;
-      }
-      ++totals.replans;
-      totals.reused += plan->reused_steps > 0 ? 1 : 0;
-      totals.overruns += plan->time_s > settings.planner.deadline_s + 0.001 ? 1 : 0;
-      totals.plan_time_s += plan->time_s;
-      totals.max_plan_time_s = std::max(totals.max_plan_time_s, plan->time_s);
-      entry["plan"] = RunLog::plan_json(*plan);
-      // The planner's own goal test, on the lattice, says the robot stands at the goal.
-      at_goal = plan->status == planner::PlanStatus::Found && plan->steps.empty();
-    }
-    totals.decide_s += seconds_since(decide0);
-    observer.decided(tick, *percept, *footstep_planner,
-                     plan ? plan->steps : std::vector<planner::Footstep>{}, at_goal);
-    if (at_goal) {
-      totals.reached = true;
-      entry["at_goal"] = true;
-      log.entries.push_back(std::move(entry));
-      break;
-    }
-    if (!plan) {
-      totals.stop_reason =
-          "the step limit (" + std::to_string(settings.max_steps) + ") was reached";
-      log.entries.push_back(std::move(entry));
-      break;
-    }
-    if (plan->steps.empty()) {
-      observer.no_plan(tick, *percept, plan->reason, view_occupancy, view_heights,
-                       totals.no_plan == 0);
-      ++totals.no_plan;
-      previous.reset();
-      stand(entry);
-      if (totals.no_plan > settings.max_no_plan) {
-        totals.stop_reason =
-            "no plan for " + std::to_string(settings.max_no_plan) + " cycles: " + plan->reason;
-        break;
-      }
-      continue;
-    }
-    const planner::Footstep next = plan->steps[0];
-    auto landing = stepper.take(tick, next);
-    if (!landing) {
-      totals.now = now;
-      return landing.error();
-    }
-    now = landing->landed_at;
-    log.add_step(k, *landing, next);
-    entry["step"] = {{"foot", landing->left ? "left" : "right"},
-                     {"x", landing->x},
-                     {"y", landing->y},
-                     {"theta", landing->yaw}};
-    if (!std::isnan(landing->clearance_m)) entry["step"]["clearance_m"] = landing->clearance_m;
-    log.entries.push_back(std::move(entry));
-    previous = std::move(*plan);
-    totals.stepped_s += seconds_since(cycle0);
-    observer.stepped(Tick{k, now, &*previous, nullptr}, *percept, *landing, *previous);
-  }
-  totals.now = now;
-  return ok_status();
+  LoopRun run(settings, robot, perception, goal, stepper, observer, log);
+  bool done = false;
+  Status status = ok_status();
+  for (std::uint32_t k = 0; k <= settings.max_steps && !done && status; ++k)
+    status = run.cycle(k, done);
+  log.totals.now = run.now();
+  // The last stance changes were stood through (refused frames, no goal): the limit ended it.
+  if (status && !done && !log.totals.reached && log.totals.stop_reason.empty())
+    log.totals.stop_reason =
+        "the step limit (" + std::to_string(settings.max_steps) + ") was reached";
+  return status;
 }
 
 }  // namespace stepmap::loop

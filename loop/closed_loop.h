@@ -40,8 +40,8 @@ struct Tick {
 
 // What perception knows at one stance change. The maps are borrowed until the next perceive().
 struct Percept {
-  std::string
-      refused;  // not empty: the frame was refused (the robot stands a cycle and looks again)
+  // Not empty: the frame was refused (the robot stands a cycle and looks again).
+  std::string refused;
   planner::Stance stance;                    // as localized
   std::array<double, 2> sole_z{0, 0};        // the soles' heights, left and right [m]
   std::optional<Pose> goal;                  // the goal's marker or target, as perceived
@@ -89,6 +89,8 @@ class LoopObserver {
   virtual void no_plan(const Tick&, const Percept&, const std::string& /*reason*/,
                        const OccupancyGrid& /*view_occupancy*/, const HeightMap& /*view_heights*/,
                        bool /*first*/) {}
+  // After a step: the tick's clock is the landing's, its plan the one stepped on, and it has no
+  // log entry (the step's is written).
   virtual void stepped(const Tick&, const Percept&, const Landing&,
                        const planner::PlanResult& /*plan*/) {}
 };

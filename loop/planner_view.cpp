@@ -33,10 +33,13 @@ void stand_on_soles(const RobotModel& robot, const planner::PlannerOptions& opti
   }
 }
 
-void make_planner_view(const PlannerViewSettings& settings, const RobotModel& robot,
-                       const planner::PlannerOptions& options, const OccupancyGrid& occupancy,
-                       const HeightMap* heights, const Soles& soles, double margin,
-                       OccupancyGrid& view_occupancy, HeightMap& view_heights) {
+Status make_planner_view(const PlannerViewSettings& settings, const RobotModel& robot,
+                         const planner::PlannerOptions& options, const OccupancyGrid& occupancy,
+                         const HeightMap* heights, const Soles& soles, double margin,
+                         OccupancyGrid& view_occupancy, HeightMap& view_heights) {
+  if (heights &&
+      (!(heights->grid == occupancy.grid) || heights->height.size() != occupancy.cells.size()))
+    return make_error("the planner's view: the height map is not on the occupancy grid's grid");
   view_occupancy = occupancy;
   if (settings.unknown_is_free) {
     for (std::int8_t& c : view_occupancy.cells) {
@@ -57,6 +60,7 @@ void make_planner_view(const PlannerViewSettings& settings, const RobotModel& ro
   }
   inflate_occupied(view_occupancy, margin);
   stand_on_soles(robot, options, soles, view_occupancy, heights ? &view_heights : nullptr);
+  return ok_status();
 }
 
 }  // namespace stepmap::loop

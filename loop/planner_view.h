@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "base/result.h"
 #include "core/height_map.h"
 #include "core/occupancy_grid.h"
 #include "core/robot_model.h"
@@ -39,15 +40,18 @@ struct Soles {
 // next to it, or a sensor last saw a leg there): the cells under each sole become free, and with a
 // height map, the sole's height. Otherwise the planner refuses the very stance the robot is in,
 // and the robot stops for good. Both the soles as measured and as the planner snaps them to its
-// lattice (`options`) are freed, exactly the cells the planner's foothold test covers.
+// lattice spacing and heading bins (`options`) in the map's frame are freed, every cell a sole
+// touches (a sliver counts). Where the planner lays its lattice in the goal's frame (the
+// free-space table), its snapped soles can lie a fraction of a cell from these.
 void stand_on_soles(const RobotModel& robot, const planner::PlannerOptions& options,
                     const Soles& soles, OccupancyGrid& occupancy, HeightMap* heights);
 
 // The view of `occupancy` (and `heights`, which may be null) at `margin`, into `view_occupancy`
-// and `view_heights` (left empty without heights).
-void make_planner_view(const PlannerViewSettings& settings, const RobotModel& robot,
-                       const planner::PlannerOptions& options, const OccupancyGrid& occupancy,
-                       const HeightMap* heights, const Soles& soles, double margin,
-                       OccupancyGrid& view_occupancy, HeightMap& view_heights);
+// and `view_heights` (left empty without heights). An error, with the view untouched, when the
+// height map is not on the occupancy grid's grid.
+Status make_planner_view(const PlannerViewSettings& settings, const RobotModel& robot,
+                         const planner::PlannerOptions& options, const OccupancyGrid& occupancy,
+                         const HeightMap* heights, const Soles& soles, double margin,
+                         OccupancyGrid& view_occupancy, HeightMap& view_heights);
 
 }  // namespace stepmap::loop

@@ -1,5 +1,6 @@
 #include "loop/run_log.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 

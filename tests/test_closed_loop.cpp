@@ -267,8 +267,9 @@ TEST(PlannerView, UnseenTallAndTheRobotsOwnSoles) {
   settings.tall_m = robot.max_step_up;
   OccupancyGrid view;
   HeightMap view_heights;
-  loop::make_planner_view(settings, robot, options, occupancy, &heights, soles, 0.0, view,
-                          view_heights);
+  ASSERT_TRUE(loop::make_planner_view(settings, robot, options, occupancy, &heights, soles, 0.0,
+                                      view, view_heights)
+                  .ok());
   EXPECT_EQ(occupancy.cells, occupancy_before.cells);  // the maps are never changed
   EXPECT_EQ(view.cells[grid->index(5, 5)], kOccFree);  // unseen: open floor
   EXPECT_EQ(view_heights.height[grid->index(5, 5)], 0.0f);
@@ -279,18 +280,84 @@ TEST(PlannerView, UnseenTallAndTheRobotsOwnSoles) {
 
   // A margin grows the tall cell; unseen kept unknown when the set-up says so.
   settings.unknown_is_free = false;
-  loop::make_planner_view(settings, robot, options, occupancy, &heights, soles, 0.05, view,
-                          view_heights);
+  ASSERT_TRUE(loop::make_planner_view(settings, robot, options, occupancy, &heights, soles, 0.05,
+                                      view, view_heights)
+                  .ok());
   EXPECT_EQ(view.cells[grid->index(5, 5)], kOccUnknown);
   EXPECT_EQ(view.cells[grid->index(42, 40)], kOccOccupied);
   EXPECT_EQ(view.cells[grid->index(40, 42)], kOccOccupied);
   EXPECT_EQ(view.cells[under_sole], kOccFree);
 
   // Without heights: no height layer, and tall is not looked at.
-  loop::make_planner_view(settings, robot, options, occupancy, nullptr, soles, 0.0, view,
-                          view_heights);
+  ASSERT_TRUE(loop::make_planner_view(settings, robot, options, occupancy, nullptr, soles, 0.0,
+                                      view, view_heights)
+                  .ok());
   EXPECT_TRUE(view_heights.height.empty());
   EXPECT_EQ(view.cells[tall], kOccUnknown);
+
+  // A height map on another grid is refused, and the view left as it was.
+  const OccupancyGrid before = view;
+  auto other = grid_from_extent(-0.5, -0.5, 1.0, 1.0, 0.04);
+  ASSERT_TRUE(other.ok());
+  const HeightMap coarse = HeightMap::filled(*other, 0.0f);
+  EXPECT_FALSE(loop::make_planner_view(settings, robot, options, occupancy, &coarse, soles, 0.0,
+                                       view, view_heights)
+                   .ok());
+  EXPECT_EQ(view.cells, before.cells);
+}
+
+// A goal policy that moves the goal mid-run and drops the plan: the loop replans from scratch
+// and still walks to the new goal; a stepper that fails stops the run with its error.
+class MovingGoal final : public loop::GoalPolicy {
+ public:
+  MovingGoal(planner::Stance first, planner::Stance second) : first_(first), second_(second) {}
+  Decision update(const loop::Tick& tick, const loop::Percept&, const OccupancyGrid&,
+                  planner::FootstepPlanner& planner) override {
+    if (tick.k == 0) return {planner.set_goal(first_).ok(), true};
+    if (tick.k == 4) {
+      moved_with_plan = tick.previous != nullptr;
+      return {planner.set_goal(second_).ok(), true};
+    }
+    return {true, false};
+  }
+  planner::Stance first_, second_;
+  bool moved_with_plan = false;
+};
+
+TEST(ClosedLoop, AGoalThatMovesAndDropsThePlanIsStillReached) {
+  LoopRun run(floor_map(false, 0));
+  const planner::Stance second =
+      planner::stance_at(0.5, 0.2, 0.5, planner::Foot::Left, run.robot.stance_width);
+  WorldPerception perception(run.world);
+  MovingGoal goal(run.goal, second);
+  ExactStepper stepper(run.world, run.robot.step_cycle_s);
+  ASSERT_TRUE(loop::run_closed_loop(run.settings, run.robot, perception, goal, stepper,
+                                    run.observer, *run.log)
+                  .ok());
+  EXPECT_TRUE(goal.moved_with_plan);
+  EXPECT_TRUE(run.log->totals.reached);
+  EXPECT_LT(to_goal(run.world.stance, second), 0.05 + 1e-9);
+  // The cycle after the move planned from scratch: nothing of the old plan reused.
+  EXPECT_EQ(run.log->entries.at(4)["plan"]["reused_steps"].get<int>(), 0);
+}
+
+class FailingStepper final : public loop::Stepper {
+ public:
+  Result<loop::Landing> take(const loop::Tick&, const planner::Footstep&) override {
+    return make_error("the walking controller fell over");
+  }
+};
+
+TEST(ClosedLoop, AStepperErrorStopsTheRunWithIt) {
+  LoopRun run(floor_map(false, 0));
+  WorldPerception perception(run.world);
+  FixedGoal goal(run.goal);
+  FailingStepper stepper;
+  const Status s = loop::run_closed_loop(run.settings, run.robot, perception, goal, stepper,
+                                         run.observer, *run.log);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("fell over"), std::string::npos);
+  EXPECT_EQ(run.log->totals.steps, 0u);
 }
 
 }  // namespace
