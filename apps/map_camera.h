@@ -1,4 +1,6 @@
 #pragma once
+// `stepmap map camera` and `stepmap segment learn`: the camera path over a recording, and the
+// colour classes it segments by.
 #include <cstdint>
 #include <string>
 #include <vector>

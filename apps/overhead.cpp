@@ -1,24 +1,20 @@
-#include "apps/overhead.h"
+// Paper 001's overhead installation in simulation (the camera's calibration, the compliance
+// correction) and the obstacle map from its depth camera.
 
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
-#include <nlohmann/json.hpp>
 #include <numbers>
+#include <span>
+#include <vector>
 
 #include "calib/camera_calibration.h"
 #include "calib/chessboard.h"
 #include "core/calibration_file.h"
-#include "core/colour_classes.h"
 #include "core/depth_image.h"
-#include "core/depth_rays.h"
 #include "core/grid_spec.h"
-#include "core/image_io.h"
 #include "core/occupancy_grid.h"
-#include "core/recording.h"
 #include "core/robot_body.h"
 #include "core/robot_model.h"
 #include "localize/overhead.h"
@@ -33,11 +29,6 @@ namespace stepmap::apps {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-nlohmann::json pose_json(const Pose& p) {
-  const Eigen::Vector3d t = p.translation();
-  return {{"x", t.x()}, {"y", t.y()}, {"z", t.z()}, {"theta", yaw_of(p)}};
-}
 
 Pose rot(double angle, const Eigen::Vector3d& axis, const Eigen::Vector3d& t = {0, 0, 0}) {
   Pose p = Pose::Identity();
@@ -138,42 +129,6 @@ Result<localize::FootCorrection> calibrate_compliance(
   return localize::fit_foot_correction(samples);
 }
 
-namespace {
-
-struct TrialError {
-  double foot_mm = 0;      // mean over both feet of the position error
-  double support_mm = 0;   // the support foot's
-  double swing_mm = 0;     // the other foot's
-  double heading_deg = 0;  // |head heading error|
-};
-
-TrialError score(const localize::StanceEstimate& e, const sim::OverheadTrial& t) {
-  TrialError s;
-  const double l = (e.feet.left.translation() - t.left_foot.translation()).head<2>().norm();
-  const double r = (e.feet.right.translation() - t.right_foot.translation()).head<2>().norm();
-  s.foot_mm = 500 * (l + r);
-  s.support_mm = 1000 * (t.left_support ? l : r);
-  s.swing_mm = 1000 * (t.left_support ? r : l);
-  s.heading_deg = std::abs(std::remainder(yaw_of(e.T_world_head) - yaw_of(t.T_world_head),
-                                          2 * std::numbers::pi)) /
-                  kDeg;
-  return s;
-}
-
-struct MeanSd {
-  double mean = 0, sd = 0;
-};
-MeanSd mean_sd(const std::vector<double>& v) {
-  MeanSd m;
-  if (v.empty()) return m;
-  for (double x : v) m.mean += x / static_cast<double>(v.size());
-  for (double x : v) m.sd += (x - m.mean) * (x - m.mean);
-  m.sd = v.size() > 1 ? std::sqrt(m.sd / static_cast<double>(v.size() - 1)) : 0.0;
-  return m;
-}
-
-}  // namespace
-
 Result<OccupancyGrid> overhead_obstacle_map(const DepthImage& depth,
                                             const CameraCalibration& calibration,
                                             const GridSpec& grid, std::span<const BodyBox> body,
@@ -246,327 +201,6 @@ Result<OccupancyGrid> overhead_obstacle_map(const DepthImage& depth,
     }
   }
   return map;
-}
-
-int run_localize_overhead(const LocalizeOverheadOptions& o) {
-  auto calibration = read_calibration(o.calib);
-  if (!calibration) {
-    spdlog::error("{}", calibration.message());
-    return 1;
-  }
-  localize::OverheadCamera camera{calibration->camera, Pose::Identity()};
-  std::optional<Pose> T_world_cam = calibration->T_world_cam;
-  if (!o.floor.empty()) {
-    auto floor = read_calibration(o.floor);
-    if (!floor) {
-      spdlog::error("{}", floor.message());
-      return 1;
-    }
-    T_world_cam = floor->T_world_cam;
-    if (!T_world_cam) {
-      spdlog::error("{}: no floor pose (T_world_cam); run `stepmap calibrate floor`", o.floor);
-      return 1;
-    }
-  }
-  if (!T_world_cam) {
-    spdlog::error(
-        "{}: the calibration has no floor pose (T_world_cam); give --floor from "
-        "`stepmap calibrate floor`",
-        o.calib);
-    return 1;
-  }
-  camera.T_world_cam = *T_world_cam;
-  auto robot = load_robot(o.robot);
-  if (!robot) {
-    spdlog::error("{}", robot.message());
-    return 1;
-  }
-  if (!o.support.empty() && o.support != "left" && o.support != "right") {
-    spdlog::error("--support must be left or right, not '{}'", o.support);
-    return 1;
-  }
-  std::array<LegAngles, 2> legs{};
-  bool left_support = o.support != "right";
-  if (!o.robot_log.empty()) {
-    auto log = read_robot_csv(o.robot_log);
-    if (!log) {
-      spdlog::error("{}", log.message());
-      return 1;
-    }
-    if (o.time < 0) {
-      spdlog::error("--robot-log needs --time (the image's time on robot.csv's clock)");
-      return 1;
-    }
-    auto sample = leg_angles_from_log(*log, o.time);
-    if (!sample) {
-      spdlog::error("{}: {}", o.robot_log, sample.message());
-      return 1;
-    }
-    legs = sample->legs;
-    if (o.support.empty()) left_support = sample->left_support;
-  } else {
-    auto standing = localize::standing_posture(robot->chain, robot->stance_width);
-    if (!standing) {
-      spdlog::error("{}", standing.message());
-      return 1;
-    }
-    legs = *standing;
-  }
-  std::optional<localize::FootCorrection> correction;
-  if (!o.correction.empty()) {
-    auto c = localize::read_foot_correction(o.correction);
-    if (!c) {
-      spdlog::error("{}", c.message());
-      return 1;
-    }
-    correction = *c;
-  }
-  auto image = read_image_rgb8(o.image);
-  if (!image) {
-    spdlog::error("{}", image.message());
-    return 1;
-  }
-  localize::StanceOptions options;
-  options.parallax = !o.no_parallax;
-  options.correction = correction ? &*correction : nullptr;
-  auto e = localize::localize_stance(*image, camera, robot->chain, legs, left_support, options);
-  if (!e) {
-    spdlog::error("{}: {}", o.image, e.message());
-    return 1;
-  }
-  nlohmann::json out;
-  out["head"] = pose_json(e->T_world_head);
-  out["left_foot"] = pose_json(e->feet.left);
-  out["right_foot"] = pose_json(e->feet.right);
-  out["stance"] = left_support ? "left" : "right";
-  out["head_height"] = e->head_height;
-  out["posture"] = o.robot_log.empty() ? "standing" : "encoders";
-  out["corrected"] = correction.has_value();
-  nlohmann::json marks = nlohmann::json::array();
-  for (std::size_t k = 0; k < 3; ++k) {
-    marks.push_back({{"pixel", {e->sighting.pixel[k].x(), e->sighting.pixel[k].y()}},
-                     {"floor", {e->sighting.floor[k].x(), e->sighting.floor[k].y()}}});
-  }
-  out["markers"] = marks;  // the chain's head_markers order: front, rear left, rear right
-  out["layout_rms_m"] = e->sighting.layout_rms_m;
-
-  // The world from above.
-  std::vector<ColourClass> classes = localize::overhead_colour_classes();
-  if (!o.classes.empty()) {
-    auto read = read_colour_classes(o.classes);
-    if (!read) {
-      spdlog::error("{}", read.message());
-      return 1;
-    }
-    classes = *read;
-  }
-  for (const ColourClass& c : classes) {
-    if (c.name != "target" && c.name != "obstacle") continue;
-    auto object = localize::locate_colour_object(*image, camera, c,
-                                                 c.name == "target" ? o.target_height : 0.0);
-    if (!object) {
-      out[c.name] = nullptr;
-      spdlog::warn("{}", object.message());
-      continue;
-    }
-    out[c.name] = {{"x", object->floor.x()},
-                   {"y", object->floor.y()},
-                   {"pixels", object->pixels},
-                   {"pixel", {object->pixel.x(), object->pixel.y()}}};
-  }
-  if (!o.depth.empty()) {
-    if (o.depth_calib.empty()) {
-      spdlog::error("--depth needs --depth-calib (the depth camera's calibration with its pose)");
-      return 1;
-    }
-    auto depth_calibration = read_calibration(o.depth_calib);
-    if (!depth_calibration) {
-      spdlog::error("{}", depth_calibration.message());
-      return 1;
-    }
-    if (!(depth_calibration->depth_scale > 0)) {
-      spdlog::error("{}: no depth_scale (counts per metre)", o.depth_calib);
-      return 1;
-    }
-    auto grid = parse_grid(o.grid);
-    if (!grid) {
-      spdlog::error("--grid: {}", grid.message());
-      return 1;
-    }
-    auto depth = read_depth_png16(o.depth, depth_calibration->depth_scale);
-    if (!depth) {
-      spdlog::error("{}", depth.message());
-      return 1;
-    }
-    // The robot's own body, where the localization puts it, is not an obstacle.
-    const std::vector<BodyBox> body = robot_body_boxes(
-        *robot, e->T_world_head * pelvis_to_head(robot->chain).inverse(), legs[0], legs[1]);
-    auto map = overhead_obstacle_map(*depth, *depth_calibration, *grid, body, o.obstacle_height);
-    if (!map) {
-      spdlog::error("{}: {}", o.depth, map.message());
-      return 1;
-    }
-    std::size_t occupied = 0, seen = 0;
-    for (const std::int8_t c : map->cells) {
-      occupied += c == kOccOccupied;
-      seen += c != kOccUnknown;
-    }
-    out["obstacle_map"] = {
-        {"occupied_cells", occupied}, {"seen_cells", seen}, {"resolution", grid->resolution}};
-    if (!o.map_out.empty()) {
-      if (auto w = write_occupancy_map(o.map_out, *map); !w) {
-        spdlog::error("{}", w.message());
-        return 1;
-      }
-      out["obstacle_map"]["file"] = o.map_out;
-    }
-  }
-  std::printf("%s\n", out.dump(2).c_str());
-  return 0;
-}
-
-int run_eval_overhead(const EvalOverheadOptions& o) {
-  if (o.trials == 0 || o.trials > 1000) {
-    spdlog::error("--trials must be 1 .. 1000 per support foot");
-    return 1;
-  }
-  if (o.calibration_seed < o.seed + 2 * o.trials && o.seed < o.calibration_seed + 2 * o.trials) {
-    spdlog::error("the calibration seeds {} .. {} overlap the evaluated {} .. {}",
-                  o.calibration_seed, o.calibration_seed + 2 * o.trials - 1, o.seed,
-                  o.seed + 2 * o.trials - 1);
-    return 1;
-  }
-  auto scene = sim::load_scene("overhead");
-  auto robot = load_robot("nao");
-  if (!scene || !robot || !scene->overhead) {
-    spdlog::error("the embedded overhead scene or the nao preset is missing");
-    return 1;
-  }
-  const CameraModel truth_camera = sim::overhead_camera_model();
-  const Pose truth_T_world_cam = sim::overhead_camera_pose(*scene->overhead);
-  auto set_up = set_up_overhead_camera(truth_camera, truth_T_world_cam, o.true_calibration);
-  if (!set_up) {
-    spdlog::error("{}", set_up.message());
-    return 1;
-  }
-  const localize::OverheadCamera camera = *set_up;
-  const sim::CameraRays rays = sim::make_camera_rays(truth_camera, 2);
-
-  auto trial_at = [&](std::uint64_t seed, bool left) {
-    return sim::overhead_trial(*scene, *robot, rays, truth_T_world_cam, seed, left);
-  };
-  // The compliance correction, from trials of other seeds with their truth.
-  auto correction = calibrate_compliance(*scene, *robot, camera, rays, truth_T_world_cam,
-                                         o.calibration_seed, o.trials);
-  if (!correction) {
-    spdlog::error("{}", correction.message());
-    return 1;
-  }
-  if (!o.correction_out.empty()) {
-    if (auto w = localize::write_foot_correction(o.correction_out, *correction); !w) {
-      spdlog::error("{}", w.message());
-      return 1;
-    }
-  }
-
-  struct Variant {
-    const char* name;
-    bool parallax, corrected;
-  };
-  const Variant variants[] = {{"full (parallax + compliance correction)", true, true},
-                              {"without the compliance correction", true, false},
-                              {"without the parallax correction", false, true}};
-  constexpr std::size_t kVariants = std::size(variants);
-  // [variant][support] -> per-trial errors
-  std::vector<TrialError> errors[kVariants][2];
-  std::size_t refused = 0;
-  nlohmann::json trials_json = nlohmann::json::array();
-  for (std::uint32_t k = 0; k < 2 * o.trials; ++k) {
-    const bool left = k < o.trials;
-    const std::uint64_t seed = o.seed + k;
-    auto trial = trial_at(seed, left);
-    if (!trial) {
-      spdlog::error("trial {}: {}", seed, trial.message());
-      return 1;
-    }
-    nlohmann::json tj{{"seed", seed}, {"support", left ? "left" : "right"}, {"t", trial->t}};
-    for (std::size_t v = 0; v < kVariants; ++v) {
-      localize::StanceOptions options;
-      options.parallax = variants[v].parallax;
-      options.correction = variants[v].corrected ? &*correction : nullptr;
-      auto e = localize::localize_stance(trial->image, camera, robot->chain, trial->encoders, left,
-                                         options);
-      if (!e) {
-        spdlog::warn("trial {} ({}): {}", seed, variants[v].name, e.message());
-        if (v == 0) ++refused;
-        continue;
-      }
-      const TrialError s = score(*e, *trial);
-      errors[v][left ? 0 : 1].push_back(s);
-      tj[v == 0 ? "full" : (v == 1 ? "no_compliance" : "no_parallax")] = {
-          {"foot_mm", s.foot_mm},
-          {"support_mm", s.support_mm},
-          {"swing_mm", s.swing_mm},
-          {"heading_deg", s.heading_deg}};
-    }
-    trials_json.push_back(tj);
-  }
-
-  std::printf(
-      "overhead localization, %u trials per support foot (seeds %llu..%llu; compliance "
-      "correction from seeds %llu..%llu)%s\n",
-      o.trials, static_cast<unsigned long long>(o.seed),
-      static_cast<unsigned long long>(o.seed + 2 * o.trials - 1),
-      static_cast<unsigned long long>(o.calibration_seed),
-      static_cast<unsigned long long>(o.calibration_seed + 2 * o.trials - 1),
-      o.true_calibration ? ", the simulator's camera calibration" : "");
-  std::printf("foot position error [mm], mean +- sd over both feet; heading [deg]\n");
-  std::printf("%-42s %-17s %-17s %-14s\n", "variant", "left support", "right support", "heading");
-  nlohmann::json table = nlohmann::json::array();
-  for (std::size_t v = 0; v < kVariants; ++v) {
-    MeanSd support[2], heading;
-    std::vector<double> headings;
-    nlohmann::json row{{"variant", variants[v].name}};
-    for (std::size_t s = 0; s < 2; ++s) {
-      std::vector<double> feet, support_foot, swing_foot;
-      for (const TrialError& e : errors[v][s]) {
-        feet.push_back(e.foot_mm);
-        support_foot.push_back(e.support_mm);
-        swing_foot.push_back(e.swing_mm);
-        headings.push_back(e.heading_deg);
-      }
-      support[s] = mean_sd(feet);
-      const MeanSd a = mean_sd(support_foot), b = mean_sd(swing_foot);
-      row[s == 0 ? "left_support" : "right_support"] = {{"trials", feet.size()},
-                                                        {"foot_mm_mean", support[s].mean},
-                                                        {"foot_mm_sd", support[s].sd},
-                                                        {"support_foot_mm_mean", a.mean},
-                                                        {"swing_foot_mm_mean", b.mean}};
-    }
-    heading = mean_sd(headings);
-    row["heading_deg_mean"] = heading.mean;
-    row["heading_deg_sd"] = heading.sd;
-    table.push_back(row);
-    char l[32], r[32], h[32];
-    std::snprintf(l, sizeof l, "%.2f +- %.2f", support[0].mean, support[0].sd);
-    std::snprintf(r, sizeof r, "%.2f +- %.2f", support[1].mean, support[1].sd);
-    std::snprintf(h, sizeof h, "%.3f +- %.3f", heading.mean, heading.sd);
-    std::printf("%-42s %-17s %-17s %-14s\n", variants[v].name, l, r, h);
-  }
-  std::printf(
-      "paper 001 (real NAO, Kinect): left support 16.82 +- 11.64, right support 15.45 +- "
-      "9.20\n");
-  if (refused > 0) std::printf("%zu frames refused (see the warnings)\n", refused);
-  if (!o.json.empty()) {
-    std::ofstream out(o.json);
-    out << nlohmann::json{{"table", table}, {"trials", trials_json}, {"refused", refused}}.dump(2)
-        << "\n";
-    if (!out) {
-      spdlog::error("{}: cannot write", o.json);
-      return 1;
-    }
-  }
-  return refused == 0 ? 0 : 1;
 }
 
 }  // namespace stepmap::apps

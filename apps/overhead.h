@@ -1,4 +1,7 @@
 #pragma once
+// Paper 001's overhead commands (`localize overhead`, `eval overhead`) and the pieces of its
+// simulated installation that `run overhead` shares: the camera's set-up, the compliance
+// correction, the obstacle map from the depth camera.
 #include <cstdint>
 #include <span>
 #include <string>

@@ -1,0 +1,56 @@
+// `stepmap mocap info` and `stepmap mocap convert`: a motion-capture file's contents, and its
+// conversion between C3D, TRC and CSV.
+
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+
+#include "core/mocap.h"
+
+namespace stepmap::apps {
+
+int run_mocap_info(const std::string& path) {
+  auto file = read_mocap(path);
+  if (!file) {
+    spdlog::error("{}", file.message());
+    return 1;
+  }
+  const MocapTrial& t = file->trial;
+  std::printf(
+      "%s\n  rate %.6g Hz, %zu frames from frame %u (%.4f s to %.4f s), %zu markers, units %s\n",
+      path.c_str(), t.rate_hz, t.frame_count(), t.first_frame, t.times.front(), t.times.back(),
+      t.marker_count(), file->units.c_str());
+  const auto gaps = marker_gaps(t);
+  std::size_t missing = 0;
+  for (std::size_t m = 0; m < t.marker_count(); ++m) {
+    missing += gaps[m].missing_frames;
+    std::printf("  %-16s", t.labels[m].c_str());
+    if (gaps[m].missing_frames == 0) {
+      std::printf(" complete\n");
+    } else {
+      std::printf(" %zu frames unseen in %zu gaps (longest %zu)\n", gaps[m].missing_frames,
+                  gaps[m].gaps, gaps[m].longest_gap);
+    }
+  }
+  std::printf("  %zu marker samples unseen of %zu\n", missing, t.frame_count() * t.marker_count());
+  for (const auto& n : file->notes) std::printf("  note: %s\n", n.c_str());
+  return 0;
+}
+
+int run_mocap_convert(const std::string& in, const std::string& out) {
+  auto file = read_mocap(in);
+  if (!file) {
+    spdlog::error("{}", file.message());
+    return 1;
+  }
+  for (const auto& n : file->notes) spdlog::warn("{}: {}", in, n);
+  if (auto ok = write_mocap(out, file->trial); !ok) {
+    spdlog::error("{}", ok.message());
+    return 1;
+  }
+  std::printf("wrote %s: %zu frames, %zu markers\n", out.c_str(), file->trial.frame_count(),
+              file->trial.marker_count());
+  return 0;
+}
+
+}  // namespace stepmap::apps
