@@ -34,69 +34,143 @@ nlohmann::json pose_json(const Pose& p) {
 
 }  // namespace
 
-int run_localize_overhead(const LocalizeOverheadOptions& o) {
+namespace {
+
+// The overhead camera with its floor pose: the calibration's own, or --floor's.
+Result<localize::OverheadCamera> overhead_camera(const LocalizeOverheadOptions& o) {
   auto calibration = read_calibration(o.calib);
-  if (!calibration) {
-    spdlog::error("{}", calibration.message());
-    return 1;
-  }
+  if (!calibration) return calibration.error();
   localize::OverheadCamera camera{calibration->camera, Pose::Identity()};
   std::optional<Pose> T_world_cam = calibration->T_world_cam;
   if (!o.floor.empty()) {
     auto floor = read_calibration(o.floor);
-    if (!floor) {
-      spdlog::error("{}", floor.message());
-      return 1;
-    }
+    if (!floor) return floor.error();
     T_world_cam = floor->T_world_cam;
-    if (!T_world_cam) {
-      spdlog::error("{}: no floor pose (T_world_cam); run `stepmap calibrate floor`", o.floor);
-      return 1;
-    }
+    if (!T_world_cam)
+      return make_error(o.floor + ": no floor pose (T_world_cam); run `stepmap calibrate floor`");
   }
-  if (!T_world_cam) {
-    spdlog::error(
-        "{}: the calibration has no floor pose (T_world_cam); give --floor from "
-        "`stepmap calibrate floor`",
-        o.calib);
-    return 1;
-  }
+  if (!T_world_cam)
+    return make_error(o.calib +
+                      ": the calibration has no floor pose (T_world_cam); give --floor from "
+                      "`stepmap calibrate floor`");
   camera.T_world_cam = *T_world_cam;
-  auto robot = load_robot(o.robot);
-  if (!robot) {
-    spdlog::error("{}", robot.message());
-    return 1;
-  }
-  if (!o.support.empty() && o.support != "left" && o.support != "right") {
-    spdlog::error("--support must be left or right, not '{}'", o.support);
-    return 1;
-  }
+  return camera;
+}
+
+// The legs' angles and the support foot: from robot.csv at --time, or the standing posture.
+struct Posture {
   std::array<LegAngles, 2> legs{};
-  bool left_support = o.support != "right";
-  if (!o.robot_log.empty()) {
-    auto log = read_robot_csv(o.robot_log);
-    if (!log) {
-      spdlog::error("{}", log.message());
-      return 1;
+  bool left_support = true;
+};
+Result<Posture> posture(const LocalizeOverheadOptions& o, const RobotModel& robot) {
+  if (!o.support.empty() && o.support != "left" && o.support != "right")
+    return make_error("--support must be left or right, not '" + o.support + "'");
+  Posture p;
+  p.left_support = o.support != "right";
+  if (o.robot_log.empty()) {
+    auto standing = localize::standing_posture(robot.chain, robot.stance_width);
+    if (!standing) return standing.error();
+    p.legs = *standing;
+    return p;
+  }
+  auto log = read_robot_csv(o.robot_log);
+  if (!log) return log.error();
+  if (o.time < 0)
+    return make_error("--robot-log needs --time (the image's time on robot.csv's clock)");
+  auto sample = leg_angles_from_log(*log, o.time);
+  if (!sample) return make_error(o.robot_log + ": " + sample.message());
+  p.legs = sample->legs;
+  if (o.support.empty()) p.left_support = sample->left_support;
+  return p;
+}
+
+nlohmann::json stance_json(const localize::StanceEstimate& e, const LocalizeOverheadOptions& o,
+                           bool left_support, bool corrected) {
+  nlohmann::json out;
+  out["head"] = pose_json(e.T_world_head);
+  out["left_foot"] = pose_json(e.feet.left);
+  out["right_foot"] = pose_json(e.feet.right);
+  out["stance"] = left_support ? "left" : "right";
+  out["head_height"] = e.head_height;
+  out["posture"] = o.robot_log.empty() ? "standing" : "encoders";
+  out["corrected"] = corrected;
+  nlohmann::json marks = nlohmann::json::array();
+  for (std::size_t k = 0; k < 3; ++k) {
+    marks.push_back({{"pixel", {e.sighting.pixel[k].x(), e.sighting.pixel[k].y()}},
+                     {"floor", {e.sighting.floor[k].x(), e.sighting.floor[k].y()}}});
+  }
+  out["markers"] = marks;  // the chain's head_markers order: front, rear left, rear right
+  out["layout_rms_m"] = e.sighting.layout_rms_m;
+  return out;
+}
+
+// The target and the obstacle from their colours, into `out` (null where not found).
+Status locate_objects(const LocalizeOverheadOptions& o, const ImageRGB8& image,
+                      const localize::OverheadCamera& camera, nlohmann::json& out) {
+  std::vector<ColourClass> classes = localize::overhead_colour_classes();
+  if (!o.classes.empty()) {
+    auto read = read_colour_classes(o.classes);
+    if (!read) return read.error();
+    classes = *read;
+  }
+  for (const ColourClass& c : classes) {
+    if (c.name != "target" && c.name != "obstacle") continue;
+    auto object = localize::locate_colour_object(image, camera, c,
+                                                 c.name == "target" ? o.target_height : 0.0);
+    if (!object) {
+      out[c.name] = nullptr;
+      spdlog::warn("{}", object.message());
+      continue;
     }
-    if (o.time < 0) {
-      spdlog::error("--robot-log needs --time (the image's time on robot.csv's clock)");
-      return 1;
-    }
-    auto sample = leg_angles_from_log(*log, o.time);
-    if (!sample) {
-      spdlog::error("{}: {}", o.robot_log, sample.message());
-      return 1;
-    }
-    legs = sample->legs;
-    if (o.support.empty()) left_support = sample->left_support;
-  } else {
-    auto standing = localize::standing_posture(robot->chain, robot->stance_width);
-    if (!standing) {
-      spdlog::error("{}", standing.message());
-      return 1;
-    }
-    legs = *standing;
+    out[c.name] = {{"x", object->floor.x()},
+                   {"y", object->floor.y()},
+                   {"pixels", object->pixels},
+                   {"pixel", {object->pixel.x(), object->pixel.y()}}};
+  }
+  return ok_status();
+}
+
+// The obstacle map from --depth, the robot's own body (where the localization puts it) left
+// out; its figures into `out`, the map to --map-out.
+Status obstacle_map(const LocalizeOverheadOptions& o, const RobotModel& robot,
+                    const localize::StanceEstimate& e, const Posture& p, nlohmann::json& out) {
+  if (o.depth_calib.empty())
+    return make_error("--depth needs --depth-calib (the depth camera's calibration with its pose)");
+  auto depth_calibration = read_calibration(o.depth_calib);
+  if (!depth_calibration) return depth_calibration.error();
+  if (!(depth_calibration->depth_scale > 0))
+    return make_error(o.depth_calib + ": no depth_scale (counts per metre)");
+  auto grid = parse_grid(o.grid);
+  if (!grid) return make_error("--grid: " + grid.message());
+  auto depth = read_depth_png16(o.depth, depth_calibration->depth_scale);
+  if (!depth) return depth.error();
+  const std::vector<BodyBox> body = robot_body_boxes(
+      robot, e.T_world_head * pelvis_to_head(robot.chain).inverse(), p.legs[0], p.legs[1]);
+  auto map = overhead_obstacle_map(*depth, *depth_calibration, *grid, body, o.obstacle_height);
+  if (!map) return make_error(o.depth + ": " + map.message());
+  std::size_t occupied = 0, seen = 0;
+  for (const std::int8_t c : map->cells) {
+    occupied += c == kOccOccupied;
+    seen += c != kOccUnknown;
+  }
+  out["obstacle_map"] = {
+      {"occupied_cells", occupied}, {"seen_cells", seen}, {"resolution", grid->resolution}};
+  if (!o.map_out.empty()) {
+    STEPMAP_TRY(write_occupancy_map(o.map_out, *map));
+    out["obstacle_map"]["file"] = o.map_out;
+  }
+  return ok_status();
+}
+
+}  // namespace
+
+int run_localize_overhead(const LocalizeOverheadOptions& o) {
+  auto camera = overhead_camera(o);
+  auto robot = camera ? load_robot(o.robot) : Result<RobotModel>(camera.error());
+  auto p = robot ? posture(o, *robot) : Result<Posture>(robot.error());
+  if (!p) {
+    spdlog::error("{}", p.message());
+    return 1;
   }
   std::optional<localize::FootCorrection> correction;
   if (!o.correction.empty()) {
@@ -115,97 +189,18 @@ int run_localize_overhead(const LocalizeOverheadOptions& o) {
   localize::StanceOptions options;
   options.parallax = !o.no_parallax;
   options.correction = correction ? &*correction : nullptr;
-  auto e = localize::localize_stance(*image, camera, robot->chain, legs, left_support, options);
+  auto e =
+      localize::localize_stance(*image, *camera, robot->chain, p->legs, p->left_support, options);
   if (!e) {
     spdlog::error("{}: {}", o.image, e.message());
     return 1;
   }
-  nlohmann::json out;
-  out["head"] = pose_json(e->T_world_head);
-  out["left_foot"] = pose_json(e->feet.left);
-  out["right_foot"] = pose_json(e->feet.right);
-  out["stance"] = left_support ? "left" : "right";
-  out["head_height"] = e->head_height;
-  out["posture"] = o.robot_log.empty() ? "standing" : "encoders";
-  out["corrected"] = correction.has_value();
-  nlohmann::json marks = nlohmann::json::array();
-  for (std::size_t k = 0; k < 3; ++k) {
-    marks.push_back({{"pixel", {e->sighting.pixel[k].x(), e->sighting.pixel[k].y()}},
-                     {"floor", {e->sighting.floor[k].x(), e->sighting.floor[k].y()}}});
-  }
-  out["markers"] = marks;  // the chain's head_markers order: front, rear left, rear right
-  out["layout_rms_m"] = e->sighting.layout_rms_m;
-
-  // The world from above.
-  std::vector<ColourClass> classes = localize::overhead_colour_classes();
-  if (!o.classes.empty()) {
-    auto read = read_colour_classes(o.classes);
-    if (!read) {
-      spdlog::error("{}", read.message());
-      return 1;
-    }
-    classes = *read;
-  }
-  for (const ColourClass& c : classes) {
-    if (c.name != "target" && c.name != "obstacle") continue;
-    auto object = localize::locate_colour_object(*image, camera, c,
-                                                 c.name == "target" ? o.target_height : 0.0);
-    if (!object) {
-      out[c.name] = nullptr;
-      spdlog::warn("{}", object.message());
-      continue;
-    }
-    out[c.name] = {{"x", object->floor.x()},
-                   {"y", object->floor.y()},
-                   {"pixels", object->pixels},
-                   {"pixel", {object->pixel.x(), object->pixel.y()}}};
-  }
-  if (!o.depth.empty()) {
-    if (o.depth_calib.empty()) {
-      spdlog::error("--depth needs --depth-calib (the depth camera's calibration with its pose)");
-      return 1;
-    }
-    auto depth_calibration = read_calibration(o.depth_calib);
-    if (!depth_calibration) {
-      spdlog::error("{}", depth_calibration.message());
-      return 1;
-    }
-    if (!(depth_calibration->depth_scale > 0)) {
-      spdlog::error("{}: no depth_scale (counts per metre)", o.depth_calib);
-      return 1;
-    }
-    auto grid = parse_grid(o.grid);
-    if (!grid) {
-      spdlog::error("--grid: {}", grid.message());
-      return 1;
-    }
-    auto depth = read_depth_png16(o.depth, depth_calibration->depth_scale);
-    if (!depth) {
-      spdlog::error("{}", depth.message());
-      return 1;
-    }
-    // The robot's own body, where the localization puts it, is not an obstacle.
-    const std::vector<BodyBox> body = robot_body_boxes(
-        *robot, e->T_world_head * pelvis_to_head(robot->chain).inverse(), legs[0], legs[1]);
-    auto map = overhead_obstacle_map(*depth, *depth_calibration, *grid, body, o.obstacle_height);
-    if (!map) {
-      spdlog::error("{}: {}", o.depth, map.message());
-      return 1;
-    }
-    std::size_t occupied = 0, seen = 0;
-    for (const std::int8_t c : map->cells) {
-      occupied += c == kOccOccupied;
-      seen += c != kOccUnknown;
-    }
-    out["obstacle_map"] = {
-        {"occupied_cells", occupied}, {"seen_cells", seen}, {"resolution", grid->resolution}};
-    if (!o.map_out.empty()) {
-      if (auto w = write_occupancy_map(o.map_out, *map); !w) {
-        spdlog::error("{}", w.message());
-        return 1;
-      }
-      out["obstacle_map"]["file"] = o.map_out;
-    }
+  nlohmann::json out = stance_json(*e, o, p->left_support, correction.has_value());
+  Status done = locate_objects(o, *image, *camera, out);
+  if (done && !o.depth.empty()) done = obstacle_map(o, *robot, *e, *p, out);
+  if (!done) {
+    spdlog::error("{}", done.message());
+    return 1;
   }
   std::printf("%s\n", out.dump(2).c_str());
   return 0;
