@@ -200,20 +200,18 @@ int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
 
 int replay_camera_frames(const SensorFrames& sensor, mapping::MapBuilder& map_builder,
                          ReplayCount& count) {
-  std::size_t& merged = count.merged;
-  std::size_t& skipped = count.skipped;
   const auto start = std::chrono::steady_clock::now();
   for (const SensorFrame& frame : sensor.frames) {
     auto image = read_image_rgb8(frame.file);
     if (!image) {
       spdlog::warn("frame {}: {}; skipped", frame.index, image.message());
-      ++skipped;
+      ++count.skipped;
       continue;
     }
     if (!frame.T_world_sensor || !frame.body) {
       spdlog::warn("frame {}: {}; skipped", frame.index,
                    !frame.T_world_sensor ? frame.T_world_sensor.message() : frame.body.message());
-      ++skipped;
+      ++count.skipped;
       continue;
     }
     const mapping::CameraInput input{0, *image, *frame.T_world_sensor};
@@ -221,17 +219,10 @@ int replay_camera_frames(const SensorFrames& sensor, mapping::MapBuilder& map_bu
     map_frame.index = frame.index;
     map_frame.body = *frame.body;
     map_frame.images = {&input, 1};
-    const FrameFate fate = map_or_skip(map_builder, map_frame);
-    if (fate == FrameFate::Lost) return 1;
-    if (fate == FrameFate::Skipped) {
-      ++skipped;
-      continue;
-    }
-    count.bytes_up = map_builder.last_frame().bytes_host_to_device;
-    ++merged;
+    if (map_or_skip(map_builder, map_frame, {}, count) == FrameFate::Lost) return 1;
   }
-  if (merged == 0) {
-    spdlog::error("map camera: no frame could be mapped ({} skipped)", skipped);
+  if (count.merged == 0) {
+    spdlog::error("map camera: no frame could be mapped ({} skipped)", count.skipped);
     return 1;
   }
   mapping::MapRequest want;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "apps/map_camera.h"
+#include "apps/replay_frame.h"
 #include "apps/sensor_frames.h"
 #include "core/colour_classes.h"
 #include "localize/clock_offset.h"
@@ -25,11 +26,6 @@ struct ClockOffsetRun {
 int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
                          ClockOffsetRun& run);
 
-struct ReplayCount {
-  std::size_t merged = 0, skipped = 0;
-  std::uint64_t bytes_up = 0;  // of the last frame mapped
-  double seconds = 0;          // the frames and the maps' readback
-};
 // Every frame of `sensor` into `maps`, then the maps read back: 1 when no frame could be mapped,
 // the device was lost or the readback failed.
 int replay_camera_frames(const SensorFrames& sensor, mapping::MapBuilder& maps, ReplayCount& count);

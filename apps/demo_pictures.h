@@ -33,6 +33,8 @@ Picture draw_floor(const FloorMosaic& mosaic, const OccupancyGrid& occupancy,
 class FloorFilm {
  public:
   FloorFilm(std::string out, bool video) : out_(std::move(out)), video_(video) {}
+  // Whether a picture would be kept: a keyframe, or a frame of a video that can be written.
+  bool wants(bool keyframe) const { return video_ || keyframe; }
   void add(const Picture& picture, std::uint32_t k, bool keyframe);
 
  private:

@@ -342,7 +342,7 @@ void DemoObserver::decided(const loop::Tick& tick, const loop::Percept& percept,
                            const planner::FootstepPlanner& planner,
                            const std::vector<planner::Footstep>& plan, bool at_goal) {
   const bool keyframe = tick.k % 5 == 0 || at_goal;
-  if (!settings_.video && !keyframe) return;
+  if (!film_.wants(keyframe)) return;
   const FloorMosaic* floor = perception_.mosaic();
   if (!floor) return;
   const planner::Stance goal = planner.goal();

@@ -130,9 +130,7 @@ int depth_range_sensor(const MapDepthOptions& o, const DepthSource& source,
 }
 
 int replay_depth_frames(const DepthSource& source, mapping::MapBuilder& map_builder, PlyWriter* ply,
-                        DepthReplayCount& count) {
-  std::size_t& merged = count.merged;
-  std::size_t& skipped = count.skipped;
+                        ReplayCount& count) {
   const auto start = std::chrono::steady_clock::now();
   for (const SensorFrame& frame : source.frames) {
     const std::string& file = frame.file;
@@ -140,17 +138,17 @@ int replay_depth_frames(const DepthSource& source, mapping::MapBuilder& map_buil
         source.tof ? read_depth_tiff(file) : read_depth_png16(file, source.calibration.depth_scale);
     if (!depth) {
       spdlog::warn("frame {}: {}; skipped", frame.index, depth.message());
-      ++skipped;
+      ++count.skipped;
       continue;
     }
     if (!frame.T_world_sensor) {
       spdlog::warn("frame {}: {}; skipped", frame.index, frame.T_world_sensor.message());
-      ++skipped;
+      ++count.skipped;
       continue;
     }
     if (!frame.body) {
       spdlog::warn("frame {}: {}; skipped", frame.index, frame.body.message());
-      ++skipped;
+      ++count.skipped;
       continue;
     }
     const mapping::RangeInput input{0, depth->metres, *frame.T_world_sensor};
@@ -160,15 +158,9 @@ int replay_depth_frames(const DepthSource& source, mapping::MapBuilder& map_buil
     map_frame.ranges = {&input, 1};
     mapping::MapRequest want;
     want.points = ply != nullptr;
-    const FrameFate fate = map_or_skip(map_builder, map_frame, want);
+    const FrameFate fate = map_or_skip(map_builder, map_frame, want, count);
     if (fate == FrameFate::Lost) return 1;
-    if (fate == FrameFate::Skipped) {
-      ++skipped;
-      continue;
-    }
-    count.bytes_up = map_builder.last_frame().bytes_host_to_device;
-    ++merged;
-    if (ply) {
+    if (fate == FrameFate::Mapped && ply) {
       if (auto written = ply->append(map_builder.outputs().points[0]); !written) {
         spdlog::error("{}", written.message());
         return 1;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "apps/map_depth.h"
+#include "apps/replay_frame.h"
 #include "apps/sensor_frames.h"
 #include "core/calibration_file.h"
 #include "core/point_cloud.h"
@@ -33,13 +34,8 @@ Result<DepthSource> depth_source(const MapDepthOptions& o);
 int depth_range_sensor(const MapDepthOptions& o, const DepthSource& source,
                        mapping::RangeSensor& range);
 
-struct DepthReplayCount {
-  std::size_t merged = 0, skipped = 0;
-  std::uint64_t bytes_up = 0;  // of the last frame merged
-  double seconds = 0;          // the frames and the map's readback
-};
 // Every frame into `maps` (its points into `ply` when given), then the height map read back.
 int replay_depth_frames(const DepthSource& source, mapping::MapBuilder& maps, PlyWriter* ply,
-                        DepthReplayCount& count);
+                        ReplayCount& count);
 
 }  // namespace stepmap::apps

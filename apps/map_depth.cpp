@@ -76,7 +76,7 @@ int run_map_depth(const MapDepthOptions& o) {
     }
     ply = std::move(*writer);
   }
-  DepthReplayCount count;
+  ReplayCount count;
   if (int code = replay_depth_frames(*source, map_builder, ply ? &*ply : nullptr, count); code != 0)
     return code;
   const HeightMap& heights = map_builder.outputs().heights;

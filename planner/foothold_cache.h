@@ -8,9 +8,7 @@
 // landing it tries. The height is a float (the maps' own type), the reason an index into the
 // reasons seen (0: none), and the generation 16 bits, wrapping to a clear of the cache once in
 // 65 535 changes.
-#include <cmath>
 #include <cstdint>
-#include <limits>
 #include <vector>
 
 #include "planner/growth_budget.h"
@@ -22,20 +20,18 @@ namespace stepmap::planner {
 class FootholdCache {
  public:
   // The foothold of lattice key `key`, from compute() when it is not cached. Doubling rehashes
-  // the whole cache; inside a growth window (set_growth_stop) it happens only where growth_fits()
-  // places it before the stop, else the cache may fill to 7/8 and beyond that a foothold is
+  // the whole cache; while a search's budget is set (set_growth_budget) it happens only where the
+  // budget places it before the stop, else the cache may fill to 7/8 and beyond that a foothold is
   // computed and not kept.
   template <class Compute>
-  Foothold get(std::uint64_t key, const Clock& clock, Compute&& compute) {
+  Foothold get(std::uint64_t key, Compute&& compute) {
     if (2 * (count_ + 1) > slots_.size()) {
-      const bool windowed = !std::isinf(growth_stop_at_);
-      const double now = windowed ? clock() : 0.0;
-      if (windowed && !growth_fits(now, growth_stop_at_, growth_s_)) {
-        if (8 * (count_ + 1) > 7 * slots_.size()) return compute();
-      } else {
+      bool grown = true;
+      if (budget_)
+        grown = budget_->grow(growth_s_, [this] { grow(); });
+      else
         grow();
-        if (windowed) growth_s_ = clock() - now;
-      }
+      if (!grown && 8 * (count_ + 1) > 7 * slots_.size()) return compute();
     }
     const std::size_t mask = slots_.size() - 1;
     std::size_t i = StanceKeyHash::mix(key) & mask;
@@ -53,8 +49,9 @@ class FootholdCache {
     if (!slots_.empty()) __builtin_prefetch(&slots_[StanceKeyHash::mix(key) & (slots_.size() - 1)]);
   }
   void forget();
-  // Growth only if done before `stop_at` (clock seconds) from now on; infinity: at any time.
-  void set_growth_stop(double stop_at) { growth_stop_at_ = stop_at; }
+  // Growth only where `budget` places it, from now on; null: at any time. The budget must outlive
+  // its use here.
+  void set_growth_budget(const GrowthBudget* budget) { budget_ = budget; }
 
  private:
   struct Slot {
@@ -72,8 +69,8 @@ class FootholdCache {
   std::vector<const char*> reasons_{nullptr};  // the reasons Terrain gives
   std::size_t count_ = 0;
   std::uint16_t generation_ = 1;
-  double growth_stop_at_ = std::numeric_limits<double>::infinity();
-  double growth_s_ = 0;  // how long the last doubling took
+  const GrowthBudget* budget_ = nullptr;
+  double growth_s_ = 0;  // how long the last doubling under a budget took
 };
 
 }  // namespace stepmap::planner

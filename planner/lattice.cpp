@@ -90,7 +90,7 @@ Foothold FootstepPlanner::foothold(const FootPose& f) const {
 }
 
 Foothold FootstepPlanner::foothold(const FootPose& f, std::uint64_t key) const {
-  return footholds_.get(key, clock_, [&] { return terrain_.foothold(f, robot_); });
+  return footholds_.get(key, [&] { return terrain_.foothold(f, robot_); });
 }
 
 StepCosts FootstepPlanner::step_costs() const {

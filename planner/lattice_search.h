@@ -215,10 +215,10 @@ PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
   // millisecond: its tables are kept, not freed) and to leave the deadline's 1 ms of slack.
   const GrowthBudget budget(clock_, t0,
                             options_.deadline_s - std::min(0.0015, 0.05 * options_.deadline_s));
-  footholds_.set_growth_stop(budget.stop_at());
+  footholds_.set_growth_budget(&budget);
   struct GrowthWindowEnd {
     FootholdCache& cache;
-    ~GrowthWindowEnd() { cache.set_growth_stop(std::numeric_limits<double>::infinity()); }
+    ~GrowthWindowEnd() { cache.set_growth_budget(nullptr); }
   } growth_window_end{footholds_};
   SearchLimits limits;
   limits.epsilon = epsilon;
