@@ -6,6 +6,7 @@ add_library(stepmap_core
   camera.cpp
   depth_image.cpp
   depth_rays.cpp
+  file_checks.cpp
   floor_mosaic.cpp
   frame_checks.cpp
   grid_spec.cpp

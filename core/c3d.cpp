@@ -4,15 +4,21 @@
 // integers, VAX F floats) or MIPS (big-endian IEEE). Points are IEEE/VAX floats when the scale
 // factor is negative, else 16-bit integers times the scale. A negative residual marks a point
 // that was not seen.
+//
+// Every size in the header and the parameter section is checked against the bytes the file holds
+// before anything is allocated, with overflow-checked arithmetic: the trial takes at most 3 times
+// the bytes of its point data (24-byte positions for 8 or 16 bytes per point in the file).
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <map>
+#include <optional>
 
+#include "core/file_checks.h"
 #include "core/mocap.h"
 
 namespace stepmap {
@@ -133,12 +139,36 @@ struct Parameter {
   int type = 0;                 // -1 char, 1 byte, 2 int16, 4 float
   std::vector<int> dimensions;  // first dimension varies fastest
   std::size_t data_offset = 0;  // in the file
-  std::size_t element_count() const {
-    std::size_t n = 1;
-    for (int d : dimensions) n *= static_cast<std::size_t>(d);
-    return n;
-  }
+  std::size_t count = 0;        // elements: the product of the dimensions, inside the section
 };
+
+// The product of a parameter's dimensions (up to 255 of up to 255 each), or nullopt when it does
+// not fit std::size_t: an unchecked product wraps and passes the size check.
+std::optional<std::size_t> element_count(const std::vector<int>& dimensions) {
+  std::size_t n = 1;
+  for (int d : dimensions) {
+    const auto next = checked_mul(n, static_cast<std::size_t>(d));
+    if (!next) return std::nullopt;
+    n = *next;
+  }
+  return n;
+}
+
+// A count stored in a 16-bit parameter, 0..65535: C3D writes counts above 32767 into signed words,
+// so -32768..-1 read as 32768..65535. nullopt for anything else (a float parameter may hold any
+// value; casting it to an integer type unchecked is undefined behaviour).
+std::optional<std::size_t> as_word(double v) {
+  const auto i = integer_in_range<std::int32_t>(v);
+  if (!i || *i < -32768 || *i > 65535) return std::nullopt;
+  return static_cast<std::size_t>(*i < 0 ? *i + 65536 : *i);
+}
+
+// A parameter's value for a note: shortest round-trip digits, whatever the value.
+std::string show(double v) {
+  char buffer[64];
+  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  return ec == std::errc() ? std::string(buffer, ptr) : std::string("?");
+}
 
 std::string upper(std::string s) {
   for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -150,9 +180,8 @@ std::string trim_right(std::string s) {
   return s;
 }
 
-}  // namespace
-
-Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::string& name) {
+Result<MocapFile> parse_c3d_unguarded(std::span<const std::uint8_t> bytes,
+                                      const std::string& name) {
   if (bytes.size() < kBlock) {
     return make_error(name + ": truncated C3D: " + std::to_string(bytes.size()) +
                       " bytes, shorter than the 512-byte header");
@@ -237,11 +266,14 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
         return make_error(name + ": corrupt C3D parameter '" + entry_name + "': data type " +
                           std::to_string(p.type));
       }
-      const std::size_t size = p.element_count() * static_cast<std::size_t>(std::abs(p.type));
-      if (at + size > section_end) {
+      const auto count = element_count(p.dimensions);
+      const auto size =
+          count ? checked_mul(*count, static_cast<std::size_t>(std::abs(p.type))) : std::nullopt;
+      if (!size || *size > section_end - at) {
         return make_error(name + ": corrupt C3D parameter '" + entry_name +
                           "': its data runs past the parameter section");
       }
+      p.count = *count;
       raw_parameters.push_back({id, {entry_name, p}});
     }
     if (next_offset == 0) break;
@@ -257,9 +289,12 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
     const auto it = parameters.find(key);
     return it == parameters.end() ? nullptr : &it->second;
   };
+  // The first element of a numeric parameter; false when it has none (bounds checked again here,
+  // so no element is read outside the parameter's data).
   auto number = [&](const std::string& key, double& out) {
     const Parameter* p = find(key);
-    if (!p || p->element_count() < 1) return false;
+    if (!p || p->count < 1 || p->type == -1) return false;
+    if (!in.has(p->data_offset, static_cast<std::size_t>(p->type))) return false;
     switch (p->type) {
       case 1:
         out = in.u8(p->data_offset);
@@ -281,7 +316,8 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
     if (p->dimensions.empty()) return out;
     const std::size_t length = static_cast<std::size_t>(p->dimensions[0]);
     const std::size_t count =
-        p->dimensions.size() > 1 ? p->element_count() / std::max<std::size_t>(length, 1) : 1;
+        p->dimensions.size() > 1 ? p->count / std::max<std::size_t>(length, 1) : 1;
+    if (count * length > p->count || !in.has(p->data_offset, p->count)) return out;
     for (std::size_t i = 0; i < count; ++i) {
       out.push_back(trim_right(
           std::string(reinterpret_cast<const char*>(&bytes[p->data_offset + i * length]), length)));
@@ -293,47 +329,47 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
   // POINT parameters that disagree are reported.
   double value = 0;
   std::size_t points = header_points;
-  if (number("POINT:USED", value) &&
-      static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != points) {
-    note("POINT:USED " + std::to_string(static_cast<int>(value)) + " but the header says " +
-         std::to_string(points) + " points; the header is used");
+  if (number("POINT:USED", value) && as_word(value) != points) {
+    note("POINT:USED " + show(value) + " but the header says " + std::to_string(points) +
+         " points; the header is used");
   }
   double scale = header_scale;
   if (number("POINT:SCALE", value) && value != scale) {
-    note("POINT:SCALE " + std::to_string(value) + " but the header says " + std::to_string(scale) +
+    note("POINT:SCALE " + show(value) + " but the header says " + show(scale) +
          "; the header is used");
   }
   if (!std::isfinite(scale) || scale == 0) {
-    return make_error(name + ": corrupt C3D header: point scale factor " + std::to_string(scale));
+    return make_error(name + ": corrupt C3D header: point scale factor " + show(scale));
   }
   double rate = header_rate;
   if (!(rate > 0) || !std::isfinite(rate)) {
-    if (number("POINT:RATE", value) && value > 0) {
-      note("header frame rate invalid; POINT:RATE " + std::to_string(value) + " used");
+    if (number("POINT:RATE", value) && value > 0 && std::isfinite(value)) {
+      note("header frame rate invalid; POINT:RATE " + show(value) + " used");
       rate = value;
     } else {
       return make_error(name + ": corrupt C3D: no valid frame rate in the header or POINT:RATE");
     }
   }
   std::size_t data_start = header_data_start;
-  if (number("POINT:DATA_START", value) &&
-      static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != data_start) {
-    note("POINT:DATA_START " + std::to_string(static_cast<int>(value)) +
-         " but the header says block " + std::to_string(data_start) + "; the header is used");
+  if (number("POINT:DATA_START", value) && as_word(value) != data_start) {
+    note("POINT:DATA_START " + show(value) + " but the header says block " +
+         std::to_string(data_start) + "; the header is used");
   }
   if (data_start < parameter_block + 1) {
     return make_error(name + ": corrupt C3D header: data start block " +
                       std::to_string(data_start) + " overlaps the parameter section");
+  }
+  if (first_frame == 0) {
+    return make_error(name + ": corrupt C3D header: first frame 0 (C3D numbers frames from 1)");
   }
   if (last_frame < first_frame) {
     return make_error(name + ": corrupt C3D header: last frame " + std::to_string(last_frame) +
                       " before first frame " + std::to_string(first_frame));
   }
   const std::size_t frames = last_frame - first_frame + 1;
-  if (number("POINT:FRAMES", value) &&
-      static_cast<std::size_t>(static_cast<std::uint16_t>(value)) != frames) {
-    note("POINT:FRAMES " + std::to_string(static_cast<int>(value)) + " but the header spans " +
-         std::to_string(frames) + " frames; the header is used");
+  if (number("POINT:FRAMES", value) && as_word(value) != frames) {
+    note("POINT:FRAMES " + show(value) + " but the header spans " + std::to_string(frames) +
+         " frames; the header is used");
   }
 
   std::vector<std::string> labels = strings("POINT:LABELS");
@@ -359,10 +395,30 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
   if (!per_metre) return make_error(name + ": POINT:UNITS: " + per_metre.message());
   file.units = units;
 
+  // The point and analog data the header describes must be in the file before the trial is
+  // allocated: a 32 KB file can claim 65535 frames of 65535 points. The counts are 16-bit words,
+  // so these products fit 64 bits; they are checked anyway, as every size from a file is.
   const bool float_data = scale < 0;
   const std::size_t value_size = float_data ? 4 : 2;
-  const std::size_t frame_size = (points * 4 + analog_per_frame) * value_size;
+  const auto values_per_frame = checked_add(points * 4, analog_per_frame);
+  const auto frame_size_checked =
+      values_per_frame ? checked_mul(*values_per_frame, value_size) : std::nullopt;
+  const auto data_size =
+      frame_size_checked ? checked_mul(frames, *frame_size_checked) : std::nullopt;
   const std::size_t data_offset = (data_start - 1) * kBlock;
+  if (!data_size) return make_error(name + ": corrupt C3D header: the data size overflows");
+  const std::size_t frame_size = *frame_size_checked;
+  if (!in.has(data_offset, *data_size)) {
+    // Name the first frame the file does not hold, as a reader walking the frames would.
+    const std::size_t held = bytes.size() > data_offset ? bytes.size() - data_offset : 0;
+    const std::size_t f = std::min(frames - 1, held / std::max<std::size_t>(frame_size, 1));
+    const std::size_t frame_at = data_offset + f * frame_size;
+    return make_error(name + ": truncated C3D: frame " + std::to_string(first_frame + f) + " of " +
+                      std::to_string(first_frame) + ".." + std::to_string(last_frame) +
+                      " needs bytes " + std::to_string(frame_at) + ".." +
+                      std::to_string(frame_at + frame_size) + " but the file has " +
+                      std::to_string(bytes.size()));
+  }
   MocapTrial& trial = file.trial;
   trial.rate_hz = rate;
   trial.first_frame = static_cast<std::uint32_t>(first_frame);
@@ -372,13 +428,6 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
   const double point_scale = std::fabs(scale);
   for (std::size_t f = 0; f < frames; ++f) {
     const std::size_t frame_at = data_offset + f * frame_size;
-    if (!in.has(frame_at, frame_size)) {
-      return make_error(name + ": truncated C3D: frame " + std::to_string(first_frame + f) +
-                        " of " + std::to_string(first_frame) + ".." + std::to_string(last_frame) +
-                        " needs bytes " + std::to_string(frame_at) + ".." +
-                        std::to_string(frame_at + frame_size) + " but the file has " +
-                        std::to_string(bytes.size()));
-    }
     trial.times[f] = static_cast<double>(first_frame - 1 + f) / rate;
     for (std::size_t m = 0; m < points; ++m) {
       const std::size_t at = frame_at + m * 4 * value_size;
@@ -402,16 +451,28 @@ Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::stri
     }
   }
   if (frames == 0 || points == 0) note("the file holds no point data");
-  if (frames > 0) STEPMAP_TRY(validate(trial));
+  if (frames > 0) {
+    if (auto ok = validate(trial); !ok) return make_error(name + ": " + ok.message());
+  }
   return file;
 }
 
+}  // namespace
+
+Result<MocapFile> parse_c3d(std::span<const std::uint8_t> bytes, const std::string& name) {
+  try {
+    return parse_c3d_unguarded(bytes, name);
+  } catch (const std::exception& e) {  // std::bad_alloc: sizes are checked, but nothing escapes
+    return make_error(name + ": cannot read C3D: " + e.what());
+  }
+}
+
 Result<MocapFile> read_c3d(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error(path + ": cannot open");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                        std::istreambuf_iterator<char>());
-  return parse_c3d(bytes, path);
+  auto bytes = read_file_bounded(path, kMaxDataFileBytes);
+  if (!bytes) return bytes.error();
+  const std::span<const std::uint8_t> view(reinterpret_cast<const std::uint8_t*>(bytes->data()),
+                                           bytes->size());
+  return parse_c3d(view, path);
 }
 
 Result<std::vector<std::uint8_t>> encode_c3d(const MocapTrial& trial,

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <fstream>
 
+#include "core/file_checks.h"
+
 namespace stepmap {
 
 namespace {
@@ -24,24 +26,30 @@ Result<std::array<std::uint8_t, 2>> read_range(const YAML::Node& node, const std
 }  // namespace
 
 Result<std::vector<ColourClass>> read_colour_classes(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const std::exception& e) {
-    return make_error("colour classes: " + path + ": " + e.what());
-  }
-  const YAML::Node list = root["classes"];
-  if (!list || !list.IsSequence() || list.size() == 0) {
-    return make_error("colour classes: " + path + " has no 'classes' list");
-  }
-  if (list.size() > kMaxColourClasses) {
-    return make_error("colour classes: " + path + " has " + std::to_string(list.size()) +
-                      " classes (at most " + std::to_string(kMaxColourClasses) + ")");
-  }
+  auto text = read_text_file(path, kMaxYamlFileBytes);
+  if (!text) return make_error("colour classes: " + text.message());
+  // Everything that touches the document is inside the try: a scalar document or a class that is
+  // not a mapping throws YAML::BadSubscript on its first subscript.
   std::vector<ColourClass> out;
   try {
+    const YAML::Node root = YAML::Load(*text);
+    if (!root.IsMap()) {
+      return make_error("colour classes: " + path + " is not a mapping with a 'classes' list");
+    }
+    const YAML::Node list = root["classes"];
+    if (!list || !list.IsSequence() || list.size() == 0) {
+      return make_error("colour classes: " + path + " has no 'classes' list");
+    }
+    if (list.size() > kMaxColourClasses) {
+      return make_error("colour classes: " + path + " has " + std::to_string(list.size()) +
+                        " classes (at most " + std::to_string(kMaxColourClasses) + ")");
+    }
     for (std::size_t k = 0; k < list.size(); ++k) {
       const YAML::Node c = list[k];
+      if (!c.IsMap()) {
+        return make_error("colour classes: " + path + ": class " + std::to_string(k + 1) +
+                          " (line " + std::to_string(c.Mark().line + 1) + ") is not a mapping");
+      }
       ColourClass cls;
       cls.name = c["name"] ? c["name"].as<std::string>() : "class" + std::to_string(k);
       const char* channels[] = {"y", "u", "v"};

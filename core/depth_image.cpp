@@ -4,26 +4,22 @@
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/file_checks.h"
+
 namespace stepmap {
 
 namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-Result<cv::Mat> read_raw(const std::string& path) {
+// Decodes only `format` (PNG for Z-depth, TIFF for range), recognised by its magic bytes.
+Result<cv::Mat> read_raw(const std::string& path, unsigned format) {
   cv::Mat m;
-  try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    return make_error(path + ": cannot decode: " + e.what());
-  }
-  if (m.empty()) return make_error(path + ": missing, unreadable or not an image");
+  STEPMAP_TRY(decode_image_file(path, format, cv::IMREAD_UNCHANGED, m));
   return m;
 }
-}  // namespace
-
-Result<DepthImage> read_depth_png16(const std::string& path, double counts_per_metre) {
+Result<DepthImage> read_depth_png16_unguarded(const std::string& path, double counts_per_metre) {
   if (!(counts_per_metre > 0)) return make_error(path + ": depth scale must be positive");
-  auto m = read_raw(path);
+  auto m = read_raw(path, kImagePng);
   if (!m) return m.error();
   if (m->type() != CV_16UC1) {
     return make_error(path + ": a depth PNG must be single-channel 16-bit (this one has " +
@@ -39,6 +35,13 @@ Result<DepthImage> read_depth_png16(const std::string& path, double counts_per_m
     }
   }
   return depth;
+}
+
+}  // namespace
+
+Result<DepthImage> read_depth_png16(const std::string& path, double counts_per_metre) {
+  // std::bad_alloc for the image (at most kMaxImagePixels) becomes an error naming the file.
+  return guard_reader(path, [&] { return read_depth_png16_unguarded(path, counts_per_metre); });
 }
 
 Status write_depth_png16(const std::string& path, const DepthImage& depth,
@@ -65,8 +68,10 @@ Status write_depth_png16(const std::string& path, const DepthImage& depth,
   return ok_status();
 }
 
-Result<DepthImage> read_depth_tiff(const std::string& path) {
-  auto m = read_raw(path);
+namespace {
+
+Result<DepthImage> read_depth_tiff_unguarded(const std::string& path) {
+  auto m = read_raw(path, kImageTiff);
   if (!m) return m.error();
   if (m->type() != CV_32FC1)
     return make_error(path + ": a range TIFF must be single-channel float32");
@@ -76,6 +81,12 @@ Result<DepthImage> read_depth_tiff(const std::string& path) {
     std::copy(row, row + m->cols, depth.metres.begin() + static_cast<std::ptrdiff_t>(y) * m->cols);
   }
   return depth;
+}
+
+}  // namespace
+
+Result<DepthImage> read_depth_tiff(const std::string& path) {
+  return guard_reader(path, [&] { return read_depth_tiff_unguarded(path); });
 }
 
 Status write_depth_tiff(const std::string& path, const DepthImage& depth) {

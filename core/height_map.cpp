@@ -8,12 +8,18 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/file_checks.h"
+
 namespace stepmap {
 
-Result<HeightMap> read_height_map(const std::string& yaml_path) {
+namespace {
+
+Result<HeightMap> read_height_map_unguarded(const std::string& yaml_path) {
+  auto text = read_text_file(yaml_path, kMaxYamlFileBytes);
+  if (!text) return text.error();
   YAML::Node root;
   try {
-    root = YAML::LoadFile(yaml_path);
+    root = YAML::Load(*text);
   } catch (const YAML::Exception& e) {
     return make_error(yaml_path + ": cannot read height-map YAML: " + e.what());
   }
@@ -42,13 +48,8 @@ Result<HeightMap> read_height_map(const std::string& yaml_path) {
     return make_error(yaml_path + ": rotated origins are not supported");
   std::filesystem::path path(image);
   if (path.is_relative()) path = std::filesystem::path(yaml_path).parent_path() / path;
-  cv::Mat img;
-  try {
-    img = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    return make_error(path.string() + ": cannot decode height image: " + e.what());
-  }
-  if (img.empty()) return make_error(path.string() + ": height image missing or unreadable");
+  cv::Mat img;  // a float32 TIFF (Conventions/Map files): no other decoder is tried
+  STEPMAP_TRY(decode_image_file(path.string(), kImageTiff, cv::IMREAD_UNCHANGED, img));
   if (img.type() != CV_32FC1)
     return make_error(path.string() + ": height image must be float32, one channel");
   GridSpec grid{origin[0], origin[1], resolution, static_cast<std::uint32_t>(img.cols),
@@ -60,6 +61,12 @@ Result<HeightMap> read_height_map(const std::string& yaml_path) {
     for (std::uint32_t i = 0; i < grid.width; ++i) map.at(i, j) = row[i];
   }
   return map;
+}
+
+}  // namespace
+
+Result<HeightMap> read_height_map(const std::string& yaml_path) {
+  return guard_reader(yaml_path, [&] { return read_height_map_unguarded(yaml_path); });
 }
 
 Status write_height_map(const std::string& yaml_path, const HeightMap& map) {

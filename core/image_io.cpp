@@ -4,21 +4,24 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/file_checks.h"
+
 namespace stepmap {
 
 Result<ImageRGB8> read_image_rgb8(const std::string& path) {
+  // Colour frames are PNG (DESIGN.md); JPEG and PPM/PGM come from cameras and tools. Nothing else
+  // reaches a decoder (a DICOM file given as an image would go to GDCM).
   cv::Mat bgr;
-  try {
-    bgr = cv::imread(path, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    return make_error(path + ": cannot decode image: " + e.what());
-  }
-  if (bgr.empty()) return make_error(path + ": missing, unreadable or not an image");
+  STEPMAP_TRY(decode_image_file(path, kImagePng | kImageJpeg | kImagePnm, cv::IMREAD_COLOR, bgr));
   if (bgr.depth() != CV_8U) return make_error(path + ": not an 8-bit image");
-  ImageRGB8 image(static_cast<std::uint32_t>(bgr.cols), static_cast<std::uint32_t>(bgr.rows));
-  cv::Mat rgb(bgr.rows, bgr.cols, CV_8UC3, image.pixels.data());
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);  // writes into image.pixels (same size and type)
-  return image;
+  try {
+    ImageRGB8 image(static_cast<std::uint32_t>(bgr.cols), static_cast<std::uint32_t>(bgr.rows));
+    cv::Mat rgb(bgr.rows, bgr.cols, CV_8UC3, image.pixels.data());
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);  // writes into image.pixels (same size and type)
+    return image;
+  } catch (const std::exception& e) {  // cv::Exception, std::bad_alloc
+    return make_error(path + ": " + e.what());
+  }
 }
 
 Status write_png(const std::string& path, const ImageRGB8& image) {

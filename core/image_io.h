@@ -1,5 +1,6 @@
 #pragma once
-// Image files: PNG (and anything else OpenCV's imgcodecs reads) to and from RGB8 in memory.
+// Image files to and from RGB8 in memory: PNG, JPEG or PPM/PGM read (recognised by their magic
+// bytes; nothing else reaches a decoder), PNG written.
 #include <string>
 
 #include "base/result.h"

@@ -8,7 +8,8 @@
 #include <fstream>
 #include <limits>
 #include <map>
-#include <sstream>
+
+#include "core/file_checks.h"
 
 namespace stepmap {
 
@@ -147,7 +148,14 @@ std::vector<MarkerGaps> marker_gaps(const MocapTrial& trial) {
 
 // --- TRC -------------------------------------------------------------------------------------
 
-Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
+namespace {
+
+// The dense trial holds rows x markers samples however few fields the rows have; a file may claim
+// at most this many per byte of its text (a tab-separated unseen sample takes 3 bytes, a seen one
+// more), so a wide label row over many short rows cannot grow memory with the square of the file.
+constexpr std::size_t kMaxSamplesPerByte = 4;
+
+Result<MocapFile> parse_trc_unguarded(std::string_view text, const std::string& name) {
   bool ends_with_newline = false;
   const std::vector<Line> lines = split_lines(text, ends_with_newline);
   auto where = [&](const Line& line) {
@@ -227,10 +235,11 @@ Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
   for (const Row& row : rows) {
     if (row.fields.size() > 2) data_markers = std::max(data_markers, (row.fields.size() - 1) / 3);
   }
-  double header_markers = -1;
-  header_number("NumMarkers", header_markers);
+  // NumMarkers and NumFrames only inform notes; compared as doubles, so no value is cast.
+  double header_markers = 0;
   std::size_t markers = std::max(labels.size(), data_markers);
-  if (header_markers >= 0 && static_cast<std::size_t>(header_markers) != labels.size()) {
+  if (header_number("NumMarkers", header_markers) &&
+      header_markers != static_cast<double>(labels.size())) {
     note("header NumMarkers " + format_number(header_markers) + " but " +
          std::to_string(labels.size()) + " marker names");
   }
@@ -268,19 +277,26 @@ Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
         " of " + std::to_string(2 + 3 * markers) + " fields, no newline)");
   }
 
+  const auto samples = checked_mul(rows.size(), markers);
+  if (!samples || *samples / kMaxSamplesPerByte > text.size()) {
+    return make_error(name + ": " + std::to_string(rows.size()) + " data rows of " +
+                      std::to_string(markers) + " markers is more than a " +
+                      std::to_string(text.size()) + "-byte file can hold (at most " +
+                      std::to_string(kMaxSamplesPerByte) + " marker samples per byte)");
+  }
   MocapTrial& trial = file.trial;
   trial.labels = labels;
-  trial.positions.reserve(rows.size() * markers);
+  trial.positions.reserve(*samples);
   std::vector<double> frame_numbers;
   std::size_t short_rows = 0, partial_markers = 0, zero_markers = 0;
   const char* axis_name[3] = {"X", "Y", "Z"};
   for (const Row& row : rows) {
     double frame_number = 0, time = kNaN;
     if (row.fields.empty() || !parse_double(row.fields[0], frame_number) ||
-        frame_number != std::floor(frame_number)) {
+        !integer_in_range<std::uint32_t>(frame_number)) {
       return make_error(where(*row.line) + ": Frame# '" +
                         std::string(row.fields.empty() ? "" : row.fields[0]) +
-                        "' is not an integer");
+                        "' is not an integer in 0..4294967295");
     }
     const std::string frame_text = "frame " + format_number(frame_number);
     if (row.fields.size() > 1 && !row.fields[1].empty() && !parse_double(row.fields[1], time)) {
@@ -330,9 +346,9 @@ Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
          " marker samples have only some of X, Y, Z; treated as unseen");
   }
 
-  double header_frames = -1;
+  double header_frames = 0;
   if (header_number("NumFrames", header_frames) &&
-      static_cast<std::size_t>(header_frames) != trial.times.size()) {
+      header_frames != static_cast<double>(trial.times.size())) {
     note("header NumFrames " + format_number(header_frames) + " but " +
          std::to_string(trial.times.size()) + " data rows");
   }
@@ -341,7 +357,7 @@ Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
     if (frame_numbers[f] != frame_numbers[f - 1] + 1) frames_contiguous = false;
   }
   if (!frames_contiguous) note("Frame# column is not contiguous");
-  trial.first_frame = frame_numbers[0] >= 0 ? static_cast<std::uint32_t>(frame_numbers[0]) : 0;
+  trial.first_frame = *integer_in_range<std::uint32_t>(frame_numbers[0]);  // checked per row
 
   // Times: the Time column when it is complete and increasing; otherwise from the frame numbers.
   bool times_ok = true;
@@ -370,16 +386,24 @@ Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
       }
     }
   }
-  STEPMAP_TRY(validate(trial));
+  if (auto ok = validate(trial); !ok) return make_error(name + ": " + ok.message());
   return file;
 }
 
+}  // namespace
+
+Result<MocapFile> parse_trc(std::string_view text, const std::string& name) {
+  try {
+    return parse_trc_unguarded(text, name);
+  } catch (const std::exception& e) {  // std::bad_alloc: sizes are bounded, but nothing escapes
+    return make_error(name + ": cannot read TRC: " + e.what());
+  }
+}
+
 Result<MocapFile> read_trc(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error(path + ": cannot open");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse_trc(buffer.str(), path);
+  auto text = read_file_bounded(path, kMaxDataFileBytes);
+  if (!text) return text.error();
+  return parse_trc(*text, path);
 }
 
 std::string format_trc(const MocapTrial& trial, std::string_view file_name,

@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/file_checks.h"
+
 namespace stepmap {
 
 namespace {
@@ -72,8 +74,11 @@ std::string pose_to_yaml_flow(const Pose& pose) {
 
 Result<std::vector<MocapBody>> read_bodies(const std::string& path) {
   std::vector<MocapBody> bodies;
-  try {
-    const YAML::Node root = YAML::LoadFile(path);
+  auto text = read_text_file(path, kMaxYamlFileBytes);
+  if (!text) return text.error();
+  try {  // std::exception: YAML::Exception, parse_pose's errors, std::bad_alloc
+    const YAML::Node root = YAML::Load(*text);
+    if (!root.IsMap()) return make_error(path + ": bodies.yaml needs a 'bodies' list");
     const YAML::Node list = root["bodies"];
     if (!list || !list.IsSequence()) {
       return make_error(path + ": bodies.yaml needs a 'bodies' list");

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/file_checks.h"
+
 namespace stepmap {
 
 namespace {
@@ -33,10 +35,21 @@ OccupancyGrid occupancy_from_values(const GridSpec& grid,
   return g;
 }
 
-Result<OccupancyGrid> read_occupancy_map(const std::string& yaml_path) {
+namespace {
+
+// An optional field: `fallback` when absent, an error (not the fallback) when of the wrong type.
+template <class T>
+Result<T> optional_field(const YAML::Node& root, const char* key, const std::string& path,
+                         T fallback) {
+  return root[key] ? field<T>(root, key, path) : Result<T>(std::move(fallback));
+}
+
+Result<OccupancyGrid> read_occupancy_map_unguarded(const std::string& yaml_path) {
+  auto text = read_text_file(yaml_path, kMaxYamlFileBytes);
+  if (!text) return text.error();
   YAML::Node root;
   try {
-    root = YAML::LoadFile(yaml_path);
+    root = YAML::Load(*text);
   } catch (const YAML::Exception& e) {
     return make_error(yaml_path + ": cannot read map YAML: " + e.what());
   }
@@ -51,11 +64,21 @@ Result<OccupancyGrid> read_occupancy_map(const std::string& yaml_path) {
   if (std::abs((*origin)[2]) > 1e-9) {
     return make_error(yaml_path + ": rotated map origins (yaw != 0) are not supported");
   }
-  const int negate = root["negate"] ? root["negate"].as<int>(0) : 0;
-  const double occupied_thresh =
-      root["occupied_thresh"] ? root["occupied_thresh"].as<double>(0.65) : 0.65;
-  const double free_thresh = root["free_thresh"] ? root["free_thresh"].as<double>(0.196) : 0.196;
-  if (root["mode"] && root["mode"].as<std::string>("") != "trinary") {
+  // A value of the wrong type is an error, not the default (`negate: abc` is not 0).
+  auto negate_field = optional_field<int>(root, "negate", yaml_path, 0);
+  auto occupied_field = optional_field<double>(root, "occupied_thresh", yaml_path, 0.65);
+  auto free_field = optional_field<double>(root, "free_thresh", yaml_path, 0.196);
+  auto mode = optional_field<std::string>(root, "mode", yaml_path, "trinary");
+  if (!negate_field) return negate_field.error();
+  if (!occupied_field) return occupied_field.error();
+  if (!free_field) return free_field.error();
+  if (!mode) return mode.error();
+  if (*negate_field != 0 && *negate_field != 1) {
+    return make_error(yaml_path + ": field 'negate' must be 0 or 1");
+  }
+  const bool negate = *negate_field == 1;
+  const double occupied_thresh = *occupied_field, free_thresh = *free_field;
+  if (*mode != "trinary") {
     return make_error(yaml_path + ": only map_server's 'trinary' mode is supported");
   }
   if (!(free_thresh >= 0 && free_thresh < occupied_thresh && occupied_thresh <= 1)) {
@@ -66,13 +89,9 @@ Result<OccupancyGrid> read_occupancy_map(const std::string& yaml_path) {
   std::filesystem::path image_path(*image);
   if (image_path.is_relative())
     image_path = std::filesystem::path(yaml_path).parent_path() / image_path;
-  cv::Mat img;
-  try {
-    img = cv::imread(image_path.string(), cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    return make_error(image_path.string() + ": cannot decode map image: " + e.what());
-  }
-  if (img.empty()) return make_error(image_path.string() + ": map image missing or unreadable");
+  cv::Mat img;  // map_server's PGM, or PNG: no other decoder is tried
+  STEPMAP_TRY(
+      decode_image_file(image_path.string(), kImagePnm | kImagePng, cv::IMREAD_GRAYSCALE, img));
 
   GridSpec grid{(*origin)[0], (*origin)[1], *resolution, static_cast<std::uint32_t>(img.cols),
                 static_cast<std::uint32_t>(img.rows)};
@@ -87,6 +106,12 @@ Result<OccupancyGrid> read_occupancy_map(const std::string& yaml_path) {
     }
   }
   return map;
+}
+
+}  // namespace
+
+Result<OccupancyGrid> read_occupancy_map(const std::string& yaml_path) {
+  return guard_reader(yaml_path, [&] { return read_occupancy_map_unguarded(yaml_path); });
 }
 
 Status write_occupancy_map(const std::string& yaml_path, const OccupancyGrid& map) {

@@ -1,9 +1,12 @@
 #include "core/point_cloud.h"
 
 #include <bit>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <sstream>
+
+#include "core/file_checks.h"
 
 namespace stepmap {
 
@@ -51,7 +54,12 @@ Status PlyWriter::close() {
   return ok_status();
 }
 
-Result<std::vector<std::array<float, 3>>> read_ply_points(const std::string& path) {
+namespace {
+
+// Memory: the vertices, 12 bytes each, which the file holds; the count in the header is checked
+// against the bytes present (overflow-checked) before anything is allocated.
+Result<std::vector<std::array<float, 3>>> read_ply_points_unguarded(const std::string& path) {
+  if (auto ok = check_regular_file(path); !ok) return make_error("point cloud: " + ok.message());
   std::ifstream in(path, std::ios::binary);
   if (!in) return make_error("point cloud: cannot read " + path);
   std::string line;
@@ -72,8 +80,15 @@ Result<std::vector<std::array<float, 3>>> read_ply_points(const std::string& pat
       std::string name;
       words >> name;
       in_vertex = name == "vertex";
-      if (in_vertex) words >> count;
       if (!in_vertex) return make_error("point cloud: " + path + " has a '" + name + "' element");
+      // Parsed as digits: `>>` into an unsigned type takes "-1" as 2^64 - 1.
+      std::string digits;
+      words >> digits;
+      const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), count);
+      if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size()) {
+        return make_error("point cloud: " + path + ": vertex count '" + digits +
+                          "' is not a number of vertices");
+      }
     } else if (key == "property" && in_vertex) {
       std::string type, name;
       words >> type >> name;
@@ -92,7 +107,8 @@ Result<std::vector<std::array<float, 3>>> read_ply_points(const std::string& pat
   const std::streampos data = in.tellg();
   in.seekg(0, std::ios::end);
   const auto bytes = static_cast<std::uint64_t>(in.tellg() - data);
-  if (bytes != count * 12) {
+  // count * 12 would wrap for a count past 2^60 (and pass): compare by division instead.
+  if (bytes % 12 != 0 || bytes / 12 != count) {
     return make_error("point cloud: " + path + " holds " + std::to_string(bytes) +
                       " bytes of vertices for a count of " + std::to_string(count) +
                       " (truncated?)");
@@ -102,6 +118,12 @@ Result<std::vector<std::array<float, 3>>> read_ply_points(const std::string& pat
   in.read(reinterpret_cast<char*>(points.data()), static_cast<std::streamsize>(bytes));
   if (!in) return make_error("point cloud: reading " + path + " failed");
   return points;
+}
+
+}  // namespace
+
+Result<std::vector<std::array<float, 3>>> read_ply_points(const std::string& path) {
+  return guard_reader("point cloud: " + path, [&] { return read_ply_points_unguarded(path); });
 }
 
 }  // namespace stepmap

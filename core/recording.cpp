@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/file_checks.h"
+
 namespace stepmap {
 
 namespace {
@@ -33,19 +35,23 @@ bool to_double(const std::string& s, double& out) {
   return ec == std::errc() && p == s.data() + s.size() && std::isfinite(out);
 }
 
-// Lines of a text file with their 1-based numbers, skipping blank lines and '#' comments.
+// Lines of a text file with their 1-based numbers, skipping blank lines and '#' comments. The file
+// must be a regular text file of at most kMaxDataFileBytes; the lines take about 2 times its size.
 Result<std::vector<std::pair<std::size_t, std::string>>> content_lines(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return make_error(path + ": cannot open");
+  auto text = read_text_file(path, kMaxDataFileBytes);
+  if (!text) return text.error();
   std::vector<std::pair<std::size_t, std::string>> lines;
-  std::string line;
-  std::size_t number = 0;
-  while (std::getline(in, line)) {
+  std::size_t number = 0, start = 0;
+  while (start < text->size()) {
+    std::size_t end = text->find('\n', start);
+    if (end == std::string::npos) end = text->size();
     ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::string_view line(text->data() + start, end - start);
+    start = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     const auto first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
-    lines.emplace_back(number, line);
+    if (first == std::string_view::npos || line[first] == '#') continue;
+    lines.emplace_back(number, std::string(line));
   }
   return lines;
 }
@@ -58,8 +64,10 @@ std::string where(const std::string& path, std::size_t line) {
 
 Result<std::vector<SensorEntry>> read_sensors(const std::string& path) {
   std::vector<SensorEntry> sensors;
+  auto text = read_text_file(path, kMaxYamlFileBytes);
+  if (!text) return text.error();
   try {
-    const YAML::Node root = YAML::LoadFile(path);
+    const YAML::Node root = YAML::Load(*text);
     if (!root["sensors"] || !root["sensors"].IsSequence()) {
       return make_error(path + ": sensors.yaml needs a 'sensors' list");
     }
@@ -83,7 +91,7 @@ Result<std::vector<SensorEntry>> read_sensors(const std::string& path) {
       if (s["body"]) e.body = s["body"].as<std::string>();
       sensors.push_back(std::move(e));
     }
-  } catch (const YAML::Exception& e) {
+  } catch (const std::exception& e) {  // YAML::Exception, std::bad_alloc: nothing escapes
     return make_error(path + ": " + e.what());
   }
   return sensors;
@@ -102,7 +110,9 @@ Status write_sensors(const std::string& path, const std::vector<SensorEntry>& se
   return out ? ok_status() : Status(make_error(path + ": write failed"));
 }
 
-Result<std::vector<FrameEntry>> read_frames_csv(const std::string& path) {
+namespace {
+
+Result<std::vector<FrameEntry>> read_frames_csv_unguarded(const std::string& path) {
   auto lines = content_lines(path);
   if (!lines) return lines.error();
   if (lines->empty()) return make_error(path + ": empty (expected a header frame,t,file...)");
@@ -120,8 +130,12 @@ Result<std::vector<FrameEntry>> read_frames_csv(const std::string& path) {
       return make_error(where(path, number) + ": " + std::to_string(fields.size()) +
                         " fields, the header has " + std::to_string(header.size()));
     }
-    if (!to_double(fields[0], index) || index < 0 || index != std::floor(index)) {
-      return make_error(where(path, number) + ": frame '" + fields[0] + "' is not an index");
+    // An index is stored as uint32 (last-seen layers hold it): 1e10, -1, 1.5 or 3e33 is refused.
+    const auto checked_index =
+        to_double(fields[0], index) ? integer_in_range<std::uint32_t>(index) : std::nullopt;
+    if (!checked_index) {
+      return make_error(where(path, number) + ": field 'frame': '" + fields[0] +
+                        "' is not an index (an integer in 0..4294967295)");
     }
     if (!to_double(fields[1], t)) {
       return make_error(where(path, number) + ": t '" + fields[1] + "' is not a time");
@@ -130,12 +144,18 @@ Result<std::vector<FrameEntry>> read_frames_csv(const std::string& path) {
       return make_error(where(path, number) + ": time " + fields[1] + " does not increase");
     }
     FrameEntry f;
-    f.index = static_cast<std::uint32_t>(index);
+    f.index = *checked_index;
     f.t = t;
     f.files.assign(fields.begin() + 2, fields.end());
     frames.push_back(std::move(f));
   }
   return frames;
+}
+
+}  // namespace
+
+Result<std::vector<FrameEntry>> read_frames_csv(const std::string& path) {
+  return guard_reader(path, [&] { return read_frames_csv_unguarded(path); });
 }
 
 Status write_frames_csv(const std::string& path, const std::vector<FrameEntry>& frames,
@@ -160,7 +180,9 @@ Status write_frames_csv(const std::string& path, const std::vector<FrameEntry>& 
   return out ? ok_status() : Status(make_error(path + ": write failed"));
 }
 
-Result<RobotLog> read_robot_csv(const std::string& path) {
+namespace {
+
+Result<RobotLog> read_robot_csv_unguarded(const std::string& path) {
   auto lines = content_lines(path);
   if (!lines) return lines.error();
   if (lines->empty()) return make_error(path + ": empty (expected a header t,support,...)");
@@ -201,6 +223,12 @@ Result<RobotLog> read_robot_csv(const std::string& path) {
   return log;
 }
 
+}  // namespace
+
+Result<RobotLog> read_robot_csv(const std::string& path) {
+  return guard_reader(path, [&] { return read_robot_csv_unguarded(path); });
+}
+
 Status write_robot_csv(const std::string& path, const RobotLog& log) {
   std::ofstream out(path);
   if (!out) return make_error(path + ": cannot write");
@@ -239,11 +267,14 @@ std::filesystem::path Recording::frame_file(const std::string& sensor_name, cons
   return root / sensor_name / (column < frame.files.size() ? frame.files[column] : std::string());
 }
 
-Result<Recording> open_recording(const std::string& folder) {
+namespace {
+
+Result<Recording> open_recording_unguarded(const std::string& folder) {
   namespace fs = std::filesystem;
   Recording r;
   r.root = folder;
-  if (!fs::is_directory(r.root)) return make_error(folder + ": not a folder");
+  std::error_code ec;
+  if (!fs::is_directory(r.root, ec)) return make_error(folder + ": not a folder");
   auto sensors = read_sensors((r.root / "sensors.yaml").string());
   if (!sensors) return sensors.error();
   r.sensors = std::move(*sensors);
@@ -269,7 +300,7 @@ Result<Recording> open_recording(const std::string& folder) {
     if (!frames) return frames.error();
     r.frames[s.name] = std::move(*frames);
   }
-  if (fs::exists(r.root / "robot.csv")) {
+  if (fs::exists(r.root / "robot.csv", ec)) {
     auto robot = read_robot_csv((r.root / "robot.csv").string());
     if (!robot) return robot.error();
     r.robot = std::move(*robot);
@@ -278,7 +309,15 @@ Result<Recording> open_recording(const std::string& folder) {
   return r;
 }
 
-Result<std::vector<StampedPoseEntry>> read_tum_trajectory(const std::string& path) {
+}  // namespace
+
+Result<Recording> open_recording(const std::string& folder) {
+  return guard_reader(folder, [&] { return open_recording_unguarded(folder); });
+}
+
+namespace {
+
+Result<std::vector<StampedPoseEntry>> read_tum_trajectory_unguarded(const std::string& path) {
   auto lines = content_lines(path);
   if (!lines) return lines.error();
   std::vector<StampedPoseEntry> poses;
@@ -311,6 +350,12 @@ Result<std::vector<StampedPoseEntry>> read_tum_trajectory(const std::string& pat
   return poses;
 }
 
+}  // namespace
+
+Result<std::vector<StampedPoseEntry>> read_tum_trajectory(const std::string& path) {
+  return guard_reader(path, [&] { return read_tum_trajectory_unguarded(path); });
+}
+
 Status write_tum_trajectory(const std::string& path, const std::vector<StampedPoseEntry>& poses) {
   std::ofstream out(path);
   if (!out) return make_error(path + ": cannot write");
@@ -325,7 +370,9 @@ Status write_tum_trajectory(const std::string& path, const std::vector<StampedPo
   return out ? ok_status() : Status(make_error(path + ": write failed"));
 }
 
-Result<std::vector<StampedFile>> read_tum_list(const std::string& path) {
+namespace {
+
+Result<std::vector<StampedFile>> read_tum_list_unguarded(const std::string& path) {
   auto lines = content_lines(path);
   if (!lines) return lines.error();
   std::vector<StampedFile> files;
@@ -339,6 +386,12 @@ Result<std::vector<StampedFile>> read_tum_list(const std::string& path) {
     files.push_back({t, file});
   }
   return files;
+}
+
+}  // namespace
+
+Result<std::vector<StampedFile>> read_tum_list(const std::string& path) {
+  return guard_reader(path, [&] { return read_tum_list_unguarded(path); });
 }
 
 std::vector<std::pair<std::size_t, std::size_t>> associate(const std::vector<double>& a,

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/file_checks.h"
+
 namespace stepmap {
 
 namespace {
@@ -107,10 +109,17 @@ Result<RobotModel> robot_preset(const std::string& name) {
 }
 
 Result<RobotModel> load_robot(const std::string& name_or_path) {
-  if (!std::filesystem::exists(name_or_path)) return robot_preset(name_or_path);
+  std::error_code ec;
+  if (!std::filesystem::exists(name_or_path, ec)) return robot_preset(name_or_path);
+  // A path that exists must be a regular text file (a directory would throw from the stream).
+  auto text = read_text_file(name_or_path, kMaxYamlFileBytes);
+  if (!text) return make_error(text.message() + " (a robot description YAML or a preset)");
   RobotModel r;
   try {
-    const YAML::Node root = YAML::LoadFile(name_or_path);
+    const YAML::Node root = YAML::Load(*text);
+    if (!root.IsMap()) {
+      throw YAML::Exception(YAML::Mark::null_mark(), "not a mapping of robot fields");
+    }
     auto need = [&](const char* key) {
       if (!root[key])
         throw YAML::Exception(YAML::Mark::null_mark(), std::string("missing field '") + key + "'");
@@ -158,7 +167,7 @@ Result<RobotModel> load_robot(const std::string& name_or_path) {
       if (v.size() != 3) throw YAML::Exception(s.Mark(), "a step is [dx, dy, dtheta_deg]");
       r.steps.push_back({v[0], v[1], v[2] * kDeg});
     }
-  } catch (const YAML::Exception& e) {
+  } catch (const std::exception& e) {  // YAML::Exception, std::bad_alloc: nothing escapes
     return make_error(name_or_path + ": robot description: " + e.what());
   }
   STEPMAP_TRY(validate(r));

@@ -66,6 +66,7 @@ stepmap_test(test_calib test_calib.cpp)
 target_link_libraries(test_calib PRIVATE stepmap_calib stepmap_localize)
 target_compile_definitions(test_calib PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
 stepmap_test(test_recording test_recording.cpp)
+stepmap_test(test_hostile_input test_hostile_input.cpp)
 stepmap_test(test_cli_sensor_setup test_cli_sensor_setup.cpp)
 target_compile_definitions(test_cli_sensor_setup PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>"
                            STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
