@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "apps/exit_codes.h"
 #include "calib/camera_calibration.h"
 #include "calib/chessboard.h"
 #include "core/calibration_file.h"
@@ -30,7 +31,11 @@ int run_calibrate_camera(const CalibrateCameraOptions& o) {
   auto board = calib::parse_board(o.board, o.square);
   if (!board) {
     spdlog::error("{}", board.message());
-    return 2;
+    return kExitUsage;
+  }
+  if (std::error_code ec; !std::filesystem::is_directory(o.images, ec)) {
+    spdlog::error("calibrate camera: --images {}: not a folder", o.images);
+    return kExitUsage;
   }
   calib::IntrinsicsOptions options;
   options.fix_aspect = o.fix_aspect;
@@ -39,7 +44,7 @@ int run_calibrate_camera(const CalibrateCameraOptions& o) {
   auto run = calib::calibrate_intrinsics_from_folder(o.images, *board, options);
   if (!run) {
     spdlog::error("{}", run.message());
-    return 1;
+    return kExitNotMet;
   }
   for (const auto& s : run->skipped_views) spdlog::warn("skipped {}", s);
   std::printf("%zu views used\n", run->used_views.size());
@@ -50,18 +55,18 @@ int run_calibrate_camera(const CalibrateCameraOptions& o) {
   print_camera(run->calibration);
   if (auto ok = write_calibration(o.out, run->calibration); !ok) {
     spdlog::error("{}", ok.message());
-    return 1;
+    return kExitEnvironment;
   }
   std::printf("wrote %s\n", o.out.c_str());
   if (!o.ros_yaml.empty()) {
     const std::string name = std::filesystem::path(o.out).stem().string();
     if (auto ok = write_ros_camera_info(o.ros_yaml, run->calibration, name); !ok) {
       spdlog::error("{}", ok.message());
-      return 1;
+      return kExitEnvironment;
     }
     std::printf("wrote %s\n", o.ros_yaml.c_str());
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

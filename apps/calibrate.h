@@ -1,7 +1,7 @@
 #pragma once
 // The calibration commands (`stepmap calibrate camera|floor|extrinsics|mounting|tof`) and the
 // mocap file commands: each command's options and entry point, one file of apps/ each. An entry
-// point returns the process's exit code and reports errors on standard error.
+// point returns the process's exit code (apps/exit_codes.h) and reports errors on standard error.
 #include <string>
 #include <vector>
 

@@ -10,6 +10,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "apps/exit_codes.h"
 #include "calib/camera_calibration.h"
 #include "calib/chessboard.h"
 #include "core/calibration_file.h"
@@ -24,23 +25,23 @@ int run_calibrate_extrinsics(const CalibrateExtrinsicsOptions& o) {
   auto board = calib::parse_board(o.board, o.square);
   if (!board) {
     spdlog::error("{}", board.message());
-    return 2;
+    return kExitUsage;
   }
   auto recording = open_recording(o.recording);
   if (!recording) {
     spdlog::error("{}", recording.message());
-    return 2;
+    return kExitUsage;
   }
   const SensorEntry* sensor = recording->sensor(o.sensor);
   if (!sensor || sensor->kind != "camera" || sensor->body.empty()) {
     spdlog::error("calibrate extrinsics: '{}' is not a camera on a mocap body in {}/sensors.yaml",
                   o.sensor, o.recording);
-    return 2;
+    return kExitUsage;
   }
   auto calibration = read_calibration((recording->root / sensor->calibration).string());
   if (!calibration) {
     spdlog::error("{}", calibration.message());
-    return 2;
+    return kExitUsage;
   }
   // The body's track from every mocap frame; frames where the body cannot be fitted are gaps.
   const MocapBody& body = *recording->body(sensor->body);
@@ -88,7 +89,7 @@ int run_calibrate_extrinsics(const CalibrateExtrinsicsOptions& o) {
   auto result = calib::calibrate_hand_eye(calibration->camera, *board, views, hand_eye);
   if (!result) {
     spdlog::error("{}", result.message());
-    return 1;
+    return kExitNotMet;
   }
   const Eigen::Vector3d t = result->T_body_cam.translation();
   const Eigen::AngleAxisd r(result->T_body_cam.linear());
@@ -108,10 +109,10 @@ int run_calibrate_extrinsics(const CalibrateExtrinsicsOptions& o) {
   const std::string out = o.out.empty() ? (recording->root / "bodies.yaml").string() : o.out;
   if (auto ok = write_bodies(out, bodies); !ok) {
     spdlog::error("{}", ok.message());
-    return 1;
+    return kExitEnvironment;
   }
   std::printf("wrote %s\n", out.c_str());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

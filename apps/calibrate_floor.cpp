@@ -12,6 +12,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "apps/exit_codes.h"
 #include "calib/camera_calibration.h"
 #include "calib/chessboard.h"
 #include "core/calibration_file.h"
@@ -52,7 +53,7 @@ int run_calibrate_floor(const CalibrateFloorOptions& o) {
                           placement.ok() ? ok_status() : Status(placement.error())}) {
     if (!s) {
       spdlog::error("{}", s.message());
-      return 2;
+      return kExitUsage;
     }
   }
   // The board lies face up: its first inner corner at (x, y), its rows of corners heading yaw,
@@ -85,12 +86,12 @@ int run_calibrate_floor(const CalibrateFloorOptions& o) {
   }
   if (views.empty()) {
     spdlog::error("calibrate floor: the board was found in none of the images");
-    return 1;
+    return kExitNotMet;
   }
   auto pose = calib::floor_pose(calibration->camera, *board, views);
   if (!pose) {
     spdlog::error("{}", pose.message());
-    return 1;
+    return kExitNotMet;
   }
   CameraCalibration out = *calibration;
   out.T_world_cam = pose->T_world_cam;
@@ -100,10 +101,10 @@ int run_calibrate_floor(const CalibrateFloorOptions& o) {
               c.x(), c.y(), c.z(), pose->rms_px);
   if (auto ok = write_calibration(o.out, out); !ok) {
     spdlog::error("{}", ok.message());
-    return 1;
+    return kExitEnvironment;
   }
   std::printf("wrote %s\n", o.out.c_str());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <vector>
 
+#include "apps/exit_codes.h"
 #include "apps/sensor_frames.h"
 #include "core/calibration_file.h"
 #include "core/colour_classes.h"
@@ -28,30 +29,30 @@ int run_calibrate_mounting(const CalibrateMountingOptions& o) {
     std::istringstream in(o.size);
     if (!(in >> length >> comma >> width) || comma != ',' || !(length > 0) || !(width > 0)) {
       spdlog::error("calibrate mounting: --size '{}' is not LENGTH,WIDTH in metres", o.size);
-      return 2;
+      return kExitUsage;
     }
   }
   auto classes = read_colour_classes(o.classes);
   if (!classes) {
     spdlog::error("calibrate mounting: {}", classes.message());
-    return 2;
+    return kExitUsage;
   }
   const auto cls = std::find_if(classes->begin(), classes->end(),
                                 [&](const ColourClass& c) { return c.name == o.colour_class; });
   if (cls == classes->end()) {
     spdlog::error("calibrate mounting: no class '{}' in {}", o.colour_class, o.classes);
-    return 2;
+    return kExitUsage;
   }
   auto recording = open_recording(o.recording);
   if (!recording) {
     spdlog::error("calibrate mounting: {}", recording.message());
-    return 2;
+    return kExitUsage;
   }
   const MocapBody* obstacle = recording->body(o.obstacle);
   if (!obstacle) {
     spdlog::error("calibrate mounting: no body '{}' in {}", o.obstacle,
                   (recording->root / "bodies.yaml").string());
-    return 2;
+    return kExitUsage;
   }
   SensorFramesOptions frames_options;
   frames_options.sensor = o.sensor;
@@ -61,18 +62,18 @@ int run_calibrate_mounting(const CalibrateMountingOptions& o) {
     auto model = load_robot(o.robot);
     if (!model) {
       spdlog::error("calibrate mounting: {}", model.message());
-      return 2;
+      return kExitUsage;
     }
     frames_options.robot = std::move(*model);
   }
   auto sensor = sensor_frames(*recording, frames_options);
   if (!sensor) {
     spdlog::error("calibrate mounting: {}", sensor.message());
-    return 2;
+    return kExitUsage;
   }
   if (!sensor->body_track) {
     spdlog::error("calibrate mounting: '{}' is not on a mocap body", sensor->sensor.name);
-    return 2;
+    return kExitUsage;
   }
   const localize::PoseHistory obstacle_track = body_track(*recording, *obstacle, o.offset);
   // Both tracks smoothed, each with the windows cross-validation picks for it: the head's
@@ -83,7 +84,7 @@ int run_calibrate_mounting(const CalibrateMountingOptions& o) {
   if (!head_windows || !obstacle_windows) {
     spdlog::error("calibrate mounting: {}",
                   !head_windows ? head_windows.message() : obstacle_windows.message());
-    return 1;
+    return kExitNotMet;
   }
   std::printf(
       "track smoothing (cross-validated): head +- %.0f / %.0f ms, obstacle +- %.0f / %.0f "
@@ -140,7 +141,7 @@ int run_calibrate_mounting(const CalibrateMountingOptions& o) {
   auto fit = localize::refine_mounting(camera, frames, T_body_sensor, options);
   if (!fit) {
     spdlog::error("calibrate mounting: {}", fit.message());
-    return 1;
+    return kExitNotMet;
   }
   const Pose change = T_body_sensor.inverse() * fit->T_body_sensor;
   const Eigen::AngleAxisd turn(change.linear());
@@ -160,10 +161,10 @@ int run_calibrate_mounting(const CalibrateMountingOptions& o) {
   const std::string out = o.out.empty() ? (recording->root / "bodies.yaml").string() : o.out;
   if (auto ok = write_bodies(out, bodies); !ok) {
     spdlog::error("{}", ok.message());
-    return 1;
+    return kExitEnvironment;
   }
   std::printf("wrote %s\n", out.c_str());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

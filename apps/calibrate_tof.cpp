@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "apps/exit_codes.h"
 #include "calib/tof_offsets.h"
 #include "core/calibration_file.h"
 #include "core/depth_image.h"
@@ -21,12 +22,12 @@ int run_calibrate_tof(const CalibrateTofOptions& o) {
   auto calibration = read_calibration(o.calib);
   if (!calibration) {
     spdlog::error("{}", calibration.message());
-    return 2;
+    return kExitUsage;
   }
   auto frames = read_frames_csv((std::filesystem::path(o.frames) / "frames.csv").string());
   if (!frames) {
     spdlog::error("{}", frames.message());
-    return 2;
+    return kExitUsage;
   }
   std::vector<DepthImage> ranges;
   for (const FrameEntry& f : *frames) {
@@ -42,7 +43,7 @@ int run_calibrate_tof(const CalibrateTofOptions& o) {
                                           o.wall_distance);
   if (!mask) {
     spdlog::error("{}", mask.message());
-    return 1;
+    return kExitNotMet;
   }
   const std::filesystem::path out(o.out);
   const std::string mask_name = out.stem().string() + "_offsets.tiff";
@@ -50,7 +51,7 @@ int run_calibrate_tof(const CalibrateTofOptions& o) {
   image.metres = *mask;
   if (auto ok = write_depth_tiff((out.parent_path() / mask_name).string(), image); !ok) {
     spdlog::error("{}", ok.message());
-    return 1;
+    return kExitEnvironment;
   }
   CameraCalibration c = *calibration;
   c.offset_mask = mask_name;
@@ -58,7 +59,7 @@ int run_calibrate_tof(const CalibrateTofOptions& o) {
   c.offset_valid_far = o.wall_distance + o.interval;
   if (auto ok = write_calibration(o.out, c); !ok) {
     spdlog::error("{}", ok.message());
-    return 1;
+    return kExitEnvironment;
   }
   double sum = 0, sum2 = 0;
   std::size_t n = 0;
@@ -73,7 +74,7 @@ int run_calibrate_tof(const CalibrateTofOptions& o) {
       "m\nwrote %s\n",
       ranges.size(), n, mask->size(), n ? 1000 * sum / n : 0.0,
       n ? 1000 * std::sqrt(sum2 / n) : 0.0, c.offset_valid_near, c.offset_valid_far, o.out.c_str());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

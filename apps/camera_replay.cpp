@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
 
+#include "apps/exit_codes.h"
 #include "apps/replay_frame.h"
 #include "core/blobs.h"
 #include "core/floor_mosaic.h"
@@ -140,7 +141,7 @@ int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
     auto heights = read_height_map(o.height_map);
     if (!heights) {
       spdlog::error("map camera: --height: {}", heights.message());
-      return 2;
+      return kExitUsage;
     }
     raised = OccupancyGrid::filled(heights->grid, kOccFree);
     std::size_t cells = 0;
@@ -172,7 +173,7 @@ int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
   auto windows = track.choose_smoothing_windows();
   if (!windows) {
     spdlog::error("map camera: --time-offset auto: {}", windows.message());
-    return 1;
+    return kExitNotMet;
   }
   std::printf("head track smoothing (cross-validated): position +- %.0f ms, rotation +- %.0f ms\n",
               1e3 * windows->position_s, 1e3 * windows->rotation_s);
@@ -186,7 +187,7 @@ int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
       offset_options);
   if (!e) {
     spdlog::error("map camera: --time-offset auto: {}", e.message());
-    return 1;
+    return kExitNotMet;
   }
   std::printf(
       "clock offset (auto): %.2f ms +- %.2f ms from %zu frame pairs, %zu floor points (%zu "
@@ -195,7 +196,7 @@ int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   run.estimate = std::move(*e);
   run.smoothing = *windows;
-  return 0;
+  return kExitOk;
 }
 
 int replay_camera_frames(const SensorFrames& sensor, mapping::MapBuilder& map_builder,
@@ -219,20 +220,20 @@ int replay_camera_frames(const SensorFrames& sensor, mapping::MapBuilder& map_bu
     map_frame.index = frame.index;
     map_frame.body = *frame.body;
     map_frame.images = {&input, 1};
-    if (map_or_skip(map_builder, map_frame, {}, count) == FrameFate::Lost) return 1;
+    if (map_or_skip(map_builder, map_frame, {}, count) == FrameFate::Lost) return kExitEnvironment;
   }
   if (count.merged == 0) {
     spdlog::error("map camera: no frame could be mapped ({} skipped)", count.skipped);
-    return 1;
+    return kExitUsage;
   }
   mapping::MapRequest want;
   want.occupancy = want.obstacles = want.segments = want.mosaic = true;
   if (Status s = map_builder.fetch(want); !s) {
     spdlog::error("map camera: the maps could not be read back: {}", s.message());
-    return 1;
+    return kExitEnvironment;
   }
   count.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return 0;
+  return kExitOk;
 }
 
 Status write_camera_maps(const std::string& out_folder, const mapping::MapOutputs& maps,

@@ -2,7 +2,7 @@
 // The stages of `stepmap map camera` over a recording: the head camera's clock offset estimated
 // from its own frames, the frames replayed into a MapBuilder (a bad frame skipped, a lost device
 // the end), and the maps written. Each reports its errors on standard error and gives the
-// command's exit code (0: go on).
+// command's exit code (apps/exit_codes.h; kExitOk: go on).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -26,8 +26,9 @@ struct ClockOffsetRun {
 int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
                          ClockOffsetRun& run);
 
-// Every frame of `sensor` into `maps`, then the maps read back: 1 when no frame could be mapped,
-// the device was lost or the readback failed.
+// Every frame of `sensor` into `maps`, then the maps read back: kExitUsage when no frame could be
+// mapped (each bad frame said why), kExitEnvironment when the device was lost or the readback
+// failed.
 int replay_camera_frames(const SensorFrames& sensor, mapping::MapBuilder& maps, ReplayCount& count);
 
 // mosaic.png, obstacles.png, segments.png, occupancy.yaml, blobs.json and, with an estimate,

@@ -8,6 +8,7 @@
 
 #include "apps/demo_report.h"
 #include "apps/demo_world.h"
+#include "apps/exit_codes.h"
 #include "apps/sim_loop.h"
 #include "core/grid_spec.h"
 #include "loop/closed_loop.h"
@@ -33,48 +34,48 @@ int run_demo(const DemoOptions& o) {
   auto loaded = sim::load_scene(o.scene);
   if (!loaded) {
     spdlog::error("demo: {}", loaded.message());
-    return 2;
+    return kExitUsage;
   }
   sim::Scene scene = *loaded;
   auto robot = load_robot(o.robot);
   if (!robot) {
     spdlog::error("demo: {}", robot.message());
-    return 2;
+    return kExitUsage;
   }
   auto grid = parse_grid(o.grid);
   if (!grid) {
     spdlog::error("demo: --grid: {}", grid.message());
-    return 2;
+    return kExitUsage;
   }
   if (!scene.goal) {
     spdlog::error("demo: scene '{}' has no goal", scene.name);
-    return 2;
+    return kExitUsage;
   }
   if (o.range_sensor != "tof" && o.range_sensor != "depth") {
     spdlog::error("demo: --range-sensor {}: not a range sensor (tof or depth)", o.range_sensor);
-    return 2;
+    return kExitUsage;
   }
   if (o.backend != "vulkan" && o.backend != "reference") {
     spdlog::error("demo: --backend {}: not a backend (vulkan or reference)", o.backend);
-    return 2;
+    return kExitUsage;
   }
   if (o.steps == 0 || !(o.epsilon >= 1)) {
     spdlog::error("demo: --steps must be positive and --epsilon at least 1");
-    return 2;
+    return kExitUsage;
   }
   for (const sim::SceneObject& object : scene.objects) {
     if (sim::footprint_distance(object, 0.0, Eigen::Vector2d(scene.goal->x, scene.goal->y)) <
         robot->foot_length / 2) {
       spdlog::error("demo: the goal ({:.2f}, {:.2f}) lies on obstacle '{}'", scene.goal->x,
                     scene.goal->y, object.name);
-      return 2;
+      return kExitUsage;
     }
   }
   std::error_code ec;
   fs::create_directories(o.keep_frames > 0 ? fs::path(o.out) / "frames" : fs::path(o.out), ec);
   if (ec || !std::ofstream(fs::path(o.out) / "report.md")) {
     spdlog::error("demo: {}: cannot write the output folder", o.out);
-    return 2;
+    return kExitUsage;
   }
 
   // The robot's sensors, and the maps: both paths on the device in one submit per frame, or
@@ -83,19 +84,24 @@ int run_demo(const DemoOptions& o) {
   auto classes = learn_classes(scene, rig.camera_rays);
   if (!classes) {
     spdlog::error("demo: {}", classes.message());
-    return 2;
+    return kExitUsage;
   }
   auto map_settings = demo_map_settings(rig, *grid, std::move(*classes));
+  if (map_settings) {
+    if (auto checked = mapping::checked_settings(*map_settings); !checked)
+      map_settings = checked.error();
+  }
   if (!map_settings) {
     spdlog::error("demo: {}", map_settings.message());
-    return 1;
+    return kExitUsage;
   }
   map_settings->device = o.device;
   map_settings->validate = o.validate;
+  // Settings checked, what is left to fail is the device.
   auto maps = mapping::create_map_builder(o.backend, *map_settings);
   if (!maps) {
     spdlog::error("demo: {}", maps.message());
-    return 3;
+    return kExitEnvironment;
   }
   mapping::MapBuilder& map_builder = **maps;
 
@@ -118,17 +124,19 @@ int run_demo(const DemoOptions& o) {
   auto log = loop::RunLog::open((fs::path(o.out) / "footsteps.csv").string());
   if (!log) {
     spdlog::error("demo: {}", log.message());
-    return 2;
+    return kExitUsage;
   }
   const auto wall0 = std::chrono::steady_clock::now();
   {
+    // The progress bar is a diagnostic: not with --quiet.
+    const bool progress = !o.quiet && spdlog::should_log(spdlog::level::info);
     DemoObserver observer(scene, walk, *robot, perception,
-                          DemoObserver::Settings{o.steps, o.video, !o.quiet, o.out});
+                          DemoObserver::Settings{o.steps, o.video, progress, o.out});
     if (Status ran =
             loop::run_closed_loop(settings, *robot, perception, goal, stepper, observer, *log);
         !ran) {
       spdlog::error("demo: {}", ran.message());
-      return 1;
+      return map_builder.device_lost() ? kExitEnvironment : kExitNotMet;
     }
   }
 
@@ -155,13 +163,13 @@ int run_demo(const DemoOptions& o) {
   if (written) written = write_demo_report(run, *log, o.quiet);
   if (!written) {
     spdlog::error("demo: {}", written.message());
-    return 1;
+    return kExitEnvironment;
   }
   if (o.validate && map_builder.validation_errors() > 0) {
     spdlog::error("demo: {} validation errors", map_builder.validation_errors());
-    return 1;
+    return kExitNotMet;
   }
-  return log->totals.reached && log->totals.collisions == 0 ? 0 : 2;
+  return log->totals.reached && log->totals.collisions == 0 ? kExitOk : kExitNotMet;
 }
 
 }  // namespace stepmap::apps

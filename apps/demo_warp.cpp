@@ -9,6 +9,7 @@
 #include <fstream>
 #include <optional>
 
+#include "apps/exit_codes.h"
 #include "core/camera.h"
 #include "core/floor_mosaic.h"
 #include "core/grid_spec.h"
@@ -89,15 +90,15 @@ int run_warp_demo(const WarpDemoOptions& options) {
   auto grid = parse_grid(options.grid);
   if (!grid) {
     spdlog::error("{}", grid.message());
-    return 2;
+    return kExitUsage;
   }
   if (options.backend != "vulkan" && options.backend != "reference") {
     spdlog::error("--backend must be 'vulkan' or 'reference', got '{}'", options.backend);
-    return 2;
+    return kExitUsage;
   }
   if (options.frames == 0) {
     spdlog::error("--frames must be at least 1");
-    return 2;
+    return kExitUsage;
   }
   // Refuse an unwritable output folder before any work starts.
   std::error_code ec;
@@ -106,7 +107,7 @@ int run_warp_demo(const WarpDemoOptions& options) {
       std::filesystem::path(options.out_dir) / ".stepmap-write-test";
   if (ec || !std::ofstream(probe)) {
     spdlog::error("output folder '{}' cannot be created or written", options.out_dir);
-    return 2;
+    return kExitUsage;
   }
   std::filesystem::remove(probe, ec);
 
@@ -125,21 +126,21 @@ int run_warp_demo(const WarpDemoOptions& options) {
     auto c = vk::Context::create(copts);
     if (!c) {
       spdlog::error("{}", c.message());
-      return 3;
+      return kExitEnvironment;
     }
     ctx.emplace(std::move(c.value()));
     auto m = kernels::DeviceFloorMosaic::create(*ctx, *grid);
     auto r = vk::FrameRecorder::create(*ctx);
     if (!m || !r) {
       spdlog::error("{}", !m ? m.message() : r.message());
-      return 3;
+      return kExitEnvironment;
     }
     device_mosaic.emplace(std::move(m.value()));
     recorder.emplace(std::move(r.value()));
     auto k = kernels::WarpGroundKernel::create(*ctx, camera, *device_mosaic);
     if (!k) {
       spdlog::error("{}", k.message());
-      return 3;
+      return kExitEnvironment;
     }
     kernel.emplace(std::move(k.value()));
     Status s = recorder->begin();
@@ -148,13 +149,14 @@ int run_warp_demo(const WarpDemoOptions& options) {
       s = recorder->submit_and_wait().ok() ? ok_status() : make_error("clearing the mosaic failed");
     if (!s) {
       spdlog::error("{}", s.message());
-      return 3;
+      return kExitEnvironment;
     }
     spdlog::info("device: {}", ctx->device_label());
   }
 
   spdlog::info("warping {} frames of {}x{} onto {} with the {} backend", options.frames,
                camera.width, camera.height, to_string(*grid), options.backend);
+  const bool progress = spdlog::should_log(spdlog::level::info);  // not with --quiet
   double render_ms = 0, warp_ms = 0, gpu_ms = 0;
   std::uint64_t bytes_up = 0;
   ImageRGB8 last_image;
@@ -185,9 +187,9 @@ int run_warp_demo(const WarpDemoOptions& options) {
     }
     warp_ms += ms_since(t0);
     if (!status) spdlog::warn("frame {} skipped: {}", f, status.message());
-    std::fprintf(stderr, "\r[%3u/%3u] frames warped", f + 1, options.frames);
+    if (progress) std::fprintf(stderr, "\r[%3u/%3u] frames warped", f + 1, options.frames);
   }
-  std::fprintf(stderr, "\n");
+  if (progress) std::fprintf(stderr, "\n");
   if (device_mosaic) mosaic = device_mosaic->read();
 
   const std::filesystem::path out(options.out_dir);
@@ -195,7 +197,7 @@ int run_warp_demo(const WarpDemoOptions& options) {
   if (written) written = write_png((out / "last_camera_frame.png").string(), last_image);
   if (!written) {
     spdlog::error("{}", written.message());
-    return 4;
+    return kExitEnvironment;
   }
   const Score score = score_against_truth(mosaic, scene);
   const double seen = 100.0 * mosaic.seen_cells() / grid->cell_count();
@@ -216,7 +218,7 @@ int run_warp_demo(const WarpDemoOptions& options) {
                 bytes_up / 1024.0 / options.frames);
   std::printf("\n  wrote             %s, %s\n", (out / "mosaic.png").c_str(),
               (out / "last_camera_frame.png").c_str());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

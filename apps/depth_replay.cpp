@@ -8,6 +8,7 @@
 #include <numbers>
 #include <optional>
 
+#include "apps/exit_codes.h"
 #include "apps/replay_frame.h"
 #include "core/depth_image.h"
 #include "core/recording.h"
@@ -97,7 +98,7 @@ int depth_range_sensor(const MapDepthOptions& o, const DepthSource& source,
         mask->height != source.calibration.camera.height) {
       spdlog::error("map depth: offset mask {}: {}", mask_path.string(),
                     mask ? "wrong size" : mask.message());
-      return 2;
+      return kExitUsage;
     }
     offsets = std::move(mask->metres);
     for (float& v : offsets) {
@@ -115,7 +116,7 @@ int depth_range_sensor(const MapDepthOptions& o, const DepthSource& source,
       o.flying_jump >= 0 ? static_cast<float>(o.flying_jump) : (source.tof ? 0.03f : 0.0f);
   if (!(o.max_slope_deg > 0 && o.max_slope_deg <= 90)) {
     spdlog::error("map depth: --max-slope must lie in (0, 90] degrees");
-    return 2;
+    return kExitUsage;
   }
   filters.steep_cos = o.max_slope_deg >= 90
                           ? 0.0f
@@ -126,7 +127,7 @@ int depth_range_sensor(const MapDepthOptions& o, const DepthSource& source,
   range.near = near;
   range.far = far;
   range.filters = filters;
-  return 0;
+  return kExitOk;
 }
 
 int replay_depth_frames(const DepthSource& source, mapping::MapBuilder& map_builder, PlyWriter* ply,
@@ -159,11 +160,11 @@ int replay_depth_frames(const DepthSource& source, mapping::MapBuilder& map_buil
     mapping::MapRequest want;
     want.points = ply != nullptr;
     const FrameFate fate = map_or_skip(map_builder, map_frame, want, count);
-    if (fate == FrameFate::Lost) return 1;
+    if (fate == FrameFate::Lost) return kExitEnvironment;
     if (fate == FrameFate::Mapped && ply) {
       if (auto written = ply->append(map_builder.outputs().points[0]); !written) {
         spdlog::error("{}", written.message());
-        return 1;
+        return kExitEnvironment;
       }
     }
   }
@@ -172,10 +173,10 @@ int replay_depth_frames(const DepthSource& source, mapping::MapBuilder& map_buil
   want.heights = true;
   if (Status s = map_builder.fetch(want); !s) {
     spdlog::error("map depth: the map could not be read back: {}", s.message());
-    return 1;
+    return kExitEnvironment;
   }
   count.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

@@ -3,7 +3,7 @@
 // the range sensor's settings (the ToF's offset mask and its interval, the point filters), and
 // the frames replayed into a MapBuilder (a bad frame skipped, a lost device the end) with the
 // world points appended to a PLY. Errors go to standard error; the stages give the command's exit
-// code (0: go on).
+// code (apps/exit_codes.h; kExitOk: go on).
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -34,7 +34,8 @@ Result<DepthSource> depth_source(const MapDepthOptions& o);
 int depth_range_sensor(const MapDepthOptions& o, const DepthSource& source,
                        mapping::RangeSensor& range);
 
-// Every frame into `maps` (its points into `ply` when given), then the height map read back.
+// Every frame into `maps` (its points into `ply` when given), then the height map read back:
+// kExitEnvironment when the device was lost, a PLY write or the readback failed.
 int replay_depth_frames(const DepthSource& source, mapping::MapBuilder& maps, PlyWriter* ply,
                         ReplayCount& count);
 

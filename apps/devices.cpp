@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
+#include "apps/exit_codes.h"
 #include "runtime/capabilities.h"
 #include "runtime/context.h"
 
@@ -35,12 +36,12 @@ int run_devices(bool json) {
   auto instance = vk::Instance::create();
   if (!instance) {
     spdlog::error("{}", instance.message());
-    return 3;
+    return kExitEnvironment;
   }
   auto devices = vk::snapshot_devices(instance->get());
   if (!devices) {
     spdlog::error("{}", devices.message());
-    return 3;
+    return kExitEnvironment;
   }
   const char* selector = std::getenv("STEPMAP_DEVICE");
   auto chosen = vk::choose_device(*devices, selector ? selector : "");
@@ -110,9 +111,9 @@ int run_devices(bool json) {
   }
   if (!chosen) {
     spdlog::error("{}", chosen.message());
-    return 3;
+    return kExitEnvironment;
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <vector>
 
+#include "apps/exit_codes.h"
 #include "core/pose.h"
 #include "core/robot_model.h"
 #include "localize/overhead.h"
@@ -61,26 +62,26 @@ MeanSd mean_sd(const std::vector<double>& v) {
 int run_eval_overhead(const EvalOverheadOptions& o) {
   if (o.trials == 0 || o.trials > 1000) {
     spdlog::error("--trials must be 1 .. 1000 per support foot");
-    return 1;
+    return kExitUsage;
   }
   if (o.calibration_seed < o.seed + 2 * o.trials && o.seed < o.calibration_seed + 2 * o.trials) {
     spdlog::error("the calibration seeds {} .. {} overlap the evaluated {} .. {}",
                   o.calibration_seed, o.calibration_seed + 2 * o.trials - 1, o.seed,
                   o.seed + 2 * o.trials - 1);
-    return 1;
+    return kExitUsage;
   }
   auto scene = sim::load_scene("overhead");
   auto robot = load_robot("nao");
   if (!scene || !robot || !scene->overhead) {
     spdlog::error("the embedded overhead scene or the nao preset is missing");
-    return 1;
+    return kExitEnvironment;
   }
   const CameraModel truth_camera = sim::overhead_camera_model();
   const Pose truth_T_world_cam = sim::overhead_camera_pose(*scene->overhead);
   auto set_up = set_up_overhead_camera(truth_camera, truth_T_world_cam, o.true_calibration);
   if (!set_up) {
     spdlog::error("{}", set_up.message());
-    return 1;
+    return kExitNotMet;
   }
   const localize::OverheadCamera camera = *set_up;
   const sim::CameraRays rays = sim::make_camera_rays(truth_camera, 2);
@@ -93,12 +94,12 @@ int run_eval_overhead(const EvalOverheadOptions& o) {
                                          o.calibration_seed, o.trials);
   if (!correction) {
     spdlog::error("{}", correction.message());
-    return 1;
+    return kExitNotMet;
   }
   if (!o.correction_out.empty()) {
     if (auto w = localize::write_foot_correction(o.correction_out, *correction); !w) {
       spdlog::error("{}", w.message());
-      return 1;
+      return kExitEnvironment;
     }
   }
 
@@ -120,7 +121,7 @@ int run_eval_overhead(const EvalOverheadOptions& o) {
     auto trial = trial_at(seed, left);
     if (!trial) {
       spdlog::error("trial {}: {}", seed, trial.message());
-      return 1;
+      return kExitNotMet;
     }
     nlohmann::json tj{{"seed", seed}, {"support", left ? "left" : "right"}, {"t", trial->t}};
     for (std::size_t v = 0; v < kVariants; ++v) {
@@ -196,10 +197,10 @@ int run_eval_overhead(const EvalOverheadOptions& o) {
         << "\n";
     if (!out) {
       spdlog::error("{}: cannot write", o.json);
-      return 1;
+      return kExitEnvironment;
     }
   }
-  return refused == 0 ? 0 : 1;
+  return refused == 0 ? kExitOk : kExitNotMet;  // a refused frame fails the evaluation
 }
 
 }  // namespace stepmap::apps

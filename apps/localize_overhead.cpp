@@ -10,6 +10,7 @@
 #include <optional>
 #include <vector>
 
+#include "apps/exit_codes.h"
 #include "core/calibration_file.h"
 #include "core/colour_classes.h"
 #include "core/depth_image.h"
@@ -131,9 +132,10 @@ Status locate_objects(const LocalizeOverheadOptions& o, const ImageRGB8& image,
 }
 
 // The obstacle map from --depth, the robot's own body (where the localization puts it) left
-// out; its figures into `out`, the map to --map-out.
-Status obstacle_map(const LocalizeOverheadOptions& o, const RobotModel& robot,
-                    const localize::StanceEstimate& e, const Posture& p, nlohmann::json& out) {
+// out; its figures into `out`.
+Result<OccupancyGrid> obstacle_map(const LocalizeOverheadOptions& o, const RobotModel& robot,
+                                   const localize::StanceEstimate& e, const Posture& p,
+                                   nlohmann::json& out) {
   if (o.depth_calib.empty())
     return make_error("--depth needs --depth-calib (the depth camera's calibration with its pose)");
   auto depth_calibration = read_calibration(o.depth_calib);
@@ -155,11 +157,7 @@ Status obstacle_map(const LocalizeOverheadOptions& o, const RobotModel& robot,
   }
   out["obstacle_map"] = {
       {"occupied_cells", occupied}, {"seen_cells", seen}, {"resolution", grid->resolution}};
-  if (!o.map_out.empty()) {
-    STEPMAP_TRY(write_occupancy_map(o.map_out, *map));
-    out["obstacle_map"]["file"] = o.map_out;
-  }
-  return ok_status();
+  return map;
 }
 
 }  // namespace
@@ -170,21 +168,21 @@ int run_localize_overhead(const LocalizeOverheadOptions& o) {
   auto p = robot ? posture(o, *robot) : Result<Posture>(robot.error());
   if (!p) {
     spdlog::error("{}", p.message());
-    return 1;
+    return kExitUsage;
   }
   std::optional<localize::FootCorrection> correction;
   if (!o.correction.empty()) {
     auto c = localize::read_foot_correction(o.correction);
     if (!c) {
       spdlog::error("{}", c.message());
-      return 1;
+      return kExitUsage;
     }
     correction = *c;
   }
   auto image = read_image_rgb8(o.image);
   if (!image) {
     spdlog::error("{}", image.message());
-    return 1;
+    return kExitUsage;
   }
   localize::StanceOptions options;
   options.parallax = !o.no_parallax;
@@ -193,17 +191,30 @@ int run_localize_overhead(const LocalizeOverheadOptions& o) {
       localize::localize_stance(*image, *camera, robot->chain, p->legs, p->left_support, options);
   if (!e) {
     spdlog::error("{}: {}", o.image, e.message());
-    return 1;
+    return kExitNotMet;
   }
   nlohmann::json out = stance_json(*e, o, p->left_support, correction.has_value());
-  Status done = locate_objects(o, *image, *camera, out);
-  if (done && !o.depth.empty()) done = obstacle_map(o, *robot, *e, *p, out);
-  if (!done) {
-    spdlog::error("{}", done.message());
-    return 1;
+  // The colour classes, the depth image and its calibration are input: refused with 2.
+  if (Status located = locate_objects(o, *image, *camera, out); !located) {
+    spdlog::error("{}", located.message());
+    return kExitUsage;
+  }
+  if (!o.depth.empty()) {
+    auto map = obstacle_map(o, *robot, *e, *p, out);
+    if (!map) {
+      spdlog::error("{}", map.message());
+      return kExitUsage;
+    }
+    if (!o.map_out.empty()) {
+      if (Status written = write_occupancy_map(o.map_out, *map); !written) {
+        spdlog::error("{}", written.message());
+        return kExitEnvironment;
+      }
+      out["obstacle_map"]["file"] = o.map_out;
+    }
   }
   std::printf("%s\n", out.dump(2).c_str());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

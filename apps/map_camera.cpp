@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "apps/camera_replay.h"
+#include "apps/exit_codes.h"
 #include "apps/sensor_frames.h"
 #include "core/colour_classes.h"
 #include "core/grid_spec.h"
@@ -24,18 +25,18 @@ int run_map_camera(const MapCameraOptions& o) {
   auto grid = parse_grid(o.grid);
   if (!grid) {
     spdlog::error("--grid: {}", grid.message());
-    return 2;
+    return kExitUsage;
   }
   if (o.classes.empty()) {
     spdlog::error(
         "map camera: --classes FILE is required (the colour thresholds; write them "
         "with stepmap segment learn)");
-    return 2;
+    return kExitUsage;
   }
   auto classes = read_colour_classes(o.classes);
   if (!classes) {
     spdlog::error("map camera: {}", classes.message());
-    return 2;
+    return kExitUsage;
   }
   GridSpec occupancy_grid = *grid;
   if (o.occupancy_resolution > 0) {
@@ -43,14 +44,14 @@ int run_map_camera(const MapCameraOptions& o) {
                               o.occupancy_resolution);
     if (!g) {
       spdlog::error("--occupancy-res: {}", g.message());
-      return 2;
+      return kExitUsage;
     }
     occupancy_grid = *g;
   }
   auto recording = open_recording(o.recording);
   if (!recording) {
     spdlog::error("map camera: {}", recording.message());
-    return 2;
+    return kExitUsage;
   }
   const bool auto_offset = o.time_offset == "auto";
   double time_offset = 0;
@@ -59,11 +60,11 @@ int run_map_camera(const MapCameraOptions& o) {
     time_offset = std::strtod(o.time_offset.c_str(), &end);
     if (o.time_offset.empty() || *end != '\0' || !std::isfinite(time_offset)) {
       spdlog::error("--time-offset: '{}' is neither seconds nor auto", o.time_offset);
-      return 2;
+      return kExitUsage;
     }
   } else if (!(o.time_offset_range > 0) || !std::isfinite(o.time_offset_range)) {
     spdlog::error("--time-offset-range: must be positive seconds");
-    return 2;
+    return kExitUsage;
   }
   SensorFramesOptions frames_options;
   frames_options.sensor = o.sensor;
@@ -73,36 +74,36 @@ int run_map_camera(const MapCameraOptions& o) {
     auto model = load_robot(o.robot);
     if (!model) {
       spdlog::error("map camera: {}", model.message());
-      return 2;
+      return kExitUsage;
     }
     frames_options.robot = std::move(*model);
   }
   auto sensor = sensor_frames(*recording, frames_options);
   if (!sensor) {
     spdlog::error("map camera: {}", sensor.message());
-    return 2;
+    return kExitUsage;
   }
   std::optional<ClockOffsetRun> offset;
   if (auto_offset) {
     if (!sensor->body_track) {
       spdlog::error("map camera: --time-offset auto needs a camera on a mocap body; '{}' is fixed",
                     sensor->sensor.name);
-      return 2;
+      return kExitUsage;
     }
     offset.emplace();
-    if (int code = estimate_time_offset(o, *sensor, *offset); code != 0) return code;
+    if (int code = estimate_time_offset(o, *sensor, *offset); code != kExitOk) return code;
     frames_options.offset_s = offset->estimate.offset_s;
     sensor = sensor_frames(*recording, frames_options);
     if (!sensor) {
       spdlog::error("map camera: {}", sensor.message());
-      return 2;
+      return kExitUsage;
     }
   }
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) {
     spdlog::error("map camera: cannot create {}: {}", o.out, ec.message());
-    return 2;
+    return kExitUsage;
   }
   if (sensor->has_robot_body) {
     spdlog::info("feet mask: {} from robot.csv and body '{}', margin {:.3f} m", o.robot,
@@ -117,21 +118,26 @@ int run_map_camera(const MapCameraOptions& o) {
       mapping::CameraSensor{sensor->calibration.camera, static_cast<float>(o.body_margin)}};
   map_settings.open_x = map_settings.open_y = o.open;
   map_settings.device = o.device;
+  if (auto checked = mapping::checked_settings(map_settings); !checked) {
+    spdlog::error("map camera: {}", checked.message());
+    return kExitUsage;
+  }
+  // Settings checked, what is left to fail is the device.
   auto maps = mapping::create_map_builder("vulkan", map_settings);
   if (!maps) {
     spdlog::error("map camera: {}", maps.message());
-    return 1;
+    return kExitEnvironment;
   }
   mapping::MapBuilder& map_builder = **maps;
   ReplayCount count;
-  if (int code = replay_camera_frames(*sensor, map_builder, count); code != 0) return code;
+  if (int code = replay_camera_frames(*sensor, map_builder, count); code != kExitOk) return code;
   std::uint32_t blobs = 0;
   const mapping::MapOutputs& maps_out = map_builder.outputs();
   if (Status written =
           write_camera_maps(o.out, maps_out, *grid, *classes, offset ? &*offset : nullptr, blobs);
       !written) {
     spdlog::error("map camera: {}", written.message());
-    return 1;
+    return kExitEnvironment;
   }
   std::printf(
       "%zu frames mapped, %zu skipped, %.1f ms per frame on %s; %llu bytes up per frame; %zu of "
@@ -139,7 +145,7 @@ int run_map_camera(const MapCameraOptions& o) {
       count.merged, count.skipped, 1000.0 * count.seconds / static_cast<double>(count.merged),
       map_builder.label().c_str(), static_cast<unsigned long long>(count.bytes_up),
       maps_out.mosaic.seen_cells(), maps_out.mosaic.grid.cell_count(), blobs, o.out.c_str());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

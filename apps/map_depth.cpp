@@ -9,6 +9,7 @@
 #include <string>
 
 #include "apps/depth_replay.h"
+#include "apps/exit_codes.h"
 #include "core/grid_spec.h"
 #include "core/height_map.h"
 #include "core/point_cloud.h"
@@ -20,42 +21,47 @@ int run_map_depth(const MapDepthOptions& o) {
   auto grid = parse_grid(o.grid);
   if (!grid) {
     spdlog::error("--grid: {}", grid.message());
-    return 2;
+    return kExitUsage;
   }
   if (o.recording.empty() == o.tum.empty()) {
     spdlog::error("map depth: give either --recording DIR or --tum DIR");
-    return 2;
+    return kExitUsage;
   }
   auto source = depth_source(o);
   if (!source) {
     spdlog::error("{}", source.message());
-    return 2;
+    return kExitUsage;
   }
   const CameraCalibration* calibration = &source->calibration;
   const bool tof = source->tof;
   if (!tof && !(calibration->depth_scale > 0)) {
     spdlog::error(
         "map depth: the depth camera's calibration has no depth_scale (counts per metre)");
-    return 2;
+    return kExitUsage;
   }
 
   mapping::MapSettings map_settings;
   map_settings.grid = *grid;
   mapping::RangeSensor range;
-  if (int code = depth_range_sensor(o, *source, range); code != 0) return code;
+  if (int code = depth_range_sensor(o, *source, range); code != kExitOk) return code;
   map_settings.ranges = {std::move(range)};
   map_settings.cumulative = o.cumulative;
   if (o.median < 0 || o.median > 2) {
     spdlog::error("map depth: --median must be 0, 1 or 2");
-    return 2;
+    return kExitUsage;
   }
   map_settings.median_radius = static_cast<std::uint32_t>(o.median);
   map_settings.median_min_known = o.median == 1 ? 5u : (o.median == 2 ? 13u : 0u);
   map_settings.device = o.device;
+  if (auto checked = mapping::checked_settings(map_settings); !checked) {
+    spdlog::error("map depth: {}", checked.message());
+    return kExitUsage;
+  }
+  // Settings checked, what is left to fail is the device.
   auto maps = mapping::create_map_builder("vulkan", map_settings);
   if (!maps) {
     spdlog::error("map depth: {}", maps.message());
-    return 1;
+    return kExitEnvironment;
   }
   mapping::MapBuilder& map_builder = **maps;
   // The output folder first, so an unwritable one fails before any work.
@@ -63,7 +69,7 @@ int run_map_depth(const MapDepthOptions& o) {
   std::filesystem::create_directories(o.out, ec);
   if (ec) {
     spdlog::error("map depth: cannot create {}: {}", o.out, ec.message());
-    return 2;
+    return kExitUsage;
   }
   std::optional<PlyWriter> ply;
   if (o.ply != "-") {
@@ -72,12 +78,13 @@ int run_map_depth(const MapDepthOptions& o) {
     auto writer = PlyWriter::open(path);
     if (!writer) {
       spdlog::error("{}", writer.message());
-      return 2;
+      return kExitUsage;
     }
     ply = std::move(*writer);
   }
   ReplayCount count;
-  if (int code = replay_depth_frames(*source, map_builder, ply ? &*ply : nullptr, count); code != 0)
+  if (int code = replay_depth_frames(*source, map_builder, ply ? &*ply : nullptr, count);
+      code != kExitOk)
     return code;
   const HeightMap& heights = map_builder.outputs().heights;
   std::size_t known = 0;
@@ -85,13 +92,13 @@ int run_map_depth(const MapDepthOptions& o) {
   if (ply) {
     if (auto closed = ply->close(); !closed) {
       spdlog::error("{}", closed.message());
-      return 1;
+      return kExitEnvironment;
     }
   }
   const std::string yaml = (std::filesystem::path(o.out) / "height.yaml").string();
   if (auto ok = write_height_map(yaml, heights); !ok) {
     spdlog::error("{}", ok.message());
-    return 1;
+    return kExitEnvironment;
   }
   (void)write_height_png((std::filesystem::path(o.out) / "height.png").string(), heights, -0.05f,
                          0.6f);
@@ -103,7 +110,8 @@ int run_map_depth(const MapDepthOptions& o) {
       map_builder.label().c_str(), static_cast<unsigned long long>(count.bytes_up), known,
       heights.height.size(), yaml.c_str(),
       ply ? (" and " + std::to_string(ply->count()) + " points as PLY").c_str() : "");
-  return count.merged > 0 ? 0 : 1;
+  // No frame merged: the frames or their poses were bad (every one was skipped, and said why).
+  return count.merged > 0 ? kExitOk : kExitUsage;
 }
 
 }  // namespace stepmap::apps

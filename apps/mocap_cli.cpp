@@ -3,8 +3,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
+#include <string>
 
+#include "apps/exit_codes.h"
 #include "core/mocap.h"
 
 namespace stepmap::apps {
@@ -13,7 +18,7 @@ int run_mocap_info(const std::string& path) {
   auto file = read_mocap(path);
   if (!file) {
     spdlog::error("{}", file.message());
-    return 1;
+    return kExitUsage;
   }
   const MocapTrial& t = file->trial;
   std::printf(
@@ -34,23 +39,31 @@ int run_mocap_info(const std::string& path) {
   }
   std::printf("  %zu marker samples unseen of %zu\n", missing, t.frame_count() * t.marker_count());
   for (const auto& n : file->notes) std::printf("  note: %s\n", n.c_str());
-  return 0;
+  return kExitOk;
 }
 
 int run_mocap_convert(const std::string& in, const std::string& out) {
+  // The output's format from its name, before the input is read.
+  std::string ext = std::filesystem::path(out).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext != ".trc" && ext != ".c3d") {
+    spdlog::error("{}: unknown motion-capture format (expected .trc or .c3d)", out);
+    return kExitUsage;
+  }
   auto file = read_mocap(in);
   if (!file) {
     spdlog::error("{}", file.message());
-    return 1;
+    return kExitUsage;
   }
   for (const auto& n : file->notes) spdlog::warn("{}: {}", in, n);
   if (auto ok = write_mocap(out, file->trial); !ok) {
     spdlog::error("{}", ok.message());
-    return 1;
+    return kExitEnvironment;
   }
   std::printf("wrote %s: %zu frames, %zu markers\n", out.c_str(), file->trial.frame_count(),
               file->trial.marker_count());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "apps/exit_codes.h"
 #include "core/height_map.h"
 #include "core/image_io.h"
 #include "core/occupancy_grid.h"
@@ -17,12 +18,12 @@ namespace stepmap::apps {
 int run_plan(const PlanOptions& o) {
   if (o.map.empty() && o.height.empty()) {
     spdlog::error("plan: give --map (occupancy YAML), --height (height-map YAML), or both");
-    return 2;
+    return kExitUsage;
   }
   auto robot = load_robot(o.robot);
   if (!robot) {
     spdlog::error("{}", robot.message());
-    return 2;
+    return kExitUsage;
   }
   std::optional<OccupancyGrid> occupancy;
   std::optional<HeightMap> heights;
@@ -30,7 +31,7 @@ int run_plan(const PlanOptions& o) {
     auto m = read_occupancy_map(o.map);
     if (!m) {
       spdlog::error("{}", m.message());
-      return 2;
+      return kExitUsage;
     }
     occupancy = std::move(m.value());
   }
@@ -38,7 +39,7 @@ int run_plan(const PlanOptions& o) {
     auto m = read_height_map(o.height);
     if (!m) {
       spdlog::error("{}", m.message());
-      return 2;
+      return kExitUsage;
     }
     heights = std::move(m.value());
   }
@@ -46,13 +47,13 @@ int run_plan(const PlanOptions& o) {
   auto goal = planner::parse_stance(o.goal, robot->stance_width);
   if (!start || !goal) {
     spdlog::error("{}", !start ? "--start: " + start.message() : "--goal: " + goal.message());
-    return 2;
+    return kExitUsage;
   }
   auto terrain =
       planner::Terrain::create(std::move(occupancy), std::move(heights), o.flat_obstacles);
   if (!terrain) {
     spdlog::error("{}", terrain.message());
-    return 2;
+    return kExitUsage;
   }
   planner::PlannerOptions options;
   options.epsilon = o.epsilon;
@@ -63,23 +64,23 @@ int run_plan(const PlanOptions& o) {
   auto p = planner::FootstepPlanner::create(*robot, std::move(terrain.value()), options);
   if (!p) {
     spdlog::error("{}", p.message());
-    return 2;
+    return kExitUsage;
   }
   if (Status s = p->set_goal(*goal); !s) {
     spdlog::error("{}", s.message());
-    return 2;
+    return kExitUsage;
   }
   const planner::PlanResult plan = p->plan(*start);
   if (Status s = planner::write_plan_json(o.out, plan, *robot); !s) {
     spdlog::error("{}", s.message());
-    return 4;
+    return kExitEnvironment;
   }
   if (!o.png.empty()) {
     if (Status s =
             write_png(o.png, planner::draw_plan(p->mutable_terrain(), *robot, plan, p->goal()));
         !s) {
       spdlog::error("{}", s.message());
-      return 4;
+      return kExitEnvironment;
     }
   }
   std::printf(
@@ -89,9 +90,9 @@ int run_plan(const PlanOptions& o) {
       plan.deadline_hit ? ", deadline reached" : "");
   if (plan.status != planner::PlanStatus::Found) {
     spdlog::warn("{}", plan.reason);
-    return plan.status == planner::PlanStatus::Partial ? 0 : 1;
+    return plan.status == planner::PlanStatus::Partial ? kExitOk : kExitNotMet;
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "apps/exit_codes.h"
 #include "apps/overhead.h"
 #include "apps/overhead_loop.h"
 #include "apps/sim_loop.h"
@@ -50,27 +51,27 @@ Result<OverheadRig> set_up(const sim::Scene& scene, const RobotModel& robot,
 }  // namespace
 
 int run_overhead(const RunOverheadOptions& o) {
+  if (o.max_steps == 0 || !(o.epsilon >= 1)) {
+    spdlog::error("--max-steps must be positive and --epsilon at least 1");
+    return kExitUsage;
+  }
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec || !std::ofstream(fs::path(o.out) / "run.json")) {
     spdlog::error("{}: cannot write the output folder", o.out);
-    return 1;
-  }
-  if (o.max_steps == 0 || !(o.epsilon >= 1)) {
-    spdlog::error("--max-steps must be positive and --epsilon at least 1");
-    return 1;
+    return kExitUsage;
   }
   auto loaded = sim::load_scene("overhead");
   auto robot = load_robot("nao");
   if (!loaded || !robot || !loaded->overhead) {
     spdlog::error("the embedded overhead scene or the nao preset is missing");
-    return 1;
+    return kExitEnvironment;
   }
   sim::Scene scene = *loaded;
   auto rig = set_up(scene, *robot, o);
   if (!rig) {
     spdlog::error("{}", rig.message());
-    return 1;
+    return kExitNotMet;
   }
 
   // The loop: obstacles grown by the margin (the map's cells are 2 cm, the localization and the
@@ -95,7 +96,7 @@ int run_overhead(const RunOverheadOptions& o) {
           loop::run_closed_loop(settings, *robot, perception, goal, stepper, observer, *log);
       !ran) {
     spdlog::error("{}", ran.message());
-    return 1;
+    return kExitNotMet;
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -131,7 +132,7 @@ int run_overhead(const RunOverheadOptions& o) {
                         {"wall_s", wall_s}};
   if (Status written = log->write_json((fs::path(o.out) / "run.json").string(), report); !written) {
     spdlog::error("{}", written.message());
-    return 1;
+    return kExitEnvironment;
   }
   std::printf(
       "run overhead (seed %llu): %s after %zu steps, %zu replans (%zu reusing the "
@@ -144,7 +145,7 @@ int run_overhead(const RunOverheadOptions& o) {
       "%.1f mm, %zu collisions; stopped %.3f m from the ball; %.1f s; %s/run.json\n",
       error_mean, error_max, 1000 * t.min_clearance, t.collisions, ball_distance, wall_s,
       o.out.c_str());
-  return t.reached && t.collisions == 0 ? 0 : 2;
+  return t.reached && t.collisions == 0 ? kExitOk : kExitNotMet;
 }
 
 }  // namespace stepmap::apps

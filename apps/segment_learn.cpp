@@ -11,6 +11,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "apps/exit_codes.h"
 #include "core/colour_classes.h"
 #include "core/image_io.h"
 
@@ -19,7 +20,7 @@ namespace stepmap::apps {
 int run_segment_learn(const SegmentLearnOptions& o) {
   if (o.samples.empty()) {
     spdlog::error("segment learn: give at least one --sample IMAGE:MASK:NAME");
-    return 2;
+    return kExitUsage;
   }
   std::map<std::string, std::vector<std::array<std::uint8_t, 3>>> pixels;
   std::vector<std::string> order;
@@ -27,7 +28,7 @@ int run_segment_learn(const SegmentLearnOptions& o) {
     const auto a = spec.find(':'), b = spec.rfind(':');
     if (a == std::string::npos || a == b) {
       spdlog::error("segment learn: --sample '{}' is not IMAGE:MASK:NAME", spec);
-      return 2;
+      return kExitUsage;
     }
     const std::string image_path = spec.substr(0, a), mask_path = spec.substr(a + 1, b - a - 1);
     const std::string name = spec.substr(b + 1);
@@ -35,13 +36,13 @@ int run_segment_learn(const SegmentLearnOptions& o) {
     const cv::Mat mask = cv::imread(mask_path, cv::IMREAD_GRAYSCALE);
     if (!image || mask.empty()) {
       spdlog::error("segment learn: {}", !image ? image.message() : "cannot read " + mask_path);
-      return 2;
+      return kExitUsage;
     }
     if (static_cast<std::uint32_t>(mask.cols) != image->width ||
         static_cast<std::uint32_t>(mask.rows) != image->height) {
       spdlog::error("segment learn: {} is {}x{}, its image {}x{}", mask_path, mask.cols, mask.rows,
                     image->width, image->height);
-      return 2;
+      return kExitUsage;
     }
     if (!pixels.count(name)) order.push_back(name);
     auto& list = pixels[name];
@@ -55,7 +56,7 @@ int run_segment_learn(const SegmentLearnOptions& o) {
   }
   if (order.size() > kMaxColourClasses) {
     spdlog::error("segment learn: {} classes (at most {})", order.size(), kMaxColourClasses);
-    return 2;
+    return kExitUsage;
   }
   LearnOptions learn;
   learn.trim = o.trim;
@@ -65,7 +66,7 @@ int run_segment_learn(const SegmentLearnOptions& o) {
     auto c = learn_colour_class(name, pixels[name], learn);
     if (!c) {
       spdlog::error("segment learn: {}", c.message());
-      return 2;
+      return kExitUsage;
     }
     std::printf("%s: %zu samples, Y %d..%d U %d..%d V %d..%d\n", name.c_str(), pixels[name].size(),
                 c->lo[0], c->hi[0], c->lo[1], c->hi[1], c->lo[2], c->hi[2]);
@@ -73,10 +74,10 @@ int run_segment_learn(const SegmentLearnOptions& o) {
   }
   if (auto ok = write_colour_classes(o.out, classes); !ok) {
     spdlog::error("{}", ok.message());
-    return 1;
+    return kExitEnvironment;
   }
   std::printf("wrote %s\n", o.out.c_str());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

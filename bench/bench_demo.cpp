@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/demo.h"
+#include "apps/exit_codes.h"
 #include "bench/bench_common.h"
 
 namespace stepmap::bench {
@@ -30,7 +31,7 @@ void demo_step(benchmark::State& state, std::string backend) {
   nlohmann::json ms;
   for (auto _ : state) {
     const int code = apps::run_demo(o);
-    if (code != 0 && code != 2) {  // 2: the step limit, as intended
+    if (code != apps::kExitOk && code != apps::kExitNotMet) {  // not met: the step limit
       state.SkipWithError("the demo failed (no Vulkan device?)");
       return;
     }

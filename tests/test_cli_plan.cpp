@@ -111,15 +111,23 @@ TEST(CliPlan, BadInputIsAClearError) {
                 2, "missing.yaml"},
            Case{"plan --map " + corrupt.string() + " --start 0.4,0.4,0 --goal 2,0.4,0", 2,
                 "corrupt.yaml"},
-           Case{"plan" + m + " --start 1.2,0.4,0 --goal 2,0.4,0", 1, "start"},  // on the wall
-           Case{"plan" + m + " --start 0.4,0.4,0 --goal 9,0.4,0", 2, "goal"},   // off the map
-           Case{"plan" + m + " --start 0.4,0.4 --goal 2,0.4,0", 2, "start"},    // no heading
+           // On the wall: the search finds no plan (1, ran but not met), plan.json says why.
+           Case{"plan" + m + " --start 1.2,0.4,0 --goal 2,0.4,0", 1, "start"},
+           Case{"plan" + m + " --start 0.4,0.4,0 --goal 9,0.4,0", 2, "goal"},  // off the map
+           Case{"plan" + m + " --start 0.4,0.4 --goal 2,0.4,0", 2, "start"},   // no heading
            Case{"plan" + m + " --start 0.4,0.4,0 --goal 2,0.4,0 --robot nobody", 2, "nobody"},
+           Case{"plan" + m + " --start 0.4,0.4,0 --goal 2,0.4,0 --deadline-ms -5", 2,
+                "--deadline-ms"},
+           Case{"plan" + m + " --start 0.4,0.4,0 --goal 2,0.4,0 --epsilon 0.5", 2, "--epsilon"},
        }) {
     SCOPED_TRACE(c.args);
-    const auto [code, output] = run_stepmap(c.args);
-    EXPECT_EQ(code, c.code) << output;
-    EXPECT_NE(output.find(c.says), std::string::npos) << output;
+    // The message on standard error (a plan that is not found still reports on standard output).
+    const test::CliRun run = test::run_stepmap_split(c.args);
+    EXPECT_EQ(run.code, c.code) << run.err;
+    EXPECT_NE(run.err.find(c.says), std::string::npos) << run.err;
+    if (c.code == 2) {
+      EXPECT_EQ(run.out, "") << "bad input prints no result";
+    }
   }
 }
 

@@ -194,7 +194,7 @@ TEST(SensorSetupCli, FloorPoseOfTheOverheadCamera) {
   const auto [bad_status, bad_output] =
       run_stepmap("calibrate floor --image " + (dir / "floor0.png").string() + " --calib " +
                   (dir / "missing.yaml").string() + " --out " + (dir / "x.yaml").string());
-  EXPECT_NE(bad_status, 0);
+  EXPECT_EQ(bad_status, 2);  // an unreadable input file
   EXPECT_NE(bad_output.find("missing.yaml"), std::string::npos) << bad_output;
   fs::remove_all(dir);
 }
@@ -223,7 +223,7 @@ TEST(SensorSetupCli, MocapInfoAndConvert) {
   }
   fs::remove(out);
   std::tie(status, output) = run_stepmap("mocap info /nonexistent.c3d");
-  EXPECT_NE(status, 0);
+  EXPECT_EQ(status, 2);  // an unreadable input file
   EXPECT_NE(output.find("cannot open"), std::string::npos) << output;
 }
 

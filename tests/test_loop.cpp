@@ -154,7 +154,7 @@ TEST(DemoTof, ShortRunMapsWithTheCalibratedTof) {
   std::printf("%s", output.c_str());
   if (output.find("no Vulkan") != std::string::npos && !std::getenv("STEPMAP_REQUIRE_VULKAN"))
     GTEST_SKIP() << "no Vulkan device";
-  ASSERT_TRUE(code == 0 || code == 2) << output;  // 2: the step limit, as intended
+  ASSERT_TRUE(code == 0 || code == 1) << output;  // 1 (goal not met): the step limit, as intended
   std::ifstream in(dir / "footsteps.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["steps"].get<int>(), 12);
@@ -178,7 +178,7 @@ TEST(DemoBadInput, RefusedBeforeAnyWork) {
         std::string("demo --out /proc/stepmap-demo"), std::string("demo --backend cuda"),
         std::string("demo --range-sensor lidar"), "demo --scene " + scene.string()}) {
     const auto [c, o] = test::run_stepmap(args);
-    EXPECT_EQ(c, 2) << args << ": " << o;
+    EXPECT_EQ(c, 2) << args << ": " << o;  // usage or bad input
     EXPECT_FALSE(o.empty()) << args;
   }
   fs::remove(scene);

@@ -296,7 +296,7 @@ TEST(MapCamera, BadInputIsReportedAndSkipped) {
   EXPECT_EQ(status, 2);
   EXPECT_NE(output.find("--time-offset-range"), std::string::npos) << output;
   std::tie(status, output) = run_stepmap(with_classes + " --time-offset auto");
-  EXPECT_EQ(status, 1);
+  EXPECT_EQ(status, 1);  // ran, but the estimate was not found
   EXPECT_NE(output.find("--time-offset auto: "), std::string::npos) << output;
   EXPECT_EQ(output.find("frames mapped"), std::string::npos) << output;
   // Frame 2 at the wrong size, frame 3 cut short.
@@ -326,7 +326,7 @@ TEST(MapCamera, BadInputIsReportedAndSkipped) {
   bodies.replace(t, end - t + 1, "translation: [0, 0, -3]");
   std::ofstream(rec / "bodies.yaml") << bodies;
   std::tie(status, output) = run_stepmap(base + " --classes " + (dir / "classes.yaml").string());
-  EXPECT_EQ(status, 1) << output;
+  EXPECT_EQ(status, 2) << output;  // bad input: every frame skipped, and said why
   EXPECT_NE(output.find("not above the floor"), std::string::npos) << output;
   EXPECT_NE(output.find("no frame could be mapped"), std::string::npos) << output;
   fs::remove_all(dir);

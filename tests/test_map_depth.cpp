@@ -166,7 +166,7 @@ TEST(MapDepth, SimulatedLabAgainstTruth) {
   std::tie(status, output) =
       run_stepmap("map depth --recording " + dir.string() + " --sensor tof --offset 100 --out " +
                   (dir / "nothing").string());
-  EXPECT_NE(status, 0);
+  EXPECT_EQ(status, 2) << output;  // bad input: every frame skipped, and said why
   EXPECT_NE(output.find("skipped"), std::string::npos) << output;
   fs::remove_all(dir);
 }

@@ -376,12 +376,12 @@ TEST(OverheadCli, LocalizesTheFeetOfARecording) {
   const std::string image = (dir / "overhead" / (*frames)[0].files[0]).string();
   const auto [c1, o1] = test::run_stepmap("localize overhead --image " + image + " --calib " +
                                           (dir / "no_floor.yaml").string());
-  EXPECT_NE(c1, 0);
+  EXPECT_EQ(c1, 2) << o1;  // bad input
   EXPECT_NE(o1.find("floor pose"), std::string::npos) << o1;
   const auto [c2, o2] =
       test::run_stepmap("localize overhead --image " + (dir / "nope.png").string() + " --calib " +
                         (dir / "overhead.yaml").string());
-  EXPECT_NE(c2, 0);
+  EXPECT_EQ(c2, 2) << o2;  // an unreadable input file
   EXPECT_NE(o2.find("nope.png"), std::string::npos) << o2;
   fs::remove_all(dir);
 }
@@ -421,7 +421,7 @@ TEST(RunOverhead, ReachesTheMovedBallAroundTheMovedBox) {
   EXPECT_TRUE(fs::exists(dir / "step_000.png"));
   // An unwritable output folder: a clear error before any work.
   const auto [c2, o2] = test::run_stepmap("run overhead --out /proc/stepmap-nope");
-  EXPECT_NE(c2, 0);
+  EXPECT_EQ(c2, 2) << o2;  // an unwritable output folder, found before any work
   EXPECT_NE(o2.find("cannot write"), std::string::npos) << o2;
   fs::remove_all(dir);
 }
@@ -437,7 +437,7 @@ TEST(RunOverheadBudget, TwoRunsAreTheSame) {
     const auto [code, output] = test::run_stepmap(
         "run overhead --seed 1 --max-steps 6 --true-calibration --expansions 20000 --out " +
         dir.string());
-    ASSERT_TRUE(code == 0 || code == 2) << output;  // 2: the ball not reached in 6 steps
+    ASSERT_TRUE(code == 0 || code == 1) << output;  // 1: the ball not reached in 6 steps
     std::ifstream in(dir / "run.json");
     const nlohmann::json j = nlohmann::json::parse(in);
     ASSERT_EQ(j["steps"].get<int>(), 6);

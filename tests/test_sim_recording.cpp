@@ -105,7 +105,7 @@ TEST(SimRecording, DeterministicAndConsistentWithItsTruth) {
 
   const auto [bad_status, bad_output] = run_stepmap(
       "sim --scene nowhere --out " + (fs::temp_directory_path() / "stepmap_sim_bad").string());
-  EXPECT_NE(bad_status, 0);
+  EXPECT_EQ(bad_status, 2);  // an unknown scene
   EXPECT_NE(bad_output.find("nowhere"), std::string::npos) << bad_output;
 }
 
