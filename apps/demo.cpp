@@ -22,11 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Camera obstacles grow by this for the planner: the map's cells, the stance's error, and the
-// room a moving obstacle covers while the foot swings. When it boxes the robot in (an obstacle
-// seen late, or set down next to the robot), the robot steps out on a half and a quarter of it.
-constexpr double kObstacleMargin = 0.12;
-
 }  // namespace
 
 int run_demo(const DemoOptions& o) {
@@ -109,14 +104,7 @@ int run_demo(const DemoOptions& o) {
   sim::ScriptedWalk walk =
       sim::ScriptedWalk::standing(*robot, sim::walk_parameters_for(*robot), scene.robot_start_x,
                                   scene.robot_start_y, scene.robot_start_yaw);
-  loop::LoopSettings settings;
-  settings.max_steps = o.steps;
-  settings.step_cycle_s = robot->step_cycle_s;
-  settings.planner = loop::replanning_options(*robot, o.epsilon, o.expansions);
-  settings.view.unknown_is_free = true;
-  settings.view.tall_m = robot->max_step_up;
-  settings.view.margins = {kObstacleMargin, kObstacleMargin / 2, kObstacleMargin / 4};
-  settings.view.flat_obstacles = true;
+  const loop::LoopSettings settings = demo_loop_settings(*robot, o.steps, o.epsilon, o.expansions);
   DemoPerception perception(scene, walk, *robot, rig, map_builder,
                             DemoSensing{o.seed, o.video, o.keep_frames, o.out});
   MocapGoal goal(*robot);

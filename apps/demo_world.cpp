@@ -73,6 +73,23 @@ Result<std::vector<float>> calibrate_tof_offsets(const CameraModel& tof,
 
 }  // namespace
 
+loop::LoopSettings demo_loop_settings(const RobotModel& robot, std::uint32_t max_steps,
+                                      double epsilon, std::size_t expansions) {
+  // Camera obstacles grow by this for the planner: the map's cells, the stance's error, and the
+  // room a moving obstacle covers while the foot swings. When it boxes the robot in (an obstacle
+  // seen late, or set down next to the robot), the robot steps out on a half and a quarter of it.
+  constexpr double kObstacleMargin = 0.12;
+  loop::LoopSettings settings;
+  settings.max_steps = max_steps;
+  settings.step_cycle_s = robot.step_cycle_s;
+  settings.planner = loop::replanning_options(robot, epsilon, expansions);
+  settings.view.unknown_is_free = true;
+  settings.view.tall_m = robot.max_step_up;
+  settings.view.margins = {kObstacleMargin, kObstacleMargin / 2, kObstacleMargin / 4};
+  settings.view.flat_obstacles = true;
+  return settings;
+}
+
 DemoRig make_demo_rig(const RobotModel& robot, bool tof, std::uint64_t seed) {
   DemoRig rig;
   const double head_scale = robot.chain.head_size.x() / 0.18;

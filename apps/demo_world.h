@@ -49,6 +49,12 @@ Result<std::vector<ColourClass>> learn_classes(const sim::Scene& scene,
 Result<mapping::MapSettings> demo_map_settings(const DemoRig& rig, const GridSpec& grid,
                                                std::vector<ColourClass> classes);
 
+// The loop as the demo runs it: the robot's step cycle, the replanning options, and the view of
+// the maps (unseen floor open, what the robot cannot step onto an obstacle, the camera's flat
+// obstacles grown by a margin that halves twice when it boxes the robot in).
+loop::LoopSettings demo_loop_settings(const RobotModel& robot, std::uint32_t max_steps,
+                                      double epsilon, std::size_t expansions);
+
 // Where the demo's time per step goes [s, summed].
 struct StageTimes {
   double render = 0, localize = 0, device = 0;

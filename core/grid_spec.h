@@ -34,6 +34,37 @@ struct GridSpec {
   bool operator==(const GridSpec&) const = default;  // the same cells, exactly
 };
 
+// A box of cells, inclusive on both ends; empty when i0 > i1 or j0 > j1. What changed in a map
+// between two frames, handed on so that whoever keeps a copy redoes only that.
+struct CellBox {
+  std::uint32_t i0 = 1, j0 = 1, i1 = 0, j1 = 0;
+
+  static CellBox all(const GridSpec& g) { return {0, 0, g.width - 1, g.height - 1}; }
+  bool empty() const { return i0 > i1 || j0 > j1; }
+  void add(std::uint32_t i, std::uint32_t j) {
+    if (empty()) {
+      *this = {i, j, i, j};
+      return;
+    }
+    i0 = i < i0 ? i : i0;
+    j0 = j < j0 ? j : j0;
+    i1 = i > i1 ? i : i1;
+    j1 = j > j1 ? j : j1;
+  }
+  void add(const CellBox& b) {
+    if (b.empty()) return;
+    add(b.i0, b.j0);
+    add(b.i1, b.j1);
+  }
+  // Grown by r cells on every side, clipped to the grid; empty stays empty.
+  CellBox grown(std::uint32_t r, const GridSpec& g) const {
+    if (empty()) return *this;
+    return {i0 > r ? i0 - r : 0, j0 > r ? j0 - r : 0, g.width - 1 - i1 > r ? i1 + r : g.width - 1,
+            g.height - 1 - j1 > r ? j1 + r : g.height - 1};
+  }
+  bool operator==(const CellBox&) const = default;
+};
+
 // Largest grid any kernel accepts on a side: keeps cell indices and group counts well inside
 // 32-bit arithmetic and the 65535 workgroups-per-dimension minimum of Vulkan.
 inline constexpr std::uint32_t kMaxGridSide = 16384;

@@ -16,13 +16,14 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// The planner on this frame's view: made on the first frame, then given the view.
+// The planner on the view at one margin: made on the first frame, then given the cells that
+// changed.
 Status give_planner_the_view(const LoopSettings& settings, const RobotModel& robot,
-                             const OccupancyGrid& occupancy, const HeightMap& heights,
-                             bool with_heights, std::optional<planner::FootstepPlanner>& planner) {
-  if (planner) return planner->update_maps(&occupancy, with_heights ? &heights : nullptr);
+                             const PlannerView::Taken& view,
+                             std::optional<planner::FootstepPlanner>& planner) {
+  if (planner) return planner->update_maps(view.occupancy, view.heights, view.changed);
   auto terrain = planner::Terrain::create(
-      occupancy, with_heights ? std::optional<HeightMap>(heights) : std::nullopt,
+      *view.occupancy, view.heights ? std::optional<HeightMap>(*view.heights) : std::nullopt,
       settings.view.flat_obstacles);
   if (!terrain) return terrain.error();
   auto created = planner::FootstepPlanner::create(robot, std::move(*terrain), settings.planner);
@@ -86,7 +87,8 @@ class LoopRun {
         stepper_(stepper),
         observer_(observer),
         log_(log),
-        totals_(log.totals) {}
+        totals_(log.totals),
+        view_(settings.view, robot, settings.planner) {}
 
   // Stance change k; `done` when the run ends with it.
   Status cycle(std::uint32_t k, bool& done);
@@ -101,13 +103,10 @@ class LoopRun {
     log_.entries.push_back(std::move(entry));
     now_ += settings_.step_cycle_s;
   }
-  Status view_at(const Percept& percept, double margin) {
-    const Soles soles{{percept.stance.left, percept.stance.right}, percept.sole_z};
-    return make_planner_view(settings_.view, robot_, settings_.planner, *percept.occupancy,
-                             percept.heights, soles, margin, view_occupancy_, view_heights_);
-  }
-  const HeightMap* view_heights(const Percept& percept) const {
-    return percept.heights ? &view_heights_ : nullptr;
+  // The view at margin m handed to the planner.
+  Status view_at(std::size_t m) {
+    view_taken_ = view_.take(m);
+    return give_planner_the_view(settings_, robot_, view_taken_, planner_);
   }
   // The plan from the stance: replanned from the plan being followed, or planned; when none is
   // found, planned again on each smaller margin in turn.
@@ -125,8 +124,8 @@ class LoopRun {
   LoopTotals& totals_;
   std::optional<planner::FootstepPlanner> planner_;
   std::optional<planner::PlanResult> previous_;
-  OccupancyGrid view_occupancy_;
-  HeightMap view_heights_;
+  PlannerView view_;
+  PlannerView::Taken view_taken_;
   double now_ = 0;
 };
 
@@ -145,11 +144,11 @@ Status LoopRun::cycle(std::uint32_t k, bool& done) {
   if (!percept->occupancy) return make_error("perception gave no occupancy grid");
   ++totals_.frames;
   const auto decide0 = Clock::now();
-  STEPMAP_TRY(view_at(*percept, settings_.view.margins.front()));
-  STEPMAP_TRY(give_planner_the_view(settings_, robot_, view_occupancy_, view_heights_,
-                                    percept->heights != nullptr, planner_));
+  const Soles soles{{percept->stance.left, percept->stance.right}, percept->sole_z};
+  STEPMAP_TRY(view_.update(*percept->occupancy, percept->heights, soles));
+  STEPMAP_TRY(view_at(0));
   const GoalPolicy::Decision goal =
-      goal_.update(tick(k, &entry), *percept, view_occupancy_, *planner_);
+      goal_.update(tick(k, &entry), *percept, *view_taken_.occupancy, *planner_);
   if (goal.drop_plan) previous_.reset();
   if (!goal.have_goal) {
     totals_.decide_s += seconds_since(decide0);
@@ -182,7 +181,9 @@ Status LoopRun::cycle(std::uint32_t k, bool& done) {
     return ok_status();
   }
   if (plan->steps.empty()) {
-    observer_.no_plan(tick(k, &entry), *percept, plan->reason, view_occupancy_, view_heights_,
+    static const HeightMap kNoHeights;
+    observer_.no_plan(tick(k, &entry), *percept, plan->reason, *view_taken_.occupancy,
+                      view_taken_.heights ? *view_taken_.heights : kNoHeights,
                       totals_.no_plan == 0);
     ++totals_.no_plan;
     previous_.reset();
@@ -205,8 +206,7 @@ Result<planner::PlanResult> LoopRun::plan_from(const Percept& percept, nlohmann:
   // Boxed in by the margins: step out on smaller ones. The first margin is back next cycle.
   for (std::size_t m = 1; m < settings_.view.margins.size(); ++m) {
     if (!plan.steps.empty() || plan.status == planner::PlanStatus::Found) break;
-    STEPMAP_TRY(view_at(percept, settings_.view.margins[m]));
-    if (!planner_->update_maps(&view_occupancy_, view_heights(percept))) break;
+    if (!view_at(m)) break;
     plan = planner_->plan(stance);
     entry["margin_m"] = settings_.view.margins[m];
     ++totals_.relaxed;

@@ -2,10 +2,15 @@
 // The planner's view of the maps: the policy that turns what the sensors mapped into the terrain
 // a footstep planner plans on. What no sensor has seen is open floor or wall, as the robot's set-up
 // says; what is too tall to step onto is an obstacle; obstacles grow by a margin; and where the
-// robot stands is floor it stands on. The maps it reads are never changed; the view is its own
-// copy, remade whole for each frame and each margin.
+// robot stands is floor it stands on. The maps it reads are never changed.
+//
+// make_planner_view makes the view whole, from the maps alone. PlannerView keeps one view per
+// margin across frames and redoes only the cells a frame changed (the changed maps' cells grown by
+// the margin, and the soles' cells before and after), and tells the planner that box, so neither
+// a frame nor a step onto a smaller margin redoes the whole grid. Both give the same cells.
 #include <array>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "base/result.h"
@@ -53,5 +58,51 @@ Status make_planner_view(const PlannerViewSettings& settings, const RobotModel& 
                          const planner::PlannerOptions& options, const OccupancyGrid& occupancy,
                          const HeightMap* heights, const Soles& soles, double margin,
                          OccupancyGrid& view_occupancy, HeightMap& view_heights);
+
+// The view, kept across frames: update() with each frame's maps and soles, then take() the view
+// at a margin with the box of cells in which it may differ from the view take() last gave. Its
+// cells are those make_planner_view gives for the same maps, soles and margin.
+class PlannerView {
+ public:
+  PlannerView(PlannerViewSettings settings, RobotModel robot, planner::PlannerOptions options);
+
+  // This frame's maps (`heights` may be null, and is for every frame if for the first) and soles.
+  // An error, with the view as it was, when the height map is not on the occupancy grid's grid or
+  // the maps are not those of the first frame (another grid, a height map come or gone).
+  Status update(const OccupancyGrid& occupancy, const HeightMap* heights, const Soles& soles);
+
+  struct Taken {
+    const OccupancyGrid* occupancy = nullptr;
+    const HeightMap* heights = nullptr;  // null without a height map
+    // No cell outside it differs from the view take() gave last: the whole grid on the first
+    // take and whenever the margin is not the last one's.
+    CellBox changed;
+  };
+  // The view at settings.margins[m], brought up to date. Valid until the next update() or take().
+  Taken take(std::size_t m);
+
+  const PlannerViewSettings& settings() const { return settings_; }
+
+ private:
+  struct Layer {
+    OccupancyGrid occupancy;
+    HeightMap heights;
+    CellBox stale;  // cells whose view is not this frame's
+    bool made = false;
+  };
+  void redo(Layer& layer, double margin, const CellBox& box) const;
+  CellBox sole_cells(const Soles& soles) const;
+
+  PlannerViewSettings settings_;
+  RobotModel robot_;
+  planner::PlannerOptions options_;
+  bool started_ = false, with_heights_ = false;
+  OccupancyGrid occupancy_;  // the maps as last given
+  HeightMap heights_;
+  Soles soles_{};
+  CellBox soles_box_;
+  std::vector<Layer> layers_;  // per margin
+  std::optional<std::size_t> last_taken_;
+};
 
 }  // namespace stepmap::loop

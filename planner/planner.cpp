@@ -223,7 +223,8 @@ void FootstepPlanner::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::u
   upkeep_s_ = clock_() - t0;
 }
 
-Status FootstepPlanner::update_maps(const OccupancyGrid* occupancy, const HeightMap* heights) {
+Status FootstepPlanner::update_maps(const OccupancyGrid* occupancy, const HeightMap* heights,
+                                    std::optional<CellBox> within) {
   OccupancyGrid* occ = terrain_.mutable_occupancy();
   HeightMap* hm = terrain_.mutable_heights();
   if ((occupancy != nullptr) != (occ != nullptr) || (heights != nullptr) != (hm != nullptr))
@@ -231,9 +232,13 @@ Status FootstepPlanner::update_maps(const OccupancyGrid* occupancy, const Height
   if ((occupancy && !(occupancy->grid == occ->grid)) || (heights && !(heights->grid == hm->grid)))
     return make_error("planner: update_maps needs maps on the planner's grids");
   const GridSpec& g = terrain_.primary_grid();
+  const CellBox box = within ? *within : CellBox::all(g);
+  if (box.empty()) return ok_status();
+  if (box.i1 >= g.width || box.j1 >= g.height)
+    return make_error("planner: update_maps was given a box past the grid");
   std::uint32_t i0 = g.width, j0 = g.height, i1 = 0, j1 = 0;
-  for (std::uint32_t j = 0; j < g.height; ++j) {
-    for (std::uint32_t i = 0; i < g.width; ++i) {
+  for (std::uint32_t j = box.j0; j <= box.j1; ++j) {
+    for (std::uint32_t i = box.i0; i <= box.i1; ++i) {
       const std::size_t c = g.index(i, j);
       bool changed = false;
       if (occupancy && occ->cells[c] != occupancy->cells[c]) {

@@ -11,6 +11,7 @@
 // stance instead, which makes the search exact over stances at a large cost in states.
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -131,8 +132,11 @@ class FootstepPlanner {
   void terrain_changed(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1, std::uint32_t j1);
   // A new frame of the maps the planner was created with (null: a map it does not have): the
   // cells that differ are copied into the terrain and their bounding box reported as above.
+  // `within`: the caller knows that no cell outside this box changed, and only it is compared.
   // An error, with the terrain untouched, when a map is missing or its grid differs.
-  Status update_maps(const OccupancyGrid* occupancy, const HeightMap* heights);
+  Status update_maps(const OccupancyGrid* occupancy, const HeightMap* heights,
+                     std::optional<CellBox> within = std::nullopt);
+  const Terrain& terrain() const { return terrain_; }
 
   // Whether stepping from `from` with its non-support foot to `to` is valid; its cost.
   bool step_valid(const Stance& from, const Footstep& to, double* cost = nullptr) const;

@@ -115,3 +115,6 @@ stepmap_test(test_closed_loop test_closed_loop.cpp)
 target_link_libraries(test_closed_loop PRIVATE stepmap_loop)
 stepmap_test(test_weighted_astar test_weighted_astar.cpp)
 target_link_libraries(test_weighted_astar PRIVATE stepmap_planner)
+# The demo's own wiring (apps/), run in-process.
+stepmap_test(test_demo_view test_demo_view.cpp)
+target_link_libraries(test_demo_view PRIVATE stepmap_app)

@@ -3,7 +3,9 @@
 // planner's view of the maps.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -11,6 +13,7 @@
 #include "core/grid_spec.h"
 #include "loop/closed_loop.h"
 #include "loop/planner_view.h"
+#include "prng.h"
 
 namespace stepmap {
 namespace {
@@ -304,6 +307,145 @@ TEST(PlannerView, UnseenTallAndTheRobotsOwnSoles) {
                                        view, view_heights)
                    .ok());
   EXPECT_EQ(view.cells, before.cells);
+}
+
+// The cells of two terrains, every layer the planner reads, bit for bit.
+void expect_same_terrain(const planner::Terrain& a, const planner::Terrain& b, int frame) {
+  ASSERT_TRUE(a.occupancy() && b.occupancy());
+  EXPECT_EQ(a.occupancy()->cells, b.occupancy()->cells) << "frame " << frame;
+  ASSERT_EQ(a.heights() != nullptr, b.heights() != nullptr);
+  if (a.heights()) {
+    EXPECT_EQ(0, std::memcmp(a.heights()->height.data(), b.heights()->height.data(),
+                             a.heights()->height.size() * sizeof(float)))
+        << "frame " << frame;
+  }
+  const GridSpec& g = a.primary_grid();
+  std::size_t standable = 0, obstacle = 0;
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      standable += a.standable_cell(i, j) != b.standable_cell(i, j);
+      obstacle += std::bit_cast<std::uint64_t>(a.obstacle_height_cell(i, j)) !=
+                  std::bit_cast<std::uint64_t>(b.obstacle_height_cell(i, j));
+    }
+  }
+  EXPECT_EQ(standable, 0u) << "frame " << frame;
+  EXPECT_EQ(obstacle, 0u) << "frame " << frame;
+}
+
+// The kept view, redone only where each frame changed the maps or the soles moved, and the
+// planner's terrain fed only those boxes, equal the view made whole and the terrain made from it,
+// over frames that add, move and remove obstacles, see unseen floor, lose heights and step, with
+// the margins taken in changing orders.
+void kept_view_equals_the_view_made_whole(bool with_heights, bool unknown_is_free) {
+  const RobotModel robot = nao();
+  const planner::PlannerOptions options = loop::replanning_options(robot, 2.0, 500);
+  auto grid = grid_from_extent(-0.6, -0.6, 1.2, 1.2, 0.02);
+  ASSERT_TRUE(grid.ok());
+  OccupancyGrid occupancy = OccupancyGrid::filled(*grid, kOccUnknown);
+  HeightMap heights = HeightMap::filled(*grid, std::nanf(""));
+  loop::PlannerViewSettings settings;
+  settings.unknown_is_free = unknown_is_free;
+  settings.tall_m = robot.max_step_up;
+  settings.margins = {0.06, 0.03, 0.0};
+  settings.flat_obstacles = true;
+  loop::PlannerView view(settings, robot, options);
+  std::optional<planner::FootstepPlanner> planner;
+  std::optional<loop::PlannerView::Taken> last;
+  test::Prng rng(7);
+  planner::Stance stance = planner::stance_at(-0.3, 0, 0, planner::Foot::Left, robot.stance_width);
+  for (int frame = 0; frame < 60; ++frame) {
+    // The sensors see a patch of floor, with a box in it now and then, or lose a patch's heights.
+    const std::uint32_t pi = rng.below(grid->width - 8), pj = rng.below(grid->height - 8);
+    const std::uint32_t kind = rng.below(4);
+    for (std::uint32_t j = pj; j < pj + 8; ++j) {
+      for (std::uint32_t i = pi; i < pi + 8; ++i) {
+        const std::size_t c = grid->index(i, j);
+        const bool box = kind == 0 && i > pi + 2 && j > pj + 2 && i < pi + 6 && j < pj + 6;
+        occupancy.cells[c] = box ? kOccOccupied : kOccFree;
+        heights.height[c] = kind == 1 ? std::nanf("") : box ? 0.3f : 0.01f * rng.below(3);
+      }
+    }
+    if (rng.below(3) == 0) {  // a step: the soles move
+      stance = planner::stance_at(-0.3 + 0.02 * frame, 0.01 * rng.below(5), 0.05 * rng.below(3),
+                                  planner::Foot::Left, robot.stance_width);
+    }
+    const loop::Soles soles{{stance.left, stance.right}, {0.002, 0.004}};
+    const HeightMap* h = with_heights ? &heights : nullptr;
+    ASSERT_TRUE(view.update(occupancy, h, soles).ok());
+    std::vector<std::size_t> margins{0};
+    if (frame % 4 == 1) margins = {0, 1, 2};
+    if (frame % 7 == 3) margins = {2, 0};
+    for (std::size_t m : margins) {
+      const loop::PlannerView::Taken taken = view.take(m);
+      OccupancyGrid whole;
+      HeightMap whole_heights;
+      ASSERT_TRUE(loop::make_planner_view(settings, robot, options, occupancy, h, soles,
+                                          settings.margins[m], whole, whole_heights)
+                      .ok());
+      ASSERT_EQ(taken.occupancy->cells, whole.cells) << "frame " << frame << " margin " << m;
+      ASSERT_EQ(taken.heights != nullptr, with_heights);
+      if (with_heights) {
+        ASSERT_EQ(0, std::memcmp(taken.heights->height.data(), whole_heights.height.data(),
+                                 whole_heights.height.size() * sizeof(float)))
+            << "frame " << frame << " margin " << m;
+      }
+      // Nothing changed outside the box since the view last taken.
+      if (last) {
+        for (std::uint32_t j = 0; j < grid->height; ++j) {
+          for (std::uint32_t i = 0; i < grid->width; ++i) {
+            const bool inside = !taken.changed.empty() && i >= taken.changed.i0 &&
+                                i <= taken.changed.i1 && j >= taken.changed.j0 &&
+                                j <= taken.changed.j1;
+            if (inside) continue;
+            ASSERT_EQ(taken.occupancy->cells[grid->index(i, j)],
+                      last->occupancy->cells[grid->index(i, j)]);
+          }
+        }
+      }
+      last = loop::PlannerView::Taken{taken.occupancy, taken.heights, taken.changed};
+      // The planner's terrain, fed the boxes, against one made from the whole view.
+      auto rebuilt = planner::Terrain::create(
+          whole, with_heights ? std::optional<HeightMap>(whole_heights) : std::nullopt, true);
+      ASSERT_TRUE(rebuilt.ok());
+      if (!planner) {
+        auto made = planner::FootstepPlanner::create(robot, std::move(*rebuilt), options);
+        ASSERT_TRUE(made.ok()) << made.message();
+        planner.emplace(std::move(*made));
+        continue;
+      }
+      ASSERT_TRUE(planner->update_maps(taken.occupancy, taken.heights, taken.changed).ok());
+      expect_same_terrain(planner->terrain(), *rebuilt, frame);
+    }
+  }
+}
+
+TEST(PlannerView, KeptViewAndTerrainFedByChangedBoxesEqualThemMadeWhole) {
+  kept_view_equals_the_view_made_whole(true, true);
+  kept_view_equals_the_view_made_whole(true, false);
+  kept_view_equals_the_view_made_whole(false, true);
+}
+
+TEST(PlannerView, RefusesMapsOnAnotherGridAndKeepsItsView) {
+  const RobotModel robot = nao();
+  const planner::PlannerOptions options = loop::replanning_options(robot, 2.0);
+  auto grid = grid_from_extent(-0.5, -0.5, 1.0, 1.0, 0.02);
+  auto other = grid_from_extent(-0.5, -0.5, 1.0, 1.0, 0.04);
+  ASSERT_TRUE(grid.ok() && other.ok());
+  const planner::Stance s = planner::stance_at(0, 0, 0, planner::Foot::Left, robot.stance_width);
+  const loop::Soles soles{{s.left, s.right}, {0, 0}};
+  loop::PlannerView view({}, robot, options);
+  OccupancyGrid occupancy = OccupancyGrid::filled(*grid, kOccFree);
+  occupancy.cells[grid->index(5, 5)] = kOccOccupied;
+  ASSERT_TRUE(view.update(occupancy, nullptr, soles).ok());
+  const std::vector<std::int8_t> before = view.take(0).occupancy->cells;
+  const HeightMap coarse = HeightMap::filled(*other, 0.0f);
+  EXPECT_FALSE(view.update(occupancy, &coarse, soles).ok());  // heights on another grid
+  const HeightMap fine = HeightMap::filled(*grid, 0.0f);
+  EXPECT_FALSE(view.update(occupancy, &fine, soles).ok());  // a height map come late
+  EXPECT_FALSE(view.update(OccupancyGrid::filled(*other, kOccFree), nullptr, soles).ok());
+  const loop::PlannerView::Taken kept = view.take(0);
+  EXPECT_EQ(kept.occupancy->cells, before);
+  EXPECT_TRUE(kept.changed.empty());
 }
 
 // A goal policy that moves the goal mid-run and drops the plan: the loop replans from scratch
