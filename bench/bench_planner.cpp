@@ -9,6 +9,7 @@
 
 #include "core/occupancy_grid.h"
 #include "core/robot_model.h"
+#include "planner/free_space_cost.h"
 #include "planner/planner.h"
 #include "tests/planner_maps.h"
 

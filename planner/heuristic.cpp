@@ -1,6 +1,6 @@
 // The heuristic: the distance field, the free-space table and the heading field composed into a
 // proven lower bound, with their settling and reseeding.
-#include "planner/planner.h"
+#include "planner/planner_core.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,8 +12,7 @@ namespace stepmap::planner {
 
 using namespace lattice;
 
-double FootstepPlanner::steps_to_pose_lower_bound(double distance, double turn,
-                                                  bool same_foot) const {
+double PlannerCore::steps_to_pose_lower_bound(double distance, double turn, bool same_foot) const {
   // Each step moves the last-placed foot's heading by at most max_turn_. To a pose of the same
   // foot: two steps move that foot at most reach2_, and any move at all takes two. To a pose of
   // the other foot: at least one step, the first placing it within reach_. Rounding the counts up
@@ -30,7 +29,7 @@ double FootstepPlanner::steps_to_pose_lower_bound(double distance, double turn,
   return options_.step_cost * n;
 }
 
-void FootstepPlanner::settle_heuristic(const Stance& s) {
+void PlannerCore::settle_heuristic(const Stance& s) {
   if (!has_goal_) return;  // no field yet
   const double t0 = clock_();
   field_.settle_around(s.left.x, s.left.y);
@@ -42,7 +41,7 @@ void FootstepPlanner::settle_heuristic(const Stance& s) {
   upkeep_s_ += clock_() - t0;
 }
 
-void FootstepPlanner::settle_heuristic_fully() {
+void PlannerCore::settle_heuristic_fully() {
   if (!has_goal_) return;
   field_.settle(kInf);
   if (options_.heading_heuristic) {
@@ -51,7 +50,7 @@ void FootstepPlanner::settle_heuristic_fully() {
   }
 }
 
-std::uint32_t FootstepPlanner::heading_state(Foot placed_last, std::uint64_t key) const {
+std::uint32_t PlannerCore::heading_state(Foot placed_last, std::uint64_t key) const {
   const long i = key_i(key) - heading_i0_, j = key_j(key) - heading_j0_;
   const long m = heading_m_;
   if (heading_.empty() || i < 0 || j < 0 || i >= long(heading_.blocks_x()) * m ||
@@ -62,13 +61,13 @@ std::uint32_t FootstepPlanner::heading_state(Foot placed_last, std::uint64_t key
                             static_cast<std::uint32_t>((key >> 48) & 0x7FFF));
 }
 
-double FootstepPlanner::heading_value(Foot placed_last, std::uint64_t key) const {
+double PlannerCore::heading_value(Foot placed_last, std::uint64_t key) const {
   const std::uint32_t st = heading_state(placed_last, key);
   return st == std::numeric_limits<std::uint32_t>::max() ? -1.0 : heading_.value(st);
 }
 
-std::vector<HeadingField::Range> FootstepPlanner::heading_block_ranges(long m, std::uint32_t bx,
-                                                                       std::uint32_t by) {
+std::vector<HeadingField::Range> PlannerCore::heading_block_ranges(long m, std::uint32_t bx,
+                                                                   std::uint32_t by) {
   const GridSpec& g = terrain_.primary_grid();
   const double q = options_.lattice_xy;
   // A state's sole centre stands on a standable cell: per block, the range of the distance
@@ -116,8 +115,7 @@ std::vector<HeadingField::Range> FootstepPlanner::heading_block_ranges(long m, s
   return ranges;
 }
 
-std::vector<std::vector<HeadingMove>> FootstepPlanner::heading_moves(long m,
-                                                                     double& min_cost) const {
+std::vector<std::vector<HeadingMove>> PlannerCore::heading_moves(long m, double& min_cost) const {
   const std::uint32_t bins = options_.heading_bins;
   const double q = options_.lattice_xy;
   // The field's headings are (foot placed last, bin): support * bins + b. Keeping the foot makes
@@ -171,7 +169,7 @@ std::vector<std::vector<HeadingMove>> FootstepPlanner::heading_moves(long m,
   return moves;
 }
 
-void FootstepPlanner::reseed_heading() {
+void PlannerCore::reseed_heading() {
   if (!heading_stale_ || !has_goal_) return;
   const GridSpec& g = terrain_.primary_grid();
   const std::uint32_t bins = options_.heading_bins;
@@ -231,7 +229,7 @@ void FootstepPlanner::reseed_heading() {
   heading_stale_ = false;
 }
 
-double FootstepPlanner::h(const Stance& s) const {
+double PlannerCore::h(const Stance& s) const {
   const FootPose& foot = s.foot(s.support);
   if (on_lattice(foot)) return h_lattice(s, lattice_key(foot));
   // Off the lattice (a start or seed the goal's new frame left off it): the reach that allows for
@@ -239,7 +237,7 @@ double FootstepPlanner::h(const Stance& s) const {
   return h_core(s, std::cos(foot.theta), std::sin(foot.theta), step_reach(), -1.0);
 }
 
-double FootstepPlanner::h_lattice(const Stance& s, std::uint64_t key) const {
+double PlannerCore::h_lattice(const Stance& s, std::uint64_t key) const {
   const std::size_t b = (key >> 48) & 0x7FFF;
   const double heading = heading_in_use() ? heading_value(s.support, key) : -1.0;
   if (!free_space_goal_) return h_core(s, bin_cos_[b], bin_sin_[b], step_reach(), heading);
@@ -248,8 +246,8 @@ double FootstepPlanner::h_lattice(const Stance& s, std::uint64_t key) const {
   return h_core(s, bin_cos_[b], bin_sin_[b], lattice_reach_, std::max(table, heading));
 }
 
-double FootstepPlanner::h_core(const Stance& s, double c, double sn, const StepReach& reach,
-                               double table) const {
+double PlannerCore::h_core(const Stance& s, double c, double sn, const StepReach& reach,
+                           double table) const {
   const Foot last = s.support;
   const FootPose& foot = s.foot(last);
   const double field = field_.lower_bound(foot.x, foot.y);

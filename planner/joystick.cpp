@@ -1,5 +1,5 @@
 // The joystick: the safe step closest to a commanded motion.
-#include "planner/planner.h"
+#include "planner/planner_core.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,8 @@ namespace stepmap::planner {
 
 using namespace lattice;
 
-Result<Footstep> FootstepPlanner::joystick_step(const Stance& current_in, double forward,
-                                                double left, double turn) const {
+Result<Footstep> PlannerCore::joystick_step(const Stance& current_in, double forward, double left,
+                                            double turn) const {
   Stance current = snap(current_in);
   for (Foot f : {Foot::Left, Foot::Right}) {
     const Foothold fh = terrain_.foothold(current.foot(f), robot_);

@@ -6,19 +6,19 @@
 
 #include "planner/lattice_keys.h"
 #include "planner/lattice_search.h"
-#include "planner/planner.h"
+#include "planner/planner_core.h"
 
 namespace stepmap::planner {
 
 using namespace lattice;
 
-FootPose FootstepPlanner::to_lattice_frame(const FootPose& f) const {
+FootPose PlannerCore::to_lattice_frame(const FootPose& f) const {
   const double dx = f.x - lattice_frame_.x, dy = f.y - lattice_frame_.y;
   return {lattice_cos_ * dx + lattice_sin_ * dy, -lattice_sin_ * dx + lattice_cos_ * dy,
           wrap_angle(f.theta - lattice_frame_.theta)};
 }
 
-FootPose FootstepPlanner::snap(const FootPose& f) const {
+FootPose PlannerCore::snap(const FootPose& f) const {
   const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
   const FootPose l = to_lattice_frame(f);
   const double u = std::round(l.x / q) * q;
@@ -29,7 +29,7 @@ FootPose FootstepPlanner::snap(const FootPose& f) const {
           lattice_frame_.y + lattice_sin_ * u + lattice_cos_ * v, bin_theta_[std::size_t(t)]};
 }
 
-FootPose FootstepPlanner::lattice_pose(std::uint64_t key) const {
+FootPose PlannerCore::lattice_pose(std::uint64_t key) const {
   const double q = options_.lattice_xy;
   const double u = static_cast<double>(key_i(key)) * q;
   const double v = (static_cast<double>(key_j(key)) + lattice_row_offset_) * q;
@@ -38,7 +38,7 @@ FootPose FootstepPlanner::lattice_pose(std::uint64_t key) const {
           bin_theta_[std::size_t((key >> 48) & 0x7FFF)]};
 }
 
-bool FootstepPlanner::on_lattice(const FootPose& f) const {
+bool PlannerCore::on_lattice(const FootPose& f) const {
   const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
   const FootPose l = to_lattice_frame(f);
   const double fi = l.x / q, fj = l.y / q - lattice_row_offset_, fb = l.theta / bin;
@@ -46,7 +46,7 @@ bool FootstepPlanner::on_lattice(const FootPose& f) const {
          std::abs(fb - std::round(fb)) <= 1e-6;
 }
 
-void FootstepPlanner::set_lattice_frame(const FootPose& frame) {
+void PlannerCore::set_lattice_frame(const FootPose& frame) {
   lattice_frame_ = frame;
   lattice_cos_ = std::cos(frame.theta);  // snap() and h() run for every new state
   lattice_sin_ = std::sin(frame.theta);
@@ -63,14 +63,14 @@ void FootstepPlanner::set_lattice_frame(const FootPose& frame) {
   }
 }
 
-Stance FootstepPlanner::snap(const Stance& s) const {
+Stance PlannerCore::snap(const Stance& s) const {
   Stance out = s;
   out.left = snap(s.left);
   out.right = snap(s.right);
   return out;
 }
 
-std::uint64_t FootstepPlanner::lattice_key(const FootPose& f) const {
+std::uint64_t PlannerCore::lattice_key(const FootPose& f) const {
   // 24 bits each for the x and y lattice indices (offset to be non-negative), then the heading bin.
   const double q = options_.lattice_xy, bin = 2 * M_PI / options_.heading_bins;
   const FootPose l = to_lattice_frame(f);
@@ -85,20 +85,20 @@ std::uint64_t FootstepPlanner::lattice_key(const FootPose& f) const {
   return ix | (iy << 24) | (it << 48);
 }
 
-Foothold FootstepPlanner::foothold(const FootPose& f) const {
+Foothold PlannerCore::foothold(const FootPose& f) const {
   return foothold(f, lattice_key(f));
 }
 
-Foothold FootstepPlanner::foothold(const FootPose& f, std::uint64_t key) const {
+Foothold PlannerCore::foothold(const FootPose& f, std::uint64_t key) const {
   return footholds_.get(key, [&] { return terrain_.foothold(f, robot_); });
 }
 
-StepCosts FootstepPlanner::step_costs() const {
+StepCosts PlannerCore::step_costs() const {
   return {options_.step_cost, options_.turn_cost, options_.side_cost, options_.goal_tolerance_xy,
           options_.goal_tolerance_theta};
 }
 
-bool FootstepPlanner::within_goal_tolerance(const Stance& s, Foot f) const {
+bool PlannerCore::within_goal_tolerance(const Stance& s, Foot f) const {
   const FootPose& a = s.foot(f);
   const FootPose& b = goal_.foot(f);
   const double tol = options_.goal_tolerance_xy + 1e-9;  // every expansion asks: no hypot()
@@ -106,11 +106,11 @@ bool FootstepPlanner::within_goal_tolerance(const Stance& s, Foot f) const {
          std::abs(wrap_angle(a.theta - b.theta)) <= options_.goal_tolerance_theta + 1e-9;
 }
 
-bool FootstepPlanner::at_goal(const Stance& s) const {
+bool PlannerCore::at_goal(const Stance& s) const {
   return within_goal_tolerance(s, Foot::Left) && within_goal_tolerance(s, Foot::Right);
 }
 
-std::string FootstepPlanner::stand(Stance& s) const {
+std::string PlannerCore::stand(Stance& s) const {
   for (Foot f : {Foot::Left, Foot::Right}) {
     const Foothold fh = terrain_.foothold(s.foot(f), robot_);
     if (!fh.ok && !fh.uneven)  // the robot stands where it stands: see Foothold::uneven
@@ -120,7 +120,7 @@ std::string FootstepPlanner::stand(Stance& s) const {
   return {};
 }
 
-Result<Stance> FootstepPlanner::lattice_stance(const Stance& in) const {
+Result<Stance> PlannerCore::lattice_stance(const Stance& in) const {
   Stance s = snap(in);
   for (Foot f : {Foot::Left, Foot::Right}) {
     const Foothold fh = terrain_.foothold(s.foot(f), robot_);
@@ -132,7 +132,7 @@ Result<Stance> FootstepPlanner::lattice_stance(const Stance& in) const {
   return s;
 }
 
-std::vector<std::pair<Stance, double>> FootstepPlanner::successors(const Stance& s) const {
+std::vector<std::pair<Stance, double>> PlannerCore::successors(const Stance& s) const {
   std::vector<std::pair<Stance, double>> out;
   const FootPose& support = s.foot(s.support);
   const std::uint64_t key = lattice_key(support);
@@ -144,8 +144,7 @@ std::vector<std::pair<Stance, double>> FootstepPlanner::successors(const Stance&
   return out;
 }
 
-bool FootstepPlanner::can_close(const Stance& s, Footstep* closing, int& count,
-                                double& cost) const {
+bool PlannerCore::can_close(const Stance& s, Footstep* closing, int& count, double& cost) const {
   const Foot last = s.support;
   const FootPose& swing_goal = goal_.foot(other(last));
   count = 0;
@@ -187,7 +186,7 @@ bool FootstepPlanner::can_close(const Stance& s, Footstep* closing, int& count,
   return true;
 }
 
-FootstepPlanner::SupportFrame FootstepPlanner::support_frame(const Stance& from) const {
+PlannerCore::SupportFrame PlannerCore::support_frame(const Stance& from) const {
   const Foot support = from.support;
   const FootPose& stand = from.foot(support);
   SupportFrame f;
@@ -198,13 +197,13 @@ FootstepPlanner::SupportFrame FootstepPlanner::support_frame(const Stance& from)
   return f;
 }
 
-FootPose FootstepPlanner::landing(const Stance& from, const SupportFrame& frame,
-                                  const StepDelta& step) const {
+FootPose PlannerCore::landing(const Stance& from, const SupportFrame& frame,
+                              const StepDelta& step) const {
   return snap(apply_step(from.foot(from.support), from.support, step, frame.c, frame.s));
 }
 
-bool FootstepPlanner::transition(const Stance& from, const SupportFrame& frame,
-                                 const FootPose& landed, Stance& to, double& cost) const {
+bool PlannerCore::transition(const Stance& from, const SupportFrame& frame, const FootPose& landed,
+                             Stance& to, double& cost) const {
   const Foot swing = other(from.support);
   Footstep fs{swing, landed, 0};
   double z = 0;
@@ -216,12 +215,12 @@ bool FootstepPlanner::transition(const Stance& from, const SupportFrame& frame,
   return true;
 }
 
-bool FootstepPlanner::step_valid(const Stance& from, const Footstep& to, double* cost) const {
+bool PlannerCore::step_valid(const Stance& from, const Footstep& to, double* cost) const {
   return step_valid(from, support_frame(from), to, cost);
 }
 
-bool FootstepPlanner::step_valid(const Stance& from, const SupportFrame& frame, const Footstep& to,
-                                 double* cost, double* landed_z) const {
+bool PlannerCore::step_valid(const Stance& from, const SupportFrame& frame, const Footstep& to,
+                             double* cost, double* landed_z) const {
   const Foot support = from.support;
   if (to.foot != other(support)) return false;
   const FootPose& stand = from.foot(support);
@@ -257,9 +256,9 @@ bool FootstepPlanner::step_valid(const Stance& from, const SupportFrame& frame, 
   return true;
 }
 
-bool FootstepPlanner::landing_clear(const Stance& from, const SupportFrame& frame,
-                                    const FootPose& landed, const std::array<Vec2, 4>& land,
-                                    const Foothold& fh) const {
+bool PlannerCore::landing_clear(const Stance& from, const SupportFrame& frame,
+                                const FootPose& landed, const std::array<Vec2, 4>& land,
+                                const Foothold& fh) const {
   const Foot support = from.support;
   const FootPose& stand = from.foot(support);
   const double z_stand = from.z(support), z_lift = from.z(other(support));

@@ -2,20 +2,20 @@
 // The search over the footstep lattice, for the planner's implementation files: the expansion of
 // a stance into its valid successors, the search's two goals (the goal stance, and the tail of
 // the previous plan for a repair), the lattice as WeightedAStar's graph, and the search itself.
-// Member templates of FootstepPlanner; not part of its interface.
+// Member templates of PlannerCore; not part of its interface.
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "planner/lattice_keys.h"
-#include "planner/planner.h"
+#include "planner/planner_core.h"
 
 namespace stepmap::planner {
 
 template <class Skip, class Visit, class Prefetch>
-void FootstepPlanner::expand(const Stance& from, const std::uint64_t* support_key, Skip&& skip,
-                             Visit&& visit, Prefetch&& prefetch) const {
+void PlannerCore::expand(const Stance& from, const std::uint64_t* support_key, Skip&& skip,
+                         Visit&& visit, Prefetch&& prefetch) const {
   const Foot swing = other(from.support);
   const SupportFrame frame = support_frame(from);
   auto land_on = [&](const FootPose& landed, double z) {
@@ -68,8 +68,8 @@ void FootstepPlanner::expand(const Stance& from, const std::uint64_t* support_ke
   }
 }
 
-struct FootstepPlanner::StanceGoal {
-  const FootstepPlanner& p;
+struct PlannerCore::StanceGoal {
+  const PlannerCore& p;
   // Whether the search may end once its plan is proven within epsilon (stop_once_proven): not in
   // an anytime round after the first, whose point is a better plan rather than a quick one.
   bool may_stop_early = true;
@@ -104,7 +104,7 @@ struct FootstepPlanner::StanceGoal {
 // library's reach or turn, where it can count a step too many. No bound rests on it: a repaired
 // plan costs at least as much as the best plan to the goal stance, and replan() measures its
 // bound against h(current).
-struct FootstepPlanner::RejoinGoal {
+struct PlannerCore::RejoinGoal {
   struct Target {
     Foot foot;            // of the foot placed last before the target footstep
     FootPose pose;        // the target footstep: the tail's step `next`, of the other foot
@@ -113,7 +113,7 @@ struct FootstepPlanner::RejoinGoal {
     double rest_cost;     // of the tail after those
     double field_value;   // the distance field's value at the target (DistanceField::value_at)
   };
-  const FootstepPlanner& p;
+  const PlannerCore& p;
   static constexpr bool may_stop_early = true;  // at its first plan (it proves no bound)
   std::vector<Footstep> tail;                   // the previous plan from the first target's step on
   std::vector<Target> targets;
@@ -171,8 +171,8 @@ struct FootstepPlanner::RejoinGoal {
 
 // The footstep lattice as WeightedAStar's graph: a state's key from its last-placed foot's
 // lattice key (the hint) and support bit, its successors from expand().
-struct FootstepPlanner::LatticeGraph {
-  const FootstepPlanner& p;
+struct PlannerCore::LatticeGraph {
+  const PlannerCore& p;
   StanceKey key(const Stance& s, const std::uint64_t* hint) const {
     const std::uint64_t last = hint ? *hint : p.lattice_key(s.foot(s.support));
     return {last | (std::uint64_t(s.support) << 63),
@@ -207,10 +207,10 @@ struct FootstepPlanner::LatticeGraph {
 };
 
 template <class Goal>
-PlanResult FootstepPlanner::search(const Goal& goal, const Stance& start,
-                                   const std::vector<std::pair<Stance, double>>& seeds,
-                                   double incumbent_cost, double epsilon, double t0,
-                                   std::size_t expansion_cap) {
+PlanResult PlannerCore::search(const Goal& goal, const Stance& start,
+                               const std::vector<std::pair<Stance, double>>& seeds,
+                               double incumbent_cost, double epsilon, double t0,
+                               std::size_t expansion_cap) {
   // The search stops a little before the deadline, to build the result (well under a
   // millisecond: its tables are kept, not freed) and to leave the deadline's 1 ms of slack.
   const GrowthBudget budget(clock_, t0,

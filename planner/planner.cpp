@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "planner/lattice_keys.h"
+#include "planner/planner_core.h"
 
 namespace stepmap::planner {
 
@@ -30,8 +31,8 @@ const char* to_string(PlanStatus s) {
   return "no plan";
 }
 
-Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrain,
-                                                PlannerOptions options, Clock clock) {
+Result<PlannerCore> PlannerCore::create(RobotModel robot, Terrain terrain, PlannerOptions options,
+                                        Clock clock) {
   STEPMAP_TRY(validate(robot));
   if (!(options.lattice_xy > 0) || options.heading_bins < 4 || !(options.epsilon >= 1.0) ||
       !(options.epsilon_step > 0) || !(options.goal_tolerance_xy > 0) || !(options.step_cost > 0) ||
@@ -50,7 +51,7 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
     return make_error(
         "planner options: the free-space table needs a step cost of at least 0.01 (it counts in "
         "steps of 1/512)");
-  FootstepPlanner p;
+  PlannerCore p;
   p.robot_ = std::move(robot);
   p.terrain_ = std::move(terrain);
   p.options_ = options;
@@ -144,7 +145,7 @@ Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrai
   return p;
 }
 
-Status FootstepPlanner::set_goal(const Stance& goal_in) {
+Status PlannerCore::set_goal(const Stance& goal_in) {
   // The free-space table holds for the robot's nominal stance: both soles along one heading, the
   // stance width apart (what stance_at makes).
   const double c = std::cos(goal_in.left.theta), sn = std::sin(goal_in.left.theta);
@@ -212,8 +213,8 @@ Status FootstepPlanner::set_goal(const Stance& goal_in) {
   return ok_status();
 }
 
-void FootstepPlanner::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
-                                      std::uint32_t j1) {
+void PlannerCore::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
+                                  std::uint32_t j1) {
   terrain_.refresh(i0, j0, i1, j1);
   footholds_.forget();  // cheap to refill; exactness over cleverness
   heading_stale_ = true;
@@ -223,8 +224,8 @@ void FootstepPlanner::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::u
   upkeep_s_ = clock_() - t0;
 }
 
-Status FootstepPlanner::update_maps(const OccupancyGrid* occupancy, const HeightMap* heights,
-                                    std::optional<CellBox> within) {
+Status PlannerCore::update_maps(const OccupancyGrid* occupancy, const HeightMap* heights,
+                                std::optional<CellBox> within) {
   OccupancyGrid* occ = terrain_.mutable_occupancy();
   HeightMap* hm = terrain_.mutable_heights();
   if ((occupancy != nullptr) != (occ != nullptr) || (heights != nullptr) != (hm != nullptr))
@@ -260,6 +261,88 @@ Status FootstepPlanner::update_maps(const OccupancyGrid* occupancy, const Height
   }
   if (i0 <= i1) terrain_changed(i0, j0, i1, j1);
   return ok_status();
+}
+
+// The facade: every call goes to the machinery behind it.
+
+FootstepPlanner::FootstepPlanner(std::unique_ptr<PlannerCore> core) : core_(std::move(core)) {}
+FootstepPlanner::FootstepPlanner(FootstepPlanner&&) noexcept = default;
+FootstepPlanner& FootstepPlanner::operator=(FootstepPlanner&&) noexcept = default;
+FootstepPlanner::~FootstepPlanner() = default;
+
+Result<FootstepPlanner> FootstepPlanner::create(RobotModel robot, Terrain terrain,
+                                                PlannerOptions options, Clock clock) {
+  auto core = PlannerCore::create(std::move(robot), std::move(terrain), options, std::move(clock));
+  if (!core) return core.error();
+  return FootstepPlanner(std::make_unique<PlannerCore>(std::move(*core)));
+}
+
+Status FootstepPlanner::set_goal(const Stance& goal) {
+  return core_->set_goal(goal);
+}
+const Stance& FootstepPlanner::goal() const {
+  return core_->goal();
+}
+PlanResult FootstepPlanner::plan(const Stance& start) {
+  return core_->plan(start);
+}
+PlanResult FootstepPlanner::replan(const Stance& current, const PlanResult& previous) {
+  return core_->replan(current, previous);
+}
+const Terrain& FootstepPlanner::terrain() const {
+  return core_->terrain();
+}
+Terrain& FootstepPlanner::mutable_terrain() {
+  return core_->mutable_terrain();
+}
+void FootstepPlanner::terrain_changed(std::uint32_t i0, std::uint32_t j0, std::uint32_t i1,
+                                      std::uint32_t j1) {
+  core_->terrain_changed(i0, j0, i1, j1);
+}
+Status FootstepPlanner::update_maps(const OccupancyGrid* occupancy, const HeightMap* heights,
+                                    std::optional<CellBox> within) {
+  return core_->update_maps(occupancy, heights, within);
+}
+bool FootstepPlanner::step_valid(const Stance& from, const Footstep& to, double* cost) const {
+  return core_->step_valid(from, to, cost);
+}
+bool FootstepPlanner::at_goal(const Stance& s) const {
+  return core_->at_goal(s);
+}
+Result<Footstep> FootstepPlanner::joystick_step(const Stance& current, double forward, double left,
+                                                double turn) const {
+  return core_->joystick_step(current, forward, left, turn);
+}
+const RobotModel& FootstepPlanner::robot() const {
+  return core_->robot();
+}
+const PlannerOptions& FootstepPlanner::options() const {
+  return core_->options();
+}
+PlannerOptions& FootstepPlanner::mutable_options() {
+  return core_->mutable_options();
+}
+const DistanceField& FootstepPlanner::heuristic() const {
+  return core_->heuristic();
+}
+double FootstepPlanner::heuristic_upkeep_s() const {
+  return core_->heuristic_upkeep_s();
+}
+Result<Stance> FootstepPlanner::lattice_stance(const Stance& s) const {
+  return core_->lattice_stance(s);
+}
+std::vector<std::pair<Stance, double>> FootstepPlanner::successors(const Stance& s) const {
+  return core_->successors(s);
+}
+bool FootstepPlanner::goal_test(const Stance& s, Footstep* closing, int& count,
+                                double& cost) const {
+  return core_->goal_test(s, closing, count, cost);
+}
+double FootstepPlanner::heuristic_at(const Stance& s) {
+  return core_->heuristic_at(s);
+}
+double FootstepPlanner::heading_lower_bound(const Stance& s) {
+  return core_->heading_lower_bound(s);
 }
 
 }  // namespace stepmap::planner

@@ -5,13 +5,13 @@
 
 #include "planner/lattice_keys.h"
 #include "planner/lattice_search.h"
-#include "planner/planner.h"
+#include "planner/planner_core.h"
 
 namespace stepmap::planner {
 
 using namespace lattice;
 
-PlanResult FootstepPlanner::plan(const Stance& start_in) {
+PlanResult PlannerCore::plan(const Stance& start_in) {
   const double t0 = clock_();
   expansions_this_call_ = 0;
   PlanResult out;
@@ -67,7 +67,7 @@ PlanResult FootstepPlanner::plan(const Stance& start_in) {
   return best;
 }
 
-PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& previous) {
+PlanResult PlannerCore::replan(const Stance& current_in, const PlanResult& previous) {
   const double t0 = clock_();
   expansions_this_call_ = 0;
   Stance current = snap(current_in);
@@ -157,9 +157,9 @@ PlanResult FootstepPlanner::replan(const Stance& current_in, const PlanResult& p
   return r;
 }
 
-PlanResult FootstepPlanner::keep_or_improve(PlanResult kept, const Stance& current,
-                                            const std::vector<std::pair<Stance, double>>& prefix,
-                                            double t0) {
+PlanResult PlannerCore::keep_or_improve(PlanResult kept, const Stance& current,
+                                        const std::vector<std::pair<Stance, double>>& prefix,
+                                        double t0) {
   const double lower = h(current);  // bounds the optimal cost from below
   kept.bound = lower > 0 ? kept.cost / lower : (kept.cost == 0 ? 1.0 : kInf);
   if (kept.bound > options_.reuse_epsilon) {
@@ -179,10 +179,9 @@ PlanResult FootstepPlanner::keep_or_improve(PlanResult kept, const Stance& curre
   return kept;
 }
 
-PlanResult FootstepPlanner::rejoin(const Stance& current, const PlanResult& previous,
-                                   std::size_t blocked,
-                                   const std::vector<std::pair<Stance, double>>& prefix,
-                                   double t0) {
+PlanResult PlannerCore::rejoin(const Stance& current, const PlanResult& previous,
+                               std::size_t blocked,
+                               const std::vector<std::pair<Stance, double>>& prefix, double t0) {
   PlanResult none;
   none.start = current;
   const std::vector<Footstep>& steps = previous.steps;
