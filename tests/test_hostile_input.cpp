@@ -25,23 +25,14 @@
 #include "core/point_cloud.h"
 #include "core/recording.h"
 #include "core/robot_model.h"
+#include "temp_dir.h"
 
 namespace stepmap {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name) {
-    const auto id = std::to_string(reinterpret_cast<std::uintptr_t>(this));
-    path = fs::temp_directory_path() / ("stepmap_hostile_" + name + "_" + id);
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& f) const { return (path / f).string(); }
-};
+using test::TempDir;
 
 void write_file(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary);
