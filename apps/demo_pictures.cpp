@@ -66,15 +66,26 @@ Picture draw_floor(const FloorMosaic& mosaic, const OccupancyGrid& occupancy,
 void FloorFilm::add(const Picture& picture, std::uint32_t k, bool keyframe) {
   namespace fs = std::filesystem;
   if (video_) {
+    // H.264 in 4:2:0 wants even sides: the picture is padded by a row or column if need be.
+    cv::Mat frame = picture.image;
+    if (frame.cols % 2 || frame.rows % 2)
+      cv::copyMakeBorder(picture.image, frame, 0, frame.rows % 2, 0, frame.cols % 2,
+                         cv::BORDER_REPLICATE);
     if (!writer_.isOpened()) {
-      writer_.open((fs::path(out_) / "demo.mp4").string(),
-                   cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 4.0, picture.image.size());
+      // H.264 ('avc1') is what browsers and previews play; MPEG-4 Part 2 ('mp4v') they do not,
+      // so without an H.264 encoder there is no video at all rather than one that shows nothing.
+      const std::string path = (fs::path(out_) / "demo.mp4").string();
+      writer_.open(path, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), 4.0, frame.size());
       if (!writer_.isOpened()) {
-        spdlog::warn("demo: no MP4 writer here; keyframes only");
+        std::error_code ec;
+        fs::remove(path, ec);
+        spdlog::warn(
+            "demo: no H.264 encoder (OpenCV's FFmpeg with libx264) here: no demo.mp4, "
+            "keyframes only");
         video_ = false;
       }
     }
-    if (writer_.isOpened()) writer_.write(picture.image);
+    if (writer_.isOpened()) writer_.write(frame);
   }
   if (keyframe) {
     char name[32];

@@ -28,8 +28,9 @@ Picture draw_floor(const FloorMosaic& mosaic, const OccupancyGrid& occupancy,
                    const std::vector<planner::Footstep>& plan,
                    const std::vector<std::array<double, 3>>& taken, const planner::Stance* goal);
 
-// An MP4 of pictures at 4 frames a second (opened at the first; without an MP4 writer, a warning
-// and keyframes only) and keyframes as `step_NNN.png`, in the folder `out`.
+// An H.264 MP4 (`avc1`, 4:2:0, sides padded to even) of pictures at 4 frames a second, opened at
+// the first; without an H.264 encoder, a warning and keyframes only, never a video browsers do not
+// play. Keyframes as `step_NNN.png`, in the folder `out`.
 class FloorFilm {
  public:
   FloorFilm(std::string out, bool video) : out_(std::move(out)), video_(video) {}

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "core/height_map.h"
@@ -161,6 +162,29 @@ TEST(DemoTof, ShortRunMapsWithTheCalibratedTof) {
   EXPECT_EQ(j["collisions"].get<int>(), 0);
   EXPECT_GT(j["height_cells"].get<int>(), 500);
   EXPECT_LE(j["height_rmse_all_frames_m"].get<double>(), 0.01);
+  fs::remove_all(dir);
+}
+
+// demo.mp4 is what a browser plays: H.264 ('avc1') in a 4:2:0 profile (Baseline 66, Main 77 or
+// High 100; 4:2:2 and 4:4:4 profiles are not played by browsers), not MPEG-4 Part 2 ('mp4v').
+TEST(DemoVideo, IsH264ThatBrowsersPlay) {
+  const fs::path dir = fs::temp_directory_path() / "stepmap_demo_video";
+  fs::remove_all(dir);
+  const auto [code, output] =
+      test::run_stepmap("demo --seed 1 --steps 3 --expansions 60000 --out " + dir.string());
+  if (output.find("no Vulkan") != std::string::npos && !std::getenv("STEPMAP_REQUIRE_VULKAN"))
+    GTEST_SKIP() << "no Vulkan device";
+  ASSERT_TRUE(code == 0 || code == 1) << output;
+  std::ifstream in(dir / "demo.mp4", std::ios::binary);
+  ASSERT_TRUE(in) << "no demo.mp4: " << output;
+  const std::string mp4((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(mp4.find("mp4v"), std::string::npos);
+  ASSERT_NE(mp4.find("avc1"), std::string::npos);
+  const std::size_t avcc = mp4.find("avcC");
+  ASSERT_NE(avcc, std::string::npos);
+  ASSERT_GT(mp4.size(), avcc + 8);
+  const int profile = static_cast<unsigned char>(mp4[avcc + 5]);
+  EXPECT_TRUE(profile == 66 || profile == 77 || profile == 100) << "profile " << profile;
   fs::remove_all(dir);
 }
 
