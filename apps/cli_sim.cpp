@@ -10,6 +10,7 @@
 
 #include "apps/cli.h"
 #include "apps/exit_codes.h"
+#include "apps/output_folder.h"
 #include "core/robot_model.h"
 #include "sim/recorder.h"
 #include "sim/scene.h"
@@ -39,17 +40,18 @@ int run_sim(const sim::SimulationOptions& o) {
     spdlog::error("{}", walk.message());
     return kExitUsage;
   }
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  const fs::path probe = fs::path(o.out) / ".stepmap-write-test";
-  if (ec || !std::ofstream(probe)) {
-    spdlog::error("{}: cannot create or write the recording folder", o.out);
+  // The recording is written into a folder of its own and moved into place when complete.
+  auto folder = OutputFolder::create(o.out);
+  if (!folder) {
+    spdlog::error("{}", folder.message());
     return kExitUsage;
   }
-  fs::remove(probe, ec);
-  auto summary = sim::write_simulation(o);
-  if (!summary) {
-    spdlog::error("{}", summary.message());
+  sim::SimulationOptions into = o;
+  into.out = folder->path().string();
+  auto summary = sim::write_simulation(into);
+  Status moved = summary ? folder->commit() : summary.error();
+  if (!moved) {
+    spdlog::error("{}", moved.message());
     return kExitEnvironment;
   }
   std::printf("wrote %s: %.2f s, %u camera, %u ToF, %u depth frames, %zu mocap frames\n",

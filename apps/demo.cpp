@@ -9,6 +9,7 @@
 #include "apps/demo_report.h"
 #include "apps/demo_world.h"
 #include "apps/exit_codes.h"
+#include "apps/output_folder.h"
 #include "apps/sim_loop.h"
 #include "core/grid_spec.h"
 #include "loop/closed_loop.h"
@@ -66,12 +67,15 @@ int run_demo(const DemoOptions& o) {
       return kExitUsage;
     }
   }
+  // Everything goes into a folder of its own, moved into place once the run has its answer.
+  auto folder = OutputFolder::create(o.out);
   std::error_code ec;
-  fs::create_directories(o.keep_frames > 0 ? fs::path(o.out) / "frames" : fs::path(o.out), ec);
-  if (ec || !std::ofstream(fs::path(o.out) / "report.md")) {
-    spdlog::error("demo: {}: cannot write the output folder", o.out);
+  if (folder && o.keep_frames > 0) fs::create_directories(folder->path() / "frames", ec);
+  if (!folder || ec) {
+    spdlog::error("demo: {}", folder ? o.out + ": cannot create frames/" : folder.message());
     return kExitUsage;
   }
+  const std::string out = folder->path().string();
 
   // The robot's sensors, and the maps: both paths on the device in one submit per frame, or
   // their scalar references.
@@ -106,10 +110,10 @@ int run_demo(const DemoOptions& o) {
                                   scene.robot_start_y, scene.robot_start_yaw);
   const loop::LoopSettings settings = demo_loop_settings(*robot, o.steps, o.epsilon, o.expansions);
   DemoPerception perception(scene, walk, *robot, rig, map_builder,
-                            DemoSensing{o.seed, o.video, o.keep_frames, o.out});
+                            DemoSensing{o.seed, o.video, o.keep_frames, out});
   MocapGoal goal(*robot);
   SimStepper stepper(walk, scene, *robot, 0.005, o.seed, 51);
-  auto log = loop::RunLog::open((fs::path(o.out) / "footsteps.csv").string());
+  auto log = loop::RunLog::open(folder->file("footsteps.csv"));
   if (!log) {
     spdlog::error("demo: {}", log.message());
     return kExitUsage;
@@ -119,12 +123,13 @@ int run_demo(const DemoOptions& o) {
     // The progress bar is a diagnostic: not with --quiet.
     const bool progress = !o.quiet && spdlog::should_log(spdlog::level::info);
     DemoObserver observer(scene, walk, *robot, perception,
-                          DemoObserver::Settings{o.steps, o.video, progress, o.out});
+                          DemoObserver::Settings{o.steps, o.video, progress, out});
     if (Status ran =
             loop::run_closed_loop(settings, *robot, perception, goal, stepper, observer, *log);
         !ran) {
+      // A sensor, the device or the stepper failed mid-run: no answer, and no output.
       spdlog::error("demo: {}", ran.message());
-      return map_builder.device_lost() ? kExitEnvironment : kExitNotMet;
+      return kExitEnvironment;
     }
   }
 
@@ -133,13 +138,11 @@ int run_demo(const DemoOptions& o) {
   // simulator's own visibility, not the maps' last-seen layers: elsewhere a moved obstacle's old
   // place keeps what was last seen of it, as it should until it is seen again).
   const mapping::MapOutputs& final_maps = map_builder.outputs();
-  Status written =
-      write_occupancy_map((fs::path(o.out) / "occupancy.yaml").string(), final_maps.occupancy);
-  if (written)
-    written = write_height_map((fs::path(o.out) / "height.yaml").string(), final_maps.heights);
+  Status written = write_occupancy_map(folder->file("occupancy.yaml"), final_maps.occupancy);
+  if (written) written = write_height_map(folder->file("height.yaml"), final_maps.heights);
   DemoRun run{scene.name,
               robot->name,
-              o.out,
+              out,
               o.seed,
               map_builder.label(),
               map_builder.traffic(),
@@ -149,15 +152,21 @@ int run_demo(const DemoOptions& o) {
               summarize_scores(perception.final_scores()),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count()};
   if (written) written = write_demo_report(run, *log, o.quiet);
+  const bool run_reached = log->totals.reached && log->totals.collisions == 0;
   if (!written) {
     spdlog::error("demo: {}", written.message());
     return kExitEnvironment;
   }
+  if (Status moved = folder->commit(); !moved) {
+    spdlog::error("demo: {}", moved.message());
+    return kExitEnvironment;
+  }
+  if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
   if (o.validate && map_builder.validation_errors() > 0) {
     spdlog::error("demo: {} validation errors", map_builder.validation_errors());
     return kExitNotMet;
   }
-  return log->totals.reached && log->totals.collisions == 0 ? kExitOk : kExitNotMet;
+  return run_reached ? kExitOk : kExitNotMet;
 }
 
 }  // namespace stepmap::apps

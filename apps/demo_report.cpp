@@ -124,12 +124,11 @@ Status write_demo_report(const DemoRun& run, const loop::RunLog& log, bool quiet
   if (!quiet)
     std::printf(
         "demo %s (seed %llu): %s after %zu steps; %zu replans (%zu reusing), %zu overruns; closest "
-        "sole %.0f mm, %zu collisions; heights %.1f mm RMSE, camera obstacles IoU %.3f; %.1f s\n"
-        "wrote %s\n",
+        "sole %.0f mm, %zu collisions; heights %.1f mm RMSE, camera obstacles IoU %.3f; %.1f s\n",
         run.scene.c_str(), static_cast<unsigned long long>(run.seed),
         t.reached ? "reached the goal" : ("stopped: " + t.stop_reason).c_str(), t.steps, t.replans,
         t.reused, t.overruns, 1000 * t.min_clearance, t.collisions, 1000 * s.height_rmse,
-        s.obstacle_iou, run.wall_s, run.out.c_str());
+        s.obstacle_iou, run.wall_s);
   return ok_status();
 }
 

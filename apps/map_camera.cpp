@@ -10,6 +10,7 @@
 
 #include "apps/camera_replay.h"
 #include "apps/exit_codes.h"
+#include "apps/output_folder.h"
 #include "apps/sensor_frames.h"
 #include "core/colour_classes.h"
 #include "core/grid_spec.h"
@@ -99,10 +100,9 @@ int run_map_camera(const MapCameraOptions& o) {
       return kExitUsage;
     }
   }
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) {
-    spdlog::error("map camera: cannot create {}: {}", o.out, ec.message());
+  auto folder = OutputFolder::create(o.out);  // moved into place once the maps are written
+  if (!folder) {
+    spdlog::error("map camera: {}", folder.message());
     return kExitUsage;
   }
   if (sensor->has_robot_body) {
@@ -133,9 +133,9 @@ int run_map_camera(const MapCameraOptions& o) {
   if (int code = replay_camera_frames(*sensor, map_builder, count); code != kExitOk) return code;
   std::uint32_t blobs = 0;
   const mapping::MapOutputs& maps_out = map_builder.outputs();
-  if (Status written =
-          write_camera_maps(o.out, maps_out, *grid, *classes, offset ? &*offset : nullptr, blobs);
-      !written) {
+  if (Status written = write_camera_maps(folder->path().string(), maps_out, *grid, *classes,
+                                         offset ? &*offset : nullptr, blobs);
+      !written || !(written = folder->commit())) {
     spdlog::error("map camera: {}", written.message());
     return kExitEnvironment;
   }

@@ -10,6 +10,7 @@
 
 #include "apps/depth_replay.h"
 #include "apps/exit_codes.h"
+#include "apps/output_folder.h"
 #include "core/grid_spec.h"
 #include "core/height_map.h"
 #include "core/point_cloud.h"
@@ -64,17 +65,16 @@ int run_map_depth(const MapDepthOptions& o) {
     return kExitEnvironment;
   }
   mapping::MapBuilder& map_builder = **maps;
-  // The output folder first, so an unwritable one fails before any work.
-  std::error_code ec;
-  std::filesystem::create_directories(o.out, ec);
-  if (ec) {
-    spdlog::error("map depth: cannot create {}: {}", o.out, ec.message());
+  // The output folder first, so an unwritable one fails before any work; it is moved into place
+  // only when a frame was merged.
+  auto folder = OutputFolder::create(o.out);
+  if (!folder) {
+    spdlog::error("map depth: {}", folder.message());
     return kExitUsage;
   }
   std::optional<PlyWriter> ply;
   if (o.ply != "-") {
-    const std::string path =
-        o.ply.empty() ? (std::filesystem::path(o.out) / "points.ply").string() : o.ply;
+    const std::string path = o.ply.empty() ? folder->file("points.ply") : o.ply;
     auto writer = PlyWriter::open(path);
     if (!writer) {
       spdlog::error("{}", writer.message());
@@ -95,23 +95,30 @@ int run_map_depth(const MapDepthOptions& o) {
       return kExitEnvironment;
     }
   }
-  const std::string yaml = (std::filesystem::path(o.out) / "height.yaml").string();
+  // No frame merged: the frames or their poses were bad (every one was skipped, and said why).
+  if (count.merged == 0) {
+    spdlog::error("map depth: no frame was merged; nothing written");
+    return kExitUsage;
+  }
+  const std::string yaml = folder->file("height.yaml");
   if (auto ok = write_height_map(yaml, heights); !ok) {
     spdlog::error("{}", ok.message());
     return kExitEnvironment;
   }
-  (void)write_height_png((std::filesystem::path(o.out) / "height.png").string(), heights, -0.05f,
-                         0.6f);
+  (void)write_height_png(folder->file("height.png"), heights, -0.05f, 0.6f);
+  if (auto moved = folder->commit(); !moved) {
+    spdlog::error("map depth: {}", moved.message());
+    return kExitEnvironment;
+  }
   std::printf(
       "%zu frames merged, %zu skipped, %.1f ms per frame on %s; %llu bytes up per frame; %zu of "
       "%zu cells known\n"
       "wrote %s%s\n",
       count.merged, count.skipped, count.merged ? 1000.0 * count.seconds / count.merged : 0.0,
       map_builder.label().c_str(), static_cast<unsigned long long>(count.bytes_up), known,
-      heights.height.size(), yaml.c_str(),
+      heights.height.size(), (folder->final_path() / "height.yaml").c_str(),
       ply ? (" and " + std::to_string(ply->count()) + " points as PLY").c_str() : "");
-  // No frame merged: the frames or their poses were bad (every one was skipped, and said why).
-  return count.merged > 0 ? kExitOk : kExitUsage;
+  return kExitOk;
 }
 
 }  // namespace stepmap::apps

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "apps/exit_codes.h"
+#include "apps/output_folder.h"
 #include "apps/overhead.h"
 #include "apps/overhead_loop.h"
 #include "apps/sim_loop.h"
@@ -55,10 +56,9 @@ int run_overhead(const RunOverheadOptions& o) {
     spdlog::error("--max-steps must be positive and --epsilon at least 1");
     return kExitUsage;
   }
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec || !std::ofstream(fs::path(o.out) / "run.json")) {
-    spdlog::error("{}: cannot write the output folder", o.out);
+  auto folder = OutputFolder::create(o.out);  // moved into place once run.json is written
+  if (!folder) {
+    spdlog::error("{}", folder.message());
     return kExitUsage;
   }
   auto loaded = sim::load_scene("overhead");
@@ -89,14 +89,14 @@ int run_overhead(const RunOverheadOptions& o) {
   OverheadPerception perception(scene, walk, *robot, *rig, o.seed);
   BallGoal goal(*robot);
   SimStepper stepper(walk, scene, *robot, 0.003, o.seed, 31);
-  OverheadObserver observer(scene, walk, *robot, *rig, perception, o.out);
+  OverheadObserver observer(scene, walk, *robot, *rig, perception, folder->path().string());
   auto log = loop::RunLog::open("");
   const auto wall0 = std::chrono::steady_clock::now();
   if (Status ran =
           loop::run_closed_loop(settings, *robot, perception, goal, stepper, observer, *log);
       !ran) {
-    spdlog::error("{}", ran.message());
-    return kExitNotMet;
+    spdlog::error("{}", ran.message());  // a stage failed mid-run: no answer, no output
+    return kExitEnvironment;
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -130,7 +130,9 @@ int run_overhead(const RunOverheadOptions& o) {
                         {"collisions", t.collisions},
                         {"final_ball_distance_m", ball_distance},
                         {"wall_s", wall_s}};
-  if (Status written = log->write_json((fs::path(o.out) / "run.json").string(), report); !written) {
+  Status written = log->write_json(folder->file("run.json"), report);
+  if (written) written = folder->commit();
+  if (!written) {
     spdlog::error("{}", written.message());
     return kExitEnvironment;
   }

@@ -118,3 +118,5 @@ target_link_libraries(test_weighted_astar PRIVATE stepmap_planner)
 # The demo's own wiring (apps/), run in-process.
 stepmap_test(test_demo_view test_demo_view.cpp)
 target_link_libraries(test_demo_view PRIVATE stepmap_app)
+stepmap_test(test_output_folder test_output_folder.cpp)
+target_link_libraries(test_output_folder PRIVATE stepmap_app)

@@ -325,10 +325,12 @@ TEST(MapCamera, BadInputIsReportedAndSkipped) {
   const auto end = bodies.find(']', t);
   bodies.replace(t, end - t + 1, "translation: [0, 0, -3]");
   std::ofstream(rec / "bodies.yaml") << bodies;
+  fs::remove_all(dir / "map");
   std::tie(status, output) = run_stepmap(base + " --classes " + (dir / "classes.yaml").string());
   EXPECT_EQ(status, 2) << output;  // bad input: every frame skipped, and said why
   EXPECT_NE(output.find("not above the floor"), std::string::npos) << output;
   EXPECT_NE(output.find("no frame could be mapped"), std::string::npos) << output;
+  EXPECT_FALSE(fs::exists(dir / "map")) << "a run that exits 2 leaves no output folder";
   fs::remove_all(dir);
 }
 
