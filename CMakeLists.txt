@@ -13,15 +13,22 @@ option(STEPMAP_WERROR "Treat compiler warnings as errors" OFF)
 set(STEPMAP_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 option(STEPMAP_BUILD_TESTS "Build the test suite" ON)
 option(STEPMAP_BUILD_BENCH "Build the benchmark binary" ON)
+# The libFuzzer targets of tests/fuzz (docs/RELIABILITY.md): a build of its own (scripts/fuzz.sh,
+# build-fuzz/) with clang, of base/, core/ and the targets only, all under
+# -fsanitize=fuzzer-no-link,address,undefined.
+option(STEPMAP_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
-find_package(Vulkan REQUIRED)
+# What core/ needs; a fuzz build needs no more.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
-find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(nlohmann_json 3.10 REQUIRED)
-find_package(spdlog REQUIRED)
-find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+if(NOT STEPMAP_FUZZ)
+  find_package(Vulkan REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  find_package(spdlog REQUIRED)
+  find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+endif()
 
 # One interface target carries the project's warning, sanitizer and include settings, so every
 # library, test and benchmark is built the same way.
@@ -41,6 +48,27 @@ if(STEPMAP_SANITIZE)
   target_compile_options(stepmap_options INTERFACE -fsanitize=${STEPMAP_SANITIZE}
                          -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(stepmap_options INTERFACE -fsanitize=${STEPMAP_SANITIZE})
+endif()
+
+# STEPMAP_FUZZ: every library a fuzz target links is instrumented for libFuzzer's coverage and
+# built with ASan and UBSan, as STEPMAP_SANITIZE would; the targets themselves add
+# -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt). Only base/, core/ and tests/fuzz/ are configured:
+# the readers are all in core/, and no Vulkan, Embree or app is needed to fuzz them.
+if(STEPMAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "STEPMAP_FUZZ=ON needs clang (CXX=clang++): libFuzzer is clang's. "
+                        "scripts/fuzz.sh configures build-fuzz/ so.")
+  endif()
+  if(STEPMAP_SANITIZE)
+    message(FATAL_ERROR "STEPMAP_FUZZ=ON sets its own sanitizers: leave STEPMAP_SANITIZE empty")
+  endif()
+  target_compile_options(stepmap_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(stepmap_options INTERFACE -fsanitize=address,undefined)
+  add_subdirectory(base)
+  add_subdirectory(core)
+  add_subdirectory(tests/fuzz)
+  return()
 endif()
 
 include(cmake/Shaders.cmake)

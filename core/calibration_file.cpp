@@ -1,5 +1,7 @@
 #include "core/calibration_file.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <opencv2/core.hpp>
 
 #include <cmath>
@@ -83,11 +85,31 @@ Result<int> read_int(const cv::FileNode& node, const std::string& key, int lo, i
 constexpr int kMaxDistortionTerms = 14;  // OpenCV's longest model (k1..k6, p1, p2, s1..s4, tx, ty)
 constexpr int kMaxViews = 1 << 20;       // per_view_reprojection_errors
 
+// cv::FileStorage's YAML parser can loop for ever on malformed text (a 73-byte file the fuzzer
+// found: `---` run into a key, then lines without a value), so the text must first be YAML to
+// yaml-cpp, whose parser is bounded by the text's size. OpenCV's `%YAML:1.0` directive is not
+// YAML 1.2 and is left out of that check. A document that is not a mapping is refused too (OpenCV
+// reads XML calibration files as well; stepmap reads and writes YAML only).
+Status check_yaml_text(const std::string& path, const std::string& text) {
+  std::string body = text;
+  if (body.rfind("%YAML:", 0) == 0)
+    body.erase(0, body.find('\n') == std::string::npos ? body.size() : body.find('\n') + 1);
+  try {
+    const YAML::Node root = YAML::Load(body);
+    if (!root.IsMap()) return make_error(path + ": not a calibration file (no YAML mapping)");
+  } catch (const YAML::Exception& e) {
+    return make_error(path + ": not a calibration file (YAML, line " +
+                      std::to_string(e.mark.line + 1) + "): " + e.msg);
+  }
+  return ok_status();
+}
+
 Result<CameraCalibration> read_calibration_unguarded(const std::string& path) {
   // Checked before OpenCV parses it: a regular text file (NUL bytes hang cv::FileStorage) of at
   // most kMaxCalibrationFileBytes; then cv::FileStorage parses that text from memory.
   auto text = read_text_file(path, kMaxCalibrationFileBytes);
   if (!text) return text.error();
+  STEPMAP_TRY(check_yaml_text(path, *text));
   CameraCalibration c;
   cv::FileStorage fs;
   try {

@@ -13,6 +13,9 @@ packages=(
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev
   # Tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # The fuzz targets (scripts/fuzz.sh): clang 14 and its runtime libraries (libclang_rt.fuzzer,
+  # .asan, .ubsan)
+  clang libclang-rt-14-dev
 )
 
 missing=()

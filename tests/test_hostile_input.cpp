@@ -256,6 +256,11 @@ TEST(HostileInput, CalibrationIsCheckedBeforeOpenCvParsesIt) {
   real_width.replace(real_width.find("640"), 3, "1e30");
   write_file(rows, real_width);
   EXPECT_REFUSED(read_calibration(rows), rows, "'image_width'");
+  // Text on which cv::FileStorage loops for ever (found by fuzz_calibration; the input is kept in
+  // tests/fuzz/regressions/): refused by the YAML check before OpenCV sees it.
+  write_file(rows,
+             "%YAML:1.0\n---aaaaaaaaidth: 177\nht:-422\nfla_int'22\nfla_interslcale: 1000.\n");
+  EXPECT_REFUSED(read_calibration(rows), rows, "not a calibration file");
 }
 
 // --- Colour classes ----------------------------------------------------------------------------

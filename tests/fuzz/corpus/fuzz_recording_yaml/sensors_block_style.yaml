@@ -1,0 +1,5 @@
+sensors:
+  - name: depth
+    kind: depth
+    calibration: depth.yaml
+    body: head
