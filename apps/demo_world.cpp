@@ -161,6 +161,10 @@ Result<mapping::MapSettings> demo_map_settings(const DemoRig& rig, const GridSpe
     range.radial = true;
     range.offsets = std::move(*mask);
     range.filters.flying_jump = 0.03f;
+    // Each cell keeps its highest point, so the ToF's range noise lifts the floor by a few mm
+    // and roughens it past the feet's 1 cm flatness test; the 5x5 median smooths it.
+    settings.median_radius = 2;
+    settings.median_min_known = 13;
   }
   settings.ranges = {std::move(range)};
   return settings;

@@ -165,6 +165,34 @@ TEST(DemoTof, ShortRunMapsWithTheCalibratedTof) {
   fs::remove_all(dir);
 }
 
+// Paper 000's own sensors the whole way: with the ToF the robot reaches the moving goal off
+// obstacles on the seeds where the ToF's noisy floor once stopped it (docs/closed_loop.md, "The
+// ToF in the loop"), within the step limit.
+class DemoTofLoop : public ::testing::TestWithParam<int> {};
+
+TEST_P(DemoTofLoop, ReachesTheMovingGoalWithTheTof) {
+  const int seed = GetParam();
+  const fs::path dir = fs::temp_directory_path() / ("stepmap_demo_tof_" + std::to_string(seed));
+  fs::remove_all(dir);
+  const auto [code, output] =
+      test::run_stepmap("demo --range-sensor tof --seed " + std::to_string(seed) +
+                        " --expansions 60000 --no-video --out " + dir.string());
+  std::printf("%s", output.c_str());
+  if (output.find("no Vulkan") != std::string::npos && !std::getenv("STEPMAP_REQUIRE_VULKAN"))
+    GTEST_SKIP() << "no Vulkan device";
+  ASSERT_EQ(code, 0) << output;
+  std::ifstream in(dir / "footsteps.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["reached"].get<bool>());
+  EXPECT_LE(j["steps"].get<int>(), 45);  // the depth camera's seeds take 32-34
+  EXPECT_EQ(j["collisions"].get<int>(), 0);
+  EXPECT_GT(j["min_clearance_m"].get<double>(), 0.0);
+  EXPECT_LE(j["height_rmse_all_frames_m"].get<double>(), 0.01);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, DemoTofLoop, ::testing::Values(1, 2, 3));
+
 // demo.mp4 is what a browser plays: H.264 ('avc1') in a 4:2:0 profile (Baseline 66, Main 77 or
 // High 100; 4:2:2 and 4:4:4 profiles are not played by browsers), not MPEG-4 Part 2 ('mp4v').
 TEST(DemoVideo, IsH264ThatBrowsersPlay) {
