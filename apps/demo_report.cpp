@@ -42,6 +42,13 @@ void write_markdown(const DemoRun& run, const loop::LoopTotals& t, std::ostream&
      << "| replans reusing the previous plan | " << t.reused << " |\n"
      << "| no plan | " << t.no_plan << " |\n"
      << "| replans on smaller obstacle margins (boxed in) | " << t.relaxed << " |\n"
+     << "| replans cut short by the budget or deadline (a partial plan) | " << t.partial << " |\n"
+     << "| goals the planner refused (e.g. a foothold not flat enough) | " << t.goal_refused
+     << " |\n"
+     << "| largest step between the map under a sole and the legs' height | "
+     << (std::isnan(t.max_sole_step) ? std::string("no height map")
+                                     : std::to_string(std::lround(1000 * t.max_sole_step)) + " mm")
+     << " |\n"
      << "| deadline overruns (> " << 1000 * run.deadline_s << " ms + 1 ms) | " << t.overruns
      << " |\n"
      << "| closest sole to an obstacle (truth) | " << 1000 * t.min_clearance << " mm |\n"
@@ -82,39 +89,44 @@ Status write_demo_report(const DemoRun& run, const loop::RunLog& log, bool quiet
   const loop::LoopTotals& t = log.totals;
   const PerStep p = per_step(run, t);
   const ScoreSummary& s = run.scores;
-  nlohmann::json report{{"scene", run.scene},
-                        {"robot", run.robot},
-                        {"seed", run.seed},
-                        {"device", run.device},
-                        {"reached", t.reached},
-                        {"stop_reason", t.reached ? "" : t.stop_reason},
-                        {"steps", t.steps},
-                        {"replans", t.replans},
-                        {"replans_with_reuse", t.reused},
-                        {"no_plan", t.no_plan},
-                        {"replans_on_smaller_margins", t.relaxed},
-                        {"deadline_overruns", t.overruns},
-                        {"min_clearance_m", t.min_clearance},
-                        {"collisions", t.collisions},
-                        {"stance_error_mm_mean", run.stance_error_mm_sum / p.frames},
-                        {"height_rmse_m", s.height_rmse},
-                        {"height_cells", s.height_cells},
-                        {"height_coverage", s.height_coverage},
-                        {"camera_obstacle_iou", s.obstacle_iou},
-                        {"camera_iou_frames", s.iou_frames},
-                        {"height_rmse_all_frames_m", s.pooled_height_rmse},
-                        {"camera_obstacle_iou_all_frames", s.pooled_iou},
-                        {"camera_coverage", s.camera_coverage},
-                        {"map_scores", s.frames_json},
-                        {"ms_per_step",
-                         {{"total", 1000 * t.stepped_s / std::max<double>(1.0, double(t.steps))},
-                          {"render", p.render_ms},
-                          {"localize", p.localize_ms},
-                          {"device", p.device_ms},
-                          {"plan", p.plan_ms}}},
-                        {"bytes_up_per_step", run.traffic.bytes_up / p.frames},
-                        {"bytes_down_per_step", run.traffic.bytes_down / p.frames},
-                        {"wall_s", run.wall_s}};
+  nlohmann::json report{
+      {"scene", run.scene},
+      {"robot", run.robot},
+      {"seed", run.seed},
+      {"device", run.device},
+      {"reached", t.reached},
+      {"stop_reason", t.reached ? "" : t.stop_reason},
+      {"steps", t.steps},
+      {"replans", t.replans},
+      {"replans_with_reuse", t.reused},
+      {"no_plan", t.no_plan},
+      {"replans_on_smaller_margins", t.relaxed},
+      {"partial_plans", t.partial},
+      {"goal_refusals", t.goal_refused},
+      {"max_sole_step_m",
+       std::isnan(t.max_sole_step) ? nlohmann::json(nullptr) : nlohmann::json(t.max_sole_step)},
+      {"deadline_overruns", t.overruns},
+      {"min_clearance_m", t.min_clearance},
+      {"collisions", t.collisions},
+      {"stance_error_mm_mean", run.stance_error_mm_sum / p.frames},
+      {"height_rmse_m", s.height_rmse},
+      {"height_cells", s.height_cells},
+      {"height_coverage", s.height_coverage},
+      {"camera_obstacle_iou", s.obstacle_iou},
+      {"camera_iou_frames", s.iou_frames},
+      {"height_rmse_all_frames_m", s.pooled_height_rmse},
+      {"camera_obstacle_iou_all_frames", s.pooled_iou},
+      {"camera_coverage", s.camera_coverage},
+      {"map_scores", s.frames_json},
+      {"ms_per_step",
+       {{"total", 1000 * t.stepped_s / std::max<double>(1.0, double(t.steps))},
+        {"render", p.render_ms},
+        {"localize", p.localize_ms},
+        {"device", p.device_ms},
+        {"plan", p.plan_ms}}},
+      {"bytes_up_per_step", run.traffic.bytes_up / p.frames},
+      {"bytes_down_per_step", run.traffic.bytes_down / p.frames},
+      {"wall_s", run.wall_s}};
   STEPMAP_TRY(log.write_json((fs::path(run.out) / "footsteps.json").string(), std::move(report)));
   {
     std::ofstream md(fs::path(run.out) / "report.md");

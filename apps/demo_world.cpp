@@ -313,13 +313,12 @@ loop::GoalPolicy::Decision MocapGoal::update(const loop::Tick& tick, const loop:
                            planner::Foot::Left, robot_.stance_width);
     if (auto set = planner.set_goal(goal); !set) {
       spdlog::warn("demo: step {}: goal refused: {}", tick.k, set.message());
-      (*tick.entry)["goal_refused"] = set.message();
-    } else {
-      goal_seen_ = marker;
-      (*tick.entry)["goal"] = {goal.left.x, goal.left.y, goal.left.theta};
+      return {goal_seen_.has_value(), false, set.message()};
     }
+    goal_seen_ = marker;
+    (*tick.entry)["goal"] = {goal.left.x, goal.left.y, goal.left.theta};
   }
-  return {goal_seen_.has_value(), false};
+  return {goal_seen_.has_value(), false, {}};
 }
 
 DemoObserver::~DemoObserver() {

@@ -154,7 +154,7 @@ loop::GoalPolicy::Decision BallGoal::update(const loop::Tick& tick, const loop::
                                             planner::FootstepPlanner& planner) {
   const Eigen::Vector2d target = percept.goal->translation().head<2>();
   const bool goal_blocked = target_ && !stance_clear(view, robot_, planner.goal(), kGoalRoom);
-  if (target_ && !goal_blocked && (*target_ - target).norm() <= 0.03) return {true, false};
+  if (target_ && !goal_blocked && (*target_ - target).norm() <= 0.03) return {true, false, {}};
   const planner::Stance& s = percept.stance;
   const Eigen::Vector2d mid(0.5 * (s.left.x + s.right.x), 0.5 * (s.left.y + s.right.y));
   const Eigen::Vector2d d = target - mid;
@@ -169,11 +169,10 @@ loop::GoalPolicy::Decision BallGoal::update(const loop::Tick& tick, const loop::
     if (!planner.set_goal(goal)) continue;
     target_ = target;
     (*tick.entry)["goal"] = {g.x(), g.y(), heading};
-    return {true, true};
+    return {true, true, {}};
   }
   spdlog::warn("step {}: no stance in front of the target has room", tick.k);
-  (*tick.entry)["goal_refused"] = "no stance in front of the target has room";
-  return {target_.has_value(), false};
+  return {target_.has_value(), false, "no stance in front of the target has room"};
 }
 
 OverheadObserver::OverheadObserver(sim::Scene& scene, const sim::ScriptedWalk& walk,

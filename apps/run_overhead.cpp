@@ -120,6 +120,8 @@ int run_overhead(const RunOverheadOptions& o) {
                         {"replans", t.replans},
                         {"replans_with_reuse", t.reused},
                         {"no_plan", t.no_plan},
+                        {"partial_plans", t.partial},
+                        {"goal_refusals", t.goal_refused},
                         {"frames_refused", t.refused},
                         {"deadline_overruns", t.overruns},
                         {"plan_time_ms_mean", plan_ms_mean},

@@ -103,6 +103,19 @@ class LoopRun {
     log_.entries.push_back(std::move(entry));
     now_ += settings_.step_cycle_s;
   }
+  // The map's floor under the robot's own soles against the legs' heights, per frame.
+  void log_sole_step(nlohmann::json& entry) {
+    const std::array<double, 2> step = view_.sole_step();
+    if (std::isnan(step[0]) && std::isnan(step[1])) return;
+    auto mm = [](double s) {
+      return std::isnan(s) ? nlohmann::json(nullptr) : nlohmann::json(1000 * s);
+    };
+    entry["sole_step_mm"] = {mm(step[0]), mm(step[1])};
+    for (double s : step) {
+      if (!std::isnan(s) && !(std::abs(s) <= totals_.max_sole_step))
+        totals_.max_sole_step = std::abs(s);
+    }
+  }
   // The view at margin m handed to the planner.
   Status view_at(std::size_t m) {
     view_taken_ = view_.take(m);
@@ -146,9 +159,14 @@ Status LoopRun::cycle(std::uint32_t k, bool& done) {
   const auto decide0 = Clock::now();
   const Soles soles{{percept->stance.left, percept->stance.right}, percept->sole_z};
   STEPMAP_TRY(view_.update(*percept->occupancy, percept->heights, soles));
+  log_sole_step(entry);
   STEPMAP_TRY(view_at(0));
   const GoalPolicy::Decision goal =
       goal_.update(tick(k, &entry), *percept, *view_taken_.occupancy, *planner_);
+  if (!goal.refused.empty()) {
+    entry["goal_refused"] = goal.refused;
+    ++totals_.goal_refused;
+  }
   if (goal.drop_plan) previous_.reset();
   if (!goal.have_goal) {
     totals_.decide_s += seconds_since(decide0);
@@ -212,6 +230,7 @@ Result<planner::PlanResult> LoopRun::plan_from(const Percept& percept, nlohmann:
     ++totals_.relaxed;
   }
   ++totals_.replans;
+  totals_.partial += plan.status == planner::PlanStatus::Partial ? 1 : 0;
   totals_.reused += plan.reused_steps > 0 ? 1 : 0;
   totals_.overruns += plan.time_s > settings_.planner.deadline_s + 0.001 ? 1 : 0;
   totals_.plan_time_s += plan.time_s;

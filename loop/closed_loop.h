@@ -63,6 +63,7 @@ class GoalPolicy {
   struct Decision {
     bool have_goal = false;  // the planner has a goal to plan to
     bool drop_plan = false;  // a new goal that the plan being followed does not lead to
+    std::string refused;     // not empty: why the perceived goal could not be planned to
   };
   // Sets the planner's goal when the perceived goal calls for a new one; `view` is the planner's
   // view of the maps this frame.

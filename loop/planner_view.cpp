@@ -1,5 +1,6 @@
 #include "loop/planner_view.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <numbers>
@@ -219,6 +220,27 @@ void PlannerView::redo(Layer& layer, double margin, const CellBox& box) const {
   }
   stand_on_soles(robot_, options_, soles_, layer.occupancy,
                  with_heights_ ? &layer.heights : nullptr);
+}
+
+std::array<double, 2> PlannerView::sole_step() const {
+  std::array<double, 2> step{std::nan(""), std::nan("")};
+  if (!started_ || !with_heights_) return step;
+  const GridSpec& g = occupancy_.grid;
+  for (std::size_t f = 0; f < 2; ++f) {
+    const auto corners =
+        planner::foot_corners(soles_.pose[f], robot_.foot_length, robot_.foot_width);
+    const std::vector<planner::Vec2> sole(corners.begin(), corners.end());
+    std::vector<float> known;
+    planner::for_each_covered_cell(g, sole, [&](std::uint32_t i, std::uint32_t j) {
+      const float h = heights_.height[g.index(i, j)];
+      if (std::isfinite(h)) known.push_back(h);
+      return true;
+    });
+    if (known.empty()) continue;
+    std::nth_element(known.begin(), known.begin() + known.size() / 2, known.end());
+    step[f] = known[known.size() / 2] - soles_.z[f];
+  }
+  return step;
 }
 
 CellBox PlannerView::sole_cells(const Soles& soles) const {

@@ -82,6 +82,10 @@ class PlannerView {
   Taken take(std::size_t m);
 
   const PlannerViewSettings& settings() const { return settings_; }
+  // Per sole (left, right) as last given: the median of the map's known heights under it minus
+  // the legs' height [m]; NaN without a height map or with no known cell under the sole. Where a
+  // map's floor sits off the robot's own soles, a foothold next to them starts with that step.
+  std::array<double, 2> sole_step() const;
 
  private:
   struct Layer {

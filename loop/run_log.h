@@ -30,6 +30,11 @@ struct LoopTotals {
   std::size_t frames = 0;   // stance changes perceived (not refused)
   std::size_t steps = 0, replans = 0, reused = 0, no_plan = 0, refused = 0, overruns = 0;
   std::size_t relaxed = 0;     // replans on a smaller margin than the first
+  std::size_t partial = 0;     // replans cut short by the deadline or budget (a partial plan)
+  std::size_t goal_refused = 0;  // stance changes whose perceived goal the planner refused
+  // The largest step, over the frames, between the map's height under a sole and the legs' height
+  // of that sole [m]: a map whose floor sits off the robot's own soles (NaN: no height map).
+  double max_sole_step = std::numeric_limits<double>::quiet_NaN();
   std::size_t collisions = 0;  // landings with a known clearance <= 0
   double min_clearance = std::numeric_limits<double>::infinity();
   double plan_time_s = 0, max_plan_time_s = 0;  // the planner's own, over the replans

@@ -44,6 +44,7 @@ OccupancyGrid floor_map(bool wall, double gap) {
 struct World {
   planner::Stance stance;
   OccupancyGrid map;
+  const HeightMap* heights = nullptr;
   std::uint32_t refuse_at = ~0u, fail_at = ~0u;
 };
 
@@ -59,6 +60,7 @@ class WorldPerception final : public loop::Perception {
     }
     p.stance = w_.stance;
     p.occupancy = &w_.map;
+    p.heights = w_.heights;
     return p;
   }
 
@@ -71,9 +73,9 @@ class FixedGoal final : public loop::GoalPolicy {
   explicit FixedGoal(planner::Stance goal) : goal_(goal) {}
   Decision update(const loop::Tick&, const loop::Percept&, const OccupancyGrid&,
                   planner::FootstepPlanner& planner) override {
-    if (set_) return {true, false};
+    if (set_) return {true, false, {}};
     set_ = planner.set_goal(goal_).ok();
-    return {set_, set_};
+    return {set_, set_, {}};
   }
   planner::Stance goal_;
   bool set_ = false;
@@ -309,6 +311,44 @@ TEST(PlannerView, UnseenTallAndTheRobotsOwnSoles) {
   EXPECT_EQ(view.cells, before.cells);
 }
 
+// A goal policy that cannot plan to the perceived goal for its first two stance changes.
+class LateGoal final : public loop::GoalPolicy {
+ public:
+  explicit LateGoal(planner::Stance goal) : goal_(goal) {}
+  Decision update(const loop::Tick& tick, const loop::Percept&, const OccupancyGrid&,
+                  planner::FootstepPlanner& planner) override {
+    if (tick.k < 2) return {false, false, "the goal's foothold is not flat enough"};
+    if (set_) return {true, false, {}};
+    set_ = planner.set_goal(goal_).ok();
+    return {set_, set_, {}};
+  }
+  planner::Stance goal_;
+  bool set_ = false;
+};
+
+// What a run says about itself for looking into it: the goals refused, the partial plans, and
+// the step between the map's floor under the robot's own soles and the legs' heights.
+TEST(ClosedLoop, TheLogCountsRefusedGoalsPartialPlansAndTheStepUnderTheSoles) {
+  LoopRun run(floor_map(true, 0.3));  // a wall with a gap: more than the budget to get round
+  const HeightMap floor = HeightMap::filled(run.world.map.grid, 0.004f);  // 4 mm above the legs
+  run.world.heights = &floor;
+  run.settings.planner.max_expansions = 5;  // too few to reach the goal in one search
+  WorldPerception perception(run.world);
+  LateGoal goal(run.goal);
+  ExactStepper stepper(run.world, run.robot.step_cycle_s);
+  ASSERT_TRUE(loop::run_closed_loop(run.settings, run.robot, perception, goal, stepper,
+                                    run.observer, *run.log)
+                  .ok());
+  const loop::LoopTotals& t = run.log->totals;
+  EXPECT_EQ(t.goal_refused, 2u);
+  EXPECT_EQ(run.log->entries[0].value("goal_refused", ""),
+            "the goal's foothold is not flat enough");
+  EXPECT_GT(t.partial, 0u) << run.log->entries.dump();
+  EXPECT_NEAR(t.max_sole_step, 0.004, 1e-6);
+  ASSERT_TRUE(run.log->entries[0].contains("sole_step_mm"));
+  EXPECT_NEAR(run.log->entries[0]["sole_step_mm"][0].get<double>(), 4.0, 1e-3);
+}
+
 // The cells of two terrains, every layer the planner reads, bit for bit.
 void expect_same_terrain(const planner::Terrain& a, const planner::Terrain& b, int frame) {
   ASSERT_TRUE(a.occupancy() && b.occupancy());
@@ -455,12 +495,12 @@ class MovingGoal final : public loop::GoalPolicy {
   MovingGoal(planner::Stance first, planner::Stance second) : first_(first), second_(second) {}
   Decision update(const loop::Tick& tick, const loop::Percept&, const OccupancyGrid&,
                   planner::FootstepPlanner& planner) override {
-    if (tick.k == 0) return {planner.set_goal(first_).ok(), true};
+    if (tick.k == 0) return {planner.set_goal(first_).ok(), true, {}};
     if (tick.k == 4) {
       moved_with_plan = tick.previous != nullptr;
-      return {planner.set_goal(second_).ok(), true};
+      return {planner.set_goal(second_).ok(), true, {}};
     }
-    return {true, false};
+    return {true, false, {}};
   }
   planner::Stance first_, second_;
   bool moved_with_plan = false;
