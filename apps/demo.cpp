@@ -19,11 +19,7 @@
 
 namespace stepmap::apps {
 
-namespace {
-
 namespace fs = std::filesystem;
-
-}  // namespace
 
 int run_demo(const DemoOptions& o) {
   // Everything that can be refused, before any work.

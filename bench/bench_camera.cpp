@@ -3,7 +3,8 @@
 // the mosaic, YUV segmentation against the floor's patch colours, the 3x3 opening, the occupancy
 // grid and the connected components with their moments. items_per_second = floor cells per
 // second.
-//  - reference: the scalar oracles, one thread;
+//  - reference: the scalar oracles through the reference MapBuilder, one thread; the packed mask
+//    comes back and is labelled by runs, as for vulkan;
 //  - vulkan: warp, segmentation, opening and occupancy in one submit; the mask and the occupancy
 //    grid come back and the labelling runs on the CPU (docs/kernels.md says why);
 //  - opencv: the chain a user writes (remap, warpPerspective, cvtColor, inRange per class,
@@ -22,10 +23,6 @@
 #include "core/blobs.h"
 #include "core/colour_classes.h"
 #include "mapping/map_builder.h"
-#include "reference/morph_mask.h"
-#include "reference/occupancy_from_mask.h"
-#include "reference/segment_floor.h"
-#include "reference/warp_ground.h"
 #include "runtime/frame.h"
 #include "sim/floor_scene.h"
 
@@ -55,22 +52,29 @@ std::vector<ColourClass> patch_classes() {
   return classes;
 }
 
-struct ReferenceOutput {
-  std::vector<std::uint32_t> mask, occupancy;
-  std::uint32_t blobs = 0;
-};
+// The camera path's settings for a scene, as the commands make them.
+mapping::MapSettings camera_settings(const WarpScene& s) {
+  mapping::MapSettings settings;
+  settings.grid = s.grid;
+  settings.classes = patch_classes();
+  settings.cameras = {mapping::CameraSensor{s.camera}};
+  settings.open_x = settings.open_y = kOpen;
+  return settings;
+}
 
-ReferenceOutput reference_frame(const WarpScene& s, const std::vector<ColourClass>& classes,
-                                FloorMosaic& mosaic, std::uint32_t frame) {
-  ReferenceOutput out;
-  (void)reference::warp_ground(s.image, s.camera, s.T_world_cam, frame, mosaic);
-  const auto segment =
-      reference::segment_floor(mosaic.rgba, mosaic.last_seen, s.grid.width, s.grid, classes);
-  out.mask = reference::open_obstacles(segment, s.grid.width, s.grid.height, kOpen, kOpen);
-  out.occupancy = reference::occupancy_from_mask(out.mask, segment, s.grid, s.grid);
-  const auto labels = label_components(out.mask, s.grid.width, s.grid.height, out.blobs);
-  benchmark::DoNotOptimize(blob_moments(labels, out.blobs, s.grid, segment).data());
-  return out;
+// The scalar references' obstacle mask for one frame, through the reference MapBuilder: the
+// oracle the device's and OpenCV's masks are checked against.
+Result<std::vector<std::uint32_t>> reference_mask(const WarpScene& s) {
+  auto maps = mapping::create_reference_map_builder(camera_settings(s));
+  if (!maps) return maps.error();
+  const mapping::CameraInput input{0, s.image, s.T_world_cam};
+  mapping::MapFrame frame;
+  frame.index = 1;
+  frame.images = {&input, 1};
+  mapping::MapRequest want;
+  want.obstacles = true;
+  STEPMAP_TRY((*maps)->update(frame, want));
+  return mapping::obstacle_cells((*maps)->outputs().obstacle_words, s.grid);
 }
 
 double mask_agreement(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
@@ -82,10 +86,28 @@ double mask_agreement(const std::vector<std::uint32_t>& a, const std::vector<std
 void camera_reference(benchmark::State& state, std::uint32_t cells) {
   const WarpScene& s = cached_warp_scene(cells);
   if (!check_warp_scene(state, s)) return;
-  const auto classes = patch_classes();
-  FloorMosaic mosaic = FloorMosaic::blank(s.grid);
-  std::uint32_t frame = 0, blobs = 0;
-  for (auto _ : state) blobs = reference_frame(s, classes, mosaic, frame++).blobs;
+  auto maps = mapping::create_reference_map_builder(camera_settings(s));
+  if (!maps) {
+    state.SkipWithError(maps.message().c_str());
+    return;
+  }
+  mapping::MapBuilder& builder = **maps;
+  mapping::MapRequest want;
+  want.obstacles = true;
+  const mapping::CameraInput input{0, s.image, s.T_world_cam};
+  mapping::MapFrame frame;
+  frame.images = {&input, 1};
+  std::uint32_t blobs = 0;
+  for (auto _ : state) {
+    if (Status st = builder.update(frame, want); !st) {
+      state.SkipWithError(st.message().c_str());
+      break;
+    }
+    ++frame.index;
+    const auto runs =
+        label_packed_runs(builder.outputs().obstacle_words, s.grid.width, s.grid.height, blobs);
+    benchmark::DoNotOptimize(blob_moments(runs, blobs, s.grid).data());
+  }
   state.counters["blobs"] = blobs;
   set_cell_throughput(state, s);
   state.SetLabel("CPU reference, 1 thread");
@@ -100,12 +122,7 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
   }
   const WarpScene& s = cached_warp_scene(cells);
   if (!check_warp_scene(state, s)) return;
-  mapping::MapSettings settings;
-  settings.grid = s.grid;
-  settings.classes = patch_classes();
-  settings.cameras = {mapping::CameraSensor{s.camera}};
-  settings.open_x = settings.open_y = kOpen;
-  auto maps = mapping::create_vulkan_map_builder(*ctx, settings);
+  auto maps = mapping::create_vulkan_map_builder(*ctx, camera_settings(s));
   if (!maps) {
     state.SkipWithError(maps.message().c_str());
     return;
@@ -122,12 +139,11 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
   // by one level, which moves a few boundary cells).
   frame.index = 1;
   const bool ok = builder.update(frame, want).ok();
-  FloorMosaic ref_mosaic = FloorMosaic::blank(s.grid);
-  const ReferenceOutput ref = reference_frame(s, settings.classes, ref_mosaic, 1);
+  const auto ref = reference_mask(s);
   const double agree =
-      ok ? mask_agreement(mapping::obstacle_cells(builder.outputs().obstacle_words, s.grid),
-                          ref.mask)
-         : 0.0;
+      ok && ref
+          ? mask_agreement(mapping::obstacle_cells(builder.outputs().obstacle_words, s.grid), *ref)
+          : 0.0;
   if (agree < 0.999) {
     state.SkipWithError(
         ("kernel mask disagrees with the reference: " + std::to_string(agree)).c_str());
@@ -192,11 +208,10 @@ void camera_opencv(benchmark::State& state, std::uint32_t cells) {
     blobs = cv::connectedComponentsWithStats(opened, labels, stats, centroids, 8, CV_32S) - 1;
   };
   run();
-  FloorMosaic ref_mosaic = FloorMosaic::blank(s.grid);
-  const ReferenceOutput ref = reference_frame(s, classes, ref_mosaic, 1);
+  const auto ref = reference_mask(s);
   std::vector<std::uint32_t> cv_mask(s.grid.cell_count());
   for (std::size_t i = 0; i < cv_mask.size(); ++i) cv_mask[i] = opened.data[i] != 0;
-  const double agree = mask_agreement(cv_mask, ref.mask);
+  const double agree = ref ? mask_agreement(cv_mask, *ref) : 0.0;
   if (agree < 0.99) {
     state.SkipWithError(
         ("OpenCV mask disagrees with the reference: " + std::to_string(agree)).c_str());

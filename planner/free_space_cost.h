@@ -3,8 +3,8 @@
 // the planner's second heuristic term, for the turns and the side steps that the distance field
 // cannot see (it knows how far a sole is from the goal, not which way the robot faces). Near the
 // goal that is most of the cost: a robot beside its goal and facing away must turn before it can
-// walk there, and with distance alone the search floods the plateau of turning steps (a 9-step
-// plan took 22 000 expansions at epsilon 3).
+// walk there, and with distance alone the search floods the plateau of turning steps
+// (docs/PERFORMANCE.md, "The free-space table as a proven bound").
 //
 // A proven lower bound, because it is the exact cost-to-go of a relaxation of the planner's own
 // graph. The planner's lattice is laid in the goal stance's frame (origin midway between the

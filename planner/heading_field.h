@@ -5,9 +5,9 @@
 //
 // Why: the distance field knows the walls but not the heading, and the free-space table knows the
 // heading but not the walls. Where walls force the robot to turn (a zig-zag through gaps, a
-// detour round a box), each turn costs steps that neither sees: on the cluttered benchmark map
-// the two together saw 0.3 of the optimal cost from the start, and no mode found a plan within
-// its 2 s. Here the turns are counted exactly and the positions relaxed.
+// detour round a box), each turn costs steps that neither sees, and on a cluttered map the two
+// together bound only a small part of the cost (docs/PERFORMANCE.md, "the heading field"). Here
+// the turns are counted exactly and the positions relaxed.
 //
 // The relaxation (the planner builds the moves, planner/heuristic.cpp): a state stands for every
 // lattice pose of that foot in the block, at the bin's heading. A move is a library step from that

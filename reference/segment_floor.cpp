@@ -29,7 +29,7 @@ std::vector<std::uint32_t> segment_floor(std::span<const std::uint32_t> rgba,
   for (std::uint32_t j = 0; j < grid.height; ++j) {
     for (std::uint32_t i = 0; i < grid.width; ++i) {
       const std::size_t m = std::size_t{j} * pitch + i;
-      if (last_seen[m] == 0xFFFFFFFFu) continue;
+      if (last_seen[m] == kNeverSeen) continue;
       const std::uint32_t c = rgba[m];
       const Yuv q = rgb_to_yuv(c & 0xFF, (c >> 8) & 0xFF, (c >> 16) & 0xFF);
       std::uint32_t value = kSegmentFloor;

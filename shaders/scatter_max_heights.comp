@@ -14,8 +14,8 @@
 layout(local_size_x_id = STEPMAP_SCATTER_MAX_CONST_WORKGROUP, local_size_y = 1, local_size_z = 1) in;
 
 // The points are read through a uniform texel buffer (R32G32B32A32_SFLOAT): a SIMD gather on
-// llvmpipe, where a storage-buffer load is a per-lane loop (2.2 of the 3 ms this kernel took on
-// a Kinect frame).
+// llvmpipe, where a storage-buffer load is a per-lane loop, most of this kernel's time on a
+// Kinect frame (docs/PERFORMANCE.md, "depth_path and depth_stage").
 layout(set = 0, binding = STEPMAP_SCATTER_MAX_BINDING_POINTS) uniform samplerBuffer points;
 #ifdef STEPMAP_NATIVE_FLOAT_MAX
 layout(std430, set = 0, binding = STEPMAP_SCATTER_MAX_BINDING_HEIGHTS) buffer Heights { float heights[]; };

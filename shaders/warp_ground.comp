@@ -13,9 +13,8 @@
 //
 // Each invocation covers 4 consecutive cells of a row as vec4 lanes, with masks instead of
 // branches, and writes each layer with one 16-byte store: on llvmpipe a store is a per-lane
-// scatter, so one uvec4 store costs about what one uint store does (measured: stores alone went
-// from 3.0 to 1.5 ms on a 1000x1000 grid). The layers therefore have a row pitch that is a
-// multiple of 4 cells (grid_size.w below).
+// scatter, so one uvec4 store costs about what one uint store does (docs/PERFORMANCE.md, "warp").
+// The layers therefore have a row pitch that is a multiple of 4 cells (grid_size.w below).
 #extension GL_GOOGLE_include_directive : require
 #include "layouts/camera_path.h"
 #include "layouts/depth_points.h"
