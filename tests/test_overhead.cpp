@@ -389,11 +389,13 @@ TEST(OverheadCli, LocalizesTheFeetOfARecording) {
 // `stepmap run overhead`, paper 001's Fig. 13: the NAO reaches the ball after it moves and after
 // the box is put onto its path, never stepping on an obstacle, replanning at every transition
 // from its localized stance (mostly reusing the previous plan), with feet localized within 5 mm
-// of the truth.
+// of the truth. On an expansion budget instead of the wall-clock deadline, so that the run is the
+// same under any load (a busy 2-core machine running two suites at once).
 TEST(RunOverhead, ReachesTheMovedBallAroundTheMovedBox) {
   const fs::path dir = fs::temp_directory_path() / "stepmap_run_overhead";
   fs::remove_all(dir);
-  const auto [code, output] = test::run_stepmap("run overhead --seed 2 --out " + dir.string());
+  const auto [code, output] =
+      test::run_stepmap("run overhead --seed 2 --expansions 20000 --out " + dir.string());
   std::printf("%s", output.c_str());
   ASSERT_EQ(code, 0) << output;
   std::ifstream in(dir / "run.json");
