@@ -1,6 +1,7 @@
 add_library(stepmap_core
   blobs.cpp
   c3d.cpp
+  c3d_write.cpp
   colour_classes.cpp
   calibration_file.cpp
   camera.cpp
