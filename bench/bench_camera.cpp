@@ -83,6 +83,18 @@ double mask_agreement(const std::vector<std::uint32_t>& a, const std::vector<std
   return a.empty() ? 0.0 : static_cast<double>(same) / a.size();
 }
 
+// One frame through the builder, then its blobs labelled from the packed mask as the device holds
+// it: runs, not cells.
+Status map_and_label(mapping::MapBuilder& builder, mapping::MapFrame& frame,
+                     const mapping::MapRequest& want, const GridSpec& grid, std::uint32_t& blobs) {
+  STEPMAP_TRY(builder.update(frame, want));
+  ++frame.index;
+  const auto runs =
+      label_packed_runs(builder.outputs().obstacle_words, grid.width, grid.height, blobs);
+  benchmark::DoNotOptimize(blob_moments(runs, blobs, grid).data());
+  return ok_status();
+}
+
 void camera_reference(benchmark::State& state, std::uint32_t cells) {
   const WarpScene& s = cached_warp_scene(cells);
   if (!check_warp_scene(state, s)) return;
@@ -99,14 +111,10 @@ void camera_reference(benchmark::State& state, std::uint32_t cells) {
   frame.images = {&input, 1};
   std::uint32_t blobs = 0;
   for (auto _ : state) {
-    if (Status st = builder.update(frame, want); !st) {
+    if (Status st = map_and_label(builder, frame, want, s.grid, blobs); !st) {
       state.SkipWithError(st.message().c_str());
       break;
     }
-    ++frame.index;
-    const auto runs =
-        label_packed_runs(builder.outputs().obstacle_words, s.grid.width, s.grid.height, blobs);
-    benchmark::DoNotOptimize(blob_moments(runs, blobs, s.grid).data());
   }
   state.counters["blobs"] = blobs;
   set_cell_throughput(state, s);
@@ -155,15 +163,10 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
   std::uint64_t up = 0, down = 0;
   std::map<std::string, double> stage_ms;
   for (auto _ : state) {
-    if (Status st = builder.update(frame, want); !st) {
+    if (Status st = map_and_label(builder, frame, want, s.grid, blobs); !st) {
       state.SkipWithError(st.message().c_str());
       break;
     }
-    ++frame.index;
-    // Labelled from the packed mask as the device holds it: runs, not cells.
-    const auto runs =
-        label_packed_runs(builder.outputs().obstacle_words, s.grid.width, s.grid.height, blobs);
-    benchmark::DoNotOptimize(blob_moments(runs, blobs, s.grid).data());
     const vk::FrameStats& stats = builder.last_frame();
     gpu_ms += stats.gpu_ms;
     for (const auto& d : stats.dispatches) stage_ms[d.label] += d.gpu_ms;
