@@ -3,5 +3,5 @@ add_executable(stepmap_bench bench_main.cpp bench_common.cpp bench_warp.cpp benc
                              warp_scene.cpp)
 target_link_libraries(stepmap_bench PRIVATE stepmap_app stepmap_kernels stepmap_reference stepmap_sim stepmap_planner stepmap_localize
                       benchmark::benchmark opencv_core opencv_imgproc opencv_calib3d)
-get_filename_component(STEPMAP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
-target_compile_definitions(stepmap_bench PRIVATE STEPMAP_SHARED_DATA="${STEPMAP_SHARED_DATA}")
+set(STEPMAP_TEST_DATA "${PROJECT_SOURCE_DIR}/tests/data")
+target_compile_definitions(stepmap_bench PRIVATE STEPMAP_TEST_DATA="${STEPMAP_TEST_DATA}")

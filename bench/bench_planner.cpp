@@ -54,7 +54,7 @@ Query make_query(const std::string& map) {
     q.goal = planner::stance_at(3.0, 0.75, 0, Foot::Left, w);
   } else if (map == "real") {
     const std::filesystem::path yaml =
-        std::filesystem::path(STEPMAP_SHARED_DATA) / "maps/willow-garage/willow-full.yaml";
+        std::filesystem::path(STEPMAP_TEST_DATA) / "maps/willow-garage/willow-full.yaml";
     auto m = read_occupancy_map(yaml.string());
     if (!m) {
       q.skip = "real map unavailable: " + m.message();

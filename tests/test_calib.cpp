@@ -14,7 +14,7 @@
 #include "localize/rigid_body.h"
 #include "sim/calibration_target.h"
 #include "tests/prng.h"
-#include "tests/shared_data.h"
+#include "tests/test_data.h"
 
 namespace stepmap {
 namespace {
@@ -42,7 +42,7 @@ std::filesystem::path temp_dir(const std::string& name) {
 }
 
 TEST(Calibration, OpenCvSampleImagesReproduceThePublishedResult) {
-  STEPMAP_REQUIRE_SHARED_FILE(folder, "calibration/opencv-chessboard-9x6");
+  STEPMAP_REQUIRE_TEST_FILE(folder, "calibration/opencv-chessboard-9x6");
   auto board = calib::parse_board("9x6", 0.025);
   ASSERT_TRUE(board.ok());
   calib::IntrinsicsOptions options;

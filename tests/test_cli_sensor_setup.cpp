@@ -17,7 +17,7 @@
 #include "sim/calibration_target.h"
 #include "tests/cli.h"
 #include "tests/prng.h"
-#include "tests/shared_data.h"
+#include "tests/test_data.h"
 
 namespace stepmap {
 namespace {
@@ -200,7 +200,7 @@ TEST(SensorSetupCli, FloorPoseOfTheOverheadCamera) {
 }
 
 TEST(SensorSetupCli, MocapInfoAndConvert) {
-  STEPMAP_REQUIRE_SHARED_FILE(c3d, "mocap/motion-analysis/Res16bits.c3d");
+  STEPMAP_REQUIRE_TEST_FILE(c3d, "mocap/motion-analysis/Res16bits.c3d");
   auto [status, output] = run_stepmap("mocap info " + c3d.string());
   ASSERT_EQ(status, 0) << output;
   EXPECT_NE(output.find("rate 100 Hz, 100 frames from frame 1"), std::string::npos) << output;

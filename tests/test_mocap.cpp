@@ -1,4 +1,4 @@
-// Motion-capture files: the real TRC/C3D pairs of ../shared/data agree, every C3D encoding
+// Motion-capture files: the real TRC/C3D pairs of tests/data agree, every C3D encoding
 // (Intel, DEC, MIPS; float and scaled integer) decodes hand-built bytes and round-trips, and
 // damaged files are refused with the file, frame and field named.
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 
 #include "core/mocap.h"
 #include "tests/prng.h"
-#include "tests/shared_data.h"
+#include "tests/test_data.h"
 
 namespace stepmap {
 namespace {
@@ -48,8 +48,8 @@ void expect_pair_agrees(const std::string& trc_path, const std::string& c3d_path
 }
 
 TEST(Mocap, RealMotionAnalysisPairAgrees) {
-  STEPMAP_REQUIRE_SHARED_FILE(trc, "mocap/motion-analysis/Res16bits.trc");
-  STEPMAP_REQUIRE_SHARED_FILE(c3d, "mocap/motion-analysis/Res16bits.c3d");
+  STEPMAP_REQUIRE_TEST_FILE(trc, "mocap/motion-analysis/Res16bits.trc");
+  STEPMAP_REQUIRE_TEST_FILE(c3d, "mocap/motion-analysis/Res16bits.c3d");
   // The TRC prints 5 decimals of millimetres: agreement to half of the last digit (5e-9 m).
   // 15 empty fields in the data rows: 5 unseen marker samples (the PROVENANCE's "115 empty cells"
   // does not match the file).
@@ -64,8 +64,8 @@ TEST(Mocap, RealMotionAnalysisPairAgrees) {
 }
 
 TEST(Mocap, RealOpenSimPairAgrees) {
-  STEPMAP_REQUIRE_SHARED_FILE(trc, "mocap/opensim/test_walking.trc");
-  STEPMAP_REQUIRE_SHARED_FILE(c3d, "mocap/opensim/test_walking.c3d");
+  STEPMAP_REQUIRE_TEST_FILE(trc, "mocap/opensim/test_walking.trc");
+  STEPMAP_REQUIRE_TEST_FILE(c3d, "mocap/opensim/test_walking.c3d");
   // 16 significant digits of millimetres: below 1e-12 m. Unseen markers are 0, 0, 0 in the TRC
   // and flagged by a negative residual in the C3D; both read as unseen.
   auto file = read_trc(trc);

@@ -21,6 +21,7 @@
 #include "planner/planner.h"
 #include "planner_maps.h"
 #include "prng.h"
+#include "tests/test_data.h"
 
 namespace stepmap {
 namespace {
@@ -279,15 +280,7 @@ TEST(Planner, ExpansionBudgetEndsTheSearchLikeADeadline) {
 }
 
 TEST(Planner, RealMapQuery) {
-  const std::filesystem::path pgm =
-      std::filesystem::path(STEPMAP_SHARED_DATA) / "maps/willow-garage/willow-full.pgm";
-  if (!std::filesystem::exists(pgm)) {
-    if (std::getenv("CI")) FAIL() << "shared data missing in CI: " << pgm;
-    GTEST_SKIP() << "SKIPPED: " << pgm
-                 << " not present (shared data is not part of a user's clone)";
-  }
-  const std::filesystem::path yaml =
-      std::filesystem::path(STEPMAP_SHARED_DATA) / "maps/willow-garage/willow-full.yaml";
+  STEPMAP_REQUIRE_TEST_FILE(yaml, "maps/willow-garage/willow-full.yaml");
   auto occ = read_occupancy_map(yaml.string());
   ASSERT_TRUE(occ.ok()) << occ.message();
   EXPECT_EQ(occ->grid.width, 584u);

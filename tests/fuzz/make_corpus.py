@@ -1,22 +1,22 @@
 #!/usr/bin/env python3
 """Writes the fuzz targets' seed corpus, tests/fuzz/corpus/<target>/ (docs/RELIABILITY.md).
 
-    tests/fuzz/make_corpus.py [--shared DIR]
+    tests/fuzz/make_corpus.py [--data DIR]
 
 Two kinds of seed:
 * hand-made: small valid files of each format and variant the readers take (every C3D processor
   and data kind, TRC with and without gaps, PNG/PGM/TIFF/JPEG of each depth the readers meet, ...),
   plus a few that sit just past a reader's checks. Written by the code below, in pure Python (the
   standard library only), the same bytes on every run.
-* real: cut from the project's shared data (DESIGN.md, Data; ../shared/data by default), as small
+* real: cut from the real files of tests/data (its README.md says where they come from), as small
   as they can be while still real: the first frames of the four mocap files (the C3D header's last
   frame moved to match, so the file is consistent), a 64x64 crop of the Willow Garage map, OpenCV's
   published calibration file. Their names start with `real_`; corpus/PROVENANCE.md names their
-  sources and licences (all redistributable). Without the shared data those files are left as
-  they are, and the rest is written anew.
+  sources and licences (all redistributable). Without that folder those files are left as they
+  are, and the rest is written anew.
 
 The corpus is checked in; run this after changing a format, and commit what it writes. Each
-target's folder is emptied first (of its hand-made files; of all files when the shared data is
+target's folder is emptied first (of its hand-made files; of all files when tests/data is
 there), so a seed dropped here disappears there too. Inputs that once made a target fail go to
 tests/fuzz/regressions/<target>/ instead, by hand: this script never touches that folder.
 
@@ -876,9 +876,8 @@ steps: [[0.2, -0.19, 0], [0.1, -0.24, -15]]
         seed("fuzz_arguments", name + ".txt", text)
 
 
-def real_seeds(shared):
-    """Seeds cut from the shared data; returns False when it is not there."""
-    data = shared / "data"
+def real_seeds(data):
+    """Seeds cut from the real test data; returns False when it is not there."""
     mocap = data / "mocap"
     if not mocap.is_dir():
         return False
@@ -943,17 +942,17 @@ def real_seeds(shared):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--shared", type=pathlib.Path, default=REPO.parent / "shared",
-                        help="the shared folder (default: ../shared beside the clone)")
+    parser.add_argument("--data", type=pathlib.Path, default=REPO / "tests" / "data",
+                        help="the real files (default: tests/data)")
     args = parser.parse_args()
     mocap_seeds()
     recording_seeds()
     image_seeds()
     map_seeds()
     calibration_seeds()
-    have_real = real_seeds(args.shared)
+    have_real = real_seeds(args.data)
     if not have_real:
-        print(f"make_corpus: no {args.shared}/data: the real_* seeds are left as they are",
+        print(f"make_corpus: no {args.data}: the real_* seeds are left as they are",
               file=sys.stderr)
     total = 0
     for target in sorted(seeds):
