@@ -5,6 +5,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The libraries are static and position-independent: one self-contained Python module links them
+# (python/), and so can a consumer's own shared library (docs/API.md, "Building on stepmap").
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -33,7 +36,19 @@ endif()
 # One interface target carries the project's warning, sanitizer and include settings, so every
 # library, test and benchmark is built the same way.
 add_library(stepmap_options INTERFACE)
-target_include_directories(stepmap_options INTERFACE ${PROJECT_SOURCE_DIR})
+# The include scheme: every project header is included as "stepmap/<folder>/<file>.h", in this
+# tree as in an installed one (docs/API.md, "Headers"). The build's include root links
+# build/include/stepmap/<folder> to each source folder, so nothing is copied and an error points
+# at the source.
+set(STEPMAP_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${STEPMAP_INCLUDE_ROOT}/stepmap)
+foreach(folder IN ITEMS base core runtime shaders kernels reference mapping loop planner localize
+               calib sim apps bench tests)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${STEPMAP_INCLUDE_ROOT}/stepmap/${folder}
+       SYMBOLIC)
+endforeach()
+configure_file(cmake/version.h.in ${STEPMAP_INCLUDE_ROOT}/stepmap/version.h @ONLY)
+target_include_directories(stepmap_options INTERFACE ${STEPMAP_INCLUDE_ROOT})
 target_compile_options(stepmap_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wcast-align -Wunused -Woverloaded-virtual)
 # GCC 12's -Wrestrict fires on ordinary std::string concatenation at -O3 (GCC bug 105329, a
@@ -94,3 +109,5 @@ endif()
 if(STEPMAP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+include(cmake/Install.cmake)

@@ -1,15 +1,15 @@
 // `stepmap calibrate camera`: Zhang's method over chessboard images.
-#include "apps/calibrate.h"
+#include "stepmap/apps/calibrate.h"
 
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
 #include <filesystem>
 
-#include "apps/exit_codes.h"
-#include "calib/camera_calibration.h"
-#include "calib/chessboard.h"
-#include "core/calibration_file.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/calib/camera_calibration.h"
+#include "stepmap/calib/chessboard.h"
+#include "stepmap/core/calibration_file.h"
 
 namespace stepmap::apps {
 

@@ -1,5 +1,5 @@
 // `stepmap calibrate extrinsics`: T_body_sensor by hand-eye calibration over a recording.
-#include "apps/calibrate.h"
+#include "stepmap/apps/calibrate.h"
 
 #include <spdlog/spdlog.h>
 
@@ -10,14 +10,14 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "apps/exit_codes.h"
-#include "calib/camera_calibration.h"
-#include "calib/chessboard.h"
-#include "core/calibration_file.h"
-#include "core/mocap_body.h"
-#include "core/recording.h"
-#include "localize/pose_history.h"
-#include "localize/rigid_body.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/calib/camera_calibration.h"
+#include "stepmap/calib/chessboard.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/localize/pose_history.h"
+#include "stepmap/localize/rigid_body.h"
 
 namespace stepmap::apps {
 

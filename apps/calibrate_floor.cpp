@@ -1,5 +1,5 @@
 // `stepmap calibrate floor`: a fixed camera's pose from a board on the floor.
-#include "apps/calibrate.h"
+#include "stepmap/apps/calibrate.h"
 
 #include <spdlog/spdlog.h>
 
@@ -12,10 +12,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "apps/exit_codes.h"
-#include "calib/camera_calibration.h"
-#include "calib/chessboard.h"
-#include "core/calibration_file.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/calib/camera_calibration.h"
+#include "stepmap/calib/chessboard.h"
+#include "stepmap/core/calibration_file.h"
 
 namespace stepmap::apps {
 

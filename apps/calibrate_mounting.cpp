@@ -1,5 +1,5 @@
 // `stepmap calibrate mounting`: a head camera's mounting from a mocap-tracked obstacle.
-#include "apps/calibrate.h"
+#include "stepmap/apps/calibrate.h"
 
 #include <spdlog/spdlog.h>
 
@@ -11,15 +11,15 @@
 #include <string>
 #include <vector>
 
-#include "apps/exit_codes.h"
-#include "apps/mounting_frames.h"
-#include "apps/sensor_frames.h"
-#include "core/calibration_file.h"
-#include "core/colour_classes.h"
-#include "core/mocap_body.h"
-#include "core/recording.h"
-#include "localize/mounting.h"
-#include "localize/pose_history.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/mounting_frames.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/localize/mounting.h"
+#include "stepmap/localize/pose_history.h"
+#include "stepmap/localize/sensor_frames.h"
 
 namespace stepmap::apps {
 
@@ -35,7 +35,7 @@ bool parse_size(const std::string& size, double& length, double& width) {
 }
 
 // The fit's figures: frames, points, the edge rms before and after, the change and its sigma.
-void print_fit(const SensorFrames& sensor, const localize::MountingFit& fit,
+void print_fit(const localize::SensorFrames& sensor, const localize::MountingFit& fit,
                const Pose& T_body_sensor, std::size_t hidden) {
   const Pose change = T_body_sensor.inverse() * fit.T_body_sensor;
   const Eigen::AngleAxisd turn(change.linear());
@@ -85,7 +85,8 @@ int run_calibrate_mounting(const CalibrateMountingOptions& o) {
     spdlog::error("calibrate mounting: {}", sensor.message());
     return kExitUsage;
   }
-  const localize::PoseHistory obstacle_track = body_track(*recording, *obstacle, o.offset);
+  const localize::PoseHistory obstacle_track =
+      localize::body_track(*recording, *obstacle, o.offset);
   // Both tracks smoothed, each with the windows cross-validation picks for it: the head's
   // interpolated rotation noise (about 2 mrad with the simulator's markers) is 4 mm on the floor
   // 2 m ahead, more than the mounting error sought.

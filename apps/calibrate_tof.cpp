@@ -1,5 +1,5 @@
 // `stepmap calibrate tof`: the ToF offset mask from frames of a flat wall.
-#include "apps/calibrate.h"
+#include "stepmap/apps/calibrate.h"
 
 #include <spdlog/spdlog.h>
 
@@ -10,11 +10,11 @@
 #include <filesystem>
 #include <vector>
 
-#include "apps/exit_codes.h"
-#include "calib/tof_offsets.h"
-#include "core/calibration_file.h"
-#include "core/depth_image.h"
-#include "core/recording.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/calib/tof_offsets.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/recording.h"
 
 namespace stepmap::apps {
 

@@ -1,4 +1,4 @@
-#include "apps/camera_replay.h"
+#include "stepmap/apps/camera_replay.h"
 
 #include <spdlog/spdlog.h>
 
@@ -13,13 +13,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
 
-#include "apps/exit_codes.h"
-#include "apps/replay_frame.h"
-#include "core/blobs.h"
-#include "core/floor_mosaic.h"
-#include "core/height_map.h"
-#include "core/image_io.h"
-#include "core/occupancy_grid.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/replay_frame.h"
+#include "stepmap/core/blobs.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/occupancy_grid.h"
 
 namespace stepmap::apps {
 
@@ -85,7 +85,8 @@ struct OffsetFrames {
   std::vector<localize::OffsetFrame> frames;
 };
 
-OffsetFrames offset_frames(const SensorFrames& sensor, std::size_t max_frames, std::size_t run) {
+OffsetFrames offset_frames(const localize::SensorFrames& sensor, std::size_t max_frames,
+                           std::size_t run) {
   OffsetFrames out;
   const std::size_t n = sensor.frames.size();
   std::vector<std::size_t> picked;
@@ -99,7 +100,7 @@ OffsetFrames offset_frames(const SensorFrames& sensor, std::size_t max_frames, s
     }
   }
   out.images.reserve(picked.size());
-  std::vector<const SensorFrame*> kept;
+  std::vector<const localize::SensorFrame*> kept;
   for (std::size_t f : picked) {
     auto image = read_image_rgb8(sensor.frames[f].file);
     if (!image) continue;  // the mapping loop reports it
@@ -130,7 +131,7 @@ nlohmann::json offset_json(const localize::ClockOffsetEstimate& e,
 
 }  // namespace
 
-int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
+int estimate_time_offset(const MapCameraOptions& o, const localize::SensorFrames& sensor,
                          ClockOffsetRun& run) {
   const auto t0 = std::chrono::steady_clock::now();
   const OffsetFrames offset_input = offset_frames(sensor, 180, 30);
@@ -199,10 +200,10 @@ int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
   return kExitOk;
 }
 
-int replay_camera_frames(const SensorFrames& sensor, mapping::MapBuilder& map_builder,
+int replay_camera_frames(const localize::SensorFrames& sensor, mapping::MapBuilder& map_builder,
                          ReplayCount& count) {
   const auto start = std::chrono::steady_clock::now();
-  for (const SensorFrame& frame : sensor.frames) {
+  for (const localize::SensorFrame& frame : sensor.frames) {
     auto image = read_image_rgb8(frame.file);
     if (!image) {
       spdlog::warn("frame {}: {}; skipped", frame.index, image.message());

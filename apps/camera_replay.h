@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "apps/map_camera.h"
-#include "apps/replay_frame.h"
-#include "apps/sensor_frames.h"
-#include "core/colour_classes.h"
-#include "localize/clock_offset.h"
-#include "mapping/map_builder.h"
+#include "stepmap/apps/map_camera.h"
+#include "stepmap/apps/replay_frame.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/localize/clock_offset.h"
+#include "stepmap/localize/sensor_frames.h"
+#include "stepmap/mapping/map_builder.h"
 
 namespace stepmap::apps {
 
@@ -23,13 +23,14 @@ struct ClockOffsetRun {
 };
 // `--time-offset auto`: the offset that makes the frames agree on the floor, on the head track
 // smoothed by cross-validated windows; what stands on the floor (`--height`) left out.
-int estimate_time_offset(const MapCameraOptions& o, const SensorFrames& sensor,
+int estimate_time_offset(const MapCameraOptions& o, const localize::SensorFrames& sensor,
                          ClockOffsetRun& run);
 
 // Every frame of `sensor` into `maps`, then the maps read back: kExitUsage when no frame could be
 // mapped (each bad frame said why), kExitEnvironment when the device was lost or the readback
 // failed.
-int replay_camera_frames(const SensorFrames& sensor, mapping::MapBuilder& maps, ReplayCount& count);
+int replay_camera_frames(const localize::SensorFrames& sensor, mapping::MapBuilder& maps,
+                         ReplayCount& count);
 
 // mosaic.png, obstacles.png, segments.png, occupancy.yaml, blobs.json and, with an estimate,
 // clock_offset.json into `out`; `blob_count` the blobs found.

@@ -2,8 +2,8 @@
 // their options.
 #include <memory>
 
-#include "apps/calibrate.h"
-#include "apps/cli.h"
+#include "stepmap/apps/calibrate.h"
+#include "stepmap/apps/cli.h"
 
 namespace stepmap::apps {
 

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "apps/cli.h"
-#include "apps/exit_codes.h"
+#include "stepmap/apps/cli.h"
+#include "stepmap/apps/exit_codes.h"
 
 namespace stepmap::apps {
 

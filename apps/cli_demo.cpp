@@ -1,10 +1,10 @@
 // `stepmap devices`, `stepmap demo` and `stepmap warp-demo`: their options.
 #include <memory>
 
-#include "apps/cli.h"
-#include "apps/demo.h"
-#include "apps/demo_warp.h"
-#include "apps/devices.h"
+#include "stepmap/apps/cli.h"
+#include "stepmap/apps/demo.h"
+#include "stepmap/apps/demo_warp.h"
+#include "stepmap/apps/devices.h"
 
 namespace stepmap::apps {
 

@@ -1,9 +1,9 @@
 // `stepmap map depth|camera` and `stepmap segment learn`: their options.
 #include <memory>
 
-#include "apps/cli.h"
-#include "apps/map_camera.h"
-#include "apps/map_depth.h"
+#include "stepmap/apps/cli.h"
+#include "stepmap/apps/map_camera.h"
+#include "stepmap/apps/map_depth.h"
 
 namespace stepmap::apps {
 

@@ -2,9 +2,9 @@
 // ceiling camera): their options.
 #include <memory>
 
-#include "apps/cli.h"
-#include "apps/overhead.h"
-#include "apps/run_overhead.h"
+#include "stepmap/apps/cli.h"
+#include "stepmap/apps/overhead.h"
+#include "stepmap/apps/run_overhead.h"
 
 namespace stepmap::apps {
 

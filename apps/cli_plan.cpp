@@ -1,8 +1,8 @@
 // `stepmap plan`: its options.
 #include <memory>
 
-#include "apps/cli.h"
-#include "apps/plan.h"
+#include "stepmap/apps/cli.h"
+#include "stepmap/apps/plan.h"
 
 namespace stepmap::apps {
 

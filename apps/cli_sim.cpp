@@ -8,13 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "apps/cli.h"
-#include "apps/exit_codes.h"
-#include "apps/output_folder.h"
-#include "core/robot_model.h"
-#include "sim/recorder.h"
-#include "sim/scene.h"
-#include "sim/walk.h"
+#include "stepmap/apps/cli.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/output_folder.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/sim/recorder.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::apps {
 

@@ -1,4 +1,4 @@
-#include "apps/demo.h"
+#include "stepmap/apps/demo.h"
 
 #include <spdlog/spdlog.h>
 
@@ -6,16 +6,16 @@
 #include <filesystem>
 #include <fstream>
 
-#include "apps/demo_report.h"
-#include "apps/demo_world.h"
-#include "apps/exit_codes.h"
-#include "apps/output_folder.h"
-#include "apps/sim_loop.h"
-#include "core/grid_spec.h"
-#include "loop/closed_loop.h"
-#include "mapping/map_builder.h"
-#include "sim/scene.h"
-#include "sim/walk.h"
+#include "stepmap/apps/demo_report.h"
+#include "stepmap/apps/demo_world.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/output_folder.h"
+#include "stepmap/apps/sim_loop.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/loop/closed_loop.h"
+#include "stepmap/mapping/map_builder.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::apps {
 

@@ -1,4 +1,4 @@
-#include "apps/demo_pictures.h"
+#include "stepmap/apps/demo_pictures.h"
 
 #include <spdlog/spdlog.h>
 
@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/image_io.h"
+#include "stepmap/core/image_io.h"
 
 namespace stepmap::apps {
 

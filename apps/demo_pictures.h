@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "core/floor_mosaic.h"
-#include "core/height_map.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "planner/footstep.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/footstep.h"
 
 namespace stepmap::apps {
 

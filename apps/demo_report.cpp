@@ -1,4 +1,4 @@
-#include "apps/demo_report.h"
+#include "stepmap/apps/demo_report.h"
 
 #include <algorithm>
 #include <cstdio>

@@ -4,10 +4,10 @@
 #include <cstdint>
 #include <string>
 
-#include "apps/demo_scoring.h"
-#include "apps/demo_world.h"
-#include "loop/run_log.h"
-#include "mapping/map_builder.h"
+#include "stepmap/apps/demo_scoring.h"
+#include "stepmap/apps/demo_world.h"
+#include "stepmap/loop/run_log.h"
+#include "stepmap/mapping/map_builder.h"
 
 namespace stepmap::apps {
 

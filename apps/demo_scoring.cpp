@@ -1,4 +1,4 @@
-#include "apps/demo_scoring.h"
+#include "stepmap/apps/demo_scoring.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,12 +7,12 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "core/grid_spec.h"
-#include "core/height_map.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_body.h"
-#include "sim/sensors.h"
-#include "sim/tracer.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/sim/tracer.h"
 
 namespace stepmap::apps {
 

@@ -1,4 +1,4 @@
-#include "apps/demo_warp.h"
+#include "stepmap/apps/demo_warp.h"
 
 #include <spdlog/spdlog.h>
 
@@ -10,15 +10,15 @@
 #include <string>
 #include <system_error>
 
-#include "apps/exit_codes.h"
-#include "apps/warp_demo_device.h"
-#include "apps/warp_demo_scene.h"
-#include "core/camera.h"
-#include "core/floor_mosaic.h"
-#include "core/grid_spec.h"
-#include "core/image_io.h"
-#include "reference/warp_ground.h"
-#include "sim/floor_scene.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/warp_demo_device.h"
+#include "stepmap/apps/warp_demo_scene.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/reference/warp_ground.h"
+#include "stepmap/sim/floor_scene.h"
 
 namespace stepmap::apps {
 

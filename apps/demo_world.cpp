@@ -1,4 +1,4 @@
-#include "apps/demo_world.h"
+#include "stepmap/apps/demo_world.h"
 
 #include <spdlog/spdlog.h>
 
@@ -10,12 +10,12 @@
 
 #include <unistd.h>
 
-#include "apps/sim_loop.h"
-#include "calib/tof_offsets.h"
-#include "core/robot_body.h"
-#include "sim/experimenter.h"
-#include "sim/mocap_sim.h"
-#include "sim/tracer.h"
+#include "stepmap/apps/sim_loop.h"
+#include "stepmap/calib/tof_offsets.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/sim/experimenter.h"
+#include "stepmap/sim/mocap_sim.h"
+#include "stepmap/sim/tracer.h"
 
 namespace stepmap::apps {
 

@@ -10,16 +10,16 @@
 #include <string>
 #include <vector>
 
-#include "apps/demo_pictures.h"
-#include "apps/demo_scoring.h"
-#include "core/colour_classes.h"
-#include "core/robot_model.h"
-#include "localize/rigid_body.h"
-#include "loop/closed_loop.h"
-#include "mapping/map_builder.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
-#include "sim/walk.h"
+#include "stepmap/apps/demo_pictures.h"
+#include "stepmap/apps/demo_scoring.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/rigid_body.h"
+#include "stepmap/loop/closed_loop.h"
+#include "stepmap/mapping/map_builder.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::apps {
 

@@ -1,4 +1,4 @@
-#include "apps/depth_replay.h"
+#include "stepmap/apps/depth_replay.h"
 
 #include <spdlog/spdlog.h>
 
@@ -8,11 +8,11 @@
 #include <numbers>
 #include <optional>
 
-#include "apps/exit_codes.h"
-#include "apps/replay_frame.h"
-#include "core/depth_image.h"
-#include "core/recording.h"
-#include "core/robot_model.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/replay_frame.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_model.h"
 
 namespace stepmap::apps {
 
@@ -21,7 +21,7 @@ namespace {
 Result<DepthSource> from_recording(const MapDepthOptions& o) {
   auto recording = open_recording(o.recording);
   if (!recording) return recording.error();
-  SensorFramesOptions options;
+  localize::SensorFramesOptions options;
   options.sensor = o.sensor;
   options.kinds = {"tof", "depth"};
   options.offset_s = o.offset;
@@ -30,7 +30,7 @@ Result<DepthSource> from_recording(const MapDepthOptions& o) {
     if (!model) return model.error();
     options.robot = std::move(*model);
   }
-  auto sensor = sensor_frames(*recording, options);
+  auto sensor = localize::sensor_frames(*recording, options);
   if (!sensor) return make_error("map depth: " + sensor.message());
   if (sensor->has_robot_body) {
     spdlog::info("body filter: {} from robot.csv and body '{}', margin {:.3f} m", o.robot,
@@ -69,7 +69,7 @@ Result<DepthSource> from_tum(const MapDepthOptions& o) {
   for (const auto& p : *poses) (void)history.push(p.t, p.pose);
   std::uint32_t index = 0;
   for (const StampedFile& f : *list) {
-    SensorFrame in;
+    localize::SensorFrame in;
     in.index = index++;
     in.stamp = f.t;
     in.file = (root / f.file).string();
@@ -133,7 +133,7 @@ int depth_range_sensor(const MapDepthOptions& o, const DepthSource& source,
 int replay_depth_frames(const DepthSource& source, mapping::MapBuilder& map_builder, PlyWriter* ply,
                         ReplayCount& count) {
   const auto start = std::chrono::steady_clock::now();
-  for (const SensorFrame& frame : source.frames) {
+  for (const localize::SensorFrame& frame : source.frames) {
     const std::string& file = frame.file;
     auto depth =
         source.tof ? read_depth_tiff(file) : read_depth_png16(file, source.calibration.depth_scale);

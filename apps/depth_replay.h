@@ -9,12 +9,12 @@
 #include <filesystem>
 #include <vector>
 
-#include "apps/map_depth.h"
-#include "apps/replay_frame.h"
-#include "apps/sensor_frames.h"
-#include "core/calibration_file.h"
-#include "core/point_cloud.h"
-#include "mapping/map_builder.h"
+#include "stepmap/apps/map_depth.h"
+#include "stepmap/apps/replay_frame.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/point_cloud.h"
+#include "stepmap/localize/sensor_frames.h"
+#include "stepmap/mapping/map_builder.h"
 
 namespace stepmap::apps {
 
@@ -24,7 +24,7 @@ struct DepthSource {
   CameraCalibration calibration;
   std::filesystem::path calibration_dir;  // where the offset mask lies
   bool tof = false;
-  std::vector<SensorFrame> frames;
+  std::vector<localize::SensorFrame> frames;
 };
 
 // From `--recording` (its depth or ToF sensor on a mocap body) or `--tum`.

@@ -1,4 +1,4 @@
-#include "apps/devices.h"
+#include "stepmap/apps/devices.h"
 
 #include <spdlog/spdlog.h>
 
@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
-#include "apps/exit_codes.h"
-#include "runtime/capabilities.h"
-#include "runtime/context.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/runtime/capabilities.h"
+#include "stepmap/runtime/context.h"
 
 namespace stepmap::apps {
 

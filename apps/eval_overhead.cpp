@@ -1,5 +1,5 @@
 // `stepmap eval overhead`: paper 001's localization trials, with and without the corrections.
-#include "apps/overhead.h"
+#include "stepmap/apps/overhead.h"
 
 #include <spdlog/spdlog.h>
 
@@ -8,13 +8,13 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "apps/eval_overhead_scoring.h"
-#include "apps/exit_codes.h"
-#include "core/robot_model.h"
-#include "localize/overhead.h"
-#include "sim/overhead_trials.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
+#include "stepmap/apps/eval_overhead_scoring.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/overhead.h"
+#include "stepmap/sim/overhead_trials.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap::apps {
 

@@ -1,11 +1,11 @@
-#include "apps/eval_overhead_scoring.h"
+#include "stepmap/apps/eval_overhead_scoring.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 #include <utility>
 
-#include "core/pose.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::apps {
 

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "localize/overhead.h"
-#include "sim/overhead_trials.h"
+#include "stepmap/localize/overhead.h"
+#include "stepmap/sim/overhead_trials.h"
 
 namespace stepmap::apps {
 

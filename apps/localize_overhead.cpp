@@ -1,5 +1,5 @@
 // `stepmap localize overhead`: the head pose, both feet and the stance from one overhead image.
-#include "apps/overhead.h"
+#include "stepmap/apps/overhead.h"
 
 #include <spdlog/spdlog.h>
 
@@ -7,12 +7,12 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "apps/exit_codes.h"
-#include "apps/localize_overhead_stages.h"
-#include "core/image_io.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "localize/overhead.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/localize_overhead_stages.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/overhead.h"
 
 namespace stepmap::apps {
 

@@ -1,4 +1,4 @@
-#include "apps/localize_overhead_stages.h"
+#include "stepmap/apps/localize_overhead_stages.h"
 
 #include <spdlog/spdlog.h>
 
@@ -7,17 +7,17 @@
 #include <optional>
 #include <vector>
 
-#include "core/calibration_file.h"
-#include "core/colour_classes.h"
-#include "core/depth_image.h"
-#include "core/grid_spec.h"
-#include "core/kinematics.h"
-#include "core/occupancy_grid.h"
-#include "core/pose.h"
-#include "core/recording.h"
-#include "core/robot_body.h"
-#include "core/robot_model.h"
-#include "localize/overhead.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/kinematics.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/overhead.h"
 
 namespace stepmap::apps {
 

@@ -7,13 +7,13 @@
 #include <array>
 #include <nlohmann/json.hpp>
 
-#include "apps/overhead.h"
-#include "base/result.h"
-#include "core/image.h"
-#include "core/kinematics.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "localize/overhead.h"
+#include "stepmap/apps/overhead.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/kinematics.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/overhead.h"
 
 namespace stepmap::apps {
 

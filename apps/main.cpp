@@ -12,12 +12,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "apps/cli.h"
-#include "apps/exit_codes.h"
-
-#ifndef STEPMAP_VERSION
-#define STEPMAP_VERSION "unknown"
-#endif
+#include "stepmap/apps/cli.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/version.h"
 
 int main(int argc, char** argv) {
   using namespace stepmap::apps;
@@ -26,7 +23,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{"stepmap: online floor mapping and footstep planning for biped robots", "stepmap"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("stepmap ") + STEPMAP_VERSION);
+  app.set_version_flag("--version", std::string("stepmap ") + stepmap::kVersion);
   Commands commands;
   add_demo_commands(app, commands);
   add_plan_commands(app, commands);

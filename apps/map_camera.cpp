@@ -1,4 +1,4 @@
-#include "apps/map_camera.h"
+#include "stepmap/apps/map_camera.h"
 
 #include <spdlog/spdlog.h>
 
@@ -8,15 +8,15 @@
 #include <filesystem>
 #include <optional>
 
-#include "apps/camera_replay.h"
-#include "apps/exit_codes.h"
-#include "apps/output_folder.h"
-#include "apps/sensor_frames.h"
-#include "core/colour_classes.h"
-#include "core/grid_spec.h"
-#include "core/recording.h"
-#include "core/robot_model.h"
-#include "mapping/map_builder.h"
+#include "stepmap/apps/camera_replay.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/output_folder.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/sensor_frames.h"
+#include "stepmap/mapping/map_builder.h"
 
 namespace stepmap::apps {
 
@@ -67,7 +67,7 @@ int run_map_camera(const MapCameraOptions& o) {
     spdlog::error("--time-offset-range: must be positive seconds");
     return kExitUsage;
   }
-  SensorFramesOptions frames_options;
+  localize::SensorFramesOptions frames_options;
   frames_options.sensor = o.sensor;
   frames_options.kinds = {"camera"};
   frames_options.offset_s = time_offset;
@@ -79,7 +79,7 @@ int run_map_camera(const MapCameraOptions& o) {
     }
     frames_options.robot = std::move(*model);
   }
-  auto sensor = sensor_frames(*recording, frames_options);
+  auto sensor = localize::sensor_frames(*recording, frames_options);
   if (!sensor) {
     spdlog::error("map camera: {}", sensor.message());
     return kExitUsage;
@@ -94,7 +94,7 @@ int run_map_camera(const MapCameraOptions& o) {
     offset.emplace();
     if (int code = estimate_time_offset(o, *sensor, *offset); code != kExitOk) return code;
     frames_options.offset_s = offset->estimate.offset_s;
-    sensor = sensor_frames(*recording, frames_options);
+    sensor = localize::sensor_frames(*recording, frames_options);
     if (!sensor) {
       spdlog::error("map camera: {}", sensor.message());
       return kExitUsage;

@@ -1,4 +1,4 @@
-#include "apps/map_depth.h"
+#include "stepmap/apps/map_depth.h"
 
 #include <spdlog/spdlog.h>
 
@@ -8,13 +8,13 @@
 #include <optional>
 #include <string>
 
-#include "apps/depth_replay.h"
-#include "apps/exit_codes.h"
-#include "apps/output_folder.h"
-#include "core/grid_spec.h"
-#include "core/height_map.h"
-#include "core/point_cloud.h"
-#include "mapping/map_builder.h"
+#include "stepmap/apps/depth_replay.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/output_folder.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/point_cloud.h"
+#include "stepmap/mapping/map_builder.h"
 
 namespace stepmap::apps {
 

@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <string>
 
-#include "apps/exit_codes.h"
-#include "core/mocap.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/core/mocap.h"
 
 namespace stepmap::apps {
 

@@ -1,21 +1,21 @@
-#include "apps/mounting_frames.h"
+#include "stepmap/apps/mounting_frames.h"
 
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
 #include <utility>
 
-#include "core/camera.h"
-#include "core/image_io.h"
-#include "core/recording.h"
-#include "core/robot_body.h"
-#include "core/robot_model.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/core/robot_model.h"
 
 namespace stepmap::apps {
 
-Result<SensorFrames> head_camera_frames(const Recording& recording,
-                                        const CalibrateMountingOptions& o) {
-  SensorFramesOptions frames_options;
+Result<localize::SensorFrames> head_camera_frames(const Recording& recording,
+                                                  const CalibrateMountingOptions& o) {
+  localize::SensorFramesOptions frames_options;
   frames_options.sensor = o.sensor;
   frames_options.kinds = {"camera"};
   frames_options.offset_s = o.offset;
@@ -24,7 +24,7 @@ Result<SensorFrames> head_camera_frames(const Recording& recording,
     if (!model) return model.error();
     frames_options.robot = std::move(*model);
   }
-  auto sensor = sensor_frames(recording, frames_options);
+  auto sensor = localize::sensor_frames(recording, frames_options);
   if (!sensor) return sensor.error();
   if (!sensor->body_track)
     return make_error("'" + sensor->sensor.name + "' is not on a mocap body");
@@ -32,7 +32,7 @@ Result<SensorFrames> head_camera_frames(const Recording& recording,
 }
 
 std::vector<localize::MountingFrame> collect_mounting_frames(
-    const SensorFrames& sensor, const localize::PoseHistory& obstacle_track,
+    const localize::SensorFrames& sensor, const localize::PoseHistory& obstacle_track,
     const localize::SmoothingWindows& head_windows,
     const localize::SmoothingWindows& obstacle_windows, const ColourClass& cls,
     const std::vector<ColourClass>& classes, const CalibrateMountingOptions& o,
@@ -40,7 +40,7 @@ std::vector<localize::MountingFrame> collect_mounting_frames(
   const Pose T_body_sensor = sensor.T_body_sensor;
   const CameraModel& camera = sensor.calibration.camera;
   std::vector<localize::MountingFrame> frames;
-  for (const SensorFrame& f : sensor.frames) {
+  for (const localize::SensorFrame& f : sensor.frames) {
     auto T_world_body = sensor.body_track->smoothed_at_mocap_time(
         f.stamp + o.offset, head_windows.position_s, head_windows.rotation_s);
     auto T_world_obstacle = obstacle_track.smoothed_at_mocap_time(

@@ -9,26 +9,26 @@
 #include <cstddef>
 #include <vector>
 
-#include "apps/calibrate.h"
-#include "apps/sensor_frames.h"
-#include "base/result.h"
-#include "core/colour_classes.h"
-#include "core/recording.h"
-#include "localize/mounting.h"
-#include "localize/pose_history.h"
+#include "stepmap/apps/calibrate.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/localize/mounting.h"
+#include "stepmap/localize/pose_history.h"
+#include "stepmap/localize/sensor_frames.h"
 
 namespace stepmap::apps {
 
 // The head camera (`o.sensor`, else the recording's first camera) frame by frame, with the
 // robot's body per frame (`o.robot`) when the recording has robot.csv; an error when the camera
 // is not on a mocap body.
-Result<SensorFrames> head_camera_frames(const Recording& recording,
-                                        const CalibrateMountingOptions& o);
+Result<localize::SensorFrames> head_camera_frames(const Recording& recording,
+                                                  const CalibrateMountingOptions& o);
 
 // `cls` is the obstacle's colour class among `classes`; `head_windows` and `obstacle_windows`
 // are the two tracks' smoothing windows. Adds the outline points the legs hide to `hidden`.
 std::vector<localize::MountingFrame> collect_mounting_frames(
-    const SensorFrames& sensor, const localize::PoseHistory& obstacle_track,
+    const localize::SensorFrames& sensor, const localize::PoseHistory& obstacle_track,
     const localize::SmoothingWindows& head_windows,
     const localize::SmoothingWindows& obstacle_windows, const ColourClass& cls,
     const std::vector<ColourClass>& classes, const CalibrateMountingOptions& o,

@@ -1,4 +1,4 @@
-#include "apps/output_folder.h"
+#include "stepmap/apps/output_folder.h"
 
 #include <unistd.h>
 

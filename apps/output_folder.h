@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "base/result.h"
+#include "stepmap/base/result.h"
 
 namespace stepmap::apps {
 

@@ -9,20 +9,20 @@
 #include <span>
 #include <vector>
 
-#include "calib/camera_calibration.h"
-#include "calib/chessboard.h"
-#include "core/calibration_file.h"
-#include "core/depth_image.h"
-#include "core/grid_spec.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_body.h"
-#include "core/robot_model.h"
-#include "localize/overhead.h"
-#include "mapping/map_builder.h"
-#include "sim/calibration_target.h"
-#include "sim/overhead_trials.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
+#include "stepmap/calib/camera_calibration.h"
+#include "stepmap/calib/chessboard.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/overhead.h"
+#include "stepmap/mapping/map_builder.h"
+#include "stepmap/sim/calibration_target.h"
+#include "stepmap/sim/overhead_trials.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap::apps {
 

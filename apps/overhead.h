@@ -6,16 +6,16 @@
 #include <span>
 #include <string>
 
-#include "base/result.h"
-#include "core/calibration_file.h"
-#include "core/depth_image.h"
-#include "core/grid_spec.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_body.h"
-#include "core/robot_model.h"
-#include "localize/overhead.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/overhead.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap::apps {
 

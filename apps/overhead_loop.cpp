@@ -1,4 +1,4 @@
-#include "apps/overhead_loop.h"
+#include "stepmap/apps/overhead_loop.h"
 
 #include <spdlog/spdlog.h>
 
@@ -8,12 +8,12 @@
 #include <filesystem>
 #include <numbers>
 
-#include "apps/overhead.h"
-#include "apps/sim_loop.h"
-#include "core/image_io.h"
-#include "core/robot_body.h"
-#include "sim/experimenter.h"
-#include "sim/tracer.h"
+#include "stepmap/apps/overhead.h"
+#include "stepmap/apps/sim_loop.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/sim/experimenter.h"
+#include "stepmap/sim/tracer.h"
 
 namespace stepmap::apps {
 

@@ -11,15 +11,15 @@
 
 #include <Eigen/Core>
 
-#include "core/calibration_file.h"
-#include "core/colour_classes.h"
-#include "core/grid_spec.h"
-#include "core/robot_model.h"
-#include "localize/overhead.h"
-#include "loop/closed_loop.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
-#include "sim/walk.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/overhead.h"
+#include "stepmap/loop/closed_loop.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::apps {
 

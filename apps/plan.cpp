@@ -1,17 +1,17 @@
-#include "apps/plan.h"
+#include "stepmap/apps/plan.h"
 
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
 #include <optional>
 
-#include "apps/exit_codes.h"
-#include "core/height_map.h"
-#include "core/image_io.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "planner/plan_io.h"
-#include "planner/planner.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/plan_io.h"
+#include "stepmap/planner/planner.h"
 
 namespace stepmap::apps {
 

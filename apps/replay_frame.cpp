@@ -1,4 +1,4 @@
-#include "apps/replay_frame.h"
+#include "stepmap/apps/replay_frame.h"
 
 #include <spdlog/spdlog.h>
 

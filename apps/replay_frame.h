@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "mapping/map_builder.h"
+#include "stepmap/mapping/map_builder.h"
 
 namespace stepmap::apps {
 

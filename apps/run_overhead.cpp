@@ -1,4 +1,4 @@
-#include "apps/run_overhead.h"
+#include "stepmap/apps/run_overhead.h"
 
 #include <spdlog/spdlog.h>
 
@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <fstream>
 
-#include "apps/exit_codes.h"
-#include "apps/output_folder.h"
-#include "apps/overhead.h"
-#include "apps/overhead_loop.h"
-#include "apps/sim_loop.h"
-#include "loop/closed_loop.h"
-#include "sim/walk.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/output_folder.h"
+#include "stepmap/apps/overhead.h"
+#include "stepmap/apps/overhead_loop.h"
+#include "stepmap/apps/sim_loop.h"
+#include "stepmap/loop/closed_loop.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::apps {
 

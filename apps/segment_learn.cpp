@@ -1,5 +1,5 @@
 // `stepmap segment learn`: colour classes from labelled sample images.
-#include "apps/map_camera.h"
+#include "stepmap/apps/map_camera.h"
 
 #include <spdlog/spdlog.h>
 
@@ -11,9 +11,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "apps/exit_codes.h"
-#include "core/colour_classes.h"
-#include "core/image_io.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/image_io.h"
 
 namespace stepmap::apps {
 

@@ -1,8 +1,8 @@
-#include "apps/sim_loop.h"
+#include "stepmap/apps/sim_loop.h"
 
 #include <numbers>
 
-#include "sim/sensors.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap::apps {
 

@@ -6,10 +6,10 @@
 
 #include <Eigen/Core>
 
-#include "core/robot_model.h"
-#include "loop/closed_loop.h"
-#include "sim/scene.h"
-#include "sim/walk.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/loop/closed_loop.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::apps {
 

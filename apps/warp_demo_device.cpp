@@ -1,4 +1,4 @@
-#include "apps/warp_demo_device.h"
+#include "stepmap/apps/warp_demo_device.h"
 
 #include <utility>
 

@@ -8,16 +8,16 @@
 #include <optional>
 #include <string>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/floor_mosaic.h"
-#include "core/grid_spec.h"
-#include "core/image.h"
-#include "core/pose.h"
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/warp_ground.h"
-#include "runtime/context.h"
-#include "runtime/frame.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/kernels/device_floor_mosaic.h"
+#include "stepmap/kernels/warp_ground.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/runtime/frame.h"
 
 namespace stepmap::apps {
 

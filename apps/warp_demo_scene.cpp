@@ -1,10 +1,10 @@
-#include "apps/warp_demo_scene.h"
+#include "stepmap/apps/warp_demo_scene.h"
 
 #include <cmath>
 #include <cstdlib>
 
-#include "core/grid_spec.h"
-#include "core/image.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/image.h"
 
 namespace stepmap::apps {
 

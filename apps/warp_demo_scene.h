@@ -5,10 +5,10 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "core/camera.h"
-#include "core/floor_mosaic.h"
-#include "core/pose.h"
-#include "sim/floor_scene.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/sim/floor_scene.h"
 
 namespace stepmap::apps {
 

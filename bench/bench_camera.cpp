@@ -18,13 +18,13 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
-#include "bench/bench_common.h"
-#include "bench/warp_scene.h"
-#include "core/blobs.h"
-#include "core/colour_classes.h"
-#include "mapping/map_builder.h"
-#include "runtime/frame.h"
-#include "sim/floor_scene.h"
+#include "stepmap/bench/bench_common.h"
+#include "stepmap/bench/warp_scene.h"
+#include "stepmap/core/blobs.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/mapping/map_builder.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/sim/floor_scene.h"
 
 namespace stepmap::bench {
 

@@ -1,4 +1,4 @@
-#include "bench/bench_common.h"
+#include "stepmap/bench/bench_common.h"
 
 #include <optional>
 

@@ -1,7 +1,7 @@
 #pragma once
 #include <string>
 
-#include "runtime/context.h"
+#include "stepmap/runtime/context.h"
 
 namespace stepmap::bench {
 

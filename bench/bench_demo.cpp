@@ -10,9 +10,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "apps/demo.h"
-#include "apps/exit_codes.h"
-#include "bench/bench_common.h"
+#include "stepmap/apps/demo.h"
+#include "stepmap/apps/exit_codes.h"
+#include "stepmap/bench/bench_common.h"
 
 namespace stepmap::bench {
 

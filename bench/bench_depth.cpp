@@ -12,21 +12,21 @@
 #include <map>
 #include <numbers>
 
-#include "bench/bench_common.h"
-#include "core/depth_rays.h"
-#include "core/robot_model.h"
-#include "kernels/depth_points.h"
-#include "kernels/device_height_map.h"
-#include "kernels/median_heights.h"
-#include "kernels/merge_heights.h"
-#include "mapping/map_builder.h"
-#include "reference/depth_points.h"
-#include "reference/median_heights.h"
-#include "reference/merge_heights.h"
-#include "reference/scatter_max_heights.h"
-#include "runtime/frame.h"
-#include "sim/sensors.h"
-#include "sim/walk.h"
+#include "stepmap/bench/bench_common.h"
+#include "stepmap/core/depth_rays.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/kernels/depth_points.h"
+#include "stepmap/kernels/device_height_map.h"
+#include "stepmap/kernels/median_heights.h"
+#include "stepmap/kernels/merge_heights.h"
+#include "stepmap/mapping/map_builder.h"
+#include "stepmap/reference/depth_points.h"
+#include "stepmap/reference/median_heights.h"
+#include "stepmap/reference/merge_heights.h"
+#include "stepmap/reference/scatter_max_heights.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::bench {
 

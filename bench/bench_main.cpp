@@ -3,7 +3,7 @@
 // Each variant's output is verified before it is timed.
 #include <benchmark/benchmark.h>
 
-#include "bench/bench_common.h"
+#include "stepmap/bench/bench_common.h"
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);

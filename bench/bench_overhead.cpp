@@ -4,11 +4,11 @@
 // the part that scales with the image.
 #include <benchmark/benchmark.h>
 
-#include "core/robot_model.h"
-#include "localize/overhead.h"
-#include "sim/overhead_trials.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/overhead.h"
+#include "stepmap/sim/overhead_trials.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap::bench {
 

@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <optional>
 
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "planner/free_space_cost.h"
-#include "planner/planner.h"
-#include "tests/planner_maps.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/free_space_cost.h"
+#include "stepmap/planner/planner.h"
+#include "stepmap/tests/planner_maps.h"
 
 namespace stepmap::bench {
 

@@ -9,11 +9,11 @@
 #include <numbers>
 #include <thread>
 
-#include "bench/bench_common.h"
-#include "core/robot_model.h"
-#include "sim/sensors.h"
-#include "sim/tracer.h"
-#include "sim/walk.h"
+#include "stepmap/bench/bench_common.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/sim/tracer.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::bench {
 

@@ -12,12 +12,12 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
-#include "bench/bench_common.h"
-#include "bench/warp_scene.h"
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/warp_ground.h"
-#include "reference/warp_ground.h"
-#include "runtime/frame.h"
+#include "stepmap/bench/bench_common.h"
+#include "stepmap/bench/warp_scene.h"
+#include "stepmap/kernels/device_floor_mosaic.h"
+#include "stepmap/kernels/warp_ground.h"
+#include "stepmap/reference/warp_ground.h"
+#include "stepmap/runtime/frame.h"
 
 namespace stepmap::bench {
 

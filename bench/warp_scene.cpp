@@ -1,4 +1,4 @@
-#include "bench/warp_scene.h"
+#include "stepmap/bench/warp_scene.h"
 
 #include <cmath>
 #include <map>
@@ -7,8 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
-#include "reference/warp_ground.h"
-#include "sim/floor_scene.h"
+#include "stepmap/reference/warp_ground.h"
+#include "stepmap/sim/floor_scene.h"
 
 namespace stepmap::bench {
 

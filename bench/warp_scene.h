@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 
-#include "core/camera.h"
-#include "core/grid_spec.h"
-#include "core/image.h"
-#include "core/pose.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::bench {
 

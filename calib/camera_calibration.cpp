@@ -1,4 +1,4 @@
-#include "calib/camera_calibration.h"
+#include "stepmap/calib/camera_calibration.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "calib/chessboard.h"
-#include "core/calibration_file.h"
+#include "stepmap/calib/chessboard.h"
+#include "stepmap/core/calibration_file.h"
 
 namespace stepmap::calib {
 

@@ -1,4 +1,4 @@
-#include "calib/chessboard.h"
+#include "stepmap/calib/chessboard.h"
 
 #include <algorithm>
 #include <charconv>

@@ -1,9 +1,9 @@
-#include "calib/tof_offsets.h"
+#include "stepmap/calib/tof_offsets.h"
 
 #include <cmath>
 #include <limits>
 
-#include "core/depth_rays.h"
+#include "stepmap/core/depth_rays.h"
 
 namespace stepmap::calib {
 

@@ -6,9 +6,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/depth_image.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/depth_image.h"
 
 namespace stepmap::calib {
 

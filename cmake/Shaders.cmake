@@ -1,7 +1,7 @@
 # Compiles one GLSL compute shader to SPIR-V at build time and wraps the words in a C++ header in
 # the build tree (never the source tree). Each shader becomes an INTERFACE target `shader_<name>`
 # that a kernel links to get the header on its include path:
-#   #include "shaders/<name>.spv.h"   // defines: inline constexpr uint32_t <name>_spv[] = {...}
+#   #include "stepmap/shaders/<name>.spv.h"   // defines: inline constexpr uint32_t <name>_spv[] = {...}
 set(STEPMAP_SHADER_OUT ${PROJECT_BINARY_DIR}/generated)
 
 #
@@ -14,11 +14,11 @@ function(stepmap_add_shader name source)
   foreach(d IN LISTS arg_DEFINES)
     list(APPEND define_flags "-D${d}")
   endforeach()
-  set(spv_header ${STEPMAP_SHADER_OUT}/shaders/${name}.spv.h)
-  set(depfile ${STEPMAP_SHADER_OUT}/shaders/${name}.d)
+  set(spv_header ${STEPMAP_SHADER_OUT}/stepmap/shaders/${name}.spv.h)
+  set(depfile ${STEPMAP_SHADER_OUT}/stepmap/shaders/${name}.d)
   add_custom_command(
     OUTPUT ${spv_header}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${STEPMAP_SHADER_OUT}/shaders
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${STEPMAP_SHADER_OUT}/stepmap/shaders
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${PROJECT_SOURCE_DIR}/shaders
             ${define_flags} --vn ${name}_spv --depfile ${depfile} -o ${spv_header} ${source}
     MAIN_DEPENDENCY ${source}

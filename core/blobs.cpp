@@ -1,4 +1,4 @@
-#include "core/blobs.h"
+#include "stepmap/core/blobs.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

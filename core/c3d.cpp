@@ -19,8 +19,8 @@
 #include <map>
 #include <optional>
 
-#include "core/file_checks.h"
-#include "core/mocap.h"
+#include "stepmap/core/file_checks.h"
+#include "stepmap/core/mocap.h"
 
 namespace stepmap {
 

@@ -4,11 +4,11 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <vector>
 #include <cstring>
 #include <fstream>
+#include <vector>
 
-#include "core/mocap.h"
+#include "stepmap/core/mocap.h"
 
 namespace stepmap {
 

@@ -1,4 +1,4 @@
-#include "core/calibration_file.h"
+#include "stepmap/core/calibration_file.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -9,7 +9,7 @@
 #include <limits>
 #include <sstream>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 

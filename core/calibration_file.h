@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/pose.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap {
 

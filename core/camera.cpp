@@ -1,4 +1,4 @@
-#include "core/camera.h"
+#include "stepmap/core/camera.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,11 +1,11 @@
-#include "core/colour_classes.h"
+#include "stepmap/core/colour_classes.h"
 
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <fstream>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 

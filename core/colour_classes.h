@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
+#include "stepmap/base/result.h"
 
 namespace stepmap {
 

@@ -1,10 +1,10 @@
-#include "core/depth_image.h"
+#include "stepmap/core/depth_image.h"
 
 #include <cmath>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 

@@ -1,4 +1,4 @@
-#include "core/depth_rays.h"
+#include "stepmap/core/depth_rays.h"
 
 #include <bit>
 #include <cmath>

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/camera.h"
+#include "stepmap/core/camera.h"
 
 namespace stepmap {
 

@@ -1,4 +1,4 @@
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 #include <cctype>
 #include <cstring>

@@ -17,7 +17,7 @@
 #include <string>
 #include <type_traits>
 
-#include "base/result.h"
+#include "stepmap/base/result.h"
 
 namespace cv {
 class Mat;

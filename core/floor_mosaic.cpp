@@ -1,4 +1,4 @@
-#include "core/floor_mosaic.h"
+#include "stepmap/core/floor_mosaic.h"
 
 #include <algorithm>
 

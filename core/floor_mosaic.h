@@ -5,8 +5,8 @@
 #include <limits>
 #include <vector>
 
-#include "core/grid_spec.h"
-#include "core/image.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/image.h"
 
 namespace stepmap {
 

@@ -1,4 +1,4 @@
-#include "core/frame_checks.h"
+#include "stepmap/core/frame_checks.h"
 
 #include <string>
 

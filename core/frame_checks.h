@@ -4,11 +4,11 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/grid_spec.h"
-#include "core/image.h"
-#include "core/pose.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap {
 

@@ -1,4 +1,4 @@
-#include "core/grid_spec.h"
+#include "stepmap/core/grid_spec.h"
 
 #include <algorithm>
 #include <cmath>

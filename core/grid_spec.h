@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "base/result.h"
+#include "stepmap/base/result.h"
 
 namespace stepmap {
 

@@ -1,4 +1,4 @@
-#include "core/height_map.h"
+#include "stepmap/core/height_map.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 
@@ -90,8 +90,8 @@ Status write_height_map(const std::string& yaml_path, const HeightMap& map) {
 
 }  // namespace stepmap
 
-#include "core/image.h"
-#include "core/image_io.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/image_io.h"
 
 namespace stepmap {
 

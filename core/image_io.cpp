@@ -1,10 +1,10 @@
-#include "core/image_io.h"
+#include "stepmap/core/image_io.h"
 
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 

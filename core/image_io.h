@@ -3,8 +3,8 @@
 // bytes; nothing else reaches a decoder), PNG written.
 #include <string>
 
-#include "base/result.h"
-#include "core/image.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/image.h"
 
 namespace stepmap {
 

@@ -1,4 +1,4 @@
-#include "core/kinematics.h"
+#include "stepmap/core/kinematics.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "core/mocap.h"
+#include "stepmap/core/mocap.h"
 
 #include <algorithm>
 #include <cctype>
@@ -9,7 +9,7 @@
 #include <limits>
 #include <map>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 

@@ -1,4 +1,4 @@
-#include "core/mocap_body.h"
+#include "stepmap/core/mocap_body.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/grid_spec.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/grid_spec.h"
 
 namespace stepmap {
 

@@ -1,4 +1,4 @@
-#include "core/point_cloud.h"
+#include "stepmap/core/point_cloud.h"
 
 #include <bit>
 #include <charconv>
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 

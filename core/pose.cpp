@@ -1,4 +1,4 @@
-#include "core/pose.h"
+#include "stepmap/core/pose.h"
 
 #include <cmath>
 #include <string>

@@ -4,7 +4,7 @@
 // coordinates (z up, floor at z = 0).
 #include <Eigen/Geometry>
 
-#include "base/result.h"
+#include "stepmap/base/result.h"
 
 namespace stepmap {
 

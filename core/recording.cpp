@@ -1,4 +1,4 @@
-#include "core/recording.h"
+#include "stepmap/core/recording.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 

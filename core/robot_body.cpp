@@ -1,4 +1,4 @@
-#include "core/robot_body.h"
+#include "stepmap/core/robot_body.h"
 
 #include <algorithm>
 #include <cmath>

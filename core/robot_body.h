@@ -10,11 +10,11 @@
 
 #include <Eigen/Core>
 
-#include "base/result.h"
-#include "core/kinematics.h"
-#include "core/pose.h"
-#include "core/recording.h"
-#include "core/robot_model.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/kinematics.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_model.h"
 
 namespace stepmap {
 

@@ -1,11 +1,11 @@
-#include "core/robot_model.h"
+#include "stepmap/core/robot_model.h"
 
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <filesystem>
 
-#include "core/file_checks.h"
+#include "stepmap/core/file_checks.h"
 
 namespace stepmap {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/kinematics.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/kinematics.h"
 
 namespace stepmap {
 

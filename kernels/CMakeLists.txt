@@ -14,8 +14,12 @@ add_library(stepmap_kernels
   scatter_max_heights.cpp
   segment_floor.cpp
   warp_ground.cpp)
-target_link_libraries(stepmap_kernels PUBLIC stepmap_core stepmap_runtime PRIVATE shader_warp_ground shader_depth_points
-                      shader_depth_points_native_float
-                      shader_scatter_max_heights shader_scatter_max_heights_native_float
-                      shader_merge_heights shader_median_heights
-                      shader_segment_floor shader_morph_mask shader_occupancy_from_mask)
+# The SPIR-V headers (cmake/Shaders.cmake) are compiled into the library: a build dependency and
+# an include path of this target only, never part of what it exports.
+foreach(shader IN ITEMS warp_ground depth_points depth_points_native_float scatter_max_heights
+                        scatter_max_heights_native_float merge_heights median_heights segment_floor
+                        morph_mask occupancy_from_mask)
+  add_dependencies(stepmap_kernels shader_${shader}_spv)
+endforeach()
+target_include_directories(stepmap_kernels PRIVATE ${STEPMAP_SHADER_OUT})
+target_link_libraries(stepmap_kernels PUBLIC stepmap_core stepmap_runtime)

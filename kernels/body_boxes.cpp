@@ -1,4 +1,4 @@
-#include "kernels/body_boxes.h"
+#include "stepmap/kernels/body_boxes.h"
 
 namespace stepmap::kernels {
 

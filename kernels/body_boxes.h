@@ -5,8 +5,8 @@
 #include <span>
 #include <vector>
 
-#include "core/robot_body.h"
-#include "shaders/layouts/depth_points.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/shaders/layouts/depth_points.h"
 
 namespace stepmap::kernels {
 

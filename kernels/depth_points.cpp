@@ -1,11 +1,11 @@
-#include "kernels/depth_points.h"
+#include "stepmap/kernels/depth_points.h"
 
 #include <cmath>
 #include <cstring>
 
-#include "runtime/context.h"
-#include "shaders/depth_points.spv.h"
-#include "shaders/depth_points_native_float.spv.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/shaders/depth_points.spv.h"
+#include "stepmap/shaders/depth_points_native_float.spv.h"
 
 namespace stepmap::kernels {
 

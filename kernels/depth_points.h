@@ -8,19 +8,19 @@
 #include <span>
 #include <vector>
 
-#include "base/result.h"
-#include "core/depth_rays.h"
-#include "core/grid_spec.h"
-#include "core/pose.h"
-#include "core/robot_body.h"
-#include "kernels/body_boxes.h"
-#include "kernels/device_layer.h"
-#include "kernels/scatter_max_heights.h"
-#include "runtime/buffer.h"
-#include "runtime/capabilities.h"
-#include "runtime/frame.h"
-#include "runtime/pipeline.h"
-#include "shaders/layouts/depth_points.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/depth_rays.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/kernels/body_boxes.h"
+#include "stepmap/kernels/device_layer.h"
+#include "stepmap/kernels/scatter_max_heights.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/capabilities.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/pipeline.h"
+#include "stepmap/shaders/layouts/depth_points.h"
 
 namespace stepmap::kernels {
 

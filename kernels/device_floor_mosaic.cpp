@@ -1,4 +1,4 @@
-#include "kernels/device_floor_mosaic.h"
+#include "stepmap/kernels/device_floor_mosaic.h"
 
 #include <cstring>
 #include <string>

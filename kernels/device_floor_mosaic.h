@@ -7,12 +7,12 @@
 #include <span>
 #include <vector>
 
-#include "base/result.h"
-#include "core/colour_classes.h"
-#include "core/floor_mosaic.h"
-#include "runtime/buffer.h"
-#include "runtime/frame.h"
-#include "shaders/layouts/camera_path.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/shaders/layouts/camera_path.h"
 
 namespace stepmap::kernels {
 

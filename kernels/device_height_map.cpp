@@ -1,4 +1,4 @@
-#include "kernels/device_height_map.h"
+#include "stepmap/kernels/device_height_map.h"
 
 namespace stepmap::kernels {
 

@@ -5,12 +5,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "base/result.h"
-#include "core/grid_spec.h"
-#include "core/height_map.h"
-#include "kernels/device_layer.h"
-#include "runtime/buffer.h"
-#include "runtime/frame.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/kernels/device_layer.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/frame.h"
 
 namespace stepmap::kernels {
 

@@ -1,4 +1,4 @@
-#include "kernels/device_layer.h"
+#include "stepmap/kernels/device_layer.h"
 
 #include <cstring>
 

@@ -7,9 +7,9 @@
 
 #include <cstdint>
 
-#include "core/grid_spec.h"
-#include "core/height_map.h"
-#include "runtime/buffer.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/runtime/buffer.h"
 
 namespace stepmap::kernels {
 

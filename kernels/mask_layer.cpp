@@ -1,4 +1,4 @@
-#include "kernels/mask_layer.h"
+#include "stepmap/kernels/mask_layer.h"
 
 namespace stepmap::kernels {
 

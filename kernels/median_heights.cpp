@@ -1,7 +1,7 @@
-#include "kernels/median_heights.h"
+#include "stepmap/kernels/median_heights.h"
 
-#include "runtime/context.h"
-#include "shaders/median_heights.spv.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/shaders/median_heights.spv.h"
 
 namespace stepmap::kernels {
 

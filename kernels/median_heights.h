@@ -4,13 +4,13 @@
 // are known), which is what the planner reads. Same meaning as reference/median_heights.h.
 #include <cstdint>
 
-#include "base/result.h"
-#include "core/height_map.h"
-#include "kernels/device_height_map.h"
-#include "runtime/buffer.h"
-#include "runtime/frame.h"
-#include "runtime/pipeline.h"
-#include "shaders/layouts/height_map.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/kernels/device_height_map.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/pipeline.h"
+#include "stepmap/shaders/layouts/height_map.h"
 
 namespace stepmap::kernels {
 

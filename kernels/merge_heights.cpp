@@ -1,7 +1,7 @@
-#include "kernels/merge_heights.h"
+#include "stepmap/kernels/merge_heights.h"
 
-#include "runtime/context.h"
-#include "shaders/merge_heights.spv.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/shaders/merge_heights.spv.h"
 
 namespace stepmap::kernels {
 

@@ -5,12 +5,12 @@
 // reference/merge_heights.h. Records into the caller's FrameRecorder.
 #include <cstdint>
 
-#include "base/result.h"
-#include "kernels/device_height_map.h"
-#include "kernels/scatter_max_heights.h"
-#include "runtime/frame.h"
-#include "runtime/pipeline.h"
-#include "shaders/layouts/height_map.h"
+#include "stepmap/base/result.h"
+#include "stepmap/kernels/device_height_map.h"
+#include "stepmap/kernels/scatter_max_heights.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/pipeline.h"
+#include "stepmap/shaders/layouts/height_map.h"
 
 namespace stepmap::kernels {
 

@@ -1,9 +1,9 @@
-#include "kernels/morph_mask.h"
+#include "stepmap/kernels/morph_mask.h"
 
-#include "kernels/mask_layer.h"
-#include "runtime/context.h"
-#include "shaders/layouts/camera_path.h"
-#include "shaders/morph_mask.spv.h"
+#include "stepmap/kernels/mask_layer.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/shaders/layouts/camera_path.h"
+#include "stepmap/shaders/morph_mask.spv.h"
 
 namespace stepmap::kernels {
 

@@ -5,11 +5,11 @@
 // (OccupancyFromMaskKernel::written_by_dilation). Same meaning as reference/morph_mask.h.
 #include <cstdint>
 
-#include "base/result.h"
-#include "core/grid_spec.h"
-#include "runtime/buffer.h"
-#include "runtime/frame.h"
-#include "runtime/pipeline.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/pipeline.h"
 
 namespace stepmap::kernels {
 

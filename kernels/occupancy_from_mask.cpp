@@ -1,10 +1,10 @@
-#include "kernels/occupancy_from_mask.h"
+#include "stepmap/kernels/occupancy_from_mask.h"
 
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/mask_layer.h"
-#include "runtime/context.h"
-#include "shaders/layouts/camera_path.h"
-#include "shaders/occupancy_from_mask.spv.h"
+#include "stepmap/kernels/device_floor_mosaic.h"
+#include "stepmap/kernels/mask_layer.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/shaders/layouts/camera_path.h"
+#include "stepmap/shaders/occupancy_from_mask.spv.h"
 
 namespace stepmap::kernels {
 

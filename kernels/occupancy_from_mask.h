@@ -6,12 +6,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "base/result.h"
-#include "core/grid_spec.h"
-#include "core/occupancy_grid.h"
-#include "runtime/buffer.h"
-#include "runtime/frame.h"
-#include "runtime/pipeline.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/pipeline.h"
 
 namespace stepmap::kernels {
 

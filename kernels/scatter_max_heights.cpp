@@ -1,11 +1,11 @@
-#include "kernels/scatter_max_heights.h"
+#include "stepmap/kernels/scatter_max_heights.h"
 
 #include <cstring>
 
-#include "core/depth_rays.h"
-#include "runtime/context.h"
-#include "shaders/scatter_max_heights.spv.h"
-#include "shaders/scatter_max_heights_native_float.spv.h"
+#include "stepmap/core/depth_rays.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/shaders/scatter_max_heights.spv.h"
+#include "stepmap/shaders/scatter_max_heights_native_float.spv.h"
 
 namespace stepmap::kernels {
 

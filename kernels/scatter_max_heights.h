@@ -8,14 +8,14 @@
 #include <string_view>
 #include <vector>
 
-#include "base/result.h"
-#include "core/grid_spec.h"
-#include "kernels/device_layer.h"
-#include "runtime/buffer.h"
-#include "runtime/capabilities.h"
-#include "runtime/frame.h"
-#include "runtime/pipeline.h"
-#include "shaders/layouts/depth_points.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/kernels/device_layer.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/capabilities.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/pipeline.h"
+#include "stepmap/shaders/layouts/depth_points.h"
 
 namespace stepmap::kernels {
 

@@ -1,12 +1,12 @@
-#include "kernels/segment_floor.h"
+#include "stepmap/kernels/segment_floor.h"
 
 #include <cmath>
 
-#include "kernels/body_boxes.h"
-#include "kernels/mask_layer.h"
-#include "runtime/context.h"
-#include "shaders/layouts/camera_path.h"
-#include "shaders/segment_floor.spv.h"
+#include "stepmap/kernels/body_boxes.h"
+#include "stepmap/kernels/mask_layer.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/shaders/layouts/camera_path.h"
+#include "stepmap/shaders/segment_floor.spv.h"
 
 namespace stepmap::kernels {
 

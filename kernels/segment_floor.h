@@ -8,13 +8,13 @@
 #include <span>
 #include <vector>
 
-#include "base/result.h"
-#include "core/grid_spec.h"
-#include "core/robot_body.h"
-#include "kernels/device_floor_mosaic.h"
-#include "runtime/buffer.h"
-#include "runtime/frame.h"
-#include "runtime/pipeline.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/kernels/device_floor_mosaic.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/pipeline.h"
 
 namespace stepmap::kernels {
 

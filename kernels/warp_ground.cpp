@@ -1,14 +1,14 @@
-#include "kernels/warp_ground.h"
+#include "stepmap/kernels/warp_ground.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <span>
 
-#include "core/frame_checks.h"
-#include "kernels/body_boxes.h"
-#include "runtime/context.h"
-#include "shaders/warp_ground.spv.h"
+#include "stepmap/core/frame_checks.h"
+#include "stepmap/kernels/body_boxes.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/shaders/warp_ground.spv.h"
 
 namespace stepmap::kernels {
 

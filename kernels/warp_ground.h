@@ -5,18 +5,18 @@
 #include <optional>
 #include <span>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/grid_spec.h"
-#include "core/image.h"
-#include "core/pose.h"
-#include "core/robot_body.h"
-#include "kernels/device_floor_mosaic.h"
-#include "runtime/buffer.h"
-#include "runtime/capabilities.h"
-#include "runtime/frame.h"
-#include "runtime/pipeline.h"
-#include "shaders/layouts/warp_ground.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/kernels/device_floor_mosaic.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/capabilities.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/pipeline.h"
+#include "stepmap/shaders/layouts/warp_ground.h"
 
 namespace stepmap::kernels {
 

@@ -1,4 +1,4 @@
-#include "localize/clock_offset.h"
+#include "stepmap/localize/clock_offset.h"
 
 #include <algorithm>
 #include <cmath>

@@ -20,11 +20,11 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/image.h"
-#include "core/pose.h"
-#include "core/robot_body.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/robot_body.h"
 
 namespace stepmap::localize {
 

@@ -1,4 +1,4 @@
-#include "localize/mounting.h"
+#include "stepmap/localize/mounting.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
-#include "core/blobs.h"
+#include "stepmap/core/blobs.h"
 
 namespace stepmap::localize {
 

@@ -20,11 +20,11 @@
 
 #include <Eigen/Core>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/colour_classes.h"
-#include "core/image.h"
-#include "core/pose.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::localize {
 

@@ -1,4 +1,4 @@
-#include "localize/overhead.h"
+#include "stepmap/localize/overhead.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -9,7 +9,7 @@
 #include <limits>
 #include <numbers>
 
-#include "core/blobs.h"
+#include "stepmap/core/blobs.h"
 
 namespace stepmap::localize {
 

@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/colour_classes.h"
-#include "core/image.h"
-#include "core/kinematics.h"
-#include "core/pose.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/kinematics.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::localize {
 

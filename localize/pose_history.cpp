@@ -1,4 +1,4 @@
-#include "localize/pose_history.h"
+#include "stepmap/localize/pose_history.h"
 
 #include <algorithm>
 #include <cmath>

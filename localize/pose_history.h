@@ -10,8 +10,8 @@
 #include <span>
 #include <vector>
 
-#include "base/result.h"
-#include "core/pose.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::localize {
 

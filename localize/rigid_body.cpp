@@ -1,4 +1,4 @@
-#include "localize/rigid_body.h"
+#include "stepmap/localize/rigid_body.h"
 
 #include <Eigen/SVD>
 #include <algorithm>

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/mocap.h"
-#include "core/mocap_body.h"
-#include "core/pose.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/mocap.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::localize {
 

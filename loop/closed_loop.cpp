@@ -1,4 +1,4 @@
-#include "loop/closed_loop.h"
+#include "stepmap/loop/closed_loop.h"
 
 #include <algorithm>
 #include <chrono>

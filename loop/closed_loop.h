@@ -14,13 +14,13 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/height_map.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "loop/planner_view.h"
-#include "loop/run_log.h"
-#include "planner/planner.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/loop/planner_view.h"
+#include "stepmap/loop/run_log.h"
+#include "stepmap/planner/planner.h"
 
 namespace stepmap::loop {
 

@@ -1,4 +1,4 @@
-#include "loop/planner_view.h"
+#include "stepmap/loop/planner_view.h"
 
 #include <algorithm>
 #include <bit>
@@ -6,7 +6,7 @@
 #include <numbers>
 #include <utility>
 
-#include "planner/geometry.h"
+#include "stepmap/planner/geometry.h"
 
 namespace stepmap::loop {
 

@@ -13,11 +13,11 @@
 #include <optional>
 #include <vector>
 
-#include "base/result.h"
-#include "core/height_map.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "planner/planner.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/planner.h"
 
 namespace stepmap::loop {
 

@@ -1,4 +1,4 @@
-#include "loop/run_log.h"
+#include "stepmap/loop/run_log.h"
 
 #include <algorithm>
 #include <cmath>
@@ -42,6 +42,7 @@ nlohmann::json RunLog::plan_json(const planner::PlanResult& plan) {
 
 Status RunLog::write_json(const std::string& path, nlohmann::json report) const {
   report["log"] = entries;
+  report["schema"] = kSchema;
   const std::string partial = path + ".partial";
   {
     std::ofstream out(partial);

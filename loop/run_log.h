@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "base/result.h"
-#include "planner/planner.h"
+#include "stepmap/base/result.h"
+#include "stepmap/planner/planner.h"
 
 namespace stepmap::loop {
 
@@ -29,8 +29,8 @@ struct LoopTotals {
   std::string stop_reason;  // when not reached
   std::size_t frames = 0;   // stance changes perceived (not refused)
   std::size_t steps = 0, replans = 0, reused = 0, no_plan = 0, refused = 0, overruns = 0;
-  std::size_t relaxed = 0;     // replans on a smaller margin than the first
-  std::size_t partial = 0;     // replans cut short by the deadline or budget (a partial plan)
+  std::size_t relaxed = 0;       // replans on a smaller margin than the first
+  std::size_t partial = 0;       // replans cut short by the deadline or budget (a partial plan)
   std::size_t goal_refused = 0;  // stance changes whose perceived goal the planner refused
   // The largest step, over the frames, between the map's height under a sole and the legs' height
   // of that sole [m]: a map whose floor sits off the robot's own soles (NaN: no height map).
@@ -55,7 +55,10 @@ class RunLog {
   void add_step(std::uint32_t k, const Landing& landing, const planner::Footstep& planned);
   // status, steps, cost, bound, expansions, time_ms, reused_steps.
   static nlohmann::json plan_json(const planner::PlanResult& plan);
-  // `report` with the entries as "log", to `path` through a temporary file.
+  // The layout of the reports write_json writes (footsteps.json, run.json; docs/FORMATS.md):
+  // raised when a field changes meaning or goes, not when one is added.
+  static constexpr int kSchema = 1;
+  // `report` with the entries as "log" and `schema`, to `path` through a temporary file.
   Status write_json(const std::string& path, nlohmann::json report) const;
 
  private:

@@ -1,10 +1,10 @@
-#include "mapping/camera_path.h"
+#include "stepmap/mapping/camera_path.h"
 
-#include "kernels/mask_layer.h"
-#include "reference/morph_mask.h"
-#include "reference/occupancy_from_mask.h"
-#include "reference/segment_floor.h"
-#include "reference/warp_ground.h"
+#include "stepmap/kernels/mask_layer.h"
+#include "stepmap/reference/morph_mask.h"
+#include "stepmap/reference/occupancy_from_mask.h"
+#include "stepmap/reference/segment_floor.h"
+#include "stepmap/reference/warp_ground.h"
 
 namespace stepmap::mapping {
 

@@ -9,15 +9,15 @@
 #include <optional>
 #include <vector>
 
-#include "base/result.h"
-#include "core/floor_mosaic.h"
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/morph_mask.h"
-#include "kernels/occupancy_from_mask.h"
-#include "kernels/segment_floor.h"
-#include "kernels/warp_ground.h"
-#include "mapping/map_builder.h"
-#include "runtime/frame.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/kernels/device_floor_mosaic.h"
+#include "stepmap/kernels/morph_mask.h"
+#include "stepmap/kernels/occupancy_from_mask.h"
+#include "stepmap/kernels/segment_floor.h"
+#include "stepmap/kernels/warp_ground.h"
+#include "stepmap/mapping/map_builder.h"
+#include "stepmap/runtime/frame.h"
 
 namespace stepmap::mapping {
 

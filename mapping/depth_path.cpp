@@ -1,11 +1,11 @@
-#include "mapping/depth_path.h"
+#include "stepmap/mapping/depth_path.h"
 
 #include <cstring>
 #include <limits>
 
-#include "core/depth_rays.h"
-#include "reference/depth_points.h"
-#include "reference/scatter_max_heights.h"
+#include "stepmap/core/depth_rays.h"
+#include "stepmap/reference/depth_points.h"
+#include "stepmap/reference/scatter_max_heights.h"
 
 namespace stepmap::mapping {
 

@@ -11,15 +11,15 @@
 #include <optional>
 #include <vector>
 
-#include "base/result.h"
-#include "kernels/depth_points.h"
-#include "kernels/device_height_map.h"
-#include "kernels/median_heights.h"
-#include "kernels/merge_heights.h"
-#include "mapping/map_builder.h"
-#include "reference/median_heights.h"
-#include "reference/merge_heights.h"
-#include "runtime/frame.h"
+#include "stepmap/base/result.h"
+#include "stepmap/kernels/depth_points.h"
+#include "stepmap/kernels/device_height_map.h"
+#include "stepmap/kernels/median_heights.h"
+#include "stepmap/kernels/merge_heights.h"
+#include "stepmap/mapping/map_builder.h"
+#include "stepmap/reference/median_heights.h"
+#include "stepmap/reference/merge_heights.h"
+#include "stepmap/runtime/frame.h"
 
 namespace stepmap::mapping {
 

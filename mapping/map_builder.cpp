@@ -1,12 +1,15 @@
-#include "mapping/map_builder.h"
+#include "stepmap/mapping/map_builder.h"
 
-#include "kernels/mask_layer.h"
+#include "stepmap/kernels/body_boxes.h"
+#include "stepmap/kernels/mask_layer.h"
 
 #include <cmath>
 #include <limits>
 #include <string>
 
 namespace stepmap::mapping {
+
+static_assert(kMaxBodyBoxes == kernels::kMaxBodyBoxes, "the API's body limit is the kernels'");
 
 namespace {
 

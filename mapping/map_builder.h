@@ -20,19 +20,18 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/colour_classes.h"
-#include "core/depth_rays.h"
-#include "core/floor_mosaic.h"
-#include "core/grid_spec.h"
-#include "core/height_map.h"
-#include "core/image.h"
-#include "core/occupancy_grid.h"
-#include "core/pose.h"
-#include "core/robot_body.h"
-#include "kernels/body_boxes.h"
-#include "runtime/frame.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/depth_rays.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/runtime/frame_stats.h"
 
 namespace stepmap::vk {
 class Context;
@@ -40,8 +39,8 @@ class Context;
 
 namespace stepmap::mapping {
 
-// The most boxes a frame's robot body may have (the kernels' limit).
-inline constexpr std::size_t kMaxBodyBoxes = kernels::kMaxBodyBoxes;
+// The most boxes a frame's robot body may have (the kernels' limit, kernels::kMaxBodyBoxes).
+inline constexpr std::size_t kMaxBodyBoxes = 32;
 
 // A colour camera that sees the floor.
 struct CameraSensor {

@@ -2,9 +2,9 @@
 // on the host. A frame is checked whole before any map changes.
 #include <optional>
 
-#include "mapping/camera_path.h"
-#include "mapping/depth_path.h"
-#include "mapping/map_builder.h"
+#include "stepmap/mapping/camera_path.h"
+#include "stepmap/mapping/depth_path.h"
+#include "stepmap/mapping/map_builder.h"
 
 namespace stepmap::mapping {
 

@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <optional>
 
-#include "mapping/camera_path.h"
-#include "mapping/depth_path.h"
-#include "mapping/map_builder.h"
-#include "runtime/context.h"
+#include "stepmap/mapping/camera_path.h"
+#include "stepmap/mapping/depth_path.h"
+#include "stepmap/mapping/map_builder.h"
+#include "stepmap/runtime/context.h"
 
 namespace stepmap::mapping {
 

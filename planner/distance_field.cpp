@@ -1,4 +1,4 @@
-#include "planner/distance_field.h"
+#include "stepmap/planner/distance_field.h"
 
 #include <algorithm>
 #include <cmath>

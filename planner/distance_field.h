@@ -33,9 +33,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/robot_model.h"
-#include "planner/geometry.h"
-#include "planner/terrain.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/geometry.h"
+#include "stepmap/planner/terrain.h"
 
 namespace stepmap::planner {
 

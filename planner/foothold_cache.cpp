@@ -1,4 +1,4 @@
-#include "planner/foothold_cache.h"
+#include "stepmap/planner/foothold_cache.h"
 
 #include <algorithm>
 

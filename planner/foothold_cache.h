@@ -11,9 +11,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "planner/growth_budget.h"
-#include "planner/stance_key.h"
-#include "planner/terrain.h"
+#include "stepmap/planner/growth_budget.h"
+#include "stepmap/planner/stance_key.h"
+#include "stepmap/planner/terrain.h"
 
 namespace stepmap::planner {
 

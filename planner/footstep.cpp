@@ -1,4 +1,4 @@
-#include "planner/footstep.h"
+#include "stepmap/planner/footstep.h"
 
 #include <cmath>
 #include <cstdlib>

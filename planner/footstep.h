@@ -6,8 +6,8 @@
 #include <string>
 #include <string_view>
 
-#include "base/result.h"
-#include "core/robot_model.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/robot_model.h"
 
 namespace stepmap::planner {
 

@@ -1,4 +1,4 @@
-#include "planner/free_space_cost.h"
+#include "stepmap/planner/free_space_cost.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <mutex>
 #include <numbers>
 
-#include "planner/geometry.h"
+#include "stepmap/planner/geometry.h"
 
 namespace stepmap::planner {
 

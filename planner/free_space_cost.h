@@ -30,8 +30,8 @@
 #include <memory>
 #include <vector>
 
-#include "core/robot_model.h"
-#include "planner/footstep.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/footstep.h"
 
 namespace stepmap::planner {
 

@@ -1,4 +1,4 @@
-#include "planner/geometry.h"
+#include "stepmap/planner/geometry.h"
 
 #include <algorithm>
 #include <cmath>

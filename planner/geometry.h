@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "core/grid_spec.h"
-#include "planner/footstep.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/planner/footstep.h"
 
 namespace stepmap::planner {
 

@@ -1,4 +1,4 @@
-#include "planner/heading_field.h"
+#include "stepmap/planner/heading_field.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,12 +1,12 @@
 // The heuristic: the distance field, the free-space table and the heading field composed into a
 // proven lower bound, with their settling and reseeding.
-#include "planner/planner_core.h"
+#include "stepmap/planner/planner_core.h"
 
 #include <algorithm>
 #include <cmath>
 #include <tuple>
 
-#include "planner/lattice_keys.h"
+#include "stepmap/planner/lattice_keys.h"
 
 namespace stepmap::planner {
 

@@ -1,10 +1,10 @@
 // The joystick: the safe step closest to a commanded motion.
-#include "planner/planner_core.h"
+#include "stepmap/planner/planner_core.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "planner/lattice_keys.h"
+#include "stepmap/planner/lattice_keys.h"
 
 namespace stepmap::planner {
 

@@ -4,9 +4,9 @@
 #include <array>
 #include <cmath>
 
-#include "planner/lattice_keys.h"
-#include "planner/lattice_search.h"
-#include "planner/planner_core.h"
+#include "stepmap/planner/lattice_keys.h"
+#include "stepmap/planner/lattice_search.h"
+#include "stepmap/planner/planner_core.h"
 
 namespace stepmap::planner {
 

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <limits>
 
-#include "core/robot_model.h"
-#include "planner/geometry.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/geometry.h"
 
 namespace stepmap::planner::lattice {
 

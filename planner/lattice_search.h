@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "planner/lattice_keys.h"
-#include "planner/planner_core.h"
+#include "stepmap/planner/lattice_keys.h"
+#include "stepmap/planner/planner_core.h"
 
 namespace stepmap::planner {
 

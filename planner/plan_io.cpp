@@ -1,4 +1,4 @@
-#include "planner/plan_io.h"
+#include "stepmap/planner/plan_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +10,7 @@ namespace stepmap::planner {
 
 std::string plan_to_json(const PlanResult& plan, const RobotModel& robot) {
   nlohmann::json j;
+  j["schema"] = kPlanJsonSchema;
   j["robot"] = robot.name;
   j["status"] = to_string(plan.status);
   if (!plan.reason.empty()) j["reason"] = plan.reason;

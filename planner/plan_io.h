@@ -3,14 +3,17 @@
 // status) and a PNG drawing of the plan on the map.
 #include <string>
 
-#include "base/result.h"
-#include "core/image.h"
-#include "core/robot_model.h"
-#include "planner/planner.h"
-#include "planner/terrain.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/planner.h"
+#include "stepmap/planner/terrain.h"
 
 namespace stepmap::planner {
 
+// The layout of plan.json (docs/FORMATS.md), its `schema` field: raised when a field changes
+// meaning or goes, not when one is added.
+inline constexpr int kPlanJsonSchema = 1;
 std::string plan_to_json(const PlanResult& plan, const RobotModel& robot);
 Status write_plan_json(const std::string& path, const PlanResult& plan, const RobotModel& robot);
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "planner/footstep.h"
-#include "planner/growth_budget.h"
+#include "stepmap/planner/footstep.h"
+#include "stepmap/planner/growth_budget.h"
 
 namespace stepmap::planner {
 

@@ -1,12 +1,12 @@
-#include "planner/planner.h"
+#include "stepmap/planner/planner.h"
 
 #include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
 
-#include "planner/lattice_keys.h"
-#include "planner/planner_core.h"
+#include "stepmap/planner/lattice_keys.h"
+#include "stepmap/planner/planner_core.h"
 
 namespace stepmap::planner {
 

@@ -15,15 +15,15 @@
 #include <utility>
 #include <vector>
 
-#include "base/result.h"
-#include "core/grid_spec.h"
-#include "core/height_map.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "planner/distance_field.h"
-#include "planner/footstep.h"
-#include "planner/plan_types.h"
-#include "planner/terrain.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/distance_field.h"
+#include "stepmap/planner/footstep.h"
+#include "stepmap/planner/plan_types.h"
+#include "stepmap/planner/terrain.h"
 
 namespace stepmap::planner {
 

@@ -10,18 +10,18 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/robot_model.h"
-#include "planner/distance_field.h"
-#include "planner/foothold_cache.h"
-#include "planner/footstep.h"
-#include "planner/free_space_cost.h"
-#include "planner/growth_budget.h"
-#include "planner/heading_field.h"
-#include "planner/plan_types.h"
-#include "planner/stance_key.h"
-#include "planner/terrain.h"
-#include "planner/weighted_astar.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/distance_field.h"
+#include "stepmap/planner/foothold_cache.h"
+#include "stepmap/planner/footstep.h"
+#include "stepmap/planner/free_space_cost.h"
+#include "stepmap/planner/growth_budget.h"
+#include "stepmap/planner/heading_field.h"
+#include "stepmap/planner/plan_types.h"
+#include "stepmap/planner/stance_key.h"
+#include "stepmap/planner/terrain.h"
+#include "stepmap/planner/weighted_astar.h"
 
 namespace stepmap::planner {
 

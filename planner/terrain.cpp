@@ -1,4 +1,4 @@
-#include "planner/terrain.h"
+#include "stepmap/planner/terrain.h"
 
 #include <algorithm>
 #include <cmath>

@@ -16,12 +16,12 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/height_map.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "planner/footstep.h"
-#include "planner/geometry.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/footstep.h"
+#include "stepmap/planner/geometry.h"
 
 namespace stepmap::planner {
 

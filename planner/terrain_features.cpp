@@ -1,4 +1,4 @@
-#include "planner/terrain_features.h"
+#include "stepmap/planner/terrain_features.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

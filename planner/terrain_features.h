@@ -5,7 +5,7 @@
 // regions form: each step's rise over the one before and its depth along the heading.
 #include <vector>
 
-#include "core/height_map.h"
+#include "stepmap/core/height_map.h"
 
 namespace stepmap {
 

@@ -26,8 +26,8 @@
 #include <utility>
 #include <vector>
 
-#include "planner/growth_budget.h"
-#include "planner/search_tables.h"
+#include "stepmap/planner/growth_budget.h"
+#include "stepmap/planner/search_tables.h"
 
 namespace stepmap::planner {
 

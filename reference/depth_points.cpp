@@ -1,9 +1,9 @@
-#include "reference/depth_points.h"
+#include "stepmap/reference/depth_points.h"
 
 #include <cmath>
 #include <limits>
 
-#include "core/depth_rays.h"
+#include "stepmap/core/depth_rays.h"
 
 namespace stepmap::reference {
 

@@ -7,10 +7,10 @@
 #include <span>
 #include <vector>
 
-#include "core/depth_rays.h"
-#include "core/grid_spec.h"
-#include "core/pose.h"
-#include "core/robot_body.h"
+#include "stepmap/core/depth_rays.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/robot_body.h"
 
 namespace stepmap::reference {
 

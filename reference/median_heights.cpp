@@ -1,10 +1,10 @@
-#include "reference/median_heights.h"
+#include "stepmap/reference/median_heights.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "core/depth_rays.h"
+#include "stepmap/core/depth_rays.h"
 
 namespace stepmap::reference {
 

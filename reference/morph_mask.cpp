@@ -1,8 +1,8 @@
-#include "reference/morph_mask.h"
+#include "stepmap/reference/morph_mask.h"
 
 #include <algorithm>
 
-#include "reference/segment_floor.h"
+#include "stepmap/reference/segment_floor.h"
 
 namespace stepmap::reference {
 

@@ -1,6 +1,6 @@
-#include "reference/occupancy_from_mask.h"
+#include "stepmap/reference/occupancy_from_mask.h"
 
-#include "reference/segment_floor.h"
+#include "stepmap/reference/segment_floor.h"
 
 namespace stepmap::reference {
 

@@ -5,7 +5,7 @@
 #include <span>
 #include <vector>
 
-#include "core/grid_spec.h"
+#include "stepmap/core/grid_spec.h"
 
 namespace stepmap::reference {
 

@@ -1,8 +1,8 @@
-#include "reference/scatter_max_heights.h"
+#include "stepmap/reference/scatter_max_heights.h"
 
 #include <cmath>
 
-#include "core/depth_rays.h"
+#include "stepmap/core/depth_rays.h"
 
 namespace stepmap::reference {
 

@@ -5,8 +5,8 @@
 #include <span>
 #include <vector>
 
-#include "core/grid_spec.h"
-#include "reference/depth_points.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/reference/depth_points.h"
 
 namespace stepmap::reference {
 

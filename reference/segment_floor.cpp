@@ -1,4 +1,4 @@
-#include "reference/segment_floor.h"
+#include "stepmap/reference/segment_floor.h"
 
 #include <algorithm>
 #include <cmath>

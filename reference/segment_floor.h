@@ -5,10 +5,10 @@
 #include <span>
 #include <vector>
 
-#include "core/colour_classes.h"
-#include "core/grid_spec.h"
-#include "core/robot_body.h"
-#include "shaders/layouts/camera_path.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/shaders/layouts/camera_path.h"
 
 namespace stepmap::reference {
 

@@ -1,9 +1,9 @@
-#include "reference/warp_ground.h"
+#include "stepmap/reference/warp_ground.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/frame_checks.h"
+#include "stepmap/core/frame_checks.h"
 
 namespace stepmap::reference {
 

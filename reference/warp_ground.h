@@ -5,12 +5,12 @@
 #include <cstdint>
 #include <span>
 
-#include "base/result.h"
-#include "core/camera.h"
-#include "core/floor_mosaic.h"
-#include "core/image.h"
-#include "core/pose.h"
-#include "core/robot_body.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/robot_body.h"
 
 namespace stepmap::reference {
 

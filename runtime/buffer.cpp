@@ -1,9 +1,9 @@
-#include "runtime/buffer.h"
+#include "stepmap/runtime/buffer.h"
 
 #include <cstring>
 
-#include "runtime/context.h"
-#include "runtime/vk_check.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/runtime/vk_check.h"
 
 namespace stepmap::vk {
 

@@ -11,9 +11,9 @@
 #include <span>
 #include <vector>
 
-#include "base/result.h"
-#include "runtime/capabilities.h"
-#include "runtime/handle.h"
+#include "stepmap/base/result.h"
+#include "stepmap/runtime/capabilities.h"
+#include "stepmap/runtime/handle.h"
 
 namespace stepmap::vk {
 

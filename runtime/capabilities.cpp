@@ -1,4 +1,4 @@
-#include "runtime/capabilities.h"
+#include "stepmap/runtime/capabilities.h"
 
 #include <algorithm>
 #include <cctype>

@@ -1,4 +1,4 @@
-#include "runtime/context.h"
+#include "stepmap/runtime/context.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <utility>
 
-#include "runtime/vk_check.h"
+#include "stepmap/runtime/vk_check.h"
 
 namespace stepmap::vk {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "runtime/capabilities.h"
+#include "stepmap/base/result.h"
+#include "stepmap/runtime/capabilities.h"
 
 namespace stepmap::vk {
 

@@ -1,11 +1,11 @@
-#include "runtime/frame.h"
+#include "stepmap/runtime/frame.h"
 
 #include <cstring>
 
-#include "runtime/buffer.h"
-#include "runtime/context.h"
-#include "runtime/pipeline.h"
-#include "runtime/vk_check.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/runtime/pipeline.h"
+#include "stepmap/runtime/vk_check.h"
 
 namespace stepmap::vk {
 

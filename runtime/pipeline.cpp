@@ -1,7 +1,7 @@
-#include "runtime/pipeline.h"
+#include "stepmap/runtime/pipeline.h"
 
-#include "runtime/context.h"
-#include "runtime/vk_check.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/runtime/vk_check.h"
 
 namespace stepmap::vk {
 

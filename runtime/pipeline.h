@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "runtime/handle.h"
+#include "stepmap/base/result.h"
+#include "stepmap/runtime/handle.h"
 
 namespace stepmap::vk {
 

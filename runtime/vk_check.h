@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "base/result.h"
+#include "stepmap/base/result.h"
 
 namespace stepmap::vk {
 

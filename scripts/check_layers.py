@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
-"""Checks the project's layering: every `#include "folder/..."` and every CMake link of a
-project library against the table in scripts/layers.txt, and that every compute shader is a
+"""Checks the project's layering: every `#include "stepmap/folder/..."` and every CMake link of
+a project library against the table in scripts/layers.txt, that no project header is included
+without its `stepmap/` root (docs/API.md, Headers), that the public headers of
+scripts/public_headers.txt include no private one, and that every compute shader is a
 triple (shaders/X.comp, its host wrapper kernels/X.h and .cpp, its oracle reference/X.h and .cpp).
 Prints each violation as `file:line: what` and exits 1 when there is one, 0 when there is none,
 2 on a bad table.
@@ -61,9 +63,13 @@ def check(root):
                     continue
                 kind, header = m.groups()
                 if kind == '"' and "/" in header:
-                    top = header.split("/", 1)[0]
-                    if (root / top).is_dir() and top in folders and not allowed(folders, folder, top):
-                        problems.append(f"{rel}:{number}: {folder}/ may not include {header}")
+                    top, rest = header.split("/", 1)
+                    if top in folders and (root / top).is_dir():
+                        problems.append(f"{rel}:{number}: write {header} as stepmap/{header}")
+                    elif top == "stepmap" and "/" in rest:
+                        top = rest.split("/", 1)[0]
+                        if top in folders and not allowed(folders, folder, top):
+                            problems.append(f"{rel}:{number}: {folder}/ may not include {header}")
                 for prefix, users in system.items():
                     if kind == "<" and ("<" + header).startswith(prefix) and folder not in users:
                         problems.append(f"{rel}:{number}: {folder}/ may not include <{header}>")
@@ -80,6 +86,40 @@ def check(root):
                         problems.append(f"{cmake.relative_to(root)}:{number}: {folder}/ may not "
                                         f"link {word} ({other}/)")
     problems += check_triples(root)
+    problems += check_public_headers(root)
+    return problems
+
+
+def public_headers(root):
+    """The headers scripts/public_headers.txt names (paths or globs from the root)."""
+    table = root / "scripts" / "public_headers.txt"
+    headers, problems = set(), []
+    for number, raw in enumerate(table.read_text().splitlines(), 1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        found = sorted(p for p in root.glob(line) if p.is_file())
+        if not found:
+            problems.append(f"scripts/public_headers.txt:{number}: {line} matches no header")
+        headers.update(p.relative_to(root).as_posix() for p in found)
+    return headers, problems
+
+
+def check_public_headers(root):
+    """A public header includes only public headers of the project, and no Vulkan header."""
+    headers, problems = public_headers(root)
+    for header in sorted(headers):
+        for number, line in enumerate((root / header).read_text().splitlines(), 1):
+            m = INCLUDE.match(line)
+            if not m:
+                continue
+            kind, name = m.groups()
+            if kind == "<" and name.startswith("vulkan/"):
+                problems.append(f"{header}:{number}: a public header may not include <{name}>")
+            elif kind == '"' and name.startswith("stepmap/") and name != "stepmap/version.h":
+                if name[len("stepmap/"):] not in headers:
+                    problems.append(f"{header}:{number}: public, but includes {name}, which is "
+                                    "not in scripts/public_headers.txt")
     return problems
 
 
@@ -102,7 +142,8 @@ def main():
     if problems:
         print(f"check_layers: {len(problems)} violations of scripts/layers.txt", file=sys.stderr)
         return 1
-    print("check_layers: every include and link follows scripts/layers.txt; every shader is a triple")
+    print("check_layers: every include and link follows scripts/layers.txt; every shader is a "
+          "triple; the public headers include only public ones")
     return 0
 
 

@@ -13,6 +13,8 @@ packages=(
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev
   # Tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # The Python module and its tests (for Debian's own python3); dpkg-dev for `cpack -G DEB`
+  pybind11-dev python3-dev python3-numpy python3-pytest dpkg-dev
   # The fuzz targets (scripts/fuzz.sh): clang 14 and its runtime libraries (libclang_rt.fuzzer,
   # .asan, .ubsan)
   clang libclang-rt-14-dev

@@ -1,10 +1,10 @@
-#include "sim/calibration_target.h"
+#include "stepmap/sim/calibration_target.h"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "sim/parallel.h"
+#include "stepmap/sim/parallel.h"
 
 namespace stepmap::sim {
 

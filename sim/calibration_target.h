@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/camera.h"
-#include "core/image.h"
-#include "core/pose.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::sim {
 

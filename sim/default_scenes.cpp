@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/scene.h"
+#include "stepmap/sim/scene.h"
 
 namespace stepmap::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/experimenter.h"
+#include "stepmap/sim/experimenter.h"
 
 namespace stepmap::sim {
 

@@ -7,7 +7,7 @@
 #include <optional>
 #include <vector>
 
-#include "sim/scene.h"
+#include "stepmap/sim/scene.h"
 
 namespace stepmap::sim {
 

@@ -1,10 +1,10 @@
-#include "sim/floor_scene.h"
+#include "stepmap/sim/floor_scene.h"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "sim/parallel.h"
+#include "stepmap/sim/parallel.h"
 
 namespace stepmap::sim {
 

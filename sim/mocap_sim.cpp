@@ -1,9 +1,9 @@
-#include "sim/mocap_sim.h"
+#include "stepmap/sim/mocap_sim.h"
 
 #include <cmath>
 #include <limits>
 
-#include "sim/sensors.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap::sim {
 

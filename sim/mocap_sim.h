@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "core/mocap.h"
-#include "core/mocap_body.h"
-#include "core/pose.h"
+#include "stepmap/core/mocap.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::sim {
 

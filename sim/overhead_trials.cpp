@@ -1,11 +1,11 @@
-#include "sim/overhead_trials.h"
+#include "stepmap/sim/overhead_trials.h"
 
 #include <cmath>
 #include <numbers>
 
-#include "core/robot_body.h"
-#include "sim/tracer.h"
-#include "sim/walk.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/sim/tracer.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::sim {
 

@@ -7,13 +7,13 @@
 #include <array>
 #include <cstdint>
 
-#include "base/result.h"
-#include "core/image.h"
-#include "core/kinematics.h"
-#include "core/pose.h"
-#include "core/robot_model.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/kinematics.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap::sim {
 

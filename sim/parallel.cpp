@@ -1,4 +1,4 @@
-#include "sim/parallel.h"
+#include "stepmap/sim/parallel.h"
 
 #include <algorithm>
 #include <atomic>

@@ -1,4 +1,4 @@
-#include "sim/recorder.h"
+#include "stepmap/sim/recorder.h"
 
 #include <nlohmann/json.hpp>
 
@@ -9,19 +9,19 @@
 #include <numbers>
 #include <optional>
 
-#include "core/calibration_file.h"
-#include "core/depth_image.h"
-#include "core/height_map.h"
-#include "core/image_io.h"
-#include "core/mocap.h"
-#include "core/mocap_body.h"
-#include "core/occupancy_grid.h"
-#include "core/recording.h"
-#include "core/robot_body.h"
-#include "core/robot_model.h"
-#include "sim/mocap_sim.h"
-#include "sim/sensors.h"
-#include "sim/walk.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/mocap.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/sim/mocap_sim.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/sim/walk.h"
 
 namespace stepmap::sim {
 

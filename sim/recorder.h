@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "base/result.h"
+#include "stepmap/base/result.h"
 
 namespace stepmap::sim {
 

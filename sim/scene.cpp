@@ -1,4 +1,4 @@
-#include "sim/scene.h"
+#include "stepmap/sim/scene.h"
 
 #include <Eigen/Geometry>
 

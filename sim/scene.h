@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/pose.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::sim {
 

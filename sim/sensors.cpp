@@ -1,4 +1,4 @@
-#include "sim/sensors.h"
+#include "stepmap/sim/sensors.h"
 
 #include <algorithm>
 #include <cmath>

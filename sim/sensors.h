@@ -9,13 +9,13 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/camera.h"
-#include "core/depth_image.h"
-#include "core/grid_spec.h"
-#include "core/height_map.h"
-#include "core/image.h"
-#include "core/pose.h"
-#include "sim/tracer.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/sim/tracer.h"
 
 namespace stepmap::sim {
 

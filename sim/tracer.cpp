@@ -1,4 +1,4 @@
-#include "sim/tracer.h"
+#include "stepmap/sim/tracer.h"
 
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>

@@ -9,10 +9,10 @@
 #include <memory>
 #include <span>
 
-#include "base/result.h"
-#include "core/robot_body.h"
-#include "sim/parallel.h"
-#include "sim/scene.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/sim/parallel.h"
+#include "stepmap/sim/scene.h"
 
 namespace stepmap::sim {
 

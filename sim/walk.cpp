@@ -1,6 +1,6 @@
-#include "sim/walk.h"
+#include "stepmap/sim/walk.h"
 
-#include "sim/sensors.h"
+#include "stepmap/sim/sensors.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,10 +7,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "base/result.h"
-#include "core/pose.h"
-#include "core/robot_model.h"
-#include "sim/scene.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/pose.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/sim/scene.h"
 
 namespace stepmap::sim {
 

@@ -105,11 +105,14 @@ target_compile_definitions(test_loop PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepm
 target_link_libraries(test_loop PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_loop stepmap)
 stepmap_test(test_mapping test_mapping.cpp)
-target_link_libraries(test_mapping PRIVATE stepmap_mapping)
+target_link_libraries(test_mapping PRIVATE stepmap_mapping stepmap_planner)
 
 # The layering of scripts/layers.txt holds on the tree, and its check catches planted violations.
 find_program(STEPMAP_PYTHON3 python3 REQUIRED)
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/tests/layering_test.sh)
+# docs/API.md shows the example that scripts/check_install.sh builds against an installed prefix.
+add_test(NAME api_doc_example COMMAND ${STEPMAP_PYTHON3}
+         ${PROJECT_SOURCE_DIR}/scripts/check_api_example.py ${PROJECT_SOURCE_DIR})
 stepmap_test(test_closed_loop test_closed_loop.cpp)
 target_link_libraries(test_closed_loop PRIVATE stepmap_loop)
 stepmap_test(test_weighted_astar test_weighted_astar.cpp)

@@ -7,7 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
 
-#include "core/grid_spec.h"
+#include "stepmap/core/grid_spec.h"
 
 namespace stepmap::test {
 

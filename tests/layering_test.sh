@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The layering check passes on the tree, and fails on a copy of it with a planted include and a
-# planted link that break scripts/layers.txt, and with a shader that has no wrapper or oracle.
+# planted link that break scripts/layers.txt, with an include written without its stepmap/ root,
+# with a public header that includes a private one, and with a shader that has no wrapper or
+# oracle.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 python3 "$root/scripts/check_layers.py" "$root"
@@ -20,9 +22,17 @@ expect_caught() {
   grep -q "$2" <<<"$out" || { echo "$out" >&2; exit 1; }
 }
 
-echo '#include "sim/scene.h"' >> "$copy/planner/footstep.h"
-expect_caught "a planner/ include of sim/" 'planner/footstep.h:.*may not include sim/scene.h'
+echo '#include "stepmap/sim/scene.h"' >> "$copy/planner/footstep.h"
+expect_caught "a planner/ include of sim/" 'planner/footstep.h:.*may not include stepmap/sim/scene.h'
 sed -i '$d' "$copy/planner/footstep.h"
+
+echo '#include "core/pose.h"' >> "$copy/planner/footstep.h"
+expect_caught "an include without the stepmap/ root" 'planner/footstep.h:.*write core/pose.h as'
+sed -i '$d' "$copy/planner/footstep.h"
+
+echo '#include "stepmap/runtime/frame.h"' >> "$copy/mapping/map_builder.h"
+expect_caught "a public header including a private one" 'map_builder.h:.*not in scripts/public_headers'
+sed -i '$d' "$copy/mapping/map_builder.h"
 
 echo 'target_link_libraries(stepmap_reference PUBLIC stepmap_kernels)' >> "$copy/reference/CMakeLists.txt"
 expect_caught "reference/ linking kernels/" 'reference/ may not link stepmap_kernels'
@@ -30,4 +40,4 @@ sed -i '$d' "$copy/reference/CMakeLists.txt"
 
 echo '#version 450' > "$copy/shaders/new_kernel.comp"
 expect_caught "a shader without its wrapper and oracle" 'no kernels/new_kernel.h'
-echo "layering_test: the check passes the tree and fails the three planted violations"
+echo "layering_test: the check passes the tree and fails the five planted violations"

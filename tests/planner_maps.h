@@ -2,8 +2,8 @@
 // Small maps built in code for the planner tests and benchmarks.
 #include <cmath>
 
-#include "core/height_map.h"
-#include "core/occupancy_grid.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/occupancy_grid.h"
 
 namespace stepmap::test {
 

@@ -9,12 +9,12 @@
 #include <numbers>
 #include <opencv2/core.hpp>
 
-#include "calib/camera_calibration.h"
-#include "core/calibration_file.h"
-#include "localize/rigid_body.h"
-#include "sim/calibration_target.h"
-#include "tests/prng.h"
-#include "tests/test_data.h"
+#include "stepmap/calib/camera_calibration.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/localize/rigid_body.h"
+#include "stepmap/sim/calibration_target.h"
+#include "stepmap/tests/prng.h"
+#include "stepmap/tests/test_data.h"
 
 namespace stepmap {
 namespace {
@@ -321,9 +321,9 @@ TEST(Calibration, HandEyeRecoversTheMarkerToCameraTransform) {
 }  // namespace
 }  // namespace stepmap
 
-#include "calib/tof_offsets.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
+#include "stepmap/calib/tof_offsets.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap {
 namespace {

@@ -16,17 +16,17 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
-#include "core/blobs.h"
-#include "core/colour_classes.h"
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/mask_layer.h"
-#include "kernels/morph_mask.h"
-#include "kernels/occupancy_from_mask.h"
-#include "kernels/segment_floor.h"
 #include "prng.h"
-#include "reference/morph_mask.h"
-#include "reference/occupancy_from_mask.h"
-#include "reference/segment_floor.h"
+#include "stepmap/core/blobs.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/kernels/device_floor_mosaic.h"
+#include "stepmap/kernels/mask_layer.h"
+#include "stepmap/kernels/morph_mask.h"
+#include "stepmap/kernels/occupancy_from_mask.h"
+#include "stepmap/kernels/segment_floor.h"
+#include "stepmap/reference/morph_mask.h"
+#include "stepmap/reference/occupancy_from_mask.h"
+#include "stepmap/reference/segment_floor.h"
 #include "vulkan_fixture.h"
 
 namespace stepmap {

@@ -2,9 +2,9 @@
 // devices, no GPU needed.
 #include <gtest/gtest.h>
 
-#include "kernels/scatter_max_heights.h"
-#include "kernels/warp_ground.h"
-#include "runtime/capabilities.h"
+#include "stepmap/kernels/scatter_max_heights.h"
+#include "stepmap/kernels/warp_ground.h"
+#include "stepmap/runtime/capabilities.h"
 
 namespace stepmap::vk {
 namespace {

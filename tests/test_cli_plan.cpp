@@ -12,9 +12,9 @@
 #include <string>
 
 #include "cli.h"
-#include "core/image_io.h"
-#include "core/occupancy_grid.h"
 #include "planner_maps.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/occupancy_grid.h"
 
 namespace stepmap {
 namespace {
@@ -60,6 +60,7 @@ TEST(CliPlan, PlansRoundAWallAndWritesThePlanAndThePicture) {
     std::ifstream f(out);
     const nlohmann::json j = nlohmann::json::parse(f);
     EXPECT_EQ(j["status"], "found");
+    EXPECT_EQ(j["schema"], 1);
     EXPECT_EQ(j["robot"], "hrp2");
     // The search's epsilon, or the tighter bound it proves (planner/weighted_astar.h, after ARA*).
     EXPECT_GE(j["bound"].get<double>(), 1.0);

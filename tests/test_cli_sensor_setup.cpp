@@ -9,15 +9,15 @@
 #include <filesystem>
 #include <numbers>
 
-#include "core/calibration_file.h"
-#include "core/image_io.h"
-#include "core/mocap.h"
-#include "core/mocap_body.h"
-#include "core/recording.h"
-#include "sim/calibration_target.h"
-#include "tests/cli.h"
-#include "tests/prng.h"
-#include "tests/test_data.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/mocap.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/sim/calibration_target.h"
+#include "stepmap/tests/cli.h"
+#include "stepmap/tests/prng.h"
+#include "stepmap/tests/test_data.h"
 
 namespace stepmap {
 namespace {
@@ -230,9 +230,9 @@ TEST(SensorSetupCli, MocapInfoAndConvert) {
 }  // namespace
 }  // namespace stepmap
 
-#include "core/depth_image.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap {
 namespace {

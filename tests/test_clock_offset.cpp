@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "localize/clock_offset.h"
+#include "stepmap/localize/clock_offset.h"
 
 namespace stepmap {
 namespace {

@@ -10,10 +10,10 @@
 #include <fstream>
 #include <string>
 
-#include "core/grid_spec.h"
-#include "loop/closed_loop.h"
-#include "loop/planner_view.h"
 #include "prng.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/loop/closed_loop.h"
+#include "stepmap/loop/planner_view.h"
 
 namespace stepmap {
 namespace {

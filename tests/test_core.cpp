@@ -4,14 +4,14 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/camera.h"
-#include "core/floor_mosaic.h"
-#include "core/frame_checks.h"
-#include "core/grid_spec.h"
-#include "core/image.h"
-#include "core/occupancy_grid.h"
-#include "core/point_cloud.h"
-#include "core/pose.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/floor_mosaic.h"
+#include "stepmap/core/frame_checks.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/point_cloud.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap {
 namespace {

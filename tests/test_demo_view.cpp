@@ -8,13 +8,13 @@
 #include <cstring>
 #include <filesystem>
 
-#include "apps/demo_world.h"
-#include "apps/sim_loop.h"
-#include "core/grid_spec.h"
-#include "loop/closed_loop.h"
-#include "loop/planner_view.h"
-#include "sim/scene.h"
-#include "sim/walk.h"
+#include "stepmap/apps/demo_world.h"
+#include "stepmap/apps/sim_loop.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/loop/closed_loop.h"
+#include "stepmap/loop/planner_view.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/walk.h"
 #include "vulkan_fixture.h"
 
 namespace stepmap {

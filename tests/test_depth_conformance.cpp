@@ -9,18 +9,18 @@
 #include <limits>
 #include <numbers>
 
-#include "core/depth_rays.h"
-#include "kernels/depth_points.h"
-#include "kernels/device_height_map.h"
-#include "kernels/median_heights.h"
-#include "kernels/merge_heights.h"
-#include "reference/depth_points.h"
-#include "reference/median_heights.h"
-#include "reference/merge_heights.h"
-#include "reference/scatter_max_heights.h"
-#include "runtime/frame.h"
-#include "tests/prng.h"
-#include "tests/vulkan_fixture.h"
+#include "stepmap/core/depth_rays.h"
+#include "stepmap/kernels/depth_points.h"
+#include "stepmap/kernels/device_height_map.h"
+#include "stepmap/kernels/median_heights.h"
+#include "stepmap/kernels/merge_heights.h"
+#include "stepmap/reference/depth_points.h"
+#include "stepmap/reference/median_heights.h"
+#include "stepmap/reference/merge_heights.h"
+#include "stepmap/reference/scatter_max_heights.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/tests/prng.h"
+#include "stepmap/tests/vulkan_fixture.h"
 
 namespace stepmap {
 namespace {

@@ -13,18 +13,18 @@
 #include <string>
 #include <vector>
 
-#include "core/calibration_file.h"
-#include "core/colour_classes.h"
-#include "core/depth_image.h"
-#include "core/file_checks.h"
-#include "core/height_map.h"
-#include "core/image_io.h"
-#include "core/mocap.h"
-#include "core/mocap_body.h"
-#include "core/occupancy_grid.h"
-#include "core/point_cloud.h"
-#include "core/recording.h"
-#include "core/robot_model.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/file_checks.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/mocap.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/point_cloud.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_model.h"
 #include "temp_dir.h"
 
 namespace stepmap {

@@ -4,12 +4,12 @@
 
 #include <cmath>
 
-#include "core/kinematics.h"
-#include "core/robot_body.h"
-#include "core/robot_model.h"
-#include "sim/scene.h"
-#include "sim/tracer.h"
-#include "tests/prng.h"
+#include "stepmap/core/kinematics.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/tracer.h"
+#include "stepmap/tests/prng.h"
 
 namespace stepmap {
 namespace {

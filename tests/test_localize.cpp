@@ -6,9 +6,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "localize/pose_history.h"
-#include "localize/rigid_body.h"
-#include "tests/prng.h"
+#include "stepmap/localize/pose_history.h"
+#include "stepmap/localize/rigid_body.h"
+#include "stepmap/tests/prng.h"
 
 namespace stepmap {
 namespace {

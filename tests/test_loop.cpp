@@ -12,9 +12,9 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 
-#include "core/height_map.h"
-#include "core/occupancy_grid.h"
-#include "tests/cli.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/tests/cli.h"
 
 namespace stepmap {
 namespace {
@@ -39,6 +39,7 @@ TEST_P(Demo, ReachesTheMovingGoalOffObstaclesReplanningEveryStep) {
   std::ifstream in(dir / "footsteps.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_TRUE(j["reached"].get<bool>());
+  EXPECT_EQ(j["schema"], 1);
   const int steps = j["steps"].get<int>(), replans = j["replans"].get<int>();
   EXPECT_GT(steps, 20);  // the goal is 3 m away and moves: no shortcut
   // A replan at every stance change but the last, at the goal; nearly all of them start from the

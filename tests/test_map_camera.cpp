@@ -14,16 +14,16 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/calibration_file.h"
-#include "core/colour_classes.h"
-#include "core/mocap_body.h"
-#include "core/occupancy_grid.h"
-#include "core/recording.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
-#include "sim/tracer.h"
-#include "tests/cli.h"
-#include "tests/grid_masks.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/sim/tracer.h"
+#include "stepmap/tests/cli.h"
+#include "stepmap/tests/grid_masks.h"
 
 namespace stepmap {
 namespace {

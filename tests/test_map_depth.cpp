@@ -14,23 +14,23 @@
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
 
-#include "core/depth_rays.h"
-#include "core/height_map.h"
-#include "core/kinematics.h"
-#include "core/point_cloud.h"
-#include "core/recording.h"
-#include "core/robot_body.h"
-#include "core/robot_model.h"
-#include "planner/terrain_features.h"
-#include "reference/depth_points.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
-#include "sim/tracer.h"
-#include "sim/walk.h"
+#include "stepmap/core/depth_rays.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/kinematics.h"
+#include "stepmap/core/point_cloud.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/terrain_features.h"
+#include "stepmap/reference/depth_points.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/sim/tracer.h"
+#include "stepmap/sim/walk.h"
 
-#include "tests/cli.h"
-#include "tests/grid_masks.h"
-#include "tests/prng.h"
+#include "stepmap/tests/cli.h"
+#include "stepmap/tests/grid_masks.h"
+#include "stepmap/tests/prng.h"
 
 namespace stepmap {
 namespace {

@@ -10,7 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "mapping/map_builder.h"
+#include <thread>
+
+#include "stepmap/core/robot_model.h"
+#include "stepmap/mapping/map_builder.h"
+#include "stepmap/planner/planner.h"
 #include "vulkan_fixture.h"
 
 namespace stepmap {
@@ -337,6 +341,61 @@ TEST_F(Mapping, PointsAreThisFramesOnly) {
     frame.ranges = {};
     ASSERT_TRUE(maps->update(frame, want));
     EXPECT_TRUE(maps->outputs().points[0].empty()) << backend;
+  }
+}
+
+// docs/API.md, Threads: a planner's plan and a builder's update run on two threads at once, and
+// each gives what it gives alone. The builder owns its context, as create_map_builder makes it.
+TEST_F(Mapping, PlanAndUpdateRunOnTwoThreadsAtOnce) {
+  const Scene s = make_scene();
+  auto frames = [&](mapping::MapBuilder& maps) {
+    for (std::uint32_t k = 1; k <= 12; ++k) {
+      Pose T = s.T_world_camera;
+      T.translation().x() += 0.01 * k;
+      const mapping::CameraInput image{0, s.image, T};
+      const mapping::RangeInput range{0, s.depth, T};
+      mapping::MapFrame frame;
+      frame.index = k;
+      frame.images = {&image, 1};
+      frame.ranges = {&range, 1};
+      ASSERT_TRUE(maps.update(frame, kAll));
+    }
+  };
+  mapping::MapSettings settings = test_settings();
+  settings.validate = true;
+  auto alone = mapping::create_owned_vulkan_map_builder(settings);
+  auto shared = mapping::create_owned_vulkan_map_builder(settings);
+  ASSERT_TRUE(alone && shared) << (alone ? shared.message() : alone.message());
+  frames(**alone);
+
+  auto robot = load_robot("hrp2");
+  ASSERT_TRUE(robot) << robot.message();
+  OccupancyGrid room = OccupancyGrid::filled(*grid_from_extent(0, 0, 2, 1.2, 0.02), 0);
+  for (std::uint32_t j = 0; j < 40; ++j) room.at(50, j) = 100;  // a wall with a way round
+  auto terrain = planner::Terrain::create(room, std::nullopt);
+  ASSERT_TRUE(terrain) << terrain.message();
+  planner::PlannerOptions options;
+  options.epsilon = 2.0;
+  auto planner = planner::FootstepPlanner::create(*robot, std::move(*terrain), options);
+  ASSERT_TRUE(planner) << planner.message();
+  const double w = robot->stance_width;
+  ASSERT_TRUE(planner->set_goal(planner::stance_at(1.7, 0.4, 0, planner::Foot::Left, w)));
+  const planner::Stance start = planner::stance_at(0.3, 0.4, 0, planner::Foot::Left, w);
+  const planner::PlanResult first = planner->plan(start);
+  ASSERT_EQ(first.status, planner::PlanStatus::Found);
+
+  std::vector<planner::PlanResult> plans;
+  std::thread planning([&] {
+    for (int i = 0; i < 6; ++i) plans.push_back(planner->plan(start));
+  });
+  frames(**shared);
+  planning.join();
+  EXPECT_TRUE(snapshot((*shared)->outputs()) == snapshot((*alone)->outputs()));
+  EXPECT_EQ((*shared)->validation_errors() + (*alone)->validation_errors(), 0u);
+  for (const planner::PlanResult& p : plans) {
+    ASSERT_EQ(p.steps.size(), first.steps.size());
+    EXPECT_EQ(p.cost, first.cost);
+    EXPECT_EQ(p.expansions, first.expansions);
   }
 }
 

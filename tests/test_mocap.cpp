@@ -7,9 +7,9 @@
 #include <cstring>
 #include <limits>
 
-#include "core/mocap.h"
-#include "tests/prng.h"
-#include "tests/test_data.h"
+#include "stepmap/core/mocap.h"
+#include "stepmap/tests/prng.h"
+#include "stepmap/tests/test_data.h"
 
 namespace stepmap {
 namespace {

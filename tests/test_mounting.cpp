@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "localize/mounting.h"
+#include "stepmap/localize/mounting.h"
 
 namespace stepmap {
 namespace {

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "apps/output_folder.h"
+#include "stepmap/apps/output_folder.h"
 #include "temp_dir.h"
 
 namespace stepmap {

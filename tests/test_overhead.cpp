@@ -11,15 +11,15 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "core/calibration_file.h"
-#include "core/occupancy_grid.h"
-#include "core/recording.h"
-#include "core/robot_model.h"
-#include "localize/overhead.h"
-#include "sim/overhead_trials.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
-#include "tests/cli.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/overhead.h"
+#include "stepmap/sim/overhead_trials.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/tests/cli.h"
 
 namespace stepmap {
 namespace {

@@ -14,12 +14,12 @@
 #include <set>
 #include <tuple>
 
-#include "core/height_map.h"
-#include "core/occupancy_grid.h"
-#include "core/robot_model.h"
-#include "planner/planner.h"
 #include "planner_maps.h"
 #include "prng.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/occupancy_grid.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/planner/planner.h"
 
 namespace stepmap {
 namespace {

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/depth_image.h"
-#include "core/mocap_body.h"
-#include "core/recording.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/recording.h"
 #include "temp_dir.h"
 
 namespace stepmap {

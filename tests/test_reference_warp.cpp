@@ -6,8 +6,8 @@
 #include <opencv2/core/eigen.hpp>  // needs Eigen first
 
 #include "prng.h"
-#include "reference/warp_ground.h"
-#include "sim/floor_scene.h"
+#include "stepmap/reference/warp_ground.h"
+#include "stepmap/sim/floor_scene.h"
 
 namespace stepmap {
 namespace {

@@ -6,11 +6,11 @@
 #include <span>
 #include <string>
 
-#include "kernels/warp_ground.h"
-#include "runtime/buffer.h"
-#include "runtime/frame.h"
-#include "runtime/pipeline.h"
-#include "shaders/layouts/warp_ground.h"
+#include "stepmap/kernels/warp_ground.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/pipeline.h"
+#include "stepmap/shaders/layouts/warp_ground.h"
 #include "vulkan_fixture.h"
 
 namespace stepmap {

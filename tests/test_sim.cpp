@@ -5,9 +5,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "sim/scene.h"
-#include "sim/sensors.h"
-#include "sim/tracer.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
+#include "stepmap/sim/tracer.h"
 
 namespace stepmap {
 namespace {

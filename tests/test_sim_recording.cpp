@@ -11,14 +11,14 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "core/recording.h"
-#include "core/robot_model.h"
-#include "localize/pose_history.h"
-#include "localize/rigid_body.h"
-#include "sim/mocap_sim.h"
-#include "sim/walk.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/pose_history.h"
+#include "stepmap/localize/rigid_body.h"
+#include "stepmap/sim/mocap_sim.h"
+#include "stepmap/sim/walk.h"
 
-#include "tests/cli.h"
+#include "stepmap/tests/cli.h"
 
 namespace stepmap {
 namespace {

@@ -7,9 +7,9 @@
 #include <numbers>
 #include <random>
 
-#include "planner/terrain_features.h"
-#include "sim/scene.h"
-#include "sim/sensors.h"
+#include "stepmap/planner/terrain_features.h"
+#include "stepmap/sim/scene.h"
+#include "stepmap/sim/sensors.h"
 
 namespace stepmap {
 namespace {

@@ -18,14 +18,14 @@
 #include <cstring>
 #include <optional>
 
-#include "core/colour_classes.h"
-#include "kernels/device_floor_mosaic.h"
-#include "kernels/warp_ground.h"
 #include "prng.h"
-#include "reference/morph_mask.h"
-#include "reference/occupancy_from_mask.h"
-#include "reference/segment_floor.h"
-#include "reference/warp_ground.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/kernels/device_floor_mosaic.h"
+#include "stepmap/kernels/warp_ground.h"
+#include "stepmap/reference/morph_mask.h"
+#include "stepmap/reference/occupancy_from_mask.h"
+#include "stepmap/reference/segment_floor.h"
+#include "stepmap/reference/warp_ground.h"
 #include "vulkan_fixture.h"
 #include "warp_cases.h"
 

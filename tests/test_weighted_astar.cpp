@@ -9,8 +9,8 @@
 #include <random>
 #include <vector>
 
-#include "planner/growth_budget.h"
-#include "planner/weighted_astar.h"
+#include "stepmap/planner/growth_budget.h"
+#include "stepmap/planner/weighted_astar.h"
 
 namespace stepmap::planner {
 namespace {

@@ -7,7 +7,7 @@
 
 #include <memory>
 
-#include "runtime/context.h"
+#include "stepmap/runtime/context.h"
 
 namespace stepmap::test {
 

@@ -3,11 +3,11 @@
 // distortion, a pose that looks down at the floor, a grid around what it sees, a random image.
 #include <cmath>
 
-#include "core/camera.h"
-#include "core/grid_spec.h"
-#include "core/image.h"
-#include "core/pose.h"
 #include "prng.h"
+#include "stepmap/core/camera.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/core/image.h"
+#include "stepmap/core/pose.h"
 
 namespace stepmap::test {
 

@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <string_view>
 
-#include "calib/chessboard.h"
-#include "core/grid_spec.h"
-#include "planner/footstep.h"
-#include "tests/fuzz/fuzz_support.h"
+#include "stepmap/calib/chessboard.h"
+#include "stepmap/core/grid_spec.h"
+#include "stepmap/planner/footstep.h"
+#include "stepmap/tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text = stepmap::fuzz::as_text(data, size);

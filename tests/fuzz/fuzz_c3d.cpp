@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <span>
 
-#include "core/mocap.h"
-#include "tests/fuzz/fuzz_support.h"
+#include "stepmap/core/mocap.h"
+#include "stepmap/tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   stepmap::fuzz::consume(stepmap::parse_c3d(std::span(data, size), "fuzz.c3d"));

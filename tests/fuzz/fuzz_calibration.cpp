@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string>
 
-#include "core/calibration_file.h"
-#include "tests/fuzz/fuzz_support.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = stepmap::fuzz::write_input("calibration.yaml", data, size);

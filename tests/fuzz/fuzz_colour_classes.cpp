@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <string>
 
-#include "core/colour_classes.h"
-#include "tests/fuzz/fuzz_support.h"
+#include "stepmap/core/colour_classes.h"
+#include "stepmap/tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = stepmap::fuzz::write_input("classes.yaml", data, size);

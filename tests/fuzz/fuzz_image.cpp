@@ -9,11 +9,11 @@
 #include <cstdint>
 #include <string>
 
-#include "core/depth_image.h"
-#include "core/file_checks.h"
-#include "core/image_io.h"
-#include "core/recording.h"
-#include "tests/fuzz/fuzz_support.h"
+#include "stepmap/core/depth_image.h"
+#include "stepmap/core/file_checks.h"
+#include "stepmap/core/image_io.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/tests/fuzz/fuzz_support.h"
 
 namespace {
 

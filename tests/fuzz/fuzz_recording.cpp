@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <filesystem>
 
-#include "core/recording.h"
-#include "tests/fuzz/fuzz_support.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::filesystem::path folder =

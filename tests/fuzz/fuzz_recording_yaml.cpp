@@ -4,9 +4,9 @@
 #include <cstdint>
 #include <string>
 
-#include "core/mocap_body.h"
-#include "core/recording.h"
-#include "tests/fuzz/fuzz_support.h"
+#include "stepmap/core/mocap_body.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = stepmap::fuzz::write_input("input.yaml", data, size);

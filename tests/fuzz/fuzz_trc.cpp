@@ -2,8 +2,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "core/mocap.h"
-#include "tests/fuzz/fuzz_support.h"
+#include "stepmap/core/mocap.h"
+#include "stepmap/tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   stepmap::fuzz::consume(stepmap::parse_trc(stepmap::fuzz::as_text(data, size), "fuzz.trc"));

@@ -1,23 +1,22 @@
-#include "apps/sensor_frames.h"
+#include "stepmap/localize/sensor_frames.h"
 
 #include <algorithm>
 
-#include "localize/pose_history.h"
-#include "localize/rigid_body.h"
+#include "stepmap/localize/pose_history.h"
+#include "stepmap/localize/rigid_body.h"
 
-namespace stepmap::apps {
+namespace stepmap::localize {
 
-localize::PoseHistory body_track(const Recording& recording, const MocapBody& body,
-                                 double offset_s) {
+PoseHistory body_track(const Recording& recording, const MocapBody& body, double offset_s) {
   const MocapTrial& trial = recording.mocap.trial;
-  localize::PoseHistoryOptions history_options;
+  PoseHistoryOptions history_options;
   history_options.capacity = trial.frame_count() + 1;
   history_options.sensor_to_mocap_offset_s = offset_s;
   history_options.max_gap_s = 3.5 / trial.rate_hz;
-  localize::PoseHistory history(history_options);
-  const auto columns = localize::marker_columns(body, trial);
+  PoseHistory history(history_options);
+  const auto columns = marker_columns(body, trial);
   for (std::size_t f = 0; f < trial.frame_count(); ++f) {
-    auto fit = localize::fit_body_in_frame(body, trial, columns, f);
+    auto fit = fit_body_in_frame(body, trial, columns, f);
     if (fit) (void)history.push(trial.times[f], fit->T_world_body);
   }
   return history;
@@ -55,8 +54,7 @@ Result<SensorFrames> sensor_frames(const Recording& recording, const SensorFrame
     return make_error("body '" + body->name +
                       "' has no T_body_sensor (run stepmap calibrate extrinsics)");
   }
-  localize::PoseHistory history =
-      body ? body_track(recording, *body, o.offset_s) : localize::PoseHistory();
+  PoseHistory history = body ? body_track(recording, *body, o.offset_s) : PoseHistory();
   out.has_robot_body = o.robot && body && !recording.robot.states.empty();
   const auto it = recording.frames.find(sensor->name);
   if (it == recording.frames.end())
@@ -87,4 +85,4 @@ Result<SensorFrames> sensor_frames(const Recording& recording, const SensorFrame
   return out;
 }
 
-}  // namespace stepmap::apps
+}  // namespace stepmap::localize

@@ -1,22 +1,22 @@
 #pragma once
-// A recording's sensor, frame by frame, as the mapping commands need it: its calibration, and
-// for each frame the file, where the sensor was (its mocap body's track through the pose
-// history and T_body_sensor, or its fixed floor pose) and the robot's own body at that time (from
-// robot.csv and the head's pose), or why either is unknown. Shared by `map depth` and
-// `map camera`.
+// A recording's sensor, frame by frame, as mapping needs it: its calibration, and for each frame
+// the file, where the sensor was (its mocap body's track through the pose history and
+// T_body_sensor, or its fixed floor pose) and the robot's own body at that time (from robot.csv
+// and the head's pose), or why either is unknown. Shared by `map depth`, `map camera` and programs
+// that replay a recording through the mapping API (examples/online_mapping).
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "base/result.h"
-#include "core/calibration_file.h"
-#include "core/recording.h"
-#include "core/robot_body.h"
-#include "core/robot_model.h"
-#include "localize/pose_history.h"
+#include "stepmap/base/result.h"
+#include "stepmap/core/calibration_file.h"
+#include "stepmap/core/recording.h"
+#include "stepmap/core/robot_body.h"
+#include "stepmap/core/robot_model.h"
+#include "stepmap/localize/pose_history.h"
 
-namespace stepmap::apps {
+namespace stepmap::localize {
 
 struct SensorFrame {
   std::uint32_t index = 0;
@@ -36,7 +36,7 @@ struct SensorFrames {
   std::vector<SensorFrame> frames;
   // The sensor's mocap body track and its mounting (a fixed sensor has none): the sensor's pose at
   // any mocap time, as the clock-offset estimate queries it.
-  std::optional<localize::PoseHistory> body_track;
+  std::optional<PoseHistory> body_track;
   Pose T_body_sensor = Pose::Identity();
 };
 
@@ -50,11 +50,10 @@ struct SensorFramesOptions {
 
 // A mocap body's track over the whole recording (frames where fewer than three of its markers
 // are seen are left out), queried at sensor times with the offset.
-localize::PoseHistory body_track(const Recording& recording, const MocapBody& body,
-                                 double offset_s);
+PoseHistory body_track(const Recording& recording, const MocapBody& body, double offset_s);
 
 // Errors: no such sensor (or not of an accepted kind), an unreadable calibration, a sensor with
 // neither a mocap body nor a floor pose, a body without T_body_sensor.
 Result<SensorFrames> sensor_frames(const Recording& recording, const SensorFramesOptions& options);
 
-}  // namespace stepmap::apps
+}  // namespace stepmap::localize

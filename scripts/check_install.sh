@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# stepmap as a package, used the way a user uses it (docs/API.md): installs the build into a
+# scratch prefix, builds examples/online_mapping against that prefix only, maps a simulated
+# recording through it and compares its maps cell for cell with `stepmap map depth` and
+# `stepmap map camera` on the same recording (the installed program). Then the Python package's
+# tests, against the prefix only, when the build has the Python module. Exits non-zero on any
+# difference.
+#   STEPMAP_BUILD_DIR   the build to install (default: build)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build_dir=${STEPMAP_BUILD_DIR:-build}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+prefix=$work/prefix
+
+cmake --install "$build_dir" --prefix "$prefix" >"$work/install.log"
+echo "check_install: installed into a scratch prefix ($(find "$prefix" -type f | wc -l) files)"
+
+generator=()
+command -v ninja >/dev/null && generator=(-G Ninja)
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S examples/online_mapping -B "$work/example" "${generator[@]}" "${launcher[@]}" \
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF \
+  >"$work/example.log"
+grep -q "stepmap_DIR:PATH=$prefix/" "$work/example/CMakeCache.txt" ||
+  { echo "check_install: the example did not find stepmap in the prefix" >&2; exit 1; }
+cmake --build "$work/example" >>"$work/example.log" || { cat "$work/example.log" >&2; exit 1; }
+echo "check_install: examples/online_mapping built against the prefix"
+
+stepmap=$prefix/bin/stepmap
+"$stepmap" --quiet sim --scene lab --frames 12 --seed 8 --out "$work/rec" >/dev/null
+cat >"$work/classes.yaml" <<'YAML'
+classes:
+  - {name: red, y: [40, 140], u: [80, 125], v: [175, 255]}
+  - {name: blue, y: [20, 120], u: [150, 255], v: [60, 130]}
+YAML
+"$work/example/online_mapping" "$work/rec" "$work/classes.yaml" "$work/online"
+"$stepmap" --quiet map depth --recording "$work/rec" --sensor depth --ply - --out "$work/depth" >/dev/null
+"$stepmap" --quiet map camera --recording "$work/rec" --classes "$work/classes.yaml" \
+  --out "$work/camera" >/dev/null
+same() {
+  cmp "$1" "$2" || { echo "check_install: $1 and $2 differ" >&2; exit 1; }
+}
+ls "$work"/online
+for f in "$work"/depth/height.yaml "$work"/depth/height.tiff "$work"/camera/occupancy.yaml \
+  "$work"/camera/occupancy.pgm; do
+  same "$f" "$work/online/$(basename "$f")"
+done
+echo "check_install: the example's maps equal map depth's and map camera's, cell for cell"
+
+if [ -d "$prefix/lib/python3/dist-packages/stepmap" ]; then
+  PYTHONPATH=$prefix/lib/python3/dist-packages STEPMAP_PREFIX=$prefix STEPMAP_RECORDING=$work/rec \
+    /usr/bin/python3 -m pytest -q -p no:cacheprovider python/tests
+fi
+
+# The Debian package of the same install: unpacked into a scratch root, its program runs.
+(cd "$build_dir" && cpack -G DEB -B "$work/deb" >"$work/cpack.log") ||
+  { cat "$work/cpack.log" >&2; exit 1; }
+deb=$(ls "$work"/deb/stepmap_*.deb)
+dpkg-deb --field "$deb" Depends | grep -q libvulkan ||
+  { echo "check_install: $deb declares no Vulkan dependency" >&2; exit 1; }
+dpkg -x "$deb" "$work/root"
+"$work/root/usr/bin/stepmap" --version
+echo "check_install: $(basename "$deb") unpacks and runs"
