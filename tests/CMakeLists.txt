@@ -106,6 +106,8 @@ target_link_libraries(test_loop PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_loop stepmap)
 stepmap_test(test_mapping test_mapping.cpp)
 target_link_libraries(test_mapping PRIVATE stepmap_mapping stepmap_planner)
+stepmap_test(test_online_mapper test_online_mapper.cpp)
+target_link_libraries(test_online_mapper PRIVATE stepmap_mapping)
 
 # The layering of scripts/layers.txt holds on the tree, and its check catches planted violations.
 find_program(STEPMAP_PYTHON3 python3 REQUIRED)
