@@ -4,7 +4,7 @@ add_library(stepmap_app STATIC calibrate.cpp calibrate_floor.cpp calibrate_extri
             calibrate_mounting.cpp mounting_frames.cpp calibrate_tof.cpp mocap_cli.cpp demo.cpp output_folder.cpp demo_warp.cpp warp_demo_scene.cpp warp_demo_device.cpp devices.cpp
             map_camera.cpp camera_replay.cpp segment_learn.cpp map_depth.cpp depth_replay.cpp replay_frame.cpp overhead.cpp plan.cpp localize_overhead.cpp localize_overhead_stages.cpp eval_overhead.cpp eval_overhead_scoring.cpp run_overhead.cpp overhead_loop.cpp sim_loop.cpp demo_world.cpp demo_pictures.cpp demo_report.cpp demo_scoring.cpp
             cli_checks.cpp cli_demo.cpp cli_plan.cpp cli_calibrate.cpp cli_sim.cpp
-            cli_map.cpp cli_overhead.cpp)
+            cli_map.cpp cli_overhead.cpp html_page.cpp)
 target_link_libraries(stepmap_app PUBLIC stepmap_loop stepmap_mapping stepmap_kernels stepmap_reference stepmap_sim stepmap_planner
                       stepmap_calib stepmap_localize opencv_imgcodecs opencv_imgproc opencv_videoio
                       CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)

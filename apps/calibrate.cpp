@@ -33,8 +33,8 @@ int run_calibrate_camera(const CalibrateCameraOptions& o) {
     spdlog::error("{}", board.message());
     return kExitUsage;
   }
-  if (std::error_code ec; !std::filesystem::is_directory(o.images, ec)) {
-    spdlog::error("calibrate camera: --images {}: not a folder", o.images);
+  if (auto images = calib::calibration_images(o.images); !images) {
+    spdlog::error("calibrate camera: --images {}", images.message());
     return kExitUsage;
   }
   calib::IntrinsicsOptions options;

@@ -12,6 +12,7 @@
 
 #include "stepmap/apps/exit_codes.h"
 #include "stepmap/calib/tof_offsets.h"
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/calibration_file.h"
 #include "stepmap/core/depth_image.h"
 #include "stepmap/core/recording.h"
@@ -39,6 +40,11 @@ int run_calibrate_tof(const CalibrateTofOptions& o) {
     }
     ranges.push_back(std::move(*range));
   }
+  if (ranges.empty()) {  // nothing to calibrate from: the input, not the calibration, failed
+    spdlog::error("calibrate tof: none of the {} frames in {} could be read", frames->size(),
+                  o.frames);
+    return kExitUsage;
+  }
   auto mask = calib::estimate_tof_offsets(ranges, calibration->camera, Eigen::Vector3d::UnitZ(),
                                           o.wall_distance);
   if (!mask) {
@@ -49,7 +55,11 @@ int run_calibrate_tof(const CalibrateTofOptions& o) {
   const std::string mask_name = out.stem().string() + "_offsets.tiff";
   DepthImage image(calibration->camera.width, calibration->camera.height);
   image.metres = *mask;
-  if (auto ok = write_depth_tiff((out.parent_path() / mask_name).string(), image); !ok) {
+  // The mask and the calibration that names it land together: the mask under its temporary
+  // name until the calibration is written, so a failure leaves neither (core/atomic_file.h).
+  const std::string mask_path = (out.parent_path() / mask_name).string();
+  const std::string mask_temporary = temporary_path_for(mask_path);
+  if (auto ok = write_depth_tiff(mask_temporary, image); !ok) {
     spdlog::error("{}", ok.message());
     return kExitEnvironment;
   }
@@ -57,8 +67,12 @@ int run_calibrate_tof(const CalibrateTofOptions& o) {
   c.offset_mask = mask_name;
   c.offset_valid_near = std::max(0.0, o.wall_distance - o.interval);
   c.offset_valid_far = o.wall_distance + o.interval;
-  if (auto ok = write_calibration(o.out, c); !ok) {
-    spdlog::error("{}", ok.message());
+  Status written = write_calibration(o.out, c);
+  std::error_code ec;
+  if (written) std::filesystem::rename(mask_temporary, mask_path, ec);
+  if (!written || ec) {
+    std::filesystem::remove(mask_temporary, ec);
+    spdlog::error("{}", written ? mask_path + ": cannot write" : written.message());
     return kExitEnvironment;
   }
   double sum = 0, sum2 = 0;

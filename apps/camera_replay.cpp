@@ -14,11 +14,13 @@
 #include <optional>
 
 #include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/html_page.h"
 #include "stepmap/apps/replay_frame.h"
 #include "stepmap/core/blobs.h"
 #include "stepmap/core/floor_mosaic.h"
 #include "stepmap/core/height_map.h"
 #include "stepmap/core/image_io.h"
+#include "stepmap/core/map_picture.h"
 #include "stepmap/core/occupancy_grid.h"
 
 namespace stepmap::apps {
@@ -252,6 +254,19 @@ Status write_camera_maps(const std::string& out_folder, const mapping::MapOutput
   if (written) written = write_grid_mask((out / "obstacles.png").string(), grid, mask);
   if (written) written = write_segments((out / "segments.png").string(), grid, segment, classes);
   if (written) written = write_occupancy_map((out / "occupancy.yaml").string(), maps_out.occupancy);
+  if (written) written = write_occupancy_png((out / "occupancy.png").string(), maps_out.occupancy);
+  if (written) {
+    HtmlPage page;
+    page.title = "stepmap map camera";
+    page.summary = std::to_string(floor.seen_cells()) + " of " +
+                   std::to_string(floor.grid.cell_count()) + " floor cells seen; " +
+                   std::to_string(count) + " obstacle blobs (blobs.json)";
+    page.images = {{"mosaic.png", "the floor mosaic, north up"},
+                   {"occupancy.png", "the occupancy grid (occupancy.yaml and .pgm are the data)"},
+                   {"obstacles.png", "the obstacle mask after the opening"},
+                   {"segments.png", "the colour classes, each in its display colour"}};
+    written = write_html((out / "index.html").string(), page);
+  }
   if (written) {
     std::ofstream json(out / "blobs.json");
     json << blobs_json(blobs, classes).dump(2) << "\n";

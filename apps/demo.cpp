@@ -115,6 +115,7 @@ int run_demo(const DemoOptions& o) {
     return kExitUsage;
   }
   const auto wall0 = std::chrono::steady_clock::now();
+  std::uint32_t video_frames = 0;
   {
     // The progress bar is a diagnostic: not with --quiet.
     const bool progress = !o.quiet && spdlog::should_log(spdlog::level::info);
@@ -127,6 +128,7 @@ int run_demo(const DemoOptions& o) {
       spdlog::error("demo: {}", ran.message());
       return kExitEnvironment;
     }
+    video_frames = observer.video_frames();
   }
 
   // The final maps: the camera's occupancy and the last frame's median-filtered height map, and
@@ -134,8 +136,7 @@ int run_demo(const DemoOptions& o) {
   // simulator's own visibility, not the maps' last-seen layers: elsewhere a moved obstacle's old
   // place keeps what was last seen of it, as it should until it is seen again).
   const mapping::MapOutputs& final_maps = map_builder.outputs();
-  Status written = write_occupancy_map(folder->file("occupancy.yaml"), final_maps.occupancy);
-  if (written) written = write_height_map(folder->file("height.yaml"), final_maps.heights);
+  Status written = write_final_maps(folder->path().string(), final_maps, *log, *robot);
   DemoRun run{scene.name,
               robot->name,
               out,
@@ -146,7 +147,8 @@ int run_demo(const DemoOptions& o) {
               perception.times(),
               perception.stance_error_mm_sum(),
               summarize_scores(perception.final_scores()),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count()};
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(),
+              video_frames};
   if (written) written = write_demo_report(run, *log, o.quiet);
   const bool run_reached = log->totals.reached && log->totals.collisions == 0;
   if (!written) {

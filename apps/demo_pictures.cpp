@@ -13,6 +13,37 @@
 
 namespace stepmap::apps {
 
+namespace {
+
+// A band under the floor that says what the colours are (BGR, as drawn above).
+void add_legend(cv::Mat& image) {
+  const int band = 28;
+  cv::Mat out(image.rows + band, image.cols, image.type(), cv::Scalar(45, 45, 45));
+  image.copyTo(out(cv::Rect(0, 0, image.cols, image.rows)));
+  struct Entry {
+    const char* text;
+    cv::Scalar colour;
+    bool filled;
+  };
+  const Entry entries[] = {{"camera obstacle", cv::Scalar(60, 60, 190), true},
+                           {"height > 5 cm", cv::Scalar(200, 70, 50), true},
+                           {"plan", cv::Scalar(40, 220, 240), false},
+                           {"steps", cv::Scalar(255, 255, 255), false},
+                           {"goal", cv::Scalar(220, 40, 220), false}};
+  int x = 8;
+  const int y = image.rows + 7;
+  for (const Entry& e : entries) {
+    cv::rectangle(out, {x, y}, {x + 14, y + 12}, e.colour, e.filled ? cv::FILLED : 2);
+    cv::putText(out, e.text, {x + 19, y + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
+    int baseline = 0;
+    x += 19 + cv::getTextSize(e.text, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline).width + 14;
+  }
+  image = out;
+}
+
+}  // namespace
+
 Picture draw_floor(const FloorMosaic& mosaic, const OccupancyGrid& occupancy,
                    const HeightMap& heights, const RobotModel& robot,
                    const std::vector<planner::Footstep>& plan,
@@ -60,6 +91,7 @@ Picture draw_floor(const FloorMosaic& mosaic, const OccupancyGrid& occupancy,
     sole(goal->left.x, goal->left.y, goal->left.theta, cv::Scalar(220, 40, 220), 2);
     sole(goal->right.x, goal->right.y, goal->right.theta, cv::Scalar(220, 40, 220), 2);
   }
+  add_legend(pic.image);
   return pic;
 }
 
@@ -85,7 +117,10 @@ void FloorFilm::add(const Picture& picture, std::uint32_t k, bool keyframe) {
         video_ = false;
       }
     }
-    if (writer_.isOpened()) writer_.write(frame);
+    if (writer_.isOpened()) {
+      writer_.write(frame);
+      ++video_frames_;
+    }
   }
   if (keyframe) {
     char name[32];

@@ -22,7 +22,8 @@ struct Picture {
 };
 
 // The floor as the robot knows it: the mosaic, obstacles tinted red (camera) and blue (depth
-// heights over 5 cm), the plan's soles yellow, the steps taken white, the goal magenta.
+// heights over 5 cm), the plan's soles yellow, the steps taken white, the goal magenta; a legend
+// band under it says so.
 Picture draw_floor(const FloorMosaic& mosaic, const OccupancyGrid& occupancy,
                    const HeightMap& heights, const RobotModel& robot,
                    const std::vector<planner::Footstep>& plan,
@@ -37,11 +38,13 @@ class FloorFilm {
   // Whether a picture would be kept: a keyframe, or a frame of a video that can be written.
   bool wants(bool keyframe) const { return video_ || keyframe; }
   void add(const Picture& picture, std::uint32_t k, bool keyframe);
+  std::uint32_t video_frames() const { return video_frames_; }  // written to demo.mp4
 
  private:
   std::string out_;
   bool video_;
   cv::VideoWriter writer_;
+  std::uint32_t video_frames_ = 0;
 };
 
 }  // namespace stepmap::apps

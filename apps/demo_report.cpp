@@ -1,11 +1,21 @@
 #include "stepmap/apps/demo_report.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
+#include <utility>
 #include <vector>
+
+#include "stepmap/apps/html_page.h"
+#include "stepmap/core/atomic_file.h"
+#include "stepmap/core/height_map.h"
+#include "stepmap/core/map_picture.h"
+#include "stepmap/core/occupancy_grid.h"
 
 namespace stepmap::apps {
 
@@ -30,60 +40,125 @@ PerStep per_step(const DemoRun& run, const loop::LoopTotals& t) {
   return p;
 }
 
-void write_markdown(const DemoRun& run, const loop::LoopTotals& t, std::ostream& md) {
+std::string fixed(double v, int digits = 1) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
+}
+
+// The run's figures as rows of (what, value), for report.md and report.html alike.
+std::vector<std::pair<std::string, std::string>> figure_rows(const DemoRun& run,
+                                                             const loop::LoopTotals& t) {
   const PerStep p = per_step(run, t);
   const ScoreSummary& s = run.scores;
-  md << std::fixed << std::setprecision(1);
-  md << "# stepmap demo: " << run.scene << ", " << run.robot << ", seed " << run.seed << "\n\n"
-     << (t.reached ? "Reached the goal" : "Stopped: " + t.stop_reason) << " after " << t.steps
-     << " steps (" << run.wall_s << " s on " << run.device << ").\n\n"
-     << "| figure | value |\n|---|---|\n"
-     << "| replans (at every stance change) | " << t.replans << " |\n"
-     << "| replans reusing the previous plan | " << t.reused << " |\n"
-     << "| no plan | " << t.no_plan << " |\n"
-     << "| replans on smaller obstacle margins (boxed in) | " << t.relaxed << " |\n"
-     << "| replans cut short by the budget or deadline (a partial plan) | " << t.partial << " |\n"
-     << "| goals the planner refused (e.g. a foothold not flat enough) | " << t.goal_refused
-     << " |\n"
-     << "| largest step between the map under a sole and the legs' height | "
-     << (std::isnan(t.max_sole_step) ? std::string("no height map")
-                                     : std::to_string(std::lround(1000 * t.max_sole_step)) + " mm")
-     << " |\n"
-     << "| deadline overruns (> " << 1000 * run.deadline_s << " ms + 1 ms) | " << t.overruns
-     << " |\n"
-     << "| closest sole to an obstacle (truth) | " << 1000 * t.min_clearance << " mm |\n"
-     << "| soles on an obstacle (truth) | " << t.collisions << " |\n"
-     << "| stance from mocap + encoders, mean error | " << run.stance_error_mm_sum / p.frames
-     << " mm |\n"
-     << "| height map RMSE against the truth, worst of " << s.frames
-     << " frames (every fifth and the last, over what the depth sensor saw) | "
-     << 1000 * s.height_rmse << " mm (" << 100 * s.height_coverage << " % or more observed) |\n"
-     << "| the same over all scored frames together: height RMSE, camera obstacles IoU | "
-     << 1000 * s.pooled_height_rmse << " mm, " << std::setprecision(3) << s.pooled_iou
-     << std::setprecision(1) << " |\n"
-     << "| camera obstacles IoU against the truth, worst of " << s.iou_frames
-     << " frames with obstacles in view (10 cm from solids left out) | " << s.obstacle_iou << " ("
-     << 100 * s.camera_coverage << " % or more mapped) |\n"
-     << "| render (simulator) per step | " << p.render_ms << " ms |\n"
-     << "| mocap fit and chain per step | " << p.localize_ms << " ms |\n"
-     << "| camera + depth paths with readback (" << run.device << ") | " << p.device_ms << " ms |\n"
-     << "| planning per step | " << p.plan_ms << " ms |\n"
-     << "| frames per second of the loop (localize, maps, plan; rendering left out) | "
-     << 1000 / std::max(p.loop_ms, 1e-3) << " |\n"
-     << "| bytes up / down per step | " << run.traffic.bytes_up / p.frames << " / "
-     << run.traffic.bytes_down / p.frames << " |\n\n"
-     << "Keyframes (the floor as the robot knows it: mosaic, camera obstacles red, depth "
-        "obstacles blue, plan yellow, steps taken white, goal magenta):\n\n";
+  const auto n = [](std::size_t v) {
+    return std::to_string(v);
+  };
+  return {
+      {"replans (at every stance change)", n(t.replans)},
+      {"replans reusing the previous plan", n(t.reused)},
+      {"no plan", n(t.no_plan)},
+      {"replans on smaller obstacle margins (boxed in)", n(t.relaxed)},
+      {"replans cut short by the budget or deadline (a partial plan)", n(t.partial)},
+      {"goals the planner refused (e.g. a foothold not flat enough)", n(t.goal_refused)},
+      {"largest step between the map under a sole and the legs' height",
+       std::isnan(t.max_sole_step) ? std::string("no height map")
+                                   : std::to_string(std::lround(1000 * t.max_sole_step)) + " mm"},
+      {"deadline overruns (> " + fixed(1000 * run.deadline_s) + " ms + 1 ms)", n(t.overruns)},
+      {"closest sole to an obstacle (truth)", fixed(1000 * t.min_clearance) + " mm"},
+      {"soles on an obstacle (truth)", n(t.collisions)},
+      {"stance from mocap + encoders, mean error",
+       fixed(run.stance_error_mm_sum / p.frames) + " mm"},
+      {"height map RMSE against the truth, worst of " + n(s.frames) +
+           " frames (every fifth and the last, over what the depth sensor saw)",
+       fixed(1000 * s.height_rmse) + " mm (" + fixed(100 * s.height_coverage) +
+           " % or more observed)"},
+      {"the same over all scored frames together: height RMSE, camera obstacles IoU",
+       fixed(1000 * s.pooled_height_rmse) + " mm, " + fixed(s.pooled_iou, 3)},
+      {"camera obstacles IoU against the truth, worst of " + n(s.iou_frames) +
+           " frames with obstacles in view (10 cm from solids left out)",
+       fixed(s.obstacle_iou) + " (" + fixed(100 * s.camera_coverage) + " % or more mapped)"},
+      {"render (simulator) per step", fixed(p.render_ms) + " ms"},
+      {"mocap fit and chain per step", fixed(p.localize_ms) + " ms"},
+      {"camera + depth paths with readback (" + run.device + ")", fixed(p.device_ms) + " ms"},
+      {"planning per step", fixed(p.plan_ms) + " ms"},
+      {"frames per second of the loop (localize, maps, plan; rendering left out)",
+       fixed(1000 / std::max(p.loop_ms, 1e-3))},
+      {"bytes up / down per step",
+       std::to_string(run.traffic.bytes_up / static_cast<std::uint64_t>(p.frames)) + " / " +
+           std::to_string(run.traffic.bytes_down / static_cast<std::uint64_t>(p.frames))},
+  };
+}
+
+std::string outcome(const DemoRun& run, const loop::LoopTotals& t) {
+  return (t.reached ? std::string("Reached the goal") : "Stopped: " + t.stop_reason) + " after " +
+         std::to_string(t.steps) + " steps (" + fixed(run.wall_s) + " s on " + run.device + ").";
+}
+
+std::vector<std::string> keyframes_in(const std::string& out) {
   std::vector<std::string> keyframes;
-  for (const auto& entry : fs::directory_iterator(run.out)) {
+  for (const auto& entry : fs::directory_iterator(out)) {
     const std::string name = entry.path().filename().string();
     if (name.rfind("step_", 0) == 0) keyframes.push_back(name);
   }
   std::sort(keyframes.begin(), keyframes.end());
-  for (const std::string& name : keyframes) md << "![" << name << "](" << name << ")\n";
+  return keyframes;
+}
+
+const char* kKeyframeCaption =
+    "the floor as the robot knows it: mosaic, camera obstacles red, depth obstacles blue, plan "
+    "yellow, steps taken white, goal magenta";
+
+std::string markdown(const DemoRun& run, const loop::LoopTotals& t) {
+  std::ostringstream md;
+  md << "# stepmap demo: " << run.scene << ", " << run.robot << ", seed " << run.seed << "\n\n"
+     << outcome(run, t) << "\n\n| figure | value |\n|---|---|\n";
+  for (const auto& [what, value] : figure_rows(run, t))
+    md << "| " << what << " | " << value << " |\n";
+  md << "\nKeyframes (" << kKeyframeCaption << "):\n\n";
+  for (const std::string& name : keyframes_in(run.out)) md << "![" << name << "](" << name << ")\n";
+  return md.str();
+}
+
+HtmlPage html_page(const DemoRun& run, const loop::LoopTotals& t, std::uint32_t video_frames) {
+  HtmlPage page;
+  page.title =
+      "stepmap demo: " + run.scene + ", " + run.robot + ", seed " + std::to_string(run.seed);
+  page.summary = outcome(run, t);
+  page.figures = figure_rows(run, t);
+  if (fs::exists(fs::path(run.out) / "demo.mp4")) {
+    page.video = "demo.mp4";
+    page.video_frames = video_frames;
+  }
+  page.images = {{"height.png", "the final height map, with the soles the robot stepped on"},
+                 {"occupancy.png", "the camera's final occupancy grid, with the soles"}};
+  for (const std::string& name : keyframes_in(run.out))
+    page.images.push_back({name, name.substr(0, name.size() - 4) + ": " + kKeyframeCaption});
+  return page;
 }
 
 }  // namespace
+
+Status write_final_maps(const std::string& out, const mapping::MapOutputs& maps,
+                        const loop::RunLog& log, const RobotModel& robot) {
+  std::vector<MapOutline> soles;
+  for (const loop::Landing& l : log.landings) {
+    MapOutline sole;
+    const Eigen::Vector2d c(l.x, l.y), ax(std::cos(l.yaw), std::sin(l.yaw)), ay(-ax.y(), ax.x());
+    const double hl = robot.foot_length / 2, hw = robot.foot_width / 2;
+    sole.corners = {c + hl * ax + hw * ay, c - hl * ax + hw * ay, c - hl * ax - hw * ay,
+                    c + hl * ax - hw * ay};
+    sole.rgb = l.left ? std::array<std::uint8_t, 3>{30, 110, 255}
+                      : std::array<std::uint8_t, 3>{255, 140, 30};
+    sole.legend = l.left ? "left sole" : "right sole";
+    soles.push_back(std::move(sole));
+  }
+  const fs::path folder(out);
+  STEPMAP_TRY(write_occupancy_map((folder / "occupancy.yaml").string(), maps.occupancy));
+  STEPMAP_TRY(write_height_map((folder / "height.yaml").string(), maps.heights));
+  STEPMAP_TRY(write_occupancy_png((folder / "occupancy.png").string(), maps.occupancy, soles));
+  return write_height_png((folder / "height.png").string(), maps.heights, -0.05f, 0.6f, soles);
+}
 
 Status write_demo_report(const DemoRun& run, const loop::RunLog& log, bool quiet) {
   const loop::LoopTotals& t = log.totals;
@@ -126,13 +201,12 @@ Status write_demo_report(const DemoRun& run, const loop::RunLog& log, bool quiet
         {"plan", p.plan_ms}}},
       {"bytes_up_per_step", run.traffic.bytes_up / p.frames},
       {"bytes_down_per_step", run.traffic.bytes_down / p.frames},
-      {"wall_s", run.wall_s}};
+      {"wall_s", run.wall_s},
+      {"video_frames", run.video_frames}};
   STEPMAP_TRY(log.write_json((fs::path(run.out) / "footsteps.json").string(), std::move(report)));
-  {
-    std::ofstream md(fs::path(run.out) / "report.md");
-    write_markdown(run, t, md);
-    if (!md.flush()) return make_error(run.out + "/report.md: cannot write");
-  }
+  STEPMAP_TRY(write_text_atomically((fs::path(run.out) / "report.md").string(), markdown(run, t)));
+  STEPMAP_TRY(write_html((fs::path(run.out) / "report.html").string(),
+                         html_page(run, t, run.video_frames)));
   if (!quiet)
     std::printf(
         "demo %s (seed %llu): %s after %zu steps; %zu replans (%zu reusing), %zu overruns; closest "

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/output_folder.h"
 #include "stepmap/apps/warp_demo_device.h"
 #include "stepmap/apps/warp_demo_scene.h"
 #include "stepmap/core/camera.h"
@@ -28,16 +29,6 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-// Whether `dir` exists or can be created, and takes a file (a probe, removed again).
-bool writable_folder(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  const std::filesystem::path probe = std::filesystem::path(dir) / ".stepmap-write-test";
-  if (ec || !std::ofstream(probe)) return false;
-  std::filesystem::remove(probe, ec);
-  return true;
 }
 
 // The run's figures on stdout: coverage, the true-colour score, the time per frame, the files.
@@ -83,8 +74,11 @@ int run_warp_demo(const WarpDemoOptions& options) {
     return kExitUsage;
   }
   // Refuse an unwritable output folder before any work starts.
-  if (!writable_folder(options.out_dir)) {
-    spdlog::error("output folder '{}' cannot be created or written", options.out_dir);
+  // The output folder first, so an unwritable one fails before any work; it is moved into place
+  // only when the mosaic is written (apps/output_folder.h).
+  auto folder = OutputFolder::create(options.out_dir);
+  if (!folder) {
+    spdlog::error("warp-demo: {}", folder.message());
     return kExitUsage;
   }
 
@@ -127,9 +121,9 @@ int run_warp_demo(const WarpDemoOptions& options) {
   if (progress) std::fprintf(stderr, "\n");
   if (device) mosaic = device->read();
 
-  const std::filesystem::path out(options.out_dir);
-  Status written = write_png((out / "mosaic.png").string(), mosaic_to_image(mosaic));
-  if (written) written = write_png((out / "last_camera_frame.png").string(), last_image);
+  Status written = write_png(folder->file("mosaic.png"), mosaic_to_image(mosaic));
+  if (written) written = write_png(folder->file("last_camera_frame.png"), last_image);
+  if (written) written = folder->commit();
   if (!written) {
     spdlog::error("{}", written.message());
     return kExitEnvironment;

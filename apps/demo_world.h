@@ -140,6 +140,7 @@ class DemoObserver final : public loop::LoopObserver {
   void decided(const loop::Tick& tick, const loop::Percept& percept,
                const planner::FootstepPlanner& planner, const std::vector<planner::Footstep>& plan,
                bool at_goal) override;
+  std::uint32_t video_frames() const { return film_.video_frames(); }
   void no_plan(const loop::Tick& tick, const loop::Percept& percept, const std::string& reason,
                const OccupancyGrid& view_occupancy, const HeightMap& view_heights,
                bool first) override;

@@ -10,6 +10,7 @@
 
 #include "stepmap/apps/eval_overhead_scoring.h"
 #include "stepmap/apps/exit_codes.h"
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/robot_model.h"
 #include "stepmap/localize/overhead.h"
 #include "stepmap/sim/overhead_trials.h"
@@ -134,11 +135,9 @@ int run_eval_overhead(const EvalOverheadOptions& o) {
   const nlohmann::json table = print_table(o, errors);
   if (refused > 0) std::printf("%zu frames refused (see the warnings)\n", refused);
   if (!o.json.empty()) {
-    std::ofstream out(o.json);
-    out << nlohmann::json{{"table", table}, {"trials", trials_json}, {"refused", refused}}.dump(2)
-        << "\n";
-    if (!out) {
-      spdlog::error("{}: cannot write", o.json);
+    const nlohmann::json report{{"table", table}, {"trials", trials_json}, {"refused", refused}};
+    if (Status s = write_text_atomically(o.json, report.dump(2) + "\n"); !s) {
+      spdlog::error("{}", s.message());
       return kExitEnvironment;
     }
   }

@@ -10,9 +10,11 @@
 
 #include "stepmap/apps/depth_replay.h"
 #include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/html_page.h"
 #include "stepmap/apps/output_folder.h"
 #include "stepmap/core/grid_spec.h"
 #include "stepmap/core/height_map.h"
+#include "stepmap/core/map_picture.h"
 #include "stepmap/core/point_cloud.h"
 #include "stepmap/mapping/map_builder.h"
 
@@ -105,7 +107,16 @@ int run_map_depth(const MapDepthOptions& o) {
     spdlog::error("{}", ok.message());
     return kExitEnvironment;
   }
-  (void)write_height_png(folder->file("height.png"), heights, -0.05f, 0.6f);
+  HtmlPage page;
+  page.title = "stepmap map depth: " + (o.recording.empty() ? o.tum : o.recording);
+  page.summary = std::to_string(count.merged) + " frames merged, " + std::to_string(count.skipped) +
+                 " skipped; " + std::to_string(known) + " of " +
+                 std::to_string(heights.height.size()) + " cells known, on " + map_builder.label();
+  page.images = {{"height.png", "the height map (height.yaml and height.tiff are the data)"}};
+  // The data are written; the picture and the page are for people, and a failure only warns.
+  Status pictures = write_height_png(folder->file("height.png"), heights, -0.05f, 0.6f);
+  if (pictures) pictures = write_html(folder->file("index.html"), page);
+  if (!pictures) spdlog::warn("map depth: {}", pictures.message());
   if (auto moved = folder->commit(); !moved) {
     spdlog::error("map depth: {}", moved.message());
     return kExitEnvironment;

@@ -3,7 +3,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -32,6 +34,17 @@ int run_segment_learn(const SegmentLearnOptions& o) {
     }
     const std::string image_path = spec.substr(0, a), mask_path = spec.substr(a + 1, b - a - 1);
     const std::string name = spec.substr(b + 1);
+    // A class name is a word: it is written into YAML unquoted and shown in legends.
+    const bool word = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+    });
+    if (!word) {
+      spdlog::error(
+          "segment learn: --sample '{}': the class name '{}' must be letters, digits, "
+          "'_' or '-'",
+          spec, name);
+      return kExitUsage;
+    }
     auto image = read_image_rgb8(image_path);
     const cv::Mat mask = cv::imread(mask_path, cv::IMREAD_GRAYSCALE);
     if (!image || mask.empty()) {

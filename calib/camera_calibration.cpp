@@ -194,13 +194,12 @@ cv::Mat read_calibration_image(const std::string& path) {
   return cv::imread(path, cv::IMREAD_GRAYSCALE);
 }
 
-Result<IntrinsicsResult> calibrate_intrinsics_from_folder(const std::string& folder,
-                                                          const BoardSpec& board,
-                                                          const IntrinsicsOptions& options) {
+Result<std::vector<std::filesystem::path>> calibration_images(const std::string& folder) {
   namespace fs = std::filesystem;
-  if (!fs::is_directory(folder)) return make_error(folder + ": not a folder");
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return make_error(folder + ": not a folder");
   std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(folder)) {
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
     std::string ext = entry.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char ch) { return std::tolower(ch); });
@@ -209,8 +208,23 @@ Result<IntrinsicsResult> calibrate_intrinsics_from_folder(const std::string& fol
       files.push_back(entry.path());
     }
   }
+  if (ec) return make_error(folder + ": " + ec.message());
   std::sort(files.begin(), files.end());
   if (files.empty()) return make_error(folder + ": no images (.png, .jpg, .bmp, .tif)");
+  for (const fs::path& file : files) {
+    if (!read_calibration_image(file.string()).empty()) return files;
+  }
+  return make_error(folder + ": none of its " + std::to_string(files.size()) +
+                    " images can be read (" + files.front().filename().string() + ", ...)");
+}
+
+Result<IntrinsicsResult> calibrate_intrinsics_from_folder(const std::string& folder,
+                                                          const BoardSpec& board,
+                                                          const IntrinsicsOptions& options) {
+  namespace fs = std::filesystem;
+  auto listed = calibration_images(folder);
+  if (!listed) return listed.error();
+  const std::vector<fs::path>& files = *listed;
   std::vector<BoardView> views;
   std::vector<std::string> skipped;
   int width = 0, height = 0;

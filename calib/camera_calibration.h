@@ -3,6 +3,7 @@
 // a fixed camera's floor pose from a board lying on the floor (paper 001, eqs. 1-2); and the
 // marker-body-to-camera transform by hand-eye calibration (OpenCV's calibrateHandEye), refined
 // by minimising the reprojection error over all views.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,11 @@ cv::Mat amplitude_to_grey(const cv::Mat& amplitude);
 // An image for calibration: 8-bit as grey, 16-bit (ToF amplitude) stretched as above; empty when
 // it cannot be read.
 cv::Mat read_calibration_image(const std::string& path);
+
+// The .png/.jpg/.jpeg/.bmp/.tif(f) files of a folder, in name order. An error, naming the folder,
+// when it is not one, holds none, or none of them can be read as an image: the input is bad,
+// not the calibration.
+Result<std::vector<std::filesystem::path>> calibration_images(const std::string& folder);
 
 // Every .png/.jpg/.jpeg/.bmp/.tif(f) in a folder, in name order, colour, grey or 16-bit ToF
 // amplitude images alike; views where the board is not found are reported in skipped_views.

@@ -2,6 +2,8 @@ add_library(stepmap_core
   blobs.cpp
   c3d.cpp
   c3d_write.cpp
+  atomic_file.cpp
+  map_picture.cpp
   colour_classes.cpp
   calibration_file.cpp
   camera.cpp

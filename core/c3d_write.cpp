@@ -10,6 +10,8 @@
 
 #include "stepmap/core/mocap.h"
 
+#include "stepmap/core/atomic_file.h"
+
 namespace stepmap {
 
 namespace {
@@ -203,7 +205,8 @@ Result<std::vector<std::uint8_t>> encode_c3d(const MocapTrial& trial,
   return std::move(out.bytes);
 }
 
-Status write_c3d(const std::string& path, const MocapTrial& trial, const C3dWriteOptions& options) {
+static Status write_c3d_direct(const std::string& path, const MocapTrial& trial,
+                               const C3dWriteOptions& options) {
   auto bytes = encode_c3d(trial, options);
   if (!bytes) return make_error(path + ": " + bytes.message());
   std::ofstream out(path, std::ios::binary);
@@ -212,5 +215,11 @@ Status write_c3d(const std::string& path, const MocapTrial& trial, const C3dWrit
             static_cast<std::streamsize>(bytes->size()));
   if (!out) return make_error(path + ": write failed");
   return ok_status();
+}
+
+Status write_c3d(const std::string& path, const MocapTrial& trial, const C3dWriteOptions& options) {
+  return write_atomically(path, [&](const std::string& temporary) {
+    return write_c3d_direct(temporary, trial, options);
+  });
 }
 }  // namespace stepmap

@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
 
 namespace stepmap {
@@ -224,7 +225,7 @@ Result<CameraCalibration> read_calibration(const std::string& path) {
   return guard_reader(path, [&] { return read_calibration_unguarded(path); });
 }
 
-Status write_calibration(const std::string& path, const CameraCalibration& c) {
+static Status write_calibration_direct(const std::string& path, const CameraCalibration& c) {
   STEPMAP_TRY(validate(c.camera));
   try {
     cv::FileStorage fs(path, cv::FileStorage::WRITE);
@@ -275,8 +276,13 @@ Status write_calibration(const std::string& path, const CameraCalibration& c) {
   return ok_status();
 }
 
-Status write_ros_camera_info(const std::string& path, const CameraCalibration& c,
-                             const std::string& camera_name) {
+Status write_calibration(const std::string& path, const CameraCalibration& c) {
+  return write_atomically(
+      path, [&](const std::string& temporary) { return write_calibration_direct(temporary, c); });
+}
+
+static Status write_ros_camera_info_direct(const std::string& path, const CameraCalibration& c,
+                                           const std::string& camera_name) {
   STEPMAP_TRY(validate(c.camera));
   const auto d = c.camera.distortion.as_opencv();
   const bool rational = d[5] != 0 || d[6] != 0 || d[7] != 0 || c.distortion_terms == 8;
@@ -297,6 +303,13 @@ Status write_ros_camera_info(const std::string& path, const CameraCalibration& c
   if (!out) return make_error(path + ": cannot write");
   out << s.str();
   return out ? ok_status() : Status(make_error(path + ": write failed"));
+}
+
+Status write_ros_camera_info(const std::string& path, const CameraCalibration& c,
+                             const std::string& camera_name) {
+  return write_atomically(path, [&](const std::string& temporary) {
+    return write_ros_camera_info_direct(temporary, c, camera_name);
+  });
 }
 
 }  // namespace stepmap

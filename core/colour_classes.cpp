@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <fstream>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
 
 namespace stepmap {
@@ -74,7 +75,8 @@ Result<std::vector<ColourClass>> read_colour_classes(const std::string& path) {
   return out;
 }
 
-Status write_colour_classes(const std::string& path, const std::vector<ColourClass>& classes) {
+static Status write_colour_classes_direct(const std::string& path,
+                                          const std::vector<ColourClass>& classes) {
   if (classes.empty() || classes.size() > kMaxColourClasses) {
     return make_error("colour classes: 1 to " + std::to_string(kMaxColourClasses) +
                       " classes can be written");
@@ -94,6 +96,12 @@ Status write_colour_classes(const std::string& path, const std::vector<ColourCla
   }
   if (!out) return make_error("colour classes: write to " + path + " failed");
   return ok_status();
+}
+
+Status write_colour_classes(const std::string& path, const std::vector<ColourClass>& classes) {
+  return write_atomically(path, [&](const std::string& temporary) {
+    return write_colour_classes_direct(temporary, classes);
+  });
 }
 
 Result<ColourClass> learn_colour_class(const std::string& name,

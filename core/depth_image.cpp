@@ -4,6 +4,7 @@
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
 
 namespace stepmap {
@@ -44,8 +45,8 @@ Result<DepthImage> read_depth_png16(const std::string& path, double counts_per_m
   return guard_reader(path, [&] { return read_depth_png16_unguarded(path, counts_per_metre); });
 }
 
-Status write_depth_png16(const std::string& path, const DepthImage& depth,
-                         double counts_per_metre) {
+static Status write_depth_png16_direct(const std::string& path, const DepthImage& depth,
+                                       double counts_per_metre) {
   if (depth.metres.size() != std::size_t{depth.width} * depth.height || depth.width == 0) {
     return make_error(path + ": depth buffer does not match its size");
   }
@@ -66,6 +67,13 @@ Status write_depth_png16(const std::string& path, const DepthImage& depth,
   }
   if (!cv::imwrite(path, m)) return make_error(path + ": cannot write");
   return ok_status();
+}
+
+Status write_depth_png16(const std::string& path, const DepthImage& depth,
+                         double counts_per_metre) {
+  return write_atomically(path, [&](const std::string& temporary) {
+    return write_depth_png16_direct(temporary, depth, counts_per_metre);
+  });
 }
 
 namespace {
@@ -89,7 +97,7 @@ Result<DepthImage> read_depth_tiff(const std::string& path) {
   return guard_reader(path, [&] { return read_depth_tiff_unguarded(path); });
 }
 
-Status write_depth_tiff(const std::string& path, const DepthImage& depth) {
+static Status write_depth_tiff_direct(const std::string& path, const DepthImage& depth) {
   if (depth.metres.size() != std::size_t{depth.width} * depth.height || depth.width == 0) {
     return make_error(path + ": depth buffer does not match its size");
   }
@@ -97,6 +105,12 @@ Status write_depth_tiff(const std::string& path, const DepthImage& depth) {
                   const_cast<float*>(depth.metres.data()));
   if (!cv::imwrite(path, m)) return make_error(path + ": cannot write");
   return ok_status();
+}
+
+Status write_depth_tiff(const std::string& path, const DepthImage& depth) {
+  return write_atomically(path, [&](const std::string& temporary) {
+    return write_depth_tiff_direct(temporary, depth);
+  });
 }
 
 }  // namespace stepmap

@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
 
 namespace stepmap {
@@ -78,48 +80,17 @@ Status write_height_map(const std::string& yaml_path, const HeightMap& map) {
     float* row = img.ptr<float>(static_cast<int>(map.grid.height - 1 - j));
     for (std::uint32_t i = 0; i < map.grid.width; ++i) row[i] = map.at(i, j);
   }
-  if (!cv::imwrite(tiff.string(), img))
-    return make_error(tiff.string() + ": cannot write height TIFF");
-  std::ofstream out(yaml_path);
-  out << "image: " << tiff.filename().string() << "\nresolution: " << map.grid.resolution
-      << "\norigin: [" << map.grid.x0 << ", " << map.grid.y0
-      << ", 0.0]\nlayers:\n  height: " << tiff.filename().string() << "\n";
-  if (!out) return make_error(yaml_path + ": cannot write height-map YAML");
-  return ok_status();
-}
-
-}  // namespace stepmap
-
-#include "stepmap/core/image.h"
-#include "stepmap/core/image_io.h"
-
-namespace stepmap {
-
-Status write_height_png(const std::string& png_path, const HeightMap& map, float low, float high) {
-  if (map.height.size() != map.grid.cell_count() || map.grid.cell_count() == 0) {
-    return make_error(png_path + ": height map buffer does not match its grid");
-  }
-  ImageRGB8 image(map.grid.width, map.grid.height);
-  const float span = high > low ? high - low : 1.0f;
-  for (std::uint32_t j = 0; j < map.grid.height; ++j) {
-    for (std::uint32_t i = 0; i < map.grid.width; ++i) {
-      const float h = map.at(i, j);
-      std::uint8_t* px = image.at(i, map.grid.height - 1 - j);
-      if (!std::isfinite(h)) {
-        px[0] = px[1] = px[2] = 0;
-        continue;
-      }
-      const float s = std::clamp((h - low) / span, 0.0f, 1.0f);
-      // Blue -> cyan -> green -> yellow -> red.
-      const float r = std::clamp(2.0f * s - 0.5f, 0.0f, 1.0f);
-      const float g = std::clamp(2.0f - std::abs(4.0f * s - 2.0f), 0.0f, 1.0f);
-      const float b = std::clamp(1.5f - 2.0f * s, 0.0f, 1.0f);
-      px[0] = static_cast<std::uint8_t>(255 * r);
-      px[1] = static_cast<std::uint8_t>(255 * g);
-      px[2] = static_cast<std::uint8_t>(255 * b);
-    }
-  }
-  return write_png(png_path, image);
+  // The image first and the YAML that names it last, each whole (core/atomic_file.h).
+  STEPMAP_TRY(write_atomically(tiff.string(), [&](const std::string& temporary) -> Status {
+    if (!cv::imwrite(temporary, img))
+      return make_error(tiff.string() + ": cannot write height TIFF");
+    return ok_status();
+  }));
+  std::ostringstream text;
+  text << "image: " << tiff.filename().string() << "\nresolution: " << map.grid.resolution
+       << "\norigin: [" << map.grid.x0 << ", " << map.grid.y0
+       << ", 0.0]\nlayers:\n  height: " << tiff.filename().string() << "\n";
+  return write_text_atomically(yaml_path, text.str());
 }
 
 }  // namespace stepmap

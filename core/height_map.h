@@ -28,11 +28,3 @@ Result<HeightMap> read_height_map(const std::string& yaml_path);
 Status write_height_map(const std::string& yaml_path, const HeightMap& map);
 
 }  // namespace stepmap
-
-namespace stepmap {
-
-// A colour-mapped PNG of the heights for people (row 0 = the highest y, as the map image):
-// low blue through green to high red over [low, high]; unknown cells black.
-Status write_height_png(const std::string& png_path, const HeightMap& map, float low, float high);
-
-}  // namespace stepmap

@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
 
 namespace stepmap {
@@ -24,7 +25,7 @@ Result<ImageRGB8> read_image_rgb8(const std::string& path) {
   }
 }
 
-Status write_png(const std::string& path, const ImageRGB8& image) {
+static Status write_png_direct(const std::string& path, const ImageRGB8& image) {
   if (image.pixels.size() != std::size_t{image.width} * image.height * 3 || image.width == 0) {
     return make_error(path + ": image buffer does not match its size");
   }
@@ -40,6 +41,11 @@ Status write_png(const std::string& path, const ImageRGB8& image) {
   }
   if (!written) return make_error(path + ": cannot write PNG (is the folder writable?)");
   return ok_status();
+}
+
+Status write_png(const std::string& path, const ImageRGB8& image) {
+  return write_atomically(
+      path, [&](const std::string& temporary) { return write_png_direct(temporary, image); });
 }
 
 }  // namespace stepmap

@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
 
 namespace stepmap {
@@ -449,11 +450,9 @@ std::string format_trc(const MocapTrial& trial, std::string_view file_name,
 Status write_trc(const std::string& path, const MocapTrial& trial, std::string_view units) {
   STEPMAP_TRY(validate(trial));
   STEPMAP_TRY(units_per_metre(units));
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return make_error(path + ": cannot write");
-  out << format_trc(trial, std::filesystem::path(path).filename().string(), units);
-  if (!out) return make_error(path + ": write failed");
-  return ok_status();
+  // The header names the file as it will be called, not the temporary it is written under.
+  return write_text_atomically(
+      path, format_trc(trial, std::filesystem::path(path).filename().string(), units));
 }
 
 Result<MocapFile> read_mocap(const std::string& path) {

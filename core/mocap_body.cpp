@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
 
 namespace stepmap {
@@ -116,7 +117,7 @@ Result<std::vector<MocapBody>> read_bodies(const std::string& path) {
   return bodies;
 }
 
-Status write_bodies(const std::string& path, const std::vector<MocapBody>& bodies) {
+static Status write_bodies_direct(const std::string& path, const std::vector<MocapBody>& bodies) {
   std::ostringstream s;
   s.precision(17);
   s << "bodies:\n";
@@ -137,6 +138,11 @@ Status write_bodies(const std::string& path, const std::vector<MocapBody>& bodie
   out << s.str();
   if (!out) return make_error(path + ": write failed");
   return ok_status();
+}
+
+Status write_bodies(const std::string& path, const std::vector<MocapBody>& bodies) {
+  return write_atomically(
+      path, [&](const std::string& temporary) { return write_bodies_direct(temporary, bodies); });
 }
 
 }  // namespace stepmap

@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
 
 namespace stepmap {
@@ -130,13 +132,16 @@ Status write_occupancy_map(const std::string& yaml_path, const OccupancyGrid& ma
                          : static_cast<std::uint8_t>(255 - v * 255 / 100);
     }
   }
-  if (!cv::imwrite(pgm.string(), img)) return make_error(pgm.string() + ": cannot write map image");
-  std::ofstream out(yaml_path);
-  out << "image: " << pgm.filename().string() << "\nresolution: " << map.grid.resolution
-      << "\norigin: [" << map.grid.x0 << ", " << map.grid.y0 << ", 0.0]\nnegate: 0\n"
-      << "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n";
-  if (!out) return make_error(yaml_path + ": cannot write map YAML");
-  return ok_status();
+  // The image first and the YAML that names it last, each whole (core/atomic_file.h).
+  STEPMAP_TRY(write_atomically(pgm.string(), [&](const std::string& temporary) -> Status {
+    if (!cv::imwrite(temporary, img)) return make_error(pgm.string() + ": cannot write map image");
+    return ok_status();
+  }));
+  std::ostringstream text;
+  text << "image: " << pgm.filename().string() << "\nresolution: " << map.grid.resolution
+       << "\norigin: [" << map.grid.x0 << ", " << map.grid.y0 << ", 0.0]\nnegate: 0\n"
+       << "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n";
+  return write_text_atomically(yaml_path, text.str());
 }
 
 void inflate_occupied(OccupancyGrid& map, double margin) {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
 
 namespace stepmap {
@@ -97,7 +98,8 @@ Result<std::vector<SensorEntry>> read_sensors(const std::string& path) {
   return sensors;
 }
 
-Status write_sensors(const std::string& path, const std::vector<SensorEntry>& sensors) {
+static Status write_sensors_direct(const std::string& path,
+                                   const std::vector<SensorEntry>& sensors) {
   std::ofstream out(path);
   if (!out) return make_error(path + ": cannot write");
   out << "sensors:\n";
@@ -108,6 +110,11 @@ Status write_sensors(const std::string& path, const std::vector<SensorEntry>& se
     out << "}\n";
   }
   return out ? ok_status() : Status(make_error(path + ": write failed"));
+}
+
+Status write_sensors(const std::string& path, const std::vector<SensorEntry>& sensors) {
+  return write_atomically(
+      path, [&](const std::string& temporary) { return write_sensors_direct(temporary, sensors); });
 }
 
 namespace {
@@ -158,8 +165,9 @@ Result<std::vector<FrameEntry>> read_frames_csv(const std::string& path) {
   return guard_reader(path, [&] { return read_frames_csv_unguarded(path); });
 }
 
-Status write_frames_csv(const std::string& path, const std::vector<FrameEntry>& frames,
-                        const std::vector<std::string>& columns) {
+static Status write_frames_csv_direct(const std::string& path,
+                                      const std::vector<FrameEntry>& frames,
+                                      const std::vector<std::string>& columns) {
   std::ofstream out(path);
   if (!out) return make_error(path + ": cannot write");
   out << "frame,t";
@@ -178,6 +186,13 @@ Status write_frames_csv(const std::string& path, const std::vector<FrameEntry>& 
     out << '\n';
   }
   return out ? ok_status() : Status(make_error(path + ": write failed"));
+}
+
+Status write_frames_csv(const std::string& path, const std::vector<FrameEntry>& frames,
+                        const std::vector<std::string>& columns) {
+  return write_atomically(path, [&](const std::string& temporary) {
+    return write_frames_csv_direct(temporary, frames, columns);
+  });
 }
 
 namespace {
@@ -229,7 +244,7 @@ Result<RobotLog> read_robot_csv(const std::string& path) {
   return guard_reader(path, [&] { return read_robot_csv_unguarded(path); });
 }
 
-Status write_robot_csv(const std::string& path, const RobotLog& log) {
+static Status write_robot_csv_direct(const std::string& path, const RobotLog& log) {
   std::ofstream out(path);
   if (!out) return make_error(path + ": cannot write");
   out.precision(17);
@@ -246,6 +261,11 @@ Status write_robot_csv(const std::string& path, const RobotLog& log) {
     out << '\n';
   }
   return out ? ok_status() : Status(make_error(path + ": write failed"));
+}
+
+Status write_robot_csv(const std::string& path, const RobotLog& log) {
+  return write_atomically(
+      path, [&](const std::string& temporary) { return write_robot_csv_direct(temporary, log); });
 }
 
 const SensorEntry* Recording::sensor(const std::string& name) const {
@@ -356,7 +376,8 @@ Result<std::vector<StampedPoseEntry>> read_tum_trajectory(const std::string& pat
   return guard_reader(path, [&] { return read_tum_trajectory_unguarded(path); });
 }
 
-Status write_tum_trajectory(const std::string& path, const std::vector<StampedPoseEntry>& poses) {
+static Status write_tum_trajectory_direct(const std::string& path,
+                                          const std::vector<StampedPoseEntry>& poses) {
   std::ofstream out(path);
   if (!out) return make_error(path + ": cannot write");
   out << "# timestamp tx ty tz qx qy qz qw\n";
@@ -368,6 +389,12 @@ Status write_tum_trajectory(const std::string& path, const std::vector<StampedPo
         << ' ' << q.z() << ' ' << q.w() << '\n';
   }
   return out ? ok_status() : Status(make_error(path + ": write failed"));
+}
+
+Status write_tum_trajectory(const std::string& path, const std::vector<StampedPoseEntry>& poses) {
+  return write_atomically(path, [&](const std::string& temporary) {
+    return write_tum_trajectory_direct(temporary, poses);
+  });
 }
 
 namespace {

@@ -8,7 +8,9 @@
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <sstream>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/blobs.h"
 
 namespace stepmap::localize {
@@ -467,8 +469,7 @@ FootPoses apply_correction(const FootCorrection& c, bool left_support, const Pos
 }
 
 Status write_foot_correction(const std::string& path, const FootCorrection& c) {
-  std::ofstream out(path);
-  if (!out) return make_error(path + ": cannot write");
+  std::ostringstream out;
   out << "# stepmap foot correction: per support foot, each foot's offset in the head frame\n"
          "# [dx m, dy m, dyaw rad] from the leg chain's estimate to the truth, over calibration\n"
          "# trials (localize/overhead.h)\n";
@@ -482,7 +483,7 @@ Status write_foot_correction(const std::string& path, const FootCorrection& c) {
           << ", " << o.z() << "]\n";
     }
   }
-  return out ? ok_status() : Status(make_error(path + ": write failed"));
+  return write_text_atomically(path, out.str());
 }
 
 Result<FootCorrection> read_foot_correction(const std::string& path) {

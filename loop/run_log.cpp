@@ -17,6 +17,7 @@ Result<RunLog> RunLog::open(const std::string& csv_path) {
 
 void RunLog::add_step(std::uint32_t k, const Landing& s, const planner::Footstep& planned) {
   ++totals.steps;
+  landings.push_back(s);
   if (!std::isnan(s.clearance_m)) {
     totals.min_clearance = std::min(totals.min_clearance, s.clearance_m);
     totals.collisions += s.clearance_m <= 0 ? 1 : 0;

@@ -8,6 +8,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "stepmap/base/result.h"
 #include "stepmap/planner/planner.h"
@@ -50,6 +51,7 @@ class RunLog {
 
   LoopTotals totals;
   nlohmann::json entries = nlohmann::json::array();
+  std::vector<Landing> landings;  // every step taken, in order (the pictures draw them)
 
   // A footstep taken at stance change k toward `planned`.
   void add_step(std::uint32_t k, const Landing& landing, const planner::Footstep& planned);

@@ -1,5 +1,7 @@
 #include "stepmap/planner/plan_io.h"
 
+#include "stepmap/core/atomic_file.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -33,11 +35,18 @@ std::string plan_to_json(const PlanResult& plan, const RobotModel& robot) {
   return j.dump(2);
 }
 
-Status write_plan_json(const std::string& path, const PlanResult& plan, const RobotModel& robot) {
+static Status write_plan_json_direct(const std::string& path, const PlanResult& plan,
+                                     const RobotModel& robot) {
   std::ofstream out(path);
   out << plan_to_json(plan, robot) << "\n";
   if (!out) return make_error(path + ": cannot write plan JSON");
   return ok_status();
+}
+
+Status write_plan_json(const std::string& path, const PlanResult& plan, const RobotModel& robot) {
+  return write_atomically(path, [&](const std::string& temporary) {
+    return write_plan_json_direct(temporary, plan, robot);
+  });
 }
 
 ImageRGB8 draw_plan(const Terrain& terrain, const RobotModel& robot, const PlanResult& plan,

@@ -15,6 +15,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # The Python module and its tests (for Debian's own python3); dpkg-dev for `cpack -G DEB`
   pybind11-dev python3-dev python3-numpy python3-pytest dpkg-dev
+  # The browser test of the demo's report.html (tests/report_browser_test.sh)
+  chromium
   # The fuzz targets (scripts/fuzz.sh): clang 14 and its runtime libraries (libclang_rt.fuzzer,
   # .asan, .ubsan)
   clang libclang-rt-14-dev

@@ -74,6 +74,10 @@ stepmap_test(test_cli_plan test_cli_plan.cpp)
 target_compile_definitions(test_cli_plan PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_cli_plan PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_plan stepmap)
+stepmap_test(test_cli_bad_input test_cli_bad_input.cpp)
+target_compile_definitions(test_cli_bad_input PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>"
+                           STEPMAP_TEST_DATA="${STEPMAP_TEST_DATA}")
+add_dependencies(test_cli_bad_input stepmap)
 stepmap_test(test_cli_conventions test_cli_conventions.cpp)
 target_compile_definitions(test_cli_conventions PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 add_dependencies(test_cli_conventions stepmap)
@@ -102,7 +106,7 @@ target_link_libraries(test_overhead PRIVATE stepmap_localize nlohmann_json::nloh
 add_dependencies(test_overhead stepmap)
 stepmap_test(test_loop test_loop.cpp LONG "DemoBackends.*:Seeds/DemoTofLoop.*")
 target_compile_definitions(test_loop PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
-target_link_libraries(test_loop PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(test_loop PRIVATE nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio)
 add_dependencies(test_loop stepmap)
 stepmap_test(test_mapping test_mapping.cpp)
 target_link_libraries(test_mapping PRIVATE stepmap_mapping stepmap_planner)
@@ -112,6 +116,10 @@ target_link_libraries(test_online_mapper PRIVATE stepmap_mapping)
 # The layering of scripts/layers.txt holds on the tree, and its check catches planted violations.
 find_program(STEPMAP_PYTHON3 python3 REQUIRED)
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/tests/layering_test.sh)
+# The demo's report.html in Debian's chromium, headless (skips with 77 without it).
+add_test(NAME report_browser COMMAND bash ${PROJECT_SOURCE_DIR}/tests/report_browser_test.sh
+         $<TARGET_FILE:stepmap>)
+set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 LABELS browser)
 # docs/API.md shows the example that scripts/check_install.sh builds against an installed prefix.
 add_test(NAME api_doc_example COMMAND ${STEPMAP_PYTHON3}
          ${PROJECT_SOURCE_DIR}/scripts/check_api_example.py ${PROJECT_SOURCE_DIR})

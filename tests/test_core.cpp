@@ -4,14 +4,17 @@
 #include <filesystem>
 #include <fstream>
 
+#include "stepmap/core/atomic_file.h"
 #include "stepmap/core/camera.h"
 #include "stepmap/core/floor_mosaic.h"
 #include "stepmap/core/frame_checks.h"
 #include "stepmap/core/grid_spec.h"
 #include "stepmap/core/image.h"
+#include "stepmap/core/image_io.h"
 #include "stepmap/core/occupancy_grid.h"
 #include "stepmap/core/point_cloud.h"
 #include "stepmap/core/pose.h"
+#include "temp_dir.h"
 
 namespace stepmap {
 namespace {
@@ -224,6 +227,56 @@ TEST(PointCloud, PlyRoundTripSkipsInvalidPointsAndRefusesTruncation) {
   EXPECT_NE(ascii.message().find("binary_little_endian"), std::string::npos) << ascii.message();
   EXPECT_FALSE(read_ply_points(path + ".missing").ok());
   std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace stepmap
+
+namespace stepmap {
+namespace {
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::size_t leftovers(const std::filesystem::path& dir) {
+  std::size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    n += e.path().filename().string().find(".partial-") != std::string::npos;
+  return n;
+}
+
+// core/atomic_file.h: a write that fails halfway leaves the earlier file whole and no temporary;
+// the error names the target. Every writer of core/ goes through it.
+TEST(AtomicFile, AFailedWriteLeavesTheTargetAsItWas) {
+  test::TempDir dir("atomic");
+  const std::string target = dir / "map.yaml";
+  ASSERT_TRUE(write_text_atomically(target, "one\n"));
+  const Status failed = write_atomically(target, [](const std::string& temporary) -> Status {
+    std::ofstream(temporary) << "tw";  // half a file, then the writer gives up
+    return make_error(temporary + ": disk full");
+  });
+  ASSERT_FALSE(failed);
+  EXPECT_EQ(failed.message(), target + ": disk full");
+  EXPECT_EQ(read_all(target), "one\n");
+  EXPECT_EQ(leftovers(dir.path), 0u);
+
+  // A PNG onto a folder: the rename fails, the folder stays, the temporary goes.
+  const std::string folder = dir / "taken.png";
+  std::filesystem::create_directories(std::filesystem::path(folder) / "inside");
+  ImageRGB8 image(4, 3);
+  const Status onto_folder = write_png(folder, image);
+  ASSERT_FALSE(onto_folder);
+  EXPECT_NE(onto_folder.message().find(folder), std::string::npos) << onto_folder.message();
+  EXPECT_TRUE(std::filesystem::is_directory(std::filesystem::path(folder) / "inside"));
+  EXPECT_EQ(leftovers(dir.path), 0u);
+
+  // The map writers: image and YAML each whole, under their final names only.
+  OccupancyGrid map = OccupancyGrid::filled(*grid_from_extent(0, 0, 1, 1, 0.1), 0);
+  ASSERT_TRUE(write_occupancy_map(dir / "occupancy.yaml", map));
+  EXPECT_TRUE(read_occupancy_map(dir / "occupancy.yaml"));
+  EXPECT_EQ(leftovers(dir.path), 0u);
 }
 
 }  // namespace

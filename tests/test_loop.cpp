@@ -6,6 +6,9 @@
 // sanitizers; the budget (60 000) is about what the 0.8 s step cycle buys on the CI machine.
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -214,6 +217,23 @@ TEST(DemoVideo, IsH264ThatBrowsersPlay) {
   ASSERT_GT(mp4.size(), avcc + 8);
   const int profile = static_cast<unsigned char>(mp4[avcc + 5]);
   EXPECT_TRUE(profile == 66 || profile == 77 || profile == 100) << "profile " << profile;
+
+  // Decoded back: as many frames as the run says it wrote, each the keyframes' size.
+  std::ifstream json_in(dir / "footsteps.json");
+  const nlohmann::json run = nlohmann::json::parse(json_in);
+  const int frames = run["video_frames"].get<int>();
+  EXPECT_GE(frames, 3);
+  const cv::Mat keyframe = cv::imread((dir / "step_000.png").string());
+  ASSERT_FALSE(keyframe.empty());
+  cv::VideoCapture video((dir / "demo.mp4").string());
+  ASSERT_TRUE(video.isOpened());
+  int decoded = 0;
+  for (cv::Mat frame; video.read(frame); ++decoded) {
+    EXPECT_EQ(frame.cols, keyframe.cols + keyframe.cols % 2);
+    EXPECT_EQ(frame.rows, keyframe.rows + keyframe.rows % 2);
+  }
+  EXPECT_EQ(decoded, frames);
+  EXPECT_TRUE(fs::exists(dir / "report.html"));
   fs::remove_all(dir);
 }
 
