@@ -16,6 +16,7 @@ option(STEPMAP_WERROR "Treat compiler warnings as errors" OFF)
 set(STEPMAP_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 option(STEPMAP_BUILD_TESTS "Build the test suite" ON)
 option(STEPMAP_BUILD_BENCH "Build the benchmark binary" ON)
+option(STEPMAP_BUILD_PYTHON "Build the Python module (python/; skipped without pybind11)" ON)
 # The libFuzzer targets of tests/fuzz (docs/RELIABILITY.md): a build of its own (scripts/fuzz.sh,
 # build-fuzz/) with clang, of base/, core/ and the targets only, all under
 # -fsanitize=fuzzer-no-link,address,undefined.
@@ -108,6 +109,9 @@ if(STEPMAP_BUILD_TESTS)
 endif()
 if(STEPMAP_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(STEPMAP_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 include(cmake/Install.cmake)

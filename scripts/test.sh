@@ -15,7 +15,8 @@ ctest_args=()
 [ "${CI:-}" = "true" ] && build_args+=(-DSTEPMAP_WERROR=ON)
 if [ "${STEPMAP_SANITIZE:-0}" = "1" ]; then
   export STEPMAP_BUILD_DIR=${STEPMAP_BUILD_DIR:-build-asan}
-  build_args+=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTEPMAP_SANITIZE=address,undefined -DSTEPMAP_BUILD_BENCH=OFF)
+  build_args+=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTEPMAP_SANITIZE=address,undefined -DSTEPMAP_BUILD_BENCH=OFF
+              -DSTEPMAP_BUILD_PYTHON=OFF)
   # Leak checking stays off: the Vulkan driver and layer are dlopen'ed and unloaded before exit, so
   # their allocations show up as leaks from "<unknown module>" that cannot be attributed or fixed.
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1}
