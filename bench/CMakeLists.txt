@@ -5,3 +5,8 @@ target_link_libraries(stepmap_bench PRIVATE stepmap_app stepmap_kernels stepmap_
                       benchmark::benchmark opencv_core opencv_imgproc opencv_calib3d)
 set(STEPMAP_TEST_DATA "${PROJECT_SOURCE_DIR}/tests/data")
 target_compile_definitions(stepmap_bench PRIVATE STEPMAP_TEST_DATA="${STEPMAP_TEST_DATA}")
+
+# The soak run of docs/PERFORMANCE.md ("Soak"): a long mapping run that prints resident memory,
+# open files and live Vulkan objects as it goes. A tool, not a test.
+add_executable(stepmap_soak_mapping soak_mapping.cpp)
+target_link_libraries(stepmap_soak_mapping PRIVATE stepmap_mapping stepmap_localize stepmap_core)

@@ -4,6 +4,7 @@ add_library(stepmap_runtime
   capabilities.cpp
   context.cpp
   frame.cpp
+  live_objects.cpp
   pipeline.cpp)
 target_link_libraries(stepmap_runtime PUBLIC stepmap_base Vulkan::Vulkan)
 # Vulkan structs are initialised as `VkFooInfo info{VK_STRUCTURE_TYPE_FOO_INFO};`: the language

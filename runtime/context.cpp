@@ -6,6 +6,7 @@
 #include <cstring>
 #include <utility>
 
+#include "stepmap/runtime/live_objects.h"
 #include "stepmap/runtime/vk_check.h"
 
 namespace stepmap::vk {
@@ -164,6 +165,7 @@ Result<InstanceParts> create_instance(bool with_layer) {
   const VkResult r = vkCreateInstance(&info, nullptr, &instance);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER) return make_error(kNoDriverHelp);
   if (r != VK_SUCCESS) return vk_error("vkCreateInstance", r);
+  detail::count_instance(+1);
   return InstanceParts{instance, debug_utils};
 }
 
@@ -296,7 +298,10 @@ Result<Instance> Instance::create() {
 }
 
 Instance::~Instance() {
-  if (instance_) vkDestroyInstance(instance_, nullptr);
+  if (instance_) {
+    vkDestroyInstance(instance_, nullptr);
+    detail::count_instance(-1);
+  }
 }
 
 Result<Context> Context::create(const ContextOptions& options) {
@@ -375,6 +380,7 @@ Result<Context> Context::create(const ContextOptions& options) {
   device_info.enabledExtensionCount = static_cast<std::uint32_t>(extension_names.size());
   device_info.ppEnabledExtensionNames = extension_names.empty() ? nullptr : extension_names.data();
   STEPMAP_VK_TRY(vkCreateDevice(ctx.physical_, &device_info, nullptr, &ctx.device_));
+  detail::count_device(+1);
   vkGetDeviceQueue(ctx.device_, ctx.queue_family_, 0, &ctx.queue_);
   return ctx;
 }
@@ -408,6 +414,7 @@ void Context::destroy() {
   if (device_) {
     vkDeviceWaitIdle(device_);
     vkDestroyDevice(device_, nullptr);
+    detail::count_device(-1);
     device_ = VK_NULL_HANDLE;
   }
   if (messenger_) {
@@ -418,6 +425,7 @@ void Context::destroy() {
   }
   if (instance_) {
     vkDestroyInstance(instance_, nullptr);
+    detail::count_instance(-1);
     instance_ = VK_NULL_HANDLE;
   }
 }

@@ -15,6 +15,7 @@
 #include "stepmap/core/robot_model.h"
 #include "stepmap/mapping/map_builder.h"
 #include "stepmap/planner/planner.h"
+#include "stepmap/runtime/live_objects.h"
 #include "vulkan_fixture.h"
 
 namespace stepmap {
@@ -397,6 +398,40 @@ TEST_F(Mapping, PlanAndUpdateRunOnTwoThreadsAtOnce) {
     EXPECT_EQ(p.cost, first.cost);
     EXPECT_EQ(p.expansions, first.expansions);
   }
+}
+
+// runtime/live_objects.h: a builder's Vulkan objects are counted while it lives and all gone with
+// it; after its first frame (which makes what the builder makes lazily) frames create none, the
+// soak run's premise.
+TEST_F(Mapping, VulkanObjectsAreCountedAndAllGoWithTheBuilder) {
+  const vk::LiveVulkanObjects before = vk::live_vulkan_objects();
+  const Scene s = make_scene();
+  {
+    auto maps = mapping::create_owned_vulkan_map_builder(test_settings());
+    ASSERT_TRUE(maps) << maps.message();
+    const vk::LiveVulkanObjects built = vk::live_vulkan_objects();
+    EXPECT_EQ(built.devices, before.devices + 1);
+    EXPECT_EQ(built.instances, before.instances + 1);
+    EXPECT_GT(built.device_objects, before.device_objects + 20);
+    const mapping::CameraInput image{0, s.image, s.T_world_camera};
+    const mapping::RangeInput range{0, s.depth, s.T_world_camera};
+    mapping::MapFrame frame;
+    frame.images = {&image, 1};
+    frame.ranges = {&range, 1};
+    frame.index = 1;
+    ASSERT_TRUE((*maps)->update(frame, kAll));
+    const vk::LiveVulkanObjects warm = vk::live_vulkan_objects();
+    for (std::uint32_t k = 2; k <= 6; ++k) {
+      frame.index = k;
+      ASSERT_TRUE((*maps)->update(frame, kAll));
+    }
+    const vk::LiveVulkanObjects mapped = vk::live_vulkan_objects();
+    EXPECT_EQ(mapped.device_objects, warm.device_objects) << "frames made Vulkan objects";
+  }
+  const vk::LiveVulkanObjects after = vk::live_vulkan_objects();
+  EXPECT_EQ(after.device_objects, before.device_objects);
+  EXPECT_EQ(after.devices, before.devices);
+  EXPECT_EQ(after.instances, before.instances);
 }
 
 TEST(MappingSettings, AreCheckedByName) {
