@@ -135,7 +135,42 @@ Status OnlineMapper::add_ranges(std::uint32_t range, double t, std::span<const f
   return ok_status();
 }
 
+namespace {
+
+// The cells where `now` differs from `before` (all of them without a `before`), as a box.
+template <typename T, typename Same>
+CellBox changed_box(const GridSpec& g, const std::vector<T>& now,
+                    const std::optional<std::vector<T>>& before, Same same) {
+  if (!before || before->size() != now.size()) return CellBox::all(g);
+  CellBox box;
+  for (std::uint32_t j = 0; j < g.height; ++j)
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      const std::size_t c = g.index(i, j);
+      if (!same(now[c], (*before)[c])) box.add(i, j);
+    }
+  return box;
+}
+
+}  // namespace
+
+void OnlineMapper::note_changes(const MapRequest& want) {
+  const MapOutputs& out = builder_->outputs();
+  changed_ = {};
+  if (want.occupancy) {
+    changed_.occupancy = changed_box(out.occupancy.grid, out.occupancy.cells, last_occupancy_,
+                                     [](std::int8_t a, std::int8_t b) { return a == b; });
+    last_occupancy_ = out.occupancy.cells;
+  }
+  if (want.heights) {
+    changed_.heights =
+        changed_box(out.heights.grid, out.heights.height, last_heights_,
+                    [](float a, float b) { return a == b || (std::isnan(a) && std::isnan(b)); });
+    last_heights_ = out.heights.height;
+  }
+}
+
 Status OnlineMapper::update(const MapRequest& want, std::span<const BodyBox> body) {
+  changed_ = {};
   std::vector<Waiting> frames = std::move(waiting_);
   waiting_.clear();
   std::stable_sort(frames.begin(), frames.end(),
@@ -186,8 +221,12 @@ Status OnlineMapper::update(const MapRequest& want, std::span<const BodyBox> bod
     }
   }
   if (!fetched) {
-    if (Status s = builder_->fetch(want); !s && first_error) first_error = s;
+    if (Status s = builder_->fetch(want); !s) {
+      changed_ = {};
+      return first_error ? s : first_error;
+    }
   }
+  note_changes(want);
   return first_error;
 }
 

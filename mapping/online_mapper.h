@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "stepmap/base/result.h"
+#include "stepmap/core/grid_spec.h"
 #include "stepmap/core/image.h"
 #include "stepmap/core/pose.h"
 #include "stepmap/core/robot_body.h"
@@ -66,6 +67,16 @@ class OnlineMapper {
   // Applies the waiting frames, with the robot's boxes at their time, and brings back `want`.
   Status update(const MapRequest& want = {}, std::span<const BodyBox> body = {});
 
+  // The box of cells whose value the last update() changed, per layer it brought back: the
+  // occupancy grid's cells on its grid, the heights' on theirs (NaN equal to NaN); against what
+  // the previous update that brought that layer back gave, and the whole grid the first time.
+  // Empty when nothing changed or the layer was not asked for. For a caller that keeps a copy
+  // (a planner's terrain: FootstepPlanner::update_maps) and redoes only that.
+  struct Changed {
+    CellBox occupancy, heights;
+  };
+  const Changed& changed() const { return changed_; }
+
   std::size_t pending() const { return waiting_.size(); }
   std::size_t dropped() const { return dropped_; }  // frames a refused MapFrame took with it
   const MapOutputs& outputs() const { return builder_->outputs(); }
@@ -89,6 +100,7 @@ class OnlineMapper {
   // The frame's pose (given, or from its mount's body) after the checks every frame passes.
   Result<Pose> admit(SensorId sensor, double t, const std::optional<Pose>& given);
   void enqueue(Waiting w);
+  void note_changes(const MapRequest& want);
 
   std::unique_ptr<MapBuilder> builder_;
   std::size_t max_pending_;
@@ -97,6 +109,9 @@ class OnlineMapper {
   std::vector<Waiting> waiting_;  // in the order added
   std::uint32_t next_index_ = 1;
   std::size_t dropped_ = 0;
+  Changed changed_;
+  std::optional<std::vector<std::int8_t>> last_occupancy_;
+  std::optional<std::vector<float>> last_heights_;
 };
 
 }  // namespace stepmap::mapping

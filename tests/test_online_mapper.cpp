@@ -225,5 +225,40 @@ TEST(OnlineMapper, APoseHistoryGivesTheSensorItsPoseAndNeverExtrapolates) {
   EXPECT_TRUE(same_heights(heights(online.outputs()), heights(by_hand->outputs())));
 }
 
+// The changed box holds every cell that changed, and the first update's is the whole grid.
+TEST(OnlineMapper, TheChangedBoxHoldsEveryChangedCell) {
+  const std::vector<float> depth = floor_depth();
+  mapping::OnlineMapper online(builder());
+  const mapping::MapRequest heights_only{false, false, false, true, false, false};
+  ASSERT_TRUE(online.add_ranges(0, 1, depth, above(0)));
+  ASSERT_TRUE(online.update(heights_only));
+  const GridSpec& g = online.outputs().heights.grid;
+  const CellBox first = online.changed().heights;
+  EXPECT_EQ(first.i0, 0u);
+  EXPECT_EQ(first.i1, g.width - 1);
+  EXPECT_EQ(first.j1, g.height - 1);
+  EXPECT_TRUE(online.changed().occupancy.empty());  // not asked for
+
+  const std::vector<float> before = heights(online.outputs());
+  ASSERT_TRUE(online.add_ranges(0, 2, depth, above(0.3)));  // the box corner moves 0.3 m
+  ASSERT_TRUE(online.update(heights_only));
+  const CellBox box = online.changed().heights;
+  const std::vector<float> after = heights(online.outputs());
+  std::size_t changed = 0;
+  for (std::uint32_t j = 0; j < g.height; ++j)
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      const float a = before[g.index(i, j)], b = after[g.index(i, j)];
+      if (a == b || (std::isnan(a) && std::isnan(b))) continue;
+      ++changed;
+      EXPECT_TRUE(i >= box.i0 && i <= box.i1 && j >= box.j0 && j <= box.j1) << i << "," << j;
+    }
+  EXPECT_GT(changed, 0u);
+  EXPECT_LT((box.i1 - box.i0 + 1) * (box.j1 - box.j0 + 1), g.cell_count());
+
+  ASSERT_TRUE(online.add_ranges(0, 3, depth, above(0.3)));  // the same frame again
+  ASSERT_TRUE(online.update(heights_only));
+  EXPECT_TRUE(online.changed().heights.empty());
+}
+
 }  // namespace
 }  // namespace stepmap
