@@ -95,16 +95,6 @@ std::string outcome(const DemoRun& run, const loop::LoopTotals& t) {
          std::to_string(t.steps) + " steps (" + fixed(run.wall_s) + " s on " + run.device + ").";
 }
 
-std::vector<std::string> keyframes_in(const std::string& out) {
-  std::vector<std::string> keyframes;
-  for (const auto& entry : fs::directory_iterator(out)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("step_", 0) == 0) keyframes.push_back(name);
-  }
-  std::sort(keyframes.begin(), keyframes.end());
-  return keyframes;
-}
-
 const char* kKeyframeCaption =
     "the floor as the robot knows it: mosaic, camera obstacles red, depth obstacles blue, plan "
     "yellow, steps taken white, goal magenta";
@@ -116,7 +106,8 @@ std::string markdown(const DemoRun& run, const loop::LoopTotals& t) {
   for (const auto& [what, value] : figure_rows(run, t))
     md << "| " << what << " | " << value << " |\n";
   md << "\nKeyframes (" << kKeyframeCaption << "):\n\n";
-  for (const std::string& name : keyframes_in(run.out)) md << "![" << name << "](" << name << ")\n";
+  for (const std::string& name : pictures_in(run.out, "step_"))
+    md << "![" << name << "](" << name << ")\n";
   return md.str();
 }
 
@@ -132,7 +123,7 @@ HtmlPage html_page(const DemoRun& run, const loop::LoopTotals& t, std::uint32_t 
   }
   page.images = {{"height.png", "the final height map, with the soles the robot stepped on"},
                  {"occupancy.png", "the camera's final occupancy grid, with the soles"}};
-  for (const std::string& name : keyframes_in(run.out))
+  for (const std::string& name : pictures_in(run.out, "step_"))
     page.images.push_back({name, name.substr(0, name.size() - 4) + ": " + kKeyframeCaption});
   return page;
 }

@@ -1,6 +1,9 @@
 #include "stepmap/apps/html_page.h"
 
+#include <algorithm>
+#include <filesystem>
 #include <sstream>
+#include <system_error>
 
 #include "stepmap/core/atomic_file.h"
 
@@ -67,6 +70,26 @@ constexpr const char* kScript = R"(
 )";
 
 }  // namespace
+
+std::vector<std::pair<std::string, std::string>> json_rows(const nlohmann::json& report) {
+  std::vector<std::pair<std::string, std::string>> rows;
+  for (const auto& [key, value] : report.items()) {
+    if (value.is_structured()) continue;
+    rows.emplace_back(key, value.is_string() ? value.get<std::string>() : value.dump());
+  }
+  return rows;
+}
+
+std::vector<std::string> pictures_in(const std::string& folder, const std::string& prefix) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) == 0 && entry.path().extension() == ".png") names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
 
 std::string render_html(const HtmlPage& page) {
   std::ostringstream h;

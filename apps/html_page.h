@@ -6,6 +6,7 @@
 // duration (seconds, once the video's metadata loaded), data-video-error (the MediaError code)
 // and data-page-errors (the count of script errors); the browser test reads them.
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +24,13 @@ struct HtmlPage {
   double video_fps = 4;
   std::vector<std::pair<std::string, std::string>> images;  // (file, caption), in order
 };
+
+// A report's top-level figures as rows: numbers, strings and booleans as they read, nested
+// objects and arrays (logs) left out.
+std::vector<std::pair<std::string, std::string>> json_rows(const nlohmann::json& report);
+
+// The files of `folder` whose names start with `prefix` and end in ".png", in name order.
+std::vector<std::string> pictures_in(const std::string& folder, const std::string& prefix);
 
 // The page's text; every string from `page` is escaped.
 std::string render_html(const HtmlPage& page);

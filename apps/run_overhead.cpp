@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "stepmap/apps/exit_codes.h"
+#include "stepmap/apps/html_page.h"
 #include "stepmap/apps/output_folder.h"
 #include "stepmap/apps/overhead.h"
 #include "stepmap/apps/overhead_loop.h"
@@ -132,7 +133,15 @@ int run_overhead(const RunOverheadOptions& o) {
                         {"collisions", t.collisions},
                         {"final_ball_distance_m", ball_distance},
                         {"wall_s", wall_s}};
+  HtmlPage page;
+  page.title = "stepmap run overhead, seed " + std::to_string(o.seed);
+  page.summary = t.reached ? "Reached the ball." : "Stopped: " + t.stop_reason;
+  page.figures = json_rows(report);
+  for (const std::string& name : pictures_in(folder->path().string(), "step_"))
+    page.images.push_back(
+        {name, name + ": the overhead image, the plan's soles yellow, the feet green"});
   Status written = log->write_json(folder->file("run.json"), report);
+  if (written) written = write_html(folder->file("index.html"), page);
   if (written) written = folder->commit();
   if (!written) {
     spdlog::error("{}", written.message());

@@ -252,6 +252,7 @@ TEST(MapCamera, SimulatedLabAgainstTruth) {
   // The occupancy grid came with it, in map_server form.
   auto occupancy = read_occupancy_map((map / "occupancy.yaml").string());
   ASSERT_TRUE(occupancy.ok()) << occupancy.message();
+  EXPECT_TRUE(fs::exists(map / "occupancy.png") && fs::exists(map / "index.html"));
   if (!HasFailure()) fs::remove_all(dir);
 }
 

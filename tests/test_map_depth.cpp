@@ -94,6 +94,7 @@ std::optional<HeightMap> map_and_score(const fs::path& dir, const std::string& s
   EXPECT_NE(output.find("body filter: hrp2"), std::string::npos) << output;
   auto map = read_height_map((out / "height.yaml").string());
   EXPECT_TRUE(map.ok()) << (map.ok() ? "" : map.message());
+  EXPECT_TRUE(fs::exists(out / "height.png") && fs::exists(out / "index.html"));
   if (!map) return std::nullopt;
   const auto footprint = test::read_grid_png(dir / "truth" / sensor / "footprint.png", truth.grid);
   EXPECT_FALSE(footprint.empty()) << "no footprint truth for " << sensor;

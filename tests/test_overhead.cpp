@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
@@ -403,6 +404,11 @@ TEST(RunOverhead, ReachesTheMovedBallAroundTheMovedBox) {
   EXPECT_TRUE(j["reached"].get<bool>());
   EXPECT_EQ(j["collisions"].get<int>(), 0);
   EXPECT_GT(j["min_clearance_m"].get<double>(), 0.01);
+  // The folder's page: the figures of run.json and the keyframes beside it.
+  std::ifstream page_in(dir / "index.html");
+  const std::string page((std::istreambuf_iterator<char>(page_in)), {});
+  EXPECT_NE(page.find("<td>min_clearance_m</td>"), std::string::npos);
+  EXPECT_NE(page.find("src=\"step_000.png\""), std::string::npos);
   const int steps = j["steps"].get<int>();
   EXPECT_GT(steps, 20);
   // One replan per step taken (and one at the end that finds the robot at the goal), most of
