@@ -3,7 +3,9 @@
 add_library(stepmap_kernels
   body_boxes.cpp
   depth_points.cpp
+  device_copy.cpp
   device_floor_mosaic.cpp
+  device_fma.cpp
   device_height_map.cpp
   device_layer.cpp
   mask_layer.cpp
@@ -18,7 +20,7 @@ add_library(stepmap_kernels
 # an include path of this target only, never part of what it exports.
 foreach(shader IN ITEMS warp_ground depth_points depth_points_native_float scatter_max_heights
                         scatter_max_heights_native_float merge_heights median_heights segment_floor
-                        morph_mask occupancy_from_mask)
+                        morph_mask occupancy_from_mask device_copy device_fma)
   add_dependencies(stepmap_kernels shader_${shader}_spv)
 endforeach()
 target_include_directories(stepmap_kernels PRIVATE ${STEPMAP_SHADER_OUT})

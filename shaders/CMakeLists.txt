@@ -12,3 +12,6 @@ stepmap_add_shader(median_heights ${CMAKE_CURRENT_SOURCE_DIR}/median_heights.com
 stepmap_add_shader(segment_floor ${CMAKE_CURRENT_SOURCE_DIR}/segment_floor.comp)
 stepmap_add_shader(morph_mask ${CMAKE_CURRENT_SOURCE_DIR}/morph_mask.comp)
 stepmap_add_shader(occupancy_from_mask ${CMAKE_CURRENT_SOURCE_DIR}/occupancy_from_mask.comp)
+# The device's own limits, which the benchmarks measure the kernels against (bench_device.cpp).
+stepmap_add_shader(device_copy ${CMAKE_CURRENT_SOURCE_DIR}/device_copy.comp)
+stepmap_add_shader(device_fma ${CMAKE_CURRENT_SOURCE_DIR}/device_fma.comp)
