@@ -43,8 +43,8 @@ add_library(stepmap_options INTERFACE)
 # at the source.
 set(STEPMAP_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
 file(MAKE_DIRECTORY ${STEPMAP_INCLUDE_ROOT}/stepmap)
-foreach(folder IN ITEMS base core runtime shaders kernels reference mapping loop planner localize
-               calib sim apps bench tests)
+foreach(folder IN ITEMS base core runtime shaders kernels reference conformance mapping loop
+               planner localize calib sim apps bench tests)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${STEPMAP_INCLUDE_ROOT}/stepmap/${folder}
        SYMBOLIC)
 endforeach()
@@ -95,6 +95,7 @@ add_subdirectory(runtime)
 add_subdirectory(shaders)
 add_subdirectory(kernels)
 add_subdirectory(reference)
+add_subdirectory(conformance)
 add_subdirectory(sim)
 add_subdirectory(planner)
 add_subdirectory(localize)

@@ -10,3 +10,11 @@ target_link_libraries(stepmap_app PUBLIC stepmap_loop stepmap_mapping stepmap_ke
                       CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 add_executable(stepmap main.cpp)
 target_link_libraries(stepmap PRIVATE stepmap_app)
+# `stepmap conformance`.
+target_sources(stepmap_app PRIVATE cli_conformance.cpp conformance.cpp share_files.cpp)
+target_link_libraries(stepmap_app PUBLIC stepmap_conformance)
+# What it reads from share/stepmap (apps/share_files.h): the recorded conformance cases,
+# installed beside the program, else the source tree's.
+target_compile_definitions(stepmap_app PRIVATE STEPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/conformance/cases/ DESTINATION share/stepmap/conformance
+        FILES_MATCHING PATTERN "*.case")

@@ -307,6 +307,7 @@ Instance::~Instance() {
 Result<Context> Context::create(const ContextOptions& options) {
   Context ctx;
   ctx.force_staging_ = options.force_staging;
+  ctx.spirv_overrides_ = options.spirv_overrides;
 
   const bool layer_present = options.validation != Validation::Off && has_layer(kValidationLayer);
   if (options.validation == Validation::Required && !layer_present) {
@@ -401,9 +402,15 @@ Context& Context::operator=(Context&& o) noexcept {
     snapshot_ = std::move(o.snapshot_);
     all_devices_ = std::move(o.all_devices_);
     force_staging_ = o.force_staging_;
+    spirv_overrides_ = std::move(o.spirv_overrides_);
     std::swap(log_, o.log_);
   }
   return *this;
+}
+
+const std::vector<std::uint32_t>* Context::spirv_override(const std::string& name) const {
+  const auto it = spirv_overrides_.find(name);
+  return it == spirv_overrides_.end() ? nullptr : &it->second;
 }
 
 Context::~Context() {

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -25,6 +26,10 @@ struct ContextOptions {
   Validation validation = Validation::Off;
   std::string device_selector;  // index or name substring; empty = STEPMAP_DEVICE, then automatic
   bool force_staging = false;   // reach every device buffer through transfer copies
+  // SPIR-V that replaces the built-in words of the pipelines of these names (PipelineDesc::name,
+  // which is the shader's name): a modified or deliberately broken shader for `stepmap
+  // conformance`. Empty in production.
+  std::map<std::string, std::vector<std::uint32_t>> spirv_overrides;
 };
 
 // Counts what the validation layer reports. Shared by address with the debug messenger, so it
@@ -57,6 +62,8 @@ class Context {
   const DeviceSnapshot& snapshot() const { return snapshot_; }
   const std::vector<DeviceSnapshot>& all_devices() const { return all_devices_; }
   bool force_staging() const { return force_staging_; }
+  // The SPIR-V that replaces pipeline `name`'s built-in words, or null.
+  const std::vector<std::uint32_t>* spirv_override(const std::string& name) const;
 
   bool validation_enabled() const { return messenger_ != VK_NULL_HANDLE; }
   std::uint32_t validation_errors() const { return log_->errors.load(); }
@@ -79,6 +86,7 @@ class Context {
   DeviceSnapshot snapshot_{};
   std::vector<DeviceSnapshot> all_devices_;
   bool force_staging_ = false;
+  std::map<std::string, std::vector<std::uint32_t>> spirv_overrides_;
   std::unique_ptr<ValidationLog> log_ = std::make_unique<ValidationLog>();
 };
 

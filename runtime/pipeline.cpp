@@ -13,8 +13,12 @@ VkDescriptorType descriptor_type(BindingKind kind) {
 }  // namespace
 
 Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const PipelineDesc& desc) {
-  if (desc.spirv.empty() || desc.spirv[0] != 0x07230203u) {
-    return make_error(desc.name + ": embedded SPIR-V is empty or lacks the SPIR-V magic number");
+  const std::vector<std::uint32_t>* replaced = ctx.spirv_override(desc.name);
+  const std::span<const std::uint32_t> spirv =
+      replaced ? std::span<const std::uint32_t>(*replaced) : desc.spirv;
+  if (spirv.empty() || spirv[0] != 0x07230203u) {
+    return make_error(desc.name + (replaced ? ": the replacing" : ": embedded") +
+                      " SPIR-V is empty or lacks the SPIR-V magic number");
   }
   if (desc.push_constant_bytes > ctx.snapshot().max_push_constants_bytes) {
     return make_error(desc.name + ": needs " + std::to_string(desc.push_constant_bytes) +
@@ -33,8 +37,8 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
   p.name_ = desc.name;
 
   VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  module_info.codeSize = desc.spirv.size_bytes();
-  module_info.pCode = desc.spirv.data();
+  module_info.codeSize = spirv.size_bytes();
+  module_info.pCode = spirv.data();
   STEPMAP_VK_TRY(vkCreateShaderModule(p.device_, &module_info, nullptr, p.module_.out()));
 
   const std::uint32_t n = static_cast<std::uint32_t>(desc.bindings.size());

@@ -27,7 +27,7 @@ function(stepmap_test name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "LONG" "")
   add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE stepmap_test_support stepmap_kernels stepmap_reference
-                        stepmap_sim GTest::gtest_main opencv_calib3d)
+                        stepmap_conformance stepmap_sim GTest::gtest_main opencv_calib3d)
   # One process per test case: a crash or validation error is pinned to its test.
   set(properties TIMEOUT ${STEPMAP_TEST_TIMEOUT} ENVIRONMENT "TMPDIR=${STEPMAP_TEST_TMPDIR}")
   if(arg_LONG)
@@ -89,6 +89,32 @@ add_dependencies(test_sim_recording stepmap)
 stepmap_test(test_kinematics test_kinematics.cpp)
 stepmap_test(test_depth_conformance test_depth_conformance.cpp)
 stepmap_test(test_camera_conformance test_camera_conformance.cpp)
+# The suite of `stepmap conformance` as tests, and the command on a deliberately broken kernel:
+# test-only SPIR-V made from shaders/merge_heights.comp with one instruction changed.
+set(STEPMAP_BROKEN_SPIRV ${CMAKE_CURRENT_BINARY_DIR}/broken_merge_heights.spv)
+add_custom_command(
+  OUTPUT ${STEPMAP_BROKEN_SPIRV}
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shaders/make_broken_spirv.sh ${GLSLANG_VALIDATOR}
+          ${PROJECT_SOURCE_DIR}/shaders ${STEPMAP_BROKEN_SPIRV}
+  DEPENDS ${PROJECT_SOURCE_DIR}/shaders/merge_heights.comp
+          ${CMAKE_CURRENT_SOURCE_DIR}/shaders/make_broken_spirv.sh
+  COMMENT "test-only SPIR-V: a broken merge_heights"
+  VERBATIM)
+add_custom_target(broken_merge_heights_spv DEPENDS ${STEPMAP_BROKEN_SPIRV})
+stepmap_test(test_conformance_suite test_conformance_suite.cpp)
+target_compile_definitions(test_conformance_suite PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>"
+                           STEPMAP_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders"
+                           STEPMAP_BROKEN_SPIRV="${STEPMAP_BROKEN_SPIRV}")
+target_link_libraries(test_conformance_suite PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_conformance_suite stepmap broken_merge_heights_spv)
+# The recorded cases of conformance/cases/, made from a simulator recording; the test remakes
+# them and compares.
+add_executable(stepmap_make_recorded_cases make_recorded_cases.cpp)
+target_link_libraries(stepmap_make_recorded_cases PRIVATE stepmap_conformance stepmap_localize)
+add_test(NAME recorded_cases
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/recorded_cases_test.sh $<TARGET_FILE:stepmap>
+                 $<TARGET_FILE:stepmap_make_recorded_cases> ${PROJECT_SOURCE_DIR}/conformance/cases)
+set_tests_properties(recorded_cases PROPERTIES ENVIRONMENT "TMPDIR=${STEPMAP_TEST_TMPDIR}")
 stepmap_test(test_map_depth test_map_depth.cpp LONG "MapDepth.Simulated*")
 target_compile_definitions(test_map_depth PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
 target_link_libraries(test_map_depth PRIVATE nlohmann_json::nlohmann_json stepmap_planner)

@@ -4,10 +4,7 @@
 // and occupancy grids; the CPU labelling (core/blobs.h) against OpenCV; YUV against OpenCV on every
 // colour.
 //
-// Tolerances: the segment layer, the opened mask and the occupancy grid are exact (integer
-// arithmetic, and the occupancy cover computed once on the host), except segment cells whose
-// centre lies within 1e-4 m of a robot box's edge: the kernel tests the footprint in float, the
-// reference in double (float's 6e-8 relative error on coordinates of a few metres is 1e-6 m).
+// The kernels' cases, comparisons and tolerances are conformance/segment_floor.h's.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -17,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "prng.h"
+#include "stepmap/conformance/segment_floor.h"
 #include "stepmap/core/blobs.h"
 #include "stepmap/core/colour_classes.h"
 #include "stepmap/kernels/device_floor_mosaic.h"
@@ -264,182 +262,32 @@ TEST(CameraReference, OpeningMatchesOpenCv) {
 
 class CameraConformance : public test::VulkanTest {};
 
-// Class values a cell (grid order) as the device mosaic's class layer holds them: a byte a cell,
-// kernels::class_layer_row_words words a row; the padding past the width is 0xA5.
-std::vector<std::uint32_t> pack_class_layer(const std::vector<std::uint32_t>& values,
-                                            const GridSpec& grid) {
-  const std::size_t row_bytes = std::size_t{kernels::class_layer_row_words(grid.width)} * 4;
-  std::vector<std::uint8_t> bytes(row_bytes * grid.height, 0xA5);
-  for (std::uint32_t j = 0; j < grid.height; ++j) {
-    for (std::uint32_t i = 0; i < grid.width; ++i) {
-      bytes[j * row_bytes + i] = static_cast<std::uint8_t>(values[grid.index(i, j)]);
-    }
-  }
-  std::vector<std::uint32_t> words(bytes.size() / 4);
-  std::memcpy(words.data(), bytes.data(), bytes.size());
-  return words;
-}
-
+// The suite's cases (conformance/segment_floor.h: stepmap conformance runs the same), every third
+// with the occupancy on the mosaic's own grid, which the dilation writes itself; each kernel's
+// measures, and that the case exercised the chain: obstacles on a tenth of the cells at least,
+// and occupied cells unless a large element opened everything away.
 TEST_F(CameraConformance, RandomMosaicsSegmentOpenAndOccupancyExact) {
   for (std::uint64_t seed : test::test_seeds({41, 42, 43, 44, 45, 46})) {
     std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
     test::Prng rng(seed);
-    const double res = rng.uniform() < 0.5 ? 0.01 : 0.02;
-    const GridSpec grid{rng.uniform(-3, 0), rng.uniform(-3, 0), res, 37 + rng.below(300),
-                        29 + rng.below(250)};
-    // Colour classes: boxes around a few random colours; the mosaic: blobs of those colours,
-    // floor-like noise elsewhere, and never-seen holes.
-    std::vector<ColourClass> classes;
-    std::vector<std::array<std::uint8_t, 3>> centres;
-    const std::uint32_t n_classes = 1 + rng.below(static_cast<std::uint32_t>(kMaxColourClasses));
-    for (std::uint32_t k = 0; k < n_classes; ++k) {
-      const std::array<std::uint8_t, 3> c{rng.byte(), rng.byte(), rng.byte()};
-      centres.push_back(c);
-      std::vector<std::array<std::uint8_t, 3>> samples;
-      for (int s = 0; s < 200; ++s) {
-        samples.push_back(
-            {static_cast<std::uint8_t>(std::clamp(c[0] + int(rng.below(21)) - 10, 0, 255)),
-             static_cast<std::uint8_t>(std::clamp(c[1] + int(rng.below(21)) - 10, 0, 255)),
-             static_cast<std::uint8_t>(std::clamp(c[2] + int(rng.below(21)) - 10, 0, 255))});
-      }
-      classes.push_back(*learn_colour_class("c" + std::to_string(k), samples));
+    const conformance::CameraCase c = conformance::random_camera_case(rng, seed % 3 == 0);
+    auto out = conformance::run_camera_kernels(ctx(), c);
+    ASSERT_TRUE(out.ok()) << out.message();
+    for (const auto& measures :
+         {conformance::segment_floor_measures(c, *out), conformance::morph_mask_measures(c, *out),
+          conformance::occupancy_from_mask_measures(c, *out)}) {
+      for (const auto& m : measures) EXPECT_LE(m.value, m.limit) << m.name;
     }
-    // Now and then a class whose box holds the first one's: a colour of both is the first's (the
-    // kernel's class table must keep the order), one only in the wider box the second's.
-    if (classes.size() < kMaxColourClasses && rng.uniform() < 0.5) {
-      ColourClass wide = classes.front();
-      wide.name = "wide";
-      for (std::size_t ch = 0; ch < 3; ++ch) {
-        wide.lo[ch] = static_cast<std::uint8_t>(std::max(0, wide.lo[ch] - 6));
-        wide.hi[ch] = static_cast<std::uint8_t>(std::min(255, wide.hi[ch] + 6));
-      }
-      classes.insert(classes.begin() + 1, wide);
-    }
-    const std::uint32_t pitch = kernels::mosaic_row_pitch(grid.width);
-    std::vector<std::uint32_t> rgba(std::size_t{pitch} * grid.height, 0xDEADBEEFu);
-    std::vector<std::uint32_t> seen(rgba.size(), 0xFFFFFFFFu);
-    for (std::uint32_t j = 0; j < grid.height; ++j) {
-      for (std::uint32_t i = 0; i < grid.width; ++i) {
-        const std::size_t m = std::size_t{j} * pitch + i;
-        if (rng.uniform() < 0.1) continue;  // never seen
-        seen[m] = rng.below(50);
-        const bool blob = ((i / 9) + (j / 7)) % 3 == 0 || rng.uniform() < 0.05;
-        if (blob) {
-          const auto& c = centres[(i / 9 + j / 7) % centres.size()];
-          rgba[m] = pack_rgba(c[0], c[1], c[2]);
-        } else {
-          rgba[m] = pack_rgba(rng.byte(), rng.byte(), rng.byte());
-        }
-      }
-    }
-    // Robot boxes standing on the grid, some tilted.
-    std::vector<BodyBox> body;
-    for (std::uint32_t b = 0; b < rng.below(8); ++b) {
-      BodyBox box;
-      box.T_world_box.linear() =
-          (Eigen::AngleAxisd(rng.uniform(-3.14, 3.14), Eigen::Vector3d::UnitZ()) *
-           Eigen::AngleAxisd(rng.uniform(-0.3, 0.3), Eigen::Vector3d::UnitX()))
-              .toRotationMatrix();
-      box.T_world_box.translation() =
-          Eigen::Vector3d(grid.x0 + rng.uniform(0, grid.width_m()),
-                          grid.y0 + rng.uniform(0, grid.height_m()), rng.uniform(0.02, 0.6));
-      box.size = Eigen::Vector3d(rng.uniform(0.05, 0.4), rng.uniform(0.05, 0.3), 0.1);
-      body.push_back(box);
-    }
-    struct {
-      std::uint32_t open_x = 3, open_y = 3;
-      float body_margin = 0.03f;
-    } options;
-    // Small elements, and now and then large ones (up to 63: shifts across whole words).
-    options.open_x = rng.uniform() < 0.3 ? 20 + rng.below(44) : 1 + rng.below(6);
-    options.open_y = rng.uniform() < 0.3 ? 20 + rng.below(44) : 1 + rng.below(6);
-    options.body_margin = static_cast<float>(rng.uniform(0, 0.05));
-    // Occupancy at a coarser, a finer and an offset non-integer resolution.
-    const double coarse_res =
-        res * (rng.uniform() < 0.3 ? 0.7 : (rng.uniform() < 0.5 ? 5.0 : 2.37));
-    GridSpec occ{grid.x0 + rng.uniform(-0.3, 0.3), grid.y0 + rng.uniform(-0.3, 0.3), coarse_res,
-                 static_cast<std::uint32_t>(grid.width_m() / coarse_res) + 3,
-                 static_cast<std::uint32_t>(grid.height_m() / coarse_res) + 2};
-    // And every third seed on the mosaic's own grid, which the dilation writes itself.
-    if (seed % 3 == 0) occ = grid;
-
-    vk::Context& c = ctx();
-    auto mosaic = kernels::DeviceFloorMosaic::create(c, grid, classes);
-    ASSERT_TRUE(mosaic.ok());
-    // The chain as mapping/camera_path.cpp assembles it: segment, open in place, occupancy.
-    auto segment = kernels::SegmentFloorKernel::create(c, *mosaic, options.body_margin);
-    ASSERT_TRUE(segment.ok()) << segment.message();
-    auto occupancy = kernels::OccupancyFromMaskKernel::create(c, grid, occ, segment->mask(),
-                                                              segment->seen_bits());
-    ASSERT_TRUE(occupancy.ok()) << occupancy.message();
-    auto morph = kernels::MorphMaskKernel::create(c, grid, segment->mask(), segment->seen_bits(),
-                                                  occupancy->occupancy_buffer(), options.open_x,
-                                                  options.open_y);
-    ASSERT_TRUE(morph.ok()) << morph.message();
-    EXPECT_EQ(occupancy->written_by_dilation(), seed % 3 == 0);
-    auto rec = vk::FrameRecorder::create(c);
-    ASSERT_TRUE(rec.ok() && rec->begin().ok());
-    ASSERT_TRUE(rec->upload(mosaic->rgba(), std::as_bytes(std::span(rgba))).ok());
-    ASSERT_TRUE(rec->upload(mosaic->last_seen(), std::as_bytes(std::span(seen))).ok());
-    // The class layer as the warp leaves it (each colour's class, which
-    // WarpConformance.ClassLayerHoldsEachWrittenColoursClass checks against the same reference):
-    // here from the reference without the robot, so the kernels' part is the robot's footprint,
-    // the packing, the opening and the occupancy. Bytes past the width hold junk, which the
-    // segmentation must ignore.
-    const auto classes_only =
-        reference::segment_floor(rgba, seen, pitch, grid, classes, {}, options.body_margin);
-    const auto class_layer = pack_class_layer(classes_only, grid);
-    ASSERT_TRUE(rec->upload(mosaic->class_layer(), std::as_bytes(std::span(class_layer))).ok());
-    const Status recorded = segment->record(*rec, body);
-    ASSERT_TRUE(recorded.ok()) << recorded.message();
-    ASSERT_TRUE(morph->record(*rec, occupancy->written_by_dilation()).ok());
-    ASSERT_TRUE(occupancy->record(*rec).ok());
-    ASSERT_TRUE(segment->record_download_mask(*rec).ok());
-    ASSERT_TRUE(segment->record_download_segment(*rec).ok());
-    ASSERT_TRUE(occupancy->record_download(*rec).ok());
-    ASSERT_TRUE(rec->submit_and_wait().ok());
-
-    const auto k_segment = segment->segment();
-    const auto ref_segment =
-        reference::segment_floor(rgba, seen, pitch, grid, classes, body, options.body_margin);
-    std::size_t excused = 0, obstacles = 0, under_robot = 0;
-    for (std::uint32_t j = 0; j < grid.height; ++j) {
-      for (std::uint32_t i = 0; i < grid.width; ++i) {
-        const std::size_t cell = grid.index(i, j);
-        obstacles += ref_segment[cell] >= reference::kSegmentClass0;
-        const double d = reference::depth_under_body(grid.cell_centre_x(i), grid.cell_centre_y(j),
-                                                     body, options.body_margin);
-        under_robot += d > 0;
-        if (k_segment[cell] != ref_segment[cell] && std::abs(d) < 1e-4) {
-          ++excused;
-          continue;
-        }
-        ASSERT_EQ(k_segment[cell], ref_segment[cell]) << "cell (" << i << ", " << j << ")";
-      }
-    }
-    EXPECT_GT(obstacles, grid.cell_count() / 10);
-    EXPECT_LE(excused, 2u);
+    std::size_t obstacles = 0, occupied = 0;
+    for (const auto v : out->segment) obstacles += v >= reference::kSegmentClass0;
+    for (const auto v : out->occupancy) occupied += v == 100;
     std::printf(
-        "  %ux%u cells, %u classes, %zu obstacle cells, %zu under %zu robot boxes, "
-        "opening %ux%u, occupancy %ux%u at %.4f m; %zu excused\n",
-        grid.width, grid.height, static_cast<unsigned>(classes.size()), obstacles, under_robot,
-        body.size(), options.open_x, options.open_y, occ.width, occ.height, occ.resolution,
-        excused);
-    // The rest on the kernel's own segment layer: exact.
-    const auto ref_mask = reference::open_obstacles(k_segment, grid.width, grid.height,
-                                                    options.open_x, options.open_y);
-    const auto k_mask = kernels::unpack_mask(segment->mask_words(), grid);
-    for (std::size_t cell = 0; cell < ref_mask.size(); ++cell) {
-      ASSERT_EQ(k_mask[cell], ref_mask[cell]) << "mask cell " << cell;
-    }
-    const auto ref_occ = reference::occupancy_from_mask(ref_mask, k_segment, grid, occ);
-    const auto k_occ = occupancy->occupancy_values();
-    std::size_t occupied = 0;
-    for (std::size_t cell = 0; cell < ref_occ.size(); ++cell) {
-      ASSERT_EQ(k_occ[cell], ref_occ[cell]) << "occupancy cell " << cell;
-      occupied += ref_occ[cell] == 100;
-    }
-    if (options.open_x < 20 && options.open_y < 20) {
+        "  %ux%u cells, %zu classes, %zu obstacle cells, %zu robot boxes, opening %ux%u, "
+        "occupancy %ux%u at %.4f m\n",
+        c.grid.width, c.grid.height, c.classes.size(), obstacles, c.body.size(), c.open_x, c.open_y,
+        c.occupancy.width, c.occupancy.height, c.occupancy.resolution);
+    EXPECT_GT(obstacles, c.grid.cell_count() / 10);
+    if (c.open_x < 20 && c.open_y < 20) {
       EXPECT_GT(occupied, 0u);  // large elements may open everything away
     }
   }

@@ -1,24 +1,14 @@
-// Kernel against reference: shaders/warp_ground.comp (float32 on the device) against
-// reference/warp_ground.cpp (double on the host), on random cameras, poses, images and grids.
-//
-// Tolerances, and why:
-//  * Written mask: identical, except cells whose reference projection lies within 0.01 px of the
-//    image border, within 1e-4 (relative) of the fold radius, or within 1e-6 m of the camera
-//    plane. The kernel evaluates the cell -> camera map in float32 (24-bit mantissa): on grids up
-//    to 1000 cells the normalised coordinates carry ~1e-6 relative error, which reaches ~1e-3 px
-//    at these focal lengths and grows at grazing views; 0.01 px covers it with margin.
-//  * Colour: on cells both wrote, |kernel - reference| <= 1 per channel on >= 99.9 % of them and
-//    <= 2 everywhere. The images are random noise, the worst case for bilinear sampling: a
-//    position error e moves the value by up to 2*255*e, so 1e-3 px gives 0.5 and rounding a
-//    value that sits near .5 flips by one; the margin to 2 covers rare grazing cells where e
-//    grows. (Measured on lavapipe over 83 cases: max 1, none above.)
-//  * Cells the kernel did not write must still hold the poison written before the run.
+// Kernel against reference: shaders/warp_ground.comp against reference/warp_ground.cpp, with the
+// cases, comparison and tolerances of conformance/warp_ground.h (stepmap conformance runs the
+// same), plus what only a test can check: every workgroup configuration on every grid size, the
+// class layer, forced staging, two dispatches in one submit, robot boxes and refused frames.
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <optional>
 
 #include "prng.h"
+#include "stepmap/conformance/warp_ground.h"
 #include "stepmap/core/colour_classes.h"
 #include "stepmap/kernels/device_floor_mosaic.h"
 #include "stepmap/kernels/warp_ground.h"
@@ -27,132 +17,49 @@
 #include "stepmap/reference/segment_floor.h"
 #include "stepmap/reference/warp_ground.h"
 #include "vulkan_fixture.h"
-#include "warp_cases.h"
 
 namespace stepmap {
 namespace {
 
-constexpr std::uint32_t kPoisonRgba = 0xDEADBEEFu;
-constexpr std::uint32_t kPoisonStamp = 0xBADC0DE5u;
-
-struct Comparison {
-  std::size_t cells = 0, ref_written = 0, both_written = 0;
-  std::size_t mask_excused = 0, mask_mismatch = 0, untouched_violations = 0;
-  std::size_t diff_over_1 = 0;
-  int max_diff = 0;
-  std::size_t worst_cell = 0;
-  std::uint32_t worst_kernel = 0, worst_reference = 0;
-};
-
-bool near_boundary(const CameraModel& cam, const reference::FloorProjection& p, double fold) {
-  if (std::abs(p.z_cam) < 1e-6) return true;
-  if (std::isfinite(fold) && std::abs(p.r2 - fold) < 1e-4 * fold) return true;
-  constexpr double kBand = 0.01;
-  const double margin = std::min({std::abs(p.u), std::abs(p.v), std::abs(p.u - (cam.width - 1.0)),
-                                  std::abs(p.v - (cam.height - 1.0))});
-  return margin < kBand;
-}
-
-// With `check_untouched`, cells neither side wrote this frame must agree exactly (both still
-// hold the poison); off when earlier frames left boundary differences of their own.
-Comparison compare(const test::WarpCase& c, const FloorMosaic& kernel, const FloorMosaic& ref,
-                   std::uint32_t frame, bool check_untouched = true) {
-  Comparison r;
-  const double fold = fold_radius_sq(c.camera.distortion);
-  r.cells = c.grid.cell_count();
-  for (std::uint32_t j = 0; j < c.grid.height; ++j) {
-    for (std::uint32_t i = 0; i < c.grid.width; ++i) {
-      const std::size_t cell = c.grid.index(i, j);
-      const bool kw = kernel.last_seen[cell] == frame;
-      const bool rw = ref.last_seen[cell] == frame;
-      r.ref_written += rw;
-      if (check_untouched && !kw && !rw &&
-          (kernel.rgba[cell] != ref.rgba[cell] || kernel.last_seen[cell] != ref.last_seen[cell])) {
-        ++r.untouched_violations;
-      }
-      if (kw != rw) {
-        const auto p = reference::project_floor_point(
-            c.camera, c.T_world_cam, c.grid.cell_centre_x(i), c.grid.cell_centre_y(j), fold);
-        (near_boundary(c.camera, p, fold) ? r.mask_excused : r.mask_mismatch)++;
-        continue;
-      }
-      if (!kw) continue;
-      ++r.both_written;
-      int d = 0;
-      for (int ch = 0; ch < 4; ++ch) {
-        d = std::max(d,
-                     std::abs(channel_of(kernel.rgba[cell], ch) - channel_of(ref.rgba[cell], ch)));
-      }
-      if (d > 1) ++r.diff_over_1;
-      if (d > r.max_diff) {
-        r.max_diff = d;
-        r.worst_cell = cell;
-        r.worst_kernel = kernel.rgba[cell];
-        r.worst_reference = ref.rgba[cell];
-      }
-    }
-  }
-  return r;
-}
+using conformance::WarpCase;
+constexpr std::uint32_t kPoisonRgba = conformance::kWarpPoisonRgba;
+constexpr std::uint32_t kPoisonStamp = conformance::kWarpPoisonStamp;
 
 class WarpConformance : public test::VulkanTest {
  protected:
-  // Runs the kernel on `c` over a poisoned mosaic and returns what it left.
-  FloorMosaic run_kernel(vk::Context& ctx, const test::WarpCase& c, std::uint32_t frame,
+  FloorMosaic run_kernel(vk::Context& ctx, const WarpCase& c, std::uint32_t frame,
                          std::optional<kernels::WarpGroundConfig> config,
                          vk::FrameStats* stats = nullptr) {
-    auto mosaic = kernels::DeviceFloorMosaic::create(ctx, c.grid);
-    EXPECT_TRUE(mosaic.ok()) << (mosaic.ok() ? "" : mosaic.message());
-    auto kernel = kernels::WarpGroundKernel::create(ctx, c.camera, *mosaic, config);
-    EXPECT_TRUE(kernel.ok()) << (kernel.ok() ? "" : kernel.message());
-    auto rec = vk::FrameRecorder::create(ctx);
-    EXPECT_TRUE(rec.ok());
-    EXPECT_TRUE(rec->begin().ok());
-    EXPECT_TRUE(rec->fill(mosaic->rgba(), kPoisonRgba).ok());
-    EXPECT_TRUE(rec->fill(mosaic->last_seen(), kPoisonStamp).ok());
-    const Status recorded = kernel->record(*rec, c.image, c.T_world_cam, frame);
-    EXPECT_TRUE(recorded.ok()) << (recorded.ok() ? "" : recorded.message());
-    EXPECT_TRUE(mosaic->record_download(*rec).ok());
-    auto s = rec->submit_and_wait();
-    EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.message());
-    if (stats && s.ok()) *stats = *s;
-    return mosaic->read();
+    auto m = conformance::run_warp_kernel(ctx, c, frame, config, stats);
+    EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.message());
+    return m.ok() ? std::move(*m) : FloorMosaic::blank(c.grid);
   }
-
-  static FloorMosaic run_reference(const test::WarpCase& c, std::uint32_t frame) {
-    FloorMosaic m = FloorMosaic::blank(c.grid);
-    m.rgba.assign(m.rgba.size(), kPoisonRgba);
-    m.last_seen.assign(m.last_seen.size(), kPoisonStamp);
-    const Status s = reference::warp_ground(c.image, c.camera, c.T_world_cam, frame, m);
-    EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.message());
-    return m;
+  static FloorMosaic run_reference(const WarpCase& c, std::uint32_t frame) {
+    auto m = conformance::run_warp_reference(c, frame);
+    EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.message());
+    return m.ok() ? std::move(*m) : FloorMosaic::blank(c.grid);
   }
 };
 
-void expect_conforms(const Comparison& r, const std::string& what) {
+void expect_conforms(const conformance::WarpComparison& r, const std::string& what) {
   SCOPED_TRACE(what);
   std::printf("  %zu/%zu cells written, mask excused %zu, max |d| %d, |d|>1 on %zu\n",
               r.both_written, r.cells, r.mask_excused, r.max_diff, r.diff_over_1);
   EXPECT_GE(r.ref_written, r.cells * 3 / 10) << "case must write at least 30 % of the cells";
-  EXPECT_EQ(r.mask_mismatch, 0u) << "cells written by one side only, away from any boundary";
-  EXPECT_EQ(r.untouched_violations, 0u) << "cells changed without being written";
-  EXPECT_LE(r.max_diff, 2) << "worst cell " << r.worst_cell << ": kernel 0x" << std::hex
-                           << r.worst_kernel << " reference 0x" << r.worst_reference;
-  EXPECT_LE(r.diff_over_1, r.both_written / 1000)
-      << r.diff_over_1 << " of " << r.both_written << " cells differ by more than 1";
+  for (const conformance::Measure& m : conformance::warp_measures(r)) {
+    EXPECT_LE(m.value, m.limit) << m.name << "; worst cell " << r.worst_cell << ": kernel 0x"
+                                << std::hex << r.worst_kernel << " reference 0x"
+                                << r.worst_reference;
+  }
 }
 
-// Draws cases until one writes >= 30 % of its grid (the reference decides), so every case
-// exercises a good part of the grid.
-test::WarpCase draw_case(test::Prng& rng, std::uint32_t w, std::uint32_t h) {
-  for (int attempt = 0; attempt < 200; ++attempt) {
-    test::WarpCase c = random_warp_case(rng, w, h, rng.uniform(0.2, 1.2));
-    FloorMosaic m = FloorMosaic::blank(c.grid);
-    if (!reference::warp_ground(c.image, c.camera, c.T_world_cam, 0, m).ok()) continue;
-    if (m.seen_cells() * 10 >= c.grid.cell_count() * 3) return c;
+WarpCase draw_case(test::Prng& rng, std::uint32_t w, std::uint32_t h) {
+  auto c = conformance::draw_warp_case(rng, w, h);
+  if (!c) {
+    ADD_FAILURE() << "no random case reached 30 % coverage";
+    return conformance::random_warp_case(rng, w, h, 0.5);
   }
-  ADD_FAILURE() << "no random case reached 30 % coverage";
-  return random_warp_case(rng, w, h, 0.5);
+  return *c;
 }
 
 TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
@@ -168,7 +75,7 @@ TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
                 static_cast<unsigned long long>(seed), static_cast<unsigned long long>(seed));
     test::Prng rng(seed);
     for (const auto& [w, h] : sizes) {
-      const test::WarpCase c = draw_case(rng, w, h);
+      const WarpCase c = draw_case(rng, w, h);
       const FloorMosaic ref = run_reference(c, 5);
       for (const auto& config : configs) {
         const std::string what =
@@ -179,7 +86,8 @@ TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
                        (config->image_layout == kernels::WarpImageLayout::kRgbx8 ? " rgbx8"
                                                                                  : " rgb8")
                  : std::string("default"));
-        expect_conforms(compare(c, run_kernel(ctx(), c, 5, config), ref, 5), what);
+        expect_conforms(conformance::compare_warp(c, run_kernel(ctx(), c, 5, config), ref, 5),
+                        what);
       }
     }
   }
@@ -197,7 +105,7 @@ TEST_F(WarpConformance, ClassLayerHoldsEachWrittenColoursClass) {
     std::printf("class layer seed %llu\n", static_cast<unsigned long long>(seed));
     test::Prng rng(seed);
     for (const auto& [w, h] : sizes) {
-      const test::WarpCase c = draw_case(rng, w, h);
+      const WarpCase c = draw_case(rng, w, h);
       Pose moved = c.T_world_cam;
       moved.translation() += Eigen::Vector3d(0.37 * c.grid.width_m(), 0.21 * c.grid.height_m(), 0);
       // Classes around the colours of random cells of the reference's mosaic after both frames,
@@ -266,16 +174,17 @@ TEST_F(WarpConformance, ClassLayerHoldsEachWrittenColoursClass) {
 
 TEST_F(WarpConformance, LargeGrid) {
   test::Prng rng(test::test_seeds({21}).front());
-  const test::WarpCase c = draw_case(rng, 1000, 1000);
-  expect_conforms(compare(c, run_kernel(ctx(), c, 9, std::nullopt), run_reference(c, 9), 9),
-                  "1000x1000");
+  const WarpCase c = draw_case(rng, 1000, 1000);
+  expect_conforms(
+      conformance::compare_warp(c, run_kernel(ctx(), c, 9, std::nullopt), run_reference(c, 9), 9),
+      "1000x1000");
 }
 
 // Forced staging on lavapipe: the same results, and the bytes really went through transfer
 // copies (image up, both mosaic layers down) while the device memory was never mapped.
 TEST_F(WarpConformance, ForcedStagingCopiesAndAgrees) {
   test::Prng rng(test::test_seeds({31}).front());
-  const test::WarpCase c = draw_case(rng, 120, 90);
+  const WarpCase c = draw_case(rng, 120, 90);
   vk::FrameStats direct_stats, staged_stats;
   const FloorMosaic direct = run_kernel(ctx(), c, 3, std::nullopt, &direct_stats);
   const FloorMosaic staged = run_kernel(staged_ctx(), c, 3, std::nullopt, &staged_stats);
@@ -290,17 +199,17 @@ TEST_F(WarpConformance, ForcedStagingCopiesAndAgrees) {
   if (ctx().snapshot().type == vk::DeviceType::Cpu) {
     EXPECT_EQ(direct_stats.transfer_copies, 0u) << "lavapipe memory is mappable: no staging needed";
   }
-  expect_conforms(compare(c, staged, run_reference(c, 3), 3), "staged");
+  expect_conforms(conformance::compare_warp(c, staged, run_reference(c, 3), 3), "staged");
 }
 
 // Two frames in one submit: the barrier between the dispatches orders the writes, so the
 // second frame's cells win where they overlap, as with the reference applied in turn.
 TEST_F(WarpConformance, TwoDispatchesInOneSubmitApplyInOrder) {
   test::Prng rng(test::test_seeds({41}).front());
-  test::WarpCase a = draw_case(rng, 200, 160);
-  test::WarpCase b = a;
-  b.T_world_cam = test::camera_pose(a.T_world_cam.translation() + Eigen::Vector3d(0.05, 0.03, 0),
-                                    0.1, 0.9, 0.02);
+  WarpCase a = draw_case(rng, 200, 160);
+  WarpCase b = a;
+  b.T_world_cam = conformance::camera_pose(
+      a.T_world_cam.translation() + Eigen::Vector3d(0.05, 0.03, 0), 0.1, 0.9, 0.02);
   b.T_world_cam.linear() =
       (Eigen::AngleAxisd(0.08, Eigen::Vector3d::UnitZ()) * a.T_world_cam.linear());
   for (auto& px : b.image.pixels) px = rng.byte();
@@ -342,7 +251,8 @@ TEST_F(WarpConformance, TwoDispatchesInOneSubmitApplyInOrder) {
   EXPECT_GT(from_a, 0u);
   EXPECT_GT(from_b, 0u);
   // Frame 2 is compared as a normal case; frame-1 cells only where frame 2 did not write them.
-  expect_conforms(compare(b, got, ref, 2, /*check_untouched=*/false), "second dispatch");
+  expect_conforms(conformance::compare_warp(b, got, ref, 2, /*check_untouched=*/false),
+                  "second dispatch");
   std::size_t stamp_mismatch = 0, stray = 0;
   for (std::size_t cell = 0; cell < got.last_seen.size(); ++cell) {
     if (got.last_seen[cell] != 2 && ref.last_seen[cell] != 2)
@@ -362,7 +272,7 @@ TEST_F(WarpConformance, TwoDispatchesInOneSubmitApplyInOrder) {
 TEST_F(WarpConformance, RobotBoxesHideTheFloorBehindThem) {
   test::Prng rng(57);
   for (int k = 0; k < 6; ++k) {
-    test::WarpCase c = draw_case(rng, 160 + rng.below(200), 120 + rng.below(160));
+    WarpCase c = draw_case(rng, 160 + rng.below(200), 120 + rng.below(160));
     // Boxes hanging below the camera and ahead of it (legs, feet), and one around the camera
     // itself (the head it is mounted on, which must not hide anything).
     const Eigen::Vector3d cam = c.T_world_cam.translation();
@@ -424,7 +334,7 @@ TEST_F(WarpConformance, RobotBoxesHideTheFloorBehindThem) {
             line_of_sight_blocked(c.T_world_cam.translation(), x, y, boxes,
                                   std::max(0.0, margin - 1e-4));
         const auto p = reference::project_floor_point(c.camera, c.T_world_cam, x, y, fold);
-        (grazing || near_boundary(c.camera, p, fold) ? excused : mismatched)++;
+        (grazing || conformance::near_warp_boundary(c.camera, p, fold) ? excused : mismatched)++;
       }
     }
     std::printf("  %ux%u grid: %zu cells hidden by the boxes, %zu excused, %zu mismatched\n",
@@ -439,7 +349,7 @@ TEST_F(WarpConformance, RobotBoxesHideTheFloorBehindThem) {
 
 TEST_F(WarpConformance, BadFramesAreRefusedAndTheMapIsUntouched) {
   test::Prng rng(test::test_seeds({51}).front());
-  const test::WarpCase c = draw_case(rng, 64, 48);
+  const WarpCase c = draw_case(rng, 64, 48);
   auto mosaic = kernels::DeviceFloorMosaic::create(ctx(), c.grid);
   ASSERT_TRUE(mosaic.ok());
   auto kernel = kernels::WarpGroundKernel::create(ctx(), c.camera, *mosaic);

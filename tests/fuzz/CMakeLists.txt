@@ -12,6 +12,11 @@ add_library(stepmap_fuzz_arguments STATIC ${PROJECT_SOURCE_DIR}/planner/footstep
 target_link_libraries(stepmap_fuzz_arguments PUBLIC stepmap_core opencv_core
                       PRIVATE opencv_calib3d opencv_imgproc)
 
+# The conformance case reader (conformance/case_file.cpp) needs core/ only, so it too is compiled
+# here rather than configuring the conformance library and the kernels under it.
+add_library(stepmap_fuzz_case_file STATIC ${PROJECT_SOURCE_DIR}/conformance/case_file.cpp)
+target_link_libraries(stepmap_fuzz_case_file PUBLIC stepmap_core)
+
 # stepmap_fuzz(NAME [LIBRARIES...]): NAME.cpp built as a libFuzzer binary (libFuzzer's main)
 # against stepmap_core. scripts/fuzz.sh runs every tests/fuzz/fuzz_*.cpp: a target added here
 # needs its corpus/NAME/ and regressions/NAME/ folders and nothing else.
@@ -36,3 +41,4 @@ stepmap_fuzz(fuzz_robot)
 stepmap_fuzz(fuzz_ply)
 stepmap_fuzz(fuzz_arguments stepmap_fuzz_arguments)
 stepmap_fuzz(fuzz_image opencv_core opencv_imgcodecs)
+stepmap_fuzz(fuzz_case_file stepmap_fuzz_case_file)

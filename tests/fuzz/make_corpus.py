@@ -876,6 +876,33 @@ steps: [[0.2, -0.19, 0], [0.1, -0.24, -15]]
         seed("fuzz_arguments", name + ".txt", text)
 
 
+def case_file(kernel, seed_value, numbers, blobs):
+    """A conformance case file (conformance/case_file.h): header lines, then the blobs."""
+    lines = ["stepmap-conformance-case 1", f"kernel {kernel}", f"seed {seed_value}"]
+    for name, values in sorted(numbers.items()):
+        lines.append(" ".join(["number", name, str(len(values))] + [repr(float(v)) for v in values]))
+    for name, data in sorted(blobs.items()):
+        lines.append(f"blob {name} {len(data)}")
+    lines.append("data")
+    return ("\n".join(lines) + "\n").encode() + b"".join(data for _, data in sorted(blobs.items()))
+
+
+def conformance_seeds():
+    points = struct.pack("<8f", 0.01, 0.02, 0.1, 1.0, 0.03, 0.01, -0.2, 1.0)
+    seed("fuzz_case_file", "merge_heights.case",
+         case_file("merge_heights", 12345,
+                   {"grid": [0, 0, 0.02, 4, 3], "cumulative": [1], "median": [1, 5],
+                    "native_float": [0], "frames": [1]},
+                   {"input.points.1": points}))
+    seed("fuzz_case_file", "camera_numbers.case",
+         case_file("warp_ground", 7,
+                   {"camera": [8, 6, 6, 6, 3.5, 2.5, -0.1, 0.01, 0, 0, 0, 0, 0, 0],
+                    "T_world_cam": [1, 0, 0, 0, 0, -1, 0, 0, 0, 0, -1, 1.2, 0, 0, 0, 1],
+                    "grid": [-0.5, -0.5, 0.1, 10, 10], "config": []},
+                   {"input.image": bytes(range(144))}))
+    seed("fuzz_case_file", "empty_blob.case", case_file("k", 0, {"e": []}, {"a": b""}))
+
+
 def real_seeds(data):
     """Seeds cut from the real test data; returns False when it is not there."""
     mocap = data / "mocap"
@@ -950,6 +977,7 @@ def main():
     image_seeds()
     map_seeds()
     calibration_seeds()
+    conformance_seeds()
     have_real = real_seeds(args.data)
     if not have_real:
         print(f"make_corpus: no {args.data}: the real_* seeds are left as they are",

@@ -1,15 +1,16 @@
 #pragma once
-// Random warp inputs for conformance tests and benchmarks: a camera with random intrinsics and
-// distortion, a pose that looks down at the floor, a grid around what it sees, a random image.
+// Random inputs of the ground-plane warp (shaders/warp_ground.comp): a camera with random
+// intrinsics and distortion, a pose that looks down at the floor, a grid around what it sees, a
+// random image. The same seed gives the same case everywhere (prng.h).
 #include <cmath>
 
-#include "prng.h"
+#include "stepmap/conformance/prng.h"
 #include "stepmap/core/camera.h"
 #include "stepmap/core/grid_spec.h"
 #include "stepmap/core/image.h"
 #include "stepmap/core/pose.h"
 
-namespace stepmap::test {
+namespace stepmap::conformance {
 
 struct WarpCase {
   CameraModel camera;
@@ -76,4 +77,4 @@ inline WarpCase random_warp_case(Prng& rng, std::uint32_t grid_w, std::uint32_t 
   return c;
 }
 
-}  // namespace stepmap::test
+}  // namespace stepmap::conformance

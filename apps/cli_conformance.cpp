@@ -1,0 +1,41 @@
+// `stepmap conformance`: its options.
+#include <memory>
+
+#include "stepmap/apps/cli.h"
+#include "stepmap/apps/conformance.h"
+
+namespace stepmap::apps {
+
+void add_conformance_commands(CLI::App& app, Commands& commands) {
+  auto o = std::make_shared<ConformanceOptions>();
+  auto* cmd = app.add_subcommand(
+      "conformance",
+      "Every compute shader against its scalar reference on generated cases, on this device: a "
+      "line per kernel, exit 0 only when all pass");
+  cmd->add_option("--device", o->device,
+                  "Vulkan device: index or name substring (or STEPMAP_DEVICE)");
+  cmd->add_option("--kernel", o->kernels, "Only this kernel (repeatable; see --list)");
+  cmd->add_option("--cases", o->cases, "Generated cases per kernel")
+      ->capture_default_str()
+      ->check(whole_number(1));
+  cmd->add_option("--seed", o->seed, "Seed the cases are drawn from")
+      ->capture_default_str()
+      ->check(whole_number());
+  cmd->add_flag("--validate", o->validate,
+                "Run with the Khronos validation layer; any message it gives fails the run");
+  cmd->add_option("--json", o->json, "Write the report as JSON to this file");
+  cmd->add_option("--keep-failures", o->keep_failures,
+                  "Write each failing case to this folder as a self-contained file");
+  cmd->add_option("--replay", o->replay, "Run one kept case file again (instead of the suite)");
+  cmd->add_option("--spirv", o->spirv,
+                  "NAME=FILE: run shader NAME from this SPIR-V file instead of the built-in one "
+                  "(a modified shader under test; repeatable)");
+  cmd->add_flag("!--no-recorded", o->recorded,
+                "Only generated cases, not the recorded ones (frames of simulator recordings)");
+  cmd->add_option("--recorded", o->recorded_dir,
+                  "Folder of recorded cases (default: the installed share/stepmap/conformance)");
+  cmd->add_flag("--list", o->list, "List the kernels, what their cases exercise and tolerances");
+  commands.add(cmd, [o] { return run_conformance(*o); });
+}
+
+}  // namespace stepmap::apps

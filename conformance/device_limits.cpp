@@ -1,0 +1,190 @@
+#include "stepmap/conformance/device_limits.h"
+
+#include <cmath>
+
+#include "stepmap/conformance/case_codec.h"
+#include "stepmap/conformance/prng.h"
+#include "stepmap/core/file_checks.h"
+#include "stepmap/kernels/device_copy.h"
+#include "stepmap/kernels/device_fma.h"
+#include "stepmap/reference/device_copy.h"
+#include "stepmap/reference/device_fma.h"
+#include "stepmap/runtime/buffer.h"
+#include "stepmap/runtime/context.h"
+#include "stepmap/runtime/frame.h"
+
+namespace stepmap::conformance {
+
+namespace {
+
+constexpr std::uint32_t kPoison = 0xDEADBEEFu;
+constexpr std::uint32_t kSlack = 9;  // destination words past N, which must keep the poison
+constexpr std::uint32_t kMaxCopyWords = 1u << 24;
+constexpr std::uint32_t kMaxFmaInvocations = 1u << 20;
+
+Result<std::vector<std::uint32_t>> run_copy(vk::Context& ctx,
+                                            const std::vector<std::uint32_t>& src) {
+  const VkDeviceSize n = src.size();
+  auto a = vk::StorageBuffer::create(ctx, n * 4, vk::HostAccess::Write);
+  if (!a) return a.error();
+  auto b = vk::StorageBuffer::create(ctx, (n + kSlack) * 4, vk::HostAccess::Read);
+  if (!b) return b.error();
+  auto k = kernels::DeviceCopyKernel::create(ctx, *a, *b, n);
+  if (!k) return k.error();
+  auto rec = vk::FrameRecorder::create(ctx);
+  if (!rec) return rec.error();
+  Status s = rec->begin();
+  if (s.ok()) s = rec->upload(*a, std::as_bytes(std::span(src)));
+  if (s.ok()) s = rec->fill(*b, kPoison);
+  if (s.ok()) s = k->record(*rec);
+  if (s.ok()) s = rec->download(*b);
+  if (!s.ok()) {
+    rec->discard();
+    return s.error();
+  }
+  auto done = rec->submit_and_wait();
+  if (!done) return done.error();
+  return b->read_words(n + kSlack);
+}
+
+CaseResult judge_copy(vk::Context& ctx, const std::vector<std::uint32_t>& src, std::uint64_t seed,
+                      const RunOptions& options) {
+  CaseResult r;
+  r.kernel = "device_copy";
+  r.seed = seed;
+  r.description = std::to_string(src.size()) + " words";
+  auto got = run_copy(ctx, src);
+  if (!got) {
+    r.error = got.message();
+    return r;
+  }
+  std::vector<std::uint32_t> expected(src.size() + kSlack, kPoison);
+  reference::device_copy(src, expected);
+  std::size_t differ = 0, past = 0;
+  for (std::size_t i = 0; i < expected.size(); ++i)
+    (i < src.size() ? differ : past) += (*got)[i] != expected[i];
+  r.measures = {{"words that differ from the source", double(differ), 0},
+                {"words past the end that changed", double(past), 0}};
+  if (options.keep) {
+    CaseFile f;
+    f.kernel = r.kernel;
+    f.seed = seed;
+    f.put("input.words", src);
+    f.put("expected.words", expected);
+    f.put("actual.words", *got);
+    r.file = std::move(f);
+  }
+  return r;
+}
+
+Result<std::vector<float>> run_fma(vk::Context& ctx, std::uint32_t invocations,
+                                   const kernels::FmaParams& p) {
+  auto k = kernels::DeviceFmaKernel::create(ctx, invocations);
+  if (!k) return k.error();
+  auto rec = vk::FrameRecorder::create(ctx);
+  if (!rec) return rec.error();
+  Status s = rec->begin();
+  if (s.ok()) s = k->record(*rec, p);
+  if (s.ok()) s = k->record_download(*rec);
+  if (!s.ok()) {
+    rec->discard();
+    return s.error();
+  }
+  auto done = rec->submit_and_wait();
+  if (!done) return done.error();
+  return k->read();
+}
+
+CaseResult judge_fma(vk::Context& ctx, std::uint32_t invocations, const kernels::FmaParams& p,
+                     std::uint64_t seed, const RunOptions& options) {
+  CaseResult r;
+  r.kernel = "device_fma";
+  r.seed = seed;
+  r.description = std::to_string(invocations) + " invocations x " + std::to_string(p.iterations) +
+                  " iterations";
+  auto got = run_fma(ctx, invocations, p);
+  if (!got) {
+    r.error = got.message();
+    return r;
+  }
+  std::vector<float> expected;
+  reference::device_fma(invocations, p.iterations, p.m, p.c, p.seed_scale, expected);
+  double worst = 0;
+  std::size_t missing = got->size() == expected.size() ? 0 : expected.size();
+  for (std::size_t i = 0; i < expected.size() && i < got->size(); ++i) {
+    const double e = expected[i], g = (*got)[i];
+    const double rel = std::abs(g - e) / std::max(std::abs(e), 1e-30);
+    worst = std::isfinite(rel) ? std::max(worst, rel) : 1e30;
+  }
+  r.measures = {{"relative error of an invocation's result", worst, kFmaRelativeTolerance},
+                {"results missing", double(missing), 0}};
+  if (options.keep) {
+    CaseFile f;
+    f.kernel = r.kernel;
+    f.seed = seed;
+    f.numbers["fma"] = {double(invocations), double(p.iterations), p.m, p.c, p.seed_scale};
+    f.put("expected.results", expected);
+    f.put("actual.results", *got);
+    r.file = std::move(f);
+  }
+  return r;
+}
+
+}  // namespace
+
+CaseResult device_copy_generated(vk::Context& ctx, std::uint64_t seed, const RunOptions& options) {
+  Prng rng(seed);
+  // Every residue modulo the 4-word block, from a single word to a few hundred thousand.
+  const std::uint32_t n = rng.uniform() < 0.3 ? 1 + rng.below(8) : 1 + rng.below(300000);
+  std::vector<std::uint32_t> src(n);
+  for (auto& w : src) w = static_cast<std::uint32_t>(rng.next());
+  return judge_copy(ctx, src, seed, options);
+}
+
+CaseResult device_copy_replay(vk::Context& ctx, const CaseFile& file, const RunOptions& options) {
+  auto src = file.get<std::uint32_t>("input.words");
+  if (!src || src->empty() || src->size() > kMaxCopyWords) {
+    CaseResult r;
+    r.kernel = "device_copy";
+    r.seed = file.seed;
+    r.error = src ? "input.words must hold 1 to 2^24 words" : src.message();
+    return r;
+  }
+  return judge_copy(ctx, *src, file.seed, options);
+}
+
+CaseResult device_fma_generated(vk::Context& ctx, std::uint64_t seed, const RunOptions& options) {
+  Prng rng(seed);
+  kernels::FmaParams p;
+  p.iterations = 1 + rng.below(512);
+  p.m = static_cast<float>(rng.uniform(0.5, 0.95));
+  p.c = static_cast<float>(rng.uniform(0.01, 1.0));
+  return judge_fma(ctx, 1 + rng.below(5000), p, seed, options);
+}
+
+CaseResult device_fma_replay(vk::Context& ctx, const CaseFile& file, const RunOptions& options) {
+  CaseResult bad;
+  bad.kernel = "device_fma";
+  bad.seed = file.seed;
+  auto n = file.number_list("fma", 5);
+  if (!n) {
+    bad.error = n.message();
+    return bad;
+  }
+  const auto invocations = integer_in_range<std::uint32_t>((*n)[0]);
+  const auto iterations = integer_in_range<std::uint32_t>((*n)[1]);
+  if (!invocations || !iterations || *invocations < 1 || *invocations > kMaxFmaInvocations ||
+      *iterations < 1 || *iterations > 65536 || !std::isfinite((*n)[2]) ||
+      !std::isfinite((*n)[3]) || !std::isfinite((*n)[4])) {
+    bad.error = "parameter 'fma': invocations, iterations, m, c, seed scale out of range";
+    return bad;
+  }
+  kernels::FmaParams p;
+  p.iterations = *iterations;
+  p.m = static_cast<float>((*n)[2]);
+  p.c = static_cast<float>((*n)[3]);
+  p.seed_scale = static_cast<float>((*n)[4]);
+  return judge_fma(ctx, *invocations, p, file.seed, options);
+}
+
+}  // namespace stepmap::conformance
