@@ -32,6 +32,13 @@ namespace {
 
 constexpr std::uint32_t kOpen = 3;
 
+// The camera path's arithmetic per cell, counted from its shaders for add_roofline_counters (one
+// op per instruction: an FMA, a compare, a select each count one): the warp (about 180,
+// bench_warp.cpp), its colour classes (about 35: YUV in fixed point, two table fetches, the
+// first class), the segmentation's packing (about 4) and the opening with the occupancy bytes
+// (about 10, on words of 32 cells).
+constexpr double kCameraOpsPerCell = 230.0;
+
 // One class per patch colour of the lab floor: its YUV +- 12 levels.
 std::vector<ColourClass> patch_classes() {
   std::vector<ColourClass> classes;
@@ -180,8 +187,13 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
   }
   state.counters["bytes_up"] = static_cast<double>(up);
   state.counters["bytes_down"] = static_cast<double>(down);
-  // The least a device path can move: the raw image up, the occupancy grid (1 byte a cell) down.
-  state.counters["bytes_min"] = static_cast<double>(s.image.size_bytes() + s.grid.cell_count());
+  // The least the path moves: the raw image read once; what the frame leaves on the device
+  // written once (the mosaic's colour, last-seen and class layers: 9 bytes a cell); and what
+  // comes back (the occupancy grid, a byte a cell, and the opened mask, a bit a cell).
+  const double grid_cells = static_cast<double>(s.grid.cell_count());
+  add_roofline_counters(
+      state, static_cast<double>(s.image.size_bytes()) + grid_cells * (9.0 + 1.0 + 1.0 / 8),
+      kCameraOpsPerCell * grid_cells);
   set_cell_throughput(state, s);
   state.SetLabel(ctx->device_label());
 }

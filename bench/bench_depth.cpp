@@ -32,6 +32,27 @@ namespace stepmap::bench {
 
 namespace {
 
+// The depth kernels' arithmetic, counted from their shaders for add_roofline_counters (one op
+// per instruction: an FMA, a compare, a select each count one). Per pixel: the point (about 30:
+// the validity tests, the ray times the range, T_world_cam, the store's select); the steep
+// filter (about 85: two tangents with their neighbours' validity, the normal and its slope
+// test); the flying-pixel test (about 30: two axes' jumps); the scatter-max (about 25: the cell,
+// the run's maximum and count, the ordered encoding and atomics shared by the run). Per cell, the
+// merge (about 12: the count test, the decode, the replace-or-max, the count and last-seen).
+constexpr double kPointOps = 30.0;
+constexpr double kSteepOps = 85.0;
+constexpr double kFlyingOps = 30.0;
+constexpr double kScatterOps = 25.0;
+constexpr double kMergeOpsPerCell = 12.0;
+// What the depth kernels must move at least: the range (4 bytes) and its ray (16) read per
+// pixel; a point (16) written per pixel by the point stage; the frame grid's height and count
+// (8) written per cell by the scatter; the global map's height, count and last-seen written per
+// cell, and its count read (16), by the merge.
+constexpr double kPixelInputBytes = 4.0 + 16.0;
+constexpr double kPointBytes = 16.0;
+constexpr double kFrameGridBytesPerCell = 8.0;
+constexpr double kMapBytesPerCell = 16.0;
+
 struct DepthFrame {
   CameraModel camera;
   std::vector<std::array<float, 4>> rays;
@@ -184,6 +205,12 @@ void vulkan_stage(benchmark::State& state, std::string sensor, StageMode mode) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * f.depth.size()));
   state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
+  // Every mode writes the points; the two with the scatter also the frame grid. No filter runs.
+  const double pixels = static_cast<double>(f.depth.size());
+  const double cells = mode == StageMode::Points ? 0.0 : static_cast<double>(f.grid.cell_count());
+  add_roofline_counters(state,
+                        pixels * (kPixelInputBytes + kPointBytes) + cells * kFrameGridBytesPerCell,
+                        pixels * (kPointOps + (cells > 0.0 ? kScatterOps : 0.0)));
   state.SetLabel(ctx->device_label());
 }
 
@@ -269,6 +296,20 @@ void path_reference(benchmark::State& state, std::string sensor, std::string gri
   state.SetLabel("cpu, 1 thread");
 }
 
+// The roofline counters of a depth_path benchmark. The points and the frame grid stay inside the
+// frame: the least it moves is the range and the rays read and the global map's layers merged.
+// Its filters: steep always, flying on the ToF.
+void add_path_roofline(benchmark::State& state, const std::string& sensor, const DepthFrame& f,
+                       const GridSpec& grid) {
+  const double pixels = static_cast<double>(f.depth.size());
+  const double cells = static_cast<double>(grid.cell_count());
+  const double pixel_ops = kPointOps + kSteepOps +
+                           (path_filters(sensor).flying_jump > 0.0f ? kFlyingOps : 0.0) +
+                           kScatterOps;
+  add_roofline_counters(state, pixels * kPixelInputBytes + cells * kMapBytesPerCell,
+                        pixels * pixel_ops + cells * kMergeOpsPerCell);
+}
+
 void path_vulkan(benchmark::State& state, std::string sensor, std::string grid_name) {
   std::string why;
   vk::Context* ctx = vulkan_context(&why);
@@ -332,6 +373,7 @@ void path_vulkan(benchmark::State& state, std::string sensor, std::string grid_n
   state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
   state.counters["bytes_up"] = static_cast<double>(bytes_up);
   state.counters["bytes_down"] = static_cast<double>(bytes_down);
+  add_path_roofline(state, sensor, f, grid);
   // The atomic path the builder's scatter takes (ScatterRequest::Auto).
   const auto path = kernels::choose_scatter_path(ctx->snapshot(), kernels::ScatterRequest::Auto);
   state.SetLabel(ctx->device_label() + ", " +

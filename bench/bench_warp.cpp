@@ -23,6 +23,20 @@ namespace stepmap::bench {
 
 namespace {
 
+// The warp's arithmetic per cell, counted from shaders/warp_ground.comp for add_roofline_counters
+// (one op per instruction: an FMA, a compare, a select each count one): the cell's camera
+// coordinates, the perspective division, the distortion with its rational denominator, the pixel
+// coordinates and the write masks (about 45), and the bilinear sample (about 135: the pixel
+// indices, two three-word fetches and their funnel shifts, four pixels unpacked to floats, three
+// lerps per channel, rounding and packing).
+constexpr double kWarpOpsPerCell = 180.0;
+
+// The least a warp moves: the raw image read once, and the mosaic's colour and last-seen words
+// (8 bytes a cell) written once.
+double warp_bytes_min(const WarpScene& s) {
+  return static_cast<double>(s.image.size_bytes()) + 8.0 * static_cast<double>(s.grid.cell_count());
+}
+
 FloorMosaic reference_mosaic(const WarpScene& s) {
   FloorMosaic m = FloorMosaic::blank(s.grid);
   (void)reference::warp_ground(s.image, s.camera, s.T_world_cam, 1, m);
@@ -114,6 +128,8 @@ void warp_vulkan(benchmark::State& state, std::uint32_t cells,
     state.counters["gpu_ms_" + label] = benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
   }
   state.counters["bytes_up"] = static_cast<double>(bytes_up);
+  add_roofline_counters(state, warp_bytes_min(s),
+                        kWarpOpsPerCell * static_cast<double>(s.grid.cell_count()));
   const auto& c = kernel->config();
   state.SetLabel(ctx->device_label() + ", wg " + std::to_string(c.workgroup_x) + "x" +
                  std::to_string(c.workgroup_y));
