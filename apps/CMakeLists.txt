@@ -10,11 +10,13 @@ target_link_libraries(stepmap_app PUBLIC stepmap_loop stepmap_mapping stepmap_ke
                       CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 add_executable(stepmap main.cpp)
 target_link_libraries(stepmap PRIVATE stepmap_app)
-# `stepmap conformance`.
-target_sources(stepmap_app PRIVATE cli_conformance.cpp conformance.cpp share_files.cpp)
+# `stepmap conformance` and `stepmap bench report`.
+target_sources(stepmap_app PRIVATE cli_bench.cpp bench_report.cpp bench_report_markdown.cpp bench_report_run.cpp
+               cli_conformance.cpp conformance.cpp share_files.cpp)
 target_link_libraries(stepmap_app PUBLIC stepmap_conformance)
-# What it reads from share/stepmap (apps/share_files.h): the recorded conformance cases,
-# installed beside the program, else the source tree's.
+# What they read from share/stepmap (apps/share_files.h): the chart script and the recorded
+# conformance cases, installed beside the program, else the source tree's.
 target_compile_definitions(stepmap_app PRIVATE STEPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+install(FILES bench_chart.py DESTINATION share/stepmap)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/conformance/cases/ DESTINATION share/stepmap/conformance
         FILES_MATCHING PATTERN "*.case")

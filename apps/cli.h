@@ -33,6 +33,7 @@ void add_sim_commands(CLI::App& app, Commands& commands);        // sim
 void add_map_commands(CLI::App& app, Commands& commands);        // map *, segment learn
 void add_overhead_commands(CLI::App& app, Commands& commands);   // localize, eval, run overhead
 void add_conformance_commands(CLI::App& app, Commands& commands);  // conformance
+void add_bench_commands(CLI::App& app, Commands& commands);        // bench report
 
 // Checks for numeric options (CLI::Range lets NaN through and CLI11 wraps "-1" into an unsigned
 // 64-bit value). Each failure names the value; CLI11 prefixes the option's name.

@@ -113,6 +113,7 @@ nlohmann::json case_json(const CaseResult& r) {
 }
 
 nlohmann::json report_json(const vk::Context& ctx, const ConformanceOptions& o,
+                           const std::string& recorded_folder,
                            const std::vector<KernelSummary>& summaries, bool validation_clean,
                            bool pass) {
   const auto& d = ctx.snapshot();
@@ -129,6 +130,7 @@ nlohmann::json report_json(const vk::Context& ctx, const ConformanceOptions& o,
                  {"storage_buffer_8bit", d.storage_buffer_8bit}};
   j["seed"] = o.seed;
   j["cases_per_kernel"] = o.cases;
+  j["recorded_cases_folder"] = recorded_folder;
   j["validation"] = {{"on", ctx.validation_enabled()},
                      {"errors", ctx.validation_errors()},
                      {"warnings", ctx.validation_warnings()},
@@ -170,9 +172,13 @@ Status check_usage(const ConformanceOptions& o) {
 
 // The recorded cases: every *.case of the folder, read whole (a damaged one is an error, since
 // it is stepmap's own data), in name order.
-Result<std::vector<std::pair<std::string, conformance::CaseFile>>> read_recorded(
-    const ConformanceOptions& o) {
-  std::vector<std::pair<std::string, conformance::CaseFile>> out;
+struct Recorded {
+  std::string folder;                                                // empty when not asked for
+  std::vector<std::pair<std::string, conformance::CaseFile>> cases;  // name, file
+};
+
+Result<Recorded> read_recorded(const ConformanceOptions& o) {
+  Recorded out;
   if (!o.recorded) return out;
   fs::path dir = o.recorded_dir;
   if (dir.empty()) {
@@ -187,10 +193,11 @@ Result<std::vector<std::pair<std::string, conformance::CaseFile>>> read_recorded
     if (f.path().extension() == ".case") paths.push_back(f.path());
   if (ec) return make_error(dir.string() + ": " + ec.message());
   std::sort(paths.begin(), paths.end());
+  out.folder = dir.string();
   for (const fs::path& p : paths) {
     auto file = conformance::read_case_file(p.string());
     if (!file) return file.error();
-    out.emplace_back(p.stem().string(), std::move(*file));
+    out.cases.emplace_back(p.stem().string(), std::move(*file));
   }
   return out;
 }
@@ -311,7 +318,7 @@ int run_conformance(const ConformanceOptions& o) {
         std::find(o.kernels.begin(), o.kernels.end(), std::string(e.name)) == o.kernels.end())
       continue;
     summaries.push_back(conformance::run_cases(*ctx, e, o.cases, o.seed, run));
-    for (const auto& [name, file] : *recorded) {
+    for (const auto& [name, file] : recorded->cases) {
       if (file.kernel != e.name) continue;
       CaseResult r = e.replay(*ctx, file, run);
       r.description = "recorded " + name + ": " + r.description;
@@ -337,7 +344,7 @@ int run_conformance(const ConformanceOptions& o) {
     }
   }
   if (!o.json.empty()) {
-    const auto j = report_json(*ctx, o, summaries, validation_clean, pass);
+    const auto j = report_json(*ctx, o, recorded->folder, summaries, validation_clean, pass);
     if (Status s = write_text_atomically(o.json, j.dump(2) + "\n"); !s.ok()) {
       spdlog::error("{}", s.message());
       return kExitEnvironment;

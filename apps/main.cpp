@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   add_map_commands(app, commands);
   add_overhead_commands(app, commands);
   add_conformance_commands(app, commands);
+  add_bench_commands(app, commands);
   LogFlags log;
   add_log_flags(app, log);
 

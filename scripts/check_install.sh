@@ -2,9 +2,11 @@
 # stepmap as a package, used the way a user uses it (docs/API.md): installs the build into a
 # scratch prefix, builds examples/online_mapping against that prefix only, maps a simulated
 # recording through it and compares its maps cell for cell with `stepmap map depth` and
-# `stepmap map camera` on the same recording (the installed program). Then the Python package's
-# tests, against the prefix only, when the build has the Python module. Exits non-zero on any
-# difference.
+# `stepmap map camera` on the same recording (the installed program). Then the installed
+# `stepmap conformance` with validation on, reading the recorded cases from the prefix, and
+# `stepmap bench report` on two runs of the installed stepmap_bench, drawing with the prefix's
+# chart script. Then the Python package's tests, against the prefix only, when the build has the
+# Python module. Exits non-zero on any difference.
 #   STEPMAP_BUILD_DIR   the build to install (default: build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -48,6 +50,34 @@ for f in "$work"/depth/height.yaml "$work"/depth/height.tiff "$work"/camera/occu
   same "$f" "$work/online/$(basename "$f")"
 done
 echo "check_install: the example's maps equal map depth's and map camera's, cell for cell"
+
+# The installed conformance command: every kernel passes under the validation layer, with the
+# recorded cases found in the prefix (not in the source tree the program was built from).
+"$stepmap" --quiet conformance --validate --cases 2 --json "$work/conformance.json" >/dev/null ||
+  { echo "check_install: stepmap conformance failed" >&2; exit 1; }
+/usr/bin/python3 - "$work/conformance.json" "$prefix/share/stepmap/conformance" <<'PY'
+import json, sys
+report = json.load(open(sys.argv[1]))
+assert report["pass"] and report["validation"]["on"] and report["validation"]["clean"], report
+assert report["recorded_cases_folder"] == sys.argv[2], report["recorded_cases_folder"]
+assert sum(k["recorded_cases"] for k in report["kernels"]) > 0
+PY
+echo "check_install: stepmap conformance passes with validation, recorded cases from the prefix"
+
+# The installed benchmark program and report: two short runs, a table and a chart per family.
+if [ -x "$prefix/bin/stepmap_bench" ]; then
+  for run in a b; do
+    "$prefix/bin/stepmap_bench" --benchmark_filter='device/copy/1M|warp/(vulkan|opencv)/200' \
+      --benchmark_min_time=0.05 --benchmark_out="$work/bench_$run.json" \
+      --benchmark_out_format=json >/dev/null 2>&1
+  done
+  "$stepmap" --quiet bench report "$work/bench_a.json" "$work/bench_b.json" --label before \
+    --label after --out "$work/report" >/dev/null
+  for f in report.md warp.png device.png; do
+    [ -s "$work/report/$f" ] || { echo "check_install: bench report wrote no $f" >&2; exit 1; }
+  done
+  echo "check_install: stepmap bench report drew $(ls "$work"/report/*.png | wc -l) charts"
+fi
 
 if [ -d "$prefix/lib/python3/dist-packages/stepmap" ]; then
   PYTHONPATH=$prefix/lib/python3/dist-packages STEPMAP_PREFIX=$prefix STEPMAP_RECORDING=$work/rec \

@@ -11,8 +11,9 @@ packages=(
   libeigen3-dev libopencv-dev libembree-dev
   # Command line, config files, logging
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev
-  # Tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # Tests and benchmarks; `stepmap bench report`'s charts (matplotlib) and before/after U test
+  # (Google Benchmark's compare.py, which imports SciPy)
+  libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib libbenchmark-tools python3-scipy
   # The Python module and its tests (for Debian's own python3); dpkg-dev for `cpack -G DEB`
   pybind11-dev python3-dev python3-numpy python3-pytest dpkg-dev
   # The browser test of the demo's report.html (tests/report_browser_test.sh)

@@ -158,3 +158,9 @@ stepmap_test(test_demo_view test_demo_view.cpp)
 target_link_libraries(test_demo_view PRIVATE stepmap_app)
 stepmap_test(test_output_folder test_output_folder.cpp)
 target_link_libraries(test_output_folder PRIVATE stepmap_app)
+# `stepmap bench report`: its pure functions in-process, the command on the binary.
+stepmap_test(test_bench_report test_bench_report.cpp)
+target_compile_definitions(test_bench_report PRIVATE STEPMAP_BINARY="$<TARGET_FILE:stepmap>")
+target_link_libraries(test_bench_report PRIVATE stepmap_app nlohmann_json::nlohmann_json
+                      opencv_imgcodecs)
+add_dependencies(test_bench_report stepmap)
