@@ -25,7 +25,17 @@ void main() {
   vec4 b = vec4(first + 4u) * p.coeff.z;
   const vec4 m = vec4(p.coeff.x);
   const vec4 c = vec4(p.coeff.y);
-  for (uint k = 0u; k < p.size.y; ++k) {
+  // Eight iterations a trip (the same FMAs in the same order per chain): fewer loop tests and
+  // execution-mask updates per FMA, which on a CPU device cost as much as the FMAs themselves.
+  const uint n = p.size.y;
+  uint k = 0u;
+  for (; k + 8u <= n; k += 8u) {
+    for (int r = 0; r < 8; ++r) {  // a constant trip count: the compiler unrolls it
+      a = fma(a, m, c);
+      b = fma(b, m, c);
+    }
+  }
+  for (; k < n; ++k) {
     a = fma(a, m, c);
     b = fma(b, m, c);
   }
