@@ -60,6 +60,16 @@ endif()
 if(STEPMAP_WERROR)
   target_compile_options(stepmap_options INTERFACE -Werror)
 endif()
+# The libraries are position-independent (the Python module links them into a shared object),
+# and with -fPIC the compiler keeps every global function interposable: a call to one from the
+# same file is neither inlined nor bound locally. Nothing interposes stepmap's symbols, so the
+# CPU libraries whose loops are timed against the kernels and the clock (the scalar references,
+# the planner) turn that off (docs/PERFORMANCE.md, "Position-independent code").
+# The sanitizer builds, which check correctness rather than speed, leave it on.
+set(STEPMAP_NO_INTERPOSITION "")
+if(NOT STEPMAP_SANITIZE)
+  set(STEPMAP_NO_INTERPOSITION -fno-semantic-interposition)
+endif()
 if(STEPMAP_SANITIZE)
   target_compile_options(stepmap_options INTERFACE -fsanitize=${STEPMAP_SANITIZE}
                          -fno-omit-frame-pointer -fno-sanitize-recover=all)

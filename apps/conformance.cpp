@@ -159,8 +159,10 @@ Status check_usage(const ConformanceOptions& o) {
   for (const std::string& k : o.kernels)
     if (!conformance::find_kernel(k))
       return make_error("--kernel " + k + ": no such kernel (see --list)");
-  if (!o.replay.empty() && (!o.kernels.empty() || !o.keep_failures.empty()))
-    return make_error("--replay runs one case file: --kernel and --keep-failures do not apply");
+  if (!o.replay.empty()) {
+    if (Status s = check_regular_file(o.replay); !s.ok())
+      return make_error("--replay " + s.message());
+  }
   if (!o.keep_failures.empty()) {
     std::error_code ec;
     fs::create_directories(o.keep_failures, ec);
@@ -202,6 +204,33 @@ Result<Recorded> read_recorded(const ConformanceOptions& o) {
   return out;
 }
 
+// Whether the validation layer (when on) said nothing; what it said goes to standard error.
+bool report_validation(const vk::Context& ctx) {
+  if (!ctx.validation_enabled() || (ctx.validation_errors() == 0 && ctx.validation_warnings() == 0))
+    return true;
+  spdlog::error("the validation layer reported {} error(s) and {} warning(s):",
+                ctx.validation_errors(), ctx.validation_warnings());
+  for (const auto& m : ctx.validation_messages()) spdlog::error("  {}", m);
+  return false;
+}
+
+// Whether --spirv replaces pipeline `name` but not its native-float variant.
+bool replaces_only_portable(const ConformanceOptions& o, const std::string& name) {
+  bool portable = false, native = false;
+  for (const std::string& spec : o.spirv) {
+    const std::string replaced = spec.substr(0, spec.find('='));
+    portable = portable || replaced == name;
+    native = native || replaced == name + "_native_float";
+  }
+  return portable && !native;
+}
+
+// Replaced portable scatter pipelines: then no case may take a built-in native-float variant.
+bool portable_only(const ConformanceOptions& o) {
+  return replaces_only_portable(o, "depth_points") ||
+         replaces_only_portable(o, "scatter_max_heights");
+}
+
 int list_kernels() {
   for (const auto& e : conformance::kernel_entries()) {
     std::printf("%-20s shaders/%s.comp\n  cases: %s\n  tolerance: %s\n",
@@ -237,6 +266,7 @@ int replay_case(vk::Context& ctx, const ConformanceOptions& o) {
   }
   conformance::RunOptions run;
   run.keep = true;
+  run.portable_only = portable_only(o);
   const CaseResult r = entry->replay(ctx, *file, run);
   KernelSummary s;
   s.kernel = r.kernel;
@@ -258,7 +288,8 @@ int replay_case(vk::Context& ctx, const ConformanceOptions& o) {
     std::printf("  the figures %s those kept in the file\n",
                 now == kept->second ? "equal" : "differ from");
   }
-  return r.pass() ? kExitOk : kExitNotMet;
+  const bool clean = report_validation(ctx);
+  return r.pass() && clean ? kExitOk : kExitNotMet;
 }
 
 Status keep_failures(const std::string& folder, const std::vector<KernelSummary>& summaries) {
@@ -311,6 +342,7 @@ int run_conformance(const ConformanceOptions& o) {
 
   conformance::RunOptions run;
   run.keep = !o.keep_failures.empty();
+  run.portable_only = portable_only(o);
   std::vector<KernelSummary> summaries;
   bool all_pass = true;
   for (const auto& e : conformance::kernel_entries()) {
@@ -321,6 +353,7 @@ int run_conformance(const ConformanceOptions& o) {
     for (const auto& [name, file] : recorded->cases) {
       if (file.kernel != e.name) continue;
       CaseResult r = e.replay(*ctx, file, run);
+      r.origin = name;
       r.description = "recorded " + name + ": " + r.description;
       conformance::add_case(summaries.back(), std::move(r));
       ++summaries.back().recorded;

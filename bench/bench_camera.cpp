@@ -22,6 +22,7 @@
 #include "stepmap/bench/warp_scene.h"
 #include "stepmap/core/blobs.h"
 #include "stepmap/core/colour_classes.h"
+#include "stepmap/kernels/warp_ground.h"
 #include "stepmap/mapping/map_builder.h"
 #include "stepmap/runtime/frame.h"
 #include "stepmap/sim/floor_scene.h"
@@ -38,6 +39,20 @@ constexpr std::uint32_t kOpen = 3;
 // first class), the segmentation's packing (about 4) and the opening with the occupancy bytes
 // (about 10, on words of 32 cells).
 constexpr double kCameraOpsPerCell = 230.0;
+
+// The camera path's texel fetches at data-dependent indices (gathers) per iteration, for
+// add_roofline_counters: those of its warp stage, per cell written (the scene's coverage of the
+// grid), 4 image fetches with the RGBX8 layout or 6 with RGB8 (bench_warp.cpp, warp_gathers), and
+// the two class-table fetches of its colour classes (Y, then U and V together). The layout is
+// the warp kernel's own choice, choose_warp_image_layout: RGB8 for the 400 grid (fewer cells than
+// the 640x480 image has pixels), RGBX8 for the 1000 grid. The segmentation's fetches of the class
+// layer, at consecutive indices, are not counted.
+double camera_gathers(const WarpScene& s) {
+  const bool rgbx = kernels::choose_warp_image_layout(s.camera.width, s.camera.height, s.grid) ==
+                    kernels::WarpImageLayout::kRgbx8;
+  const double fetches_per_cell = (rgbx ? 4.0 : 6.0) + 2.0;
+  return fetches_per_cell * s.coverage * static_cast<double>(s.grid.cell_count());
+}
 
 // One class per patch colour of the lab floor: its YUV +- 12 levels.
 std::vector<ColourClass> patch_classes() {
@@ -193,7 +208,7 @@ void camera_vulkan(benchmark::State& state, std::uint32_t cells) {
   const double grid_cells = static_cast<double>(s.grid.cell_count());
   add_roofline_counters(
       state, static_cast<double>(s.image.size_bytes()) + grid_cells * (9.0 + 1.0 + 1.0 / 8),
-      kCameraOpsPerCell * grid_cells);
+      kCameraOpsPerCell * grid_cells, camera_gathers(s));
   set_cell_throughput(state, s);
   state.SetLabel(ctx->device_label());
 }

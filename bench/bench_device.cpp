@@ -9,11 +9,14 @@
 //    when the bytes are in a host vector (preallocated), as the kernels' read functions leave
 //    them; bytes_per_second counts the size once;
 //  - device/fma: kernels/device_fma.h, in fused multiply-adds per second (fma_per_second, and
-//    items_per_second: one item is one FMA).
-// All are timed by wall clock. The copy and the FMA kernel also report their GPU time (gpu_ms,
-// from the recorder's timestamps, which time dispatches only: the transfers have none). Each
-// output is checked against its reference (reference/device_copy.h, reference/device_fma.h)
-// before it is timed.
+//    items_per_second: one item is one FMA);
+//  - device/gather: kernels/device_gather.h over a table of kGatherTableWords words
+//    (bench_common.h), in texel fetches per second (gathers_per_second, and items_per_second: one
+//    item is one fetch).
+// All are timed by wall clock. The copy, the FMA and the gather kernel also report their GPU time
+// (gpu_ms, from the recorder's timestamps, which time dispatches only: the transfers have none).
+// Each output is checked against its reference (reference/device_copy.h, reference/device_fma.h,
+// reference/device_gather.h) before it is timed.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -24,10 +27,13 @@
 #include <vector>
 
 #include "stepmap/bench/bench_common.h"
+#include "stepmap/conformance/device_limits.h"
 #include "stepmap/kernels/device_copy.h"
 #include "stepmap/kernels/device_fma.h"
+#include "stepmap/kernels/device_gather.h"
 #include "stepmap/reference/device_copy.h"
 #include "stepmap/reference/device_fma.h"
+#include "stepmap/reference/device_gather.h"
 #include "stepmap/runtime/buffer.h"
 #include "stepmap/runtime/frame.h"
 
@@ -38,6 +44,14 @@ namespace {
 // The FMA benchmark's dispatch: 2^18 invocations of 1024 iterations, 2^31 FMAs.
 constexpr std::uint32_t kFmaInvocations = 1u << 18;
 constexpr std::uint32_t kFmaIterations = 1024;
+
+// The gather benchmark's dispatch: 2^18 invocations of 128 fetches, 2^25 fetches.
+constexpr std::uint32_t kGatherInvocations = 1u << 18;
+constexpr std::uint32_t kGatherFetches = 128;
+constexpr std::uint32_t kGatherSeed = 1;
+// The gather's arithmetic per fetch, for add_roofline_counters: the index's multiply-high, the
+// XOR with the fetched word and the multiply of the chain's step.
+constexpr double kGatherOpsPerFetch = 3.0;
 
 // The process's Vulkan context, or null after SkipWithError.
 vk::Context* context_or_skip(benchmark::State& state) {
@@ -149,16 +163,14 @@ void transfer_vulkan(benchmark::State& state, Transfer kind, std::uint64_t bytes
 
 // Whether the FMA kernel agrees with the reference on a small dispatch (1000 invocations, not a
 // multiple of the workgroup, so the bounds check runs too), and `exact`: whether bit for bit.
-// Few iterations and large seeds, so that each result still depends on its invocation's seeds
-// (the accumulators converge to c / (1 - m) = 1).
-// The tolerance is relative, 1e-5: GLSL lets fma() be a multiply and an add rounded apart, and
-// the sum be reordered. With m = 0.75 and every value positive, one step's rounding difference
-// (at most half an ulp, 6e-8 relative) is damped by m at each later step, so it stays within
-// 6e-8 / (1 - m) = 2.4e-7; the sum of positive terms adds no cancellation.
+// 19 iterations (not a multiple of the shader's unrolled trip, so its remainder loop runs) and
+// large seeds, so that each result still depends on its invocation's seeds (the accumulators
+// converge to c / (1 - m) = 1). The tolerance is the conformance suite's for rounding cases
+// (conformance/device_limits.h).
 bool fma_verified(vk::Context& ctx, bool& exact) {
   constexpr std::uint32_t kInvocations = 1000;
   kernels::FmaParams params;
-  params.iterations = 16;
+  params.iterations = 19;
   params.seed_scale = 1.0f / 1024.0f;
   auto fma = kernels::DeviceFmaKernel::create(ctx, kInvocations);
   auto rec = vk::FrameRecorder::create(ctx);
@@ -173,7 +185,8 @@ bool fma_verified(vk::Context& ctx, bool& exact) {
   exact = true;
   for (std::size_t i = 0; i < want.size(); ++i) {
     exact = exact && got[i] == want[i];
-    if (!(std::abs(got[i] - want[i]) <= 1e-5f * std::abs(want[i]))) return false;
+    if (!(std::abs(got[i] - want[i]) <= conformance::kFmaRelativeTolerance * std::abs(want[i])))
+      return false;
   }
   return true;
 }
@@ -221,6 +234,83 @@ void fma_vulkan(benchmark::State& state) {
   state.SetLabel(ctx->device_label());
 }
 
+// The gather table on the device, with gather_table's words uploaded into it through `rec`;
+// then whether the gather kernel agrees with the reference bit for bit on a small dispatch over
+// it (1000 invocations, not a multiple of the workgroup, so the bounds check runs; 61 fetches, not
+// a multiple of the chains, so the last partial round runs).
+Result<vk::StorageBuffer> gather_table_verified(vk::Context& ctx, vk::FrameRecorder& rec,
+                                                bool& verified) {
+  const std::vector<std::uint32_t> words = gather_table(kGatherTableWords);
+  auto table =
+      vk::StorageBuffer::create(ctx, VkDeviceSize{kGatherTableWords} * 4, vk::HostAccess::Write,
+                                VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+  if (!table) return table.error();
+  constexpr std::uint32_t kInvocations = 1000, kFetches = 61;
+  auto gather = kernels::DeviceGatherKernel::create(ctx, *table, kGatherTableWords, kInvocations);
+  if (!gather) return gather.error();
+  STEPMAP_TRY(rec.begin());
+  Status st = rec.upload(*table, std::as_bytes(std::span(words)));
+  if (st) st = gather->record(rec, kFetches, kGatherSeed);
+  if (st) st = gather->record_download(rec);
+  if (!st) {
+    rec.discard();
+    return st.error();
+  }
+  auto stats = rec.submit_and_wait();
+  if (!stats) return stats.error();
+  std::vector<std::uint32_t> want;
+  reference::device_gather(words, kInvocations, kFetches, kGatherSeed, want);
+  verified = gather->read() == want;
+  return std::move(*table);
+}
+
+void gather_vulkan(benchmark::State& state) {
+  vk::Context* ctx = context_or_skip(state);
+  if (!ctx) return;
+  auto rec = vk::FrameRecorder::create(*ctx);
+  if (!rec) {
+    state.SkipWithError(rec.message().c_str());
+    return;
+  }
+  bool verified = false;
+  auto table = gather_table_verified(*ctx, *rec, verified);
+  if (!table || !verified) {
+    state.SkipWithError(!table ? table.message().c_str()
+                               : "kernel output disagrees with the reference");
+    return;
+  }
+  auto gather =
+      kernels::DeviceGatherKernel::create(*ctx, *table, kGatherTableWords, kGatherInvocations);
+  if (!gather) {
+    state.SkipWithError(gather.message().c_str());
+    return;
+  }
+  double gpu_ms = 0.0;
+  for (auto _ : state) {
+    Status st = rec->begin();
+    if (st) st = gather->record(*rec, kGatherFetches, kGatherSeed);
+    if (!st) {
+      state.SkipWithError(st.message().c_str());
+      break;
+    }
+    auto stats = rec->submit_and_wait();
+    if (!stats) {
+      state.SkipWithError(stats.message().c_str());
+      break;
+    }
+    gpu_ms += stats->gpu_ms;
+  }
+  const double fetches = static_cast<double>(kGatherFetches) * kGatherInvocations;
+  const double total = fetches * static_cast<double>(state.iterations());
+  state.SetItemsProcessed(static_cast<std::int64_t>(total));
+  state.counters["gathers_per_second"] = benchmark::Counter(total, benchmark::Counter::kIsRate);
+  state.counters["gpu_ms"] = benchmark::Counter(gpu_ms, benchmark::Counter::kAvgIterations);
+  // The least it moves: the table read once and one uint written per invocation.
+  add_roofline_counters(state, 4.0 * (kGatherTableWords + kGatherInvocations),
+                        kGatherOpsPerFetch * fetches, fetches);
+  state.SetLabel(ctx->device_label());
+}
+
 }  // namespace
 
 void register_device_benchmarks() {
@@ -237,6 +327,9 @@ void register_device_benchmarks() {
     }
   }
   benchmark::RegisterBenchmark("device/fma", fma_vulkan)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("device/gather", gather_vulkan)
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();
 }

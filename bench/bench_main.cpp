@@ -56,7 +56,15 @@ void add_device_context(const std::string& lp_threads) {
   AddCustomContext("device_type", std::string(stepmap::vk::to_string(d.type)));
   AddCustomContext("driver",
                    d.driver_info.empty() ? d.driver_name : d.driver_name + " " + d.driver_info);
+  AddCustomContext("driver_version", std::to_string(d.driver_version));
   AddCustomContext("vulkan_api", stepmap::vk::api_version_string(d.api_version));
+  // The limits every roofline fraction of this run is of (measured once, here, before any
+  // benchmark runs).
+  if (const stepmap::bench::DeviceLimits* limits = stepmap::bench::device_limits()) {
+    AddCustomContext("copy_limit_bytes_per_second", std::to_string(limits->copy_bytes_per_second));
+    AddCustomContext("fma_limit_per_second", std::to_string(limits->fma_per_second));
+    AddCustomContext("gather_limit_per_second", std::to_string(limits->gather_per_second));
+  }
   // LP_NUM_THREADS matters to a CPU device (lavapipe) only.
   const bool cpu_device = d.type == stepmap::vk::DeviceType::Cpu;
   if (cpu_device) AddCustomContext("lp_num_threads", lp_threads);

@@ -31,6 +31,19 @@ namespace {
 // lerps per channel, rounding and packing).
 constexpr double kWarpOpsPerCell = 180.0;
 
+// The warp's gathers per iteration (a gather: one invocation's texel fetch of an image word at a
+// data-dependent index), for add_roofline_counters: each cell it writes samples the image
+// bilinearly, 4 fetches with the RGBX8 layout (two aligned words a row) and 6 with RGB8 (three
+// words a row; shaders/warp_ground.comp, sample_packed and pixel_pair). The cells written are the
+// scene's coverage of the grid. The layout is the kernel's own (choose_warp_image_layout, unless
+// the tuning sweep sets it): RGB8 for the 200 and 400 grids (fewer cells than the 640x480 image
+// has pixels), RGBX8 for the 1000 grid. An invocation samples all four cells of its quad once one
+// of them is written, so at the edge of the view a few more fetches run than are counted.
+double warp_gathers(const WarpScene& s, kernels::WarpImageLayout layout) {
+  const double fetches_per_cell = layout == kernels::WarpImageLayout::kRgbx8 ? 4.0 : 6.0;
+  return fetches_per_cell * s.coverage * static_cast<double>(s.grid.cell_count());
+}
+
 // The least a warp moves: the raw image read once, and the mosaic's colour and last-seen words
 // (8 bytes a cell) written once.
 double warp_bytes_min(const WarpScene& s) {
@@ -128,9 +141,10 @@ void warp_vulkan(benchmark::State& state, std::uint32_t cells,
     state.counters["gpu_ms_" + label] = benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
   }
   state.counters["bytes_up"] = static_cast<double>(bytes_up);
-  add_roofline_counters(state, warp_bytes_min(s),
-                        kWarpOpsPerCell * static_cast<double>(s.grid.cell_count()));
   const auto& c = kernel->config();
+  add_roofline_counters(state, warp_bytes_min(s),
+                        kWarpOpsPerCell * static_cast<double>(s.grid.cell_count()),
+                        warp_gathers(s, *c.image_layout));
   state.SetLabel(ctx->device_label() + ", wg " + std::to_string(c.workgroup_x) + "x" +
                  std::to_string(c.workgroup_y));
 }

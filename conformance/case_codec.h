@@ -20,9 +20,9 @@ Result<CameraModel> get_camera(const CaseFile& file, const std::string& name);
 void put_pose(CaseFile& file, const std::string& name, const Pose& pose);
 Result<Pose> get_pose(const CaseFile& file, const std::string& name);
 
-// A replayed grid holds at most this many cells (4096 x 4096), so a file cannot ask for more
-// memory than a case of the suite would use.
-inline constexpr std::size_t kMaxCaseCells = std::size_t{1} << 24;
+// A replayed grid holds at most this many cells (1024 x 1024; the suite's largest is 640 x 640),
+// so a small file cannot make a case much larger than the suite's own.
+inline constexpr std::size_t kMaxCaseCells = std::size_t{1} << 20;
 void put_grid(CaseFile& file, const std::string& name, const GridSpec& grid);
 Result<GridSpec> get_grid(const CaseFile& file, const std::string& name);
 

@@ -20,11 +20,6 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// Image sizes a generated case picks from: widths that take each row length of the point kernel
-// (8: 160, 640; 4: 20; 2: 122; 1: 97, 33).
-constexpr std::pair<std::uint32_t, std::uint32_t> kSizes[] = {{160, 124}, {97, 61}, {640, 480},
-                                                              {33, 7},    {20, 11}, {122, 7}};
-
 // A head-height sensor looking down and ahead, somewhere on a 4 m floor.
 Pose random_sensor_pose(Prng& rng) {
   const double yaw = rng.uniform(-3.14, 3.14), pitch = rng.uniform(0.5, 1.4);
@@ -186,14 +181,6 @@ Result<DepthCase> get_depth_case(const CaseFile& f) {
   return c;
 }
 
-kernels::ScatterRequest request_for(vk::Context& ctx, Prng& rng) {
-  // Either atomic path, forced, where the device has both: each is tested, not just Auto's.
-  const bool native =
-      kernels::choose_scatter_path(ctx.snapshot(), kernels::ScatterRequest::Native).ok();
-  return native && rng.uniform() < 0.5 ? kernels::ScatterRequest::Native
-                                       : kernels::ScatterRequest::Portable;
-}
-
 // The shared body of both entries: the case through the kernels, judged by `which`.
 CaseResult judge(vk::Context& ctx, const std::string& which, const DepthCase& c,
                  kernels::ScatterRequest request, std::uint64_t seed, const RunOptions& options) {
@@ -244,8 +231,9 @@ CaseResult judge(vk::Context& ctx, const std::string& which, const DepthCase& c,
 CaseResult generated(vk::Context& ctx, const std::string& which, std::uint64_t seed,
                      const RunOptions& options) {
   Prng rng(seed);
-  const auto [w, h] = kSizes[rng.below(static_cast<std::uint32_t>(std::size(kSizes)))];
-  const kernels::ScatterRequest request = request_for(ctx, rng);
+  const auto [w, h] =
+      kDepthCaseSizes[rng.below(static_cast<std::uint32_t>(std::size(kDepthCaseSizes)))];
+  const kernels::ScatterRequest request = draw_scatter_request(ctx, rng, options);
   return judge(ctx, which, random_depth_case(rng, w, h), request, seed, options);
 }
 
@@ -260,12 +248,22 @@ CaseResult replay(vk::Context& ctx, const std::string& which, const CaseFile& fi
     r.error = c ? native.message() : c.message();
     return r;
   }
-  const auto request =
-      *native != 0 ? kernels::ScatterRequest::Native : kernels::ScatterRequest::Portable;
+  const auto request = *native != 0 && !options.portable_only ? kernels::ScatterRequest::Native
+                                                              : kernels::ScatterRequest::Portable;
   return judge(ctx, which, *c, request, file.seed, options);
 }
 
 }  // namespace
+
+kernels::ScatterRequest draw_scatter_request(const vk::Context& ctx, Prng& rng,
+                                             const RunOptions& options) {
+  const bool native =
+      kernels::choose_scatter_path(ctx.snapshot(), kernels::ScatterRequest::Native).ok();
+  // The coin is drawn whenever the device has both paths, so a seed is the same case either way.
+  const bool coin = native && rng.uniform() < 0.5;
+  return coin && !options.portable_only ? kernels::ScatterRequest::Native
+                                        : kernels::ScatterRequest::Portable;
+}
 
 DepthCase random_depth_case(Prng& rng, std::uint32_t w, std::uint32_t h) {
   DepthCase c;

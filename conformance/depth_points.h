@@ -20,6 +20,7 @@
 //    order-independent; the native float path gives the same bits).
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "stepmap/base/result.h"
@@ -40,6 +41,11 @@ inline constexpr double kDepthPointTolerance = 1e-6;  // times (1 + |t|_1 + 3 d 
 inline constexpr double kDepthSteepBand = 2e-3;
 inline constexpr double kDepthBodyBand = 1e-4;  // m
 
+// Image sizes a generated case picks from: widths that take each row length of the point kernel
+// (8: 160, 640; 4: 20; 2: 122; 1: 97, 33).
+inline constexpr std::pair<std::uint32_t, std::uint32_t> kDepthCaseSizes[] = {
+    {160, 124}, {97, 61}, {640, 480}, {33, 7}, {20, 11}, {122, 7}};
+
 struct DepthCase {
   CameraModel camera;
   DepthKind kind = DepthKind::kRadial;
@@ -54,6 +60,11 @@ struct DepthCase {
 };
 
 DepthCase random_depth_case(Prng& rng, std::uint32_t w, std::uint32_t h);
+
+// Either atomic path of the scatter, forced, where the device has both (each is tested, not only
+// the one Auto would take); the portable one where it has one, or with options.portable_only.
+kernels::ScatterRequest draw_scatter_request(const vk::Context& ctx, Prng& rng,
+                                             const RunOptions& options);
 
 struct DepthOutput {
   std::vector<reference::Point4> points;

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "stepmap/conformance/case_codec.h"
+#include "stepmap/conformance/depth_points.h"
 #include "stepmap/core/file_checks.h"
 #include "stepmap/core/height_map.h"
 #include "stepmap/kernels/device_height_map.h"
@@ -116,10 +117,7 @@ CaseResult generated(vk::Context& ctx, const std::string& which, std::uint64_t s
                      const RunOptions& options) {
   Prng rng(seed);
   HeightCase c = random_height_case(rng, 20000);
-  const bool native =
-      kernels::choose_scatter_path(ctx.snapshot(), kernels::ScatterRequest::Native).ok();
-  c.request = native && rng.uniform() < 0.5 ? kernels::ScatterRequest::Native
-                                            : kernels::ScatterRequest::Portable;
+  c.request = draw_scatter_request(ctx, rng, options);
   return judge(ctx, which, c, seed, options);
 }
 
@@ -133,6 +131,7 @@ CaseResult replay(vk::Context& ctx, const std::string& which, const CaseFile& fi
     r.error = c.message();
     return r;
   }
+  if (options.portable_only) c->request = kernels::ScatterRequest::Portable;
   return judge(ctx, which, *c, file.seed, options);
 }
 

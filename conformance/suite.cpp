@@ -20,6 +20,10 @@ const KernelEntry kEntries[] = {
     {"device_fma", "chains of fused multiply-adds (the benchmarks' compute peak)",
      "relative 1e-5 per invocation (fma may be unfused, the sum reordered)", device_fma_generated,
      device_fma_replay},
+    {"device_gather",
+     "chains of texel fetches at data-dependent indices into a random table (the benchmarks' "
+     "gather peak)",
+     "bit-exact", device_gather_generated, device_gather_replay},
     {"depth_points", "range frames to world points, with filters, offsets and robot boxes",
      "1e-6 (1 + |t| + 3 d |ray|) m per coordinate; validity exact but at a filter's threshold",
      depth_points_generated, depth_points_replay},
@@ -100,8 +104,11 @@ KernelSummary run_cases(vk::Context& ctx, const KernelEntry& entry, std::uint32_
                         std::uint64_t seed, const RunOptions& options) {
   KernelSummary s;
   s.kernel = std::string(entry.name);
-  for (std::uint32_t i = 0; i < cases; ++i)
-    add_case(s, entry.generated(ctx, case_seed(seed, entry.name, i), options));
+  for (std::uint32_t i = 0; i < cases; ++i) {
+    CaseResult r = entry.generated(ctx, case_seed(seed, entry.name, i), options);
+    r.origin = "generated";
+    add_case(s, std::move(r));
+  }
   return s;
 }
 

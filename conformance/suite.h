@@ -34,6 +34,7 @@ struct Measure {
 struct CaseResult {
   std::string kernel;
   std::uint64_t seed = 0;
+  std::string origin;       // "generated", or the recorded case's name
   std::string description;  // the case's size and parameters, for the log
   std::vector<Measure> measures;
   std::string error;                  // the case could not run (a kernel refused it): a failure
@@ -47,6 +48,9 @@ struct CaseResult {
 
 struct RunOptions {
   bool keep = false;  // fill CaseResult::file
+  // Draw only the portable scatter path: set when the portable pipelines run replaced SPIR-V, so
+  // that no case passes on a built-in native-float variant instead.
+  bool portable_only = false;
 };
 
 // One kernel's entry: its shader's name, what its cases are and how to run one.

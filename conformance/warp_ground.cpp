@@ -15,15 +15,6 @@ namespace stepmap::conformance {
 
 namespace {
 
-// The grid sizes and workgroup configurations a generated case picks from (the default is the
-// one the device's snapshot chooses).
-constexpr std::pair<std::uint32_t, std::uint32_t> kSizes[] = {
-    {7, 5}, {64, 64}, {100, 37}, {333, 250}, {400, 400}};
-const std::optional<kernels::WarpGroundConfig> kConfigs[] = {
-    std::nullopt, kernels::WarpGroundConfig{16, 4, kernels::WarpImageLayout::kRgb8},
-    kernels::WarpGroundConfig{3, 5, kernels::WarpImageLayout::kRgbx8},
-    kernels::WarpGroundConfig{32, 1, kernels::WarpImageLayout::kRgb8},
-    kernels::WarpGroundConfig{8, 8, kernels::WarpImageLayout::kRgbx8}};
 constexpr std::uint32_t kFrame = 5;
 
 std::string config_label(const std::optional<kernels::WarpGroundConfig>& config) {
@@ -188,8 +179,10 @@ Result<FloorMosaic> run_warp_reference(const WarpCase& c, std::uint32_t frame) {
 
 CaseResult warp_ground_generated(vk::Context& ctx, std::uint64_t seed, const RunOptions& options) {
   Prng rng(seed);
-  const auto [w, h] = kSizes[rng.below(static_cast<std::uint32_t>(std::size(kSizes)))];
-  const auto& config = kConfigs[rng.below(static_cast<std::uint32_t>(std::size(kConfigs)))];
+  const auto [w, h] =
+      kWarpCaseSizes[rng.below(static_cast<std::uint32_t>(std::size(kWarpCaseSizes)))];
+  const auto& config =
+      kWarpCaseConfigs[rng.below(static_cast<std::uint32_t>(std::size(kWarpCaseConfigs)))];
   auto c = draw_warp_case(rng, w, h);
   if (!c) {
     CaseResult r;

@@ -16,6 +16,7 @@
 //  * Cells the kernel did not write must still hold the poison written before the run.
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "stepmap/base/result.h"
@@ -32,6 +33,16 @@ inline constexpr std::uint32_t kWarpPoisonStamp = 0xBADC0DE5u;
 inline constexpr double kWarpBoundaryBandPx = 0.01;
 inline constexpr int kWarpMaxChannelDiff = 2;
 inline constexpr double kWarpOver1PerMille = 1.0;  // cells with |d| > 1, per 1000 written
+
+// The grid sizes and workgroup configurations a generated case picks from (nullopt: the one the
+// device's snapshot chooses).
+inline constexpr std::pair<std::uint32_t, std::uint32_t> kWarpCaseSizes[] = {
+    {7, 5}, {64, 64}, {100, 37}, {333, 250}, {400, 400}};
+inline const std::optional<kernels::WarpGroundConfig> kWarpCaseConfigs[] = {
+    std::nullopt, kernels::WarpGroundConfig{16, 4, kernels::WarpImageLayout::kRgb8},
+    kernels::WarpGroundConfig{3, 5, kernels::WarpImageLayout::kRgbx8},
+    kernels::WarpGroundConfig{32, 1, kernels::WarpImageLayout::kRgb8},
+    kernels::WarpGroundConfig{8, 8, kernels::WarpImageLayout::kRgbx8}};
 
 struct WarpComparison {
   std::size_t cells = 0, ref_written = 0, both_written = 0;

@@ -6,6 +6,7 @@ add_library(stepmap_kernels
   device_copy.cpp
   device_floor_mosaic.cpp
   device_fma.cpp
+  device_gather.cpp
   device_height_map.cpp
   device_layer.cpp
   mask_layer.cpp
@@ -20,7 +21,7 @@ add_library(stepmap_kernels
 # an include path of this target only, never part of what it exports.
 foreach(shader IN ITEMS warp_ground depth_points depth_points_native_float scatter_max_heights
                         scatter_max_heights_native_float merge_heights median_heights segment_floor
-                        morph_mask occupancy_from_mask device_copy device_fma)
+                        morph_mask occupancy_from_mask device_copy device_fma device_gather)
   add_dependencies(stepmap_kernels shader_${shader}_spv)
 endforeach()
 target_include_directories(stepmap_kernels PRIVATE ${STEPMAP_SHADER_OUT})

@@ -16,10 +16,13 @@ Result<DeviceCopyKernel> DeviceCopyKernel::create(const vk::Context& ctx,
                                                   std::uint64_t words) {
   if (words == 0 || words > std::numeric_limits<std::uint32_t>::max())
     return make_error("device copy: " + std::to_string(words) + " words is outside [1, 2^32)");
-  if (src.size() < words * 4 || dst.size() < words * 4) {
-    return make_error("device copy: " + std::to_string(words * 4) +
-                      " bytes do not fit the buffers (" + std::to_string(src.size()) + " and " +
-                      std::to_string(dst.size()) + " bytes)");
+  // The shader addresses the buffers as 16-byte blocks, the last one partly copied: both must
+  // hold whole blocks as far as the copy goes.
+  const std::uint64_t whole = (words + 3) / 4 * 16;
+  if (src.size() < whole || dst.size() < whole) {
+    return make_error("device copy: " + std::to_string(words) + " words need buffers of " +
+                      std::to_string(whole) + " bytes (whole 16-byte blocks); these hold " +
+                      std::to_string(src.size()) + " and " + std::to_string(dst.size()));
   }
   DeviceCopyKernel k;
   k.words_ = words;

@@ -19,8 +19,9 @@ inline constexpr std::uint32_t kDeviceCopyWorkgroup = 64;
 
 class DeviceCopyKernel {
  public:
-  // Copies the first `words` 32-bit words of `src` to the start of `dst` (1 <= words < 2^32,
-  // both buffers at least that large). Where the device caps the workgroup count below one
+  // Copies the first `words` 32-bit words of `src` to the start of `dst` (1 <= words < 2^32;
+  // both buffers hold that many words rounded up to whole 16-byte blocks, which the shader
+  // addresses). Where the device caps the workgroup count below one
   // invocation per 16-byte block, each invocation moves several.
   static Result<DeviceCopyKernel> create(const vk::Context& ctx, const vk::StorageBuffer& src,
                                          const vk::StorageBuffer& dst, std::uint64_t words);

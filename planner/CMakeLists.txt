@@ -3,3 +3,4 @@ add_library(stepmap_planner distance_field.cpp foothold_cache.cpp heuristic.cpp 
             terrain_features.cpp)
 target_link_libraries(stepmap_planner PUBLIC stepmap_core PRIVATE nlohmann_json::nlohmann_json opencv_core
                       opencv_imgproc opencv_imgcodecs)
+target_compile_options(stepmap_planner PRIVATE ${STEPMAP_NO_INTERPOSITION})

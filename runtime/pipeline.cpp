@@ -10,9 +10,9 @@ VkDescriptorType descriptor_type(BindingKind kind) {
   return kind == BindingKind::UniformTexelBuffer ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
                                                  : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
 }
-}  // namespace
 
-Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const PipelineDesc& desc) {
+// The words the pipeline is made from: the context's replacement for its name, else its own.
+Result<std::span<const std::uint32_t>> spirv_of(const Context& ctx, const PipelineDesc& desc) {
   const std::vector<std::uint32_t>* replaced = ctx.spirv_override(desc.name);
   const std::span<const std::uint32_t> spirv =
       replaced ? std::span<const std::uint32_t>(*replaced) : desc.spirv;
@@ -20,6 +20,15 @@ Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const Pipeli
     return make_error(desc.name + (replaced ? ": the replacing" : ": embedded") +
                       " SPIR-V is empty or lacks the SPIR-V magic number");
   }
+  return spirv;
+}
+
+}  // namespace
+
+Result<ComputePipeline> ComputePipeline::create(const Context& ctx, const PipelineDesc& desc) {
+  const auto spirv_words = spirv_of(ctx, desc);
+  if (!spirv_words) return spirv_words.error();
+  const std::span<const std::uint32_t> spirv = *spirv_words;
   if (desc.push_constant_bytes > ctx.snapshot().max_push_constants_bytes) {
     return make_error(desc.name + ": needs " + std::to_string(desc.push_constant_bytes) +
                       " bytes of push constants, the device offers " +

@@ -15,3 +15,4 @@ stepmap_add_shader(occupancy_from_mask ${CMAKE_CURRENT_SOURCE_DIR}/occupancy_fro
 # The device's own limits, which the benchmarks measure the kernels against (bench_device.cpp).
 stepmap_add_shader(device_copy ${CMAKE_CURRENT_SOURCE_DIR}/device_copy.comp)
 stepmap_add_shader(device_fma ${CMAKE_CURRENT_SOURCE_DIR}/device_fma.comp)
+stepmap_add_shader(device_gather ${CMAKE_CURRENT_SOURCE_DIR}/device_gather.comp)

@@ -1,10 +1,10 @@
 // stepmap_make_recorded_cases: the recorded conformance cases (conformance/cases/*.case) from a
 // `stepmap sim` recording, as `map camera` and `map depth` would take its frames: the head
-// camera's second frame warped onto a 3 m floor grid at 1 cm; the ToF's second frame with its
-// offset mask, the flying-pixel and steep-surface filters and the robot's own boxes, for the
-// point kernel and the scatter; both ToF frames' points merged into a 4 m map and filtered, for
-// the merge and the median. The cases hold inputs only: `stepmap conformance` runs the kernel and
-// the reference on them.
+// camera's second frame warped onto a 3 m floor grid at 1 cm; the ToF's second frame with the
+// flying-pixel and steep-surface filters and the robot's own boxes (and its offset mask, when its
+// calibration has one), for the point kernel and the scatter; both ToF frames' points merged into a
+// 4 m map and filtered, for the merge and the median. The cases hold inputs only: `stepmap
+// conformance` runs the kernel and the reference on them.
 //   stepmap sim --scene lab --frames 2 --seed 8 --out REC
 //   stepmap_make_recorded_cases REC conformance/cases
 #include <cmath>

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The recorded conformance cases the repository ships (conformance/cases/) are those the
 # simulator records today: a fresh `stepmap sim` recording, made into cases by
-# stepmap_make_recorded_cases, gives the same files byte for byte. So the cases' provenance is
+# stepmap_make_recorded_cases, gives the same files (recorded_cases_compare.py: byte for byte, or
+# within the simulator's floating-point differences between CPUs). So the cases' provenance is
 # checked, and a change to the simulator or a reader that would silently change them is seen.
 #   recorded_cases_test.sh STEPMAP MAKE_RECORDED_CASES CASES_DIR
 set -euo pipefail
@@ -13,7 +14,8 @@ trap 'rm -rf "$work"' EXIT
 status=0
 for f in "$cases"/*.case; do
   name=$(basename "$f")
-  if ! cmp -s "$f" "$work/cases/$name"; then
+  if [ ! -f "$work/cases/$name" ] ||
+    ! python3 "$(dirname "$0")/recorded_cases_compare.py" "$f" "$work/cases/$name"; then
     echo "recorded_cases: $name differs from what the simulator records now" >&2
     status=1
   fi

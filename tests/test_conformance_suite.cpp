@@ -41,8 +41,9 @@ TEST(ConformanceSuite, CaseSeedsDifferByKernelAndIndex) {
   for (const auto& e : conformance::kernel_entries())
     for (std::uint32_t i = 0; i < 50; ++i) seeds.insert(conformance::case_seed(7, e.name, i));
   EXPECT_EQ(seeds.size(), 50 * conformance::kernel_entries().size());
-  EXPECT_EQ(conformance::case_seed(7, "warp_ground", 3),
-            conformance::case_seed(7, "warp_ground", 3));
+  // Another run's seed draws other cases.
+  EXPECT_NE(conformance::case_seed(7, "warp_ground", 3),
+            conformance::case_seed(8, "warp_ground", 3));
 }
 
 TEST(ConformanceSuite, CaseFilesRoundTripAndRefuseDamage) {

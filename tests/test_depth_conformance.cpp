@@ -183,9 +183,10 @@ TEST_P(DepthScatterPath, OneKernelThroughFramesOfEveryFilterSet) {
 }
 
 TEST_P(DepthScatterPath, RandomFramesPointsAndScatterMax) {
-  // Widths that take each row length of the point kernel: 8 (160, 640), 4 (20), 2 (122), 1.
-  const std::pair<std::uint32_t, std::uint32_t> sizes[] = {{160, 124}, {97, 61}, {640, 480}, {1, 1},
-                                                           {33, 7},    {20, 11}, {122, 7}};
+  // The suite's sizes (each row length of the point kernel), and a single pixel.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> sizes(
+      std::begin(conformance::kDepthCaseSizes), std::end(conformance::kDepthCaseSizes));
+  sizes.emplace_back(1, 1);
   for (std::uint64_t seed : test::test_seeds({1, 2, 3})) {
     std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
     test::Prng rng(seed);

@@ -63,13 +63,9 @@ WarpCase draw_case(test::Prng& rng, std::uint32_t w, std::uint32_t h) {
 }
 
 TEST_F(WarpConformance, RandomCasesAcrossGridSizesAndConfigs) {
-  const std::pair<std::uint32_t, std::uint32_t> sizes[] = {
-      {7, 5}, {64, 64}, {100, 37}, {333, 250}, {400, 400}};
-  const std::optional<kernels::WarpGroundConfig> configs[] = {
-      std::nullopt, kernels::WarpGroundConfig{16, 4, kernels::WarpImageLayout::kRgb8},
-      kernels::WarpGroundConfig{3, 5, kernels::WarpImageLayout::kRgbx8},
-      kernels::WarpGroundConfig{32, 1, kernels::WarpImageLayout::kRgb8},
-      kernels::WarpGroundConfig{8, 8, kernels::WarpImageLayout::kRgbx8}};
+  // Every configuration on every size the suite draws from.
+  const auto& sizes = conformance::kWarpCaseSizes;
+  const auto& configs = conformance::kWarpCaseConfigs;
   for (std::uint64_t seed : test::test_seeds({11, 12, 13})) {
     std::printf("warp conformance seed %llu (replay: STEPMAP_TEST_SEED=%llu)\n",
                 static_cast<unsigned long long>(seed), static_cast<unsigned long long>(seed));
