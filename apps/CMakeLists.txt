@@ -14,9 +14,11 @@ target_link_libraries(stepmap PRIVATE stepmap_app)
 target_sources(stepmap_app PRIVATE cli_bench.cpp bench_report.cpp bench_report_markdown.cpp bench_report_run.cpp
                cli_conformance.cpp conformance.cpp share_files.cpp)
 target_link_libraries(stepmap_app PUBLIC stepmap_conformance)
-# What they read from share/stepmap (apps/share_files.h): the chart script and the recorded
+# The charts of `bench report`, `demo` and `run overhead`: python3 with matplotlib runs a script.
+target_sources(stepmap_app PRIVATE python_charts.cpp run_charts.cpp)
+# What they read from share/stepmap (apps/share_files.h): the chart scripts and the recorded
 # conformance cases, installed beside the program, else the source tree's.
 target_compile_definitions(stepmap_app PRIVATE STEPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-install(FILES bench_chart.py DESTINATION share/stepmap)
+install(FILES bench_chart.py run_chart.py DESTINATION share/stepmap)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/conformance/cases/ DESTINATION share/stepmap/conformance
         FILES_MATCHING PATTERN "*.case")

@@ -1,28 +1,18 @@
 #include "stepmap/apps/bench_report_run.h"
 
-#include "stepmap/apps/share_files.h"
-
-#include <fcntl.h>
-#include <spawn.h>
 #include <spdlog/spdlog.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <optional>
 
 #include "stepmap/apps/bench_report.h"
 #include "stepmap/apps/exit_codes.h"
 #include "stepmap/apps/output_folder.h"
+#include "stepmap/apps/python_charts.h"
 #include "stepmap/core/atomic_file.h"
 #include "stepmap/core/file_checks.h"
-
-extern char** environ;
 
 namespace stepmap::apps {
 
@@ -34,129 +24,25 @@ namespace fs = std::filesystem;
 constexpr std::uint64_t kMaxBenchJsonBytes = std::uint64_t{64} << 20;
 // Where Debian's libbenchmark-tools installs Google Benchmark's compare.py.
 constexpr const char* kComparePy = "/usr/share/benchmark/compare.py";
-// What a program may print into the report and the messages; the rest is drained unread.
-constexpr std::size_t kMaxProgramOutput = std::size_t{1} << 20;
-
-struct ProgramRun {
-  int code = -1;       // the exit status; 127 when it could not be started, -1 when killed
-  std::string output;  // standard output and standard error, interleaved
-};
-
-// Runs `args` (args[0] looked up on PATH), standard input from /dev/null, and waits for it.
-ProgramRun run_program(const std::vector<std::string>& args) {
-  ProgramRun run;
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) {
-    run.output = std::string("cannot make a pipe: ") + std::strerror(errno);
-    return run;
-  }
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int err = ::posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  ::close(fds[1]);
-  if (err != 0) {
-    ::close(fds[0]);
-    run.code = 127;
-    run.output = args[0] + ": " + std::strerror(err);
-    return run;
-  }
-  char buf[4096];
-  for (;;) {
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    if (run.output.size() < kMaxProgramOutput) run.output.append(buf, std::size_t(n));
-  }
-  ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
-
-// The last non-empty line of a program's output (a Python traceback's is the error).
-std::string last_line(const std::string& output) {
-  std::size_t end = output.find_last_not_of(" \n\r\t");
-  if (end == std::string::npos) return "no output";
-  const std::size_t start = output.rfind('\n', end);
-  return output.substr(start == std::string::npos ? 0 : start + 1,
-                       end + 1 - (start == std::string::npos ? 0 : start + 1));
-}
-
-// bench_chart.py, installed under share/stepmap (apps/share_files.h).
-Result<std::string> find_chart_script() {
-  auto p = find_shared("bench_chart.py", "apps/bench_chart.py");
-  if (!p) return make_error("the chart script: " + p.message());
-  return p->string();
-}
-
-// A python3 that can import `module`: Debian's own (/usr/bin/python3, where python3-matplotlib
-// and python3-scipy install), else the first python3 on PATH. `why_not` says what each gave.
-std::optional<std::string> python_with(const std::string& module, std::string& why_not) {
-  std::vector<std::string> candidates;
-  if (fs::exists("/usr/bin/python3")) candidates.push_back("/usr/bin/python3");
-  candidates.push_back("python3");
-  for (const std::string& python : candidates) {
-    const ProgramRun r = run_program({python, "-c", "import " + module});
-    if (r.code == 0) return python;
-    why_not += (why_not.empty() ? "" : "; ") + python + ": " +
-               (r.code == 127 ? std::string("not found") : last_line(r.output));
-  }
-  return std::nullopt;
-}
-
-// Draws one chart: the series to a scratch file in the folder, the PNG through a temporary.
-Status draw_chart(const std::string& python, const std::string& script, const OutputFolder& folder,
-                  const BenchTable& table, const std::vector<BenchRun>& runs) {
-  const std::string name = chart_file_name(table.family);
-  const std::string series = folder.file(".chart-series.json");
-  STEPMAP_TRY(write_text_atomically(series, chart_series(table, runs).dump(1)));
-  Status drawn = write_atomically(folder.file(name), [&](const std::string& temporary) -> Status {
-    const ProgramRun r = run_program({python, script, series, temporary});
-    if (r.code != 0)
-      return make_error(name + ": bench_chart.py failed (exit " + std::to_string(r.code) +
-                        "): " + last_line(r.output));
-    if (!fs::is_regular_file(temporary)) return make_error(name + ": bench_chart.py wrote nothing");
-    return ok_status();
-  });
-  std::error_code ec;
-  fs::remove(series, ec);
-  return drawn;
-}
 
 // Draws every family's chart into the folder: the families drawn go into notes.charts, why any
 // is missing into notes.charts_note. False when one is missing.
-bool draw_charts(const OutputFolder& folder, const std::vector<BenchTable>& tables,
-                 const std::vector<BenchRun>& runs, BenchReportNotes& notes) {
-  const Result<std::string> script = find_chart_script();
-  if (!script) {
-    notes.charts_note = "No charts: " + script.message() + ".";
+bool draw_family_charts(const OutputFolder& folder, const std::vector<BenchTable>& tables,
+                        const std::vector<BenchRun>& runs, BenchReportNotes& notes) {
+  const Result<ChartTools> tools = find_chart_tools("bench_chart.py");
+  if (!tools) {
+    notes.charts_note = "No charts: " + tools.message() + ".";
     return false;
   }
-  std::string why_not;
-  const std::optional<std::string> python = python_with("matplotlib", why_not);
-  if (!python) {
-    notes.charts_note =
-        "No charts: they need python3 with matplotlib (the Debian package python3-matplotlib); " +
-        why_not + ".";
-    return false;
-  }
+  // One run of the script per family, so that one family's failure leaves the others drawn.
   std::string failures;
   for (const BenchTable& t : tables) {
-    const Status drawn = draw_chart(*python, *script, folder, t, runs);
-    if (drawn)
+    const std::vector<std::string> failed = draw_charts(
+        *tools, {ChartJob{chart_series(t, runs), folder.file(chart_file_name(t.family))}});
+    if (failed.empty())
       notes.charts.insert(t.family);
     else
-      failures += (failures.empty() ? "" : "; ") + drawn.message();
+      failures += (failures.empty() ? "" : "; ") + failed.front();
   }
   if (!failures.empty())
     notes.charts_note =
@@ -246,7 +132,7 @@ int run_bench_report(const BenchReportOptions& o) {
     return kExitUsage;
   }
   BenchReportNotes notes;
-  const bool charts_drawn = draw_charts(*folder, tables, *runs, notes);
+  const bool charts_drawn = draw_family_charts(*folder, tables, *runs, notes);
   compare_runs(*runs, notes);
   Status written =
       write_text_atomically(folder->file("report.md"), render_bench_report(*runs, tables, notes));

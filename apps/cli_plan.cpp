@@ -33,7 +33,7 @@ void add_plan_commands(CLI::App& app, Commands& commands) {
   plan_cmd->add_flag("--flat-obstacles", plan->flat_obstacles,
                      "Occupied cells without heights are flat (may be stepped over, never on)");
   plan_cmd->add_option("--out", plan->out, "plan.json")->capture_default_str();
-  plan_cmd->add_option("--png", plan->png, "Draw the plan on the map");
+  plan_cmd->add_option("--png", plan->png, "Draw the plan on the map, with a legend");
   commands.add(plan_cmd, [plan] { return run_plan(*plan); });
 }
 

@@ -1,5 +1,7 @@
 #include "stepmap/apps/demo_report.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "stepmap/apps/html_page.h"
+#include "stepmap/apps/run_charts.h"
 #include "stepmap/core/atomic_file.h"
 #include "stepmap/core/height_map.h"
 #include "stepmap/core/map_picture.h"
@@ -99,22 +102,29 @@ const char* kKeyframeCaption =
     "the floor as the robot knows it: mosaic, camera obstacles red, depth obstacles blue, plan "
     "yellow, steps taken white, goal magenta";
 
-std::string markdown(const DemoRun& run, const loop::LoopTotals& t) {
+std::string title_of(const DemoRun& run) {
+  return "stepmap demo: " + run.scene + ", " + run.robot + ", seed " + std::to_string(run.seed);
+}
+
+std::string markdown(const DemoRun& run, const loop::LoopTotals& t, const RunChartsDrawn& charts) {
   std::ostringstream md;
-  md << "# stepmap demo: " << run.scene << ", " << run.robot << ", seed " << run.seed << "\n\n"
-     << outcome(run, t) << "\n\n| figure | value |\n|---|---|\n";
+  md << "# " << title_of(run) << "\n\n" << outcome(run, t) << "\n\n| figure | value |\n|---|---|\n";
   for (const auto& [what, value] : figure_rows(run, t))
     md << "| " << what << " | " << value << " |\n";
   md << "\nKeyframes (" << kKeyframeCaption << "):\n\n";
   for (const std::string& name : pictures_in(run.out, "step_"))
     md << "![" << name << "](" << name << ")\n";
+  md << "\n## Charts along the run\n\n";
+  for (const auto& [file, caption] : charts.drawn)
+    md << caption << ":\n\n![" << file << "](" << file << ")\n\n";
+  if (!charts.missing.empty()) md << charts.missing << ".\n";
   return md.str();
 }
 
-HtmlPage html_page(const DemoRun& run, const loop::LoopTotals& t, std::uint32_t video_frames) {
+HtmlPage html_page(const DemoRun& run, const loop::LoopTotals& t, std::uint32_t video_frames,
+                   const RunChartsDrawn& charts) {
   HtmlPage page;
-  page.title =
-      "stepmap demo: " + run.scene + ", " + run.robot + ", seed " + std::to_string(run.seed);
+  page.title = title_of(run);
   page.summary = outcome(run, t);
   page.figures = figure_rows(run, t);
   if (fs::exists(fs::path(run.out) / "demo.mp4")) {
@@ -123,6 +133,8 @@ HtmlPage html_page(const DemoRun& run, const loop::LoopTotals& t, std::uint32_t 
   }
   page.images = {{"height.png", "the final height map, with the soles the robot stepped on"},
                  {"occupancy.png", "the camera's final occupancy grid, with the soles"}};
+  page.images.insert(page.images.end(), charts.drawn.begin(), charts.drawn.end());
+  if (!charts.missing.empty()) page.notes.push_back(charts.missing + ".");
   for (const std::string& name : pictures_in(run.out, "step_"))
     page.images.push_back({name, name.substr(0, name.size() - 4) + ": " + kKeyframeCaption});
   return page;
@@ -195,9 +207,13 @@ Status write_demo_report(const DemoRun& run, const loop::RunLog& log, bool quiet
       {"wall_s", run.wall_s},
       {"video_frames", run.video_frames}};
   STEPMAP_TRY(log.write_json((fs::path(run.out) / "footsteps.json").string(), std::move(report)));
-  STEPMAP_TRY(write_text_atomically((fs::path(run.out) / "report.md").string(), markdown(run, t)));
+  // The charts never fail the run: without them the reports say why, and so does a warning.
+  const RunChartsDrawn charts = draw_run_charts(run.out, log.entries, title_of(run));
+  if (!charts.missing.empty()) spdlog::warn("demo: {}", charts.missing);
+  STEPMAP_TRY(
+      write_text_atomically((fs::path(run.out) / "report.md").string(), markdown(run, t, charts)));
   STEPMAP_TRY(write_html((fs::path(run.out) / "report.html").string(),
-                         html_page(run, t, run.video_frames)));
+                         html_page(run, t, run.video_frames, charts)));
   if (!quiet)
     std::printf(
         "demo %s (seed %llu): %s after %zu steps; %zu replans (%zu reusing), %zu overruns; closest "

@@ -205,7 +205,8 @@ Result<loop::Percept> DemoPerception::perceive(const loop::Tick& tick) {
     depth_options.frame = k;
     depth = sim::render_z_depth(*traced, rig_.depth_rays, T_depth_true, depth_options);
   }
-  times_.render += seconds_since(t0);
+  const double render_s = seconds_since(t0);
+  times_.render += render_s;
   last_view_ = LastView{k, now, T_camera_true, T_depth_true, body_true};
 
   // Localization: the head and the goal from mocap, the legs from the encoders.
@@ -222,7 +223,8 @@ Result<loop::Percept> DemoPerception::perceive(const loop::Tick& tick) {
       robot_body_boxes(robot_, T_world_pelvis, encoders[0], encoders[1]);
   const Pose sole_left = T_world_pelvis * leg_forward(robot_.chain, true, encoders[0]).sole;
   const Pose sole_right = T_world_pelvis * leg_forward(robot_.chain, false, encoders[1]).sole;
-  times_.localize += seconds_since(t0);
+  const double localize_s = seconds_since(t0);
+  times_.localize += localize_s;
 
   // Both paths (one submit on the device); back come the occupancy grid and the height map,
   // and the mosaic for the pictures (every step for the video, else every fifth).
@@ -252,7 +254,8 @@ Result<loop::Percept> DemoPerception::perceive(const loop::Tick& tick) {
       kept = write_height_map((fs::path(sensing_.out) / "frames" / name).string(), maps.heights);
     if (!kept) spdlog::warn("demo: frame {}: {}", k, kept.message());
   }
-  times_.device += seconds_since(t0);
+  const double maps_s = seconds_since(t0);
+  times_.device += maps_s;
   // The report's map accuracy, every fifth frame: this frame's maps against the truth of this
   // instant over what the sensors saw.
   if (k % 5 == 0) {
@@ -275,6 +278,9 @@ Result<loop::Percept> DemoPerception::perceive(const loop::Tick& tick) {
              (sole_right.translation() - walk_.foot_at(now, false).translation()).head<2>().norm());
   stance_error_mm_ += 1000 * stance_error;
   (*tick.entry)["stance_error_mm"] = 1000 * stance_error;
+  // This frame's stages for the charts; the loop adds its own "plan".
+  (*tick.entry)["stage_ms"] = {
+      {"render", 1000 * render_s}, {"localize", 1000 * localize_s}, {"maps", 1000 * maps_s}};
   return p;
 }
 

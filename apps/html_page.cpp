@@ -46,6 +46,7 @@ td:last-child { text-align: right; font-variant-numeric: tabular-nums; }
 figure { margin: 1.5em 0; }
 figure img, video { max-width: 100%; border: 1px solid #ccc; }
 figcaption { color: #555; font-size: 90%; }
+p.note { color: #8a4b00; }
 )";
 
 // What the browser made of the page, on <body>, for people and for the browser test.
@@ -109,6 +110,7 @@ std::string render_html(const HtmlPage& page) {
       h << "<tr><td>" << escaped(what) << "</td><td>" << escaped(value) << "</td></tr>\n";
     h << "</table>\n";
   }
+  for (const std::string& note : page.notes) h << "<p class=\"note\">" << escaped(note) << "</p>\n";
   for (const auto& [file, caption] : page.images) {
     h << "<figure><img src=\"" << escaped(file) << "\" alt=\"" << escaped(caption)
       << "\"><figcaption>" << escaped(caption) << "</figcaption></figure>\n";

@@ -23,6 +23,7 @@ struct HtmlPage {
   std::uint32_t video_frames = 0;
   double video_fps = 4;
   std::vector<std::pair<std::string, std::string>> images;  // (file, caption), in order
+  std::vector<std::string> notes;  // paragraphs after the figures: what is missing, and why
 };
 
 // A report's top-level figures as rows: numbers, strings and booleans as they read, nested

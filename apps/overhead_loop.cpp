@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -23,6 +24,12 @@ namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 constexpr double kGoalStandoff = 0.24;  // from the ball's centre to the goal stance's midpoint [m]
 constexpr double kGoalRoom = 0.04;      // free floor around each goal sole [m]
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
 
 planner::FootPose foot_pose(const Pose& p) {
   return {p.translation().x(), p.translation().y(), yaw_of(p)};
@@ -94,6 +101,7 @@ Result<loop::Percept> OverheadPerception::perceive(const loop::Tick& tick) {
   const double now = tick.now;
   nlohmann::json& entry = *tick.entry;
   // What the robot really is now, and what its encoders say.
+  auto t0 = Clock::now();
   const bool left_support = walk_.steps().back().left;
   auto legs = sim::leg_readings(walk_, now, seed_, left_support);
   if (!legs)
@@ -111,6 +119,9 @@ Result<loop::Percept> OverheadPerception::perceive(const loop::Tick& tick) {
   depth_options.frame = k;
   const DepthImage depth =
       sim::render_z_depth(*traced, rig_.depth_rays, rig_.T_depth, depth_options);
+  // The stages' times for the charts (a refused frame has those it ran); the loop adds "plan".
+  entry["stage_ms"]["render"] = ms_since(t0);
+  t0 = Clock::now();
 
   // Sensing: the stance, the target and the obstacles.
   localize::StanceOptions stance_options;
@@ -118,6 +129,7 @@ Result<loop::Percept> OverheadPerception::perceive(const loop::Tick& tick) {
   auto stance_estimate = localize::localize_stance(colour_, rig_.camera, robot_.chain, encoders,
                                                    left_support, stance_options);
   auto target = localize::locate_colour_object(colour_, rig_.camera, rig_.target_class, 0.05);
+  entry["stage_ms"]["localize"] = ms_since(t0);
   loop::Percept p;
   if (!stance_estimate || !target) {
     p.refused = !stance_estimate ? stance_estimate.message() : target.message();
@@ -133,7 +145,9 @@ Result<loop::Percept> OverheadPerception::perceive(const loop::Tick& tick) {
   const std::vector<BodyBox> body_estimate = robot_body_boxes(
       robot_, stance_estimate->T_world_head * pelvis_to_head(robot_.chain).inverse(), encoders[0],
       encoders[1]);
+  t0 = Clock::now();
   auto map = overhead_obstacle_map(depth, rig_.depth_calibration, rig_.grid, body_estimate, 0.03);
+  entry["stage_ms"]["maps"] = ms_since(t0);
   if (!map) return make_error("step " + std::to_string(k) + ": obstacle map: " + map.message());
   map_ = std::move(*map);
   p.stance.support = left_support ? planner::Foot::Left : planner::Foot::Right;

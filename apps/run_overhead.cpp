@@ -12,6 +12,7 @@
 #include "stepmap/apps/output_folder.h"
 #include "stepmap/apps/overhead.h"
 #include "stepmap/apps/overhead_loop.h"
+#include "stepmap/apps/run_charts.h"
 #include "stepmap/apps/sim_loop.h"
 #include "stepmap/loop/closed_loop.h"
 #include "stepmap/sim/walk.h"
@@ -48,6 +49,27 @@ Result<OverheadRig> set_up(const sim::Scene& scene, const RobotModel& robot,
   rig.grid = *grid;
   rig.target_class = localize::overhead_colour_classes()[0];
   return rig;
+}
+
+// index.html: run.json's figures, the charts along the run (or why they are missing; never a
+// failure of the run) and the keyframes.
+HtmlPage overhead_page(const std::string& folder, std::uint64_t seed, const loop::RunLog& log,
+                       const nlohmann::json& report) {
+  const loop::LoopTotals& t = log.totals;
+  HtmlPage page;
+  page.title = "stepmap run overhead, seed " + std::to_string(seed);
+  page.summary = t.reached ? "Reached the ball." : "Stopped: " + t.stop_reason;
+  page.figures = json_rows(report);
+  const RunChartsDrawn charts = draw_run_charts(folder, log.entries, page.title);
+  if (!charts.missing.empty()) {
+    spdlog::warn("run overhead: {}", charts.missing);
+    page.notes.push_back(charts.missing + ".");
+  }
+  page.images = charts.drawn;
+  for (const std::string& name : pictures_in(folder, "step_"))
+    page.images.push_back(
+        {name, name + ": the overhead image, the plan's soles yellow, the feet green"});
+  return page;
 }
 
 }  // namespace
@@ -133,13 +155,7 @@ int run_overhead(const RunOverheadOptions& o) {
                         {"collisions", t.collisions},
                         {"final_ball_distance_m", ball_distance},
                         {"wall_s", wall_s}};
-  HtmlPage page;
-  page.title = "stepmap run overhead, seed " + std::to_string(o.seed);
-  page.summary = t.reached ? "Reached the ball." : "Stopped: " + t.stop_reason;
-  page.figures = json_rows(report);
-  for (const std::string& name : pictures_in(folder->path().string(), "step_"))
-    page.images.push_back(
-        {name, name + ": the overhead image, the plan's soles yellow, the feet green"});
+  const HtmlPage page = overhead_page(folder->path().string(), o.seed, *log, report);
   Status written = log->write_json(folder->file("run.json"), report);
   if (written) written = write_html(folder->file("index.html"), page);
   if (written) written = folder->commit();

@@ -113,19 +113,39 @@ void swatch(cv::Mat& img, const Frame& f, int y, const cv::Vec3b& bgr, const std
   label(img, text, {x + 26, y + 12});
 }
 
-// The outlines' legend entries, each once, from row `y` of the right margin down.
-void outline_legend(cv::Mat& img, const Frame& f, int y, const std::vector<MapOutline>& outlines) {
-  std::vector<std::string> listed;
-  const int x = f.left + f.map_w() + 16;
+constexpr int kLegendRow = 22;  // px between legend entries
+
+// The outlines' legend entries, each once, in order.
+std::vector<const MapOutline*> legend_entries(const std::vector<MapOutline>& outlines) {
+  std::vector<const MapOutline*> listed;
   for (const MapOutline& o : outlines) {
-    if (o.legend.empty() || std::find(listed.begin(), listed.end(), o.legend) != listed.end())
-      continue;
-    listed.push_back(o.legend);
-    cv::rectangle(img, {x + 2, y + 2}, {x + 16, y + 12}, cv::Scalar(o.rgb[2], o.rgb[1], o.rgb[0]),
-                  2, cv::LINE_AA);
-    label(img, o.legend, {x + 26, y + 12});
-    y += 22;
+    const auto same = [&](const MapOutline* l) {
+      return l->legend == o.legend;
+    };
+    if (!o.legend.empty() && std::none_of(listed.begin(), listed.end(), same)) listed.push_back(&o);
   }
+  return listed;
+}
+
+// The outlines' legend entries from row `y` of the right margin down.
+void outline_legend(cv::Mat& img, const Frame& f, int y, const std::vector<MapOutline>& outlines) {
+  const std::vector<const MapOutline*> listed = legend_entries(outlines);
+  const int x = f.left + f.map_w() + 16;
+  for (const MapOutline* o : listed) {
+    cv::rectangle(img, {x + 2, y + 2}, {x + 16, y + 12},
+                  cv::Scalar(o->rgb[2], o->rgb[1], o->rgb[0]), 2, cv::LINE_AA);
+    label(img, o->legend, {x + 26, y + 12});
+    y += kLegendRow;
+  }
+}
+
+// Taller where the legend, ending at row `legend_bottom`, would run past a short map's picture.
+void fit_legend(cv::Mat& img, int legend_bottom) {
+  const int rows = legend_bottom + 8;
+  if (rows <= img.rows) return;
+  cv::Mat grown;
+  cv::copyMakeBorder(img, grown, 0, rows - img.rows, 0, 0, cv::BORDER_CONSTANT, kPaper);
+  img = grown;
 }
 
 cv::Mat blank(const Frame& f) {
@@ -180,7 +200,10 @@ ImageRGB8 height_picture(const HeightMap& map, float low, float high,
   draw_axes(img, f);
   // The colour bar: high at the top, five labelled ticks, then the unknown swatch.
   const int x = f.left + f.map_w() + 16, bar_top = f.top + 24;
-  const int bar_h = std::max(120, std::min(f.map_h() - 80, 400));
+  // The bar leaves room under it for the unknown swatch and the outlines' legend.
+  const int legend_h = kLegendRow * static_cast<int>(legend_entries(outlines).size());
+  const int bar_h = std::max(120, std::min(f.map_h() - 80 - legend_h, 400));
+  fit_legend(img, bar_top + bar_h + 44 + legend_h);
   label(img, "height [m]", {x, f.top + 10});
   for (int r = 0; r < bar_h; ++r) {
     const cv::Vec3b c = shade(high - (high - low) * static_cast<float>(r) / (bar_h - 1));
@@ -212,6 +235,7 @@ ImageRGB8 occupancy_picture(const OccupancyGrid& map, const std::vector<MapOutli
   }
   draw_outlines(img, f, outlines);
   draw_axes(img, f);
+  fit_legend(img, f.top + 100 + kLegendRow * static_cast<int>(legend_entries(outlines).size()));
   label(img, "occupancy", {f.left + f.map_w() + 16, f.top + 10});
   swatch(img, f, f.top + 24, free_c, "free");
   swatch(img, f, f.top + 46, occupied_c, "occupied");

@@ -116,6 +116,14 @@ class LoopRun {
         totals_.max_sole_step = std::abs(s);
     }
   }
+  // The time from the percept to the decision, in the totals and as this cycle's "plan" stage.
+  void decided_after(Clock::time_point decide0, nlohmann::json& entry) {
+    const double decide_s = seconds_since(decide0);
+    totals_.decide_s += decide_s;
+    nlohmann::json& stages = entry["stage_ms"];  // the perception's stages, if it timed them
+    if (!stages.is_object()) stages = nlohmann::json::object();
+    stages["plan"] = 1000 * decide_s;
+  }
   // The view at margin m handed to the planner.
   Status view_at(std::size_t m) {
     view_taken_ = view_.take(m);
@@ -169,7 +177,7 @@ Status LoopRun::cycle(std::uint32_t k, bool& done) {
   }
   if (goal.drop_plan) previous_.reset();
   if (!goal.have_goal) {
-    totals_.decide_s += seconds_since(decide0);
+    decided_after(decide0, entry);
     stand(entry);
     return ok_status();
   }
@@ -182,7 +190,7 @@ Status LoopRun::cycle(std::uint32_t k, bool& done) {
     // The planner's own goal test, on the lattice, says the robot stands at the goal.
     at_goal = plan->status == planner::PlanStatus::Found && plan->steps.empty();
   }
-  totals_.decide_s += seconds_since(decide0);
+  decided_after(decide0, entry);
   static const std::vector<planner::Footstep> kNoSteps;
   observer_.decided(tick(k, &entry), *percept, *planner_, plan ? plan->steps : kNoSteps, at_goal);
   done = true;

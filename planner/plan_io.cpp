@@ -1,12 +1,15 @@
 #include "stepmap/planner/plan_io.h"
 
-#include "stepmap/core/atomic_file.h"
-
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "stepmap/core/atomic_file.h"
+#include "stepmap/core/map_picture.h"
+#include "stepmap/planner/geometry.h"
 
 namespace stepmap::planner {
 
@@ -49,70 +52,48 @@ Status write_plan_json(const std::string& path, const PlanResult& plan, const Ro
   });
 }
 
+namespace {
+
+// The soles of a stance, or of one footstep, as outlines in `rgb` with their legend entry.
+void add_sole(std::vector<MapOutline>& outlines, const RobotModel& robot, const FootPose& f,
+              std::array<std::uint8_t, 3> rgb, const std::string& legend) {
+  MapOutline o;
+  for (const Vec2& v : foot_corners(f, robot.foot_length, robot.foot_width))
+    o.corners.emplace_back(v.x, v.y);
+  o.rgb = rgb;
+  o.legend = legend;
+  outlines.push_back(std::move(o));
+}
+
+}  // namespace
+
 ImageRGB8 draw_plan(const Terrain& terrain, const RobotModel& robot, const PlanResult& plan,
                     const Stance& goal) {
-  const GridSpec& g = terrain.primary_grid();
-  // At least 4 px per 10 cm so feet are visible, at most 2000 px on a side.
-  const double px_per_m =
-      std::clamp(std::min(2000.0 / g.width_m(), 2000.0 / g.height_m()), 40.0, 400.0);
-  const int w = std::max(1, static_cast<int>(g.width_m() * px_per_m));
-  const int h = std::max(1, static_cast<int>(g.height_m() * px_per_m));
-  cv::Mat img(h, w, CV_8UC3);
-  const HeightMap* hm = terrain.heights();
-  double hmax = 0.0;
-  if (hm) {
-    for (float v : hm->height) {
-      if (std::isfinite(v)) hmax = std::max(hmax, double(v));
-    }
-  }
-  for (int r = 0; r < h; ++r) {
-    for (int c = 0; c < w; ++c) {
-      const std::uint32_t i = std::min<std::uint32_t>(
-          g.width - 1, static_cast<std::uint32_t>(c / px_per_m / g.resolution));
-      const std::uint32_t j = std::min<std::uint32_t>(
-          g.height - 1, static_cast<std::uint32_t>((h - 1 - r) / px_per_m / g.resolution));
-      cv::Vec3b colour(128, 128, 128);
-      if (terrain.occupancy()) {
-        const std::int8_t v = terrain.occupancy()->at(i, j);
-        colour = v < 0     ? cv::Vec3b(128, 128, 128)
-                 : v >= 50 ? cv::Vec3b(20, 20, 20)
-                           : cv::Vec3b(245, 245, 245);
-      } else if (hm) {
-        const float v = hm->at(i, j);
-        const auto k = static_cast<std::uint8_t>(
-            std::isfinite(v) ? 60 + 190 * (hmax > 0 ? v / hmax : 0) : 128);
-        colour = std::isfinite(v) ? cv::Vec3b(k, k, k) : cv::Vec3b(90, 60, 60);
-      }
-      img.at<cv::Vec3b>(r, c) = colour;  // RGB order: converted at write time
-    }
-  }
-  auto to_px = [&](const Vec2& v) {
-    return cv::Point(static_cast<int>((v.x - g.x0) * px_per_m),
-                     static_cast<int>(h - 1 - (v.y - g.y0) * px_per_m));
-  };
-  auto draw_foot = [&](const FootPose& f, Foot side, bool filled,
-                       const cv::Scalar& colour_override) {
-    const auto corners = foot_corners(f, robot.foot_length, robot.foot_width);
-    std::vector<cv::Point> poly;
-    for (const Vec2& v : corners) poly.push_back(to_px(v));
-    const cv::Scalar colour = colour_override[0] >= 0 ? colour_override
-                              : side == Foot::Left    ? cv::Scalar(40, 90, 230)
-                                                      : cv::Scalar(220, 40, 40);
-    if (filled) {
-      cv::fillConvexPoly(img, poly, colour, cv::LINE_AA);
-    } else {
-      cv::polylines(img, poly, true, colour, 1, cv::LINE_AA);
-    }
-  };
-  const cv::Scalar none(-1, -1, -1);
+  // Drawn and listed in this order: the start, the steps, and the goal over the last steps.
+  std::vector<MapOutline> outlines;
   for (Foot f : {Foot::Left, Foot::Right})
-    draw_foot(goal.foot(f), f, false, cv::Scalar(30, 170, 60));
+    add_sole(outlines, robot, plan.start.foot(f), {30, 170, 60}, "start");
+  for (const Footstep& s : plan.steps) {
+    const bool left = s.foot == Foot::Left;
+    add_sole(
+        outlines, robot, s.pose,
+        left ? std::array<std::uint8_t, 3>{40, 90, 230} : std::array<std::uint8_t, 3>{220, 40, 40},
+        left ? "left footstep" : "right footstep");
+  }
   for (Foot f : {Foot::Left, Foot::Right})
-    draw_foot(plan.start.foot(f), f, true, cv::Scalar(30, 170, 60));
-  for (const Footstep& s : plan.steps) draw_foot(s.pose, s.foot, false, none);
-  ImageRGB8 out(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h));
-  std::copy(img.data, img.data + out.pixels.size(), out.pixels.begin());
-  return out;
+    add_sole(outlines, robot, goal.foot(f), {220, 40, 220}, "goal");
+  if (terrain.occupancy()) return occupancy_picture(*terrain.occupancy(), outlines);
+  // A height map alone: its own range of heights on the colour bar.
+  const HeightMap& heights = *terrain.heights();
+  float low = 0, high = 0;
+  bool any = false;
+  for (float v : heights.height) {
+    if (!std::isfinite(v)) continue;
+    low = any ? std::min(low, v) : v;
+    high = any ? std::max(high, v) : v;
+    any = true;
+  }
+  return height_picture(heights, low, high > low ? high : low + 0.1f, outlines);
 }
 
 }  // namespace stepmap::planner

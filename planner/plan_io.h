@@ -17,8 +17,10 @@ inline constexpr int kPlanJsonSchema = 1;
 std::string plan_to_json(const PlanResult& plan, const RobotModel& robot);
 Status write_plan_json(const std::string& path, const PlanResult& plan, const RobotModel& robot);
 
-// The map (occupancy: white free, black occupied, grey unknown; heights: dark to bright) with the
-// start, the goal and every footstep (left blue, right red), north up.
+// The plan on the map picture of core/map_picture.h (the occupancy grid when the terrain has one,
+// else the height map over its own range), with the start (green), the goal (magenta) and every
+// footstep (left blue, right red) outlined, and all of them, free, occupied and unknown (or the
+// colour bar) in its legend.
 ImageRGB8 draw_plan(const Terrain& terrain, const RobotModel& robot, const PlanResult& plan,
                     const Stance& goal);
 

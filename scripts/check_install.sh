@@ -5,8 +5,9 @@
 # `stepmap map camera` on the same recording (the installed program). Then the installed
 # `stepmap conformance` with validation on, reading the recorded cases from the prefix, and
 # `stepmap bench report` on two runs of the installed stepmap_bench, drawing with the prefix's
-# chart script. Then the Python package's tests, against the prefix only, when the build has the
-# Python module. Exits non-zero on any difference.
+# chart script, and a short `stepmap demo` drawing its charts with the prefix's. Then the Python
+# package's tests, against the prefix only, when the build has the Python module. Exits non-zero
+# on any difference.
 #   STEPMAP_BUILD_DIR   the build to install (default: build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -69,7 +70,8 @@ if [ -x "$prefix/bin/stepmap_bench" ]; then
   for run in a b; do
     "$prefix/bin/stepmap_bench" --benchmark_filter='device/copy/1M|warp/(vulkan|opencv)/200' \
       --benchmark_min_time=0.05 --benchmark_out="$work/bench_$run.json" \
-      --benchmark_out_format=json >/dev/null 2>&1
+      --benchmark_out_format=json >"$work/bench_$run.log" 2>&1 ||
+      { cat "$work/bench_$run.log" >&2; echo "check_install: stepmap_bench failed" >&2; exit 1; }
   done
   "$stepmap" --quiet bench report "$work/bench_a.json" "$work/bench_b.json" --label before \
     --label after --out "$work/report" >/dev/null
@@ -77,7 +79,19 @@ if [ -x "$prefix/bin/stepmap_bench" ]; then
     [ -s "$work/report/$f" ] || { echo "check_install: bench report wrote no $f" >&2; exit 1; }
   done
   echo "check_install: stepmap bench report drew $(ls "$work"/report/*.png | wc -l) charts"
+else
+  echo "check_install: SKIPPED the benchmark report: this build has no stepmap_bench"
 fi
+
+# The installed demo's charts along the run, drawn with the prefix's run_chart.py (a short run,
+# which stops at its step limit: exit 1).
+[ -s "$prefix/share/stepmap/run_chart.py" ] || { echo "check_install: no run_chart.py" >&2; exit 1; }
+"$stepmap" --quiet demo --steps 2 --expansions 20000 --no-video --out "$work/demo" >/dev/null ||
+  [ $? -eq 1 ] || { echo "check_install: stepmap demo failed" >&2; exit 1; }
+for f in charts_stages.png charts_plans.png charts_clearance.png; do
+  [ -s "$work/demo/$f" ] || { echo "check_install: stepmap demo drew no $f" >&2; exit 1; }
+done
+echo "check_install: stepmap demo drew its charts"
 
 if [ -d "$prefix/lib/python3/dist-packages/stepmap" ]; then
   PYTHONPATH=$prefix/lib/python3/dist-packages STEPMAP_PREFIX=$prefix STEPMAP_RECORDING=$work/rec \

@@ -164,3 +164,7 @@ target_compile_definitions(test_bench_report PRIVATE STEPMAP_BINARY="$<TARGET_FI
 target_link_libraries(test_bench_report PRIVATE stepmap_app nlohmann_json::nlohmann_json
                       opencv_imgcodecs)
 add_dependencies(test_bench_report stepmap)
+# The charts along a closed-loop run (apps/run_charts.h): their series in-process, their drawing.
+stepmap_test(test_run_charts test_run_charts.cpp)
+target_link_libraries(test_run_charts PRIVATE stepmap_app nlohmann_json::nlohmann_json
+                      opencv_imgcodecs)

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -88,9 +90,19 @@ TEST(CliPlan, PlansRoundAWallAndWritesThePlanAndThePicture) {
       EXPECT_LT(std::abs(s["theta"].get<double>()), 0.18) << s;
     }
   }
+  // The map picture (core/map_picture.h), at least 600 px, with the start, the footsteps of both
+  // feet and the goal outlined in their legend's colours.
   const auto picture = read_image_rgb8(png.string());
   ASSERT_TRUE(picture.ok()) << picture.message();
-  EXPECT_GT(picture->width, 0u);
+  EXPECT_GE(std::max(picture->width, picture->height), 600u);
+  using Rgb = std::array<std::uint8_t, 3>;
+  for (const Rgb& rgb : {Rgb{30, 170, 60}, Rgb{40, 90, 230}, Rgb{220, 40, 40}, Rgb{220, 40, 220}}) {
+    std::size_t pixels = 0;
+    for (std::size_t i = 0; i + 2 < picture->pixels.size(); i += 3)
+      pixels += std::equal(rgb.begin(), rgb.end(), picture->pixels.begin() + i);
+    EXPECT_GT(pixels, 100u) << "no outline or legend in RGB " << int(rgb[0]) << "," << int(rgb[1])
+                            << "," << int(rgb[2]);
+  }
 }
 
 TEST(CliPlan, BadInputIsAClearError) {

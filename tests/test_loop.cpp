@@ -14,6 +14,8 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <string>
 
 #include "stepmap/core/height_map.h"
 #include "stepmap/core/occupancy_grid.h"
@@ -197,8 +199,55 @@ TEST_P(DemoTofLoop, ReachesTheMovingGoalWithTheTof) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, DemoTofLoop, ::testing::Values(1, 2, 3));
 
+// The distinct colours of a picture: a blank one has a handful.
+std::size_t distinct_colours(const cv::Mat& bgr) {
+  std::set<std::uint32_t> seen;
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      seen.insert(std::uint32_t(p[2]) << 16 | std::uint32_t(p[1]) << 8 | p[0]);
+    }
+  return seen.size();
+}
+
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The charts along the run: each PNG decodes to a picture that is not blank and is shown in
+// report.md and report.html, and each decided cycle's log entry has the stages they stack.
+// Without matplotlib the reports say why, and the test fails under CI and skips elsewhere.
+void expect_charts(const fs::path& dir, const nlohmann::json& run, const std::string& output) {
+  for (const auto& e : run["log"]) {
+    if (!e.contains("plan")) continue;
+    ASSERT_TRUE(e.contains("stage_ms")) << e;
+    for (const char* stage : {"render", "localize", "maps", "plan"})
+      EXPECT_TRUE(e["stage_ms"].contains(stage)) << stage << ": " << e;
+  }
+  const std::string md = slurp(dir / "report.md"), html = slurp(dir / "report.html");
+  if (output.find("python3-matplotlib") != std::string::npos) {
+    EXPECT_NE(md.find("No charts: "), std::string::npos) << "report.md says why: " << md;
+    EXPECT_NE(html.find("No charts: "), std::string::npos) << "report.html says why";
+    if (std::getenv("CI")) FAIL() << "matplotlib is missing where the charts are required";
+    GTEST_SKIP() << "no matplotlib (Debian python3-matplotlib): charts not checked";
+  }
+  for (const std::string chart :
+       {"charts_stages.png", "charts_plans.png", "charts_clearance.png"}) {
+    SCOPED_TRACE(chart);
+    EXPECT_NE(md.find("](" + chart + ")"), std::string::npos) << md;
+    EXPECT_NE(html.find("src=\"" + chart + "\""), std::string::npos);
+    const cv::Mat png = cv::imread((dir / chart).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(png.empty()) << "not a decodable PNG: " << output;
+    EXPECT_GT(png.cols, 400);
+    EXPECT_GT(png.rows, 200);
+    EXPECT_GT(distinct_colours(png), 8u) << "a blank picture";
+  }
+}
+
 // demo.mp4 is what a browser plays: H.264 ('avc1') in a 4:2:0 profile (Baseline 66, Main 77 or
 // High 100; 4:2:2 and 4:4:4 profiles are not played by browsers), not MPEG-4 Part 2 ('mp4v').
+// The same short run's charts along the run (expect_charts).
 TEST(DemoVideo, IsH264ThatBrowsersPlay) {
   const fs::path dir = fs::temp_directory_path() / "stepmap_demo_video";
   fs::remove_all(dir);
@@ -234,6 +283,7 @@ TEST(DemoVideo, IsH264ThatBrowsersPlay) {
   }
   EXPECT_EQ(decoded, frames);
   EXPECT_TRUE(fs::exists(dir / "report.html"));
+  expect_charts(dir, run, output);
   fs::remove_all(dir);
 }
 

@@ -409,6 +409,20 @@ TEST(RunOverhead, ReachesTheMovedBallAroundTheMovedBox) {
   const std::string page((std::istreambuf_iterator<char>(page_in)), {});
   EXPECT_NE(page.find("<td>min_clearance_m</td>"), std::string::npos);
   EXPECT_NE(page.find("src=\"step_000.png\""), std::string::npos);
+  // The charts along the run beside them, or why they are missing (test_run_charts draws them).
+  for (const char* chart : {"charts_stages.png", "charts_plans.png", "charts_clearance.png"}) {
+    EXPECT_TRUE(page.find(std::string("src=\"") + chart + "\"") != std::string::npos ||
+                page.find("charts are missing") != std::string::npos ||
+                page.find("No charts") != std::string::npos)
+        << chart;
+  }
+  // Each replanning cycle's stages, timed for those charts.
+  for (const auto& e : j["log"]) {
+    if (!e.contains("plan")) continue;
+    ASSERT_TRUE(e.contains("stage_ms")) << e;
+    for (const char* stage : {"render", "localize", "maps", "plan"})
+      EXPECT_TRUE(e["stage_ms"].contains(stage)) << stage << ": " << e;
+  }
   const int steps = j["steps"].get<int>();
   EXPECT_GT(steps, 20);
   // One replan per step taken (and one at the end that finds the robot at the goal), most of
@@ -454,6 +468,7 @@ TEST(RunOverheadBudget, TwoRunsAreTheSame) {
     for (const auto& e : j["log"]) {
       nlohmann::json kept = e;
       if (kept.contains("plan")) kept["plan"].erase("time_ms");
+      kept.erase("stage_ms");  // wall times
       steps.push_back(kept);
     }
     logs[r] = steps.dump();
