@@ -5,11 +5,13 @@
 // replays its kept failure to the same figures.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <set>
+#include <sstream>
 
 #include "cli.h"
 #include "prng.h"
@@ -133,6 +135,18 @@ std::vector<std::string> kernel_names() {
 INSTANTIATE_TEST_SUITE_P(Kernels, ConformanceKernels, ::testing::ValuesIn(kernel_names()),
                          [](const auto& param_info) { return param_info.param; });
 
+// The words of the line of `out` that begins with `kernel` (the command's line for it); empty
+// when there is none.
+std::vector<std::string> kernel_line(const std::string& out, const std::string& kernel) {
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::vector<std::string> w{std::istream_iterator<std::string>(words), {}};
+    if (!w.empty() && w[0] == kernel) return w;
+  }
+  return {};
+}
+
 std::string slurp(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(f), {}};
@@ -145,11 +159,13 @@ TEST(ConformanceCli, PassesWithValidationAndWritesItsJson) {
       test::run_stepmap("conformance --validate --cases 1 --seed 3 --json " + dir / "report.json");
   if (code == 3 && !test::vulkan_required()) GTEST_SKIP() << "SKIPPED (no Vulkan device): " << out;
   ASSERT_EQ(code, 0) << out;
-  for (const auto& e : conformance::kernel_entries())
-    EXPECT_TRUE(
-        std::regex_search(out, std::regex("\n" + std::string(e.name) + " +[0-9]+ +0 .* pass")))
-        << e.name << " line missing:\n"
-        << out;
+  for (const auto& e : conformance::kernel_entries()) {
+    // kernel, cases, failed, worst / limit, seed, measure..., pass
+    const auto w = kernel_line(out, std::string(e.name));
+    ASSERT_GE(w.size(), 7u) << e.name << " line missing:\n" << out;
+    EXPECT_EQ(w[2], "0") << e.name;
+    EXPECT_EQ(w.back(), "pass") << e.name;
+  }
   const auto j = nlohmann::json::parse(slurp(dir / "report.json"));
   EXPECT_EQ(j["schema"], 1);
   EXPECT_TRUE(j["pass"].get<bool>());
@@ -190,8 +206,14 @@ TEST(ConformanceCli, BrokenKernelFailsAndItsKeptFailureReplays) {
   std::vector<fs::path> kept;
   for (const auto& f : fs::directory_iterator(dir.path)) kept.push_back(f.path());
   ASSERT_EQ(kept.size(), 3u) << out;  // two generated cases and the recorded one
-  EXPECT_TRUE(std::regex_search(out, std::regex("merge_heights +3 +3 +[0-9]+ / 0 .*count.*FAIL")))
-      << out;
+  const auto w = kernel_line(out, "merge_heights");
+  ASSERT_GE(w.size(), 8u) << out;
+  EXPECT_EQ(w[1], "3") << out;  // cases
+  EXPECT_EQ(w[2], "3") << out;  // all failed
+  EXPECT_NE(w[3], "0") << out;  // the worst case's cells off ...
+  EXPECT_EQ(w[5], "0") << out;  // ... against a limit of 0
+  EXPECT_EQ(w.back(), "FAIL") << out;
+  EXPECT_NE(std::find(w.begin(), w.end(), "count"), w.end()) << out;
   const auto [again_code, again] =
       test::run_stepmap("conformance --replay " + kept[0].string() + spirv);
   EXPECT_EQ(again_code, 1) << again;
