@@ -25,6 +25,7 @@
 #include "stepmap/reference/merge_heights.h"
 #include "stepmap/reference/scatter_max_heights.h"
 #include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/submit_frame.h"
 #include "stepmap/sim/sensors.h"
 #include "stepmap/sim/walk.h"
 
@@ -189,14 +190,11 @@ void vulkan_stage(benchmark::State& state, std::string sensor, StageMode mode) {
   }
   double gpu_ms = 0;
   for (auto _ : state) {
-    Status st = rec->begin();
-    if (st) st = points->record(*rec, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, {}, {}, fused);
-    if (st && with_scatter) st = scatter->record(*rec, points->pixels());
-    if (!st) {
-      state.SkipWithError(st.message().c_str());
-      break;
-    }
-    auto stats = rec->submit_and_wait();
+    auto stats = vk::submit_frame(*rec, [&](vk::FrameRecorder& frame) -> Status {
+      STEPMAP_TRY(points->record(frame, f.depth, {}, f.T_world_cam, 0.3f, 7.5f, {}, {}, fused));
+      if (with_scatter) STEPMAP_TRY(scatter->record(frame, points->pixels()));
+      return ok_status();
+    });
     if (!stats) {
       state.SkipWithError(stats.message().c_str());
       break;

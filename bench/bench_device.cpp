@@ -36,6 +36,7 @@
 #include "stepmap/reference/device_gather.h"
 #include "stepmap/runtime/buffer.h"
 #include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/submit_frame.h"
 
 namespace stepmap::bench {
 
@@ -209,13 +210,8 @@ void fma_vulkan(benchmark::State& state) {
   params.iterations = kFmaIterations;
   double gpu_ms = 0.0;
   for (auto _ : state) {
-    Status st = rec->begin();
-    if (st) st = fma->record(*rec, params);
-    if (!st) {
-      state.SkipWithError(st.message().c_str());
-      break;
-    }
-    auto stats = rec->submit_and_wait();
+    auto stats = vk::submit_frame(
+        *rec, [&](vk::FrameRecorder& f) -> Status { return fma->record(f, params); });
     if (!stats) {
       state.SkipWithError(stats.message().c_str());
       break;
@@ -287,13 +283,9 @@ void gather_vulkan(benchmark::State& state) {
   }
   double gpu_ms = 0.0;
   for (auto _ : state) {
-    Status st = rec->begin();
-    if (st) st = gather->record(*rec, kGatherFetches, kGatherSeed);
-    if (!st) {
-      state.SkipWithError(st.message().c_str());
-      break;
-    }
-    auto stats = rec->submit_and_wait();
+    auto stats = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+      return gather->record(f, kGatherFetches, kGatherSeed);
+    });
     if (!stats) {
       state.SkipWithError(stats.message().c_str());
       break;

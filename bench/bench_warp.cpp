@@ -18,6 +18,7 @@
 #include "stepmap/kernels/warp_ground.h"
 #include "stepmap/reference/warp_ground.h"
 #include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/submit_frame.h"
 
 namespace stepmap::bench {
 
@@ -120,13 +121,9 @@ void warp_vulkan(benchmark::State& state, std::uint32_t cells,
   std::uint64_t bytes_up = 0;
   std::uint32_t frame = 2;
   for (auto _ : state) {
-    Status st = rec->begin();
-    if (st) st = kernel->record(*rec, s.image, s.T_world_cam, frame++);
-    if (!st) {
-      state.SkipWithError(st.message().c_str());
-      break;
-    }
-    auto stats = rec->submit_and_wait();
+    auto stats = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+      return kernel->record(f, s.image, s.T_world_cam, frame++);
+    });
     if (!stats) {
       state.SkipWithError(stats.message().c_str());
       break;

@@ -13,6 +13,7 @@
 #include "stepmap/reference/scatter_max_heights.h"
 #include "stepmap/runtime/context.h"
 #include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/submit_frame.h"
 
 namespace stepmap::conformance {
 
@@ -242,11 +243,7 @@ CaseResult replay(vk::Context& ctx, const std::string& which, const CaseFile& fi
   auto c = get_depth_case(file);
   auto native = file.number("native_float");
   if (!c || !native) {
-    CaseResult r;
-    r.kernel = which;
-    r.seed = file.seed;
-    r.error = c ? native.message() : c.message();
-    return r;
+    return refused_case(which, file.seed, c ? native.message() : c.message());
   }
   const auto request = *native != 0 && !options.portable_only ? kernels::ScatterRequest::Native
                                                               : kernels::ScatterRequest::Portable;
@@ -340,21 +337,17 @@ Result<DepthOutput> run_depth_kernels(vk::Context& ctx, const DepthCase& c,
   }
   auto rec = vk::FrameRecorder::create(ctx);
   if (!rec) return rec.error();
-  Status s = rec->begin();
-  if (s.ok()) s = rec->fill(points->points(), 0xDEADBEEFu);  // poison
-  if (s.ok()) s = rec->fill(scatter->heights_buffer(), 0xDEADBEEFu);
-  if (s.ok()) s = rec->fill(scatter->counts_buffer(), 0xDEADBEEFu);
-  if (s.ok())
-    s = points->record(*rec, c.depth, c.offsets, c.T_world_cam, c.near, c.far, c.filters, c.body,
-                       fused ? scatter : nullptr);
-  if (s.ok() && !fused) s = scatter->record(*rec, points->pixels());
-  if (s.ok()) s = rec->download(points->points());
-  if (s.ok()) s = scatter->record_download(*rec);
-  if (!s.ok()) {
-    rec->discard();
-    return s.error();
-  }
-  auto stats = rec->submit_and_wait();
+  auto stats = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+    // Poison, so that a word the kernel leaves unwritten shows.
+    STEPMAP_TRY(f.fill(points->points(), 0xDEADBEEFu));
+    STEPMAP_TRY(f.fill(scatter->heights_buffer(), 0xDEADBEEFu));
+    STEPMAP_TRY(f.fill(scatter->counts_buffer(), 0xDEADBEEFu));
+    STEPMAP_TRY(points->record(f, c.depth, c.offsets, c.T_world_cam, c.near, c.far, c.filters,
+                               c.body, fused ? scatter : nullptr));
+    if (!fused) STEPMAP_TRY(scatter->record(f, points->pixels()));
+    STEPMAP_TRY(f.download(points->points()));
+    return scatter->record_download(f);
+  });
   if (!stats) return stats.error();
   DepthOutput out;
   const auto bytes = points->points().host_bytes();

@@ -14,6 +14,7 @@
 #include "stepmap/runtime/buffer.h"
 #include "stepmap/runtime/context.h"
 #include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/submit_frame.h"
 
 namespace stepmap::conformance {
 
@@ -41,16 +42,12 @@ Result<std::vector<std::uint32_t>> run_copy(vk::Context& ctx,
   if (!k) return k.error();
   auto rec = vk::FrameRecorder::create(ctx);
   if (!rec) return rec.error();
-  Status s = rec->begin();
-  if (s.ok()) s = rec->upload(*a, std::as_bytes(std::span(src)));
-  if (s.ok()) s = rec->fill(*b, kPoison);
-  if (s.ok()) s = k->record(*rec);
-  if (s.ok()) s = rec->download(*b);
-  if (!s.ok()) {
-    rec->discard();
-    return s.error();
-  }
-  auto done = rec->submit_and_wait();
+  auto done = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+    STEPMAP_TRY(f.upload(*a, std::as_bytes(std::span(src))));
+    STEPMAP_TRY(f.fill(*b, kPoison));
+    STEPMAP_TRY(k->record(f));
+    return f.download(*b);
+  });
   if (!done) return done.error();
   return b->read_words(n + kSlack);
 }
@@ -91,14 +88,10 @@ Result<std::vector<float>> run_fma(vk::Context& ctx, std::uint32_t invocations,
   if (!k) return k.error();
   auto rec = vk::FrameRecorder::create(ctx);
   if (!rec) return rec.error();
-  Status s = rec->begin();
-  if (s.ok()) s = k->record(*rec, p);
-  if (s.ok()) s = k->record_download(*rec);
-  if (!s.ok()) {
-    rec->discard();
-    return s.error();
-  }
-  auto done = rec->submit_and_wait();
+  auto done = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+    STEPMAP_TRY(k->record(f, p));
+    return k->record_download(f);
+  });
   if (!done) return done.error();
   return k->read();
 }
@@ -157,15 +150,11 @@ Result<std::vector<std::uint32_t>> run_gather(vk::Context& ctx, const GatherCase
   if (!k) return k.error();
   auto rec = vk::FrameRecorder::create(ctx);
   if (!rec) return rec.error();
-  Status s = rec->begin();
-  if (s.ok()) s = rec->upload(*table, std::as_bytes(std::span(c.table)));
-  if (s.ok()) s = k->record(*rec, c.fetches, c.seed);
-  if (s.ok()) s = k->record_download(*rec);
-  if (!s.ok()) {
-    rec->discard();
-    return s.error();
-  }
-  auto done = rec->submit_and_wait();
+  auto done = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+    STEPMAP_TRY(f.upload(*table, std::as_bytes(std::span(c.table))));
+    STEPMAP_TRY(k->record(f, c.fetches, c.seed));
+    return k->record_download(f);
+  });
   if (!done) return done.error();
   return k->read();
 }
@@ -219,11 +208,8 @@ CaseResult device_copy_generated(vk::Context& ctx, std::uint64_t seed, const Run
 CaseResult device_copy_replay(vk::Context& ctx, const CaseFile& file, const RunOptions& options) {
   auto src = file.get<std::uint32_t>("input.words");
   if (!src || src->empty() || src->size() > kMaxCopyWords) {
-    CaseResult r;
-    r.kernel = "device_copy";
-    r.seed = file.seed;
-    r.error = src ? "input.words must hold 1 to 2^24 words" : src.message();
-    return r;
+    return refused_case("device_copy", file.seed,
+                        src ? "input.words must hold 1 to 2^24 words" : src.message());
   }
   return judge_copy(ctx, *src, file.seed, options);
 }

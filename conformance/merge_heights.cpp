@@ -18,6 +18,7 @@
 #include "stepmap/runtime/buffer.h"
 #include "stepmap/runtime/context.h"
 #include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/submit_frame.h"
 
 namespace stepmap::conformance {
 
@@ -53,27 +54,19 @@ Status record_frames(vk::Context& ctx, const HeightCase& c, vk::StorageBuffer& b
                      kernels::DeviceHeightMap& map) {
   auto rec = vk::FrameRecorder::create(ctx);
   if (!rec) return rec.error();
-  Status s = rec->begin();
-  if (s.ok()) s = map.record_clear(*rec);
-  if (s.ok()) {
-    auto done = rec->submit_and_wait();
-    if (!done) return done.error();
-  }
-  for (std::size_t k = 0; k < c.frames.size() && s.ok(); ++k) {
+  auto cleared = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) { return map.record_clear(f); });
+  if (!cleared) return cleared.error();
+  for (std::size_t k = 0; k < c.frames.size(); ++k) {
     const bool last = k + 1 == c.frames.size();
     const auto& points = c.frames[k];
-    s = rec->begin();
-    if (s.ok()) s = rec->upload(buffer, std::as_bytes(std::span(points)));
-    if (s.ok()) s = scatter.record(*rec, static_cast<std::uint32_t>(points.size()));
-    if (s.ok()) s = merge.record(*rec, static_cast<std::uint32_t>(k + 1), c.cumulative && last);
-    if (!s.ok()) {
-      rec->discard();
-      break;
-    }
-    auto done = rec->submit_and_wait();
+    auto done = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+      STEPMAP_TRY(f.upload(buffer, std::as_bytes(std::span(points))));
+      STEPMAP_TRY(scatter.record(f, static_cast<std::uint32_t>(points.size())));
+      return merge.record(f, static_cast<std::uint32_t>(k + 1), c.cumulative && last);
+    });
     if (!done) return done.error();
   }
-  return s;
+  return ok_status();
 }
 
 CaseResult judge(vk::Context& ctx, const std::string& which, const HeightCase& c,
@@ -125,11 +118,7 @@ CaseResult replay(vk::Context& ctx, const std::string& which, const CaseFile& fi
                   const RunOptions& options) {
   auto c = get_height_case(file);
   if (!c) {
-    CaseResult r;
-    r.kernel = which;
-    r.seed = file.seed;
-    r.error = c.message();
-    return r;
+    return refused_case(which, file.seed, c.message());
   }
   if (options.portable_only) c->request = kernels::ScatterRequest::Portable;
   return judge(ctx, which, *c, file.seed, options);
@@ -179,15 +168,11 @@ Result<HeightOutput> run_height_kernels(vk::Context& ctx, const HeightCase& c) {
   if (Status s = record_frames(ctx, c, *buffer, *scatter, *merge, *map); !s.ok()) return s.error();
   auto rec = vk::FrameRecorder::create(ctx);
   if (!rec) return rec.error();
-  Status s = rec->begin();
-  if (s.ok()) s = median->record(*rec, c.radius, c.min_known);
-  if (s.ok()) s = map->record_download(*rec);
-  if (s.ok()) s = median->record_download(*rec);
-  if (!s.ok()) {
-    rec->discard();
-    return s.error();
-  }
-  auto done = rec->submit_and_wait();
+  auto done = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+    STEPMAP_TRY(median->record(f, c.radius, c.min_known));
+    STEPMAP_TRY(map->record_download(f));
+    return median->record_download(f);
+  });
   if (!done) return done.error();
   HeightOutput out;
   out.heights = map->read_heights().height;

@@ -17,6 +17,7 @@
 #include "stepmap/reference/segment_floor.h"
 #include "stepmap/runtime/context.h"
 #include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/submit_frame.h"
 
 namespace stepmap::conformance {
 
@@ -201,11 +202,7 @@ CaseResult replay(vk::Context& ctx, const std::string& which, MeasureFn measure,
                   const CaseFile& file, const RunOptions& options) {
   auto c = get_camera_case(file);
   if (!c) {
-    CaseResult r;
-    r.kernel = which;
-    r.seed = file.seed;
-    r.error = c.message();
-    return r;
+    return refused_case(which, file.seed, c.message());
   }
   return judge(ctx, which, measure, *c, file.seed, options);
 }
@@ -264,21 +261,17 @@ Result<CameraOutput> run_camera_kernels(vk::Context& ctx, const CameraCase& c) {
   auto rec = vk::FrameRecorder::create(ctx);
   if (!rec) return rec.error();
   const auto classes = class_layer(c);
-  Status s = rec->begin();
-  if (s.ok()) s = rec->upload(mosaic->rgba(), std::as_bytes(std::span(c.rgba)));
-  if (s.ok()) s = rec->upload(mosaic->last_seen(), std::as_bytes(std::span(c.seen)));
-  if (s.ok()) s = rec->upload(mosaic->class_layer(), std::as_bytes(std::span(classes)));
-  if (s.ok()) s = segment->record(*rec, c.body);
-  if (s.ok()) s = morph->record(*rec, occupancy->written_by_dilation());
-  if (s.ok()) s = occupancy->record(*rec);
-  if (s.ok()) s = segment->record_download_mask(*rec);
-  if (s.ok()) s = segment->record_download_segment(*rec);
-  if (s.ok()) s = occupancy->record_download(*rec);
-  if (!s.ok()) {
-    rec->discard();
-    return s.error();
-  }
-  auto done = rec->submit_and_wait();
+  auto done = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+    STEPMAP_TRY(f.upload(mosaic->rgba(), std::as_bytes(std::span(c.rgba))));
+    STEPMAP_TRY(f.upload(mosaic->last_seen(), std::as_bytes(std::span(c.seen))));
+    STEPMAP_TRY(f.upload(mosaic->class_layer(), std::as_bytes(std::span(classes))));
+    STEPMAP_TRY(segment->record(f, c.body));
+    STEPMAP_TRY(morph->record(f, occupancy->written_by_dilation()));
+    STEPMAP_TRY(occupancy->record(f));
+    STEPMAP_TRY(segment->record_download_mask(f));
+    STEPMAP_TRY(segment->record_download_segment(f));
+    return occupancy->record_download(f);
+  });
   if (!done) return done.error();
   CameraOutput out;
   out.segment = segment->segment();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "stepmap/conformance/depth_points.h"
 #include "stepmap/conformance/device_limits.h"
@@ -50,6 +51,14 @@ const KernelEntry kEntries[] = {
 double Measure::ratio() const {
   if (limit > 0) return value / limit;
   return value <= 0 ? 0.0 : std::numeric_limits<double>::infinity();
+}
+
+CaseResult refused_case(std::string kernel, std::uint64_t seed, std::string error) {
+  CaseResult r;
+  r.kernel = std::move(kernel);
+  r.seed = seed;
+  r.error = std::move(error);
+  return r;
 }
 
 bool CaseResult::pass() const {

@@ -46,6 +46,10 @@ struct CaseResult {
   const Measure* worst() const;  // null when there are no measures
 };
 
+// A case that could not run (a refused parameter, a kernel that would not build): a failure
+// with `error` and no measures.
+CaseResult refused_case(std::string kernel, std::uint64_t seed, std::string error);
+
 struct RunOptions {
   bool keep = false;  // fill CaseResult::file
   // Draw only the portable scatter path: set when the portable pipelines run replaced SPIR-V, so

@@ -10,6 +10,7 @@
 #include "stepmap/reference/warp_ground.h"
 #include "stepmap/runtime/context.h"
 #include "stepmap/runtime/frame.h"
+#include "stepmap/runtime/submit_frame.h"
 
 namespace stepmap::conformance {
 
@@ -153,16 +154,12 @@ Result<FloorMosaic> run_warp_kernel(vk::Context& ctx, const WarpCase& c, std::ui
   if (!kernel) return kernel.error();
   auto rec = vk::FrameRecorder::create(ctx);
   if (!rec) return rec.error();
-  Status s = rec->begin();
-  if (s.ok()) s = rec->fill(mosaic->rgba(), kWarpPoisonRgba);
-  if (s.ok()) s = rec->fill(mosaic->last_seen(), kWarpPoisonStamp);
-  if (s.ok()) s = kernel->record(*rec, c.image, c.T_world_cam, frame);
-  if (s.ok()) s = mosaic->record_download(*rec);
-  if (!s.ok()) {
-    rec->discard();
-    return s.error();
-  }
-  auto done = rec->submit_and_wait();
+  auto done = vk::submit_frame(*rec, [&](vk::FrameRecorder& f) -> Status {
+    STEPMAP_TRY(f.fill(mosaic->rgba(), kWarpPoisonRgba));
+    STEPMAP_TRY(f.fill(mosaic->last_seen(), kWarpPoisonStamp));
+    STEPMAP_TRY(kernel->record(f, c.image, c.T_world_cam, frame));
+    return mosaic->record_download(f);
+  });
   if (!done) return done.error();
   if (stats) *stats = *done;
   return mosaic->read();
@@ -185,11 +182,7 @@ CaseResult warp_ground_generated(vk::Context& ctx, std::uint64_t seed, const Run
       kWarpCaseConfigs[rng.below(static_cast<std::uint32_t>(std::size(kWarpCaseConfigs)))];
   auto c = draw_warp_case(rng, w, h);
   if (!c) {
-    CaseResult r;
-    r.kernel = "warp_ground";
-    r.seed = seed;
-    r.error = "no random case reached 30 % coverage";
-    return r;
+    return refused_case("warp_ground", seed, "no random case reached 30 % coverage");
   }
   return judge(ctx, *c, config, seed, options);
 }

@@ -5,7 +5,8 @@ add_library(stepmap_runtime
   context.cpp
   frame.cpp
   live_objects.cpp
-  pipeline.cpp)
+  pipeline.cpp
+  submit_frame.cpp)
 target_link_libraries(stepmap_runtime PUBLIC stepmap_base Vulkan::Vulkan)
 # Vulkan structs are initialised as `VkFooInfo info{VK_STRUCTURE_TYPE_FOO_INFO};`: the language
 # zero-initialises the remaining members, which is exactly what Vulkan wants, so this warning
